@@ -1,0 +1,168 @@
+"""Robot parameters, scenarios and the named presets.
+
+All values are SI: m, s, kg, N, N·m, rad. The ``paper`` preset is this project's reading of
+the Samen robot of the paper (its tables were lost); its numbers are fixed — tests and users
+compare against them.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+from numpy.typing import NDArray
+
+from samen_viz.errors import InvalidParameterError
+
+GRAVITY = 9.81
+"""Magnitude of the gravitational acceleration [m/s²]; the vector is (0, 0, −GRAVITY)."""
+
+
+def _check_finite(name: str, value: float) -> None:
+    if not math.isfinite(value):
+        raise InvalidParameterError(f"{name} must be a finite number, got {value!r}")
+
+
+@dataclass(frozen=True)
+class RobotParams:
+    """The cable robot: anchors, end-effector mass, drums and actuator bounds.
+
+    The anchors lie in the plane z = 0 at the top corners of the frame; the end effector works
+    below them (z < 0) and above the floor (z ≥ ``floor_z``).
+    """
+
+    anchors: tuple[tuple[float, float, float], ...] = (
+        (0.0, 0.0, 0.0),
+        (10.0, 0.0, 0.0),
+        (10.0, 12.0, 0.0),
+        (0.0, 12.0, 0.0),
+    )
+    """Cable anchor points in the world frame, in cable order [m]. Shape (4, 3)."""
+    mass: float = 2.0
+    """End-effector (camera) mass [kg]."""
+    drum_radius: float = 0.05
+    """Radius of every winch drum, r_d [m]; motor torque τ_i = r_d T_i."""
+    torque_min: float = 0.05
+    """Least motor torque, keeping every cable taut [N·m]."""
+    torque_max: float = 100.0
+    """Greatest motor torque [N·m]."""
+    v_max: float = 5.0
+    """Velocity bound on each axis, |v_x|, |v_y|, |v_z| ≤ v_max [m/s]."""
+    floor_z: float = -3.0
+    """Height of the floor, the lowest the end effector may go [m]."""
+
+    def __post_init__(self) -> None:
+        a = np.asarray(self.anchors, dtype=float)
+        if a.ndim != 2 or a.shape[1] != 3 or a.shape[0] < 3:
+            raise InvalidParameterError(f"anchors must have shape (n>=3, 3), got {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise InvalidParameterError("anchors must be finite")
+        if not np.allclose(a[:, 2], 0.0):
+            raise InvalidParameterError("anchors must lie in the plane z = 0 (the frame's top)")
+        for name in ("mass", "drum_radius", "torque_min", "torque_max", "v_max", "floor_z"):
+            _check_finite(name, getattr(self, name))
+        for name in ("mass", "drum_radius", "torque_min", "v_max"):
+            if getattr(self, name) <= 0.0:
+                raise InvalidParameterError(f"{name} must be > 0, got {getattr(self, name)!r}")
+        if self.torque_max <= self.torque_min:
+            raise InvalidParameterError(
+                f"torque_max ({self.torque_max!r} N·m) must exceed torque_min "
+                f"({self.torque_min!r} N·m)"
+            )
+        if self.floor_z >= 0.0:
+            raise InvalidParameterError(f"floor_z must be < 0, got {self.floor_z!r} m")
+
+    @cached_property
+    def anchors_world(self) -> NDArray[np.float64]:
+        """Anchors as an array [m]. Shape (n_cables, 3). Read-only."""
+        a = np.array(self.anchors, dtype=float)
+        a.setflags(write=False)
+        return a
+
+    @property
+    def n_cables(self) -> int:
+        """Number of cables."""
+        return len(self.anchors)
+
+    @property
+    def tension_min(self) -> float:
+        """Least cable tension, torque_min / r_d [N]."""
+        return self.torque_min / self.drum_radius
+
+    @property
+    def tension_max(self) -> float:
+        """Greatest cable tension, torque_max / r_d [N]."""
+        return self.torque_max / self.drum_radius
+
+    @property
+    def box_min(self) -> NDArray[np.float64]:
+        """Lower corner of the frame's box (x, y from the anchors, z the floor) [m]."""
+        a = self.anchors_world
+        return np.array([a[:, 0].min(), a[:, 1].min(), self.floor_z])
+
+    @property
+    def box_max(self) -> NDArray[np.float64]:
+        """Upper corner of the frame's box; z = 0 is the anchor plane, excluded [m]."""
+        a = self.anchors_world
+        return np.array([a[:, 0].max(), a[:, 1].max(), 0.0])
+
+    @property
+    def gravity_world(self) -> NDArray[np.float64]:
+        """Gravity vector g in the world frame [m/s²]. Shape (3,)."""
+        return np.array([0.0, 0.0, -GRAVITY])
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One planning case: the robot, the two rest points and the optimal planner's settings."""
+
+    robot: RobotParams = field(default_factory=RobotParams)
+    """The cable robot."""
+    start: tuple[float, float, float] = (5.0, 6.0, -0.05)
+    """Start point, at rest [m]."""
+    goal: tuple[float, float, float] = (5.2, 5.8, -0.55)
+    """Goal point, at rest [m]."""
+    eps: float = 0.05
+    """Effort weight ε of J = ∫(1 + ε² Σ τ_i²) dt, Eq. (2.20) [1/(N·m)]."""
+    nodes: int = 60
+    """Grid nodes of the optimal planner's transcription."""
+    preset: str = "paper"
+    """Name of the preset this scenario came from."""
+
+    @property
+    def start_world(self) -> NDArray[np.float64]:
+        """Start point as an array [m]. Shape (3,)."""
+        return np.array(self.start, dtype=float)
+
+    @property
+    def goal_world(self) -> NDArray[np.float64]:
+        """Goal point as an array [m]. Shape (3,)."""
+        return np.array(self.goal, dtype=float)
+
+    def replace(self, **changes: object) -> Scenario:
+        """A copy with some fields changed (configs are never mutated in place)."""
+        return dataclasses.replace(self, **changes)  # type: ignore[arg-type]
+
+
+PRESETS: dict[str, Scenario] = {
+    "paper": Scenario(),
+    # A longer sideways move, deeper in the frame: the cycloid dips below the goal.
+    "traverse": Scenario(start=(3.0, 4.0, -0.5), goal=(6.0, 7.0, -1.0), preset="traverse"),
+}
+"""Named scenarios. ``paper`` is the default everywhere; none may change its numbers."""
+
+
+def preset(name: str = "paper") -> Scenario:
+    """Return the named preset scenario.
+
+    Raises:
+        InvalidParameterError: if no preset has that name.
+    """
+    try:
+        return PRESETS[name]
+    except KeyError:
+        known = ", ".join(sorted(PRESETS))
+        raise InvalidParameterError(f"unknown preset {name!r}; known presets: {known}") from None

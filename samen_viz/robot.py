@@ -1,0 +1,161 @@
+"""Cable kinematics and dynamics of the suspended robot, Eqs. (2.1)–(2.2).
+
+The end effector is a point mass at ``p`` hanging from straight massless cables. Cable i runs
+from ``p`` to anchor ``a_i``; its unit vector ``u_i = (a_i − p)/L_i`` points from the end
+effector to the anchor, so a tension ``T_i ≥ 0`` pulls the end effector along ``u_i``.
+
+With cable lengths ``L(p)`` and their Jacobian ``J = ∂L/∂p`` (rows ``−u_iᵀ``), Eq. (2.1) with
+M = m I, C = 0, G from gravity, Eq. (2.2), reads
+
+    m p̈ = −Jᵀ T + m g + f_d,
+
+where ``W = −Jᵀ = [u_1 … u_n]`` (3, n) is the wrench matrix: the net cable force is ``W T``.
+All functions broadcast over leading dimensions of ``p``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from samen_viz.config import RobotParams
+from samen_viz.errors import InvalidParameterError, WorkspaceError
+from samen_viz.tension import TensionSolution, distribute_tensions
+
+FloatArray = NDArray[np.float64]
+
+
+def cable_vectors(robot: RobotParams, p: ArrayLike) -> FloatArray:
+    """Vectors from the end effector to each anchor, a_i − p [m]. Shape (..., n, 3)."""
+    p = np.asarray(p, dtype=float)
+    return robot.anchors_world - p[..., None, :]
+
+
+def cable_lengths(robot: RobotParams, p: ArrayLike) -> FloatArray:
+    """Cable lengths L_i = ‖a_i − p‖ [m]. Shape (..., n)."""
+    return np.linalg.norm(cable_vectors(robot, p), axis=-1)
+
+
+def unit_vectors(robot: RobotParams, p: ArrayLike) -> FloatArray:
+    """Unit vectors u_i from the end effector towards each anchor. Shape (..., n, 3)."""
+    d = cable_vectors(robot, p)
+    return d / np.linalg.norm(d, axis=-1, keepdims=True)
+
+
+def jacobian(robot: RobotParams, p: ArrayLike) -> FloatArray:
+    """Jacobian of the cable lengths, J = ∂L/∂p, rows −u_iᵀ, Eq. (2.1). Shape (..., n, 3)."""
+    return -unit_vectors(robot, p)
+
+
+def wrench_matrix(robot: RobotParams, p: ArrayLike) -> FloatArray:
+    """W = −Jᵀ, whose columns are the u_i: the net cable force is W T. Shape (..., 3, n)."""
+    return np.swapaxes(unit_vectors(robot, p), -1, -2)
+
+
+def acceleration(
+    robot: RobotParams,
+    p: ArrayLike,
+    tensions: ArrayLike,
+    f_disturbance: ArrayLike = (0.0, 0.0, 0.0),
+    mass: float | None = None,
+) -> FloatArray:
+    """End-effector acceleration p̈ = (−Jᵀ T + m g + f_d)/m, Eqs. (2.1)–(2.2) [m/s²].
+
+    Args:
+        robot: the robot.
+        p: positions [m]. Shape (..., 3).
+        tensions: cable tensions T [N]. Shape (..., n).
+        f_disturbance: external force f_d on the end effector [N]. Shape (..., 3).
+        mass: the mass to use [kg]; defaults to ``robot.mass`` (a plant may differ).
+
+    Returns:
+        Accelerations. Shape (..., 3).
+    """
+    m = robot.mass if mass is None else mass
+    W = wrench_matrix(robot, p)
+    force = np.einsum("...ij,...j->...i", W, np.asarray(tensions, dtype=float))
+    return (force + np.asarray(f_disturbance, dtype=float)) / m + robot.gravity_world
+
+
+def required_cable_force(
+    robot: RobotParams,
+    acc: ArrayLike,
+    f_disturbance: ArrayLike = (0.0, 0.0, 0.0),
+) -> FloatArray:
+    """Net cable force W T that produces acceleration ``acc``: m p̈ − m g − f_d [N]."""
+    acc = np.asarray(acc, dtype=float)
+    return robot.mass * (acc - robot.gravity_world) - np.asarray(f_disturbance, dtype=float)
+
+
+def static_tensions(
+    robot: RobotParams,
+    p: ArrayLike,
+    f_disturbance: ArrayLike = (0.0, 0.0, 0.0),
+) -> TensionSolution:
+    """Least-norm tensions that hold the end effector at rest at ``p`` (p̈ = 0)."""
+    p = np.asarray(p, dtype=float)
+    f = required_cable_force(robot, np.zeros_like(p), f_disturbance)
+    return distribute_tensions(wrench_matrix(robot, p), f, robot.tension_min, robot.tension_max)
+
+
+def is_statically_feasible(robot: RobotParams, p: ArrayLike) -> NDArray[np.bool_]:
+    """Whether the robot can hang at rest at ``p`` within its tension bounds. Shape (...)."""
+    return static_tensions(robot, p).feasible
+
+
+def in_box(robot: RobotParams, p: ArrayLike) -> NDArray[np.bool_]:
+    """Whether ``p`` lies in the frame's box [x] × [y] × [floor, 0). Shape (...)."""
+    p = np.asarray(p, dtype=float)
+    lo, hi = robot.box_min, robot.box_max
+    return np.all(p >= lo, axis=-1) & np.all(p[..., :2] <= hi[:2], axis=-1) & (p[..., 2] < 0.0)
+
+
+def validate_point(robot: RobotParams, p: Sequence[float] | ArrayLike, name: str) -> FloatArray:
+    """Check that ``p`` is a workspace point and return it as an array.
+
+    Raises:
+        WorkspaceError: if ``p`` is not three finite numbers, lies outside the frame's box, at
+            or above the anchor plane, below the floor, or where the robot cannot hang at rest
+            within its tension bounds. The message names the value and the limit.
+    """
+    arr = np.asarray(p, dtype=float)
+    if arr.shape != (3,):
+        raise WorkspaceError(f"{name} must be three numbers (x, y, z) in m, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise WorkspaceError(f"{name} must be finite, got {_fmt(arr)}")
+    lo, hi = robot.box_min, robot.box_max
+    for axis, label in enumerate("xy"):
+        if not lo[axis] <= arr[axis] <= hi[axis]:
+            raise WorkspaceError(
+                f"{name} {label} = {arr[axis]:g} m is outside the frame, "
+                f"which spans {lo[axis]:g} … {hi[axis]:g} m"
+            )
+    if arr[2] >= 0.0:
+        raise WorkspaceError(
+            f"{name} z = {arr[2]:g} m is at or above the anchor plane z = 0 m; "
+            "the end effector hangs below it (z < 0)"
+        )
+    if arr[2] < robot.floor_z:
+        raise WorkspaceError(
+            f"{name} z = {arr[2]:g} m is below the floor at z = {robot.floor_z:g} m"
+        )
+    sol = static_tensions(robot, arr)
+    if not bool(sol.feasible):
+        need = _hang_tension_range(sol)
+        raise WorkspaceError(
+            f"{name} {_fmt(arr)} m is out of reach: the robot cannot hang there with tensions in "
+            f"[{robot.tension_min:g}, {robot.tension_max:g}] N ({need})"
+        )
+    return arr
+
+
+def _hang_tension_range(sol: TensionSolution) -> str:
+    residual = float(np.linalg.norm(sol.force - sol.requested))
+    return f"the nearest force it can make misses the weight by {residual:.3g} N"
+
+
+def _fmt(p: NDArray[np.float64]) -> str:
+    return "(" + ", ".join(f"{x:g}" if math.isfinite(x) else str(x) for x in p) + ")"
