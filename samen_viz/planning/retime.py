@@ -1,0 +1,250 @@
+"""Robot-feasible timing of a geometric path: time-optimal path parameterization (TOPP).
+
+A bead on a wire (the paper's Table 1) arrives with speed; the robot must leave the start at
+rest, stop at the goal and respect its tension and velocity bounds. Along a path p(s) with
+arc length s, write b = ṡ² and a = s̈. Then
+
+    ṗ = p' ṡ,   p̈ = p' a + p'' b,
+
+and Eq. (2.1) asks for the net cable force w(a, b) = m (p' a + p'' b) − m g − f_d = W T with
+T_min ≤ T ≤ T_max. With the tension family T = W⁺ w + λ n (see :mod:`samen_viz.tension`), the
+bounds on T are feasible for some λ iff every lower bound on λ is below every upper bound:
+twelve linear inequalities in (a, b). The velocity bound |p'_i| √b ≤ v_max is linear in b.
+So at every grid point the admissible (a, b) form a convex polygon, and the time
+∫ ds/√b is convex in b (Verscheure et al. 2009).
+
+The discretized problem — a piecewise constant in s on a uniform grid, b_{k+1} = b_k + 2 Δs a_k,
+the constraints imposed at the grid points, b_0 = b_N = 0 — is solved to its global optimum by
+reachability analysis (TOPP-RA, Pham & Pham 2018): a backward pass computes, at each grid
+point, the interval of b from which the goal can still be reached at rest (an exact 2-D linear
+program per point, solved by vertex enumeration); a forward pass then takes the greatest
+admissible acceleration that stays in those intervals. The result is cross-checked in the tests
+against a CasADi/IPOPT solve of the same convex program and against a 1-D bang-bang solution.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from samen_viz.config import RobotParams
+from samen_viz.errors import InvalidParameterError
+from samen_viz.planning.paths import GeometricPath
+from samen_viz.robot import required_cable_force, wrench_matrix
+from samen_viz.tension import distribute_tensions, null_vector, pseudo_inverse
+from samen_viz.trajectory import Trajectory, uniform_times
+
+FloatArray = NDArray[np.float64]
+
+DEFAULT_GRID = 400
+"""Default number of intervals of the s grid."""
+
+
+@dataclass(frozen=True)
+class RetimeResult:
+    """The time-optimal rest-to-rest timing of a path, or why there is none."""
+
+    available: bool
+    """Whether the path can be traversed from rest to rest within the bounds."""
+    reason: str | None
+    """Why not; None when available."""
+    time: float | None
+    """Minimum traversal time t_f [s]."""
+    trajectory: Trajectory | None
+    """The timed motion sampled on a uniform grid ending at t_f, with realizing tensions."""
+    s: FloatArray
+    """Arc-length grid [m]. Shape (N+1,)."""
+    b: FloatArray | None
+    """Squared path speed ṡ² at the grid points [m²/s²]. Shape (N+1,)."""
+    acc: FloatArray | None
+    """Path acceleration s̈ on each interval [m/s²]. Shape (N,)."""
+    t_grid: FloatArray | None
+    """Time at each grid point [s]. Shape (N+1,)."""
+    max_force_error: float = 0.0
+    """Largest miss of the realizing tensions against the sampled motion's required force,
+    between grid points where the discretized bounds do not reach [N]; 0 when exact."""
+
+
+def _stage_constraints(
+    robot: RobotParams,
+    path: GeometricPath,
+    s: FloatArray,
+    f_disturbance: FloatArray,
+    t_min: float,
+    t_max: float,
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """Linear constraints G [a, b] ≤ h at every grid point, and the velocity bound on b.
+
+    Returns:
+        G (N+1, 12, 2), h (N+1, 12), b_max (N+1,) and the path points (N+1, 3).
+    """
+    ps = path.evaluate(s)
+    m = robot.mass
+    W = wrench_matrix(robot, ps.p)  # (K, 3, 4)
+    P = pseudo_inverse(W)  # (K, 4, 3)
+    n = null_vector(W)  # (K, 4)
+    alpha = m * np.einsum("kij,kj->ki", P, ps.dp)
+    beta = m * np.einsum("kij,kj->ki", P, ps.ddp)
+    f0 = required_cable_force(robot, np.zeros(3), f_disturbance)  # −m g − f_d
+    gamma = np.einsum("kij,j->ki", P, f0)
+    pos = n > 0.0
+    lower_c = np.where(pos, t_min, t_max)  # λ ≥ (lower_c − T_p)/n
+    upper_c = np.where(pos, t_max, t_min)  # λ ≤ (upper_c − T_p)/n
+    # L_i ≤ U_j for i ≠ j, with L_i = (lower_c_i − γ_i − α_i a − β_i b)/n_i, U_j likewise.
+    ii, jj = np.array([(i, j) for i in range(4) for j in range(4) if i != j]).T
+    an, bn = alpha / n, beta / n
+    G = np.stack([an[:, jj] - an[:, ii], bn[:, jj] - bn[:, ii]], axis=-1)
+    h = (upper_c[:, jj] - gamma[:, jj]) / n[:, jj] - (lower_c[:, ii] - gamma[:, ii]) / n[:, ii]
+    with np.errstate(divide="ignore"):
+        b_max = robot.v_max**2 / np.max(ps.dp**2, axis=-1)
+    return G, h, b_max, ps.p
+
+
+def _b_range(G: FloatArray, h: FloatArray) -> tuple[float, float]:
+    """Least and greatest b over the polygon {x = (a, b) : G x ≤ h} (bounded), or (inf, −inf)."""
+    scale = np.hypot(G[:, 0], G[:, 1])
+    keep = scale > 0.0
+    if not np.all(h[~keep] >= -1e-9 * (1.0 + np.abs(h[~keep]))):
+        return np.inf, -np.inf
+    G, h = G[keep] / scale[keep, None], h[keep] / scale[keep]
+    i, j = np.triu_indices(len(h), k=1)
+    det = G[i, 0] * G[j, 1] - G[i, 1] * G[j, 0]
+    ok = np.abs(det) > 1e-12
+    i, j, det = i[ok], j[ok], det[ok]
+    va = (h[i] * G[j, 1] - G[i, 1] * h[j]) / det
+    vb = (G[i, 0] * h[j] - h[i] * G[j, 0]) / det
+    slack = G[:, 0, None] * va + G[:, 1, None] * vb - h[:, None]
+    tol = 1e-9 * (1.0 + np.abs(va) + np.abs(vb) + np.abs(h)[:, None])
+    feasible = np.all(slack <= tol, axis=0)
+    if not np.any(feasible):
+        return np.inf, -np.inf
+    vb = vb[feasible]
+    return float(vb.min()), float(vb.max())
+
+
+def retime(
+    robot: RobotParams,
+    path: GeometricPath,
+    n_grid: int = DEFAULT_GRID,
+    dt: float = 1e-3,
+    f_disturbance: ArrayLike = (0.0, 0.0, 0.0),
+    name: str = "",
+) -> RetimeResult:
+    """Minimum-time rest-to-rest timing of ``path`` within the robot's bounds.
+
+    Args:
+        robot: the robot, with its tension bounds and velocity bound.
+        path: the geometric path, parameterized by arc length.
+        n_grid: number of intervals of the uniform s grid (≥ 10).
+        dt: step of the output trajectory's time grid [s].
+        f_disturbance: a constant external force the plan accounts for [N].
+        name: the trajectory's name.
+
+    Returns:
+        The timing and the timed trajectory, or ``available=False`` with the reason.
+    """
+    if n_grid < 10:
+        raise InvalidParameterError(f"n_grid must be ≥ 10, got {n_grid!r}")
+    length = path.length
+    if not length > 0.0:
+        raise InvalidParameterError(f"path length must be > 0 m, got {length!r}")
+    f_d = np.asarray(f_disturbance, dtype=float)
+    s = np.linspace(0.0, length, n_grid + 1)
+    ds = length / n_grid
+    t_min, t_max = robot.tension_min, robot.tension_max
+    G, h, b_max, points = _stage_constraints(robot, path, s, f_d, t_min, t_max)
+
+    def unavailable(reason: str) -> RetimeResult:
+        return RetimeResult(False, reason, None, None, s, None, None, None)
+
+    hold_tol = 1e-9 * (1.0 + np.abs(h))
+    cannot_hold = np.any(h < -hold_tol, axis=-1)
+    if np.any(cannot_hold):
+        k = int(np.argmax(cannot_hold))
+        x, y, z = points[k]
+        return unavailable(
+            f"the path passes through ({x:.4g}, {y:.4g}, {z:.4g}) m, {s[k]:.4g} m along it, "
+            f"where the robot cannot hang within its tensions [{t_min:g}, {t_max:g}] N"
+        )
+
+    # Rows shared by every stage: 0 ≤ b ≤ b_max (appended per stage below).
+    box_G = np.array([[0.0, 1.0], [0.0, -1.0]])
+    strip_G = np.array([[2.0 * ds, 1.0], [-2.0 * ds, -1.0]])
+
+    # Backward pass: controllable intervals K_k = [lo_k, hi_k] of b.
+    lo = np.zeros(n_grid + 1)
+    hi = np.zeros(n_grid + 1)
+    for k in range(n_grid - 1, -1, -1):
+        Gk = np.concatenate([G[k], box_G, strip_G])
+        hk = np.concatenate([h[k], [b_max[k], 0.0], [hi[k + 1], -lo[k + 1]]])
+        lo[k], hi[k] = _b_range(Gk, hk)
+        if lo[k] > hi[k]:
+            return unavailable(
+                f"no timing within the bounds: {s[k]:.4g} m along the path the robot can no "
+                "longer come to rest at the goal"
+            )
+        lo[k] = max(lo[k], 0.0)
+    if lo[0] > 1e-9:
+        return unavailable("no timing within the bounds can leave the start from rest")
+
+    # Forward pass: greatest admissible acceleration that stays controllable.
+    b = np.zeros(n_grid + 1)
+    acc = np.zeros(n_grid)
+    for k in range(n_grid):
+        ga, gb = G[k, :, 0], G[k, :, 1]
+        rhs = h[k] - gb * b[k]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            bound = rhs / ga
+        upper = min(np.min(bound[ga > 0.0], initial=np.inf), (hi[k + 1] - b[k]) / (2.0 * ds))
+        lower = max(np.max(bound[ga < 0.0], initial=-np.inf), (lo[k + 1] - b[k]) / (2.0 * ds))
+        a_k = upper if upper >= lower else lower  # lower > upper only by rounding
+        acc[k] = a_k
+        b[k + 1] = min(max(b[k] + 2.0 * ds * a_k, lo[k + 1]), hi[k + 1])
+        acc[k] = (b[k + 1] - b[k]) / (2.0 * ds)
+    b[-1] = 0.0
+    acc[-1] = -b[-2] / (2.0 * ds)
+
+    sqrt_b = np.sqrt(b)
+    dt_k = 2.0 * ds / (sqrt_b[:-1] + sqrt_b[1:])
+    t_grid = np.concatenate([[0.0], np.cumsum(dt_k)])
+    traj, force_err = _sample(robot, path, s, sqrt_b, acc, t_grid, dt, f_d, name)
+    return RetimeResult(
+        available=True,
+        reason=None,
+        time=float(t_grid[-1]),
+        trajectory=traj,
+        s=s,
+        b=b,
+        acc=acc,
+        t_grid=t_grid,
+        max_force_error=force_err,
+    )
+
+
+def _sample(
+    robot: RobotParams,
+    path: GeometricPath,
+    s_grid: FloatArray,
+    sqrt_b: FloatArray,
+    acc: FloatArray,
+    t_grid: FloatArray,
+    dt: float,
+    f_d: FloatArray,
+    name: str,
+) -> tuple[Trajectory, float]:
+    """The exact motion of the piecewise-constant-s̈ timing at uniform times, with tensions."""
+    t = uniform_times(float(t_grid[-1]), dt)
+    k = np.clip(np.searchsorted(t_grid, t, side="right") - 1, 0, len(acc) - 1)
+    tau = t - t_grid[k]
+    sd = np.maximum(sqrt_b[k] + acc[k] * tau, 0.0)
+    s = np.minimum(s_grid[k] + sqrt_b[k] * tau + 0.5 * acc[k] * tau**2, s_grid[-1])
+    s[-1], sd[-1] = s_grid[-1], 0.0
+    ps = path.evaluate(s)
+    v = ps.dp * sd[:, None]
+    a = ps.dp * acc[k][:, None] + ps.ddp * (sd**2)[:, None]
+    f = required_cable_force(robot, a, f_d)
+    sol = distribute_tensions(wrench_matrix(robot, ps.p), f, robot.tension_min, robot.tension_max)
+    traj = Trajectory(t=t, p=ps.p, v=v, a=a, tensions=sol.tensions, name=name)
+    return traj, float(np.max(sol.force_error))
