@@ -130,8 +130,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         print("error: interrupted", file=sys.stderr)
         return 130
     except Exception as exc:  # a bug, not bad input: still no traceback for the user
-        print(f"error: internal failure ({type(exc).__name__}: {exc}); please report it",
-              file=sys.stderr)
+        print(
+            f"error: internal failure ({type(exc).__name__}: {exc}); please report it",
+            file=sys.stderr,
+        )
         return 1
 
 

@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from samen_viz.config import RobotParams
-from samen_viz.errors import InvalidParameterError, WorkspaceError
+from samen_viz.errors import WorkspaceError
 from samen_viz.tension import TensionSolution, distribute_tensions
 
 FloatArray = NDArray[np.float64]

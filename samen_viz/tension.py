@@ -91,9 +91,7 @@ def pseudo_inverse(W: ArrayLike) -> FloatArray:
     return Wt @ np.linalg.inv(W @ Wt)
 
 
-def tension_interval(
-    W: ArrayLike, f: ArrayLike, t_min: float, t_max: float
-) -> TensionInterval:
+def tension_interval(W: ArrayLike, f: ArrayLike, t_min: float, t_max: float) -> TensionInterval:
     """The interval of λ for which T = W⁺ f + λ n stays within [t_min, t_max]."""
     W = np.asarray(W, dtype=float)
     f = np.asarray(f, dtype=float)
@@ -109,9 +107,7 @@ def tension_interval(
     return TensionInterval(particular=tp, null=n, lam_lo=lo, lam_hi=hi)
 
 
-def distribute_tensions(
-    W: ArrayLike, f: ArrayLike, t_min: float, t_max: float
-) -> TensionSolution:
+def distribute_tensions(W: ArrayLike, f: ArrayLike, t_min: float, t_max: float) -> TensionSolution:
     """Least-norm tensions in [t_min, t_max] with W T = f, or the nearest achievable force.
 
     Args:

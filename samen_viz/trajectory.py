@@ -70,7 +70,6 @@ class Trajectory:
         return float(self.t[-1] - self.t[0])
 
     @property
-
     def motor_torques(self, drum_radius: float) -> FloatArray:
         """Motor torques τ_i = r_d T_i [N·m]. Shape (N, 4)."""
         return drum_radius * self.tensions

@@ -5,7 +5,7 @@ from __future__ import annotations
 from samen_viz.planning.brachistochrone import Cycloid, solve_cycloid
 from samen_viz.planning.linear import line_bead_time
 from samen_viz.planning.paths import CycloidPath, GeometricPath, LinePath, PathSamples
-
+from samen_viz.planning.retime import RetimeResult, retime
 
 __all__ = [
     "Cycloid",
@@ -18,4 +18,3 @@ __all__ = [
     "retime",
     "solve_cycloid",
 ]
-from samen_viz.planning.retime import RetimeResult, retime

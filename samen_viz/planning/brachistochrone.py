@@ -126,10 +126,17 @@ def solve_cycloid(
 
 
 def _unavailable(
-    reason: str, r: float | None = None, theta_end: float | None = None,
+    reason: str,
+    r: float | None = None,
+    theta_end: float | None = None,
     lowest_z: float | None = None,
 ) -> Cycloid:
     return Cycloid(
-        available=False, reason=reason, r=r, theta_end=theta_end, bead_time=None,
-        lowest_z=lowest_z, path=None,
+        available=False,
+        reason=reason,
+        r=r,
+        theta_end=theta_end,
+        bead_time=None,
+        lowest_z=lowest_z,
+        path=None,
     )
