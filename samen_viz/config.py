@@ -56,8 +56,10 @@ class RobotParams:
 
     def __post_init__(self) -> None:
         a = np.asarray(self.anchors, dtype=float)
-        if a.ndim != 2 or a.shape[1] != 3 or a.shape[0] < 3:
-            raise InvalidParameterError(f"anchors must have shape (n>=3, 3), got {a.shape}")
+        if a.shape != (4, 3):
+            raise InvalidParameterError(
+                f"anchors must have shape (4, 3) — four cables, three DOF — got {a.shape}"
+            )
         if not np.all(np.isfinite(a)):
             raise InvalidParameterError("anchors must be finite")
         if not np.allclose(a[:, 2], 0.0):

@@ -159,3 +159,41 @@ def _hang_tension_range(sol: TensionSolution) -> str:
 
 def _fmt(p: NDArray[np.float64]) -> str:
     return "(" + ", ".join(f"{x:g}" if math.isfinite(x) else str(x) for x in p) + ")"
+
+
+def hold_tensions(
+    robot: RobotParams,
+    t: ArrayLike,
+    p: ArrayLike,
+    v: ArrayLike,
+    f_disturbance: ArrayLike = (0.0, 0.0, 0.0),
+) -> TensionSolution:
+    """Zero-order-hold tensions that reproduce a sampled motion, Eq. (2.1).
+
+    Tension sample k is held over [t_k, t_{k+1}), as a digital drive applies it. It is chosen
+    so that the held force changes the velocity exactly as the motion does,
+    ``W(p_mid) T_k = m (v_{k+1} − v_k)/Δt_k − m g − f_d``, with W taken at the interval's
+    Hermite midpoint (second-order accurate). A bang-bang switch inside an interval is so
+    averaged, which keeps the tensions inside their (convex) bounds. The last sample holds
+    the end point at rest.
+
+    Args:
+        robot: the robot.
+        t: sample times [s]. Shape (N,).
+        p: positions [m]. Shape (N, 3).
+        v: velocities [m/s]. Shape (N, 3).
+        f_disturbance: external force the motion accounts for [N]. Shape (3,).
+
+    Returns:
+        Tensions of shape (N, 4) with their feasibility; ``force_error`` is nonzero only where
+        an interval's mean force lies outside what the bounded cables can make.
+    """
+    t = np.asarray(t, dtype=float)
+    p = np.asarray(p, dtype=float)
+    v = np.asarray(v, dtype=float)
+    dt = np.diff(t)[:, None]
+    p_mid = 0.5 * (p[:-1] + p[1:]) + (v[:-1] - v[1:]) * dt / 8.0
+    mean_acc = np.diff(v, axis=0) / dt
+    f = required_cable_force(robot, np.concatenate([mean_acc, np.zeros((1, 3))]), f_disturbance)
+    W = wrench_matrix(robot, np.concatenate([p_mid, p[-1:]]))
+    return distribute_tensions(W, f, robot.tension_min, robot.tension_max)

@@ -34,8 +34,8 @@ class Trajectory:
     """A timed motion of the end effector and the cable tensions that realize it.
 
     Samples need not be uniform in time. Resampling interpolates positions with cubic
-    Hermite splines on (p, v), velocities with cubic Hermite splines on (v, a), and
-    accelerations and tensions linearly.
+    Hermite splines on (p, v), velocities with cubic Hermite splines on (v, a), accelerations
+    linearly, and holds tensions (zero-order hold).
     """
 
     t: FloatArray
@@ -47,7 +47,9 @@ class Trajectory:
     a: FloatArray
     """Accelerations [m/s²]. Shape (N, 3)."""
     tensions: FloatArray
-    """Cable tensions, in cable order, positive pulling [N]. Shape (N, 4)."""
+    """Cable tensions, in cable order, positive pulling [N]. Shape (N, 4). Sample k is held
+    over [t_k, t_{k+1}) (zero-order hold, as a digital drive applies it); the last sample
+    holds the end point."""
     name: str = ""
     """Which path this is (``"linear"``, ``"brachistochrone"``, ``"optimal"``)."""
 
@@ -80,7 +82,8 @@ class Trajectory:
         p = CubicHermiteSpline(self.t, self.p, self.v, axis=0)(tq)
         v = CubicHermiteSpline(self.t, self.v, self.a, axis=0)(tq)
         a = _interp_columns(tq, self.t, self.a)
-        tensions = _interp_columns(tq, self.t, self.tensions)
+        k = np.clip(np.searchsorted(self.t, tq, side="right") - 1, 0, len(self.t) - 1)
+        tensions = self.tensions[k]
         return Trajectory(t=tq, p=p, v=v, a=a, tensions=tensions, name=self.name)
 
     def resample(self, dt: float = 1e-3) -> Trajectory:

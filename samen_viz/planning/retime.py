@@ -32,8 +32,8 @@ from numpy.typing import ArrayLike, NDArray
 from samen_viz.config import RobotParams
 from samen_viz.errors import InvalidParameterError
 from samen_viz.planning.paths import GeometricPath
-from samen_viz.robot import required_cable_force, wrench_matrix
-from samen_viz.tension import distribute_tensions, null_vector, pseudo_inverse
+from samen_viz.robot import hold_tensions, required_cable_force, wrench_matrix
+from samen_viz.tension import null_vector, pseudo_inverse
 from samen_viz.trajectory import Trajectory, uniform_times
 
 FloatArray = NDArray[np.float64]
@@ -63,8 +63,9 @@ class RetimeResult:
     t_grid: FloatArray | None
     """Time at each grid point [s]. Shape (N+1,)."""
     max_force_error: float = 0.0
-    """Largest miss of the realizing tensions against the sampled motion's required force,
-    between grid points where the discretized bounds do not reach [N]; 0 when exact."""
+    """Largest miss of the held tensions against the force the sampled motion needs [N]:
+    nonzero only where a sample interval's mean force falls outside what the bounded cables
+    can make (the bounds are imposed at the s-grid points, not between them)."""
 
 
 def _stage_constraints(
@@ -244,7 +245,6 @@ def _sample(
     ps = path.evaluate(s)
     v = ps.dp * sd[:, None]
     a = ps.dp * acc[k][:, None] + ps.ddp * (sd**2)[:, None]
-    f = required_cable_force(robot, a, f_d)
-    sol = distribute_tensions(wrench_matrix(robot, ps.p), f, robot.tension_min, robot.tension_max)
+    sol = hold_tensions(robot, t, ps.p, v, f_d)
     traj = Trajectory(t=t, p=ps.p, v=v, a=a, tensions=sol.tensions, name=name)
     return traj, float(np.max(sol.force_error))

@@ -1,0 +1,70 @@
+"""The paper preset's numbers and the parameter checks."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+
+from samen_viz.config import PRESETS, RobotParams, preset
+from samen_viz.errors import InvalidParameterError
+
+
+def test_paper_preset_numbers_are_exact() -> None:
+    """The paper preset carries exactly the numbers of the project's definition."""
+    sc = preset("paper")
+    rb = sc.robot
+    assert rb.anchors == ((0, 0, 0), (10, 0, 0), (10, 12, 0), (0, 12, 0))
+    assert rb.mass == 2.0
+    assert rb.drum_radius == 0.05
+    assert (rb.torque_min, rb.torque_max) == (0.05, 100.0)
+    assert (rb.tension_min, rb.tension_max) == (1.0, 2000.0)
+    assert rb.v_max == 5.0
+    assert rb.floor_z == -3.0
+    assert sc.start == (5.0, 6.0, -0.05)
+    assert sc.goal == (5.2, 5.8, -0.55)
+    assert sc.eps == 0.05
+    assert sc.preset == "paper"
+
+
+def test_paper_is_the_default() -> None:
+    """A default-constructed scenario is the paper preset."""
+    assert preset() == PRESETS["paper"] == dataclasses.replace(PRESETS["paper"])
+
+
+def test_box_spans_the_frame() -> None:
+    """The workspace box is [0, 10] × [0, 12] × [−3, 0]."""
+    rb = RobotParams()
+    assert rb.box_min.tolist() == [0.0, 0.0, -3.0]
+    assert rb.box_max.tolist() == [10.0, 12.0, 0.0]
+
+
+def test_replace_returns_a_new_scenario() -> None:
+    """replace() leaves the preset untouched."""
+    sc = preset("paper")
+    moved = sc.replace(goal=(5.0, 5.0, -1.0))
+    assert moved.goal == (5.0, 5.0, -1.0)
+    assert preset("paper").goal == (5.2, 5.8, -0.55)
+
+
+def test_unknown_preset_is_a_typed_error() -> None:
+    """An unknown preset name raises and lists the known ones."""
+    with pytest.raises(InvalidParameterError, match="unknown preset 'nope'.*paper"):
+        preset("nope")
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "match"),
+    [
+        ("mass", 0.0, "mass must be > 0"),
+        ("mass", float("nan"), "mass must be a finite"),
+        ("torque_max", 0.01, "torque_max .* must exceed torque_min"),
+        ("floor_z", 1.0, "floor_z must be < 0"),
+        ("anchors", ((0, 0, 1), (1, 0, 0), (1, 1, 0), (0, 1, 0)), "plane z = 0"),
+        ("anchors", ((0, 0, 0), (1, 0, 0), (1, 1, 0)), "four cables"),
+    ],
+)
+def test_bad_robot_parameters_are_typed_errors(field: str, value: object, match: str) -> None:
+    """Robot parameters out of range raise InvalidParameterError naming the value."""
+    with pytest.raises(InvalidParameterError, match=match):
+        RobotParams(**{field: value})
