@@ -49,7 +49,7 @@ def test_replace_returns_a_new_scenario() -> None:
 
 def test_unknown_preset_is_a_typed_error() -> None:
     """An unknown preset name raises and lists the known ones."""
-    with pytest.raises(InvalidParameterError, match="unknown preset 'nope'.*paper"):
+    with pytest.raises(InvalidParameterError, match=r"unknown preset 'nope'.*paper"):
         preset("nope")
 
 

@@ -16,9 +16,9 @@ from samen_viz.tension import distribute_tensions, nearest_tensions, null_vector
 ROBOT = RobotParams()
 T_MIN, T_MAX = ROBOT.tension_min, ROBOT.tension_max
 
-workspace_points = st.tuples(
-    st.floats(0.2, 9.8), st.floats(0.2, 11.8), st.floats(-3.0, -0.02)
-).map(np.array)
+workspace_points = st.tuples(st.floats(0.2, 9.8), st.floats(0.2, 11.8), st.floats(-3.0, -0.02)).map(
+    np.array
+)
 forces = st.tuples(*[st.floats(-3000.0, 3000.0)] * 3).map(np.array)
 
 
@@ -58,8 +58,9 @@ def test_hanging_is_in_equilibrium(p: np.ndarray) -> None:
     ref = lsq_linear(W, f, bounds=(T_MIN, T_MAX), method="bvls", tol=1e-14)
     ref_residual = np.linalg.norm(W @ ref.x - f)
     if sol.feasible:
-        np.testing.assert_allclose(W @ sol.tensions + ROBOT.mass * ROBOT.gravity_world, 0.0,
-                                   atol=1e-9)
+        np.testing.assert_allclose(
+            W @ sol.tensions + ROBOT.mass * ROBOT.gravity_world, 0.0, atol=1e-9
+        )
         assert ref_residual < 1e-6
     else:
         assert ref_residual > 1e-9

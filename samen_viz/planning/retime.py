@@ -13,13 +13,17 @@ twelve linear inequalities in (a, b). The velocity bound |p'_i| √b ≤ v_max i
 So at every grid point the admissible (a, b) form a convex polygon, and the time
 ∫ ds/√b is convex in b (Verscheure et al. 2009).
 
-The discretized problem — a piecewise constant in s on a uniform grid, b_{k+1} = b_k + 2 Δs a_k,
-the constraints imposed at the grid points, b_0 = b_N = 0 — is solved to its global optimum by
+The discretized problem — a piecewise constant in s on a grid (cosine-spaced, finer at the
+ends), b_{k+1} = b_k + 2 Δs_k a_k, the constraints of interval k imposed at both of its ends,
+b_0 = b_N = 0 — is solved to its global optimum by
 reachability analysis (TOPP-RA, Pham & Pham 2018): a backward pass computes, at each grid
 point, the interval of b from which the goal can still be reached at rest (an exact 2-D linear
 program per point, solved by vertex enumeration); a forward pass then takes the greatest
-admissible acceleration that stays in those intervals. The result is cross-checked in the tests
-against a CasADi/IPOPT solve of the same convex program and against a 1-D bang-bang solution.
+admissible acceleration that stays in those intervals. The tests cross-check it against a
+CasADi/IPOPT solve of the same convex program and against a 1-D bang-bang solution.
+
+Accuracy: the time converges at first order in the grid, from above; at the default 400
+intervals the paper preset's times are within 0.05 % of the fine-grid limit.
 """
 
 from __future__ import annotations
@@ -39,7 +43,7 @@ from samen_viz.trajectory import Trajectory, uniform_times
 FloatArray = NDArray[np.float64]
 
 DEFAULT_GRID = 400
-"""Default number of intervals of the s grid."""
+"""Default number of intervals of the s grid (cosine-spaced)."""
 
 
 @dataclass(frozen=True)
@@ -65,7 +69,12 @@ class RetimeResult:
     max_force_error: float = 0.0
     """Largest miss of the held tensions against the force the sampled motion needs [N]:
     nonzero only where a sample interval's mean force falls outside what the bounded cables
-    can make (the bounds are imposed at the s-grid points, not between them)."""
+    can make (rounding level in practice)."""
+
+
+def path_grid(length: float, n_grid: int) -> FloatArray:
+    """The s grid: cosine-spaced, finer where the motion starts and stops [m]. Shape (N+1,)."""
+    return length * 0.5 * (1.0 - np.cos(np.pi * np.linspace(0.0, 1.0, n_grid + 1)))
 
 
 def _stage_constraints(
@@ -104,25 +113,33 @@ def _stage_constraints(
 
 
 def _b_range(G: FloatArray, h: FloatArray) -> tuple[float, float]:
-    """Least and greatest b over the polygon {x = (a, b) : G x ≤ h} (bounded), or (inf, −inf)."""
-    scale = np.hypot(G[:, 0], G[:, 1])
-    keep = scale > 0.0
-    if not np.all(h[~keep] >= -1e-9 * (1.0 + np.abs(h[~keep]))):
+    """Least and greatest b over the polygon {(a, b) : G [a, b] ≤ h}, or (inf, −inf) if empty.
+
+    Exact Fourier–Motzkin elimination of a: every row with g_a > 0 bounds a from above by
+    α_i − β_i b, every row with g_a < 0 from below by α_j − β_j b, and a exists iff each lower
+    bound is below each upper bound, (β_i − β_j) b ≤ α_i − α_j — linear in b.
+    """
+    ga, gb = G[:, 0], G[:, 1]
+    flat = np.abs(ga) <= 1e-12 * np.abs(gb)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        alpha, beta = h / ga, gb / ga
+        direct = h[flat] / gb[flat]
+    lo = np.max(direct[gb[flat] < 0.0], initial=-np.inf)
+    hi = np.min(direct[gb[flat] > 0.0], initial=np.inf)
+    up, dn = (ga > 0.0) & ~flat, (ga < 0.0) & ~flat
+    coef = beta[up][:, None] - beta[dn][None, :]
+    rhs = alpha[up][:, None] - alpha[dn][None, :]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        bound = rhs / coef
+    hi = min(hi, np.min(bound[coef > 0.0], initial=np.inf))
+    lo = max(lo, np.max(bound[coef < 0.0], initial=-np.inf))
+    level = coef == 0.0  # parallel bounds on a: they must not cross
+    scale = np.abs(alpha[up])[:, None] + np.abs(alpha[dn])[None, :]
+    if np.any(rhs[level] < -1e-12 * (1.0 + scale[level])):
         return np.inf, -np.inf
-    G, h = G[keep] / scale[keep, None], h[keep] / scale[keep]
-    i, j = np.triu_indices(len(h), k=1)
-    det = G[i, 0] * G[j, 1] - G[i, 1] * G[j, 0]
-    ok = np.abs(det) > 1e-12
-    i, j, det = i[ok], j[ok], det[ok]
-    va = (h[i] * G[j, 1] - G[i, 1] * h[j]) / det
-    vb = (G[i, 0] * h[j] - h[i] * G[j, 0]) / det
-    slack = G[:, 0, None] * va + G[:, 1, None] * vb - h[:, None]
-    tol = 1e-9 * (1.0 + np.abs(va) + np.abs(vb) + np.abs(h)[:, None])
-    feasible = np.all(slack <= tol, axis=0)
-    if not np.any(feasible):
+    if lo > hi + 1e-12 * (1.0 + abs(hi)):
         return np.inf, -np.inf
-    vb = vb[feasible]
-    return float(vb.min()), float(vb.max())
+    return float(lo), float(max(hi, lo))
 
 
 def retime(
@@ -152,16 +169,22 @@ def retime(
     if not length > 0.0:
         raise InvalidParameterError(f"path length must be > 0 m, got {length!r}")
     f_d = np.asarray(f_disturbance, dtype=float)
-    s = np.linspace(0.0, length, n_grid + 1)
-    ds = length / n_grid
+    s = path_grid(length, n_grid)
+    ds = np.diff(s)
     t_min, t_max = robot.tension_min, robot.tension_max
-    G, h, b_max, points = _stage_constraints(robot, path, s, f_d, t_min, t_max)
+    G_pt, h_pt, b_max, points = _stage_constraints(robot, path, s, f_d, t_min, t_max)
+    # Interval k keeps s̈ = a_k: impose the bounds at both of its ends, at (a_k, b_k) and at
+    # (a_k, b_k + 2 Δs_k a_k) — TOPP-RA's first-order interpolation scheme, which leaves the
+    # sampled tensions inside their bounds between grid points too.
+    G_end = G_pt[1:].copy()
+    G_end[..., 0] += 2.0 * ds[:, None] * G_end[..., 1]
+    G = np.concatenate([G_pt[:-1], G_end], axis=1)  # (N, 24, 2) for intervals 0 … N−1
+    h = np.concatenate([h_pt[:-1], h_pt[1:]], axis=1)
 
     def unavailable(reason: str) -> RetimeResult:
         return RetimeResult(False, reason, None, None, s, None, None, None)
 
-    hold_tol = 1e-9 * (1.0 + np.abs(h))
-    cannot_hold = np.any(h < -hold_tol, axis=-1)
+    cannot_hold = np.any(h_pt < -1e-9 * (1.0 + np.abs(h_pt)), axis=-1)
     if np.any(cannot_hold):
         k = int(np.argmax(cannot_hold))
         x, y, z = points[k]
@@ -172,12 +195,12 @@ def retime(
 
     # Rows shared by every stage: 0 ≤ b ≤ b_max (appended per stage below).
     box_G = np.array([[0.0, 1.0], [0.0, -1.0]])
-    strip_G = np.array([[2.0 * ds, 1.0], [-2.0 * ds, -1.0]])
 
     # Backward pass: controllable intervals K_k = [lo_k, hi_k] of b.
     lo = np.zeros(n_grid + 1)
     hi = np.zeros(n_grid + 1)
     for k in range(n_grid - 1, -1, -1):
+        strip_G = np.array([[2.0 * ds[k], 1.0], [-2.0 * ds[k], -1.0]])
         Gk = np.concatenate([G[k], box_G, strip_G])
         hk = np.concatenate([h[k], [b_max[k], 0.0], [hi[k + 1], -lo[k + 1]]])
         lo[k], hi[k] = _b_range(Gk, hk)
@@ -198,14 +221,13 @@ def retime(
         rhs = h[k] - gb * b[k]
         with np.errstate(divide="ignore", invalid="ignore"):
             bound = rhs / ga
-        upper = min(np.min(bound[ga > 0.0], initial=np.inf), (hi[k + 1] - b[k]) / (2.0 * ds))
-        lower = max(np.max(bound[ga < 0.0], initial=-np.inf), (lo[k + 1] - b[k]) / (2.0 * ds))
+        upper = min(np.min(bound[ga > 0.0], initial=np.inf), (hi[k + 1] - b[k]) / (2.0 * ds[k]))
+        lower = max(np.max(bound[ga < 0.0], initial=-np.inf), (lo[k + 1] - b[k]) / (2.0 * ds[k]))
         a_k = upper if upper >= lower else lower  # lower > upper only by rounding
-        acc[k] = a_k
-        b[k + 1] = min(max(b[k] + 2.0 * ds * a_k, lo[k + 1]), hi[k + 1])
-        acc[k] = (b[k + 1] - b[k]) / (2.0 * ds)
+        b[k + 1] = min(max(b[k] + 2.0 * ds[k] * a_k, lo[k + 1]), hi[k + 1])
+        acc[k] = (b[k + 1] - b[k]) / (2.0 * ds[k])
     b[-1] = 0.0
-    acc[-1] = -b[-2] / (2.0 * ds)
+    acc[-1] = -b[-2] / (2.0 * ds[-1])
 
     sqrt_b = np.sqrt(b)
     dt_k = 2.0 * ds / (sqrt_b[:-1] + sqrt_b[1:])

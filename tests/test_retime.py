@@ -1,0 +1,198 @@
+"""Robot-feasible timing (TOPP): optimality against two independent solutions, bounds, and
+re-simulation of the timed paths with their own tensions."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
+
+from samen_viz.config import GRAVITY, RobotParams
+from samen_viz.errors import InvalidParameterError
+from samen_viz.planning import LinePath, retime, solve_cycloid
+from samen_viz.planning.paths import PathSamples
+from samen_viz.planning.retime import path_grid
+from samen_viz.robot import acceleration, wrench_matrix
+from samen_viz.trajectory import Trajectory
+
+ROBOT = RobotParams()
+START, GOAL = (5.0, 6.0, -0.05), (5.2, 5.8, -0.55)
+CYCLOID = solve_cycloid(START, GOAL, ROBOT).path
+LINE = LinePath(START, GOAL)
+
+
+def _topp_with_ipopt(robot: RobotParams, path, n: int) -> float:
+    """The same discretized problem, posed with the tensions as variables, solved by IPOPT.
+
+    min Σ 2Δs_k/(√b_k + √b_{k+1})  s.t. on each interval k, at both ends j ∈ {k, k+1},
+    m (p'_j a_k + p''_j b_j) − m g = W_j T_jk with T_min ≤ T_jk ≤ T_max;
+    b_{k+1} = b_k + 2 Δs_k a_k,  0 ≤ b ≤ b_max,  b_0 = b_N = 0.
+    """
+    s = path_grid(path.length, n)
+    ds = np.diff(s)
+    ps = path.evaluate(s)
+    W = wrench_matrix(robot, ps.p)
+    opti = ca.Opti()
+    b_inner = opti.variable(n - 1)
+    b = ca.vertcat(0, b_inner, 0)
+    a = opti.variable(n)
+    T = opti.variable(4, n)  # at the start of each interval
+    T_end = opti.variable(4, n)  # at its end
+    opti.subject_to(b[1:] - b[:-1] == 2 * ds * a)
+    b_max = robot.v_max**2 / np.max(ps.dp**2, axis=1)
+    opti.subject_to(opti.bounded(0, b_inner, b_max[1:-1]))
+    for tensions in (T, T_end):
+        opti.subject_to(opti.bounded(robot.tension_min, ca.vec(tensions), robot.tension_max))
+    for k in range(n):
+        for j, tensions in ((k, T), (k + 1, T_end)):
+            force = robot.mass * (ps.dp[j] * a[k] + ps.ddp[j] * b[j] - robot.gravity_world)
+            opti.subject_to(force == ca.mtimes(W[j], tensions[:, k]))
+    opti.minimize(ca.sum1(2 * ds / (ca.sqrt(b[:-1]) + ca.sqrt(b[1:]))))
+    opti.set_initial(b_inner, 0.1 * np.sin(np.pi * s[1:-1] / path.length) ** 2 + 1e-3)
+    opti.set_initial(T, 100.0)
+    opti.solver("ipopt", {"print_time": False}, {"print_level": 0, "sb": "yes", "tol": 1e-10})
+    return float(opti.solve().value(opti.f))
+
+
+@pytest.mark.parametrize("path", [CYCLOID, LINE], ids=["cycloid", "line"])
+def test_reachability_optimum_matches_ipopt(path) -> None:
+    """TOPP-RA's greedy answer is the global optimum of the convex program IPOPT solves."""
+    res = retime(ROBOT, path, n_grid=100)
+    assert res.available
+    assert res.time == pytest.approx(_topp_with_ipopt(ROBOT, path, 100), rel=1e-6)
+
+
+def _vertical_drop_reference(z0: float, z1: float, robot: RobotParams) -> float:
+    """Bang-bang time of the drop below the frame's centre, from the phase plane.
+
+    Below (5, 6) all four cables share u_z = −z/√(61 + z²); with equal tensions the sideways
+    pulls cancel, so the fastest motion falls with every cable at T_min and brakes with every
+    cable at T_max. ∫u_z dz = −√(61 + z²) gives both energy curves in closed form.
+    """
+    m, g, c = robot.mass, GRAVITY, 61.0
+    k_lo, k_hi = 4 * robot.tension_min / m, 4 * robot.tension_max / m
+
+    def fall(z: float) -> float:  # v²/2 after falling from z0 to z with T_min
+        return g * (z0 - z) - k_lo * (math.sqrt(c + z * z) - math.sqrt(c + z0 * z0))
+
+    def brake(z: float) -> float:  # v²/2 needed at z to stop at z1 with T_max
+        return k_hi * (math.sqrt(c + z1 * z1) - math.sqrt(c + z * z)) - g * (z - z1)
+
+    z_switch = brentq(lambda z: fall(z) - brake(z), z1, z0, xtol=1e-15)
+
+    def phase_time(z_from: float, k: float, downward: bool) -> float:
+        def rhs(_t: float, x: np.ndarray) -> list[float]:
+            return [x[1], k * (-x[0]) / math.sqrt(c + x[0] ** 2) - g]
+
+        event = lambda _t, x: x[0] - z_switch  # noqa: E731
+        event.terminal = True
+        sol = solve_ivp(rhs, (0, 10), [z_from, 0.0], events=event, rtol=1e-12, atol=1e-14)
+        return float(sol.t_events[0][0])
+
+    # time reversal maps the braking phase to a rise from the goal at rest
+    return phase_time(z0, k_lo, True) + phase_time(z1, k_hi, False)
+
+
+def test_vertical_drop_matches_bang_bang_and_respects_free_fall() -> None:
+    """Timing a vertical drop reproduces the 1-D bang-bang optimum and never beats free fall."""
+    z0, z1 = -0.05, -1.05
+    res = retime(ROBOT, LinePath((5.0, 6.0, z0), (5.0, 6.0, z1)), n_grid=800)
+    ref = _vertical_drop_reference(z0, z1, ROBOT)
+    assert res.time == pytest.approx(ref, rel=2e-4)
+    assert res.time > math.sqrt(2 * (z0 - z1) / GRAVITY)  # it must also stop
+    assert np.all(res.trajectory.a[:, 2] >= -GRAVITY)  # cables only pull up
+
+
+def _resimulate(robot: RobotParams, traj: Trajectory) -> tuple[np.ndarray, np.ndarray]:
+    """Integrate (2.1) with the trajectory's tensions held over each sample interval."""
+    x = np.concatenate([traj.p[0], traj.v[0]])
+    p_out, v_out = [x[:3]], [x[3:]]
+    for k in range(len(traj.t) - 1):
+        T = traj.tensions[k]
+        sol = solve_ivp(
+            lambda _t, y, T=T: np.concatenate([y[3:], acceleration(robot, y[:3], T)]),
+            (traj.t[k], traj.t[k + 1]),
+            x,
+            rtol=1e-11,
+            atol=1e-13,
+        )
+        x = sol.y[:, -1]
+        p_out.append(x[:3])
+        v_out.append(x[3:])
+    return np.array(p_out), np.array(v_out)
+
+
+@pytest.mark.parametrize("path", [CYCLOID, LINE], ids=["cycloid", "line"])
+def test_resimulated_with_own_tensions_reaches_goal_at_rest(path) -> None:
+    """Open-loop integration with the plan's own tensions follows it and stops at the goal."""
+    traj = retime(ROBOT, path).trajectory
+    p, v = _resimulate(ROBOT, traj)
+    assert np.max(np.linalg.norm(p - traj.p, axis=1)) < 1e-4
+    assert np.linalg.norm(p[-1] - np.array(GOAL)) < 1e-4
+    assert np.linalg.norm(v[-1]) < 1e-3
+    assert np.all(traj.tensions >= ROBOT.tension_min)
+    assert np.all(traj.tensions <= ROBOT.tension_max)
+    assert np.all(np.abs(traj.v) <= ROBOT.v_max * (1 + 1e-9))
+
+
+def test_trajectory_is_on_a_1ms_grid_ending_at_rest_at_the_goal() -> None:
+    """Samples every millisecond, the last one at t_f, at the goal with zero velocity."""
+    res = retime(ROBOT, CYCLOID)
+    t = res.trajectory.t
+    assert t[0] == 0.0 and t[-1] == res.time
+    np.testing.assert_allclose(np.diff(t[:-1]), 1e-3, rtol=1e-9)
+    assert 0 < t[-1] - t[-2] <= 1e-3 + 1e-12
+    np.testing.assert_allclose(res.trajectory.p[-1], GOAL, atol=1e-12)
+    np.testing.assert_allclose(res.trajectory.v[[0, -1]], 0.0, atol=1e-12)
+
+
+def test_velocity_bound_binds_on_a_long_move() -> None:
+    """An 8 m sideways move reaches the 5 m/s axis bound and never exceeds it."""
+    res = retime(ROBOT, LinePath((1.0, 6.0, -1.5), (9.0, 6.0, -1.5)))
+    vmax = np.abs(res.trajectory.v).max()
+    assert vmax <= ROBOT.v_max * (1 + 1e-9)
+    assert vmax == pytest.approx(ROBOT.v_max, rel=1e-6)
+
+
+@pytest.mark.parametrize("path", [CYCLOID, LINE], ids=["cycloid", "line"])
+def test_grid_refinement_converges_from_above_at_first_order(path) -> None:
+    """Times fall as the grid is refined, halving their gap each time (first order), and the
+    default grid is within 0.05 % of the Richardson-extrapolated limit."""
+    t = [retime(ROBOT, path, n_grid=n).time for n in (200, 400, 800)]
+    assert t[0] > t[1] > t[2]
+    ratio = (t[0] - t[1]) / (t[1] - t[2])
+    assert 1.6 < ratio < 2.4
+    limit = 2 * t[2] - t[1]
+    assert (t[1] - limit) / limit < 5e-4
+
+
+@dataclass(frozen=True)
+class _ArcPath:
+    """A straight path with a custom evaluate(), to reach an unholdable point."""
+
+    inner: LinePath
+
+    @property
+    def length(self) -> float:
+        return self.inner.length
+
+    def evaluate(self, s) -> PathSamples:
+        return self.inner.evaluate(s)
+
+
+def test_path_through_unholdable_point_is_unavailable() -> None:
+    """A path rising to 5 mm below the anchors cannot be timed; the reason names the point."""
+    res = retime(ROBOT, _ArcPath(LinePath((5.0, 6.0, -0.3), (5.0, 6.0, -0.005))))
+    assert not res.available and res.trajectory is None
+    assert "cannot hang within its tensions [1, 2000] N" in res.reason
+
+
+def test_bad_grid_is_a_typed_error() -> None:
+    """Fewer than 10 intervals is rejected."""
+    with pytest.raises(InvalidParameterError, match="n_grid must be ≥ 10, got 5"):
+        retime(ROBOT, LINE, n_grid=5)
