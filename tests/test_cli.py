@@ -1,0 +1,109 @@
+"""The command line: Table 1, the JSON schema, and bad input (exit 2, no traceback)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from samen_viz.cli import main
+
+
+def _plan_json(capsys: pytest.CaptureFixture[str], *flags: str) -> dict:
+    assert main(["plan", "--json", *flags]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_plan_json_has_the_documented_schema(capsys: pytest.CaptureFixture[str]) -> None:
+    """Every documented key is there with the paper preset's values."""
+    out = _plan_json(capsys)
+    sc = out["scenario"]
+    assert sc == {
+        "preset": "paper",
+        "start_m": [5.0, 6.0, -0.05],
+        "goal_m": [5.2, 5.8, -0.55],
+        "eps": 0.05,
+        "mass_kg": 2.0,
+        "tension_bounds_N": [1.0, 2000.0],
+        "v_max_mps": 5.0,
+    }
+    b = out["paths"]["brachistochrone"]
+    for key in ("available", "reason", "bead_time_s", "robot_time_s", "r_m", "theta_end_rad"):
+        assert key in b
+    line = out["paths"]["linear"]
+    assert line["available"] is True and line["bead_time_s"] > 0
+    for path in (b, line):
+        t = np.array(path["t_s"])
+        p, v, T = (np.array(path[k]) for k in ("p_m", "v_mps", "tensions_N"))
+        assert p.shape == v.shape == (len(t), 3) and T.shape == (len(t), 4)
+        assert t[0] == 0.0 and t[-1] == path["robot_time_s"]
+        np.testing.assert_allclose(np.diff(t[:-1]), 1e-3, rtol=1e-9)
+        np.testing.assert_allclose(p[0], sc["start_m"], atol=1e-12)
+        np.testing.assert_allclose(p[-1], sc["goal_m"], atol=1e-12)
+        assert T.min() >= 1.0 and T.max() <= 2000.0
+
+
+def test_plan_flags_override_the_preset(capsys: pytest.CaptureFixture[str]) -> None:
+    """--start/--goal/--eps/--nodes replace the preset's values."""
+    out = _plan_json(capsys, "--goal", "6", "6", "-0.3", "--eps", "0.2", "--nodes", "30")
+    assert out["scenario"]["goal_m"] == [6.0, 6.0, -0.3] and out["scenario"]["eps"] == 0.2
+    assert out["paths"]["brachistochrone"]["theta_end_rad"] > np.pi
+
+
+def test_unavailable_brachistochrone_is_reported_in_json(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    """A goal above the start: available false, the reason, nulls and empty arrays."""
+    b = _plan_json(capsys, "--goal", "5", "6.5", "-0.03")["paths"]["brachistochrone"]
+    assert b["available"] is False and "above the start" in b["reason"]
+    assert b["bead_time_s"] is None and b["robot_time_s"] is None and b["t_s"] == []
+
+
+def test_plan_prints_table_1(capsys: pytest.CaptureFixture[str]) -> None:
+    """The readable output is Table 1 with both paths and their times."""
+    assert main(["plan"]) == 0
+    text = capsys.readouterr().out
+    assert "Table 1" in text and "brachistochrone" in text and "straight line" in text
+    out = _plan_json(capsys)
+    assert f"{out['paths']['linear']['robot_time_s']:.4f}" in text
+
+
+@pytest.mark.parametrize(
+    ("flags", "message"),
+    [
+        (["--goal", "5", "6", "0.1"], "goal z = 0.1 m is at or above the anchor plane"),
+        (["--goal", "5", "6", "-4"], "goal z = -4 m is below the floor at z = -3 m"),
+        (["--start", "12", "6", "-1"], "start x = 12 m is outside the frame"),
+        (["--goal", "5", "6", "nan"], "goal must be finite"),
+        (["--goal", "5", "6", "-0.05"], "start and goal must differ"),
+        (["--eps", "-1"], "eps must be ≥ 0"),
+        (["--nodes", "3"], "nodes must be ≥ 10"),
+        (["--preset", "moon"], "unknown preset 'moon'"),
+        (["--goal", "5", "6"], "argument --goal: expected 3 arguments"),
+        (["--nodes", "ten"], "argument --nodes: invalid int value"),
+    ],
+)
+def test_bad_input_exits_2_with_error(
+    capsys: pytest.CaptureFixture[str], flags: list[str], message: str
+) -> None:
+    """Bad input: `error: …` on stderr naming the value and limit, exit status 2."""
+    assert main(["plan", *flags]) == 2
+    err = capsys.readouterr().err
+    assert "error: " in err and message in err
+    assert "Traceback" not in err
+
+
+def test_console_entry_point_has_no_traceback() -> None:
+    """`python -m samen_viz` behaves as samen-viz: exit 2, one error line, no traceback."""
+    proc = subprocess.run(
+        [sys.executable, "-m", "samen_viz", "plan", "--goal", "5", "6", "1"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 2
+    assert proc.stderr.startswith("error: goal z = 1 m is at or above the anchor plane")
+    assert "Traceback" not in proc.stderr and proc.stdout == ""

@@ -1,0 +1,16 @@
+"""Layering: the core imports without the app's dependencies."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+
+def test_core_import_leaves_viser_and_plotting_out() -> None:
+    """`import samen_viz` (and its planners and CLI) never imports viser or matplotlib."""
+    code = (
+        "import sys, samen_viz, samen_viz.planning, samen_viz.study, samen_viz.cli; "
+        "print(sorted(m for m in ('viser', 'matplotlib', 'plotly') if m in sys.modules))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
