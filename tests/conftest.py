@@ -3,8 +3,14 @@
 from __future__ import annotations
 
 import pytest
+from hypothesis import settings
 
 from samen_viz.config import RobotParams, Scenario, preset
+
+# Property-based tests draw the same examples on every run: a failure is reproducible, and CI
+# does not turn red on a draw the developer never saw.
+settings.register_profile("samen", derandomize=True, print_blob=True)
+settings.load_profile("samen")
 
 
 @pytest.fixture

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+import casadi as ca
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from scipy.optimize import lsq_linear, minimize
+from scipy.optimize import lsq_linear
 
 from samen_viz.config import RobotParams
 from samen_viz.errors import InvalidParameterError
@@ -66,25 +67,33 @@ def test_hanging_is_in_equilibrium(p: np.ndarray) -> None:
         assert ref_residual > 1e-9
 
 
-@settings(max_examples=60, deadline=None)
+_QP = ca.conic(
+    "least_norm",
+    "qrqp",
+    {"h": ca.Sparsity.dense(4, 4), "a": ca.Sparsity.dense(3, 4)},
+    {"print_iter": False, "print_header": False, "print_info": False},
+)
+
+
+@settings(max_examples=100, deadline=None)
 @given(workspace_points, forces)
 def test_least_norm_matches_a_qp_solver(p: np.ndarray, f: np.ndarray) -> None:
-    """The closed-form answer has the least 2-norm: SLSQP on min ‖T‖² agrees."""
+    """The closed-form answer is the QP min ‖T‖² s.t. W T = f, bounds (CasADi's qrqp)."""
     W = wrench_matrix(ROBOT, p)
     sol = distribute_tensions(W, f, T_MIN, T_MAX)
     if not sol.feasible:
         return
-    res = minimize(
-        lambda T: T @ T,
-        x0=sol.tensions + 5.0,
-        jac=lambda T: 2 * T,
-        bounds=[(T_MIN, T_MAX)] * 4,
-        constraints=[{"type": "eq", "fun": lambda T: W @ T - f, "jac": lambda T: W}],
-        method="SLSQP",
-        options={"ftol": 1e-14, "maxiter": 500},
+    ref = _QP(
+        h=2 * np.eye(4),
+        g=np.zeros(4),
+        a=W,
+        lba=f,
+        uba=f,
+        lbx=np.full(4, T_MIN),
+        ubx=np.full(4, T_MAX),
     )
-    assert res.success
-    assert sol.tensions @ sol.tensions <= res.fun * (1 + 1e-7) + 1e-7
+    assert _QP.stats()["success"]
+    np.testing.assert_allclose(sol.tensions, np.asarray(ref["x"]).ravel(), rtol=1e-7, atol=1e-7)
 
 
 def test_infeasible_requests_give_the_nearest_force() -> None:
