@@ -144,17 +144,13 @@ def validate_point(robot: RobotParams, p: Sequence[float] | ArrayLike, name: str
         )
     sol = static_tensions(robot, arr)
     if not bool(sol.feasible):
-        need = _hang_tension_range(sol)
+        miss = float(sol.force_error)
         raise WorkspaceError(
             f"{name} {_fmt(arr)} m is out of reach: the robot cannot hang there with tensions in "
-            f"[{robot.tension_min:g}, {robot.tension_max:g}] N ({need})"
+            f"[{robot.tension_min:g}, {robot.tension_max:g}] N (the nearest force it can make "
+            f"misses the weight by {miss:.3g} N)"
         )
     return arr
-
-
-def _hang_tension_range(sol: TensionSolution) -> str:
-    residual = float(np.linalg.norm(sol.force - sol.requested))
-    return f"the nearest force it can make misses the weight by {residual:.3g} N"
 
 
 def _fmt(p: NDArray[np.float64]) -> str:

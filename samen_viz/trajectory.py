@@ -71,13 +71,12 @@ class Trajectory:
         """Final time t_f [s]."""
         return float(self.t[-1] - self.t[0])
 
-    @property
     def motor_torques(self, drum_radius: float) -> FloatArray:
         """Motor torques τ_i = r_d T_i [N·m]. Shape (N, 4)."""
         return drum_radius * self.tensions
 
     def sample(self, times: ArrayLike) -> Trajectory:
-        """The trajectory at the given times (clamped to [t_0, t_f])."""
+        """The trajectory at strictly increasing ``times`` within [t_0, t_f] (clamped)."""
         tq = np.clip(np.asarray(times, dtype=float), self.t[0], self.t[-1])
         p = CubicHermiteSpline(self.t, self.p, self.v, axis=0)(tq)
         v = CubicHermiteSpline(self.t, self.v, self.a, axis=0)(tq)

@@ -70,3 +70,9 @@ def test_malformed_trajectories_are_rejected(change: dict, match: str) -> None:
     fields = {k: getattr(base, k) for k in ("t", "p", "v", "a", "tensions")} | change
     with pytest.raises(InvalidParameterError, match=match):
         Trajectory(**fields)
+
+
+def test_motor_torques_scale_tensions_by_the_drum_radius() -> None:
+    """τ_i = r_d T_i."""
+    traj = _cubic_motion(np.linspace(0.0, 1.0, 5))
+    np.testing.assert_allclose(traj.motor_torques(0.05), 0.05 * traj.tensions)
