@@ -11,7 +11,7 @@ from collections.abc import Sequence
 from typing import NoReturn
 
 from samen_viz.config import PRESETS, Scenario, preset
-from samen_viz.errors import SamenVizError
+from samen_viz.errors import InvalidParameterError, SamenVizError
 from samen_viz.study import Plan, plan_scenario
 
 EXIT_USAGE = 2
@@ -54,16 +54,27 @@ def _fmt_time(x: float | None) -> str:
     return "—" if x is None else f"{x:.4f}"
 
 
+def _fmt(x: float | None, digits: int = 4) -> str:
+    return "—" if x is None else f"{x:.{digits}f}"
+
+
 def format_table1(plan: Plan) -> str:
-    """Table 1 of the paper for this scenario: bead time and robot-feasible time per path."""
+    """Table 1 of the paper for this scenario, with robot times, costs and Theorem 2."""
     sc = plan.scenario
     start = ", ".join(f"{v:g}" for v in sc.start)
     goal = ", ".join(f"{v:g}" for v in sc.goal)
     lines = [
-        f"Table 1 — preset {sc.preset}: start ({start}) m → goal ({goal}) m, at rest at both",
+        f"Table 1 — preset {sc.preset}: start ({start}) m → goal ({goal}) m, at rest at both; "
+        f"ε = {sc.eps:g}",
         "",
-        f"{'path':<17}{'bead time [s]':>15}{'robot time [s]':>16}  note",
+        f"{'path':<17}{'bead time [s]':>15}{'robot time [s]':>16}{'J [s]':>11}  note",
     ]
+    if plan.optimal is not None:
+        opt = plan.optimal
+        lines.append(
+            f"{'optimal':<17}{'—':>15}{opt.time:>16.4f}{opt.cost:>11.4f}  "
+            f"won from: {opt.start_used}"
+        )
     labels = {"brachistochrone": "brachistochrone", "linear": "straight line"}
     for name, p in plan.paths.items():
         note = ""
@@ -77,16 +88,46 @@ def format_table1(plan: Plan) -> str:
         if not p.available:
             note = f"unavailable: {p.reason}"
         lines.append(
-            f"{labels.get(name, name):<17}{_fmt_time(p.bead_time):>15}"
-            f"{_fmt_time(p.robot_time):>16}  {note}".rstrip()
+            f"{labels.get(name, name):<17}{_fmt(p.bead_time):>15}"
+            f"{_fmt(p.robot_time):>16}{_fmt(p.cost):>11}  {note}".rstrip()
         )
     lines += [
         "",
         "bead time: a frictionless bead released at rest under gravity alone, arriving with",
         "speed (the paper's Table 1); robot time: the fastest rest-to-rest motion along the",
-        "same path within the tension and velocity bounds.",
+        "path within the tension and velocity bounds; J = t_f + ε² ∫ Σ τ² dt, Eq. (2.20).",
     ]
+    if plan.theorem2 is not None:
+        lines += ["", *format_theorem2(plan)]
     return "\n".join(lines)
+
+
+def format_theorem2(plan: Plan) -> list[str]:
+    """The Theorem 2 verdict and the cycloid fit, as readable lines."""
+    assert plan.theorem2 is not None
+    fit, cmp = plan.theorem2.fit, plan.theorem2.comparison
+    tol_mm = 1e3 * cmp.tolerance
+    if not cmp.available:
+        verdict = f"cannot hold — there is no brachistochrone here ({cmp.reason})"
+    elif cmp.is_brachistochrone:
+        verdict = (
+            f"holds — the optimal path stays within {1e3 * cmp.max_distance:.1f} mm of the "
+            f"brachistochrone (tolerance {tol_mm:.1f} mm, 1 % of the start–goal distance)"
+        )
+    else:
+        verdict = (
+            f"does not hold — the optimal path strays up to {1e3 * cmp.max_distance:.1f} mm "
+            f"from the brachistochrone (tolerance {tol_mm:.1f} mm, 1 % of the start–goal "
+            "distance)"
+        )
+    cyc_r = plan.cycloid.r
+    ref = f"the brachistochrone has r = {cyc_r:.4f} m; " if cyc_r is not None else ""
+    return [
+        f"Theorem 2 (the optimal path is a brachistochrone): {verdict}.",
+        f"Least-squares cycloid fit (2.26): r = {fit.r:.4f} m, offset a = {fit.offset:.4f} m, "
+        f"RMS {1e3 * fit.rms:.1f} mm, max {1e3 * fit.max:.1f} mm ({ref}the paper fits "
+        "r = 0.82 m for its own case).",
+    ]
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
@@ -96,6 +137,20 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         sys.stdout.write("\n")
     else:
         print(format_table1(plan))
+    return 0
+
+
+def _cmd_bench(args: argparse.Namespace) -> int:
+    from samen_viz.bench import format_bench, run_bench
+
+    if args.nodes < 10:
+        raise InvalidParameterError(f"nodes must be ≥ 10, got {args.nodes!r}")
+    result = run_bench(nodes=args.nodes)
+    if args.json:
+        json.dump(result, sys.stdout)
+        sys.stdout.write("\n")
+    else:
+        print(format_bench(result))
     return 0
 
 
@@ -110,6 +165,11 @@ def build_parser() -> argparse.ArgumentParser:
     _add_scenario_flags(plan)
     plan.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     plan.set_defaults(func=_cmd_plan)
+
+    bench = sub.add_parser("bench", help="measure planner speed (medians)")
+    bench.add_argument("--nodes", type=int, default=60, help="grid nodes (default 60)")
+    bench.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    bench.set_defaults(func=_cmd_bench)
     return parser
 
 

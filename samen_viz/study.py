@@ -1,17 +1,25 @@
-"""One scenario end to end: validate it, plan the paths, time them for the robot."""
+"""One scenario end to end: validate it, plan the three paths, time them, check Theorem 2."""
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
 
-from samen_viz.config import Scenario
+from samen_viz.config import RobotParams, Scenario
 from samen_viz.errors import InvalidParameterError
-from samen_viz.planning.brachistochrone import solve_cycloid
+from samen_viz.planning.brachistochrone import Cycloid, solve_cycloid
+from samen_viz.planning.fit import (
+    BrachistochroneComparison,
+    CycloidFit,
+    compare_with_brachistochrone,
+    fit_cycloid,
+)
 from samen_viz.planning.linear import line_bead_time
+from samen_viz.planning.optimal import OptimalPlan, OptimalPlanner, trajectory_cost
 from samen_viz.planning.paths import LinePath
 from samen_viz.planning.retime import DEFAULT_GRID, retime
 from samen_viz.robot import validate_point
@@ -40,6 +48,8 @@ class PathPlan:
     """Minimum rest-to-rest time within the robot's bounds [s]."""
     trajectory: Trajectory | None
     """The robot-feasible timed motion on a 1 ms grid, with its tensions."""
+    cost: float | None = None
+    """J of Eq. (2.20) of the timed motion at the scenario's ε [s]."""
     extras: dict[str, Any] = field(default_factory=dict)
     """Path-specific numbers (the cycloid's ``r_m``, ``theta_end_rad``)."""
 
@@ -50,6 +60,7 @@ class PathPlan:
             "reason": self.reason,
             "bead_time_s": self.bead_time,
             "robot_time_s": self.robot_time,
+            "cost": self.cost,
             **self.extras,
         }
         if self.trajectory is not None:
@@ -61,16 +72,77 @@ class PathPlan:
 
 
 @dataclass(frozen=True)
+class Theorem2:
+    """The paper's Theorem 2 for this scenario: the optimal path against the cycloids."""
+
+    fit: CycloidFit
+    """Least-squares fit of the optimal path to the cycloids (2.26)."""
+    comparison: BrachistochroneComparison
+    """Pointwise distance of the optimal path from the brachistochrone (Figure 4)."""
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``fit`` object of ``samen-viz plan --json``."""
+        c = self.comparison
+        return {
+            "r_m": self.fit.r,
+            "offset_m": self.fit.offset,
+            "rms_m": self.fit.rms,
+            "max_m": self.fit.max,
+            "is_brachistochrone": c.is_brachistochrone,
+            "tolerance_m": c.tolerance,
+            "max_distance_to_brachistochrone_m": _finite_or_none(c.max_distance),
+            "rms_distance_to_brachistochrone_m": _finite_or_none(c.rms_distance),
+        }
+
+
+@dataclass(frozen=True)
 class Plan:
-    """Every planned path of a scenario."""
+    """Every planned path of a scenario, and the Theorem 2 check."""
 
     scenario: Scenario
     """The validated scenario."""
     paths: dict[str, PathPlan]
-    """Plans by name: ``"brachistochrone"``, ``"linear"``."""
+    """Timed classic paths by name: ``"brachistochrone"``, ``"linear"``."""
+    cycloid: Cycloid
+    """The brachistochrone's geometry (or why there is none)."""
+    optimal: OptimalPlan | None = None
+    """The optimal-control trajectory, Eqs. (2.20)–(2.25); None when not asked for."""
+    theorem2: Theorem2 | None = None
+    """Fit and comparison of the optimal path; None without the optimal plan."""
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON object of ``samen-viz plan --json``."""
+        out = self._base_dict()
+        if self.optimal is not None:
+            opt = self.optimal
+            traj = opt.trajectory.to_dict()
+            out["optimal"] = {
+                "available": True,
+                "time_s": opt.time,
+                "cost": opt.cost,
+                "start_used": opt.start_used,
+                **{k: traj[k] for k in ("t_s", "p_m", "v_mps", "tensions_N")},
+            }
+            out["solver"] = {
+                "status": opt.status,
+                "iterations": opt.iterations,
+                "solve_ms": opt.solve_ms,
+                "attempts": [
+                    {
+                        "start": a.start,
+                        "status": a.status,
+                        "cost": _finite_or_none(a.cost),
+                        "iterations": a.iterations,
+                        "solve_ms": a.solve_ms,
+                    }
+                    for a in opt.attempts
+                ],
+            }
+        if self.theorem2 is not None:
+            out["fit"] = self.theorem2.to_dict()
+        return out
+
+    def _base_dict(self) -> dict[str, Any]:
         sc, rb = self.scenario, self.scenario.robot
         return {
             "scenario": {
@@ -113,9 +185,27 @@ def validate_scenario(scenario: Scenario) -> Scenario:
     return scenario
 
 
-def plan_brachistochrone(scenario: Scenario, n_grid: int = DEFAULT_GRID) -> PathPlan:
+def _finite_or_none(x: float) -> float | None:
+    return float(x) if math.isfinite(x) else None
+
+
+@lru_cache(maxsize=8)
+def get_planner(robot: RobotParams, nodes: int) -> OptimalPlanner:
+    """The optimal planner for a robot and grid, built once per process and reused."""
+    return OptimalPlanner(robot, nodes)
+
+
+def _cost(scenario: Scenario, traj: Trajectory | None) -> float | None:
+    if traj is None:
+        return None
+    return trajectory_cost(traj, scenario.eps, scenario.robot.drum_radius)
+
+
+def plan_brachistochrone(
+    scenario: Scenario, n_grid: int = DEFAULT_GRID, cycloid: Cycloid | None = None
+) -> PathPlan:
     """The brachistochrone, Eqs. (2.3)–(2.19), with its bead time and robot timing."""
-    cyc = solve_cycloid(scenario.start, scenario.goal, scenario.robot)
+    cyc = cycloid or solve_cycloid(scenario.start, scenario.goal, scenario.robot)
     extras = {"r_m": cyc.r, "theta_end_rad": cyc.theta_end}
     if not cyc.available or cyc.path is None:
         return PathPlan("brachistochrone", False, cyc.reason, None, None, None, extras)
@@ -127,6 +217,7 @@ def plan_brachistochrone(scenario: Scenario, n_grid: int = DEFAULT_GRID) -> Path
         cyc.bead_time,
         timed.time,
         timed.trajectory,
+        _cost(scenario, timed.trajectory),
         extras,
     )
 
@@ -142,16 +233,58 @@ def plan_linear(scenario: Scenario, n_grid: int = DEFAULT_GRID) -> PathPlan:
         line_bead_time(scenario.start, scenario.goal),
         timed.time,
         timed.trajectory,
+        _cost(scenario, timed.trajectory),
     )
 
 
-def plan_scenario(scenario: Scenario, n_grid: int = DEFAULT_GRID) -> Plan:
-    """Validate ``scenario`` and plan its brachistochrone and straight line."""
+def plan_optimal(
+    scenario: Scenario,
+    paths: dict[str, PathPlan],
+    planner: OptimalPlanner | None = None,
+    warm: bool = False,
+) -> OptimalPlan:
+    """The optimal trajectory, seeded from (and never worse than) the timed paths."""
+    planner = planner or get_planner(scenario.robot, scenario.nodes)
+    seeds = {name: p.trajectory for name, p in paths.items() if p.trajectory is not None}
+    return planner.plan(scenario.start, scenario.goal, scenario.eps, seeds, warm=warm)
+
+
+def check_theorem2(scenario: Scenario, optimal: OptimalPlan, cycloid: Cycloid) -> Theorem2:
+    """Fit the optimal path to the cycloids (2.26) and measure it against the brachistochrone."""
+    fit = fit_cycloid(optimal.node_p, scenario.start, scenario.goal, r0=cycloid.r)
+    comparison = compare_with_brachistochrone(
+        optimal.trajectory.p, cycloid, scenario.start, scenario.goal
+    )
+    return Theorem2(fit=fit, comparison=comparison)
+
+
+def plan_scenario(
+    scenario: Scenario,
+    n_grid: int = DEFAULT_GRID,
+    optimal: bool = True,
+    planner: OptimalPlanner | None = None,
+    warm: bool = False,
+) -> Plan:
+    """Validate ``scenario``, plan its three paths and check Theorem 2.
+
+    Args:
+        scenario: the case.
+        n_grid: intervals of the timing grid of the classic paths.
+        optimal: also solve the optimal-control problem (and the Theorem 2 check).
+        planner: the optimal planner to use (default: one cached per robot and node count).
+        warm: let the planner warm-start from its previous answer.
+
+    Raises:
+        WorkspaceError, InvalidParameterError: for a bad scenario.
+        SolverError: when the optimal planner finds no feasible answer and no seed exists.
+    """
     validate_scenario(scenario)
-    return Plan(
-        scenario=scenario,
-        paths={
-            "brachistochrone": plan_brachistochrone(scenario, n_grid),
-            "linear": plan_linear(scenario, n_grid),
-        },
-    )
+    cyc = solve_cycloid(scenario.start, scenario.goal, scenario.robot)
+    paths = {
+        "brachistochrone": plan_brachistochrone(scenario, n_grid, cyc),
+        "linear": plan_linear(scenario, n_grid),
+    }
+    if not optimal:
+        return Plan(scenario=scenario, paths=paths, cycloid=cyc)
+    opt = plan_optimal(scenario, paths, planner, warm)
+    return Plan(scenario, paths, cyc, opt, check_theorem2(scenario, opt, cyc))

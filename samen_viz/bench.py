@@ -1,0 +1,112 @@
+"""``samen-viz bench``: the speed figures, measured the same way every time.
+
+A benchmark, not a test: it reports medians over repeats on whatever machine runs it.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from samen_viz.config import Scenario, preset
+from samen_viz.planning.optimal import OptimalPlanner
+from samen_viz.progress import Progress
+from samen_viz.study import plan_scenario
+
+REPLANS = 20
+"""Warm re-plans timed."""
+
+STEP_M = 0.01
+"""How far the goal moves between re-plans, as a dragged slider moves it [m]."""
+
+SCALING_NODES = (30, 60, 120, 240)
+"""Node counts of the scaling measurement."""
+
+REPEATS = 3
+"""Repeats of each cold solve (the median is reported)."""
+
+
+def _seeds(scenario: Scenario) -> dict[str, Any]:
+    plan = plan_scenario(scenario, optimal=False)
+    return {k: p.trajectory for k, p in plan.paths.items() if p.trajectory is not None}
+
+
+def run_bench(nodes: int = 60, progress: Callable[[int, str], Progress] | None = None) -> dict:
+    """Measure the optimal planner; returns the ``samen-viz bench --json`` object."""
+    sc = preset("paper").replace(nodes=nodes)
+    make = progress or (lambda total, label: Progress(total, label))
+    steps = 1 + 1 + REPLANS + len(SCALING_NODES) * REPEATS
+    out: dict[str, Any] = {"nodes": nodes, "preset": sc.preset, "eps": sc.eps}
+    with make(steps, "bench") as bar:
+        t0 = time.perf_counter()
+        planner = OptimalPlanner(sc.robot, nodes)
+        out["cold_build_ms"] = 1e3 * (time.perf_counter() - t0)
+        bar.advance("NLP built")
+
+        seeds = _seeds(sc)
+        first = planner.plan(sc.start, sc.goal, sc.eps, seeds, warm=False)
+        out["cold_plan_ms"] = first.solve_ms
+        bar.advance("cold plan")
+
+        replan_ms, iters, starts = [], [], []
+        for i in range(1, REPLANS + 1):
+            goal = (sc.goal[0] + STEP_M * i, sc.goal[1], sc.goal[2])
+            moved = sc.replace(goal=goal)
+            seeds = _seeds(moved)  # the timed paths, recomputed as the app does, not timed here
+            t0 = time.perf_counter()
+            res = planner.plan(moved.start, moved.goal, moved.eps, seeds, warm=True)
+            replan_ms.append(1e3 * (time.perf_counter() - t0))
+            iters.append(res.iterations)
+            starts.append(res.start_used)
+            bar.advance(f"re-plan {i}")
+        out["replan_ms_median"] = statistics.median(replan_ms)
+        out["replan_ms_p90"] = float(np.percentile(replan_ms, 90))
+        out["replan_iterations_median"] = statistics.median(iters)
+        out["replan_warm_fraction"] = starts.count("warm") / len(starts)
+
+        scaling = []
+        for n in SCALING_NODES:
+            p_n = OptimalPlanner(sc.robot, n)
+            seeds = _seeds(sc)
+            guess = p_n.guess_from(seeds["linear"])
+            bounds = p_n._bounds(sc.start, sc.goal)
+            times, its = [], []
+            for _ in range(REPEATS):
+                sol = p_n.ocp.solve(bounds, sc.eps, guess=guess)
+                times.append(sol.solve_ms)
+                its.append(sol.iterations)
+                bar.advance(f"{n} nodes")
+            scaling.append(
+                {
+                    "nodes": n,
+                    "solve_ms": statistics.median(times),
+                    "iterations": int(statistics.median(its)),
+                    "build_ms": p_n.build_ms,
+                }
+            )
+        out["scaling"] = scaling
+    return out
+
+
+def format_bench(result: dict) -> str:
+    """The bench figures as readable lines."""
+    lines = [
+        f"optimal planner, preset {result['preset']}, ε = {result['eps']:g}, "
+        f"{result['nodes']} nodes (medians)",
+        f"  cold build            {result['cold_build_ms']:8.1f} ms",
+        f"  cold plan (all starts){result['cold_plan_ms']:8.1f} ms",
+        f"  warm re-plan median   {result['replan_ms_median']:8.1f} ms   (target ≤ 30 ms; "
+        f"goal moved {1e3 * STEP_M:g} mm a step, {REPLANS} re-plans)",
+        f"  warm re-plan p90      {result['replan_ms_p90']:8.1f} ms",
+        "  one cold solve from the timed line, by node count:",
+    ]
+    for row in result["scaling"]:
+        lines.append(
+            f"    {row['nodes']:4d} nodes  {row['solve_ms']:8.1f} ms  "
+            f"({row['iterations']} iterations; build {row['build_ms']:.0f} ms)"
+        )
+    return "\n".join(lines)

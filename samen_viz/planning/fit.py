@@ -1,0 +1,188 @@
+"""Theorem 2, checked: is the optimal path a brachistochrone?
+
+The paper fits its optimal path by least squares to the cycloid family (2.26),
+
+    x − x_a = r (θ − sin θ) + a,    y − y_a = r (1 − cos θ),
+
+(x horizontal from the start towards the goal, y the depth below the start) and finds
+r = 0.82 for its case. Two questions are kept apart here:
+
+* :func:`fit_cycloid` — is the path *a* cycloid of that family at all? Fitted r and offset a,
+  with the RMS and largest distance of the path from the fitted curve (out-of-plane motion
+  counts as distance, since (2.26) lies in the vertical plane through start and goal).
+* :func:`compare_with_brachistochrone` — is it *the* brachistochrone between the two points
+  (the one curve Theorem 2 names)? The distance from every point of the path to that curve,
+  the paper's Figure 4, and a verdict within a stated tolerance.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.optimize import least_squares
+from scipy.spatial import cKDTree
+
+from samen_viz.planning.brachistochrone import Cycloid
+
+FloatArray = NDArray[np.float64]
+
+TOLERANCE_FRACTION = 0.01
+"""The verdict's tolerance as a fraction of the start–goal distance."""
+
+
+@dataclass(frozen=True)
+class CycloidFit:
+    """Least-squares fit of a path to the cycloids of Eq. (2.26)."""
+
+    r: float
+    """Fitted rolling-circle radius [m]."""
+    offset: float
+    """Fitted horizontal offset a [m]."""
+    rms: float
+    """RMS distance of the path's points from the fitted cycloid [m]."""
+    max: float
+    """Largest such distance [m]."""
+    residuals: FloatArray
+    """Distance of each point from the fitted cycloid [m]. Shape (K,)."""
+
+
+@dataclass(frozen=True)
+class BrachistochroneComparison:
+    """How far a path strays from the brachistochrone between its endpoints (Figure 4)."""
+
+    available: bool
+    """Whether there is a brachistochrone to compare with."""
+    reason: str | None
+    """Why not, when unavailable."""
+    distance: FloatArray
+    """Distance of each point of the path from the brachistochrone [m]. Shape (K,)."""
+    max_distance: float
+    """Largest distance [m] (nan when unavailable)."""
+    rms_distance: float
+    """RMS distance [m] (nan when unavailable)."""
+    tolerance: float
+    """Tolerance of the verdict: 1 % of the start–goal distance [m]."""
+    is_brachistochrone: bool
+    """Whether the path stays within ``tolerance`` of the brachistochrone everywhere."""
+
+
+def plane_coordinates(points: ArrayLike, start: ArrayLike, goal: ArrayLike) -> FloatArray:
+    """(ξ, η, ζ): horizontal distance towards the goal, depth below the start, and the
+    out-of-plane offset of each point, in the vertical plane through start and goal [m].
+
+    Shape (K, 3). When the goal is straight below the start the plane is taken through x.
+    """
+    pts = np.asarray(points, dtype=float)
+    a = np.asarray(start, dtype=float)
+    dxy = np.asarray(goal, dtype=float)[:2] - a[:2]
+    d = float(np.hypot(*dxy))
+    e_h = np.array([dxy[0] / d, dxy[1] / d, 0.0]) if d > 0.0 else np.array([1.0, 0.0, 0.0])
+    e_n = np.array([-e_h[1], e_h[0], 0.0])
+    rel = pts - a
+    return np.stack([rel @ e_h, -rel[:, 2], rel @ e_n], axis=-1)
+
+
+def fit_cycloid(
+    points: ArrayLike, start: ArrayLike, goal: ArrayLike, r0: float | None = None
+) -> CycloidFit:
+    """Fit the points to x − x_a = r(θ − sin θ) + a, y − y_a = r(1 − cos θ), Eq. (2.26).
+
+    Orthogonal-distance least squares: each point has its own θ_k, fitted jointly with r
+    and a (scipy's trust-region reflective solver with the analytic Jacobian).
+
+    Args:
+        points: path points in the world frame [m]. Shape (K, 3).
+        start: the path's start, (x_a, y_a) of (2.26) [m].
+        goal: its goal, which fixes the vertical plane [m].
+        r0: initial radius (the brachistochrone's is a good one) [m].
+    """
+    q = plane_coordinates(points, start, goal)
+    xi, eta, zeta = q[:, 0], q[:, 1], q[:, 2]
+    k = len(xi)
+    if r0 is None or not (math.isfinite(r0) and r0 > 0.0):
+        span = max(float(np.max(np.abs(xi))), float(np.max(eta)), 1e-6)
+        r0 = span / 2.0
+    # θ_k start where a cycloid of radius r0 through the origin reaches each point's depth
+    theta0 = np.arccos(np.clip(1.0 - np.maximum(eta, 0.0) / r0, -1.0, 1.0))
+    x0 = np.concatenate([[math.log(r0), 0.0], theta0])
+
+    def residual(x: FloatArray) -> FloatArray:
+        r, a, th = math.exp(x[0]), x[1], x[2:]
+        return np.concatenate([xi - r * (th - np.sin(th)) - a, eta - r * (1.0 - np.cos(th))])
+
+    def jac(x: FloatArray) -> FloatArray:
+        r, th = math.exp(x[0]), x[2:]
+        J = np.zeros((2 * k, k + 2))
+        J[:k, 0] = -r * (th - np.sin(th))
+        J[k:, 0] = -r * (1.0 - np.cos(th))
+        J[:k, 1] = -1.0
+        idx = np.arange(k)
+        J[idx, 2 + idx] = -r * (1.0 - np.cos(th))
+        J[k + idx, 2 + idx] = -r * np.sin(th)
+        return J
+
+    lo = np.concatenate([[-np.inf, -np.inf], np.zeros(k)])
+    hi = np.concatenate([[np.inf, np.inf], np.full(k, 2.0 * math.pi)])
+    sol = least_squares(
+        residual,
+        np.clip(x0, lo, hi),
+        jac=jac,
+        bounds=(lo, hi),
+        xtol=1e-12,
+        ftol=1e-12,
+        gtol=1e-12,
+        max_nfev=200,
+    )
+    res = sol.fun
+    dist = np.sqrt(res[:k] ** 2 + res[k:] ** 2 + zeta**2)
+    return CycloidFit(
+        r=float(math.exp(sol.x[0])),
+        offset=float(sol.x[1]),
+        rms=float(np.sqrt(np.mean(dist**2))),
+        max=float(np.max(dist)),
+        residuals=dist,
+    )
+
+
+def distance_to_polyline(points: ArrayLike, curve: ArrayLike) -> FloatArray:
+    """Distance from each point to a densely sampled curve (a polyline) [m]. Shape (K,)."""
+    pts = np.asarray(points, dtype=float)
+    c = np.asarray(curve, dtype=float)
+    _, i = cKDTree(c).query(pts)
+    best = np.full(len(pts), np.inf)
+    for j0 in (i - 1, i):  # the two segments at the nearest vertex
+        j0 = np.clip(j0, 0, len(c) - 2)
+        a, b = c[j0], c[j0 + 1]
+        ab = b - a
+        s = np.clip(
+            np.sum((pts - a) * ab, axis=1) / np.maximum(np.sum(ab * ab, axis=1), 1e-300), 0.0, 1.0
+        )
+        best = np.minimum(best, np.linalg.norm(pts - (a + s[:, None] * ab), axis=1))
+    return best
+
+
+def compare_with_brachistochrone(
+    points: ArrayLike, cycloid: Cycloid, start: ArrayLike, goal: ArrayLike, samples: int = 4001
+) -> BrachistochroneComparison:
+    """Pointwise distance of a path from the brachistochrone, and the Theorem 2 verdict."""
+    pts = np.asarray(points, dtype=float)
+    tol = TOLERANCE_FRACTION * float(np.linalg.norm(np.subtract(goal, start)))
+    if not cycloid.available or cycloid.path is None:
+        return BrachistochroneComparison(
+            False, cycloid.reason, np.full(len(pts), np.nan), math.nan, math.nan, tol, False
+        )
+    curve = cycloid.path.evaluate(np.linspace(0.0, cycloid.path.length, samples)).p
+    d = distance_to_polyline(pts, curve)
+    dmax = float(np.max(d))
+    return BrachistochroneComparison(
+        available=True,
+        reason=None,
+        distance=d,
+        max_distance=dmax,
+        rms_distance=float(np.sqrt(np.mean(d**2))),
+        tolerance=tol,
+        is_brachistochrone=dmax <= tol,
+    )

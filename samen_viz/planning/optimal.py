@@ -1,0 +1,299 @@
+"""The optimal-control planner of the paper, Eqs. (2.20)–(2.25), solved directly.
+
+Minimize J = t_f + ε² ∫ Σ τ_i² dt, τ_i = r_d T_i, Eq. (2.20), subject to the dynamics (2.1),
+tension (torque) bounds, |v_i| ≤ v_max on each axis, rest at start and goal, t_f free. The
+transcription is :class:`~samen_viz.planning.transcription.PointMassOCP` (controls: the four
+tensions, held over each interval).
+
+The problem is non-convex. The planner therefore
+
+1. re-solves warm from its previous answer when it has one (a slider drag moves the goal by
+   centimetres: a few interior-point iterations);
+2. otherwise, or when the warm answer is not good enough, solves cold from each seed it is
+   given — the robot-timed straight line and brachistochrone — and, at small ε, also by
+   continuation from a solve at ε = 0.05 (the effort term makes the tensions unique and the
+   problem better conditioned);
+3. returns the feasible answer with the least J, and never one worse than the best seed: if no
+   solve beats a seed's own J, that seed is returned, and ``start_used`` says so.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from samen_viz.config import RobotParams
+from samen_viz.errors import InvalidParameterError, SolverError
+from samen_viz.planning.transcription import OCPGuess, OCPSolution, PointMassOCP
+from samen_viz.robot import hold_tensions
+from samen_viz.trajectory import Trajectory, uniform_times
+
+FloatArray = NDArray[np.float64]
+
+DEFAULT_NODES = 60
+"""Default number of transcription intervals."""
+
+CONTINUATION_EPS = 0.05
+"""ε of the first solve when continuing towards a smaller ε."""
+
+_FEAS_TOL = 1e-6
+"""Largest constraint residual of an accepted solution."""
+
+
+@dataclass(frozen=True)
+class Attempt:
+    """One solve the planner tried."""
+
+    start: str
+    """Where it started: ``"warm"``, a seed's name, or ``"<seed> via ε=0.05"``."""
+    status: str
+    """Solver status."""
+    cost: float
+    """J reached (inf when it failed)."""
+    iterations: int
+    """Solver iterations."""
+    solve_ms: float
+    """Wall time [ms]."""
+
+
+@dataclass(frozen=True)
+class OptimalPlan:
+    """The optimal trajectory and how it was found."""
+
+    time: float
+    """Final time t_f [s]."""
+    cost: float
+    """J = t_f + ε² ∫ Σ τ_i² dt at the answer, Eq. (2.20) [s]."""
+    eps: float
+    """The ε it was solved for."""
+    start_used: str
+    """Which start won (see :class:`Attempt`), or ``"seed:<name>"`` when no solve beat it."""
+    trajectory: Trajectory
+    """The motion on a uniform 1 ms grid with its zero-order-held tensions."""
+    node_t: FloatArray
+    """Transcription node times [s]. Shape (N+1,)."""
+    node_p: FloatArray
+    """Node positions [m]. Shape (N+1, 3)."""
+    node_v: FloatArray
+    """Node velocities [m/s]. Shape (N+1, 3)."""
+    node_tensions: FloatArray
+    """Tensions held over each interval [N]. Shape (N, 4)."""
+    status: str
+    """Solver status of the winning solve (``"seed"`` for a returned seed)."""
+    iterations: int
+    """Iterations of the winning solve."""
+    solve_ms: float
+    """Total solve wall time over all attempts [ms]."""
+    attempts: tuple[Attempt, ...] = field(default_factory=tuple)
+    """Every solve tried, in order."""
+    solution: OCPSolution | None = None
+    """The raw winning solution (for warm starts); None when a seed won."""
+
+
+def trajectory_cost(traj: Trajectory, eps: float, drum_radius: float) -> float:
+    """J of Eq. (2.20) for a trajectory with zero-order-held tensions [s]."""
+    dt = np.diff(traj.t)
+    effort = float(np.sum(dt * np.sum((drum_radius * traj.tensions[:-1]) ** 2, axis=1)))
+    return traj.duration + eps**2 * effort
+
+
+def robot_accel(robot: RobotParams) -> ca.Function:
+    """a(p, T) = g + W(p) T / m as a CasADi function, Eq. (2.1)."""
+    p = ca.SX.sym("p", 3)
+    T = ca.SX.sym("T", 4)
+    acc = ca.DM(robot.gravity_world)
+    for i, anchor in enumerate(robot.anchors_world):
+        d = ca.DM(anchor) - p
+        acc = acc + T[i] * d / (ca.norm_2(d) * robot.mass)
+    return ca.Function("accel", [p, T], [acc])
+
+
+class OptimalPlanner:
+    """The paper's optimal-control planner for one robot and grid, built once, re-solved."""
+
+    def __init__(self, robot: RobotParams, nodes: int = DEFAULT_NODES) -> None:
+        """Build the NLP (a few hundred ms).
+
+        Raises:
+            InvalidParameterError: if nodes < 10.
+        """
+        if isinstance(nodes, bool) or not isinstance(nodes, (int, np.integer)) or nodes < 10:
+            raise InvalidParameterError(f"nodes must be an integer ≥ 10, got {nodes!r}")
+        self.robot = robot
+        self.nodes = int(nodes)
+        accel = robot_accel(robot)
+        r_d = robot.drum_radius
+        self.ocp = PointMassOCP(
+            accel=lambda p, u: accel(p, u),
+            n_u=4,
+            nodes=self.nodes,
+            effort=lambda u: r_d**2 * ca.sumsqr(u),
+        )
+        self._last: OCPSolution | None = None
+
+    @property
+    def build_ms(self) -> float:
+        """Wall time of the NLP build [ms]."""
+        return self.ocp.build_ms
+
+    def forget(self) -> None:
+        """Drop the warm-start memory (the next plan solves cold)."""
+        self._last = None
+
+    def _bounds(self, start: ArrayLike, goal: ArrayLike) -> tuple[FloatArray, FloatArray]:
+        rb = self.robot
+        return self.ocp.bounds(
+            start,
+            goal,
+            box_lo=rb.box_min,
+            box_hi=rb.box_max,
+            v_max=rb.v_max,
+            u_lo=np.full(4, rb.tension_min),
+            u_hi=np.full(4, rb.tension_max),
+        )
+
+    def guess_from(self, traj: Trajectory) -> OCPGuess:
+        """Sample a timed trajectory onto the grid: node states, mean tension per interval."""
+        n = self.nodes
+        t = np.linspace(0.0, traj.duration, n + 1)
+        at = traj.sample(t)
+        mid = traj.sample(0.5 * (t[:-1] + t[1:]))
+        return OCPGuess(t_f=traj.duration, p=at.p, v=at.v, u=mid.tensions)
+
+    def plan(
+        self,
+        start: ArrayLike,
+        goal: ArrayLike,
+        eps: float,
+        seeds: Mapping[str, Trajectory],
+        warm: bool = True,
+    ) -> OptimalPlan:
+        """The least-J trajectory from rest at ``start`` to rest at ``goal``.
+
+        Args:
+            start: start point [m] (validated by the caller).
+            goal: goal point [m].
+            eps: effort weight ε ≥ 0 [1/(N·m)].
+            seeds: feasible timed trajectories to start from and to beat (by name).
+            warm: try a warm start from the previous answer first.
+
+        Raises:
+            InvalidParameterError: for ε < 0 or non-finite.
+            SolverError: when no solve succeeds and there is no seed to fall back on.
+        """
+        if not (isinstance(eps, (int, float)) and math.isfinite(eps)) or eps < 0.0:
+            raise InvalidParameterError(f"eps must be a finite number ≥ 0, got {eps!r}")
+        bounds = self._bounds(start, goal)
+        seed_costs = {
+            name: trajectory_cost(tr, eps, self.robot.drum_radius) for name, tr in seeds.items()
+        }
+        best_seed = min(seed_costs.values(), default=np.inf)
+        attempts: list[Attempt] = []
+        candidates: list[tuple[str, OCPSolution]] = []
+
+        def record(start_name: str, sol: OCPSolution) -> None:
+            attempts.append(Attempt(start_name, sol.status, sol.cost, sol.iterations, sol.solve_ms))
+            if sol.success and sol.max_violation < _FEAS_TOL:
+                candidates.append((start_name, sol))
+
+        if warm and self._last is not None:
+            record("warm", self.ocp.solve(bounds, eps, warm=self._last))
+        # A warm answer is kept if it beats every seed; otherwise start over from the seeds.
+        if not candidates or candidates[-1][1].cost > best_seed:
+            for name, traj in seeds.items():
+                guess = self.guess_from(traj)
+                record(name, self.ocp.solve(bounds, eps, guess=guess))
+                if eps < CONTINUATION_EPS:
+                    first = self.ocp.solve(bounds, CONTINUATION_EPS, guess=guess)
+                    if first.success:
+                        record(
+                            f"{name} via ε={CONTINUATION_EPS:g}",
+                            self.ocp.solve(bounds, eps, warm=first),
+                        )
+
+        total_ms = sum(a.solve_ms for a in attempts)
+        if candidates:
+            name, sol = min(candidates, key=lambda c: c[1].cost)
+            if sol.cost <= best_seed:
+                self._last = sol
+                return self._from_solution(sol, eps, name, attempts, total_ms)
+        if not seeds:
+            detail = "; ".join(f"{a.start}: {a.status}" for a in attempts) or "no start"
+            raise SolverError(f"the optimal planner found no feasible answer ({detail})")
+        name = min(seed_costs, key=seed_costs.__getitem__)
+        return self._from_seed(name, seeds[name], eps, seed_costs[name], attempts, total_ms)
+
+    def _from_solution(
+        self,
+        sol: OCPSolution,
+        eps: float,
+        start_used: str,
+        attempts: list[Attempt],
+        total_ms: float,
+    ) -> OptimalPlan:
+        return OptimalPlan(
+            time=sol.t_f,
+            cost=sol.cost,
+            eps=eps,
+            start_used=start_used,
+            trajectory=nodes_to_trajectory(self.robot, sol.t, sol.p, sol.v),
+            node_t=sol.t,
+            node_p=sol.p,
+            node_v=sol.v,
+            node_tensions=sol.u,
+            status=sol.status,
+            iterations=sol.iterations,
+            solve_ms=total_ms,
+            attempts=tuple(attempts),
+            solution=sol,
+        )
+
+    def _from_seed(
+        self,
+        name: str,
+        traj: Trajectory,
+        eps: float,
+        cost: float,
+        attempts: list[Attempt],
+        total_ms: float,
+    ) -> OptimalPlan:
+        return OptimalPlan(
+            time=traj.duration,
+            cost=cost,
+            eps=eps,
+            start_used=f"seed:{name}",
+            trajectory=traj,
+            node_t=traj.t,
+            node_p=traj.p,
+            node_v=traj.v,
+            node_tensions=traj.tensions[:-1],
+            status="seed",
+            iterations=0,
+            solve_ms=total_ms,
+            attempts=tuple(attempts),
+        )
+
+
+def nodes_to_trajectory(
+    robot: RobotParams, t: FloatArray, p: FloatArray, v: FloatArray, dt: float = 1e-3
+) -> Trajectory:
+    """The piecewise-parabolic motion through the nodes, sampled on a uniform grid.
+
+    Between nodes the acceleration is constant, (v_{k+1} − v_k)/h, as the transcription
+    assumes; tensions on the fine grid are the zero-order-held ones that reproduce it.
+    """
+    tq = uniform_times(float(t[-1]), dt)
+    k = np.clip(np.searchsorted(t, tq, side="right") - 1, 0, len(t) - 2)
+    h = np.diff(t)
+    acc = np.diff(v, axis=0) / h[:, None]
+    tau = (tq - t[k])[:, None]
+    pq = p[k] + v[k] * tau + 0.5 * acc[k] * tau**2
+    vq = v[k] + acc[k] * tau
+    pq[-1], vq[-1] = p[-1], v[-1]
+    tensions = hold_tensions(robot, tq, pq, vq).tensions
+    return Trajectory(t=tq, p=pq, v=vq, a=acc[k], tensions=tensions, name="optimal")

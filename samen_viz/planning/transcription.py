@@ -1,0 +1,276 @@
+"""Direct transcription of a free-final-time optimal control problem for a point mass.
+
+The machinery under the optimal planner (and, in the tests, under the bead-on-a-wire check):
+a point mass ``p̈ = a(p, u)`` with controls ``u`` held constant over each of N equal intervals
+(zero-order hold, as a digital drive applies them), final time t_f free, cost
+
+    J = t_f + ε² Σ_k h · effort(u_k),      h = t_f / N.
+
+Why this transcription. The end effector is a point mass whose acceleration depends on
+position only through the cable directions, which turn slowly (cables are metres long and an
+interval moves the camera by millimetres). With u held, the exact motion over an interval is
+then, to second order in that turning, a parabola, and the implicit midpoint rule
+
+    v_{k+1} = v_k + h a(p_mid, u_k),   p_{k+1} = p_k + h (v_k + v_{k+1}) / 2,
+    p_mid = (p_k + p_{k+1}) / 2 − h (v_{k+1} − v_k) / 8     (the parabola's midpoint)
+
+is exact for it. It needs one evaluation of a(p, u) per interval and no nested integrator,
+which keeps the exact Hessian cheap: a multiple-shooting RK4 transcription of the same problem
+gave the same cost to 1e-5 at five times the solve time. Its nodes define a piecewise-parabolic
+trajectory that :func:`samen_viz.robot.hold_tensions` reproduces on any finer grid.
+
+CasADi is used here only; solutions leave as NumPy.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from samen_viz.errors import InvalidParameterError
+
+FloatArray = NDArray[np.float64]
+
+AccelFn = Callable[[ca.SX, ca.SX], ca.SX]
+"""a(p, u): acceleration [m/s²] of the point mass at p (3,) under controls u (n_u,)."""
+
+_IPOPT_COLD = {
+    "ipopt.print_level": 0,
+    "ipopt.sb": "yes",
+    "ipopt.tol": 1e-8,
+    "ipopt.max_iter": 1000,
+    "print_time": False,
+}
+# A warm start from a nearby solution: start the barrier small and keep the previous
+# multipliers, so IPOPT does not walk back to the centre of the feasible region.
+_IPOPT_WARM = {
+    **_IPOPT_COLD,
+    "ipopt.max_iter": 200,
+    "ipopt.warm_start_init_point": "yes",
+    "ipopt.mu_init": 1e-8,
+    "ipopt.mu_strategy": "monotone",
+    "ipopt.warm_start_bound_push": 1e-9,
+    "ipopt.warm_start_bound_frac": 1e-9,
+    "ipopt.warm_start_slack_bound_push": 1e-9,
+    "ipopt.warm_start_slack_bound_frac": 1e-9,
+    "ipopt.warm_start_mult_bound_push": 1e-9,
+}
+
+
+@dataclass(frozen=True)
+class OCPGuess:
+    """An initial guess on the transcription's grid."""
+
+    t_f: float
+    """Final time [s]."""
+    p: FloatArray
+    """Node positions [m]. Shape (N+1, 3)."""
+    v: FloatArray
+    """Node velocities [m/s]. Shape (N+1, 3)."""
+    u: FloatArray
+    """Interval controls. Shape (N, n_u)."""
+
+
+@dataclass(frozen=True)
+class OCPSolution:
+    """One solve of the transcription."""
+
+    success: bool
+    """Whether the solver reports a (locally) optimal, feasible point."""
+    status: str
+    """The solver's return status."""
+    iterations: int
+    """Solver iterations."""
+    solve_ms: float
+    """Wall time of the solve [ms]."""
+    cost: float
+    """Objective J at the solution."""
+    t_f: float
+    """Final time [s]."""
+    p: FloatArray
+    """Node positions [m]. Shape (N+1, 3)."""
+    v: FloatArray
+    """Node velocities [m/s]. Shape (N+1, 3)."""
+    u: FloatArray
+    """Interval controls. Shape (N, n_u)."""
+    max_violation: float
+    """Largest equality-constraint residual at the solution."""
+    raw: tuple[FloatArray, FloatArray, FloatArray]
+    """Primal point and bound/constraint multipliers, for warm starts."""
+
+    @property
+    def t(self) -> FloatArray:
+        """Node times [s]. Shape (N+1,)."""
+        return np.linspace(0.0, self.t_f, len(self.p))
+
+
+class PointMassOCP:
+    """Free-final-time, minimum J OCP of a point mass, built once and re-solved.
+
+    Decision variables are ordered stage-wise, [x_0, u_0, x_1, u_1, …, x_N, t_f], with
+    x = (p, v). Start and goal states are imposed through equal lower and upper bounds, so a new
+    start, goal, velocity bound or control bound needs no rebuild; ε is an NLP parameter.
+    """
+
+    def __init__(
+        self,
+        accel: AccelFn,
+        n_u: int,
+        nodes: int,
+        effort: Callable[[ca.SX], ca.SX] | None = None,
+        path_equalities: Callable[[ca.SX, ca.SX, ca.SX], ca.SX] | None = None,
+    ) -> None:
+        """Build the NLP.
+
+        Args:
+            accel: a(p, u), the acceleration under controls u.
+            n_u: number of controls.
+            nodes: number of intervals N (≥ 2).
+            effort: effort(u) per unit time, weighted by ε²; None for pure minimum time.
+            path_equalities: g(p_mid, v_mid, u) = 0 imposed on every interval, if any.
+        """
+        if nodes < 2:
+            raise InvalidParameterError(f"nodes must be ≥ 2, got {nodes!r}")
+        self.nodes = nodes
+        self.n_u = n_u
+        t0 = time.perf_counter()
+        X = [ca.SX.sym(f"x{k}", 6) for k in range(nodes + 1)]
+        U = [ca.SX.sym(f"u{k}", n_u) for k in range(nodes)]
+        t_f = ca.SX.sym("t_f")
+        eps = ca.SX.sym("eps")
+        h = t_f / nodes
+
+        # --- dynamics: implicit midpoint, exact for a parabola -----------------------------
+        g, effort_sum = [], 0
+        for k in range(nodes):
+            p0, v0, p1, v1 = X[k][:3], X[k][3:], X[k + 1][:3], X[k + 1][3:]
+            p_mid = 0.5 * (p0 + p1) - h * (v1 - v0) / 8.0
+            g.append(v1 - v0 - h * accel(p_mid, U[k]))
+            g.append(p1 - p0 - 0.5 * h * (v0 + v1))
+            if path_equalities is not None:
+                g.append(path_equalities(p_mid, 0.5 * (v0 + v1), U[k]))
+            if effort is not None:
+                effort_sum = effort_sum + effort(U[k])
+
+        # --- objective: time plus weighted effort, Eq. (2.20) -------------------------------
+        cost = t_f + eps**2 * h * effort_sum
+
+        w = []
+        for k in range(nodes):
+            w += [X[k], U[k]]
+        w += [X[nodes], t_f]
+        g_all = ca.vertcat(*g)
+        self.n_g = int(g_all.shape[0])
+        nlp = {"x": ca.vertcat(*w), "p": eps, "f": cost, "g": g_all}
+        self._cold = ca.nlpsol("ocp_cold", "ipopt", nlp, _IPOPT_COLD)
+        self._warm = ca.nlpsol("ocp_warm", "ipopt", nlp, _IPOPT_WARM)
+        self._g_fn = ca.Function("g", [nlp["x"], eps], [g_all])
+        self.build_ms = 1e3 * (time.perf_counter() - t0)
+
+        # index helpers into w
+        stride = 6 + n_u
+        self.n_w = stride * nodes + 6 + 1
+        base = np.arange(nodes + 1) * stride
+        self._ix = base[:, None] + np.arange(6)  # (N+1, 6)
+        self._iu = base[:-1, None] + 6 + np.arange(n_u)  # (N, n_u)
+        self._itf = self.n_w - 1
+
+    def pack(self, guess: OCPGuess) -> FloatArray:
+        """The decision vector of a guess."""
+        w = np.empty(self.n_w)
+        w[self._ix] = np.hstack([guess.p, guess.v])
+        w[self._iu] = guess.u
+        w[self._itf] = guess.t_f
+        return w
+
+    def bounds(
+        self,
+        start: ArrayLike,
+        goal: ArrayLike,
+        box_lo: ArrayLike,
+        box_hi: ArrayLike,
+        v_max: float,
+        u_lo: ArrayLike,
+        u_hi: ArrayLike,
+        t_f_range: tuple[float, float] = (1e-3, 60.0),
+        goal_velocity_free: bool = False,
+    ) -> tuple[FloatArray, FloatArray]:
+        """Lower and upper bounds on w: rest at start (and goal), box, |v_i| ≤ v_max, u range."""
+        lbx = np.empty(self.n_w)
+        ubx = np.empty(self.n_w)
+        lbx[self._ix] = np.concatenate([np.asarray(box_lo, float), np.full(3, -v_max)])
+        ubx[self._ix] = np.concatenate([np.asarray(box_hi, float), np.full(3, v_max)])
+        rest_start = np.concatenate([np.asarray(start, float), np.zeros(3)])
+        lbx[self._ix[0]] = ubx[self._ix[0]] = rest_start
+        lbx[self._ix[-1][:3]] = ubx[self._ix[-1][:3]] = np.asarray(goal, float)
+        if not goal_velocity_free:
+            lbx[self._ix[-1][3:]] = ubx[self._ix[-1][3:]] = 0.0
+        lbx[self._iu] = np.asarray(u_lo, float)
+        ubx[self._iu] = np.asarray(u_hi, float)
+        lbx[self._itf], ubx[self._itf] = t_f_range
+        return lbx, ubx
+
+    def solve(
+        self,
+        bounds: tuple[FloatArray, FloatArray],
+        eps: float,
+        guess: OCPGuess | None = None,
+        warm: OCPSolution | None = None,
+    ) -> OCPSolution:
+        """Solve from a guess (cold) or from a previous solution and its multipliers (warm)."""
+        lbx, ubx = bounds
+        if warm is not None:
+            w0, lam_x, lam_g = warm.raw
+            solver = self._warm
+            args = {"x0": w0, "lam_x0": lam_x, "lam_g0": lam_g}
+        elif guess is not None:
+            solver = self._cold
+            args = {"x0": np.clip(self.pack(guess), lbx, ubx)}
+        else:
+            raise InvalidParameterError("solve needs a guess or a warm start")
+        t0 = time.perf_counter()
+        try:
+            out = solver(p=eps, lbx=lbx, ubx=ubx, lbg=0.0, ubg=0.0, **args)
+        except RuntimeError as exc:  # a NaN in a function evaluation, for instance
+            return _failed(self, f"solver error: {exc}", 1e3 * (time.perf_counter() - t0))
+        solve_ms = 1e3 * (time.perf_counter() - t0)
+        stats = solver.stats()
+        w = np.asarray(out["x"]).ravel()
+        viol = float(np.max(np.abs(np.asarray(self._g_fn(w, eps)))))
+        xs = w[self._ix]
+        return OCPSolution(
+            success=bool(stats["success"]),
+            status=str(stats["return_status"]),
+            iterations=int(stats["iter_count"]),
+            solve_ms=solve_ms,
+            cost=float(out["f"]),
+            t_f=float(w[self._itf]),
+            p=xs[:, :3],
+            v=xs[:, 3:],
+            u=w[self._iu],
+            max_violation=viol,
+            raw=(w, np.asarray(out["lam_x"]).ravel(), np.asarray(out["lam_g"]).ravel()),
+        )
+
+
+def _failed(ocp: PointMassOCP, status: str, solve_ms: float) -> OCPSolution:
+    n = ocp.nodes
+    nan3 = np.full((n + 1, 3), np.nan)
+    return OCPSolution(
+        success=False,
+        status=status,
+        iterations=0,
+        solve_ms=solve_ms,
+        cost=np.inf,
+        t_f=np.nan,
+        p=nan3,
+        v=nan3.copy(),
+        u=np.full((n, ocp.n_u), np.nan),
+        max_violation=np.inf,
+        raw=(np.zeros(ocp.n_w), np.zeros(ocp.n_w), np.zeros(ocp.n_g)),
+    )
