@@ -35,12 +35,18 @@ def _seeds(scenario: Scenario) -> dict[str, Any]:
     return {k: p.trajectory for k, p in plan.paths.items() if p.trajectory is not None}
 
 
-def run_bench(nodes: int = 60, progress: Callable[[int, str], Progress] | None = None) -> dict:
+def run_bench(
+    nodes: int = 60,
+    replans: int = REPLANS,
+    scaling_nodes: tuple[int, ...] = SCALING_NODES,
+    repeats: int = REPEATS,
+    progress: Callable[[int, str], Progress] | None = None,
+) -> dict:
     """Measure the optimal planner; returns the ``samen-viz bench --json`` object."""
     sc = preset("paper").replace(nodes=nodes)
     make = progress or (lambda total, label: Progress(total, label))
-    steps = 1 + 1 + REPLANS + len(SCALING_NODES) * REPEATS
-    out: dict[str, Any] = {"nodes": nodes, "preset": sc.preset, "eps": sc.eps}
+    steps = 1 + 1 + replans + len(scaling_nodes) * repeats
+    out: dict[str, Any] = {"nodes": nodes, "preset": sc.preset, "eps": sc.eps, "replans": replans}
     with make(steps, "bench") as bar:
         t0 = time.perf_counter()
         planner = OptimalPlanner(sc.robot, nodes)
@@ -53,7 +59,7 @@ def run_bench(nodes: int = 60, progress: Callable[[int, str], Progress] | None =
         bar.advance("cold plan")
 
         replan_ms, iters, starts = [], [], []
-        for i in range(1, REPLANS + 1):
+        for i in range(1, replans + 1):
             goal = (sc.goal[0] + STEP_M * i, sc.goal[1], sc.goal[2])
             moved = sc.replace(goal=goal)
             seeds = _seeds(moved)  # the timed paths, recomputed as the app does, not timed here
@@ -69,13 +75,13 @@ def run_bench(nodes: int = 60, progress: Callable[[int, str], Progress] | None =
         out["replan_warm_fraction"] = starts.count("warm") / len(starts)
 
         scaling = []
-        for n in SCALING_NODES:
+        for n in scaling_nodes:
             p_n = OptimalPlanner(sc.robot, n)
             seeds = _seeds(sc)
             guess = p_n.guess_from(seeds["linear"])
             bounds = p_n._bounds(sc.start, sc.goal)
             times, its = [], []
-            for _ in range(REPEATS):
+            for _ in range(repeats):
                 sol = p_n.ocp.solve(bounds, sc.eps, guess=guess)
                 times.append(sol.solve_ms)
                 its.append(sol.iterations)
@@ -100,7 +106,7 @@ def format_bench(result: dict) -> str:
         f"  cold build            {result['cold_build_ms']:8.1f} ms",
         f"  cold plan (all starts){result['cold_plan_ms']:8.1f} ms",
         f"  warm re-plan median   {result['replan_ms_median']:8.1f} ms   (target ≤ 30 ms; "
-        f"goal moved {1e3 * STEP_M:g} mm a step, {REPLANS} re-plans)",
+        f"goal moved {1e3 * STEP_M:g} mm a step, {result['replans']} re-plans)",
         f"  warm re-plan p90      {result['replan_ms_p90']:8.1f} ms",
         "  one cold solve from the timed line, by node count:",
     ]

@@ -46,6 +46,25 @@ def test_plan_json_has_the_documented_schema(capsys: pytest.CaptureFixture[str])
         assert T.min() >= 1.0 and T.max() <= 2000.0
 
 
+def test_plan_json_has_optimal_fit_and_solver(capsys: pytest.CaptureFixture[str]) -> None:
+    """The optimal planner's keys: time, cost, start used, 1 ms arrays, fit and solver."""
+    out = _plan_json(capsys)
+    opt, fit, solver = out["optimal"], out["fit"], out["solver"]
+    assert opt["available"] is True and opt["time_s"] > 0 and opt["cost"] >= opt["time_s"]
+    assert isinstance(opt["start_used"], str)
+    t = np.array(opt["t_s"])
+    assert t[-1] == opt["time_s"] and len(opt["p_m"]) == len(t) == len(opt["tensions_N"])
+    np.testing.assert_allclose(opt["p_m"][-1], out["scenario"]["goal_m"], atol=1e-9)
+    for key in ("r_m", "offset_m", "rms_m", "max_m", "is_brachistochrone", "tolerance_m"):
+        assert key in fit
+    assert fit["is_brachistochrone"] == (
+        fit["max_distance_to_brachistochrone_m"] <= fit["tolerance_m"]
+    )
+    assert solver["status"] and solver["iterations"] >= 0 and solver["solve_ms"] > 0
+    # never worse than the timed paths, in J
+    assert opt["cost"] <= min(p["cost"] for p in out["paths"].values() if p["available"])
+
+
 def test_plan_flags_override_the_preset(capsys: pytest.CaptureFixture[str]) -> None:
     """--start/--goal/--eps/--nodes replace the preset's values."""
     out = _plan_json(capsys, "--goal", "6", "6", "-0.3", "--eps", "0.2", "--nodes", "30")
@@ -67,6 +86,7 @@ def test_plan_prints_table_1(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["plan"]) == 0
     text = capsys.readouterr().out
     assert "Table 1" in text and "brachistochrone" in text and "straight line" in text
+    assert "optimal" in text and "Theorem 2" in text and "cycloid fit (2.26)" in text
     out = _plan_json(capsys)
     assert f"{out['paths']['linear']['robot_time_s']:.4f}" in text
 

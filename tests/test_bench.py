@@ -1,0 +1,30 @@
+"""The benchmark runs and reports every documented figure (its numbers are not judged)."""
+
+from __future__ import annotations
+
+import io
+import json
+
+from samen_viz.bench import format_bench, run_bench
+from samen_viz.cli import main
+from samen_viz.progress import Progress
+
+
+def test_bench_reports_the_documented_keys() -> None:
+    """A short run has the JSON keys of `samen-viz bench --json`, with sane values."""
+    quiet = lambda total, label: Progress(total, label, stream=io.StringIO())  # noqa: E731
+    out = run_bench(nodes=20, replans=3, scaling_nodes=(20, 30), repeats=1, progress=quiet)
+    for key in ("replan_ms_median", "replan_ms_p90", "cold_build_ms", "nodes", "scaling"):
+        assert key in out
+    assert out["nodes"] == 20
+    assert 0 < out["replan_ms_median"] <= out["replan_ms_p90"]
+    assert [row["nodes"] for row in out["scaling"]] == [20, 30]
+    assert all(row["solve_ms"] > 0 for row in out["scaling"])
+    assert "warm re-plan median" in format_bench(out)
+    json.dumps(out)  # serializable as is
+
+
+def test_bench_rejects_a_bad_node_count(capsys) -> None:
+    """`samen-viz bench --nodes 3` exits 2 with an error naming the limit."""
+    assert main(["bench", "--nodes", "3"]) == 2
+    assert "nodes must be ≥ 10, got 3" in capsys.readouterr().err

@@ -1,0 +1,90 @@
+"""Theorem 2 tools: the cycloid fit (2.26) and the distance to the brachistochrone."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from samen_viz.config import preset
+from samen_viz.planning import LinePath, solve_cycloid
+from samen_viz.planning.fit import (
+    compare_with_brachistochrone,
+    distance_to_polyline,
+    fit_cycloid,
+    plane_coordinates,
+)
+from samen_viz.study import plan_scenario
+
+START, GOAL = np.array([5.0, 6.0, -0.05]), np.array([5.2, 5.8, -0.55])
+
+
+def test_fit_recovers_the_brachistochrone() -> None:
+    """Points on the brachistochrone fit to its own r with zero offset and residual."""
+    cyc = solve_cycloid(START, GOAL)
+    pts = cyc.path.evaluate(np.linspace(0.0, cyc.path.length, 61)).p
+    fit = fit_cycloid(pts, START, GOAL, r0=2.0)  # start far from the answer
+    assert fit.r == pytest.approx(cyc.r, rel=1e-9)
+    assert abs(fit.offset) < 1e-9 and fit.max < 1e-8
+
+
+def test_fit_recovers_a_shifted_cycloid() -> None:
+    """A cycloid of (2.26) with r = 0.7 m, a = 0.05 m is recovered from its points."""
+    r, a = 0.7, 0.05
+    th = np.linspace(0.3, 2.5, 40)
+    xi, eta = r * (th - np.sin(th)) + a, r * (1 - np.cos(th))
+    e_h = np.array([1.0, 0.0, 0.0])
+    pts = START + xi[:, None] * e_h - eta[:, None] * np.array([0, 0, 1.0])
+    fit = fit_cycloid(pts, START, START + np.array([1.0, 0.0, -1.0]), r0=0.5)
+    assert fit.r == pytest.approx(r, rel=1e-8) and fit.offset == pytest.approx(a, abs=1e-8)
+    assert fit.rms < 1e-9
+
+
+def test_out_of_plane_motion_counts_as_residual() -> None:
+    """A 3 cm sideways offset of every point shows up as 3 cm of distance."""
+    cyc = solve_cycloid(START, GOAL)
+    pts = cyc.path.evaluate(np.linspace(0.0, cyc.path.length, 30)).p
+    e_n = np.array([0.2, 0.2, 0.0]) / math.hypot(0.2, 0.2)  # ⟂ to the plane's horizontal
+    shifted = pts + 0.03 * e_n
+    assert np.allclose(plane_coordinates(shifted, START, GOAL)[:, 2] ** 2, 0.03**2)
+    fit = fit_cycloid(shifted, START, GOAL, r0=cyc.r)
+    assert fit.rms == pytest.approx(0.03, rel=1e-6)
+
+
+def test_distance_to_a_polyline_circle() -> None:
+    """Distance to a finely sampled unit circle is |‖p‖ − 1| for points in its plane."""
+    ang = np.linspace(0, 2 * np.pi, 20001)
+    circle = np.stack([np.cos(ang), np.sin(ang), np.zeros_like(ang)], axis=1)
+    pts = np.array([[0.5, 0.0, 0.0], [2.0, 1.0, 0.0], [0.1, -0.3, 0.0]])
+    expected = np.abs(np.linalg.norm(pts, axis=1) - 1.0)
+    np.testing.assert_allclose(distance_to_polyline(pts, circle), expected, atol=1e-7)
+
+
+def test_comparison_verdicts() -> None:
+    """The brachistochrone is one; the straight line is not, and its distance is positive."""
+    cyc = solve_cycloid(START, GOAL)
+    own = cyc.path.evaluate(np.linspace(0.0, cyc.path.length, 200)).p
+    same = compare_with_brachistochrone(own, cyc, START, GOAL)
+    assert same.is_brachistochrone and same.max_distance < 1e-6
+    line = LinePath(tuple(START), tuple(GOAL)).evaluate(np.linspace(0, 0.5745, 200)).p
+    other = compare_with_brachistochrone(line, cyc, START, GOAL)
+    assert not other.is_brachistochrone and other.max_distance > other.tolerance
+    assert other.tolerance == pytest.approx(0.01 * np.linalg.norm(GOAL - START))
+
+
+def test_without_a_brachistochrone_there_is_no_verdict() -> None:
+    """A goal above the start: the comparison is unavailable and says why."""
+    up = START + np.array([0.0, 0.5, 0.03])
+    cyc = solve_cycloid(START, up)
+    res = compare_with_brachistochrone(np.array([START, up]), cyc, START, up)
+    assert not res.available and not res.is_brachistochrone and "above" in res.reason
+
+
+def test_paper_preset_verdict_is_consistent_with_its_numbers() -> None:
+    """The verdict printed for the paper preset is max distance ≤ tolerance, nothing else."""
+    plan = plan_scenario(preset("paper"))
+    cmp = plan.theorem2.comparison
+    assert cmp.available
+    assert cmp.is_brachistochrone == (cmp.max_distance <= cmp.tolerance)
+    assert len(cmp.distance) == len(plan.optimal.trajectory.t)

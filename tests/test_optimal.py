@@ -1,0 +1,136 @@
+"""The optimal-control planner: feasibility by re-simulation, never worse than the timed
+paths, the ε trend, warm = cold, and its errors."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from samen_viz.config import Scenario, preset
+from samen_viz.errors import InvalidParameterError, SolverError
+from samen_viz.planning.optimal import OptimalPlanner, trajectory_cost
+from samen_viz.robot import acceleration
+from samen_viz.study import get_planner, plan_scenario
+from samen_viz.trajectory import Trajectory
+
+SC = preset("paper")
+ROBOT = SC.robot
+
+
+def _seeds(sc: Scenario) -> dict[str, Trajectory]:
+    plan = plan_scenario(sc, optimal=False)
+    return {k: p.trajectory for k, p in plan.paths.items() if p.trajectory is not None}
+
+
+@pytest.fixture(scope="module")
+def planner() -> OptimalPlanner:
+    return get_planner(ROBOT, 60)
+
+
+@pytest.fixture(scope="module")
+def seeds() -> dict[str, Trajectory]:
+    return _seeds(SC)
+
+
+def test_resimulated_with_own_tensions_reaches_goal_at_rest(planner, seeds) -> None:
+    """Integrating (2.1) with the plan's held 1 ms tensions follows it to rest at the goal,
+    and every tension and velocity stays within its bound."""
+    res = planner.plan(SC.start, SC.goal, SC.eps, seeds, warm=False)
+    traj = res.trajectory
+    x = np.concatenate([traj.p[0], traj.v[0]])
+    worst = 0.0
+    for k in range(len(traj.t) - 1):
+        T = traj.tensions[k]
+        sol = solve_ivp(
+            lambda _t, y, T=T: np.concatenate([y[3:], acceleration(ROBOT, y[:3], T)]),
+            (traj.t[k], traj.t[k + 1]),
+            x,
+            rtol=1e-11,
+            atol=1e-13,
+        )
+        x = sol.y[:, -1]
+        worst = max(worst, float(np.linalg.norm(x[:3] - traj.p[k + 1])))
+    assert worst < 1e-4
+    assert np.linalg.norm(x[:3] - np.array(SC.goal)) < 1e-4
+    assert np.linalg.norm(x[3:]) < 1e-3
+    assert traj.tensions.min() >= ROBOT.tension_min
+    assert traj.tensions.max() <= ROBOT.tension_max
+    assert np.abs(traj.v).max() <= ROBOT.v_max * (1 + 1e-9)
+
+
+@pytest.mark.parametrize("eps", [0.0, 0.05, 0.2])
+def test_cost_never_above_the_best_timed_path(planner, seeds, eps: float) -> None:
+    """J(optimal) ≤ J of the timed line and of the timed brachistochrone."""
+    res = planner.plan(SC.start, SC.goal, eps, seeds, warm=False)
+    best = min(trajectory_cost(t, eps, ROBOT.drum_radius) for t in seeds.values())
+    assert res.cost <= best + 1e-12
+    # the reported cost is the cost of the returned trajectory
+    assert trajectory_cost(res.trajectory, eps, ROBOT.drum_radius) == pytest.approx(
+        res.cost, rel=1e-3
+    )
+
+
+def test_a_coarse_grid_that_cannot_beat_the_seed_returns_the_seed(seeds) -> None:
+    """With 12 intervals the held tensions are too coarse to beat the timed line at ε = 0:
+    the planner says so and returns the seed instead of a worse answer."""
+    coarse = OptimalPlanner(ROBOT, 12)
+    res = coarse.plan(SC.start, SC.goal, 0.0, seeds, warm=False)
+    line_time = seeds["linear"].duration
+    assert all(a.cost > line_time for a in res.attempts)
+    assert res.start_used == "seed:linear" and res.cost == pytest.approx(line_time)
+    assert res.trajectory is seeds["linear"]
+
+
+def test_final_time_grows_with_eps_towards_the_least_effort_motion(planner, seeds) -> None:
+    """t_f increases with ε and settles at large ε on a smooth, low-tension motion, where
+    ε = 0 is bang-bang: tensions jumping across their whole range."""
+    eps_values = [0.0, 0.02, 0.05, 0.1, 0.2, 0.5, 2.0, 20.0]
+    plans = [planner.plan(SC.start, SC.goal, e, seeds, warm=False) for e in eps_values]
+    t_f = np.array([p.time for p in plans])
+    assert np.all(np.diff(t_f) > 0.0)
+    assert (t_f[-1] - t_f[-2]) / t_f[-1] < 1e-3  # converged: the least-effort motion
+    np.testing.assert_allclose(plans[-1].node_p, plans[-2].node_p, atol=2e-3)
+    span = ROBOT.tension_max - ROBOT.tension_min
+    T = plans[-1].node_tensions
+    assert T.max() < 0.1 * ROBOT.tension_max  # low effort
+    assert np.abs(np.diff(T, axis=0)).max() < 0.01 * span  # smooth: no jumps
+    T0 = plans[0].node_tensions
+    assert T0.max() == pytest.approx(ROBOT.tension_max, rel=1e-4)  # bang-bang at ε = 0
+    assert np.abs(np.diff(T0, axis=0)).max() > 0.5 * span
+
+
+def test_warm_replan_matches_a_cold_solve(seeds) -> None:
+    """After a 2 cm goal move, the warm re-plan lands where a cold solve does."""
+    p = OptimalPlanner(ROBOT, 60)
+    p.plan(SC.start, SC.goal, SC.eps, seeds, warm=False)
+    moved = SC.replace(goal=(5.22, 5.79, -0.56))
+    moved_seeds = _seeds(moved)
+    warm = p.plan(moved.start, moved.goal, moved.eps, moved_seeds, warm=True)
+    assert warm.start_used == "warm"
+    p.forget()
+    cold = p.plan(moved.start, moved.goal, moved.eps, moved_seeds, warm=True)
+    assert cold.start_used != "warm"
+    assert warm.cost == pytest.approx(cold.cost, rel=1e-6)
+    assert warm.time == pytest.approx(cold.time, rel=1e-4)
+    np.testing.assert_allclose(warm.node_p, cold.node_p, atol=2e-4)
+
+
+def test_no_start_at_all_is_a_solver_error() -> None:
+    """Without seeds or a previous answer there is nothing to solve from: SolverError."""
+    with pytest.raises(SolverError, match="no feasible answer"):
+        OptimalPlanner(ROBOT, 20).plan(SC.start, SC.goal, 0.05, {}, warm=False)
+
+
+@pytest.mark.parametrize("eps", [-0.01, float("nan")])
+def test_bad_eps_is_a_typed_error(planner, seeds, eps: float) -> None:
+    """ε < 0 or non-finite is rejected before any solve."""
+    with pytest.raises(InvalidParameterError, match="eps must be a finite number ≥ 0"):
+        planner.plan(SC.start, SC.goal, eps, seeds)
+
+
+@pytest.mark.parametrize("nodes", [5, 9, 10.5])
+def test_bad_node_count_is_a_typed_error(nodes) -> None:
+    """Fewer than 10 nodes (or not an integer) is rejected."""
+    with pytest.raises(InvalidParameterError, match="nodes must be an integer ≥ 10"):
+        OptimalPlanner(ROBOT, nodes)
