@@ -7,6 +7,7 @@ import argparse
 import json
 import os
 import sys
+import textwrap
 from collections.abc import Sequence
 from typing import NoReturn
 
@@ -122,12 +123,13 @@ def format_theorem2(plan: Plan) -> list[str]:
         )
     cyc_r = plan.cycloid.r
     ref = f"the brachistochrone has r = {cyc_r:.4f} m; " if cyc_r is not None else ""
-    return [
+    paragraphs = [
         f"Theorem 2 (the optimal path is a brachistochrone): {verdict}.",
         f"Least-squares cycloid fit (2.26): r = {fit.r:.4f} m, offset a = {fit.offset:.4f} m, "
         f"RMS {1e3 * fit.rms:.1f} mm, max {1e3 * fit.max:.1f} mm ({ref}the paper fits "
         "r = 0.82 m for its own case).",
     ]
+    return [line for p in paragraphs for line in textwrap.wrap(p, 90)]
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
