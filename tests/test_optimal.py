@@ -134,3 +134,13 @@ def test_bad_node_count_is_a_typed_error(nodes) -> None:
     """Fewer than 10 nodes (or not an integer) is rejected."""
     with pytest.raises(InvalidParameterError, match="nodes must be an integer ≥ 10"):
         OptimalPlanner(ROBOT, nodes)
+
+
+def test_eps_zero_escapes_the_straight_line_trap(planner) -> None:
+    """A sideways-and-down move where IPOPT at ε = 0, started from the timed line, stalls at
+    almost twice the line's own time: the planner must still find the fast motion."""
+    sc = SC.replace(start=(2.12, 6.27, -1.87), goal=(4.93, 6.53, -2.24), eps=0.0)
+    seeds = _seeds(sc)
+    res = planner.plan(sc.start, sc.goal, 0.0, seeds, warm=False)
+    assert res.cost < 0.9 * seeds["linear"].duration
+    assert res.start_used != "seed:linear"
