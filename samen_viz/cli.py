@@ -12,8 +12,10 @@ from collections.abc import Sequence
 from typing import NoReturn
 
 from samen_viz.config import PRESETS, Scenario, preset
+from samen_viz.control import PID, SlidingMode
 from samen_viz.errors import InvalidParameterError, SamenVizError
-from samen_viz.study import Plan, plan_scenario
+from samen_viz.sim import PlantParams, SimSettings
+from samen_viz.study import TRACKED_PATHS, Plan, TrackReport, plan_scenario, track_plan
 
 EXIT_USAGE = 2
 
@@ -142,6 +144,84 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     return 0
 
 
+def format_table2(report: TrackReport) -> str:
+    """Table 2 of the paper: tracking errors of each controller on each path."""
+    st = report.settings
+    plant = (
+        f"mass {100 * st['mass_error']:+g} %, wind {_vec(st['wind_N'])} N, gust peak "
+        f"{_vec(st['gust_peak_N'])} N from {st['gust_start_s']:g} s for "
+        f"{st['gust_duration_s']:g} s, position noise σ = {1e3 * st['noise_std_m']:g} mm"
+    )
+    lines = [
+        f"Table 2 — tracking at {st['rate_hz']:g} Hz, goal held {st['settle_s']:g} s after the "
+        "reference ends",
+        *textwrap.wrap(f"plant vs model: {plant}", 90),
+        "",
+        f"{'path':<17}{'controller':<12}{'MAE [mm]':>9}{'SSE [m²]':>11}{'RMS [mm]':>10}"
+        f"{'max [mm]':>10}{'final [mm]':>11}{'peak T [N]':>11}{'saturated':>10}",
+    ]
+    label = {"pid": "PID", "smc": "sliding mode"}
+    for r in report.results:
+        m = r.metrics
+        lines.append(
+            f"{r.path:<17}{label.get(r.controller, r.controller):<12}{1e3 * m.mae:>9.3f}"
+            f"{m.sse:>11.3e}{1e3 * m.rms:>10.3f}{1e3 * m.max_error:>10.3f}"
+            f"{1e3 * m.final_error:>11.3f}{m.peak_tension:>11.1f}"
+            f"{100 * m.saturated_fraction:>9.1f}%"
+        )
+    for path, reason in report.skipped.items():
+        lines.append(f"{path:<17}not tracked: {reason}")
+    lines += [
+        "",
+        "e_k = ‖p_k − p_ref,k‖ at every control sample; SSE = Σ e_k², MAE = Σ e_k / n, Eq. (3.1);",
+        "saturated: samples whose force request the bounded cables could not meet.",
+    ]
+    return "\n".join(lines)
+
+
+def _vec(v: Sequence[float]) -> str:
+    return "(" + ", ".join(f"{x:g}" for x in v) + ")"
+
+
+def _track_settings(args: argparse.Namespace) -> tuple[PID, SlidingMode, PlantParams, SimSettings]:
+    pid_defaults, smc_defaults = PID(), SlidingMode()
+    pid = PID(
+        kp=pid_defaults.kp if args.kp is None else args.kp,
+        ki=pid_defaults.ki if args.ki is None else args.ki,
+        kd=pid_defaults.kd if args.kd is None else args.kd,
+    )
+    smc = SlidingMode(
+        lam=smc_defaults.lam if args.smc_lambda is None else args.smc_lambda,
+        k=smc_defaults.k if args.smc_k is None else args.smc_k,
+        phi=smc_defaults.phi if args.smc_phi is None else args.smc_phi,
+    )
+    if args.ideal:
+        plant = PlantParams.ideal()
+    else:
+        base = PlantParams()
+        plant = PlantParams(
+            mass_error=base.mass_error if args.mass_error is None else args.mass_error,
+            wind=base.wind if args.wind is None else (args.wind, 0.0, 0.0),
+            gust=base.gust if args.gust is None else (args.gust, 0.0, 0.0),
+            noise_std=base.noise_std if args.noise is None else args.noise,
+            seed=args.seed,
+        )
+    return pid, smc, plant, SimSettings(rate_hz=args.rate, settle=args.settle)
+
+
+def _cmd_track(args: argparse.Namespace) -> int:
+    pid, smc, plant, settings = _track_settings(args)  # settings first: fail before solving
+    plan = plan_scenario(scenario_from_args(args))
+    paths = TRACKED_PATHS if args.path == "all" else (args.path,)
+    report = track_plan(plan, (pid, smc), plant, settings, paths)
+    if args.json:
+        json.dump(report.to_dict(), sys.stdout)
+        sys.stdout.write("\n")
+    else:
+        print(format_table2(report))
+    return 0
+
+
 def _cmd_bench(args: argparse.Namespace) -> int:
     from samen_viz.bench import format_bench, run_bench
 
@@ -167,6 +247,45 @@ def build_parser() -> argparse.ArgumentParser:
     _add_scenario_flags(plan)
     plan.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     plan.set_defaults(func=_cmd_plan)
+
+    track = sub.add_parser("track", help="track the planned paths with PID and sliding mode")
+    _add_scenario_flags(track)
+    track.add_argument(
+        "--path",
+        choices=(*TRACKED_PATHS, "all"),
+        default="all",
+        help="which reference to track (default all)",
+    )
+    track.add_argument("--kp", type=float, help=f"PID Kp [N/m] (default {PID().kp:g})")
+    track.add_argument("--ki", type=float, help=f"PID Ki [N/(m·s)] (default {PID().ki:g})")
+    track.add_argument("--kd", type=float, help=f"PID Kd [N·s/m] (default {PID().kd:g})")
+    track.add_argument(
+        "--smc-lambda", type=float, help=f"sliding-mode Λ [1/s] (default {SlidingMode().lam:g})"
+    )
+    track.add_argument(
+        "--smc-k", type=float, help=f"sliding-mode K [N] (default {SlidingMode().k:g})"
+    )
+    track.add_argument(
+        "--smc-phi", type=float, help=f"boundary layer φ [m/s] (default {SlidingMode().phi:g})"
+    )
+    track.add_argument(
+        "--wind", type=float, help=f"steady wind along +x [N] (default {PlantParams().wind[0]:g})"
+    )
+    track.add_argument(
+        "--gust", type=float, help=f"gust peak along +x [N] (default {PlantParams().gust[0]:g})"
+    )
+    track.add_argument(
+        "--mass-error",
+        type=float,
+        help=f"plant mass error, fraction (default {PlantParams().mass_error:+g})",
+    )
+    track.add_argument("--noise", type=float, help="position noise σ [m] (default 0)")
+    track.add_argument("--seed", type=int, default=0, help="noise seed (default 0)")
+    track.add_argument("--rate", type=float, default=1000.0, help="control rate [Hz]")
+    track.add_argument("--settle", type=float, default=0.2, help="goal hold after the end [s]")
+    track.add_argument("--ideal", action="store_true", help="no wind, gust, mass error or noise")
+    track.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    track.set_defaults(func=_cmd_track)
 
     bench = sub.add_parser("bench", help="measure planner speed (medians)")
     bench.add_argument("--nodes", type=int, default=60, help="grid nodes (default 60)")

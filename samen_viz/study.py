@@ -1,8 +1,11 @@
-"""One scenario end to end: validate it, plan the three paths, time them, check Theorem 2."""
+"""One scenario end to end: validate it, plan the three paths, time them, check Theorem 2,
+and track them in closed loop."""
 
 from __future__ import annotations
 
 import math
+import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import Any
@@ -10,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from samen_viz.config import RobotParams, Scenario
+from samen_viz.control import PID, Controller, SlidingMode
 from samen_viz.errors import InvalidParameterError
 from samen_viz.planning.brachistochrone import Cycloid, solve_cycloid
 from samen_viz.planning.fit import (
@@ -23,6 +27,7 @@ from samen_viz.planning.optimal import OptimalPlan, OptimalPlanner, trajectory_c
 from samen_viz.planning.paths import LinePath
 from samen_viz.planning.retime import DEFAULT_GRID, retime
 from samen_viz.robot import validate_point
+from samen_viz.sim import PlantParams, Run, SimResult, SimSettings, kernel, simulate
 from samen_viz.trajectory import Trajectory
 
 MIN_NODES = 10
@@ -288,3 +293,101 @@ def plan_scenario(
         return Plan(scenario=scenario, paths=paths, cycloid=cyc)
     opt = plan_optimal(scenario, paths, planner, warm)
     return Plan(scenario, paths, cyc, opt, check_theorem2(scenario, opt, cyc))
+
+
+TRACKED_PATHS = ("optimal", "brachistochrone", "linear")
+"""The references tracked, in Table 2's order."""
+
+
+@dataclass(frozen=True)
+class TrackReport:
+    """Every tracking run of a plan: Table 2 and its settings."""
+
+    results: list[SimResult]
+    """One result per (path, controller), paths in TRACKED_PATHS order."""
+    skipped: dict[str, str]
+    """Paths that could not be tracked, with the reason (no trajectory)."""
+    settings: dict[str, Any]
+    """Every gain and disturbance used, with units in the keys."""
+    elapsed_ms: float
+    """Wall time of the simulation [ms], without the one-time kernel build."""
+    build_ms: float = 0.0
+    """Wall time spent building (compiling) the simulation kernel in this call [ms]."""
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON object of ``samen-viz track --json``."""
+        return {
+            "runs": [
+                {
+                    "path": r.path,
+                    "controller": r.controller,
+                    **r.metrics.to_dict(),
+                    "t_s": r.t.tolist(),
+                    "error_m": r.error.tolist(),
+                }
+                for r in self.results
+            ],
+            "skipped": [{"path": k, "reason": v} for k, v in self.skipped.items()],
+            "settings": self.settings,
+            "elapsed_ms": self.elapsed_ms,
+            "build_ms": self.build_ms,
+        }
+
+
+def references(plan: Plan) -> dict[str, Trajectory | None]:
+    """The three timed trajectories of a plan, by name (None where a path has none)."""
+    out: dict[str, Trajectory | None] = {
+        "optimal": plan.optimal.trajectory if plan.optimal is not None else None
+    }
+    for name in ("brachistochrone", "linear"):
+        out[name] = plan.paths[name].trajectory
+    return out
+
+
+def track_plan(
+    plan: Plan,
+    controllers: Sequence[Controller] = (PID(), SlidingMode()),
+    plant: PlantParams | None = None,
+    settings: SimSettings | None = None,
+    paths: Sequence[str] = TRACKED_PATHS,
+) -> TrackReport:
+    """Track each planned trajectory with each controller in closed loop (Table 2).
+
+    Raises:
+        InvalidParameterError: for an unknown path name.
+    """
+    plant = plant or PlantParams()
+    settings = settings or SimSettings()
+    refs = references(plan)
+    runs, skipped = [], {}
+    for name in paths:
+        if name not in refs:
+            raise InvalidParameterError(f"unknown path {name!r}; known: {', '.join(TRACKED_PATHS)}")
+        traj = refs[name]
+        if traj is None:
+            reason = plan.paths[name].reason if name in plan.paths else "not planned"
+            skipped[name] = reason or "no trajectory"
+            continue
+        runs += [Run(name, traj, c) for c in controllers]
+    t0 = time.perf_counter()
+    kernel(plan.scenario.robot, settings.rate_hz, settings.substeps)  # compiled once a process
+    build_ms = 1e3 * (time.perf_counter() - t0)
+    t0 = time.perf_counter()
+    results = simulate(plan.scenario.robot, runs, plant, settings)
+    elapsed = 1e3 * (time.perf_counter() - t0)
+    info: dict[str, Any] = {
+        "rate_hz": settings.rate_hz,
+        "settle_s": settings.settle,
+        "plant_substeps": settings.substeps,
+        "mass_error": plant.mass_error,
+        "wind_N": list(plant.wind),
+        "gust_peak_N": list(plant.gust),
+        "gust_start_s": plant.gust_start,
+        "gust_duration_s": plant.gust_duration,
+        "noise_std_m": plant.noise_std,
+        "noise_seed": plant.seed,
+        "controllers": {c.name: c.settings() for c in controllers},
+    }
+    return TrackReport(
+        results=results, skipped=skipped, settings=info, elapsed_ms=elapsed, build_ms=build_ms
+    )

@@ -30,6 +30,22 @@ def uniform_times(duration: float, dt: float) -> FloatArray:
 
 
 @dataclass(frozen=True)
+class TrajectoryState:
+    """A trajectory's state at some times, in any order (see :meth:`Trajectory.interpolate`)."""
+
+    t: FloatArray
+    """Times [s]. Shape (K,) or ()."""
+    p: FloatArray
+    """Positions [m]. Shape (K, 3)."""
+    v: FloatArray
+    """Velocities [m/s]. Shape (K, 3)."""
+    a: FloatArray
+    """Accelerations [m/s²]. Shape (K, 3)."""
+    tensions: FloatArray
+    """Held tensions [N]. Shape (K, 4)."""
+
+
+@dataclass(frozen=True)
 class Trajectory:
     """A timed motion of the end effector and the cable tensions that realize it.
 
@@ -75,15 +91,22 @@ class Trajectory:
         """Motor torques τ_i = r_d T_i [N·m]. Shape (N, 4)."""
         return drum_radius * self.tensions
 
+    def interpolate(self, times: ArrayLike) -> TrajectoryState:
+        """The state at any ``times`` (clamped to [t_0, t_f]: the ends are held)."""
+        tq = np.clip(np.asarray(times, dtype=float), self.t[0], self.t[-1])
+        k = np.clip(np.searchsorted(self.t, tq, side="right") - 1, 0, len(self.t) - 1)
+        return TrajectoryState(
+            t=tq,
+            p=CubicHermiteSpline(self.t, self.p, self.v, axis=0)(tq),
+            v=CubicHermiteSpline(self.t, self.v, self.a, axis=0)(tq),
+            a=_interp_columns(np.atleast_1d(tq), self.t, self.a).reshape(*np.shape(tq), 3),
+            tensions=self.tensions[k],
+        )
+
     def sample(self, times: ArrayLike) -> Trajectory:
         """The trajectory at strictly increasing ``times`` within [t_0, t_f] (clamped)."""
-        tq = np.clip(np.asarray(times, dtype=float), self.t[0], self.t[-1])
-        p = CubicHermiteSpline(self.t, self.p, self.v, axis=0)(tq)
-        v = CubicHermiteSpline(self.t, self.v, self.a, axis=0)(tq)
-        a = _interp_columns(tq, self.t, self.a)
-        k = np.clip(np.searchsorted(self.t, tq, side="right") - 1, 0, len(self.t) - 1)
-        tensions = self.tensions[k]
-        return Trajectory(t=tq, p=p, v=v, a=a, tensions=tensions, name=self.name)
+        s = self.interpolate(times)
+        return Trajectory(t=s.t, p=s.p, v=s.v, a=s.a, tensions=s.tensions, name=self.name)
 
     def resample(self, dt: float = 1e-3) -> Trajectory:
         """The trajectory on a uniform grid of step ``dt`` ending at t_f (see uniform_times)."""
