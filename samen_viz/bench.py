@@ -15,7 +15,8 @@ import numpy as np
 from samen_viz.config import Scenario, preset
 from samen_viz.planning.optimal import OptimalPlanner
 from samen_viz.progress import Progress
-from samen_viz.study import plan_scenario
+from samen_viz.sim import SimSettings, kernel
+from samen_viz.study import plan_scenario, track_plan
 
 REPLANS = 20
 """Warm re-plans timed."""
@@ -29,6 +30,9 @@ SCALING_NODES = (30, 60, 120, 240)
 REPEATS = 3
 """Repeats of each cold solve (the median is reported)."""
 
+TRACK_REPEATS = 20
+"""Repeats of the six tracking runs."""
+
 
 def _seeds(scenario: Scenario) -> dict[str, Any]:
     plan = plan_scenario(scenario, optimal=False)
@@ -40,12 +44,13 @@ def run_bench(
     replans: int = REPLANS,
     scaling_nodes: tuple[int, ...] = SCALING_NODES,
     repeats: int = REPEATS,
+    track_repeats: int = TRACK_REPEATS,
     progress: Callable[[int, str], Progress] | None = None,
 ) -> dict:
     """Measure the optimal planner; returns the ``samen-viz bench --json`` object."""
     sc = preset("paper").replace(nodes=nodes)
     make = progress or (lambda total, label: Progress(total, label))
-    steps = 1 + 1 + replans + len(scaling_nodes) * repeats
+    steps = 1 + 1 + replans + len(scaling_nodes) * repeats + track_repeats
     out: dict[str, Any] = {"nodes": nodes, "preset": sc.preset, "eps": sc.eps, "replans": replans}
     with make(steps, "bench") as bar:
         t0 = time.perf_counter()
@@ -95,6 +100,18 @@ def run_bench(
                 }
             )
         out["scaling"] = scaling
+
+        # tracking: all six runs (3 paths × 2 controllers) at 1 kHz, together
+        t0 = time.perf_counter()
+        kernel(sc.robot, SimSettings().rate_hz, SimSettings().substeps)
+        out["track_build_ms"] = 1e3 * (time.perf_counter() - t0)
+        plan = plan_scenario(sc, planner=planner)
+        track_ms = []
+        for _ in range(track_repeats):
+            track_ms.append(track_plan(plan).elapsed_ms)
+            bar.advance("tracking")
+        out["track_ms_median"] = statistics.median(track_ms)
+        out["track_ms_p90"] = float(np.percentile(track_ms, 90))
     return out
 
 
@@ -115,4 +132,10 @@ def format_bench(result: dict) -> str:
             f"    {row['nodes']:4d} nodes  {row['solve_ms']:8.1f} ms  "
             f"({row['iterations']} iterations; build {row['build_ms']:.0f} ms)"
         )
+    lines += [
+        "tracking, 3 paths × 2 controllers at 1 kHz, together (medians)",
+        f"  six runs              {result['track_ms_median']:8.1f} ms   (target ≤ 30 ms); "
+        f"p90 {result['track_ms_p90']:.1f} ms",
+        f"  kernel build          {result['track_build_ms']:8.1f} ms   (once a process)",
+    ]
     return "\n".join(lines)

@@ -367,8 +367,7 @@ def simulate(
     names = list(CONTROLLERS)
     dt = settings.dt
     n_steps = [
-        math.floor((r.reference.duration + settings.settle) / dt * (1 + 1e-12)) + 1
-        for r in runs
+        math.floor((r.reference.duration + settings.settle) / dt * (1 + 1e-12)) + 1 for r in runs
     ]
     k_max = max(n_steps)
     n_chunks = -(-k_max // CHUNK)

@@ -13,8 +13,17 @@ from samen_viz.progress import Progress
 def test_bench_reports_the_documented_keys() -> None:
     """A short run has the JSON keys of `samen-viz bench --json`, with sane values."""
     quiet = lambda total, label: Progress(total, label, stream=io.StringIO())  # noqa: E731
-    out = run_bench(nodes=20, replans=3, scaling_nodes=(20, 30), repeats=1, progress=quiet)
-    for key in ("replan_ms_median", "replan_ms_p90", "cold_build_ms", "nodes", "scaling"):
+    out = run_bench(
+        nodes=20, replans=3, scaling_nodes=(20, 30), repeats=1, track_repeats=2, progress=quiet
+    )
+    for key in (
+        "replan_ms_median",
+        "replan_ms_p90",
+        "cold_build_ms",
+        "nodes",
+        "scaling",
+        "track_ms_median",
+    ):
         assert key in out
     assert out["nodes"] == 20
     assert 0 < out["replan_ms_median"] <= out["replan_ms_p90"]

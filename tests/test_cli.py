@@ -127,3 +127,66 @@ def test_console_entry_point_has_no_traceback() -> None:
     assert proc.returncode == 2
     assert proc.stderr.startswith("error: goal z = 1 m is at or above the anchor plane")
     assert "Traceback" not in proc.stderr and proc.stdout == ""
+
+
+def test_track_json_has_the_documented_schema(capsys: pytest.CaptureFixture[str]) -> None:
+    """Six runs; error_m holds exactly the e_k of (3.1), so MAE and SSE recompute from it."""
+    assert main(["track", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    runs = out["runs"]
+    assert [(r["path"], r["controller"]) for r in runs] == [
+        (p, c) for p in ("optimal", "brachistochrone", "linear") for c in ("pid", "smc")
+    ]
+    for r in runs:
+        e = np.array(r["error_m"])
+        assert len(e) == len(r["t_s"])
+        assert r["sse_m2"] == pytest.approx(float(np.sum(e**2)), rel=1e-12)
+        assert r["mae_m"] == pytest.approx(float(np.mean(e)), rel=1e-12)
+        assert r["max_error_m"] == pytest.approx(float(e.max()))
+        assert r["final_error_m"] == pytest.approx(float(e[-1]))
+        assert 1.0 <= r["peak_tension_N"] <= 2000.0 and 0.0 <= r["saturated_fraction"] <= 1.0
+    st = out["settings"]
+    assert st["controllers"]["pid"]["kp_N_per_m"] == 9600.0 and st["mass_error"] == 0.1
+    assert out["elapsed_ms"] > 0
+
+
+def test_track_flags_reach_the_simulation(capsys: pytest.CaptureFixture[str]) -> None:
+    """--ideal, --path and the gains show up in the settings and the runs."""
+    assert (
+        main(["track", "--json", "--ideal", "--path", "linear", "--kp", "5000", "--smc-phi", "0.1"])
+        == 0
+    )
+    out = json.loads(capsys.readouterr().out)
+    assert {r["path"] for r in out["runs"]} == {"linear"}
+    st = out["settings"]
+    assert st["mass_error"] == 0.0 and st["wind_N"] == [0.0, 0.0, 0.0]
+    assert st["controllers"]["pid"]["kp_N_per_m"] == 5000.0
+    assert st["controllers"]["smc"]["phi_m_per_s"] == 0.1
+    assert max(r["max_error_m"] for r in out["runs"]) < 1e-3
+
+
+def test_track_prints_table_2(capsys: pytest.CaptureFixture[str]) -> None:
+    """The readable output is Table 2 with both controllers."""
+    assert main(["track", "--path", "optimal"]) == 0
+    text = capsys.readouterr().out
+    assert "Table 2" in text and "PID" in text and "sliding mode" in text and "MAE" in text
+
+
+@pytest.mark.parametrize(
+    ("flags", "message"),
+    [
+        (["--kp", "-1"], "PID kp must be a finite number ≥ 0, got -1.0"),
+        (["--smc-phi", "0"], "phi must be > 0, got 0.0"),
+        (["--smc-k", "-3"], "sliding-mode k must be ≥ 0"),
+        (["--rate", "0"], "control rate must be > 0 Hz"),
+        (["--path", "spiral"], "argument --path: invalid choice: 'spiral'"),
+        (["--mass-error", "-2"], "mass_error must be > -1"),
+    ],
+)
+def test_track_bad_settings_exit_2(
+    capsys: pytest.CaptureFixture[str], flags: list[str], message: str
+) -> None:
+    """Bad tracking settings: `error: …` naming the value, exit 2."""
+    assert main(["track", *flags]) == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err

@@ -1,0 +1,172 @@
+"""The closed-loop simulation: ideal tracking, integral action, the boundary layer, the
+compiled kernel against scipy, and its settings."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from samen_viz.config import preset
+from samen_viz.control import PID, SlidingMode
+from samen_viz.errors import InvalidParameterError
+from samen_viz.robot import acceleration, static_tensions, wrench_matrix
+from samen_viz.sim import PlantParams, Run, SimSettings, simulate, symbolic_distribution
+from samen_viz.study import plan_scenario, references
+from samen_viz.tension import distribute_tensions
+from samen_viz.trajectory import Trajectory
+
+SC = preset("paper")
+ROBOT = SC.robot
+P_GOAL = np.array(SC.goal)
+
+
+@pytest.fixture(scope="module")
+def refs() -> dict[str, Trajectory]:
+    return references(plan_scenario(SC))
+
+
+def _hold(p: np.ndarray, duration: float = 0.5) -> Trajectory:
+    T = static_tensions(ROBOT, p).tensions
+    return Trajectory(
+        t=np.array([0.0, duration]),
+        p=np.tile(p, (2, 1)),
+        v=np.zeros((2, 3)),
+        a=np.zeros((2, 3)),
+        tensions=np.tile(T, (2, 1)),
+        name="hold",
+    )
+
+
+def test_ideal_tracking_is_sub_millimetre_on_every_path(refs) -> None:
+    """No disturbance, no model error: both controllers stay within 1 mm everywhere."""
+    runs = [Run(n, tr, c) for n, tr in refs.items() for c in (PID(), SlidingMode())]
+    for res in simulate(ROBOT, runs, PlantParams.ideal()):
+        assert res.metrics.max_error < 1e-3, (res.path, res.controller)
+        assert res.tensions.min() >= ROBOT.tension_min
+        assert res.tensions.max() <= ROBOT.tension_max
+
+
+def test_integral_action_removes_a_constant_disturbance() -> None:
+    """A 5 N push on a hold: with Ki > 0 the error vanishes, with Ki = 0 it stays at
+    F/Kp — the static balance Kp e = F."""
+    plant = PlantParams(mass_error=0.0, wind=(5.0, 0.0, 0.0), gust=(0.0, 0.0, 0.0))
+    runs = [Run("hold", _hold(P_GOAL), c) for c in (PID(), PID(ki=0.0))]
+    with_i, without_i = simulate(ROBOT, runs, plant, SimSettings(settle=1.0))
+    assert with_i.metrics.final_error < 1e-7
+    e = without_i.p_ref[-1] - without_i.p[-1]
+    assert e[0] == pytest.approx(-5.0 / PID().kp, rel=1e-6)
+    assert without_i.metrics.final_error == pytest.approx(5.0 / PID().kp, rel=1e-6)
+
+
+def test_sliding_mode_settles_within_the_boundary_layer_bound(refs) -> None:
+    """Once |s| ≤ φ for good, each axis obeys ė = −Λe + s, so
+    |e(t)| ≤ |e(t₀)| e^{−Λ(t−t₀)} + (φ/Λ)(1 − e^{−Λ(t−t₀)}) — and ends within φ/Λ."""
+    smc = SlidingMode()
+    runs = [Run(n, tr, smc) for n, tr in refs.items()]
+    runs.append(Run("hold", _hold(P_GOAL), smc))
+    for res in simulate(ROBOT, runs, PlantParams()):  # wind, gust and +10 % mass
+        e = res.p_ref - res.p
+        s = (res.v_ref - res.v) + smc.lam * e
+        outside = np.nonzero(np.abs(s).max(axis=1) > smc.phi)[0]
+        k0 = outside[-1] + 1 if outside.size else 0
+        assert k0 < len(res.t) - 50, res.path  # it does enter the layer for good
+        tau = res.t[k0:] - res.t[k0]
+        decay = np.exp(-smc.lam * tau)[:, None]
+        bound = np.abs(e[k0]) * decay + smc.phi / smc.lam * (1 - decay)
+        assert np.all(np.abs(e[k0:]) <= bound * (1 + 1e-3) + 1e-9), res.path
+        assert np.abs(e[-1]).max() <= smc.phi / smc.lam
+
+
+def test_saturated_samples_are_counted_and_stay_in_bounds() -> None:
+    """A reference that climbs 0.45 m in 60 ms asks for more than the cables can give."""
+    t = np.linspace(0.0, 0.06, 61)
+    z = -0.5 + 0.45 * (t / 0.06) ** 2 * (3 - 2 * t / 0.06)
+    zd = 0.45 * 6 * t / 0.06**2 * (1 - t / 0.06)
+    zdd = 0.45 * 6 / 0.06**2 * (1 - 2 * t / 0.06)
+    p = np.stack([np.full_like(t, 5.0), np.full_like(t, 6.0), z], axis=1)
+    zero = np.zeros_like(t)
+    climb = Trajectory(
+        t=t,
+        p=p,
+        v=np.stack([zero, zero, zd], axis=1),
+        a=np.stack([zero, zero, zdd], axis=1),
+        tensions=np.full((61, 4), 100.0),
+    )
+    (res,) = simulate(ROBOT, [Run("climb", climb, PID())], PlantParams.ideal())
+    assert res.metrics.saturated_fraction > 0.05
+    assert res.metrics.peak_tension == pytest.approx(ROBOT.tension_max)
+    assert res.tensions.min() >= ROBOT.tension_min and res.tensions.max() <= ROBOT.tension_max
+
+
+def test_kernel_matches_scipy_integration(refs) -> None:
+    """Re-integrating the plant with the recorded tensions (solve_ivp, tight tolerances)
+    reproduces the compiled RK4 states."""
+    plant = PlantParams()
+    (res,) = simulate(ROBOT, [Run("linear", refs["linear"], PID())], plant)
+    m_true = ROBOT.mass * (1 + plant.mass_error)
+    dt = res.t[1] - res.t[0]
+    x = np.concatenate([res.p[0], res.v[0]])
+    worst = 0.0
+    for k in range(len(res.t) - 1):
+        T = res.tensions[k]
+
+        def rhs(t, y, T=T):
+            f_d = plant.disturbance(np.array([t]))[0]
+            return np.concatenate([y[3:], acceleration(ROBOT, y[:3], T, f_d, mass=m_true)])
+
+        x = solve_ivp(rhs, (res.t[k], res.t[k] + dt), x, rtol=1e-11, atol=1e-13).y[:, -1]
+        worst = max(worst, float(np.abs(x[:3] - res.p[k + 1]).max()))
+        x = np.concatenate([res.p[k + 1], res.v[k + 1]])  # compare step by step
+    assert worst < 1e-9
+
+
+def test_symbolic_distribution_matches_numpy() -> None:
+    """The CasADi tension distribution equals the NumPy one, feasible or not."""
+    import casadi as ca
+
+    cols = [ca.SX.sym(f"u{i}", 3) for i in range(4)]
+    f = ca.SX.sym("f", 3)
+    T, sat = symbolic_distribution(cols, f, ROBOT.tension_min, ROBOT.tension_max)
+    fn = ca.Function("dist", [*cols, f], [T, sat])
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        p = rng.uniform([0.3, 0.3, -2.9], [9.7, 11.7, -0.02])
+        W = wrench_matrix(ROBOT, p)
+        force = rng.normal(size=3) * rng.choice([20.0, 500.0, 5000.0])
+        ref = distribute_tensions(W, force, ROBOT.tension_min, ROBOT.tension_max)
+        T_sym, sat_sym = fn(*[W[:, i] for i in range(4)], force)
+        assert bool(float(sat_sym)) == (not bool(ref.feasible))
+        got = np.linalg.norm(W @ np.asarray(T_sym).ravel() - force)
+        assert got == pytest.approx(float(ref.force_error), abs=1e-7)
+        if ref.feasible:
+            np.testing.assert_allclose(np.asarray(T_sym).ravel(), ref.tensions, atol=1e-7)
+
+
+def test_noise_is_seeded() -> None:
+    """The same seed gives the same run; another seed another run."""
+    hold = _hold(P_GOAL, 0.1)
+
+    def run(seed: int) -> np.ndarray:
+        plant = PlantParams(noise_std=1e-3, seed=seed)
+        return simulate(ROBOT, [Run("hold", hold, PID())], plant)[0].p
+
+    np.testing.assert_array_equal(run(1), run(1))
+    assert not np.array_equal(run(1), run(2))
+
+
+@pytest.mark.parametrize(
+    ("make", "match"),
+    [
+        (lambda: SimSettings(rate_hz=0.0), "control rate must be > 0 Hz"),
+        (lambda: SimSettings(rate_hz=-5.0), "control rate must be > 0 Hz"),
+        (lambda: SimSettings(settle=-1.0), "settle time must be ≥ 0 s"),
+        (lambda: PlantParams(noise_std=-1e-3), "noise_std must be ≥ 0 m"),
+        (lambda: PlantParams(mass_error=-1.5), "mass_error must be > -1"),
+        (lambda: PlantParams(wind=(1.0, float("nan"), 0.0)), "wind must be three finite"),
+    ],
+)
+def test_bad_settings_are_typed_errors(make, match: str) -> None:
+    """Settings out of range raise InvalidParameterError naming the value."""
+    with pytest.raises(InvalidParameterError, match=match):
+        make()
