@@ -23,7 +23,10 @@ from __future__ import annotations
 
 import itertools
 import math
+import os
 import shutil
+import tempfile
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import lru_cache
@@ -313,20 +316,31 @@ def kernel(robot: RobotParams, rate_hz: float, substeps: int, jit: bool | None =
     step = _build_step(robot, 1.0 / rate_hz, substeps)
     use_jit = compiler_available() if jit is None else jit
     if use_jit:
-        step = _jit(step)
+        try:
+            step = _jit(step)
+        except RuntimeError as exc:  # a compiler that fails: slower, but still right
+            warnings.warn(f"compiling the simulation kernel failed ({exc}); using CasADi's "
+                          "virtual machine", RuntimeWarning, stacklevel=2)
     return step.mapaccum("chunk", CHUNK, 2, {})
 
 
 def _jit(step: ca.Function) -> ca.Function:
-    """Re-create ``step`` with just-in-time compilation to native code."""
+    """Re-create ``step`` with just-in-time compilation to native code.
+
+    The compiler's scratch files go to one folder under the system's temporary directory
+    (CasADi removes them when the function is freed), never to the working directory.
+    """
+    scratch = os.path.join(tempfile.gettempdir(), "samen_viz_jit")
+    os.makedirs(scratch, exist_ok=True)
     sx_in = [ca.SX.sym(step.name_in(i), step.size_in(i)) for i in range(step.n_in())]
+    opts = {"flags": ["-O1"], "verbose": False, "directory": scratch + os.sep}
     return ca.Function(
         step.name(),
         sx_in,
         step(*sx_in),
         step.name_in(),
         step.name_out(),
-        {"jit": True, "compiler": "shell", "jit_options": {"flags": ["-O1"], "verbose": False}},
+        {"jit": True, "compiler": "shell", "jit_options": opts},
     )
 
 
