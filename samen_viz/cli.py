@@ -14,6 +14,7 @@ from typing import NoReturn
 from samen_viz.config import PRESETS, Scenario, preset
 from samen_viz.control import PID, SlidingMode
 from samen_viz.errors import InvalidParameterError, SamenVizError
+from samen_viz.planning.optimal import MAX_NODES, MIN_NODES
 from samen_viz.sim import PlantParams, SimSettings
 from samen_viz.study import TRACKED_PATHS, Plan, TrackReport, plan_scenario, track_plan
 
@@ -125,12 +126,15 @@ def format_theorem2(plan: Plan) -> list[str]:
         )
     cyc_r = plan.cycloid.r
     ref = f"the brachistochrone has r = {cyc_r:.4f} m; " if cyc_r is not None else ""
-    paragraphs = [
-        f"Theorem 2 (the optimal path is a brachistochrone): {verdict}.",
-        f"Least-squares cycloid fit (2.26): r = {fit.r:.4f} m, offset a = {fit.offset:.4f} m, "
-        f"RMS {1e3 * fit.rms:.1f} mm, max {1e3 * fit.max:.1f} mm ({ref}the paper fits "
-        "r = 0.82 m for its own case).",
-    ]
+    if fit.available:
+        fit_text = (
+            f"Least-squares cycloid fit (2.26): r = {fit.r:.4f} m, offset a = {fit.offset:.4f} "
+            f"m, RMS {1e3 * fit.rms:.1f} mm, max {1e3 * fit.max:.1f} mm ({ref}the paper fits "
+            "r = 0.82 m for its own case)."
+        )
+    else:
+        fit_text = f"Least-squares cycloid fit (2.26): none — {fit.reason}."
+    paragraphs = [f"Theorem 2 (the optimal path is a brachistochrone): {verdict}.", fit_text]
     return [line for p in paragraphs for line in textwrap.wrap(p, 90)]
 
 
@@ -225,8 +229,10 @@ def _cmd_track(args: argparse.Namespace) -> int:
 def _cmd_bench(args: argparse.Namespace) -> int:
     from samen_viz.bench import format_bench, run_bench
 
-    if args.nodes < 10:
-        raise InvalidParameterError(f"nodes must be ≥ 10, got {args.nodes!r}")
+    if not MIN_NODES <= args.nodes <= MAX_NODES:
+        raise InvalidParameterError(
+            f"nodes must be from {MIN_NODES} to {MAX_NODES}, got {args.nodes!r}"
+        )
     result = run_bench(nodes=args.nodes)
     if args.json:
         json.dump(result, sys.stdout)

@@ -319,8 +319,11 @@ def kernel(robot: RobotParams, rate_hz: float, substeps: int, jit: bool | None =
         try:
             step = _jit(step)
         except RuntimeError as exc:  # a compiler that fails: slower, but still right
-            warnings.warn(f"compiling the simulation kernel failed ({exc}); using CasADi's "
-                          "virtual machine", RuntimeWarning, stacklevel=2)
+            warnings.warn(
+                f"compiling the simulation kernel failed ({exc}); using CasADi's virtual machine",
+                RuntimeWarning,
+                stacklevel=2,
+            )
     return step.mapaccum("chunk", CHUNK, 2, {})
 
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from typing import Any
 
@@ -23,18 +23,24 @@ from samen_viz.planning.fit import (
     fit_cycloid,
 )
 from samen_viz.planning.linear import line_bead_time
-from samen_viz.planning.optimal import OptimalPlan, OptimalPlanner, trajectory_cost
+from samen_viz.planning.optimal import (
+    MAX_NODES,
+    MIN_NODES,
+    OptimalPlan,
+    OptimalPlanner,
+    trajectory_cost,
+)
 from samen_viz.planning.paths import LinePath
 from samen_viz.planning.retime import DEFAULT_GRID, retime
 from samen_viz.robot import validate_point
 from samen_viz.sim import PlantParams, Run, SimResult, SimSettings, kernel, simulate
 from samen_viz.trajectory import Trajectory
 
-MIN_NODES = 10
-"""Fewest grid nodes the optimal planner accepts."""
+MAX_EPS = 100.0
+"""Largest ε accepted [1/(N·m)]; beyond it J is effort alone, to many digits."""
 
-MIN_SEPARATION = 1e-6
-"""Start and goal closer than this are the same point [m]."""
+MIN_SEPARATION = 1e-3
+"""Shortest move planned [m]: below a millimetre the 1 ms output grid cannot resolve it."""
 
 
 @dataclass(frozen=True)
@@ -88,11 +94,14 @@ class Theorem2:
     def to_dict(self) -> dict[str, Any]:
         """The ``fit`` object of ``samen-viz plan --json``."""
         c = self.comparison
+        f = self.fit
         return {
-            "r_m": self.fit.r,
-            "offset_m": self.fit.offset,
-            "rms_m": self.fit.rms,
-            "max_m": self.fit.max,
+            "available": f.available,
+            "reason": f.reason,
+            "r_m": _finite_or_none(f.r),
+            "offset_m": _finite_or_none(f.offset),
+            "rms_m": _finite_or_none(f.rms),
+            "max_m": _finite_or_none(f.max),
             "is_brachistochrone": c.is_brachistochrone,
             "tolerance_m": c.tolerance,
             "max_distance_to_brachistochrone_m": _finite_or_none(c.max_distance),
@@ -176,17 +185,21 @@ def validate_scenario(scenario: Scenario) -> Scenario:
     gap = float(np.linalg.norm(goal - start))
     if gap < MIN_SEPARATION:
         raise InvalidParameterError(
-            f"start and goal must differ by at least {MIN_SEPARATION:g} m, they are {gap:.3g} m "
+            f"start and goal must be at least {MIN_SEPARATION:g} m apart, they are {gap:.3g} m "
             "apart"
         )
     if not (isinstance(scenario.eps, (int, float)) and math.isfinite(scenario.eps)):
         raise InvalidParameterError(f"eps must be a finite number, got {scenario.eps!r}")
     if scenario.eps < 0.0:
         raise InvalidParameterError(f"eps must be ≥ 0, got {scenario.eps!r}")
+    if scenario.eps > MAX_EPS:
+        raise InvalidParameterError(f"eps must be ≤ {MAX_EPS:g}, got {scenario.eps!r}")
     if isinstance(scenario.nodes, bool) or not isinstance(scenario.nodes, (int, np.integer)):
         raise InvalidParameterError(f"nodes must be an integer, got {scenario.nodes!r}")
     if scenario.nodes < MIN_NODES:
         raise InvalidParameterError(f"nodes must be ≥ {MIN_NODES}, got {scenario.nodes!r}")
+    if scenario.nodes > MAX_NODES:
+        raise InvalidParameterError(f"nodes must be ≤ {MAX_NODES}, got {scenario.nodes!r}")
     return scenario
 
 
@@ -211,19 +224,29 @@ def plan_brachistochrone(
 ) -> PathPlan:
     """The brachistochrone, Eqs. (2.3)–(2.19), with its bead time and robot timing."""
     cyc = cycloid or solve_cycloid(scenario.start, scenario.goal, scenario.robot)
-    extras = {"r_m": cyc.r, "theta_end_rad": cyc.theta_end}
+    extras: dict[str, Any] = {"r_m": cyc.r, "theta_end_rad": cyc.theta_end}
     if not cyc.available or cyc.path is None:
-        return PathPlan("brachistochrone", False, cyc.reason, None, None, None, extras)
+        return PathPlan(
+            name="brachistochrone",
+            available=False,
+            reason=cyc.reason,
+            bead_time=None,
+            robot_time=None,
+            trajectory=None,
+            cost=None,
+            extras=extras,
+        )
     timed = retime(scenario.robot, cyc.path, n_grid=n_grid, name="brachistochrone")
+    extras["max_force_error_N"] = timed.max_force_error
     return PathPlan(
-        "brachistochrone",
-        timed.available,
-        timed.reason,
-        cyc.bead_time,
-        timed.time,
-        timed.trajectory,
-        _cost(scenario, timed.trajectory),
-        extras,
+        name="brachistochrone",
+        available=timed.available,
+        reason=timed.reason,
+        bead_time=cyc.bead_time,
+        robot_time=timed.time,
+        trajectory=timed.trajectory,
+        cost=_cost(scenario, timed.trajectory),
+        extras=extras,
     )
 
 
@@ -232,13 +255,14 @@ def plan_linear(scenario: Scenario, n_grid: int = DEFAULT_GRID) -> PathPlan:
     path = LinePath(scenario.start, scenario.goal)
     timed = retime(scenario.robot, path, n_grid=n_grid, name="linear")
     return PathPlan(
-        "linear",
-        timed.available,
-        timed.reason,
-        line_bead_time(scenario.start, scenario.goal),
-        timed.time,
-        timed.trajectory,
-        _cost(scenario, timed.trajectory),
+        name="linear",
+        available=timed.available,
+        reason=timed.reason,
+        bead_time=line_bead_time(scenario.start, scenario.goal),
+        robot_time=timed.time,
+        trajectory=timed.trajectory,
+        cost=_cost(scenario, timed.trajectory),
+        extras={"max_force_error_N": timed.max_force_error},
     )
 
 
@@ -254,13 +278,48 @@ def plan_optimal(
     return planner.plan(scenario.start, scenario.goal, scenario.eps, seeds, warm=warm)
 
 
+THEOREM2_SAMPLES = 1000
+"""Points of the optimal path, uniform in time, compared with the brachistochrone."""
+
+FIT_SAMPLES = 200
+"""Points of the optimal path, uniform in time, fitted to the cycloids (2.26)."""
+
+
 def check_theorem2(scenario: Scenario, optimal: OptimalPlan, cycloid: Cycloid) -> Theorem2:
-    """Fit the optimal path to the cycloids (2.26) and measure it against the brachistochrone."""
-    fit = fit_cycloid(optimal.node_p, scenario.start, scenario.goal, r0=cycloid.r)
+    """Fit the optimal path to the cycloids (2.26) and measure it against the brachistochrone,
+    both on dense resamplings of the optimal trajectory (not on its nodes)."""
+    traj = optimal.trajectory
+    t_fit = np.linspace(0.0, traj.duration, FIT_SAMPLES)
+    fit = fit_cycloid(traj.sample(t_fit).p, scenario.start, scenario.goal, r0=cycloid.r)
+    t_cmp = np.linspace(0.0, traj.duration, THEOREM2_SAMPLES)
     comparison = compare_with_brachistochrone(
-        optimal.trajectory.p, cycloid, scenario.start, scenario.goal
+        traj.sample(t_cmp).p, cycloid, scenario.start, scenario.goal, times=t_cmp
     )
     return Theorem2(fit=fit, comparison=comparison)
+
+
+@dataclass(frozen=True)
+class ClassicPlan:
+    """The brachistochrone and the straight line with their timings (they do not depend on ε,
+    so a caller may keep them while ε changes)."""
+
+    cycloid: Cycloid
+    """The brachistochrone's geometry (or why there is none)."""
+    paths: dict[str, PathPlan]
+    """``"brachistochrone"`` and ``"linear"``."""
+
+
+def plan_classic(scenario: Scenario, n_grid: int = DEFAULT_GRID) -> ClassicPlan:
+    """Validate the scenario and time its brachistochrone and straight line."""
+    validate_scenario(scenario)
+    cyc = solve_cycloid(scenario.start, scenario.goal, scenario.robot)
+    return ClassicPlan(
+        cyc,
+        {
+            "brachistochrone": plan_brachistochrone(scenario, n_grid, cyc),
+            "linear": plan_linear(scenario, n_grid),
+        },
+    )
 
 
 def plan_scenario(
@@ -269,6 +328,7 @@ def plan_scenario(
     optimal: bool = True,
     planner: OptimalPlanner | None = None,
     warm: bool = False,
+    classic: ClassicPlan | None = None,
 ) -> Plan:
     """Validate ``scenario``, plan its three paths and check Theorem 2.
 
@@ -278,16 +338,17 @@ def plan_scenario(
         optimal: also solve the optimal-control problem (and the Theorem 2 check).
         planner: the optimal planner to use (default: one cached per robot and node count).
         warm: let the planner warm-start from its previous answer.
+        classic: the classic paths of this start and goal, already timed (they are reused).
 
     Raises:
         WorkspaceError, InvalidParameterError: for a bad scenario.
         SolverError: when the optimal planner finds no feasible answer and no seed exists.
     """
     validate_scenario(scenario)
-    cyc = solve_cycloid(scenario.start, scenario.goal, scenario.robot)
+    classic = classic or plan_classic(scenario, n_grid)
+    cyc = classic.cycloid
     paths = {
-        "brachistochrone": plan_brachistochrone(scenario, n_grid, cyc),
-        "linear": plan_linear(scenario, n_grid),
+        name: replace(p, cost=_cost(scenario, p.trajectory)) for name, p in classic.paths.items()
     }
     if not optimal:
         return Plan(scenario=scenario, paths=paths, cycloid=cyc)

@@ -57,9 +57,11 @@ def test_plan_json_has_optimal_fit_and_solver(capsys: pytest.CaptureFixture[str]
     np.testing.assert_allclose(opt["p_m"][-1], out["scenario"]["goal_m"], atol=1e-9)
     for key in ("r_m", "offset_m", "rms_m", "max_m", "is_brachistochrone", "tolerance_m"):
         assert key in fit
-    assert fit["is_brachistochrone"] == (
-        fit["max_distance_to_brachistochrone_m"] <= fit["tolerance_m"]
-    )
+    chord = np.linalg.norm(np.subtract(out["scenario"]["goal_m"], out["scenario"]["start_m"]))
+    assert fit["tolerance_m"] == pytest.approx(0.01 * chord)
+    # the paper preset's finding: the optimal path is not the brachistochrone
+    assert fit["is_brachistochrone"] is False
+    assert fit["max_distance_to_brachistochrone_m"] > 5 * fit["tolerance_m"]
     assert solver["status"] and solver["iterations"] >= 0 and solver["solve_ms"] > 0
     # never worse than the timed paths, in J
     assert opt["cost"] <= min(p["cost"] for p in out["paths"].values() if p["available"])
@@ -79,6 +81,23 @@ def test_unavailable_brachistochrone_is_reported_in_json(
     b = _plan_json(capsys, "--goal", "5", "6.5", "-0.03")["paths"]["brachistochrone"]
     assert b["available"] is False and "above the start" in b["reason"]
     assert b["bead_time_s"] is None and b["robot_time_s"] is None and b["t_s"] == []
+    assert b["cost"] is None and b["r_m"] is None and b["theta_end_rad"] is None
+
+
+@pytest.mark.parametrize(
+    ("flags", "why"),
+    [
+        (["--goal", "5", "6.5", "-0.03"], "above the start"),
+        (["--start", "0.5", "6", "-1", "--goal", "9.5", "6", "-1"], "below the floor"),
+    ],
+)
+def test_table_reports_an_unavailable_brachistochrone(
+    capsys: pytest.CaptureFixture[str], flags: list[str], why: str
+) -> None:
+    """Table 1 still prints, saying why the brachistochrone is missing."""
+    assert main(["plan", *flags]) == 0
+    text = capsys.readouterr().out
+    assert "unavailable:" in text and why in text
 
 
 def test_plan_prints_table_1(capsys: pytest.CaptureFixture[str]) -> None:
@@ -98,7 +117,10 @@ def test_plan_prints_table_1(capsys: pytest.CaptureFixture[str]) -> None:
         (["--goal", "5", "6", "-4"], "goal z = -4 m is below the floor at z = -3 m"),
         (["--start", "12", "6", "-1"], "start x = 12 m is outside the frame"),
         (["--goal", "5", "6", "nan"], "goal must be finite"),
-        (["--goal", "5", "6", "-0.05"], "start and goal must differ"),
+        (["--goal", "5", "6", "-0.05"], "start and goal must be at least 0.001 m apart"),
+        (["--goal", "5.0005", "6", "-0.05"], "must be at least 0.001 m apart, they are 0.0005"),
+        (["--nodes", "1001"], "nodes must be ≤ 1000, got 1001"),
+        (["--eps", "1e300"], "eps must be ≤ 100, got 1e+300"),
         (["--eps", "-1"], "eps must be ≥ 0"),
         (["--nodes", "3"], "nodes must be ≥ 10"),
         (["--preset", "moon"], "unknown preset 'moon'"),

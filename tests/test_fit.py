@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy.optimize import minimize_scalar
 
 from samen_viz.config import preset
 from samen_viz.planning import LinePath, solve_cycloid
@@ -81,10 +82,37 @@ def test_without_a_brachistochrone_there_is_no_verdict() -> None:
     assert not res.available and not res.is_brachistochrone and "above" in res.reason
 
 
-def test_paper_preset_verdict_is_consistent_with_its_numbers() -> None:
-    """The verdict printed for the paper preset is max distance ≤ tolerance, nothing else."""
+def test_paper_preset_distance_agrees_with_exact_projection() -> None:
+    """The Figure 4 distances (dense polyline) equal a per-point minimization over θ on the
+    analytic cycloid, and the paper preset's optimal path is far from the brachistochrone:
+    Theorem 2 does not hold for this robot."""
     plan = plan_scenario(preset("paper"))
-    cmp = plan.theorem2.comparison
-    assert cmp.available
-    assert cmp.is_brachistochrone == (cmp.max_distance <= cmp.tolerance)
-    assert len(cmp.distance) == len(plan.optimal.trajectory.t)
+    cmp, cyc = plan.theorem2.comparison, plan.cycloid
+    pts = plan.optimal.trajectory.sample(cmp.t[::50]).p
+    exact = []
+    for q in pts:
+
+        def dist2(th: float, q=q) -> float:
+            return float(np.sum((cyc.path.point([th])[0] - q) ** 2))
+
+        res = minimize_scalar(
+            dist2, bounds=(0.0, cyc.theta_end), method="bounded", options={"xatol": 1e-12}
+        )
+        exact.append(math.sqrt(min(res.fun, dist2(0.0), dist2(cyc.theta_end))))
+    np.testing.assert_allclose(cmp.distance[::50], exact, atol=1e-6)
+    assert cmp.max_distance > 5 * cmp.tolerance and not cmp.is_brachistochrone
+
+
+def test_a_path_rising_above_its_start_fits_badly_or_not_at_all() -> None:
+    """(2.26) only descends from its cusp: a path that climbs 0.4 m gets no fit (with the
+    reason) or one that misses it by decimetres — never a confident cycloid."""
+    th = np.linspace(0.0, 1.0, 50)
+    pts = START + np.stack([th, np.zeros_like(th), 0.4 * np.sin(np.pi * th)], axis=1)
+    fit = fit_cycloid(pts, START, pts[-1])
+    assert (not fit.available and fit.reason) or fit.rms > 0.1
+
+
+def test_too_few_points_have_no_fit() -> None:
+    """Two points cannot determine r, a and a θ per point."""
+    fit = fit_cycloid(np.array([START, GOAL]), START, GOAL)
+    assert not fit.available and "too few" in fit.reason

@@ -33,10 +33,11 @@ def seeds() -> dict[str, Trajectory]:
     return _seeds(SC)
 
 
-def test_resimulated_with_own_tensions_reaches_goal_at_rest(planner, seeds) -> None:
+@pytest.mark.parametrize("eps", [0.0, 0.05])
+def test_resimulated_with_own_tensions_reaches_goal_at_rest(planner, seeds, eps) -> None:
     """Integrating (2.1) with the plan's held 1 ms tensions follows it to rest at the goal,
-    and every tension and velocity stays within its bound."""
-    res = planner.plan(SC.start, SC.goal, SC.eps, seeds, warm=False)
+    and every tension and velocity stays within its bound — bang-bang (ε = 0) included."""
+    res = planner.plan(SC.start, SC.goal, eps, seeds, warm=False)
     traj = res.trajectory
     x = np.concatenate([traj.p[0], traj.v[0]])
     worst = 0.0
@@ -64,11 +65,11 @@ def test_cost_never_above_the_best_timed_path(planner, seeds, eps: float) -> Non
     """J(optimal) ≤ J of the timed line and of the timed brachistochrone."""
     res = planner.plan(SC.start, SC.goal, eps, seeds, warm=False)
     best = min(trajectory_cost(t, eps, ROBOT.drum_radius) for t in seeds.values())
+    returned = trajectory_cost(res.trajectory, eps, ROBOT.drum_radius)
     assert res.cost <= best + 1e-12
-    # the reported cost is the cost of the returned trajectory
-    assert trajectory_cost(res.trajectory, eps, ROBOT.drum_radius) == pytest.approx(
-        res.cost, rel=1e-3
-    )
+    assert returned <= best + 1e-12  # the trajectory handed out, not only the solver's J
+    assert returned <= res.cost + 1e-12  # its averaged tensions cost no more (convexity)
+    assert returned == pytest.approx(res.cost, rel=1e-3)
 
 
 def test_a_coarse_grid_that_cannot_beat_the_seed_returns_the_seed(seeds) -> None:
@@ -129,10 +130,10 @@ def test_bad_eps_is_a_typed_error(planner, seeds, eps: float) -> None:
         planner.plan(SC.start, SC.goal, eps, seeds)
 
 
-@pytest.mark.parametrize("nodes", [5, 9, 10.5])
+@pytest.mark.parametrize("nodes", [5, 9, 10.5, 1001])
 def test_bad_node_count_is_a_typed_error(nodes) -> None:
     """Fewer than 10 nodes (or not an integer) is rejected."""
-    with pytest.raises(InvalidParameterError, match="nodes must be an integer ≥ 10"):
+    with pytest.raises(InvalidParameterError, match="nodes must be an integer from 10 to 1000"):
         OptimalPlanner(ROBOT, nodes)
 
 

@@ -34,7 +34,7 @@ def test_vertical_drop_plans_with_infinite_radius(scenario: Scenario) -> None:
     """Straight below: r is reported as None, θ_end = 0, bead time √(2h/g)."""
     plan = plan_scenario(scenario.replace(goal=(5.0, 6.0, -1.05)))
     b = plan.paths["brachistochrone"]
-    assert b.available and b.extras == {"r_m": None, "theta_end_rad": 0.0}
+    assert b.available and b.extras["r_m"] is None and b.extras["theta_end_rad"] == 0.0
     assert b.bead_time == pytest.approx(math.sqrt(2.0 / 9.81))
     assert b.robot_time == pytest.approx(plan.paths["linear"].robot_time, rel=1e-12)
 
@@ -42,7 +42,9 @@ def test_vertical_drop_plans_with_infinite_radius(scenario: Scenario) -> None:
 @pytest.mark.parametrize(
     ("changes", "error", "match"),
     [
-        ({"goal": (5.0, 6.0, -0.05)}, InvalidParameterError, "start and goal must differ"),
+        ({"goal": (5.0, 6.0, -0.05)}, InvalidParameterError, "must be at least 0.001 m apart"),
+        ({"eps": 101.0}, InvalidParameterError, r"eps must be ≤ 100"),
+        ({"nodes": 5000}, InvalidParameterError, r"nodes must be ≤ 1000"),
         ({"eps": -0.1}, InvalidParameterError, r"eps must be ≥ 0, got -0.1"),
         ({"eps": float("inf")}, InvalidParameterError, "eps must be a finite number"),
         ({"nodes": 5}, InvalidParameterError, r"nodes must be ≥ 10, got 5"),

@@ -21,6 +21,10 @@ workspace_points = st.tuples(st.floats(0.2, 9.8), st.floats(0.2, 11.8), st.float
     np.array
 )
 forces = st.tuples(*[st.floats(-3000.0, 3000.0)] * 3).map(np.array)
+# the weight plus up to 150 N per axis: mostly feasible requests, as a controller makes them
+near_weight = st.tuples(*[st.floats(-150.0, 150.0)] * 3).map(
+    lambda d: np.array(d) + np.array([0.0, 0.0, 2.0 * 9.81])
+)
 
 
 def test_null_vector_spans_the_kernel() -> None:
@@ -76,7 +80,7 @@ _QP = ca.conic(
 
 
 @settings(max_examples=100, deadline=None)
-@given(workspace_points, forces)
+@given(workspace_points, near_weight)
 def test_least_norm_matches_a_qp_solver(p: np.ndarray, f: np.ndarray) -> None:
     """The closed-form answer is the QP min ‖T‖² s.t. W T = f, bounds (CasADi's qrqp)."""
     W = wrench_matrix(ROBOT, p)

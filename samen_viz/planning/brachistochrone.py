@@ -26,8 +26,9 @@ from scipy.optimize import brentq
 from samen_viz.config import GRAVITY, RobotParams
 from samen_viz.planning.paths import CycloidPath, GeometricPath, LinePath, theta_minus_sin
 
-_VERTICAL_RATIO = 1e-12
-"""Below this d/h the cycloid is taken as the vertical drop (θ_end < 3e-12 rad)."""
+_VERTICAL_RATIO = 1e-6
+"""Below this d/h the cycloid is taken as the vertical drop: it then strays less than
+1e-6 h sideways and its time differs from √(2h/g) by ~1e-12 relative."""
 
 
 @dataclass(frozen=True)

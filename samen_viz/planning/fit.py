@@ -37,6 +37,11 @@ TOLERANCE_FRACTION = 0.01
 class CycloidFit:
     """Least-squares fit of a path to the cycloids of Eq. (2.26)."""
 
+    available: bool
+    """Whether the fit converged (it cannot when the path climbs far above its start, where no
+    cycloid of the family goes)."""
+    reason: str | None
+    """Why not, when unavailable."""
     r: float
     """Fitted rolling-circle radius [m]."""
     offset: float
@@ -57,6 +62,9 @@ class BrachistochroneComparison:
     """Whether there is a brachistochrone to compare with."""
     reason: str | None
     """Why not, when unavailable."""
+    t: FloatArray
+    """Time of each compared point of the path [s] (its index when no times are given).
+    Shape (K,)."""
     distance: FloatArray
     """Distance of each point of the path from the brachistochrone [m]. Shape (K,)."""
     max_distance: float
@@ -90,24 +98,30 @@ def fit_cycloid(
 ) -> CycloidFit:
     """Fit the points to x − x_a = r(θ − sin θ) + a, y − y_a = r(1 − cos θ), Eq. (2.26).
 
-    Orthogonal-distance least squares: each point has its own θ_k, fitted jointly with r
-    and a (scipy's trust-region reflective solver with the analytic Jacobian).
+    Orthogonal-distance least squares: each point has its own θ_k, fitted jointly with r and
+    a (scipy's trust-region reflective solver with the analytic Jacobian). It starts from the
+    cycloid of radius ``r0`` through the start (the brachistochrone's radius is the natural
+    choice) with every θ_k at the nearest point of that curve; being a descent method, it
+    never ends worse than that start.
 
     Args:
-        points: path points in the world frame [m]. Shape (K, 3).
+        points: path points in the world frame [m]. Shape (K, 3), K ≥ 4.
         start: the path's start, (x_a, y_a) of (2.26) [m].
         goal: its goal, which fixes the vertical plane [m].
-        r0: initial radius (the brachistochrone's is a good one) [m].
+        r0: initial radius [m]; by default half the path's extent.
     """
     q = plane_coordinates(points, start, goal)
     xi, eta, zeta = q[:, 0], q[:, 1], q[:, 2]
     k = len(xi)
+    if k < 4:
+        return _no_fit(f"{k} points are too few to fit r, a and a θ per point")
     if r0 is None or not (math.isfinite(r0) and r0 > 0.0):
         span = max(float(np.max(np.abs(xi))), float(np.max(eta)), 1e-6)
         r0 = span / 2.0
-    # θ_k start where a cycloid of radius r0 through the origin reaches each point's depth
-    theta0 = np.arccos(np.clip(1.0 - np.maximum(eta, 0.0) / r0, -1.0, 1.0))
-    x0 = np.concatenate([[math.log(r0), 0.0], theta0])
+    grid = np.linspace(0.0, 2.0 * math.pi, 4001)
+    curve = np.stack([r0 * (grid - np.sin(grid)), r0 * (1.0 - np.cos(grid))], axis=1)
+    _, nearest = cKDTree(curve).query(np.stack([xi, eta], axis=1))
+    x0 = np.concatenate([[math.log(r0), 0.0], grid[nearest]])
 
     def residual(x: FloatArray) -> FloatArray:
         r, a, th = math.exp(x[0]), x[1], x[2:]
@@ -126,25 +140,36 @@ def fit_cycloid(
 
     lo = np.concatenate([[-np.inf, -np.inf], np.zeros(k)])
     hi = np.concatenate([[np.inf, np.inf], np.full(k, 2.0 * math.pi)])
-    sol = least_squares(
-        residual,
-        np.clip(x0, lo, hi),
-        jac=jac,
-        bounds=(lo, hi),
-        xtol=1e-12,
-        ftol=1e-12,
-        gtol=1e-12,
-        max_nfev=200,
-    )
+    try:
+        sol = least_squares(
+            residual,
+            np.clip(x0, lo, hi),
+            jac=jac,
+            bounds=(lo, hi),
+            xtol=1e-12,
+            ftol=1e-12,
+            gtol=1e-12,
+            max_nfev=200,
+        )
+    except (np.linalg.LinAlgError, ValueError) as exc:
+        return _no_fit(f"the least-squares fit failed ({exc})")
+    if sol.status <= 0 or not np.all(np.isfinite(sol.x)):
+        return _no_fit(f"the least-squares fit did not converge ({sol.message})")
     res = sol.fun
     dist = np.sqrt(res[:k] ** 2 + res[k:] ** 2 + zeta**2)
     return CycloidFit(
+        available=True,
+        reason=None,
         r=float(math.exp(sol.x[0])),
         offset=float(sol.x[1]),
         rms=float(np.sqrt(np.mean(dist**2))),
         max=float(np.max(dist)),
         residuals=dist,
     )
+
+
+def _no_fit(reason: str) -> CycloidFit:
+    return CycloidFit(False, reason, math.nan, math.nan, math.nan, math.nan, np.zeros(0))
 
 
 def distance_to_polyline(points: ArrayLike, curve: ArrayLike) -> FloatArray:
@@ -165,14 +190,24 @@ def distance_to_polyline(points: ArrayLike, curve: ArrayLike) -> FloatArray:
 
 
 def compare_with_brachistochrone(
-    points: ArrayLike, cycloid: Cycloid, start: ArrayLike, goal: ArrayLike, samples: int = 4001
+    points: ArrayLike,
+    cycloid: Cycloid,
+    start: ArrayLike,
+    goal: ArrayLike,
+    times: ArrayLike | None = None,
+    samples: int = 4001,
 ) -> BrachistochroneComparison:
-    """Pointwise distance of a path from the brachistochrone, and the Theorem 2 verdict."""
+    """Pointwise distance of a path from the brachistochrone, and the Theorem 2 verdict.
+
+    The verdict is only as fine as ``points``: pass the path densely sampled.
+    """
     pts = np.asarray(points, dtype=float)
+    t = np.arange(len(pts), dtype=float) if times is None else np.asarray(times, dtype=float)
     tol = TOLERANCE_FRACTION * float(np.linalg.norm(np.subtract(goal, start)))
     if not cycloid.available or cycloid.path is None:
+        nan = np.full(len(pts), np.nan)
         return BrachistochroneComparison(
-            False, cycloid.reason, np.full(len(pts), np.nan), math.nan, math.nan, tol, False
+            False, cycloid.reason, t, nan, math.nan, math.nan, tol, False
         )
     curve = cycloid.path.evaluate(np.linspace(0.0, cycloid.path.length, samples)).p
     d = distance_to_polyline(pts, curve)
@@ -180,6 +215,7 @@ def compare_with_brachistochrone(
     return BrachistochroneComparison(
         available=True,
         reason=None,
+        t=t,
         distance=d,
         max_distance=dmax,
         rms_distance=float(np.sqrt(np.mean(d**2))),

@@ -26,17 +26,24 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.interpolate import CubicHermiteSpline
 
 from samen_viz.config import RobotParams
 from samen_viz.errors import InvalidParameterError, SolverError
 from samen_viz.planning.transcription import OCPGuess, OCPSolution, PointMassOCP
-from samen_viz.robot import hold_tensions
+from samen_viz.robot import static_tensions
 from samen_viz.trajectory import Trajectory, uniform_times
 
 FloatArray = NDArray[np.float64]
 
 DEFAULT_NODES = 60
 """Default number of transcription intervals."""
+
+MIN_NODES = 10
+"""Fewest intervals accepted."""
+
+MAX_NODES = 1000
+"""Most intervals accepted (build time and memory grow fast beyond)."""
 
 CONTINUATION_EPS = 0.05
 """ε of the first solve when continuing towards a smaller ε."""
@@ -122,8 +129,14 @@ class OptimalPlanner:
         Raises:
             InvalidParameterError: if nodes < 10.
         """
-        if isinstance(nodes, bool) or not isinstance(nodes, (int, np.integer)) or nodes < 10:
-            raise InvalidParameterError(f"nodes must be an integer ≥ 10, got {nodes!r}")
+        if (
+            isinstance(nodes, bool)
+            or not isinstance(nodes, (int, np.integer))
+            or not MIN_NODES <= nodes <= MAX_NODES
+        ):
+            raise InvalidParameterError(
+                f"nodes must be an integer from {MIN_NODES} to {MAX_NODES}, got {nodes!r}"
+            )
         self.robot = robot
         self.nodes = int(nodes)
         accel = robot_accel(robot)
@@ -210,6 +223,15 @@ class OptimalPlanner:
                 record(name, self.ocp.solve(bounds, eps, guess=guess))
                 if eps < CONTINUATION_EPS:
                     first = self.ocp.solve(bounds, CONTINUATION_EPS, guess=guess)
+                    attempts.append(
+                        Attempt(
+                            f"{name} at ε={CONTINUATION_EPS:g} (continuation start)",
+                            first.status,
+                            math.inf,
+                            first.iterations,
+                            first.solve_ms,
+                        )
+                    )
                     if first.success:
                         record(
                             f"{name} via ε={CONTINUATION_EPS:g}",
@@ -236,16 +258,17 @@ class OptimalPlanner:
         attempts: list[Attempt],
         total_ms: float,
     ) -> OptimalPlan:
+        tensions = sol.u
         return OptimalPlan(
             time=sol.t_f,
             cost=sol.cost,
             eps=eps,
             start_used=start_used,
-            trajectory=nodes_to_trajectory(self.robot, sol.t, sol.p, sol.v),
+            trajectory=nodes_to_trajectory(self.robot, sol.t, sol.p, sol.v, tensions),
             node_t=sol.t,
             node_p=sol.p,
             node_v=sol.v,
-            node_tensions=sol.u,
+            node_tensions=tensions,
             status=sol.status,
             iterations=sol.iterations,
             solve_ms=total_ms,
@@ -280,20 +303,31 @@ class OptimalPlanner:
 
 
 def nodes_to_trajectory(
-    robot: RobotParams, t: FloatArray, p: FloatArray, v: FloatArray, dt: float = 1e-3
+    robot: RobotParams,
+    t: FloatArray,
+    p: FloatArray,
+    v: FloatArray,
+    tensions: FloatArray,
+    dt: float = 1e-3,
 ) -> Trajectory:
-    """The piecewise-parabolic motion through the nodes, sampled on a uniform grid.
+    """The planned motion on a uniform grid, with the planner's own tensions.
 
-    Between nodes the acceleration is constant, (v_{k+1} − v_k)/h, as the transcription
-    assumes; tensions on the fine grid are the zero-order-held ones that reproduce it.
+    Positions between nodes follow the cubic Hermite curve through the node positions and
+    velocities (velocities and accelerations are its derivatives). The tensions held over each
+    fine interval are the planner's held tensions averaged over it (an interval that straddles
+    a node mixes the two), so they stay within their bounds and replaying them reproduces the
+    planner's dynamics; by convexity their effort never exceeds the planner's. The last sample
+    holds the goal.
     """
     tq = uniform_times(float(t[-1]), dt)
-    k = np.clip(np.searchsorted(t, tq, side="right") - 1, 0, len(t) - 2)
-    h = np.diff(t)
-    acc = np.diff(v, axis=0) / h[:, None]
-    tau = (tq - t[k])[:, None]
-    pq = p[k] + v[k] * tau + 0.5 * acc[k] * tau**2
-    vq = v[k] + acc[k] * tau
+    spline = CubicHermiteSpline(t, p, v, axis=0)
+    pq, vq, aq = spline(tq), spline(tq, 1), spline(tq, 2)
     pq[-1], vq[-1] = p[-1], v[-1]
-    tensions = hold_tensions(robot, tq, pq, vq).tensions
-    return Trajectory(t=tq, p=pq, v=vq, a=acc[k], tensions=tensions, name="optimal")
+    # ∫ T dt is piecewise linear in t: its differences give each fine interval's mean tension
+    h = np.diff(t)
+    integral = np.vstack([np.zeros((1, 4)), np.cumsum(tensions * h[:, None], axis=0)])
+    at_q = np.stack([np.interp(tq, t, integral[:, j]) for j in range(4)], axis=1)
+    held = np.diff(at_q, axis=0) / np.diff(tq)[:, None]
+    hold_goal = static_tensions(robot, p[-1]).tensions
+    fine = np.vstack([held, hold_goal[None, :]])
+    return Trajectory(t=tq, p=pq, v=vq, a=aq, tensions=fine, name="optimal")

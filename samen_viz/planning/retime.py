@@ -155,7 +155,7 @@ def retime(
     Args:
         robot: the robot, with its tension bounds and velocity bound.
         path: the geometric path, parameterized by arc length.
-        n_grid: number of intervals of the uniform s grid (≥ 10).
+        n_grid: number of intervals of the (cosine-spaced) s grid (≥ 10).
         dt: step of the output trajectory's time grid [s].
         f_disturbance: a constant external force the plan accounts for [N].
         name: the trajectory's name.
@@ -173,6 +173,12 @@ def retime(
     ds = np.diff(s)
     t_min, t_max = robot.tension_min, robot.tension_max
     G_pt, h_pt, b_max, points = _stage_constraints(robot, path, s, f_d, t_min, t_max)
+    # The velocity bound at each interval's midpoint too: b is linear in s along an interval,
+    # so both ends below the midpoint's bound keep the midpoint within it.
+    mid = path.evaluate(0.5 * (s[:-1] + s[1:]))
+    with np.errstate(divide="ignore"):
+        b_mid = robot.v_max**2 / np.max(mid.dp**2, axis=-1)
+    b_max = np.minimum(b_max, np.minimum(np.append(b_mid, np.inf), np.insert(b_mid, 0, np.inf)))
     # Interval k keeps s̈ = a_k: impose the bounds at both of its ends, at (a_k, b_k) and at
     # (a_k, b_k + 2 Δs_k a_k) — TOPP-RA's first-order interpolation scheme, which leaves the
     # sampled tensions inside their bounds between grid points too.

@@ -8,16 +8,20 @@ a point mass ``p̈ = a(p, u)`` with controls ``u`` held constant over each of N 
 
 Why this transcription. The end effector is a point mass whose acceleration depends on
 position only through the cable directions, which turn slowly (cables are metres long and an
-interval moves the camera by millimetres). With u held, the exact motion over an interval is
-then, to second order in that turning, a parabola, and the implicit midpoint rule
+interval moves the camera by millimetres), so with u held the acceleration a(t) along an
+interval is smooth and nearly quadratic in time. Simpson's rule integrates it exactly then:
 
-    v_{k+1} = v_k + h a(p_mid, u_k),   p_{k+1} = p_k + h (v_k + v_{k+1}) / 2,
-    p_mid = (p_k + p_{k+1}) / 2 − h (v_{k+1} − v_k) / 8     (the parabola's midpoint)
+    v_{k+1} = v_k + h (a_0 + 4 a_m + a_1) / 6,
+    p_{k+1} = p_k + h v_k + h² (a_0 + 2 a_m) / 6,
 
-is exact for it. It needs one evaluation of a(p, u) per interval and no nested integrator,
-which keeps the exact Hessian cheap: a multiple-shooting RK4 transcription of the same problem
-gave the same cost to 1e-5 at five times the solve time. Its nodes define a piecewise-parabolic
-trajectory that :func:`samen_viz.robot.hold_tensions` reproduces on any finer grid.
+with a_0, a_m, a_1 = a(·, u_k) at p_k, at the cubic-Hermite midpoint
+p_m = (p_k + p_{k+1})/2 − h (v_{k+1} − v_k)/8, and at p_{k+1}. Three evaluations of a(p, u)
+per interval and no nested integrator keep the exact Hessian cheap: a multiple-shooting RK4
+transcription of the same problem gave the same cost at several times the solve time, and the
+one-point (midpoint) rule, half as costly again, left the ε = 0 plan 2 mm/s short of rest when
+its tensions were replayed (hard braking turns the cables fastest), where this rule leaves
+0.3 mm/s. The nodes, with their velocities, define the motion between them by cubic Hermite
+interpolation.
 
 CasADi is used here only; solutions leave as NumPy.
 """
@@ -145,13 +149,14 @@ class PointMassOCP:
         eps = ca.SX.sym("eps")
         h = t_f / nodes
 
-        # --- dynamics: implicit midpoint, exact for a parabola -----------------------------
+        # --- dynamics: Simpson's rule with the control held, exact for a quadratic force ------
         g, effort_sum = [], 0
         for k in range(nodes):
             p0, v0, p1, v1 = X[k][:3], X[k][3:], X[k + 1][:3], X[k + 1][3:]
             p_mid = 0.5 * (p0 + p1) - h * (v1 - v0) / 8.0
-            g.append(v1 - v0 - h * accel(p_mid, U[k]))
-            g.append(p1 - p0 - 0.5 * h * (v0 + v1))
+            a0, am, a1 = accel(p0, U[k]), accel(p_mid, U[k]), accel(p1, U[k])
+            g.append(v1 - v0 - h * (a0 + 4.0 * am + a1) / 6.0)
+            g.append(p1 - p0 - h * v0 - h * h * (a0 + 2.0 * am) / 6.0)
             if path_equalities is not None:
                 g.append(path_equalities(p_mid, 0.5 * (v0 + v1), U[k]))
             if effort is not None:
@@ -197,7 +202,7 @@ class PointMassOCP:
         v_max: float,
         u_lo: ArrayLike,
         u_hi: ArrayLike,
-        t_f_range: tuple[float, float] = (1e-3, 60.0),
+        t_f_range: tuple[float, float] = (1e-5, 60.0),
         goal_velocity_free: bool = False,
     ) -> tuple[FloatArray, FloatArray]:
         """Lower and upper bounds on w: rest at start (and goal), box, |v_i| ≤ v_max, u range."""

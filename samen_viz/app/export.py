@@ -1,0 +1,74 @@
+"""Files the app writes: PNG screenshots, results as JSON, the race as an offline HTML page.
+
+Everything goes under ``exports/`` (relative to the working directory) with names made here:
+``<kind>-YYYYmmdd-HHMMSS-mmm.<ext>``; nothing a user types becomes part of a path.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import json
+import struct
+import zlib
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+EXPORTS = Path("exports")
+"""Where the app writes files."""
+
+
+def export_path(kind: str, ext: str, root: Path = EXPORTS) -> Path:
+    """A fresh, timestamped path under ``root`` for a file of ``kind`` (created parents)."""
+    if not kind.isidentifier() or not ext.isalnum():
+        raise ValueError(f"bad export name {kind!r}.{ext!r}")
+    root.mkdir(parents=True, exist_ok=True)
+    stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S-%f")[:-3]
+    path = root / f"{kind}-{stamp}.{ext}"
+    n = 1
+    while path.exists():
+        path = root / f"{kind}-{stamp}-{n}.{ext}"
+        n += 1
+    return path
+
+
+def encode_png(image: NDArray[np.uint8]) -> bytes:
+    """A PNG file of an (H, W, 3) RGB or (H, W, 4) RGBA uint8 image (zlib, no filter)."""
+    img = np.ascontiguousarray(image)
+    if img.dtype != np.uint8 or img.ndim != 3 or img.shape[2] not in (3, 4):
+        raise ValueError(f"need an (H, W, 3|4) uint8 image, got {img.dtype} {img.shape}")
+    h, w, c = img.shape
+    raw = b"".join(b"\x00" + img[row].tobytes() for row in range(h))
+
+    def chunk(tag: bytes, data: bytes) -> bytes:
+        body = tag + data
+        return struct.pack(">I", len(data)) + body + struct.pack(">I", zlib.crc32(body))
+
+    header = struct.pack(">IIBBBBB", w, h, 8, 6 if c == 4 else 2, 0, 0, 0)
+    return (
+        b"\x89PNG\r\n\x1a\n"
+        + chunk(b"IHDR", header)
+        + chunk(b"IDAT", zlib.compress(raw, 6))
+        + chunk(b"IEND", b"")
+    )
+
+
+def decode_png_size(data: bytes) -> tuple[int, int]:
+    """(width, height) from a PNG's header."""
+    if data[:8] != b"\x89PNG\r\n\x1a\n":
+        raise ValueError("not a PNG file")
+    return struct.unpack(">II", data[16:24])
+
+
+def write_bytes(kind: str, ext: str, data: bytes, root: Path = EXPORTS) -> Path:
+    """Write ``data`` to a fresh export path; returns it."""
+    path = export_path(kind, ext, root)
+    path.write_bytes(data)
+    return path
+
+
+def results_json(plan_dict: dict[str, Any], track_dict: dict[str, Any]) -> bytes:
+    """The current results as one JSON document: ``samen-viz plan`` and ``track`` together."""
+    return json.dumps({"plan": plan_dict, "track": track_dict}).encode()

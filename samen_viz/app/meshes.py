@@ -1,0 +1,77 @@
+"""Meshes of the scene, built with trimesh: the frame and the camera-shaped end effector."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import trimesh
+
+from samen_viz.config import RobotParams
+
+ASSETS = Path(__file__).resolve().parents[2] / "assets"
+"""The repository's assets folder."""
+
+CAMERA_FILE = ASSETS / "camera.glb"
+"""The end-effector mesh the app loads at start."""
+
+
+def camera_mesh() -> trimesh.Trimesh:
+    """The camera: body, lens barrel, lens glass, tally light, attachment ring (one mesh).
+
+    0.24 × 0.16 × 0.14 m body, the lens looking down (−z); the origin is the cable attachment
+    point, the end-effector point of the model.
+    """
+    parts: list[tuple[trimesh.Trimesh, tuple[int, int, int, int]]] = []
+    body = trimesh.creation.box(extents=(0.24, 0.16, 0.14))
+    body.apply_translation((0.0, 0.0, -0.11))
+    parts.append((body, (40, 44, 52, 255)))
+    barrel = trimesh.creation.cylinder(radius=0.045, height=0.09, sections=32)
+    barrel.apply_translation((0.0, 0.0, -0.225))
+    parts.append((barrel, (20, 20, 24, 255)))
+    glass = trimesh.creation.cylinder(radius=0.035, height=0.004, sections=32)
+    glass.apply_translation((0.0, 0.0, -0.272))
+    parts.append((glass, (60, 120, 200, 255)))
+    light = trimesh.creation.box(extents=(0.08, 0.05, 0.03))
+    light.apply_translation((0.06, 0.0, -0.025))
+    parts.append((light, (200, 60, 40, 255)))
+    ring = trimesh.creation.annulus(r_min=0.012, r_max=0.02, height=0.03, sections=24)
+    ring.apply_transform(trimesh.transformations.rotation_matrix(np.pi / 2, (1.0, 0.0, 0.0)))
+    ring.apply_translation((0.0, 0.0, -0.02))
+    parts.append((ring, (180, 180, 190, 255)))
+    meshes = []
+    for mesh, rgba in parts:
+        mesh.visual.face_colors = np.tile(np.array(rgba, dtype=np.uint8), (len(mesh.faces), 1))
+        meshes.append(mesh)
+    return trimesh.util.concatenate(meshes)
+
+
+def load_camera() -> trimesh.Trimesh:
+    """The camera mesh from ``assets/camera.glb``, or built afresh if the file is missing."""
+    if CAMERA_FILE.is_file():
+        return trimesh.load(CAMERA_FILE, force="mesh")
+    return camera_mesh()
+
+
+def frame_mesh(robot: RobotParams, post: float = 0.12, beam: float = 0.08) -> trimesh.Trimesh:
+    """The frame: a pillar under each anchor down to the floor and beams joining their tops."""
+    a = robot.anchors_world
+    height = -robot.floor_z
+    parts = []
+    for x, y, _ in a:
+        pillar = trimesh.creation.box(extents=(post, post, height))
+        pillar.apply_translation((x, y, robot.floor_z / 2.0))
+        parts.append(pillar)
+    for i in range(len(a)):
+        p, q = a[i], a[(i + 1) % len(a)]
+        length = float(np.linalg.norm(q - p))
+        bar = trimesh.creation.box(extents=(length, beam, beam))
+        angle = float(np.arctan2(q[1] - p[1], q[0] - p[0]))
+        bar.apply_transform(trimesh.transformations.rotation_matrix(angle, (0.0, 0.0, 1.0)))
+        bar.apply_translation((p + q) / 2.0 + np.array([0.0, 0.0, beam / 2.0]))
+        parts.append(bar)
+    mesh = trimesh.util.concatenate(parts)
+    mesh.visual.face_colors = np.tile(
+        np.array([150, 150, 160, 255], np.uint8), (len(mesh.faces), 1)
+    )
+    return mesh

@@ -1,0 +1,375 @@
+"""The control panel: inputs, the live tables, the plots and the export buttons."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import replace
+
+import numpy as np
+import viser
+import viser.uplot as up
+from numpy.typing import NDArray
+
+from samen_viz.app.engine import PATH_NAMES, Settings, Snapshot
+from samen_viz.app.scene import PATH_COLORS, PATH_LABELS
+from samen_viz.control import PID, SlidingMode
+from samen_viz.sim import PlantParams
+
+FloatArray = NDArray[np.float64]
+
+CONTROLLER_LABELS = {"pid": "PID", "smc": "sliding mode"}
+_SQUARES = {"optimal": "🟧", "brachistochrone": "🟩", "linear": "🟦"}
+
+
+def _hex(rgb: tuple[int, int, int]) -> str:
+    return "#{:02x}{:02x}{:02x}".format(*rgb)
+
+
+def _fmt(x: float | None, digits: int = 4) -> str:
+    return "—" if x is None else f"{x:.{digits}f}"
+
+
+def table1_markdown(snap: Snapshot) -> str:
+    """Table 1 (bead and robot-feasible times, costs) as Markdown."""
+    plan = snap.plan
+    rows = [
+        "| path | bead time [s] | robot time [s] | J [s] |",
+        "|:--|--:|--:|--:|",
+    ]
+    if plan.optimal is not None:
+        rows.append(
+            f"| {_SQUARES['optimal']} optimal | — | {plan.optimal.time:.4f} | "
+            f"{plan.optimal.cost:.4f} |"
+        )
+    for name in ("brachistochrone", "linear"):
+        p = plan.paths[name]
+        label = f"{_SQUARES[name]} {PATH_LABELS[name]}"
+        if p.available:
+            rows.append(
+                f"| {label} | {_fmt(p.bead_time)} | {_fmt(p.robot_time)} | {_fmt(p.cost)} |"
+            )
+        else:
+            rows.append(f"| {label} | — | — | — |")
+    notes = [
+        f"*{PATH_LABELS[n]}: {plan.paths[n].reason}*"
+        for n in ("brachistochrone", "linear")
+        if not plan.paths[n].available
+    ]
+    sc = snap.settings.scenario
+    head = (
+        f"**Table 1** — ε = {sc.eps:g}; optimal won from *{plan.optimal.start_used}*"
+        if (plan.optimal is not None)
+        else "**Table 1**"
+    )
+    return "\n".join([head, "", *rows, "", *notes])
+
+
+def theorem2_markdown(snap: Snapshot) -> str:
+    """The Theorem 2 verdict with its numbers."""
+    t2 = snap.plan.theorem2
+    if t2 is None:
+        return "**Theorem 2** — no optimal plan"
+    c, f = t2.comparison, t2.fit
+    if not c.available:
+        verdict = f"cannot hold: no brachistochrone here ({c.reason})"
+    elif c.is_brachistochrone:
+        verdict = (
+            f"**holds** — the optimal path stays within {1e3 * c.max_distance:.1f} mm of the "
+            f"brachistochrone (tolerance {1e3 * c.tolerance:.1f} mm)"
+        )
+    else:
+        verdict = (
+            f"**does not hold** — the optimal path strays up to {1e3 * c.max_distance:.1f} mm "
+            f"from the brachistochrone (tolerance {1e3 * c.tolerance:.1f} mm)"
+        )
+    fit = (
+        f"Cycloid fit (2.26): r = {f.r:.3f} m, a = {f.offset:.3f} m, RMS "
+        f"{1e3 * f.rms:.1f} mm (the paper: r = 0.82 m)."
+        if f.available
+        else f"Cycloid fit (2.26): none — {f.reason}."
+    )
+    return f"**Theorem 2** (the optimal path is a brachistochrone): {verdict}.  \n{fit}"
+
+
+def table2_markdown(snap: Snapshot) -> str:
+    """Table 2 (MAE, SSE and more) as Markdown."""
+    rows = [
+        "| path | controller | MAE [mm] | SSE [m²] | max [mm] | sat. |",
+        "|:--|:--|--:|--:|--:|--:|",
+    ]
+    for r in snap.track.results:
+        m = r.metrics
+        rows.append(
+            f"| {_SQUARES.get(r.path, '')} {PATH_LABELS.get(r.path, r.path)} | "
+            f"{CONTROLLER_LABELS.get(r.controller, r.controller)} | {1e3 * m.mae:.3f} | "
+            f"{m.sse:.2e} | {1e3 * m.max_error:.2f} | {100 * m.saturated_fraction:.0f} % |"
+        )
+    for path, reason in snap.track.skipped.items():
+        rows.append(f"| {PATH_LABELS.get(path, path)} | — | not tracked: {reason} | | | |")
+    return "**Table 2** — tracking, Eq. (3.1)\n\n" + "\n".join(rows)
+
+
+class Panel:
+    """Every GUI handle of the app and the code that reads and fills them."""
+
+    def __init__(
+        self,
+        server: viser.ViserServer,
+        initial: Settings,
+        on_settings: Callable[[], None],
+        on_view: Callable[[], None],
+    ) -> None:
+        """Build the panel.
+
+        Args:
+            server: the viser server.
+            initial: the settings to show first.
+            on_settings: called (on viser's threads) when a value that needs a re-plan or a
+                re-simulation changes.
+            on_view: called when only what is shown changes (followed path, playback).
+        """
+        gui = server.gui
+        sc = initial.scenario
+        lo, hi = sc.robot.box_min, sc.robot.box_max
+        self.legend = gui.add_markdown(
+            " &nbsp; ".join(f"{_SQUARES[n]} {PATH_LABELS[n]}" for n in PATH_NAMES)
+            + " &nbsp; ⚫ start &nbsp; 🟣 goal"
+        )
+        self.status = gui.add_markdown("starting…")
+        self.progress = gui.add_progress_bar(0.0, animated=True, visible=False)
+
+        with gui.add_folder("Scenario"):
+            self.start = gui.add_vector3(
+                "start [m]",
+                initial_value=sc.start,
+                min=tuple(lo),
+                max=(hi[0], hi[1], -0.001),
+                step=0.01,
+            )
+            self.goal = gui.add_vector3(
+                "goal [m]",
+                initial_value=sc.goal,
+                min=tuple(lo),
+                max=(hi[0], hi[1], -0.001),
+                step=0.01,
+            )
+            self.eps = gui.add_slider(
+                "ε (epsilon)", min=0.0, max=0.5, step=0.005, initial_value=sc.eps
+            )
+        with gui.add_folder("Follow & playback"):
+            self.path = gui.add_dropdown("path", options=PATH_NAMES, initial_value="optimal")
+            self.controller = gui.add_dropdown(
+                "controller", options=("PID", "sliding mode"), initial_value="PID"
+            )
+            self.play = gui.add_button("Pause")
+            self.speed = gui.add_slider("speed ×", min=0.05, max=2.0, step=0.05, initial_value=1.0)
+            self.time = gui.add_slider("time [s]", min=0.0, max=1.0, step=0.001, initial_value=0.0)
+        with gui.add_folder("PID", expand_by_default=False):
+            pid = initial.pid
+            self.kp = gui.add_slider(
+                "Kp [N/m]", min=0.0, max=30000.0, step=100.0, initial_value=pid.kp
+            )
+            self.ki = gui.add_slider(
+                "Ki [N/(m·s)]", min=0.0, max=500000.0, step=1000.0, initial_value=pid.ki
+            )
+            self.kd = gui.add_slider(
+                "Kd [N·s/m]", min=0.0, max=1000.0, step=5.0, initial_value=pid.kd
+            )
+        with gui.add_folder("Sliding mode", expand_by_default=False):
+            smc = initial.smc
+            self.lam = gui.add_slider(
+                "Λ [1/s]", min=0.0, max=200.0, step=1.0, initial_value=smc.lam
+            )
+            self.k = gui.add_slider("K [N]", min=0.0, max=500.0, step=5.0, initial_value=smc.k)
+            self.phi = gui.add_slider(
+                "φ [m/s]", min=0.001, max=0.5, step=0.001, initial_value=smc.phi
+            )
+        with gui.add_folder("Disturbance", expand_by_default=False):
+            pl = initial.plant
+            self.wind = gui.add_slider(
+                "wind +x [N]", min=0.0, max=20.0, step=0.5, initial_value=float(pl.wind[0])
+            )
+            self.gust = gui.add_slider(
+                "gust +x [N]", min=0.0, max=20.0, step=0.5, initial_value=float(pl.gust[0])
+            )
+            self.mass_error = gui.add_slider(
+                "mass error", min=-0.5, max=0.5, step=0.01, initial_value=pl.mass_error
+            )
+            self.noise = gui.add_slider(
+                "noise σ [m]", min=0.0, max=0.005, step=0.0001, initial_value=pl.noise_std
+            )
+        with gui.add_folder("Results"):
+            self.table1 = gui.add_markdown("")
+            self.theorem2 = gui.add_markdown("")
+            self.table2 = gui.add_markdown("")
+        with gui.add_folder("Plots"):
+            self.error_plot = gui.add_uplot(
+                data=(np.zeros(2),) * 4,
+                series=(
+                    up.Series(label="t [s]"),
+                    up.Series(label="PID [mm]", stroke="#d62728", width=2),
+                    up.Series(label="sliding mode [mm]", stroke="#1f77b4", width=2),
+                    up.Series(
+                        label="now",
+                        stroke="#000000",
+                        width=0,
+                        points=up.Series_Points(show=True, size=8, fill="#000000"),
+                    ),
+                ),
+                title="tracking error (Fig. 6)",
+                scales={"x": up.Scale(time=False, auto=True)},
+                aspect=1.6,
+            )
+            self.distance_plot = gui.add_uplot(
+                data=(np.zeros(2),) * 3,
+                series=(
+                    up.Series(label="t [s]"),
+                    up.Series(
+                        label="optimal ↔ brachistochrone [mm]",
+                        stroke=_hex(PATH_COLORS["optimal"]),
+                        width=2,
+                    ),
+                    up.Series(
+                        label="now",
+                        stroke="#000000",
+                        width=0,
+                        points=up.Series_Points(show=True, size=8, fill="#000000"),
+                    ),
+                ),
+                title="distance to the brachistochrone (Fig. 4)",
+                scales={"x": up.Scale(time=False, auto=True)},
+                aspect=1.6,
+            )
+            self.tension_plot = gui.add_uplot(
+                data=(np.zeros(2),) * 6,
+                series=(
+                    up.Series(label="t [s]"),
+                    *[
+                        up.Series(label=f"T{i} [N]", stroke=c, width=1.5)
+                        for i, c in enumerate(("#8c564b", "#e377c2", "#7f7f7f", "#bcbd22"))
+                    ],
+                    up.Series(
+                        label="now",
+                        stroke="#000000",
+                        width=0,
+                        points=up.Series_Points(show=True, size=8, fill="#000000"),
+                    ),
+                ),
+                title="cable tensions of the followed run",
+                scales={"x": up.Scale(time=False, auto=True)},
+                aspect=1.6,
+            )
+        with gui.add_folder("Export"):
+            self.shot_width = gui.add_number(
+                "width [px]", initial_value=1280, min=64, max=4096, step=1
+            )
+            self.shot_height = gui.add_number(
+                "height [px]", initial_value=720, min=64, max=4096, step=1
+            )
+            self.screenshot = gui.add_button("Screenshot")
+            self.export_json = gui.add_button("Results (JSON)")
+            self.export_html = gui.add_button("Recording (HTML)")
+
+        for handle in (
+            self.start,
+            self.goal,
+            self.eps,
+            self.kp,
+            self.ki,
+            self.kd,
+            self.lam,
+            self.k,
+            self.phi,
+            self.wind,
+            self.gust,
+            self.mass_error,
+            self.noise,
+        ):
+            handle.on_update(lambda _event: on_settings())
+        for handle in (self.path, self.controller):
+            handle.on_update(lambda _event: on_view())
+
+    # ----------------------------------------------------------------------------------------
+
+    def read(self, base: Settings) -> Settings:
+        """The settings the panel shows, on top of ``base`` (robot, grid, clocks).
+
+        Raises:
+            InvalidParameterError: for values a setting refuses (checked by the dataclasses).
+        """
+        sc = base.scenario.replace(
+            start=tuple(float(x) for x in self.start.value),
+            goal=tuple(float(x) for x in self.goal.value),
+            eps=float(self.eps.value),
+        )
+        return replace(
+            base,
+            scenario=sc,
+            pid=replace(
+                base.pid, kp=float(self.kp.value), ki=float(self.ki.value), kd=float(self.kd.value)
+            ),
+            smc=replace(
+                base.smc,
+                lam=float(self.lam.value),
+                k=float(self.k.value),
+                phi=float(self.phi.value),
+            ),
+            plant=replace(
+                base.plant,
+                wind=(float(self.wind.value), 0.0, 0.0),
+                gust=(float(self.gust.value), 0.0, 0.0),
+                mass_error=float(self.mass_error.value),
+                noise_std=float(self.noise.value),
+            ),
+        )
+
+    @property
+    def followed(self) -> tuple[str, str]:
+        """(path name, controller name) the cabled camera follows."""
+        ctrl = "pid" if self.controller.value == "PID" else "smc"
+        return str(self.path.value), ctrl
+
+    def show(self, snap: Snapshot) -> None:
+        """Fill the tables and plots from a snapshot."""
+        self.table1.content = table1_markdown(snap)
+        self.theorem2.content = theorem2_markdown(snap)
+        self.table2.content = table2_markdown(snap)
+        self.time.max = max(snap.duration, 1e-3)
+        self.refresh_plots(snap, 0.0)
+
+    def refresh_plots(self, snap: Snapshot, t_now: float) -> None:
+        """Plot data for the followed path, with the animation time marked."""
+        path, ctrl = self.followed
+        pid, smc = snap.run(path, "pid"), snap.run(path, "smc")
+        if pid is not None and smc is not None:
+            t = pid.t
+            e_pid, e_smc = 1e3 * pid.error, 1e3 * smc.error
+            followed = pid if ctrl == "pid" else smc
+            marker = _marker(t, (e_pid if ctrl == "pid" else e_smc), t_now)
+            self.error_plot.data = (t, e_pid, e_smc, marker)
+            T = followed.tensions
+            self.tension_plot.data = (t, *[T[:, i] for i in range(4)], _marker(t, T[:, 0], t_now))
+        t2 = snap.plan.theorem2
+        opt = snap.plan.optimal
+        if t2 is not None and opt is not None and t2.comparison.available:
+            t = t2.comparison.t
+            d = 1e3 * t2.comparison.distance
+            self.distance_plot.data = (t, d, _marker(t, d, t_now))
+
+    def set_busy(self, busy: bool, text: str | None = None) -> None:
+        """Show or hide the progress indicator, with a status line."""
+        self.progress.visible = busy
+        self.progress.value = 100.0 if busy else 0.0
+        if text is not None:
+            self.status.content = text
+
+
+def _marker(t: FloatArray, y: FloatArray, t_now: float) -> FloatArray:
+    """A series that is NaN but at the sample nearest ``t_now`` (a dot riding the curve)."""
+    out = np.full(len(t), np.nan)
+    k = int(np.clip(np.searchsorted(t, t_now), 0, len(t) - 1))
+    out[k] = y[k]
+    return out
+
+
+__all__ = ["PID", "Panel", "PlantParams", "SlidingMode", "table1_markdown", "table2_markdown"]
