@@ -1,19 +1,10 @@
-"""Start the samen_viz app (the viser server). The app is built in a later issue."""
+"""Start the samen_viz app: a viser server at http://127.0.0.1:8080 (``--host``, ``--port``)."""
 
 from __future__ import annotations
 
 import sys
 
-
-def main() -> int:
-    """Say that the app is not built yet; the core works from ``samen-viz plan``."""
-    print(
-        "The samen_viz app is not built yet. Plan from the command line meanwhile:\n"
-        "  samen-viz plan            # Table 1 for the paper preset\n"
-        "  samen-viz plan --json     # every number and trajectory as JSON"
-    )
-    return 0
-
+from samen_viz.cli import main
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(main(["serve", *sys.argv[1:]]))

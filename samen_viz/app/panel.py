@@ -323,6 +323,17 @@ class Panel:
             ),
         )
 
+    def write(self, s: Settings) -> None:
+        """Show ``s`` in the inputs (the caller suppresses the resulting callbacks)."""
+        sc = s.scenario
+        self.start.value = tuple(sc.start)
+        self.goal.value = tuple(sc.goal)
+        self.eps.value = sc.eps
+        self.kp.value, self.ki.value, self.kd.value = s.pid.kp, s.pid.ki, s.pid.kd
+        self.lam.value, self.k.value, self.phi.value = s.smc.lam, s.smc.k, s.smc.phi
+        self.wind.value, self.gust.value = float(s.plant.wind[0]), float(s.plant.gust[0])
+        self.mass_error.value, self.noise.value = s.plant.mass_error, s.plant.noise_std
+
     @property
     def followed(self) -> tuple[str, str]:
         """(path name, controller name) the cabled camera follows."""

@@ -93,16 +93,33 @@ def plane_coordinates(points: ArrayLike, start: ArrayLike, goal: ArrayLike) -> F
     return np.stack([rel @ e_h, -rel[:, 2], rel @ e_n], axis=-1)
 
 
+def _project(xi: FloatArray, eta: FloatArray, r: float, a: float) -> FloatArray:
+    """θ in [0, 2π] of the point of x = r(θ − sin θ) + a, y = r(1 − cos θ) nearest to each
+    (ξ, η): a coarse grid, then Newton steps on the squared distance. Shape (K,)."""
+    grid = np.linspace(0.0, 2.0 * math.pi, 257)
+    gx, gy = r * (grid - np.sin(grid)) + a, r * (1.0 - np.cos(grid))
+    d2 = (xi[:, None] - gx[None, :]) ** 2 + (eta[:, None] - gy[None, :]) ** 2
+    th = grid[np.argmin(d2, axis=1)]
+    for _ in range(8):
+        dx, dy = xi - (r * (th - np.sin(th)) + a), eta - r * (1.0 - np.cos(th))
+        tx, ty = r * (1.0 - np.cos(th)), r * np.sin(th)  # dC/dθ
+        sx, sy = r * np.sin(th), r * np.cos(th)  # d²C/dθ²
+        grad = -(dx * tx + dy * ty)
+        hess = tx * tx + ty * ty - (dx * sx + dy * sy)
+        step = np.where(hess > 1e-300, grad / np.where(hess > 1e-300, hess, 1.0), 0.0)
+        th = np.clip(th - step, 0.0, 2.0 * math.pi)
+    return th
+
+
 def fit_cycloid(
     points: ArrayLike, start: ArrayLike, goal: ArrayLike, r0: float | None = None
 ) -> CycloidFit:
     """Fit the points to x − x_a = r(θ − sin θ) + a, y − y_a = r(1 − cos θ), Eq. (2.26).
 
-    Orthogonal-distance least squares: each point has its own θ_k, fitted jointly with r and
-    a (scipy's trust-region reflective solver with the analytic Jacobian). It starts from the
-    cycloid of radius ``r0`` through the start (the brachistochrone's radius is the natural
-    choice) with every θ_k at the nearest point of that curve; being a descent method, it
-    never ends worse than that start.
+    Orthogonal-distance least squares with the per-point angles θ_k projected out: for given
+    (r, a) each θ_k is that of the nearest point of the curve, and scipy's least_squares fits
+    the two parameters (log r, a) to those distances. It starts from radius ``r0`` (the
+    brachistochrone's is the natural choice) and a = 0.
 
     Args:
         points: path points in the world frame [m]. Shape (K, 3), K ≥ 4.
@@ -118,40 +135,28 @@ def fit_cycloid(
     if r0 is None or not (math.isfinite(r0) and r0 > 0.0):
         span = max(float(np.max(np.abs(xi))), float(np.max(eta)), 1e-6)
         r0 = span / 2.0
-    grid = np.linspace(0.0, 2.0 * math.pi, 4001)
-    curve = np.stack([r0 * (grid - np.sin(grid)), r0 * (1.0 - np.cos(grid))], axis=1)
-    _, nearest = cKDTree(curve).query(np.stack([xi, eta], axis=1))
-    x0 = np.concatenate([[math.log(r0), 0.0], grid[nearest]])
 
     def residual(x: FloatArray) -> FloatArray:
-        r, a, th = math.exp(x[0]), x[1], x[2:]
+        r, a = math.exp(x[0]), x[1]
+        th = _project(xi, eta, r, a)
         return np.concatenate([xi - r * (th - np.sin(th)) - a, eta - r * (1.0 - np.cos(th))])
 
-    def jac(x: FloatArray) -> FloatArray:
-        r, th = math.exp(x[0]), x[2:]
-        J = np.zeros((2 * k, k + 2))
-        J[:k, 0] = -r * (th - np.sin(th))
-        J[k:, 0] = -r * (1.0 - np.cos(th))
-        J[:k, 1] = -1.0
-        idx = np.arange(k)
-        J[idx, 2 + idx] = -r * (1.0 - np.cos(th))
-        J[k + idx, 2 + idx] = -r * np.sin(th)
-        return J
-
-    lo = np.concatenate([[-np.inf, -np.inf], np.zeros(k)])
-    hi = np.concatenate([[np.inf, np.inf], np.full(k, 2.0 * math.pi)])
     try:
+        span = max(float(np.ptp(xi)), float(np.ptp(eta)), 1e-6)
+        lo = np.array([math.log(1e-3 * span), -10.0 * span])
+        hi = np.array([math.log(1e4 * span), 10.0 * span])
+        x0 = np.clip(np.array([math.log(r0), 0.0]), lo + 1e-9, hi - 1e-9)
         sol = least_squares(
             residual,
-            np.clip(x0, lo, hi),
-            jac=jac,
+            x0,
+            jac="2-point",
             bounds=(lo, hi),
-            xtol=1e-12,
+            xtol=1e-10,
             ftol=1e-12,
-            gtol=1e-12,
-            max_nfev=200,
+            gtol=1e-10,
+            max_nfev=500,
         )
-    except (np.linalg.LinAlgError, ValueError) as exc:
+    except (np.linalg.LinAlgError, ValueError, OverflowError) as exc:
         return _no_fit(f"the least-squares fit failed ({exc})")
     if sol.status <= 0 or not np.all(np.isfinite(sol.x)):
         return _no_fit(f"the least-squares fit did not converge ({sol.message})")

@@ -1,0 +1,18 @@
+"""The viser app: the only package that imports viser (imported on demand)."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from samen_viz.app.server import SamenApp
+
+
+def serve(host: str = "127.0.0.1", port: int = 8080) -> None:
+    """Run the app at http://host:port until interrupted."""
+    from samen_viz.app.server import serve as _serve
+
+    _serve(host=host, port=port)
+
+
+__all__ = ["SamenApp", "serve"]
