@@ -9,6 +9,7 @@ import os
 import sys
 import textwrap
 from collections.abc import Sequence
+from pathlib import Path
 from typing import NoReturn
 
 from samen_viz.config import PRESETS, Scenario, preset
@@ -16,7 +17,14 @@ from samen_viz.control import PID, SlidingMode
 from samen_viz.errors import InvalidParameterError, SamenVizError
 from samen_viz.planning.optimal import MAX_NODES, MIN_NODES
 from samen_viz.sim import PlantParams, SimSettings
-from samen_viz.study import TRACKED_PATHS, Plan, TrackReport, plan_scenario, track_plan
+from samen_viz.study import (
+    TRACKED_PATHS,
+    Plan,
+    TrackReport,
+    plan_classic,
+    plan_scenario,
+    track_plan,
+)
 
 EXIT_USAGE = 2
 
@@ -226,6 +234,30 @@ def _cmd_track(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_serve(args: argparse.Namespace) -> int:
+    from samen_viz.app import serve
+
+    serve(host=args.host, port=args.port)
+    return 0
+
+
+def _cmd_screenshot(args: argparse.Namespace) -> int:
+    from samen_viz.app.browser import screenshot
+    from samen_viz.app.engine import Settings
+
+    for name in ("width", "height"):
+        value = getattr(args, name)
+        if not 64 <= value <= 4096:
+            raise InvalidParameterError(f"{name} must be from 64 to 4096 px, got {value}")
+    if not args.out.lower().endswith(".png"):
+        raise InvalidParameterError(f"--out must name a .png file, got {args.out!r}")
+    scenario = scenario_from_args(args)
+    plan_classic(scenario)  # bad input fails here, before a browser starts
+    path = screenshot(Path(args.out), args.width, args.height, Settings(scenario=scenario))
+    print(f"wrote {path} ({args.width}×{args.height})")
+    return 0
+
+
 def _cmd_bench(args: argparse.Namespace) -> int:
     from samen_viz.bench import format_bench, run_bench
 
@@ -293,7 +325,19 @@ def build_parser() -> argparse.ArgumentParser:
     track.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     track.set_defaults(func=_cmd_track)
 
-    bench = sub.add_parser("bench", help="measure planner speed (medians)")
+    serve = sub.add_parser("serve", help="run the app in the browser (viser)")
+    serve.add_argument("--host", default="127.0.0.1", help="interface (default 127.0.0.1)")
+    serve.add_argument("--port", type=int, default=8080, help="port (default 8080)")
+    serve.set_defaults(func=_cmd_serve)
+
+    shot = sub.add_parser("screenshot", help="render the app's 3-D view to a PNG, headless")
+    _add_scenario_flags(shot)
+    shot.add_argument("--out", required=True, help="the PNG file to write")
+    shot.add_argument("--width", type=int, default=1280, help="pixels (default 1280)")
+    shot.add_argument("--height", type=int, default=720, help="pixels (default 720)")
+    shot.set_defaults(func=_cmd_screenshot)
+
+    bench = sub.add_parser("bench", help="measure planner, tracking and app speed (medians)")
     bench.add_argument("--nodes", type=int, default=60, help="grid nodes (default 60)")
     bench.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     bench.set_defaults(func=_cmd_bench)

@@ -86,7 +86,8 @@ class SceneView:
             thickness_units="screen",
         )
         self.ee = scene.add_frame("/ee", show_axes=False)
-        scene.add_mesh_trimesh("/ee/camera", load_camera())
+        # drawn at 40 % scale: full size it would hide the half-metre paths it moves along
+        scene.add_mesh_trimesh("/ee/camera", load_camera(), scale=0.4)
 
         self.paths = {
             name: scene.add_line_segments(

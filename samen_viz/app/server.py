@@ -83,6 +83,7 @@ class SamenApp:
         self.panel.export_json.on_click(self._on_export_json)
         self.panel.export_html.on_click(self._on_export_html)
         self._frame_camera(self.base)
+        self.server.on_client_connect(self._on_connect)
         self.scene.set_endpoints(self.base.scenario.start_world, self.base.scenario.goal_world)
 
         self.worker: LatestWorker[Settings, Snapshot] = LatestWorker(
@@ -335,9 +336,21 @@ class SamenApp:
         a, b = sc.start_world, sc.goal_world
         centre = 0.5 * (a + b)
         size = max(float(np.linalg.norm(b - a)), 0.3)
-        self.server.initial_camera.look_at = tuple(centre)
-        self.server.initial_camera.position = tuple(centre + size * np.array([1.6, -2.2, 0.9]))
+        eye = tuple(centre + size * np.array([1.9, -2.6, 0.5]))
         self.server.initial_camera.up = (0.0, 0.0, 1.0)
+        self.server.initial_camera.position = eye
+        self.server.initial_camera.look_at = tuple(centre)
+        self._view = (eye, tuple(centre))
+
+    def _on_connect(self, client: viser.ClientHandle) -> None:
+        """Point every new browser at the motion (some ignore the initial camera)."""
+        eye, centre = self._view
+        try:
+            client.camera.up_direction = (0.0, 0.0, 1.0)
+            client.camera.position = eye
+            client.camera.look_at = centre
+        except Exception:
+            log.debug("could not set a new client's camera", exc_info=True)
 
 
 def serve(
