@@ -21,6 +21,11 @@ CONTROLLER_LABELS = {"pid": "PID", "smc": "sliding mode"}
 _SQUARES = {"optimal": "🟧", "brachistochrone": "🟩", "linear": "🟦"}
 
 
+_NOW = up.Series(label="now", stroke="#555555", width=1.5, scale="now")
+_SCALES = {"x": up.Scale(time=False, auto=True), "now": up.Scale(auto=False, range=(0.0, 1.0))}
+_AXES = (up.Axis(scale="x"), up.Axis(scale="y"))
+
+
 def _hex(rgb: tuple[int, int, int]) -> str:
     return "#{:02x}{:02x}{:02x}".format(*rgb)
 
@@ -209,15 +214,11 @@ class Panel:
                     up.Series(label="t [s]"),
                     up.Series(label="PID [mm]", stroke="#d62728", width=2),
                     up.Series(label="sliding mode [mm]", stroke="#1f77b4", width=2),
-                    up.Series(
-                        label="now",
-                        stroke="#000000",
-                        width=0,
-                        points=up.Series_Points(show=True, size=8, fill="#000000"),
-                    ),
+                    _NOW,
                 ),
                 title="tracking error (Fig. 6)",
-                scales={"x": up.Scale(time=False, auto=True)},
+                scales=_SCALES,
+                axes=_AXES,
                 aspect=1.6,
             )
             self.distance_plot = gui.add_uplot(
@@ -229,15 +230,11 @@ class Panel:
                         stroke=_hex(PATH_COLORS["optimal"]),
                         width=2,
                     ),
-                    up.Series(
-                        label="now",
-                        stroke="#000000",
-                        width=0,
-                        points=up.Series_Points(show=True, size=8, fill="#000000"),
-                    ),
+                    _NOW,
                 ),
                 title="distance to the brachistochrone (Fig. 4)",
-                scales={"x": up.Scale(time=False, auto=True)},
+                scales=_SCALES,
+                axes=_AXES,
                 aspect=1.6,
             )
             self.tension_plot = gui.add_uplot(
@@ -248,15 +245,11 @@ class Panel:
                         up.Series(label=f"T{i} [N]", stroke=c, width=1.5)
                         for i, c in enumerate(("#8c564b", "#e377c2", "#7f7f7f", "#bcbd22"))
                     ],
-                    up.Series(
-                        label="now",
-                        stroke="#000000",
-                        width=0,
-                        points=up.Series_Points(show=True, size=8, fill="#000000"),
-                    ),
+                    _NOW,
                 ),
                 title="cable tensions of the followed run",
-                scales={"x": up.Scale(time=False, auto=True)},
+                scales=_SCALES,
+                axes=_AXES,
                 aspect=1.6,
             )
         with gui.add_folder("Export"):
@@ -376,10 +369,11 @@ class Panel:
 
 
 def _marker(t: FloatArray, y: FloatArray, t_now: float) -> FloatArray:
-    """A series that is NaN but at the sample nearest ``t_now`` (a dot riding the curve)."""
-    out = np.full(len(t), np.nan)
-    k = int(np.clip(np.searchsorted(t, t_now), 0, len(t) - 1))
-    out[k] = y[k]
+    """The "now" series: 0 but 1 at the sample nearest ``t_now``, drawn on its own fixed
+    0–1 scale, it is a vertical line at the animation time. (uPlot stops drawing a chart
+    whose data hold NaN, so a lone dot is not an option.)"""
+    out = np.zeros(len(t))
+    out[int(np.clip(np.searchsorted(t, t_now), 0, len(t) - 1))] = 1.0
     return out
 
 

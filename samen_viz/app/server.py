@@ -247,7 +247,7 @@ class SamenApp:
             return
         data = encode_png(np.asarray(image, dtype=np.uint8))
         path = write_bytes("screenshot", "png", data, self.exports)
-        client.send_file_download(path.name, data)
+        client.send_file_download(path.name, data, save_immediately=True)
         client.add_notification("Screenshot saved", str(path), auto_close_seconds=5.0)
 
     def _on_export_json(self, event: viser.GuiEvent) -> None:
@@ -256,7 +256,7 @@ class SamenApp:
             return
         data = results_json(snap.plan.to_dict(), snap.track.to_dict())
         path = write_bytes("results", "json", data, self.exports)
-        event.client.send_file_download(path.name, data)
+        event.client.send_file_download(path.name, data, save_immediately=True)
         event.client.add_notification("Results saved", str(path), auto_close_seconds=5.0)
 
     def _on_export_html(self, event: viser.GuiEvent) -> None:
@@ -266,7 +266,7 @@ class SamenApp:
         if html is None:
             return
         path = write_bytes("race", "html", html.encode(), self.exports)
-        event.client.send_file_download(path.name, html.encode())
+        event.client.send_file_download(path.name, html.encode(), save_immediately=True)
         event.client.add_notification("Recording saved", str(path), auto_close_seconds=5.0)
 
     # --- the race -----------------------------------------------------------------------------

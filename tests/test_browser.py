@@ -1,0 +1,102 @@
+"""The app in a real browser: headless Chromium (Debian's package) driven by Playwright.
+
+Skipped, with the reason, where Chromium or the playwright package is missing.
+"""
+
+from __future__ import annotations
+
+import io
+import re
+import shutil
+import time
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from samen_viz.app.browser import CHROMIUM_FLAGS
+
+CHROMIUM = shutil.which("chromium")
+sync_api = pytest.importorskip("playwright.sync_api", reason="the playwright package is missing")
+pytestmark = pytest.mark.skipif(
+    CHROMIUM is None, reason="no chromium on the PATH (apt-get install -y chromium)"
+)
+
+
+def _png_pixels(data: bytes) -> np.ndarray:
+    """Decode a PNG (Pillow, a test dependency)."""
+    return np.asarray(Image.open(io.BytesIO(data)).convert("RGBA"))
+
+
+@pytest.fixture(scope="module")
+def app(tmp_path_factory):
+    from samen_viz.app.server import SamenApp
+
+    a = SamenApp(port=0, exports=tmp_path_factory.mktemp("exports"))
+    assert a.wait_for(1, 120) is not None, a.errors
+    yield a
+    a.stop()
+
+
+@pytest.fixture(scope="module")
+def page(app):
+    with sync_api.sync_playwright() as pw:
+        browser = pw.chromium.launch(
+            executable_path=CHROMIUM,
+            args=[f for f in CHROMIUM_FLAGS if not f.startswith("--headless")],
+        )
+        ctx = browser.new_context(viewport={"width": 1280, "height": 800}, accept_downloads=True)
+        pg = ctx.new_page()
+        pg.goto(app.url)
+        deadline = time.monotonic() + 90
+        while not app.server.get_clients() and time.monotonic() < deadline:
+            time.sleep(0.2)
+        assert app.server.get_clients(), "the page never connected"
+        yield pg
+        browser.close()
+
+
+def test_page_loads_and_the_canvas_draws(page) -> None:
+    """The 3-D canvas shows more than a flat background within the first seconds."""
+    canvas = page.locator("canvas").first
+    deadline = time.monotonic() + 60
+    spread = 0.0
+    while time.monotonic() < deadline:
+        img = _png_pixels(canvas.screenshot())
+        spread = float(np.std(img[..., :3].astype(float)))
+        if spread > 5.0:
+            break
+        time.sleep(1.0)
+    assert spread > 5.0, "the canvas stayed blank"
+    assert page.get_by_text("Table 1").count() > 0
+
+
+def test_eps_slider_changes_table_1(page, app, capsys) -> None:
+    """Arrow keys on the ε slider re-plan; Table 1 in the page shows the new ε and time."""
+    slider = page.locator('[role="slider"][aria-valuemax="0.5"]').first
+    before = app.snapshot.plan.optimal.time
+    slider.focus()
+    t0 = time.perf_counter()
+    for _ in range(4):
+        slider.press("ArrowRight")
+    page.wait_for_function("() => document.body.innerText.includes('ε = 0.07')", timeout=30_000)
+    elapsed = time.perf_counter() - t0
+    app.worker.wait_idle(60)
+    assert app.snapshot.settings.scenario.eps == pytest.approx(0.07)
+    assert app.snapshot.plan.optimal.time != before
+    text = page.inner_text("body")
+    assert re.search(rf"{app.snapshot.plan.optimal.time:.4f}", text)
+    with capsys.disabled():
+        print(f"\n[browser] 4 ε steps → Table 1 updated in the page after {1e3 * elapsed:.0f} ms")
+
+
+def test_screenshot_button_downloads_a_png(page, app) -> None:
+    """The Screenshot button renders the view, downloads a PNG and saves it under exports/."""
+    with page.expect_download(timeout=60_000) as info:
+        page.get_by_role("button", name="Screenshot").click()
+    data = open(info.value.path(), "rb").read()
+    img = _png_pixels(data)
+    assert img.shape[:2] == (720, 1280)
+    assert np.count_nonzero(img[..., 3]) > 0.01 * img[..., 3].size  # something was drawn
+    saved = list(app.exports.glob("screenshot-*.png"))
+    assert saved and saved[0].read_bytes() == data
