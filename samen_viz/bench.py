@@ -33,6 +33,9 @@ REPEATS = 3
 TRACK_REPEATS = 20
 """Repeats of the six tracking runs."""
 
+UI_UPDATES = 20
+"""GUI changes timed in the app (each for ε and for the goal)."""
+
 
 def _seeds(scenario: Scenario) -> dict[str, Any]:
     plan = plan_scenario(scenario, optimal=False)
@@ -45,12 +48,13 @@ def run_bench(
     scaling_nodes: tuple[int, ...] = SCALING_NODES,
     repeats: int = REPEATS,
     track_repeats: int = TRACK_REPEATS,
+    ui_updates: int = UI_UPDATES,
     progress: Callable[[int, str], Progress] | None = None,
 ) -> dict:
     """Measure the optimal planner; returns the ``samen-viz bench --json`` object."""
     sc = preset("paper").replace(nodes=nodes)
     make = progress or (lambda total, label: Progress(total, label))
-    steps = 1 + 1 + replans + len(scaling_nodes) * repeats + track_repeats
+    steps = 1 + 1 + replans + len(scaling_nodes) * repeats + track_repeats + 2 * ui_updates
     out: dict[str, Any] = {"nodes": nodes, "preset": sc.preset, "eps": sc.eps, "replans": replans}
     with make(steps, "bench") as bar:
         t0 = time.perf_counter()
@@ -112,7 +116,44 @@ def run_bench(
             bar.advance("tracking")
         out["track_ms_median"] = statistics.median(track_ms)
         out["track_ms_p90"] = float(np.percentile(track_ms, 90))
+
+        if ui_updates:
+            out.update(_bench_ui(ui_updates, bar))
     return out
+
+
+def _bench_ui(n: int, bar: Progress) -> dict[str, Any]:
+    """GUI change → plan, tracking, tables, plots and scene handles set, in-process, with the
+    60 fps animation running: an ε slider dragged a step at a time, then the goal."""
+    from samen_viz.app.server import SamenApp
+
+    app = SamenApp(port=0)
+    try:
+        app.wait_for(1, 120)
+        eps_ms, goal_ms = [], []
+        for i in range(n):
+            gen = app.snapshot.generation
+            app.panel.eps.value = round(0.05 + 0.005 * (1 + i % 10), 3)
+            app.wait_for(gen + 1, 60)
+            eps_ms.append(app.latencies_ms[-1])
+            bar.advance("ε slider")
+        app.panel.eps.value = 0.05
+        app.worker.wait_idle(60)
+        goal = app.snapshot.settings.scenario.goal
+        for i in range(n):
+            gen = app.snapshot.generation
+            app.panel.goal.value = (round(goal[0] + 0.01 * (i + 1), 4), goal[1], goal[2])
+            app.wait_for(gen + 1, 60)
+            goal_ms.append(app.latencies_ms[-1])
+            bar.advance("goal")
+    finally:
+        app.stop()
+    return {
+        "ui_update_ms_median": statistics.median(eps_ms),
+        "ui_update_ms_p90": float(np.percentile(eps_ms, 90)),
+        "ui_update_goal_ms_median": statistics.median(goal_ms),
+        "ui_update_goal_ms_p90": float(np.percentile(goal_ms, 90)),
+    }
 
 
 def format_bench(result: dict) -> str:
@@ -138,4 +179,12 @@ def format_bench(result: dict) -> str:
         f"p90 {result['track_ms_p90']:.1f} ms",
         f"  kernel build          {result['track_build_ms']:8.1f} ms   (once a process)",
     ]
+    if "ui_update_ms_median" in result:
+        lines += [
+            "app, GUI change → plan, tracking, tables, plots and scene set (medians, in-process)",
+            f"  ε slider step         {result['ui_update_ms_median']:8.1f} ms   (target ≤ 150 ms); "
+            f"p90 {result['ui_update_ms_p90']:.1f} ms",
+            f"  goal moved 1 cm       {result['ui_update_goal_ms_median']:8.1f} ms   "
+            f"p90 {result['ui_update_goal_ms_p90']:.1f} ms",
+        ]
     return "\n".join(lines)

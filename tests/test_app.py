@@ -72,7 +72,7 @@ def test_bad_goal_notifies_and_keeps_the_last_good_result(app: SamenApp) -> None
     assert app.snapshot is good
     assert "goal z = 0.5 m is at or above the anchor plane" in app.errors[-1]
     assert tuple(app.panel.goal.value) == tuple(good.settings.scenario.goal)
-    assert "⚠️" in app.panel.status.content
+    assert "refused:" in app.panel.status.content
 
 
 def test_gizmo_drag_moves_the_goal(app: SamenApp) -> None:

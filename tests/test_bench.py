@@ -14,7 +14,13 @@ def test_bench_reports_the_documented_keys() -> None:
     """A short run has the JSON keys of `samen-viz bench --json`, with sane values."""
     quiet = lambda total, label: Progress(total, label, stream=io.StringIO())  # noqa: E731
     out = run_bench(
-        nodes=20, replans=3, scaling_nodes=(20, 30), repeats=1, track_repeats=2, progress=quiet
+        nodes=20,
+        replans=3,
+        scaling_nodes=(20, 30),
+        repeats=1,
+        track_repeats=2,
+        ui_updates=0,
+        progress=quiet,
     )
     for key in (
         "replan_ms_median",

@@ -18,7 +18,9 @@ from samen_viz.sim import PlantParams
 FloatArray = NDArray[np.float64]
 
 CONTROLLER_LABELS = {"pid": "PID", "smc": "sliding mode"}
-_SQUARES = {"optimal": "🟧", "brachistochrone": "🟩", "linear": "🟦"}
+# (emoji swatches do not render without an emoji font, as in headless Chromium: the legend
+# names the colours instead)
+_COLOUR_NAMES = {"optimal": "orange", "brachistochrone": "green", "linear": "blue"}
 
 
 _NOW = up.Series(label="now", stroke="#555555", width=1.5, scale="now")
@@ -42,13 +44,10 @@ def table1_markdown(snap: Snapshot) -> str:
         "|:--|--:|--:|--:|",
     ]
     if plan.optimal is not None:
-        rows.append(
-            f"| {_SQUARES['optimal']} optimal | — | {plan.optimal.time:.4f} | "
-            f"{plan.optimal.cost:.4f} |"
-        )
+        rows.append(f"| optimal | — | {plan.optimal.time:.4f} | {plan.optimal.cost:.4f} |")
     for name in ("brachistochrone", "linear"):
         p = plan.paths[name]
-        label = f"{_SQUARES[name]} {PATH_LABELS[name]}"
+        label = PATH_LABELS[name]
         if p.available:
             rows.append(
                 f"| {label} | {_fmt(p.bead_time)} | {_fmt(p.robot_time)} | {_fmt(p.cost)} |"
@@ -105,7 +104,7 @@ def table2_markdown(snap: Snapshot) -> str:
     for r in snap.track.results:
         m = r.metrics
         rows.append(
-            f"| {_SQUARES.get(r.path, '')} {PATH_LABELS.get(r.path, r.path)} | "
+            f"| {PATH_LABELS.get(r.path, r.path)} | "
             f"{CONTROLLER_LABELS.get(r.controller, r.controller)} | {1e3 * m.mae:.3f} | "
             f"{m.sse:.2e} | {1e3 * m.max_error:.2f} | {100 * m.saturated_fraction:.0f} % |"
         )
@@ -137,8 +136,9 @@ class Panel:
         sc = initial.scenario
         lo, hi = sc.robot.box_min, sc.robot.box_max
         self.legend = gui.add_markdown(
-            " &nbsp; ".join(f"{_SQUARES[n]} {PATH_LABELS[n]}" for n in PATH_NAMES)
-            + " &nbsp; ⚫ start &nbsp; 🟣 goal"
+            "Paths: "
+            + ", ".join(f"**{PATH_LABELS[n]}** ({_COLOUR_NAMES[n]})" for n in PATH_NAMES)
+            + "; markers: start (black), goal (magenta); cables blue (slack) to red (limit)."
         )
         self.status = gui.add_markdown("starting…")
         self.progress = gui.add_progress_bar(0.0, animated=True, visible=False)

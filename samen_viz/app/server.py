@@ -170,7 +170,7 @@ class SamenApp:
         stages = ", ".join(f"{k} {v:.0f} ms" for k, v in snap.compute_ms.items())
         self.panel.set_busy(
             False,
-            f"✅ updated in {latency:.0f} ms ({stages}); solver: "
+            f"updated in {latency:.0f} ms ({stages}); solver: "
             f"{snap.plan.optimal.status if snap.plan.optimal else '—'}",
         )
         with self._published:
@@ -181,7 +181,7 @@ class SamenApp:
         self.errors.append(message)
         snap = self.snapshot
         kept = "the last good result stays on screen" if snap else "nothing planned yet"
-        self.panel.set_busy(False, f"⚠️ {message} — {kept}")
+        self.panel.set_busy(False, f"refused: {message} — {kept}")
         self.notify("Cannot plan this", message, color="red")
         if snap is not None:  # put the inputs back to the values on screen
             self._suppress = True
@@ -197,7 +197,7 @@ class SamenApp:
 
     def _busy(self, busy: bool) -> None:
         if busy:
-            self.panel.set_busy(True, "⏳ planning and simulating…")
+            self.panel.set_busy(True, "planning and simulating…")
 
     def notify(self, title: str, body: str, color: str | None = None) -> None:
         """Show a notification in every connected browser."""
