@@ -146,9 +146,13 @@ def _bench_ui(n: int, bar: Progress) -> dict[str, Any]:
             app.wait_for(gen + 1, 60)
             goal_ms.append(app.latencies_ms[-1])
             bar.advance("goal")
+        time.sleep(2.0)  # let the animation run undisturbed
+        frames = list(app.frame_ms)[5:]
     finally:
         app.stop()
     return {
+        "animation_frame_ms_median": statistics.median(frames),
+        "animation_frame_ms_p90": float(np.percentile(frames, 90)),
         "ui_update_ms_median": statistics.median(eps_ms),
         "ui_update_ms_p90": float(np.percentile(eps_ms, 90)),
         "ui_update_goal_ms_median": statistics.median(goal_ms),
@@ -186,5 +190,7 @@ def format_bench(result: dict) -> str:
             f"p90 {result['ui_update_ms_p90']:.1f} ms",
             f"  goal moved 1 cm       {result['ui_update_goal_ms_median']:8.1f} ms   "
             f"p90 {result['ui_update_goal_ms_p90']:.1f} ms",
+            f"  animation frame       {result['animation_frame_ms_median']:8.1f} ms   "
+            f"(60 fps = 16.7 ms); p90 {result['animation_frame_ms_p90']:.1f} ms",
         ]
     return "\n".join(lines)

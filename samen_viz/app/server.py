@@ -64,6 +64,8 @@ class SamenApp:
         self._snapshot: Snapshot | None = None
         self.latencies_ms: list[float] = []
         """Per published snapshot: from the GUI change to scene and panel set [ms]."""
+        self.frame_ms: list[float] = []
+        """Wall time between animation frames, the last few hundred [ms]."""
         self.errors: list[str] = []
         """Messages of refused requests, newest last."""
         self._published = threading.Condition()
@@ -311,6 +313,8 @@ class SamenApp:
         while not self._stop.is_set():
             now = time.perf_counter()
             dt, last = now - last, now
+            self.frame_ms.append(1e3 * dt)
+            del self.frame_ms[:-600]
             snap = self.snapshot
             if snap is not None and not self._paused_for_recording.is_set():
                 if self._playing:
