@@ -10,6 +10,8 @@ last good snapshot stays on screen.
 
 from __future__ import annotations
 
+import contextlib
+import io
 import logging
 import math
 import threading
@@ -58,7 +60,8 @@ class SamenApp:
         """
         self.base = settings or Settings()
         self.exports = exports
-        self.server = viser.ViserServer(host=host, port=port, verbose=False)
+        with contextlib.redirect_stdout(io.StringIO()):  # viser prints a banner regardless
+            self.server = viser.ViserServer(host=host, port=port, verbose=False)
         self.engine = Engine()
         self._lock = threading.Lock()
         self._snapshot: Snapshot | None = None
@@ -153,7 +156,8 @@ class SamenApp:
         if self._anim_thread is not None:
             self._anim_thread.join(timeout=5.0)
         self.worker.stop()
-        self.server.stop()
+        with contextlib.redirect_stdout(io.StringIO()):
+            self.server.stop()
 
     # --- worker callbacks (worker thread) --------------------------------------------------
 
@@ -293,8 +297,9 @@ class SamenApp:
         with self.server.atomic():
             for name in PATH_NAMES:
                 traj = snap.trajectories.get(name)
-                if traj is not None:
-                    self.scene.set_ghost(name, traj.interpolate(min(t, traj.duration)).p)
+                if traj is not None:  # 1 ms samples: a lookup, not an interpolation, per frame
+                    k = min(int(np.searchsorted(traj.t, t)), len(traj.t) - 1)
+                    self.scene.set_ghost(name, traj.p[k])
             path, ctrl = self.panel.followed
             run = snap.run(path, ctrl)
             if run is None:  # the followed path has no trajectory: park at the start
