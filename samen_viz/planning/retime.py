@@ -18,8 +18,8 @@ ends), b_{k+1} = b_k + 2 Δs_k a_k, the constraints of interval k imposed at bot
 b_0 = b_N = 0 — is solved to its global optimum by
 reachability analysis (TOPP-RA, Pham & Pham 2018): a backward pass computes, at each grid
 point, the interval of b from which the goal can still be reached at rest (an exact 2-D linear
-program per point, solved by vertex enumeration); a forward pass then takes the greatest
-admissible acceleration that stays in those intervals. The tests cross-check it against a
+program per point, solved by Fourier–Motzkin elimination); a forward pass then takes the
+greatest admissible acceleration that stays in those intervals. The tests cross-check it against a
 CasADi/IPOPT solve of the same convex program and against a 1-D bang-bang solution.
 
 Accuracy: the time converges at first order in the grid, from above; at the default 400
@@ -112,34 +112,81 @@ def _stage_constraints(
     return G, h, b_max, ps.p
 
 
-def _b_range(G: FloatArray, h: FloatArray) -> tuple[float, float]:
-    """Least and greatest b over the polygon {(a, b) : G [a, b] ≤ h}, or (inf, −inf) if empty.
+def _backward_pass(
+    G: FloatArray, h: FloatArray, b_max: FloatArray, ds: FloatArray
+) -> tuple[FloatArray, FloatArray, int]:
+    """Controllable intervals [lo_k, hi_k] of b, from the goal (b_N = 0) back to the start.
 
-    Exact Fourier–Motzkin elimination of a: every row with g_a > 0 bounds a from above by
-    α_i − β_i b, every row with g_a < 0 from below by α_j − β_j b, and a exists iff each lower
-    bound is below each upper bound, (β_i − β_j) b ≤ α_i − α_j — linear in b.
+    Each stage's set {(a, b) : G_k [a, b] ≤ h_k, 0 ≤ b ≤ b_max,k,
+    lo_{k+1} ≤ b + 2 Δs_k a ≤ hi_{k+1}} is projected onto b exactly by Fourier–Motzkin
+    elimination of a: every row with g_a > 0 bounds a from above by α_i − β_i b, every row
+    with g_a < 0 from below by α_j − β_j b, and a exists iff each lower bound is below each
+    upper bound, (β_i − β_j) b ≤ α_i − α_j — linear in b. The pairs among a stage's own rows
+    are eliminated for all stages at once; only the pairs with the two rows that carry
+    [lo_{k+1}, hi_{k+1}] are left to the sequential pass, and their signs are known ahead.
+
+    Returns:
+        lo, hi (N+1,), and the stage where the set became empty (−1 if none).
     """
-    ga, gb = G[:, 0], G[:, 1]
+    n = len(ds)
+    box_g = np.broadcast_to(np.array([[0.0, 1.0], [0.0, -1.0]]), (n, 2, 2))
+    box_h = np.stack([b_max[:n], np.zeros(n)], axis=1)
+    Gs = np.concatenate([G, box_g], axis=1)  # (N, R, 2)
+    hs = np.concatenate([h, box_h], axis=1)  # (N, R)
+    ga, gb = Gs[..., 0], Gs[..., 1]
     flat = np.abs(ga) <= 1e-12 * np.abs(gb)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        alpha, beta = h / ga, gb / ga
-        direct = h[flat] / gb[flat]
-    lo = np.max(direct[gb[flat] < 0.0], initial=-np.inf)
-    hi = np.min(direct[gb[flat] > 0.0], initial=np.inf)
     up, dn = (ga > 0.0) & ~flat, (ga < 0.0) & ~flat
-    coef = beta[up][:, None] - beta[dn][None, :]
-    rhs = alpha[up][:, None] - alpha[dn][None, :]
     with np.errstate(divide="ignore", invalid="ignore"):
+        alpha, beta = hs / ga, gb / ga
+        direct = hs / gb
+    lo_loc = np.max(np.where(flat & (gb < 0.0), direct, -np.inf), axis=1)
+    hi_loc = np.min(np.where(flat & (gb > 0.0), direct, np.inf), axis=1)
+    # pairs (up i, dn j) of a stage's own rows
+    pair = up[:, :, None] & dn[:, None, :]
+    with np.errstate(divide="ignore", invalid="ignore"):  # flat rows carry inf; masked out
+        coef = beta[:, :, None] - beta[:, None, :]
+        rhs = alpha[:, :, None] - alpha[:, None, :]
         bound = rhs / coef
-    hi = min(hi, np.min(bound[coef > 0.0], initial=np.inf))
-    lo = max(lo, np.max(bound[coef < 0.0], initial=-np.inf))
-    level = coef == 0.0  # parallel bounds on a: they must not cross
-    scale = np.abs(alpha[up])[:, None] + np.abs(alpha[dn])[None, :]
-    if np.any(rhs[level] < -1e-12 * (1.0 + scale[level])):
-        return np.inf, -np.inf
-    if lo > hi + 1e-12 * (1.0 + abs(hi)):
-        return np.inf, -np.inf
-    return float(lo), float(max(hi, lo))
+    hi_loc = np.minimum(hi_loc, np.min(np.where(pair & (coef > 0.0), bound, np.inf), axis=(1, 2)))
+    lo_loc = np.maximum(lo_loc, np.max(np.where(pair & (coef < 0.0), bound, -np.inf), axis=(1, 2)))
+    with np.errstate(invalid="ignore"):
+        scale = np.abs(alpha)[:, :, None] + np.abs(alpha)[:, None, :]
+        crossed = pair & (coef == 0.0) & (rhs < -1e-12 * (1.0 + scale))
+    dead = np.any(crossed, axis=(1, 2))
+    # pairs with the strip rows: a ≤ (hi − b)/(2Δs) against each dn row, and
+    # a ≥ (lo − b)/(2Δs) against each up row
+    inv = 1.0 / (2.0 * ds)
+    with np.errstate(invalid="ignore"):
+        c_hi = np.where(dn, inv[:, None] - beta, np.nan)
+        c_lo = np.where(up, beta - inv[:, None], np.nan)
+    pos_hi, neg_hi = c_hi > 0.0, c_hi < 0.0
+    pos_lo, neg_lo = c_lo > 0.0, c_lo < 0.0
+    a_hi = np.where(dn, alpha, 0.0)
+    a_lo = np.where(up, alpha, 0.0)
+    c_hi_safe = np.where(pos_hi | neg_hi, c_hi, 1.0)
+    c_lo_safe = np.where(pos_lo | neg_lo, c_lo, 1.0)
+
+    lo = np.zeros(n + 1)
+    hi = np.zeros(n + 1)
+    for k in range(n - 1, -1, -1):
+        if dead[k]:
+            return lo, hi, k
+        v_hi = (hi[k + 1] * inv[k] - a_hi[k]) / c_hi_safe[k]
+        v_lo = (a_lo[k] - lo[k + 1] * inv[k]) / c_lo_safe[k]
+        top = min(
+            hi_loc[k],
+            np.min(v_hi, where=pos_hi[k], initial=np.inf),
+            np.min(v_lo, where=pos_lo[k], initial=np.inf),
+        )
+        bottom = max(
+            lo_loc[k],
+            np.max(v_hi, where=neg_hi[k], initial=-np.inf),
+            np.max(v_lo, where=neg_lo[k], initial=-np.inf),
+        )
+        if bottom > top + 1e-12 * (1.0 + abs(top)):
+            return lo, hi, k
+        lo[k], hi[k] = max(bottom, 0.0), max(top, bottom)
+    return lo, hi, -1
 
 
 def retime(
@@ -199,23 +246,13 @@ def retime(
             f"where the robot cannot hang within its tensions [{t_min:g}, {t_max:g}] N"
         )
 
-    # Rows shared by every stage: 0 ≤ b ≤ b_max (appended per stage below).
-    box_G = np.array([[0.0, 1.0], [0.0, -1.0]])
-
     # Backward pass: controllable intervals K_k = [lo_k, hi_k] of b.
-    lo = np.zeros(n_grid + 1)
-    hi = np.zeros(n_grid + 1)
-    for k in range(n_grid - 1, -1, -1):
-        strip_G = np.array([[2.0 * ds[k], 1.0], [-2.0 * ds[k], -1.0]])
-        Gk = np.concatenate([G[k], box_G, strip_G])
-        hk = np.concatenate([h[k], [b_max[k], 0.0], [hi[k + 1], -lo[k + 1]]])
-        lo[k], hi[k] = _b_range(Gk, hk)
-        if lo[k] > hi[k]:
-            return unavailable(
-                f"no timing within the bounds: {s[k]:.4g} m along the path the robot can no "
-                "longer come to rest at the goal"
-            )
-        lo[k] = max(lo[k], 0.0)
+    lo, hi, failed = _backward_pass(G, h, b_max, ds)
+    if failed >= 0:
+        return unavailable(
+            f"no timing within the bounds: {s[failed]:.4g} m along the path the robot can no "
+            "longer come to rest at the goal"
+        )
     if lo[0] > 1e-9:
         return unavailable("no timing within the bounds can leave the start from rest")
 
