@@ -5,12 +5,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
+from replay import replay
 
 from samen_viz.config import Scenario, preset
 from samen_viz.errors import InvalidParameterError, SolverError
 from samen_viz.planning.optimal import OptimalPlanner, trajectory_cost
-from samen_viz.robot import acceleration
 from samen_viz.study import get_planner, plan_scenario
 from samen_viz.trajectory import Trajectory
 
@@ -39,22 +38,10 @@ def test_resimulated_with_own_tensions_reaches_goal_at_rest(planner, seeds, eps)
     and every tension and velocity stays within its bound — bang-bang (ε = 0) included."""
     res = planner.plan(SC.start, SC.goal, eps, seeds, warm=False)
     traj = res.trajectory
-    x = np.concatenate([traj.p[0], traj.v[0]])
-    worst = 0.0
-    for k in range(len(traj.t) - 1):
-        T = traj.tensions[k]
-        sol = solve_ivp(
-            lambda _t, y, T=T: np.concatenate([y[3:], acceleration(ROBOT, y[:3], T)]),
-            (traj.t[k], traj.t[k + 1]),
-            x,
-            rtol=1e-11,
-            atol=1e-13,
-        )
-        x = sol.y[:, -1]
-        worst = max(worst, float(np.linalg.norm(x[:3] - traj.p[k + 1])))
-    assert worst < 1e-4
-    assert np.linalg.norm(x[:3] - np.array(SC.goal)) < 1e-4
-    assert np.linalg.norm(x[3:]) < 1e-3
+    p, v = replay(ROBOT, traj)
+    assert np.max(np.linalg.norm(p - traj.p, axis=1)) < 1e-4
+    assert np.linalg.norm(p[-1] - np.array(SC.goal)) < 1e-4
+    assert np.linalg.norm(v[-1]) < 1e-3
     assert traj.tensions.min() >= ROBOT.tension_min
     assert traj.tensions.max() <= ROBOT.tension_max
     assert np.abs(traj.v).max() <= ROBOT.v_max * (1 + 1e-9)

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 import pytest
+from replay import replay
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
@@ -17,8 +18,7 @@ from samen_viz.errors import InvalidParameterError
 from samen_viz.planning import LinePath, retime, solve_cycloid
 from samen_viz.planning.paths import PathSamples
 from samen_viz.planning.retime import path_grid
-from samen_viz.robot import acceleration, wrench_matrix
-from samen_viz.trajectory import Trajectory
+from samen_viz.robot import wrench_matrix
 
 ROBOT = RobotParams()
 START, GOAL = (5.0, 6.0, -0.05), (5.2, 5.8, -0.55)
@@ -108,30 +108,11 @@ def test_vertical_drop_matches_bang_bang_and_respects_free_fall() -> None:
     assert np.all(res.trajectory.a[:, 2] >= -GRAVITY)  # cables only pull up
 
 
-def _resimulate(robot: RobotParams, traj: Trajectory) -> tuple[np.ndarray, np.ndarray]:
-    """Integrate (2.1) with the trajectory's tensions held over each sample interval."""
-    x = np.concatenate([traj.p[0], traj.v[0]])
-    p_out, v_out = [x[:3]], [x[3:]]
-    for k in range(len(traj.t) - 1):
-        T = traj.tensions[k]
-        sol = solve_ivp(
-            lambda _t, y, T=T: np.concatenate([y[3:], acceleration(robot, y[:3], T)]),
-            (traj.t[k], traj.t[k + 1]),
-            x,
-            rtol=1e-11,
-            atol=1e-13,
-        )
-        x = sol.y[:, -1]
-        p_out.append(x[:3])
-        v_out.append(x[3:])
-    return np.array(p_out), np.array(v_out)
-
-
 @pytest.mark.parametrize("path", [CYCLOID, LINE], ids=["cycloid", "line"])
 def test_resimulated_with_own_tensions_reaches_goal_at_rest(path) -> None:
     """Open-loop integration with the plan's own tensions follows it and stops at the goal."""
     traj = retime(ROBOT, path).trajectory
-    p, v = _resimulate(ROBOT, traj)
+    p, v = replay(ROBOT, traj)
     assert np.max(np.linalg.norm(p - traj.p, axis=1)) < 1e-4
     assert np.linalg.norm(p[-1] - np.array(GOAL)) < 1e-4
     assert np.linalg.norm(v[-1]) < 1e-3
