@@ -237,6 +237,8 @@ def _cmd_track(args: argparse.Namespace) -> int:
 def _cmd_serve(args: argparse.Namespace) -> int:
     from samen_viz.app import serve
 
+    if not 0 <= args.port <= 65535:
+        raise InvalidParameterError(f"port must be from 0 to 65535, got {args.port}")
     serve(host=args.host, port=args.port)
     return 0
 

@@ -212,3 +212,21 @@ def test_track_bad_settings_exit_2(
     assert main(["track", *flags]) == 2
     err = capsys.readouterr().err
     assert message in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["serve", "--port", "70000"], "port must be from 0 to 65535, got 70000"),
+        (["screenshot", "--out", "x.jpg"], "--out must name a .png file"),
+        (["screenshot", "--out", "x.png", "--width", "10"], "width must be from 64 to 4096 px"),
+        (["screenshot", "--out", "x.png", "--goal", "5", "6", "1"], "goal z = 1 m is at or above"),
+    ],
+)
+def test_app_commands_reject_bad_input(
+    capsys: pytest.CaptureFixture[str], argv: list[str], message: str
+) -> None:
+    """serve and screenshot check their input before starting anything: exit 2."""
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err
