@@ -230,3 +230,15 @@ def test_app_commands_reject_bad_input(
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert message in err and "Traceback" not in err
+
+
+def test_screenshot_without_chromium_is_a_clear_error(
+    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch, tmp_path
+) -> None:
+    """No Chromium on the PATH: `error: no Chromium found …`, exit 2, no file written."""
+    monkeypatch.setenv("PATH", str(tmp_path))  # an empty folder
+    out = tmp_path / "shot.png"
+    assert main(["screenshot", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "error: no Chromium found" in err and "apt-get install -y chromium" in err
+    assert not out.exists()
