@@ -12,8 +12,6 @@ from numpy.typing import NDArray
 
 from samen_viz.app.engine import PATH_NAMES, Settings, Snapshot
 from samen_viz.app.scene import PATH_COLORS, PATH_LABELS
-from samen_viz.control import PID, SlidingMode
-from samen_viz.sim import PlantParams
 
 FloatArray = NDArray[np.float64]
 
@@ -377,4 +375,4 @@ def _marker(t: FloatArray, y: FloatArray, t_now: float) -> FloatArray:
     return out
 
 
-__all__ = ["PID", "Panel", "PlantParams", "SlidingMode", "table1_markdown", "table2_markdown"]
+__all__ = ["Panel", "table1_markdown", "table2_markdown", "theorem2_markdown"]
