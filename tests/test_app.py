@@ -75,6 +75,23 @@ def test_bad_goal_notifies_and_keeps_the_last_good_result(app: SamenApp) -> None
     assert "refused:" in app.panel.status.content
 
 
+def test_goal_above_start_plans_the_rest_and_says_why(app: SamenApp, monkeypatch) -> None:
+    """No brachistochrone upwards: the optimal path and the line are still planned and shown,
+    and a notification names the reason."""
+    _settle(app)
+    said = []
+    monkeypatch.setattr(app, "notify", lambda title, body, color=None: said.append(body))
+    app.panel.goal.value = (5.0, 6.5, -0.03)
+    _settle(app)
+    snap = app.snapshot
+    assert snap.settings.scenario.goal == (5.0, 6.5, -0.03)
+    assert not snap.plan.paths["brachistochrone"].available and snap.plan.optimal is not None
+    assert any("above the start" in s for s in said)
+    assert app.scene.paths["brachistochrone"].visible is False
+    app.panel.goal.value = (5.2, 5.8, -0.55)
+    _settle(app)
+
+
 def test_gizmo_drag_moves_the_goal(app: SamenApp) -> None:
     """Dropping the goal gizmo somewhere new re-plans to that goal."""
     _settle(app)

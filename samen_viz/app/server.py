@@ -179,6 +179,9 @@ class SamenApp:
             f"updated in {latency:.0f} ms ({stages}); solver: "
             f"{snap.plan.optimal.status if snap.plan.optimal else '—'}",
         )
+        missing = [f"{name}: {p.reason}" for name, p in snap.plan.paths.items() if not p.available]
+        if missing:  # the other paths are planned and shown; say what is not there
+            self.notify("Not every path can be planned", "; ".join(missing), color="yellow")
         with self._published:
             self._published.notify_all()
 
