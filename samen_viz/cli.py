@@ -16,6 +16,7 @@ from samen_viz.config import PRESETS, Scenario, preset
 from samen_viz.control import PID, SlidingMode
 from samen_viz.errors import InvalidParameterError, SamenVizError
 from samen_viz.planning.optimal import MAX_NODES, MIN_NODES
+from samen_viz.progress import Progress
 from samen_viz.sim import PlantParams, SimSettings
 from samen_viz.study import (
     TRACKED_PATHS,
@@ -234,6 +235,18 @@ def _cmd_track(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_report(args: argparse.Namespace) -> int:
+    from samen_viz.report import SWEEP_EPS, make_report
+
+    scenario = scenario_from_args(args)
+    plan_classic(scenario)  # bad input fails here, before any figure
+    with Progress(5 + len(SWEEP_EPS), "report") as bar:
+        report = make_report(scenario, Path(args.out), progress=bar.advance)
+    print(f"wrote {len(report.files)} files to {report.folder}")
+    print(report.data["theorem2"])
+    return 0
+
+
 def _cmd_serve(args: argparse.Namespace) -> int:
     from samen_viz.app import serve
 
@@ -326,6 +339,11 @@ def build_parser() -> argparse.ArgumentParser:
     track.add_argument("--ideal", action="store_true", help="no wind, gust, mass error or noise")
     track.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     track.set_defaults(func=_cmd_track)
+
+    report = sub.add_parser("report", help="regenerate the paper's figures and tables")
+    _add_scenario_flags(report)
+    report.add_argument("--out", required=True, help="the folder to write")
+    report.set_defaults(func=_cmd_report)
 
     serve = sub.add_parser("serve", help="run the app in the browser (viser)")
     serve.add_argument("--host", default="127.0.0.1", help="interface (default 127.0.0.1)")

@@ -1,0 +1,84 @@
+"""The report: every file is written, and its tables carry the command line's numbers."""
+
+from __future__ import annotations
+
+import csv
+import itertools
+import json
+
+import pytest
+
+pytest.importorskip("matplotlib")
+
+from samen_viz.cli import main
+
+
+@pytest.fixture(scope="module")
+def report_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("report")
+    assert main(["report", "--out", str(out)]) == 0
+    return out
+
+
+def test_every_file_exists_and_is_not_empty(report_dir) -> None:
+    """Figures 3–6 and the sweep as PNG and SVG, the tables, the verdict and report.json."""
+    names = [
+        f"{stem}.{ext}"
+        for stem in (
+            "figure3_paths",
+            "figure4_distance",
+            "figure5_tracking",
+            "figure6_error",
+            "eps_sweep",
+        )
+        for ext in ("png", "svg")
+    ]
+    names += [
+        "table1.csv",
+        "table1.md",
+        "table2.csv",
+        "table2.md",
+        "eps_sweep.csv",
+        "theorem2.md",
+        "report.json",
+    ]
+    for name in names:
+        path = report_dir / name
+        assert path.is_file() and path.stat().st_size > 0, name
+    assert (report_dir / "figure3_paths.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_table1_equals_plan_json(report_dir, capsys) -> None:
+    """table1.csv holds the times and costs `samen-viz plan --json` prints."""
+    assert main(["plan", "--json"]) == 0
+    plan = json.loads(capsys.readouterr().out)
+    rows = {r["path"]: r for r in csv.DictReader(open(report_dir / "table1.csv"))}
+    assert float(rows["optimal"]["robot_time_s"]) == pytest.approx(
+        plan["optimal"]["time_s"], rel=1e-9
+    )
+    assert float(rows["optimal"]["cost"]) == pytest.approx(plan["optimal"]["cost"], rel=1e-9)
+    for name in ("brachistochrone", "linear"):
+        p = plan["paths"][name]
+        assert float(rows[name]["robot_time_s"]) == pytest.approx(p["robot_time_s"], rel=1e-12)
+        assert float(rows[name]["bead_time_s"]) == pytest.approx(p["bead_time_s"], rel=1e-12)
+
+
+def test_table2_equals_track_json(report_dir, capsys) -> None:
+    """table2.csv holds the MAE and SSE `samen-viz track --json` prints."""
+    assert main(["track", "--json"]) == 0
+    track = json.loads(capsys.readouterr().out)
+    rows = {
+        (r["path"], r["controller"]): r for r in csv.DictReader(open(report_dir / "table2.csv"))
+    }
+    for run in track["runs"]:
+        row = rows[(run["path"], run["controller"])]
+        assert float(row["mae_m"]) == pytest.approx(run["mae_m"], rel=1e-6)
+        assert float(row["sse_m2"]) == pytest.approx(run["sse_m2"], rel=1e-6)
+
+
+def test_sweep_covers_every_eps(report_dir) -> None:
+    """The ε sweep has its seven rows, with t_f growing with ε."""
+    rows = list(csv.DictReader(open(report_dir / "eps_sweep.csv")))
+    assert [float(r["eps"]) for r in rows] == [0.0, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5]
+    t_f = [float(r["time_s"]) for r in rows]
+    assert all(later > earlier for earlier, later in itertools.pairwise(t_f))
