@@ -148,13 +148,35 @@ def format_theorem2(plan: Plan) -> list[str]:
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
-    plan = plan_scenario(scenario_from_args(args))
+    scenario = scenario_from_args(args)
+    plan = plan_scenario(scenario)
+    indirect = None
+    if args.indirect:
+        from samen_viz.planning.indirect import solve_indirect
+
+        indirect = solve_indirect(scenario, plan.optimal)
     if args.json:
-        json.dump(plan.to_dict(), sys.stdout)
+        out = plan.to_dict()
+        if indirect is not None:
+            out["indirect"] = indirect.to_dict()
+        json.dump(out, sys.stdout)
         sys.stdout.write("\n")
     else:
         print(format_table1(plan))
+        if indirect is not None:
+            print(format_indirect(indirect))
     return 0
+
+
+def format_indirect(r) -> str:
+    """The indirect (Pontryagin) cross-check in one paragraph."""
+    if not r.converged:
+        return f"\nIndirect (Pontryagin, solve_bvp): did not converge — {r.message}"
+    return (
+        f"\nIndirect (Pontryagin, solve_bvp): t_f = {r.time:.6f} s, J = {r.cost:.6f}; the direct "
+        f"plan's t_f differs by {r.time_rel_diff:.2e} (relative), its path by at most "
+        f"{1e3 * r.max_path_diff:.3f} mm; solved in {r.solve_ms:.0f} ms."
+    )
 
 
 def format_table2(report: TrackReport) -> str:
@@ -299,6 +321,11 @@ def build_parser() -> argparse.ArgumentParser:
     plan = sub.add_parser("plan", help="plan the paths and print Table 1")
     _add_scenario_flags(plan)
     plan.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    plan.add_argument(
+        "--indirect",
+        action="store_true",
+        help="also solve Pontryagin's boundary value problem (needs eps > 0)",
+    )
     plan.set_defaults(func=_cmd_plan)
 
     track = sub.add_parser("track", help="track the planned paths with PID and sliding mode")
