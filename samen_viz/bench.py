@@ -36,6 +36,9 @@ TRACK_REPEATS = 20
 UI_UPDATES = 20
 """GUI changes timed in the app (each for ε and for the goal)."""
 
+PEER_NODES = 20
+"""Grid of the SLSQP comparison (dense SLSQP does not finish at 60 nodes in minutes)."""
+
 
 def _seeds(scenario: Scenario) -> dict[str, Any]:
     plan = plan_scenario(scenario, optimal=False)
@@ -49,12 +52,21 @@ def run_bench(
     repeats: int = REPEATS,
     track_repeats: int = TRACK_REPEATS,
     ui_updates: int = UI_UPDATES,
+    peer_nodes: int = PEER_NODES,
     progress: Callable[[int, str], Progress] | None = None,
 ) -> dict:
     """Measure the optimal planner; returns the ``samen-viz bench --json`` object."""
     sc = preset("paper").replace(nodes=nodes)
     make = progress or (lambda total, label: Progress(total, label))
-    steps = 1 + 1 + replans + len(scaling_nodes) * repeats + track_repeats + 2 * ui_updates
+    steps = (
+        1
+        + 1
+        + replans
+        + len(scaling_nodes) * repeats
+        + track_repeats
+        + 2 * ui_updates
+        + (1 if peer_nodes else 0)
+    )
     out: dict[str, Any] = {"nodes": nodes, "preset": sc.preset, "eps": sc.eps, "replans": replans}
     with make(steps, "bench") as bar:
         t0 = time.perf_counter()
@@ -117,9 +129,40 @@ def run_bench(
         out["track_ms_median"] = statistics.median(track_ms)
         out["track_ms_p90"] = float(np.percentile(track_ms, 90))
 
+        if peer_nodes:
+            out.update(_bench_peer(peer_nodes))
+            bar.advance("SLSQP and indirect")
         if ui_updates:
             out.update(_bench_ui(ui_updates, bar))
     return out
+
+
+def _bench_peer(nodes: int) -> dict[str, Any]:
+    """The paper's routes: SLSQP on the same NLP (at ``nodes``: it is dense) against IPOPT,
+    and the indirect boundary-value solve at the default grid."""
+    from samen_viz.planning.indirect import solve_indirect
+    from samen_viz.planning.peer import solve_with_slsqp
+
+    sc = preset("paper").replace(nodes=nodes)
+    seeds = _seeds(sc)
+    planner = OptimalPlanner(sc.robot, nodes)
+    ours = planner.plan(sc.start, sc.goal, sc.eps, seeds, warm=False)
+    ipopt = planner.ocp.solve(
+        planner._bounds(sc.start, sc.goal), sc.eps, guess=planner.guess_from(seeds["linear"])
+    )
+    peer = solve_with_slsqp(planner, sc.start_world, sc.goal_world, sc.eps, seeds["linear"])
+    sc60 = preset("paper")
+    direct = plan_scenario(sc60).optimal
+    ind_ms = [solve_indirect(sc60, direct).solve_ms for _ in range(3)]
+    return {
+        "peer_nodes": nodes,
+        "peer_slsqp_ms": peer.solve_ms,
+        "peer_ipopt_ms": ipopt.solve_ms,
+        "speedup_vs_slsqp": peer.solve_ms / ipopt.solve_ms,
+        "peer_cost_rel_diff": (peer.cost - ours.cost) / ours.cost,
+        "peer_slsqp_status": peer.message,
+        "indirect_ms": statistics.median(ind_ms),
+    }
 
 
 def _bench_ui(n: int, bar: Progress) -> dict[str, Any]:
@@ -183,6 +226,14 @@ def format_bench(result: dict) -> str:
         f"p90 {result['track_ms_p90']:.1f} ms",
         f"  kernel build          {result['track_build_ms']:8.1f} ms   (once a process)",
     ]
+    if "peer_slsqp_ms" in result:
+        lines += [
+            f"the paper's routes (SLSQP at {result['peer_nodes']} nodes; indirect at 60)",
+            f"  SLSQP                 {result['peer_slsqp_ms']:8.0f} ms   "
+            f"(×{result['speedup_vs_slsqp']:.0f} IPOPT's {result['peer_ipopt_ms']:.0f} ms; "
+            f"J {100 * result['peer_cost_rel_diff']:+.2f} %; {result['peer_slsqp_status']})",
+            f"  indirect (solve_bvp)  {result['indirect_ms']:8.0f} ms",
+        ]
     if "ui_update_ms_median" in result:
         lines += [
             "app, GUI change → plan, tracking, tables, plots and scene set (medians, in-process)",

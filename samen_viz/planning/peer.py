@@ -1,0 +1,82 @@
+"""The paper's solver route for comparison: the same direct transcription, solved by
+scipy.optimize.minimize with SLSQP (the closest open analog of MATLAB's fmincon).
+
+It reuses the planner's NLP — objective, constraints and their derivatives as CasADi
+evaluates them — and differs only in the solver. SLSQP works with dense matrices: fine for a
+few hundred variables, hopeless for more (at 60 nodes, 607 variables, it did not finish in
+five minutes here), which is why the benchmark runs it on a coarser grid and says so.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+from scipy.optimize import minimize
+
+from samen_viz.planning.optimal import OptimalPlanner
+from samen_viz.trajectory import Trajectory
+
+
+@dataclass(frozen=True)
+class PeerResult:
+    """One SLSQP solve of the optimal-control NLP."""
+
+    success: bool
+    """SLSQP's own verdict."""
+    message: str
+    """SLSQP's message."""
+    cost: float
+    """J at its answer."""
+    max_violation: float
+    """Largest equality-constraint residual at its answer."""
+    iterations: int
+    """SLSQP iterations."""
+    solve_ms: float
+    """Wall time [ms]."""
+
+
+def solve_with_slsqp(
+    planner: OptimalPlanner,
+    start: np.ndarray,
+    goal: np.ndarray,
+    eps: float,
+    seed: Trajectory,
+    max_iter: int = 1000,
+) -> PeerResult:
+    """Solve the planner's NLP from ``seed`` with SLSQP instead of IPOPT."""
+    ocp = planner.ocp
+    solver = ocp._cold
+    f_fn = solver.get_function("nlp_f")
+    g_fn = solver.get_function("nlp_g")
+    grad_fn = solver.get_function("nlp_grad_f")
+    jac_fn = solver.get_function("nlp_jac_g")
+    lbx, ubx = planner._bounds(start, goal)
+    w0 = np.clip(ocp.pack(planner.guess_from(seed)), lbx, ubx)
+
+    def g(w: np.ndarray) -> np.ndarray:
+        return np.asarray(g_fn(w, eps)).ravel()
+
+    t0 = time.perf_counter()
+    res = minimize(
+        lambda w: float(f_fn(w, eps)),
+        w0,
+        jac=lambda w: np.asarray(grad_fn(w, eps)[1]).ravel(),
+        bounds=list(zip(lbx, ubx, strict=True)),
+        constraints=[
+            {"type": "eq", "fun": g, "jac": lambda w: np.asarray(ca.densify(jac_fn(w, eps)[1]))}
+        ],
+        method="SLSQP",
+        options={"maxiter": max_iter, "ftol": 1e-10},
+    )
+    solve_ms = 1e3 * (time.perf_counter() - t0)
+    return PeerResult(
+        success=bool(res.success),
+        message=str(res.message),
+        cost=float(res.fun),
+        max_violation=float(np.max(np.abs(g(res.x)))),
+        iterations=int(res.nit),
+        solve_ms=solve_ms,
+    )
