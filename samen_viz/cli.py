@@ -63,10 +63,6 @@ def scenario_from_args(args: argparse.Namespace) -> Scenario:
     return sc.replace(**changes) if changes else sc
 
 
-def _fmt_time(x: float | None) -> str:
-    return "—" if x is None else f"{x:.4f}"
-
-
 def _fmt(x: float | None, digits: int = 4) -> str:
     return "—" if x is None else f"{x:.{digits}f}"
 

@@ -344,8 +344,10 @@ def plan_scenario(
         WorkspaceError, InvalidParameterError: for a bad scenario.
         SolverError: when the optimal planner finds no feasible answer and no seed exists.
     """
-    validate_scenario(scenario)
-    classic = classic or plan_classic(scenario, n_grid)
+    if classic is None:
+        classic = plan_classic(scenario, n_grid)  # validates the scenario
+    else:
+        validate_scenario(scenario)
     cyc = classic.cycloid
     paths = {
         name: replace(p, cost=_cost(scenario, p.trajectory)) for name, p in classic.paths.items()

@@ -2,12 +2,6 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
-if TYPE_CHECKING:
-    from samen_viz.app.server import SamenApp
-
-
 def serve(host: str = "127.0.0.1", port: int = 8080) -> None:
     """Run the app at http://host:port until interrupted."""
     from samen_viz.app.server import serve as _serve
@@ -15,4 +9,4 @@ def serve(host: str = "127.0.0.1", port: int = 8080) -> None:
     _serve(host=host, port=port)
 
 
-__all__ = ["SamenApp", "serve"]
+__all__ = ["serve"]

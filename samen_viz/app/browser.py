@@ -45,17 +45,27 @@ def find_chromium() -> str | None:
     return None
 
 
+def require_chromium() -> str:
+    """The path of a Chromium on the PATH.
+
+    Raises:
+        BrowserError: naming what was looked for and how to install it.
+    """
+    exe = find_chromium()
+    if exe is None:
+        raise BrowserError(
+            "no Chromium found on the PATH (looked for "
+            f"{', '.join(CHROMIUM_NAMES)}); install Debian's package: "
+            "apt-get install -y chromium"
+        )
+    return exe
+
+
 class HeadlessChromium:
     """``with HeadlessChromium(url, width, height): …`` — a browser showing ``url``."""
 
     def __init__(self, url: str, width: int, height: int) -> None:
-        exe = find_chromium()
-        if exe is None:
-            raise BrowserError(
-                "no Chromium found on the PATH (looked for "
-                f"{', '.join(CHROMIUM_NAMES)}); install Debian's package: "
-                "apt-get install -y chromium"
-            )
+        exe = require_chromium()
         self._profile = tempfile.TemporaryDirectory(
             prefix="samen_viz_chromium_", ignore_cleanup_errors=True
         )
@@ -129,8 +139,7 @@ def screenshot(out: Path, width: int, height: int, settings=None, timeout: float
     from samen_viz.app.export import encode_png
     from samen_viz.app.server import SamenApp
 
-    if find_chromium() is None:
-        HeadlessChromium("about:blank", 1, 1)  # raises the explanatory BrowserError
+    require_chromium()  # before starting a server for nothing
     app = SamenApp(port=0, settings=settings, animate=False)
     try:
         snap = app.wait_for(1, timeout)

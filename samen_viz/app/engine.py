@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
@@ -66,9 +67,9 @@ class Snapshot:
     generation: int
     """Counts snapshots, 1, 2, …"""
 
-    @property
+    @cached_property
     def trajectories(self) -> dict[str, Trajectory | None]:
-        """The timed trajectories by path name."""
+        """The timed trajectories by path name (looked up every animation frame: cached)."""
         return references(self.plan)
 
     def run(self, path: str, controller: str) -> SimResult | None:

@@ -258,17 +258,16 @@ class OptimalPlanner:
         attempts: list[Attempt],
         total_ms: float,
     ) -> OptimalPlan:
-        tensions = sol.u
         return OptimalPlan(
             time=sol.t_f,
             cost=sol.cost,
             eps=eps,
             start_used=start_used,
-            trajectory=nodes_to_trajectory(self.robot, sol.t, sol.p, sol.v, tensions),
+            trajectory=nodes_to_trajectory(self.robot, sol.t, sol.p, sol.v, sol.u),
             node_t=sol.t,
             node_p=sol.p,
             node_v=sol.v,
-            node_tensions=tensions,
+            node_tensions=sol.u,
             status=sol.status,
             iterations=sol.iterations,
             solve_ms=total_ms,
