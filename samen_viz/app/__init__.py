@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+
 def serve(host: str = "127.0.0.1", port: int = 8080) -> None:
     """Run the app at http://host:port until interrupted."""
     from samen_viz.app.server import serve as _serve
