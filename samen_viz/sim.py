@@ -14,8 +14,9 @@ Each control period (default 1 ms, zero-order hold):
 Speed. One step — controller, exact tension distribution with its nearest-force fallback,
 RK4 — is built once in CasADi symbols for every registered controller, chained over a chunk of
 steps (``mapaccum``) and mapped over the runs, then compiled to native code when a C compiler
-is on the PATH (about 1.5 s, once per process); without one it runs in CasADi's virtual
-machine, several times slower. Gains, masses and disturbances are run-time inputs: changing
+is on the PATH (about 1.5 s the first time; later processes load it from the user's private
+cache, :mod:`samen_viz.native`); without one it runs in CasADi's virtual machine, several
+times slower. Gains, masses and disturbances are run-time inputs: changing
 them never recompiles.
 """
 
@@ -23,9 +24,6 @@ from __future__ import annotations
 
 import itertools
 import math
-import os
-import shutil
-import tempfile
 import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -40,6 +38,7 @@ from samen_viz.control import CONTROLLERS
 from samen_viz.control.base import N_GAINS, STATE_SIZE, Controller, LawInputs
 from samen_viz.errors import InvalidParameterError
 from samen_viz.metrics import TrackingMetrics, tracking_metrics
+from samen_viz.native import NativeFunction, compiler_available, native
 from samen_viz.trajectory import Trajectory
 
 FloatArray = NDArray[np.float64]
@@ -305,46 +304,31 @@ def _build_step(robot: RobotParams, dt: float, substeps: int) -> ca.Function:
     )
 
 
-def compiler_available() -> bool:
-    """Whether a C compiler is on the PATH for CasADi's just-in-time compilation."""
-    return shutil.which("gcc") is not None or shutil.which("cc") is not None
+@lru_cache(maxsize=8)
+def compiled_step(
+    robot: RobotParams, rate_hz: float, substeps: int, jit: bool | None = None
+) -> NativeFunction:
+    """One closed-loop step for a robot and clocks, as native code (see :mod:`samen_viz.native`:
+    compiled in a private folder, cached on disk, loaded by the next process), built once per
+    process. ``jit=False`` keeps CasADi's virtual machine."""
+    step = _build_step(robot, 1.0 / rate_hz, substeps)
+    if jit is False:
+        return NativeFunction(step, "vm", 0.0, None, "compilation turned off")
+    built = native(step, flags=("-O1",))
+    if built.source == "vm" and built.reason and compiler_available():
+        warnings.warn(
+            f"compiling the simulation kernel failed ({built.reason}); using CasADi's "
+            "virtual machine (several times slower)",
+            RuntimeWarning,
+            stacklevel=2,
+        )
+    return built
 
 
 @lru_cache(maxsize=8)
 def kernel(robot: RobotParams, rate_hz: float, substeps: int, jit: bool | None = None):
-    """The chunked closed-loop kernel for a robot and clocks, built (and compiled) once."""
-    step = _build_step(robot, 1.0 / rate_hz, substeps)
-    use_jit = compiler_available() if jit is None else jit
-    if use_jit:
-        try:
-            step = _jit(step)
-        except RuntimeError as exc:  # a compiler that fails: slower, but still right
-            warnings.warn(
-                f"compiling the simulation kernel failed ({exc}); using CasADi's virtual machine",
-                RuntimeWarning,
-                stacklevel=2,
-            )
-    return step.mapaccum("chunk", CHUNK, 2, {})
-
-
-def _jit(step: ca.Function) -> ca.Function:
-    """Re-create ``step`` with just-in-time compilation to native code.
-
-    The compiler's scratch files go to one folder under the system's temporary directory
-    (CasADi removes them when the function is freed), never to the working directory.
-    """
-    scratch = os.path.join(tempfile.gettempdir(), "samen_viz_jit")
-    os.makedirs(scratch, exist_ok=True)
-    sx_in = [ca.SX.sym(step.name_in(i), step.size_in(i)) for i in range(step.n_in())]
-    opts = {"flags": ["-O1"], "verbose": False, "directory": scratch + os.sep}
-    return ca.Function(
-        step.name(),
-        sx_in,
-        step(*sx_in),
-        step.name_in(),
-        step.name_out(),
-        {"jit": True, "compiler": "shell", "jit_options": opts},
-    )
+    """The chunked closed-loop kernel (CHUNK steps a call) for a robot and clocks."""
+    return compiled_step(robot, rate_hz, substeps, jit).function.mapaccum("chunk", CHUNK, 2, {})
 
 
 # --------------------------------------------------------------------------------------------

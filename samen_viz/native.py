@@ -1,0 +1,304 @@
+"""CasADi functions compiled to native code, built in a private folder and cached on disk.
+
+A compiled function is C code that CasADi generates, compiled by the system's C compiler and
+loaded back with :func:`casadi.external`. Everything that touches the disk is done so that no
+other user can plant code in it:
+
+* The cache lives in the user's cache directory (``$XDG_CACHE_HOME/samen_viz`` or
+  ``~/.cache/samen_viz``; ``~/Library/Caches/samen_viz`` on macOS), created with mode 0700. It
+  is refused, with a warning, when it is a symlink, belongs to another user, is writable by
+  group or others, or sits in a folder that others may rename entries of (writable by others
+  and not sticky); the process then builds in a fresh ``tempfile.mkdtemp()`` folder of its
+  own that is removed at exit.
+* Each build happens in a fresh ``mkdtemp`` folder inside the cache: the C file is written
+  there, compiled there (the compiler gets an argument list, never a shell string, so no path
+  is ever parsed by a shell) and the library is moved into the cache by an atomic rename.
+* A cached library is keyed by a SHA-256 of the generated code, the compiler (its resolved
+  path and ``--version``), the flags and the CasADi version; a manifest beside it records the
+  library's own SHA-256. A library is loaded only when it and its manifest are regular files
+  of ours that no one else can write and its bytes match the manifest: anything else (damaged,
+  foreign, swapped) is rebuilt, never loaded.
+"""
+
+from __future__ import annotations
+
+import atexit
+import contextlib
+import hashlib
+import json
+import os
+import shutil
+import stat
+import subprocess
+import sys
+import tempfile
+import time
+import warnings
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+from typing import Literal
+
+import casadi as ca
+
+CACHE_FORMAT = 1
+"""Bumped when the cache layout or the key changes."""
+
+COMPILE_TIMEOUT_S = 300.0
+"""Longest a single compile may take before it is abandoned [s]."""
+
+
+class CacheWarning(UserWarning):
+    """The private cache folder was refused (the build goes to a temporary folder)."""
+
+
+@dataclass(frozen=True)
+class NativeFunction:
+    """A CasADi function and where its native code came from."""
+
+    function: ca.Function
+    """The function: compiled (``source`` "cache" or "compiled") or CasADi's VM ("vm")."""
+    source: Literal["cache", "compiled", "vm"]
+    """Loaded from the disk cache, compiled now, or not compiled (no compiler, or it failed)."""
+    build_ms: float
+    """Wall time to generate, compile and load, or to load from the cache [ms]."""
+    library: Path | None
+    """The shared library loaded; None for the VM."""
+    reason: str | None = None
+    """Why the function runs in the VM, when it does."""
+
+
+# --------------------------------------------------------------------------------------------
+# the private folder
+# --------------------------------------------------------------------------------------------
+
+
+def user_cache_root() -> Path:
+    """The platform's per-user cache directory (not created here)."""
+    if sys.platform == "darwin":
+        return Path.home() / "Library" / "Caches"
+    if os.name == "nt":
+        return Path(os.environ.get("LOCALAPPDATA") or Path.home() / "AppData" / "Local")
+    xdg = os.environ.get("XDG_CACHE_HOME")
+    return Path(xdg) if xdg and os.path.isabs(xdg) else Path.home() / ".cache"
+
+
+def unsafe_reason(path: Path, *, must_exist: bool = True) -> str | None:
+    """Why ``path`` is not a private folder of this user, or None if it is.
+
+    Private: a real folder (not a symlink) owned by this user, writable by no one else, in a
+    parent where others cannot swap it (not writable by others, or sticky like /tmp).
+    """
+    try:
+        st = os.lstat(path)
+    except FileNotFoundError:
+        return f"{path} does not exist" if must_exist else None
+    if stat.S_ISLNK(st.st_mode):
+        return f"{path} is a symbolic link"
+    if not stat.S_ISDIR(st.st_mode):
+        return f"{path} is not a folder"
+    if hasattr(os, "getuid") and st.st_uid != os.getuid():
+        return f"{path} belongs to user id {st.st_uid}, not to this user ({os.getuid()})"
+    if st.st_mode & (stat.S_IWGRP | stat.S_IWOTH):
+        return f"{path} is writable by group or others (mode {stat.S_IMODE(st.st_mode):o})"
+    parent = os.stat(path.parent)
+    if parent.st_mode & (stat.S_IWGRP | stat.S_IWOTH) and not parent.st_mode & stat.S_ISVTX:
+        return f"its parent {path.parent} lets others rename entries (writable, not sticky)"
+    return None
+
+
+_fallback: Path | None = None
+
+
+def _fallback_dir() -> Path:
+    """A fresh folder of this process (mkdtemp: mode 0700), removed at exit."""
+    global _fallback
+    if _fallback is None or unsafe_reason(_fallback) is not None:
+        _fallback = Path(tempfile.mkdtemp(prefix="samen_viz_build_"))
+        atexit.register(shutil.rmtree, _fallback, ignore_errors=True)
+    return _fallback
+
+
+def cache_dir() -> tuple[Path, bool]:
+    """The folder to build and cache in, and whether it persists across processes.
+
+    The user's ``samen_viz`` cache folder, created 0700 if missing; when it is refused (see
+    :func:`unsafe_reason`) a :class:`CacheWarning` says why and a private temporary folder is
+    used instead.
+    """
+    root = user_cache_root()
+    path = root / "samen_viz"
+    reason: str | None
+    try:
+        root.mkdir(parents=True, exist_ok=True)  # ok: the folder itself is checked below
+        with contextlib.suppress(FileExistsError):
+            path.mkdir(mode=0o700)
+        reason = unsafe_reason(path)
+    except OSError as exc:
+        reason = f"{path} cannot be created ({exc.strerror or exc})"
+    if reason is None:
+        return path, True
+    warnings.warn(
+        f"not using the compile cache: {reason}; building in a private temporary folder "
+        "instead (nothing is cached for the next start)",
+        CacheWarning,
+        stacklevel=3,
+    )
+    return _fallback_dir(), False
+
+
+# --------------------------------------------------------------------------------------------
+# the compiler
+# --------------------------------------------------------------------------------------------
+
+
+@lru_cache(maxsize=1)
+def find_compiler() -> tuple[str, str] | None:
+    """(resolved path, ``--version`` text) of the C compiler on the PATH, or None."""
+    for name in ("gcc", "cc", "clang"):
+        exe = shutil.which(name)
+        if exe is None:
+            continue
+        exe = os.path.realpath(exe)
+        try:
+            out = subprocess.run(
+                [exe, "--version"], capture_output=True, text=True, timeout=30, check=True
+            ).stdout
+        except (OSError, subprocess.SubprocessError):
+            continue
+        return exe, out.strip()
+    return None
+
+
+def compiler_available() -> bool:
+    """Whether a working C compiler is on the PATH."""
+    return find_compiler() is not None
+
+
+# --------------------------------------------------------------------------------------------
+# compile, cache, load
+# --------------------------------------------------------------------------------------------
+
+
+def generate_code(fn: ca.Function) -> str:
+    """The C code CasADi generates for ``fn`` (a library exporting ``fn.name()``)."""
+    cg = ca.CodeGenerator(f"{fn.name()}.c", {"with_header": False})
+    cg.add(fn)
+    return cg.dump()
+
+
+def _key(code: str, compiler: tuple[str, str], flags: tuple[str, ...]) -> str:
+    h = hashlib.sha256()
+    for part in (str(CACHE_FORMAT), ca.__version__, *compiler, *flags, code):
+        h.update(part.encode())
+        h.update(b"\0")
+    return h.hexdigest()[:32]
+
+
+def _sha256(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _own_private_file(path: Path) -> bool:
+    try:
+        st = os.lstat(path)
+    except OSError:
+        return False
+    return (
+        stat.S_ISREG(st.st_mode)
+        and (not hasattr(os, "getuid") or st.st_uid == os.getuid())
+        and not st.st_mode & (stat.S_IWGRP | stat.S_IWOTH)
+    )
+
+
+def _cached_library(folder: Path, key: str) -> Path | None:
+    """The cached library of ``key`` if it is intact and ours, else None (remove it)."""
+    lib, manifest = folder / f"{key}.so", folder / f"{key}.json"
+    if not (lib.exists() or manifest.exists()):
+        return None
+    try:
+        ok = _own_private_file(lib) and _own_private_file(manifest)
+        ok = ok and json.loads(manifest.read_text()).get("sha256") == _sha256(lib)
+    except (OSError, ValueError):
+        ok = False
+    if ok:
+        return lib
+    for stale in (lib, manifest):  # damaged or foreign: rebuilt, never loaded
+        with contextlib.suppress(OSError):
+            stale.unlink()
+    return None
+
+
+def _build(code: str, name: str, folder: Path, key: str, compiler: str, flags: tuple[str, ...]):
+    """Compile ``code`` in a fresh folder inside ``folder``; move the library into place."""
+    build = Path(tempfile.mkdtemp(prefix="build_", dir=folder))
+    try:
+        src, lib = build / f"{name}.c", build / f"{name}.so"
+        src.write_text(code)
+        cmd = [compiler, *flags, "-fPIC", "-shared", str(src), "-o", str(lib), "-lm"]
+        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=COMPILE_TIMEOUT_S)
+        if proc.returncode != 0:
+            raise RuntimeError(
+                f"{Path(compiler).name} exited {proc.returncode}: {proc.stderr.strip()[-500:]}"
+            )
+        os.chmod(lib, 0o600)
+        digest = _sha256(lib)
+        final = folder / f"{key}.so"
+        os.replace(lib, final)  # atomic within the folder's file system
+        manifest = build / "manifest.json"
+        manifest.write_text(json.dumps({"sha256": digest, "function": name, "flags": flags}))
+        os.replace(manifest, folder / f"{key}.json")
+        return final
+    finally:
+        shutil.rmtree(build, ignore_errors=True)
+
+
+def native(fn: ca.Function, flags: tuple[str, ...] = ("-O1",), use_cache: bool = True):
+    """``fn`` compiled to native code: from the disk cache when an intact copy exists, else
+    compiled now (and cached); CasADi's VM when no compiler is found or compiling fails.
+
+    Args:
+        fn: a CasADi function whose code can be generated (SX or MX without callbacks).
+        flags: compiler flags (part of the cache key).
+        use_cache: look in and write to the persistent cache (False: build in a private
+            temporary folder, nothing kept).
+
+    Returns:
+        A :class:`NativeFunction`.
+    """
+    t0 = time.perf_counter()
+    compiler = find_compiler()
+    if compiler is None:
+        return NativeFunction(fn, "vm", 0.0, None, "no C compiler on the PATH")
+    code = generate_code(fn)
+    key = _key(code, compiler, flags)
+    folder, persistent = cache_dir() if use_cache else (_fallback_dir(), False)
+    lib = _cached_library(folder, key) if persistent else None
+    source: Literal["cache", "compiled"] = "cache"
+    if lib is not None:
+        try:
+            loaded = ca.external(fn.name(), str(lib))
+        except RuntimeError:  # a library that will not load is rebuilt, not trusted
+            with contextlib.suppress(OSError):
+                lib.unlink()
+            lib = None
+    if lib is None:
+        source = "compiled"
+        try:
+            lib = _build(code, fn.name(), folder, key, compiler[0], flags)
+            loaded = ca.external(fn.name(), str(lib))
+        except (OSError, RuntimeError, subprocess.SubprocessError) as exc:
+            return NativeFunction(fn, "vm", 1e3 * (time.perf_counter() - t0), None, str(exc))
+    return NativeFunction(loaded, source, 1e3 * (time.perf_counter() - t0), lib)
+
+
+__all__ = [
+    "CacheWarning",
+    "NativeFunction",
+    "cache_dir",
+    "compiler_available",
+    "find_compiler",
+    "native",
+    "unsafe_reason",
+    "user_cache_root",
+]

@@ -1,0 +1,199 @@
+"""Native code: built only in a private folder, cached by content, never planted."""
+
+from __future__ import annotations
+
+import os
+import pwd
+import subprocess
+import sys
+import tempfile
+import textwrap
+import warnings
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from samen_viz import native
+
+pytestmark = pytest.mark.skipif(not native.compiler_available(), reason="no C compiler")
+
+
+def _function(tag: float = 2.0) -> ca.Function:
+    x = ca.SX.sym("x", 3)
+    return ca.Function("probe", [x], [ca.sin(x) * tag + ca.sumsqr(x)])
+
+
+def _expected(x, tag: float = 2.0):
+    x = np.asarray(x, float)
+    return np.sin(x) * tag + np.sum(x * x)
+
+
+@pytest.fixture
+def private_env(tmp_path, monkeypatch):
+    """A cache root and a temporary folder of the test's own; returns the cache root."""
+    cache_root = tmp_path / "cache"
+    tmp = tmp_path / "tmp"
+    tmp.mkdir()
+    monkeypatch.setenv("XDG_CACHE_HOME", str(cache_root))
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp))
+    monkeypatch.setattr(native, "_fallback", None)
+    return cache_root
+
+
+def _listing(folder: Path) -> dict[str, bytes]:
+    return {p.name: p.read_bytes() for p in sorted(folder.iterdir())}
+
+
+def test_compiles_into_a_private_cache_folder(private_env) -> None:
+    """The cache folder is created 0700; the result equals the VM's to rounding."""
+    built = native.native(_function())
+    assert built.source == "compiled" and built.library is not None
+    folder = private_env / "samen_viz"
+    assert built.library.parent == folder
+    assert (folder.stat().st_mode & 0o777) == 0o700
+    x = [0.3, -1.2, 2.0]
+    np.testing.assert_allclose(np.asarray(built.function(x)).ravel(), _expected(x), rtol=1e-14)
+    assert not [p for p in folder.iterdir() if p.is_dir()], "build folders are removed"
+
+
+def test_a_planted_folder_at_the_old_location_is_never_used(private_env) -> None:
+    """A world-writable $TMPDIR/samen_viz_jit with a planted C file is left untouched."""
+    old = Path(tempfile.gettempdir()) / "samen_viz_jit"
+    old.mkdir()
+    os.chmod(old, 0o777)
+    planted = old / "step.c"
+    planted.write_text('int main(void) { return system("touch /tmp/pwned"); }\n')
+    before = _listing(old)
+    built = native.native(_function())
+    assert built.source == "compiled"
+    assert old not in built.library.parents
+    assert _listing(old) == before
+
+
+def test_a_symlink_at_the_old_location_is_never_followed(private_env, tmp_path) -> None:
+    """A symlink $TMPDIR/samen_viz_jit → someone's folder gets nothing written into it."""
+    target = tmp_path / "attacker"
+    target.mkdir()
+    (Path(tempfile.gettempdir()) / "samen_viz_jit").symlink_to(target)
+    native.native(_function())
+    assert list(target.iterdir()) == []
+
+
+@pytest.mark.skipif(os.geteuid() != 0, reason="needs root to make a folder owned by nobody")
+def test_a_cache_folder_owned_by_another_user_is_refused(private_env) -> None:
+    """A samen_viz cache folder owned by `nobody` gets a warning and is not written to."""
+    folder = private_env / "samen_viz"
+    folder.mkdir(parents=True, mode=0o700)
+    nobody = pwd.getpwnam("nobody")
+    os.chown(folder, nobody.pw_uid, nobody.pw_gid)
+    with pytest.warns(native.CacheWarning, match="belongs to user id"):
+        built = native.native(_function())
+    assert built.source == "compiled" and folder not in built.library.parents
+    assert list(folder.iterdir()) == []
+    np.testing.assert_allclose(np.asarray(built.function([1, 2, 3])).ravel(), _expected([1, 2, 3]))
+
+
+@pytest.mark.parametrize("mode", [0o770, 0o707, 0o777])
+def test_a_cache_folder_others_can_write_is_refused(private_env, mode: int) -> None:
+    """Group- or world-writable: refused with a warning naming the mode."""
+    folder = private_env / "samen_viz"
+    folder.mkdir(parents=True)
+    os.chmod(folder, mode)
+    with pytest.warns(native.CacheWarning, match="writable by group or others"):
+        built = native.native(_function())
+    assert folder not in built.library.parents and list(folder.iterdir()) == []
+
+
+def test_a_symlinked_cache_folder_is_refused(private_env, tmp_path) -> None:
+    """The cache folder itself may not be a symlink (to a folder someone else controls)."""
+    target = tmp_path / "elsewhere"
+    target.mkdir(mode=0o700)
+    private_env.mkdir()
+    (private_env / "samen_viz").symlink_to(target)
+    with pytest.warns(native.CacheWarning, match="symbolic link"):
+        native.native(_function())
+    assert list(target.iterdir()) == []
+
+
+@pytest.mark.parametrize("name", ["with space", "semi;touch pwned_marker;x"])
+def test_paths_with_spaces_and_semicolons_compile_and_run_nothing_else(
+    tmp_path, monkeypatch, name: str
+) -> None:
+    """A cache and a TMPDIR whose names a shell would split or run still compile correctly."""
+    odd = tmp_path / name
+    odd.mkdir()
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(odd / "cache"))
+    monkeypatch.setenv("TMPDIR", str(odd))
+    monkeypatch.setattr(tempfile, "tempdir", str(odd))
+    monkeypatch.setattr(native, "_fallback", None)
+    built = native.native(_function(3.0))
+    assert built.source == "compiled" and str(odd) in str(built.library)
+    np.testing.assert_allclose(
+        np.asarray(built.function([0.1, 0.2, 0.3])).ravel(), _expected([0.1, 0.2, 0.3], 3.0)
+    )
+    assert not list(tmp_path.rglob("pwned_marker")), "a shell ran part of a path"
+
+
+def test_a_damaged_cached_library_is_rebuilt(private_env) -> None:
+    """Flipped bytes in the cached library: its hash no longer matches, so it is rebuilt."""
+    first = native.native(_function())
+    data = bytearray(first.library.read_bytes())
+    data[len(data) // 2] ^= 0xFF
+    damaged = first.library.with_suffix(".tmp")  # a new file: the loaded one stays mapped
+    damaged.write_bytes(bytes(data))
+    os.replace(damaged, first.library)
+    again = native.native(_function())
+    assert again.source == "compiled"
+    np.testing.assert_allclose(np.asarray(again.function([1, 2, 3])).ravel(), _expected([1, 2, 3]))
+
+
+@pytest.mark.skipif(os.geteuid() != 0, reason="needs root to give a file to nobody")
+def test_a_cached_library_of_another_user_is_rebuilt(private_env) -> None:
+    """A cached library that belongs to someone else is never loaded."""
+    first = native.native(_function())
+    nobody = pwd.getpwnam("nobody")
+    os.chown(first.library, nobody.pw_uid, nobody.pw_gid)
+    again = native.native(_function())
+    assert again.source == "compiled"
+    assert os.stat(again.library).st_uid == os.getuid()
+
+
+def test_a_cached_library_others_can_write_is_rebuilt(private_env) -> None:
+    """Mode 0666 on the cached library: rebuilt."""
+    first = native.native(_function())
+    os.chmod(first.library, 0o666)
+    assert native.native(_function()).source == "compiled"
+
+
+def test_a_second_process_loads_the_kernel_from_the_cache(tmp_path) -> None:
+    """The simulation kernel compiled by one process is loaded, not compiled, by the next."""
+    script = textwrap.dedent(
+        """
+        from samen_viz.config import preset
+        from samen_viz.sim import compiled_step
+        r = compiled_step(preset().robot, 1000.0, 2)
+        print(r.source, r.build_ms)
+        """
+    )
+    env = {**os.environ, "XDG_CACHE_HOME": str(tmp_path / "cache")}
+    runs = [
+        subprocess.run(
+            [sys.executable, "-c", script], capture_output=True, text=True, env=env, check=True
+        ).stdout.split()
+        for _ in range(2)
+    ]
+    assert runs[0][0] == "compiled" and runs[1][0] == "cache"
+    assert float(runs[1][1]) < float(runs[0][1])
+
+
+def test_no_compiler_falls_back_to_the_vm(monkeypatch) -> None:
+    """Without a compiler the function still runs, in CasADi's VM, and says why."""
+    monkeypatch.setattr(native, "find_compiler", lambda: None)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        built = native.native(_function())
+    assert built.source == "vm" and "no C compiler" in built.reason
+    np.testing.assert_allclose(np.asarray(built.function([1, 2, 3])).ravel(), _expected([1, 2, 3]))
