@@ -100,7 +100,7 @@ def run_bench(
             p_n = OptimalPlanner(sc.robot, n)
             seeds = _seeds(sc)
             guess = p_n.guess_from(seeds["linear"])
-            bounds = p_n._bounds(sc.start, sc.goal)
+            bounds = p_n.bounds(sc.start, sc.goal)
             times, its = [], []
             for _ in range(repeats):
                 sol = p_n.ocp.solve(bounds, sc.eps, guess=guess)
@@ -148,7 +148,7 @@ def _bench_peer(nodes: int) -> dict[str, Any]:
     planner = OptimalPlanner(sc.robot, nodes)
     ours = planner.plan(sc.start, sc.goal, sc.eps, seeds, warm=False)
     ipopt = planner.ocp.solve(
-        planner._bounds(sc.start, sc.goal), sc.eps, guess=planner.guess_from(seeds["linear"])
+        planner.bounds(sc.start, sc.goal), sc.eps, guess=planner.guess_from(seeds["linear"])
     )
     peer = solve_with_slsqp(planner, sc.start_world, sc.goal_world, sc.eps, seeds["linear"])
     sc60 = preset("paper")

@@ -24,6 +24,7 @@ from numpy.typing import ArrayLike, NDArray
 from samen_viz.config import RobotParams
 from samen_viz.errors import WorkspaceError
 from samen_viz.tension import TensionSolution, distribute_tensions
+from samen_viz.trajectory import Trajectory
 
 FloatArray = NDArray[np.float64]
 
@@ -151,6 +152,29 @@ def validate_point(robot: RobotParams, p: Sequence[float] | ArrayLike, name: str
             f"misses the weight by {miss:.3g} N)"
         )
     return arr
+
+
+BOUND_TOL = 1e-9
+"""Relative excess over a bound that every exported sample stays within."""
+
+
+def bound_excess(robot: RobotParams, traj: Trajectory) -> dict[str, float]:
+    """How far a trajectory's samples leave the robot's bounds, relative; ≤ 0 when inside.
+
+    ``speed``: the largest |v_i| over v_max, minus 1; ``box``: the largest distance outside
+    the frame's box (or above the anchor plane) over the box's largest side; ``tension``: the
+    largest excess beyond [T_min, T_max] over T_max.
+    """
+    lo, hi = robot.box_min, robot.box_max
+    outside = np.maximum(lo - traj.p, traj.p - hi)
+    return {
+        "speed": float(np.max(np.abs(traj.v))) / robot.v_max - 1.0,
+        "box": float(np.max(outside)) / float(np.max(hi - lo)),
+        "tension": float(
+            np.max(np.maximum(robot.tension_min - traj.tensions, traj.tensions - robot.tension_max))
+        )
+        / robot.tension_max,
+    }
 
 
 def _fmt(p: NDArray[np.float64]) -> str:

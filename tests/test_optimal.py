@@ -10,6 +10,7 @@ from replay import replay
 from samen_viz.config import Scenario, preset
 from samen_viz.errors import InvalidParameterError, SolverError
 from samen_viz.planning.optimal import OptimalPlanner, trajectory_cost
+from samen_viz.robot import bound_excess
 from samen_viz.study import get_planner, plan_scenario
 from samen_viz.trajectory import Trajectory
 
@@ -49,14 +50,36 @@ def test_resimulated_with_own_tensions_reaches_goal_at_rest(planner, seeds, eps)
 
 @pytest.mark.parametrize("eps", [0.0, 0.05, 0.2])
 def test_cost_never_above_the_best_timed_path(planner, seeds, eps: float) -> None:
-    """J(optimal) ≤ J of the timed line and of the timed brachistochrone."""
+    """J(optimal) ≤ J of the timed line and of the timed brachistochrone, and the J reported
+    is that of the arrays handed out: t_f + ε² Σ Δt Σ (r_d T)² over the held 1 ms samples."""
     res = planner.plan(SC.start, SC.goal, eps, seeds, warm=False)
     best = min(trajectory_cost(t, eps, ROBOT.drum_radius) for t in seeds.values())
-    returned = trajectory_cost(res.trajectory, eps, ROBOT.drum_radius)
+    tr = res.trajectory
+    from_arrays = tr.t[-1] + eps**2 * float(
+        np.sum(np.diff(tr.t)[:, None] * (ROBOT.drum_radius * tr.tensions[:-1]) ** 2)
+    )
+    assert res.cost == pytest.approx(from_arrays, rel=1e-12)
     assert res.cost <= best + 1e-12
-    assert returned <= best + 1e-12  # the trajectory handed out, not only the solver's J
-    assert returned <= res.cost + 1e-12  # its averaged tensions cost no more (convexity)
-    assert returned == pytest.approx(res.cost, rel=1e-3)
+    assert res.cost <= res.nlp_cost + 1e-12  # averaged tensions cost no more (convexity)
+    assert res.cost == pytest.approx(res.nlp_cost, rel=1e-3)
+
+
+@pytest.mark.parametrize(
+    "start, goal, eps, nodes",
+    [
+        ((3.59, 10.57, -2.35), (6.32, 4.28, -0.59), 0.0, 28),  # rode z = +2.7 mm before
+        ((9.35, 0.53, -1.88), (1.03, 7.54, -2.81), 0.01, 20),  # reached 5.111 m/s before
+        ((3.0, 6.0, -1.0), (7.0, 6.0, -1.0), 0.05, 60),  # the level move: speed bound active
+    ],
+)
+def test_every_exported_sample_keeps_speed_box_and_tension_bounds(start, goal, eps, nodes):
+    """Not only the nodes: the 1 ms samples between them stay within |v_i| ≤ v_max, the box
+    and the tension bounds (to 1e-9 relative), and the speed bound is reached."""
+    sc = SC.replace(start=start, goal=goal, eps=eps, nodes=nodes)
+    res = get_planner(ROBOT, nodes).plan(start, goal, eps, _seeds(sc), warm=False)
+    excess = bound_excess(ROBOT, res.trajectory)
+    assert max(excess.values()) <= 1e-9, excess
+    assert excess["speed"] > -1e-3 or res.start_used.startswith("seed:")
 
 
 def test_a_coarse_grid_that_cannot_beat_the_seed_returns_the_seed(seeds) -> None:

@@ -15,7 +15,7 @@ def test_slsqp_reaches_the_ipopt_cost_on_a_coarse_grid() -> None:
     seeds = {k: p.trajectory for k, p in plan_scenario(sc, optimal=False).paths.items()}
     planner = OptimalPlanner(sc.robot, 10)
     ipopt = planner.ocp.solve(
-        planner._bounds(sc.start, sc.goal), sc.eps, guess=planner.guess_from(seeds["linear"])
+        planner.bounds(sc.start, sc.goal), sc.eps, guess=planner.guess_from(seeds["linear"])
     )
     peer = solve_with_slsqp(planner, sc.start_world, sc.goal_world, sc.eps, seeds["linear"])
     assert ipopt.success and peer.max_violation < 1e-5

@@ -4,7 +4,6 @@ re-simulation of the timed paths with their own tensions."""
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
@@ -16,7 +15,6 @@ from scipy.optimize import brentq
 from samen_viz.config import GRAVITY, RobotParams
 from samen_viz.errors import InvalidParameterError
 from samen_viz.planning import LinePath, retime, solve_cycloid
-from samen_viz.planning.paths import PathSamples
 from samen_viz.planning.retime import path_grid
 from samen_viz.robot import wrench_matrix
 
@@ -152,23 +150,9 @@ def test_grid_refinement_converges_from_above_at_first_order(path) -> None:
     assert (t[1] - limit) / limit < 5e-4
 
 
-@dataclass(frozen=True)
-class _ArcPath:
-    """A straight path with a custom evaluate(), to reach an unholdable point."""
-
-    inner: LinePath
-
-    @property
-    def length(self) -> float:
-        return self.inner.length
-
-    def evaluate(self, s) -> PathSamples:
-        return self.inner.evaluate(s)
-
-
 def test_path_through_unholdable_point_is_unavailable() -> None:
     """A path rising to 5 mm below the anchors cannot be timed; the reason names the point."""
-    res = retime(ROBOT, _ArcPath(LinePath((5.0, 6.0, -0.3), (5.0, 6.0, -0.005))))
+    res = retime(ROBOT, LinePath((5.0, 6.0, -0.3), (5.0, 6.0, -0.005)))
     assert not res.available and res.trajectory is None
     assert "cannot hang within its tensions [1, 2000] N" in res.reason
 
@@ -177,3 +161,17 @@ def test_bad_grid_is_a_typed_error() -> None:
     """Fewer than 10 intervals is rejected."""
     with pytest.raises(InvalidParameterError, match="n_grid must be ≥ 10, got 5"):
         retime(ROBOT, LINE, n_grid=5)
+
+
+@pytest.mark.parametrize(
+    "start, goal",
+    [((5.84, 3.36, -0.49), (5.09, 6.12, -0.74)), ((6.88, 8.46, -0.59), (2.94, 7.39, -0.6))],
+)
+def test_every_sample_of_a_curved_path_keeps_the_speed_bound(start, goal) -> None:
+    """On cycloids that reach 5 m/s (sampling the bound only at grid points let their 1 ms
+    samples exceed it by up to 2e-6), every sample keeps |v_i| ≤ v_max to 1e-12 and the bound
+    is reached."""
+    res = retime(ROBOT, solve_cycloid(start, goal, ROBOT).path)
+    vmax = np.abs(res.trajectory.v).max()
+    assert vmax <= ROBOT.v_max * (1 + 1e-12)
+    assert vmax == pytest.approx(ROBOT.v_max, rel=1e-3)

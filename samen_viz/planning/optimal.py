@@ -30,8 +30,8 @@ from scipy.interpolate import CubicHermiteSpline
 
 from samen_viz.config import RobotParams
 from samen_viz.errors import InvalidParameterError, SolverError
-from samen_viz.planning.transcription import OCPGuess, OCPSolution, PointMassOCP
-from samen_viz.robot import static_tensions
+from samen_viz.planning.transcription import Bounds, OCPGuess, OCPSolution, PointMassOCP
+from samen_viz.robot import BOUND_TOL, bound_excess, static_tensions
 from samen_viz.trajectory import Trajectory, uniform_times
 
 FloatArray = NDArray[np.float64]
@@ -75,7 +75,8 @@ class OptimalPlan:
     time: float
     """Final time t_f [s]."""
     cost: float
-    """J = t_f + ε² ∫ Σ τ_i² dt at the answer, Eq. (2.20) [s]."""
+    """J = t_f + ε² ∫ Σ τ_i² dt, Eq. (2.20), of the exported trajectory (its 1 ms held
+    tensions, :func:`trajectory_cost`) [s]."""
     eps: float
     """The ε it was solved for."""
     start_used: str
@@ -100,10 +101,20 @@ class OptimalPlan:
     """Every solve tried, in order."""
     solution: OCPSolution | None = None
     """The raw winning solution (for warm starts); None when a seed won."""
+    nlp_cost: float | None = None
+    """The transcription's own J at the answer (held tensions on the node grid); None when a
+    seed won. It differs from ``cost`` by the averaging of the held tensions onto the 1 ms
+    grid (by convexity, ``cost`` ≤ ``nlp_cost``)."""
 
 
 def trajectory_cost(traj: Trajectory, eps: float, drum_radius: float) -> float:
-    """J of Eq. (2.20) for a trajectory with zero-order-held tensions [s]."""
+    """J of Eq. (2.20) for a trajectory with zero-order-held tensions [s].
+
+    The one quadrature of J used everywhere (CONVENTIONS.md): with samples t_0 … t_N and
+    tension sample k held over [t_k, t_{k+1}),
+    J = t_N + ε² Σ_{k<N} (t_{k+1} − t_k) Σ_i (r_d T_{k,i})²; the last sample (the goal held)
+    adds nothing. It is exact for the held tensions.
+    """
     dt = np.diff(traj.t)
     effort = float(np.sum(dt * np.sum((drum_radius * traj.tensions[:-1]) ** 2, axis=1)))
     return traj.duration + eps**2 * effort
@@ -158,7 +169,9 @@ class OptimalPlanner:
         """Drop the warm-start memory (the next plan solves cold)."""
         self._last = None
 
-    def _bounds(self, start: ArrayLike, goal: ArrayLike) -> tuple[FloatArray, FloatArray]:
+    def bounds(self, start: ArrayLike, goal: ArrayLike) -> Bounds:
+        """The NLP's bounds for a start and goal: rest at both, the box, the speed bound and
+        the tension bounds, at the nodes and between them."""
         rb = self.robot
         return self.ocp.bounds(
             start,
@@ -201,7 +214,7 @@ class OptimalPlanner:
         """
         if not (isinstance(eps, (int, float)) and math.isfinite(eps)) or eps < 0.0:
             raise InvalidParameterError(f"eps must be a finite number ≥ 0, got {eps!r}")
-        bounds = self._bounds(start, goal)
+        bounds = self.bounds(start, goal)
         seed_costs = {
             name: trajectory_cost(tr, eps, self.robot.drum_radius) for name, tr in seeds.items()
         }
@@ -239,11 +252,14 @@ class OptimalPlanner:
                         )
 
         total_ms = sum(a.solve_ms for a in attempts)
-        if candidates:
-            name, sol = min(candidates, key=lambda c: c[1].cost)
-            if sol.cost <= best_seed:
+        # The least J of the motion handed out wins: the exported 1 ms trajectory, within the
+        # bounds at every sample, against the seeds' own (CONVENTIONS.md: one quadrature).
+        for name, sol in sorted(candidates, key=lambda c: c[1].cost):
+            plan = self._from_solution(sol, eps, name, attempts, total_ms)
+            excess = bound_excess(self.robot, plan.trajectory)
+            if max(excess.values()) <= BOUND_TOL and plan.cost <= best_seed:
                 self._last = sol
-                return self._from_solution(sol, eps, name, attempts, total_ms)
+                return plan
         if not seeds:
             detail = "; ".join(f"{a.start}: {a.status}" for a in attempts) or "no start"
             raise SolverError(f"the optimal planner found no feasible answer ({detail})")
@@ -258,12 +274,13 @@ class OptimalPlanner:
         attempts: list[Attempt],
         total_ms: float,
     ) -> OptimalPlan:
+        traj = nodes_to_trajectory(self.robot, sol.t, sol.p, sol.v, sol.u)
         return OptimalPlan(
             time=sol.t_f,
-            cost=sol.cost,
+            cost=trajectory_cost(traj, eps, self.robot.drum_radius),
             eps=eps,
             start_used=start_used,
-            trajectory=nodes_to_trajectory(self.robot, sol.t, sol.p, sol.v, sol.u),
+            trajectory=traj,
             node_t=sol.t,
             node_p=sol.p,
             node_v=sol.v,
@@ -273,6 +290,7 @@ class OptimalPlanner:
             solve_ms=total_ms,
             attempts=tuple(attempts),
             solution=sol,
+            nlp_cost=sol.cost,
         )
 
     def _from_seed(

@@ -42,6 +42,11 @@ class GeometricPath(Protocol):
         """Points, tangents and curvature vectors at arc lengths ``s`` in [0, length]."""
         ...
 
+    def max_abs_tangent(self, s_lo: ArrayLike, s_hi: ArrayLike) -> FloatArray:
+        """The largest |dp_i/ds| of each axis over each arc [s_lo_k, s_hi_k] (exact, not
+        sampled: the speed bound must hold between grid points too). Shape (K, 3)."""
+        ...
+
 
 @dataclass(frozen=True)
 class LinePath:
@@ -64,6 +69,12 @@ class LinePath:
         e = (np.asarray(self.goal, dtype=float) - start) / self.length
         p = start + s[:, None] * e
         return PathSamples(s=s, p=p, dp=np.tile(e, (s.size, 1)), ddp=np.zeros_like(p))
+
+    def max_abs_tangent(self, s_lo: ArrayLike, s_hi: ArrayLike) -> FloatArray:
+        """The tangent is constant: |e_i| on every arc."""
+        k = np.size(s_lo)
+        e = np.subtract(self.goal, self.start) / self.length
+        return np.tile(np.abs(e), (k, 1))
 
 
 @dataclass(frozen=True)
@@ -126,6 +137,18 @@ class CycloidPath:
         k = np.where(np.isfinite(k), k, 0.0)
         ddp = k[:, None] * (np.cos(half)[:, None] * e_h + np.sin(half)[:, None] * z)
         return PathSamples(s=s, p=self.point(th), dp=dp, ddp=ddp)
+
+    def max_abs_tangent(self, s_lo: ArrayLike, s_hi: ArrayLike) -> FloatArray:
+        """The tangent is sin(θ/2) e_h − cos(θ/2) ẑ, θ increasing with s: sin(θ/2) rises to 1
+        at θ = π and falls after, |cos(θ/2)| falls to 0 there and rises after, so each
+        maximum is at an end of the arc, or 1 at θ = π for the horizontal part."""
+        th_lo = self.theta_of_s(np.atleast_1d(s_lo))
+        th_hi = self.theta_of_s(np.atleast_1d(s_hi))
+        horiz = np.maximum(np.sin(th_lo / 2.0), np.sin(th_hi / 2.0))
+        horiz = np.where((th_lo <= np.pi) & (np.pi <= th_hi), 1.0, horiz)
+        vert = np.maximum(np.abs(np.cos(th_lo / 2.0)), np.abs(np.cos(th_hi / 2.0)))
+        e_h = np.abs(np.asarray(self.e_h))
+        return np.stack([horiz * e_h[0], horiz * e_h[1], vert], axis=-1)
 
 
 def theta_minus_sin(theta: ArrayLike) -> FloatArray:

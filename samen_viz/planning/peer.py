@@ -31,7 +31,7 @@ class PeerResult:
     cost: float
     """J at its answer."""
     max_violation: float
-    """Largest equality-constraint residual at its answer."""
+    """Largest constraint violation at its answer."""
     iterations: int
     """SLSQP iterations."""
     solve_ms: float
@@ -48,16 +48,24 @@ def solve_with_slsqp(
 ) -> PeerResult:
     """Solve the planner's NLP from ``seed`` with SLSQP instead of IPOPT."""
     ocp = planner.ocp
-    solver = ocp._cold
-    f_fn = solver.get_function("nlp_f")
-    g_fn = solver.get_function("nlp_g")
-    grad_fn = solver.get_function("nlp_grad_f")
-    jac_fn = solver.get_function("nlp_jac_g")
-    lbx, ubx = planner._bounds(start, goal)
+    f_fn = ocp.nlp_function("nlp_f")
+    g_fn = ocp.nlp_function("nlp_g")
+    grad_fn = ocp.nlp_function("nlp_grad_f")
+    jac_fn = ocp.nlp_function("nlp_jac_g")
+    b = planner.bounds(start, goal)
+    lbx, ubx = b.lbx, b.ubx
     w0 = np.clip(ocp.pack(planner.guess_from(seed)), lbx, ubx)
+    eq = b.lbg == b.ubg
 
     def g(w: np.ndarray) -> np.ndarray:
         return np.asarray(g_fn(w, eps)).ravel()
+
+    def jac(w: np.ndarray) -> np.ndarray:
+        return np.asarray(ca.densify(jac_fn(w, eps)[1]))
+
+    def violation(w: np.ndarray) -> float:
+        gw = g(w)
+        return float(np.max(np.maximum(b.lbg - gw, gw - b.ubg)))
 
     t0 = time.perf_counter()
     res = minimize(
@@ -66,7 +74,14 @@ def solve_with_slsqp(
         jac=lambda w: np.asarray(grad_fn(w, eps)[1]).ravel(),
         bounds=list(zip(lbx, ubx, strict=True)),
         constraints=[
-            {"type": "eq", "fun": g, "jac": lambda w: np.asarray(ca.densify(jac_fn(w, eps)[1]))}
+            {"type": "eq", "fun": lambda w: g(w)[eq], "jac": lambda w: jac(w)[eq]},
+            # lbg ≤ g ≤ ubg as two one-sided constraints ≥ 0
+            {"type": "ineq", "fun": lambda w: g(w)[~eq] - b.lbg[~eq], "jac": lambda w: jac(w)[~eq]},
+            {
+                "type": "ineq",
+                "fun": lambda w: b.ubg[~eq] - g(w)[~eq],
+                "jac": lambda w: -jac(w)[~eq],
+            },
         ],
         method="SLSQP",
         options={"maxiter": max_iter, "ftol": 1e-10},
@@ -76,7 +91,7 @@ def solve_with_slsqp(
         success=bool(res.success),
         message=str(res.message),
         cost=float(res.fun),
-        max_violation=float(np.max(np.abs(g(res.x)))),
+        max_violation=violation(res.x),
         iterations=int(res.nit),
         solve_ms=solve_ms,
     )

@@ -84,11 +84,11 @@ def _stage_constraints(
     f_disturbance: FloatArray,
     t_min: float,
     t_max: float,
-) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-    """Linear constraints G [a, b] ≤ h at every grid point, and the velocity bound on b.
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Linear constraints G [a, b] ≤ h of the tension bounds at every grid point.
 
     Returns:
-        G (N+1, 12, 2), h (N+1, 12), b_max (N+1,) and the path points (N+1, 3).
+        G (N+1, 12, 2), h (N+1, 12) and the path points (N+1, 3).
     """
     ps = path.evaluate(s)
     m = robot.mass
@@ -107,9 +107,7 @@ def _stage_constraints(
     an, bn = alpha / n, beta / n
     G = np.stack([an[:, jj] - an[:, ii], bn[:, jj] - bn[:, ii]], axis=-1)
     h = (upper_c[:, jj] - gamma[:, jj]) / n[:, jj] - (lower_c[:, ii] - gamma[:, ii]) / n[:, ii]
-    with np.errstate(divide="ignore"):
-        b_max = robot.v_max**2 / np.max(ps.dp**2, axis=-1)
-    return G, h, b_max, ps.p
+    return G, h, ps.p
 
 
 def _backward_pass(
@@ -219,13 +217,14 @@ def retime(
     s = path_grid(length, n_grid)
     ds = np.diff(s)
     t_min, t_max = robot.tension_min, robot.tension_max
-    G_pt, h_pt, b_max, points = _stage_constraints(robot, path, s, f_d, t_min, t_max)
-    # The velocity bound at each interval's midpoint too: b is linear in s along an interval,
-    # so both ends below the midpoint's bound keep the midpoint within it.
-    mid = path.evaluate(0.5 * (s[:-1] + s[1:]))
+    G_pt, h_pt, points = _stage_constraints(robot, path, s, f_d, t_min, t_max)
+    # The velocity bound between grid points too: along interval k, s̈ is constant, so ṡ² is
+    # linear in s and ṡ peaks at an end; |v_i| = |p'_i| ṡ ≤ max over the arc of |p'_i| times
+    # that peak. Bounding b at both ends of every interval by v_max² / (max |p'_i|)² over the
+    # interval keeps every sample of the timed motion within the bound.
     with np.errstate(divide="ignore"):
-        b_mid = robot.v_max**2 / np.max(mid.dp**2, axis=-1)
-    b_max = np.minimum(b_max, np.minimum(np.append(b_mid, np.inf), np.insert(b_mid, 0, np.inf)))
+        b_arc = robot.v_max**2 / np.max(path.max_abs_tangent(s[:-1], s[1:]) ** 2, axis=-1)
+    b_max = np.minimum(np.append(b_arc, np.inf), np.insert(b_arc, 0, np.inf))
     # Interval k keeps s̈ = a_k: impose the bounds at both of its ends, at (a_k, b_k) and at
     # (a_k, b_k + 2 Δs_k a_k) — TOPP-RA's first-order interpolation scheme, which leaves the
     # sampled tensions inside their bounds between grid points too.

@@ -23,6 +23,18 @@ its tensions were replayed (hard braking turns the cables fastest), where this r
 0.3 mm/s. The nodes, with their velocities, define the motion between them by cubic Hermite
 interpolation.
 
+Between the nodes, too. The bounds on position (the frame's box) and on each velocity
+component hold at the nodes as bounds on the variables; between them the motion is the cubic
+Hermite curve, whose Bézier control points are p_k, p_k + h v_k/3, p_{k+1} − h v_{k+1}/3,
+p_{k+1}, and whose velocity is the quadratic with Bézier coefficients v_k,
+3 (p_{k+1} − p_k)/h − v_k − v_{k+1}, v_{k+1}. A Bézier curve lies in the convex hull of its
+control points, so keeping the two inner position points in the box and the middle velocity
+coefficient within ±v_max (nine inequalities per interval) keeps every point of the
+interpolated motion within the bounds — not only the nodes. The middle velocity coefficient
+is held ``HULL_MARGIN`` (relative) inside ±v_max to absorb the solver's constraint tolerance
+(the inner position points may not be: at a start or goal at rest on the box's face they
+coincide with it).
+
 CasADi is used here only; solutions leave as NumPy.
 """
 
@@ -66,6 +78,25 @@ _IPOPT_WARM = {
 }
 
 
+HULL_MARGIN = 1e-7
+"""How far inside ±v_max the interpolant's middle velocity coefficient is kept, relative to
+v_max: above the solver's constraint tolerance, far below anything physical."""
+
+
+@dataclass(frozen=True)
+class Bounds:
+    """Bounds of the decision vector and of the constraints."""
+
+    lbx: FloatArray
+    """Lower bounds of w. Shape (n_w,)."""
+    ubx: FloatArray
+    """Upper bounds of w. Shape (n_w,)."""
+    lbg: FloatArray
+    """Lower bounds of g (0 for the dynamics). Shape (n_g,)."""
+    ubg: FloatArray
+    """Upper bounds of g. Shape (n_g,)."""
+
+
 @dataclass(frozen=True)
 class OCPGuess:
     """An initial guess on the transcription's grid."""
@@ -103,7 +134,8 @@ class OCPSolution:
     u: FloatArray
     """Interval controls. Shape (N, n_u)."""
     max_violation: float
-    """Largest equality-constraint residual at the solution."""
+    """Largest constraint violation at the solution: dynamics residual, or how far the
+    interpolant's control points leave their bounds."""
     raw: tuple[FloatArray, FloatArray, FloatArray]
     """Primal point and bound/constraint multipliers, for warm starts."""
 
@@ -150,7 +182,7 @@ class PointMassOCP:
         h = t_f / nodes
 
         # --- dynamics: Simpson's rule with the control held, exact for a quadratic force ------
-        g, effort_sum = [], 0
+        g, hull, effort_sum = [], [], 0
         for k in range(nodes):
             p0, v0, p1, v1 = X[k][:3], X[k][3:], X[k + 1][:3], X[k + 1][3:]
             p_mid = 0.5 * (p0 + p1) - h * (v1 - v0) / 8.0
@@ -161,6 +193,8 @@ class PointMassOCP:
                 g.append(path_equalities(p_mid, 0.5 * (v0 + v1), U[k]))
             if effort is not None:
                 effort_sum = effort_sum + effort(U[k])
+            # --- the interpolant between the nodes: Bézier hull within the bounds ------------
+            hull += [3.0 * (p1 - p0) / h - v0 - v1, p0 + h * v0 / 3.0, p1 - h * v1 / 3.0]
 
         # --- objective: time plus weighted effort, Eq. (2.20) -------------------------------
         cost = t_f + eps**2 * h * effort_sum
@@ -169,8 +203,9 @@ class PointMassOCP:
         for k in range(nodes):
             w += [X[k], U[k]]
         w += [X[nodes], t_f]
-        g_all = ca.vertcat(*g)
+        g_all = ca.vertcat(*g, *hull)
         self.n_g = int(g_all.shape[0])
+        self.n_eq = self.n_g - 9 * nodes
         nlp = {"x": ca.vertcat(*w), "p": eps, "f": cost, "g": g_all}
         self._cold = ca.nlpsol("ocp_cold", "ipopt", nlp, _IPOPT_COLD)
         self._warm = ca.nlpsol("ocp_warm", "ipopt", nlp, _IPOPT_WARM)
@@ -184,6 +219,11 @@ class PointMassOCP:
         self._ix = base[:, None] + np.arange(6)  # (N+1, 6)
         self._iu = base[:-1, None] + 6 + np.arange(n_u)  # (N, n_u)
         self._itf = self.n_w - 1
+
+    def nlp_function(self, name: str) -> ca.Function:
+        """One of the NLP's functions as CasADi builds them for the solver (``nlp_f``,
+        ``nlp_g``, ``nlp_grad_f``, ``nlp_jac_g``, …): the same problem for another solver."""
+        return self._cold.get_function(name)
 
     def pack(self, guess: OCPGuess) -> FloatArray:
         """The decision vector of a guess."""
@@ -204,12 +244,14 @@ class PointMassOCP:
         u_hi: ArrayLike,
         t_f_range: tuple[float, float] = (1e-5, 60.0),
         goal_velocity_free: bool = False,
-    ) -> tuple[FloatArray, FloatArray]:
-        """Lower and upper bounds on w: rest at start (and goal), box, |v_i| ≤ v_max, u range."""
+    ) -> Bounds:
+        """Rest at start (and goal), the box and |v_i| ≤ v_max at the nodes and between them,
+        the control range."""
+        box_lo, box_hi = np.asarray(box_lo, float), np.asarray(box_hi, float)
         lbx = np.empty(self.n_w)
         ubx = np.empty(self.n_w)
-        lbx[self._ix] = np.concatenate([np.asarray(box_lo, float), np.full(3, -v_max)])
-        ubx[self._ix] = np.concatenate([np.asarray(box_hi, float), np.full(3, v_max)])
+        lbx[self._ix] = np.concatenate([box_lo, np.full(3, -v_max)])
+        ubx[self._ix] = np.concatenate([box_hi, np.full(3, v_max)])
         rest_start = np.concatenate([np.asarray(start, float), np.zeros(3)])
         lbx[self._ix[0]] = ubx[self._ix[0]] = rest_start
         lbx[self._ix[-1][:3]] = ubx[self._ix[-1][:3]] = np.asarray(goal, float)
@@ -218,17 +260,22 @@ class PointMassOCP:
         lbx[self._iu] = np.asarray(u_lo, float)
         ubx[self._iu] = np.asarray(u_hi, float)
         lbx[self._itf], ubx[self._itf] = t_f_range
-        return lbx, ubx
+        dv = HULL_MARGIN * v_max
+        per_interval_lo = np.concatenate([np.full(3, -v_max + dv), box_lo, box_lo])
+        per_interval_hi = np.concatenate([np.full(3, v_max - dv), box_hi, box_hi])
+        lbg = np.concatenate([np.zeros(self.n_eq), np.tile(per_interval_lo, self.nodes)])
+        ubg = np.concatenate([np.zeros(self.n_eq), np.tile(per_interval_hi, self.nodes)])
+        return Bounds(lbx, ubx, lbg, ubg)
 
     def solve(
         self,
-        bounds: tuple[FloatArray, FloatArray],
+        bounds: Bounds,
         eps: float,
         guess: OCPGuess | None = None,
         warm: OCPSolution | None = None,
     ) -> OCPSolution:
         """Solve from a guess (cold) or from a previous solution and its multipliers (warm)."""
-        lbx, ubx = bounds
+        lbx, ubx = bounds.lbx, bounds.ubx
         if warm is not None:
             w0, lam_x, lam_g = warm.raw
             solver = self._warm
@@ -240,13 +287,14 @@ class PointMassOCP:
             raise InvalidParameterError("solve needs a guess or a warm start")
         t0 = time.perf_counter()
         try:
-            out = solver(p=eps, lbx=lbx, ubx=ubx, lbg=0.0, ubg=0.0, **args)
+            out = solver(p=eps, lbx=lbx, ubx=ubx, lbg=bounds.lbg, ubg=bounds.ubg, **args)
         except RuntimeError as exc:  # a NaN in a function evaluation, for instance
             return _failed(self, f"solver error: {exc}", 1e3 * (time.perf_counter() - t0))
         solve_ms = 1e3 * (time.perf_counter() - t0)
         stats = solver.stats()
         w = np.asarray(out["x"]).ravel()
-        viol = float(np.max(np.abs(np.asarray(self._g_fn(w, eps)))))
+        g_val = np.asarray(self._g_fn(w, eps)).ravel()
+        viol = float(np.max(np.maximum(bounds.lbg - g_val, g_val - bounds.ubg)))
         xs = w[self._ix]
         return OCPSolution(
             success=bool(stats["success"]),
