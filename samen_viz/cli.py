@@ -6,32 +6,36 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import sys
 import textwrap
 from collections.abc import Sequence
 from pathlib import Path
-from typing import NoReturn
+from typing import TYPE_CHECKING, NoReturn
 
-from samen_viz.config import PRESETS, Scenario, preset
+from samen_viz.case import validate_scenario
+from samen_viz.config import MAX_NODES, MIN_NODES, PATH_NAMES, PRESETS, Scenario, preset
 from samen_viz.control import PID, SlidingMode
 from samen_viz.errors import InvalidParameterError, SamenVizError
-from samen_viz.planning.optimal import MAX_NODES, MIN_NODES
 from samen_viz.progress import Progress
 from samen_viz.sim import PlantParams, SimSettings
-from samen_viz.study import (
-    TRACKED_PATHS,
-    Plan,
-    TrackReport,
-    plan_classic,
-    plan_scenario,
-    track_plan,
-)
+
+if TYPE_CHECKING:  # the planners load scipy (a second): imported once the input is checked
+    from samen_viz.study import Plan, TrackReport
 
 EXIT_USAGE = 2
 
+_NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$|^-(inf|infinity|nan)$", re.I)
+
 
 class _Parser(argparse.ArgumentParser):
-    """An ArgumentParser whose errors read ``error: …`` and exit 2."""
+    """An ArgumentParser whose errors read ``error: …`` and exit 2, and that takes what a user
+    types for a negative number — ``-5e-1``, ``-.5``, ``-inf`` — as a value, not an option
+    (argparse's own pattern knows only ``-5`` and ``-0.5``)."""
+
+    def __init__(self, *args: object, **kwargs: object) -> None:
+        super().__init__(*args, **kwargs)  # type: ignore[arg-type]
+        self._negative_number_matcher = _NEGATIVE_NUMBER
 
     def error(self, message: str) -> NoReturn:
         self.print_usage(sys.stderr)
@@ -45,7 +49,11 @@ def _add_scenario_flags(p: argparse.ArgumentParser) -> None:
     p.add_argument("--start", nargs=3, type=float, metavar=("X", "Y", "Z"), help="start [m]")
     p.add_argument("--goal", nargs=3, type=float, metavar=("X", "Y", "Z"), help="goal [m]")
     p.add_argument("--eps", type=float, help="effort weight ε of Eq. (2.20) [1/(N·m)]")
-    p.add_argument("--nodes", type=int, help="optimal planner's grid nodes (≥ 10)")
+    p.add_argument(
+        "--nodes",
+        type=int,
+        help=f"optimal planner's grid nodes ({MIN_NODES} to {MAX_NODES}; default 60)",
+    )
 
 
 def scenario_from_args(args: argparse.Namespace) -> Scenario:
@@ -138,13 +146,15 @@ def format_theorem2(plan: Plan) -> list[str]:
             "r = 0.82 m for its own case)."
         )
     else:
-        fit_text = f"Least-squares cycloid fit (2.26): none — {fit.reason}."
+        fit_text = f"Least-squares cycloid fit (2.26): no fit — {fit.reason}."
     paragraphs = [f"Theorem 2 (the optimal path is a brachistochrone): {verdict}.", fit_text]
     return [line for p in paragraphs for line in textwrap.wrap(p, 90)]
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
-    scenario = scenario_from_args(args)
+    scenario = validate_scenario(scenario_from_args(args))
+    from samen_viz.study import plan_scenario
+
     plan = plan_scenario(scenario)
     indirect = None
     if args.indirect:
@@ -166,13 +176,18 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
 def format_indirect(r) -> str:
     """The indirect (Pontryagin) cross-check in one paragraph."""
+    if not r.applicable:
+        return "\n" + "\n".join(
+            textwrap.wrap(f"Indirect (Pontryagin) cross-check: not applicable — {r.reason}.", 90)
+        )
     if not r.converged:
         return f"\nIndirect (Pontryagin, solve_bvp): did not converge — {r.message}"
-    return (
-        f"\nIndirect (Pontryagin, solve_bvp): t_f = {r.time:.6f} s, J = {r.cost:.6f}; the direct "
+    text = (
+        f"Indirect (Pontryagin, solve_bvp): t_f = {r.time:.6f} s, J = {r.cost:.6f}; the direct "
         f"plan's t_f differs by {r.time_rel_diff:.2e} (relative), its path by at most "
         f"{1e3 * r.max_path_diff:.3f} mm; solved in {r.solve_ms:.0f} ms."
     )
+    return "\n" + "\n".join(textwrap.wrap(text, 90))
 
 
 def format_table2(report: TrackReport) -> str:
@@ -205,7 +220,8 @@ def format_table2(report: TrackReport) -> str:
     lines += [
         "",
         "e_k = ‖p_k − p_ref,k‖ at every control sample; SSE = Σ e_k², MAE = Σ e_k / n, Eq. (3.1);",
-        "saturated: samples whose force request the bounded cables could not meet.",
+        f"saturated: samples where the cables delivered a force more than "
+        f"{st['saturation_tol_N']:g} N away from the controller's request.",
     ]
     return "\n".join(lines)
 
@@ -241,9 +257,12 @@ def _track_settings(args: argparse.Namespace) -> tuple[PID, SlidingMode, PlantPa
 
 
 def _cmd_track(args: argparse.Namespace) -> int:
-    pid, smc, plant, settings = _track_settings(args)  # settings first: fail before solving
-    plan = plan_scenario(scenario_from_args(args))
-    paths = TRACKED_PATHS if args.path == "all" else (args.path,)
+    pid, smc, plant, settings = _track_settings(args)  # every check before any solve
+    scenario = validate_scenario(scenario_from_args(args))
+    from samen_viz.study import plan_scenario, track_plan
+
+    plan = plan_scenario(scenario)
+    paths = PATH_NAMES if args.path == "all" else (args.path,)
     report = track_plan(plan, (pid, smc), plant, settings, paths)
     if args.json:
         json.dump(report.to_dict(), sys.stdout)
@@ -256,8 +275,7 @@ def _cmd_track(args: argparse.Namespace) -> int:
 def _cmd_report(args: argparse.Namespace) -> int:
     from samen_viz.report import SWEEP_EPS, make_report
 
-    scenario = scenario_from_args(args)
-    plan_classic(scenario)  # bad input fails here, before any figure
+    scenario = validate_scenario(scenario_from_args(args))  # before any figure
     with Progress(5 + len(SWEEP_EPS), "report") as bar:
         report = make_report(scenario, Path(args.out), progress=bar.advance)
     print(f"wrote {len(report.files)} files to {report.folder}")
@@ -284,8 +302,7 @@ def _cmd_screenshot(args: argparse.Namespace) -> int:
             raise InvalidParameterError(f"{name} must be from 64 to 4096 px, got {value}")
     if not args.out.lower().endswith(".png"):
         raise InvalidParameterError(f"--out must name a .png file, got {args.out!r}")
-    scenario = scenario_from_args(args)
-    plan_classic(scenario)  # bad input fails here, before a browser starts
+    scenario = validate_scenario(scenario_from_args(args))  # before a browser starts
     path = screenshot(Path(args.out), args.width, args.height, Settings(scenario=scenario))
     print(f"wrote {path} ({args.width}×{args.height})")
     return 0
@@ -328,7 +345,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_scenario_flags(track)
     track.add_argument(
         "--path",
-        choices=(*TRACKED_PATHS, "all"),
+        choices=(*PATH_NAMES, "all"),
         default="all",
         help="which reference to track (default all)",
     )

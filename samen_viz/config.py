@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from samen_viz.errors import InvalidParameterError
+from samen_viz.validate import check_number
 
 GRAVITY = 9.81
 """Magnitude of the gravitational acceleration [m/s²]; the vector is (0, 0, −GRAVITY)."""
@@ -117,6 +118,20 @@ class RobotParams:
         return np.array([0.0, 0.0, -GRAVITY])
 
 
+PATH_NAMES = ("optimal", "brachistochrone", "linear")
+"""The three paths of every scenario, in the order tables list them."""
+
+MIN_NODES = 10
+"""Fewest intervals of the optimal planner's transcription."""
+
+MAX_NODES = 240
+"""Most intervals: a plan at 240 takes up to about 20 s on a 2-core machine (ε = 0, whose
+continuation solves from every seed), and the time grows faster than the node count."""
+
+MAX_EPS = 100.0
+"""Largest ε accepted [1/(N·m)]; beyond it J is effort alone, to many digits."""
+
+
 @dataclass(frozen=True)
 class Scenario:
     """One planning case: the robot, the two rest points and the optimal planner's settings."""
@@ -133,6 +148,10 @@ class Scenario:
     """Grid nodes of the optimal planner's transcription."""
     preset: str = "paper"
     """Name of the preset this scenario came from."""
+
+    def __post_init__(self) -> None:
+        check_number("eps", self.eps, 0.0, MAX_EPS, "1/(N·m)")
+        check_number("nodes", self.nodes, MIN_NODES, MAX_NODES, integer=True)
 
     @property
     def start_world(self) -> NDArray[np.float64]:

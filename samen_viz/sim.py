@@ -40,11 +40,28 @@ from samen_viz.errors import InvalidParameterError
 from samen_viz.metrics import TrackingMetrics, tracking_metrics
 from samen_viz.native import NativeFunction, compiler_available, native
 from samen_viz.trajectory import Trajectory
+from samen_viz.validate import check_number, check_vector
 
 FloatArray = NDArray[np.float64]
 
 CHUNK = 100
 """Control steps per call of the compiled kernel."""
+
+MIN_RATE, MAX_RATE = 100.0, 10_000.0
+"""Control rates accepted [Hz]: below 100 Hz the default gains are unstable, above 10 kHz a
+run takes seconds."""
+
+MAX_TIME = 10.0
+"""Longest settle time, and latest gust start and duration [s]."""
+
+MAX_FORCE = 1000.0
+"""Largest wind or gust component [N] (the four cables make at most 8 kN together)."""
+
+MAX_MASS_ERROR = 10.0
+"""Largest relative plant mass error (the plant up to 11 times the model's mass) [-]."""
+
+MAX_NOISE = 0.1
+"""Largest position noise standard deviation [m]."""
 
 
 @dataclass(frozen=True)
@@ -67,22 +84,13 @@ class PlantParams:
     """Seed of the measurement noise."""
 
     def __post_init__(self) -> None:
-        for name in ("mass_error", "gust_start", "gust_duration", "noise_std"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v)):
-                raise InvalidParameterError(f"{name} must be a finite number, got {v!r}")
-        if self.mass_error <= -1.0:
-            raise InvalidParameterError(
-                f"mass_error must be > -1 (a positive mass), got {self.mass_error!r}"
-            )
-        if self.gust_duration <= 0.0:
-            raise InvalidParameterError(f"gust_duration must be > 0 s, got {self.gust_duration!r}")
-        if self.noise_std < 0.0:
-            raise InvalidParameterError(f"noise_std must be ≥ 0 m, got {self.noise_std!r}")
-        for name in ("wind", "gust"):
-            v = np.asarray(getattr(self, name), dtype=float)
-            if v.shape != (3,) or not np.all(np.isfinite(v)):
-                raise InvalidParameterError(f"{name} must be three finite numbers in N, got {v}")
+        check_number("mass_error", self.mass_error, -1.0, MAX_MASS_ERROR, lo_open=True)
+        check_number("gust_start", self.gust_start, 0.0, MAX_TIME, "s")
+        check_number("gust_duration", self.gust_duration, 0.0, MAX_TIME, "s", lo_open=True)
+        check_number("noise_std", self.noise_std, 0.0, MAX_NOISE, "m")
+        check_number("seed", self.seed, 0, 2**63 - 1, integer=True)
+        object.__setattr__(self, "wind", check_vector("wind", self.wind, MAX_FORCE, "N"))
+        object.__setattr__(self, "gust", check_vector("gust", self.gust, MAX_FORCE, "N"))
 
     @classmethod
     def ideal(cls) -> PlantParams:
@@ -107,16 +115,16 @@ class SimSettings:
     """How long the goal is held after the reference ends [s]."""
     substeps: int = 2
     """RK4 steps of the plant per control period."""
+    saturation_tol: float = 0.1
+    """A sample counts as saturated where the cables deliver a force farther than this from the
+    controller's request [N] (0.1 N: 0.5 % of the 2 kg camera's weight; it moves the camera
+    0.05 mm/s in a 1 ms period). Requests infeasible by less are rounding, not saturation."""
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.rate_hz) and self.rate_hz > 0.0):
-            raise InvalidParameterError(f"control rate must be > 0 Hz, got {self.rate_hz!r}")
-        if not (math.isfinite(self.settle) and self.settle >= 0.0):
-            raise InvalidParameterError(f"settle time must be ≥ 0 s, got {self.settle!r}")
-        if isinstance(self.substeps, bool) or not isinstance(self.substeps, int):
-            raise InvalidParameterError(f"substeps must be an integer, got {self.substeps!r}")
-        if self.substeps < 1:
-            raise InvalidParameterError(f"substeps must be ≥ 1, got {self.substeps!r}")
+        check_number("control rate", self.rate_hz, MIN_RATE, MAX_RATE, "Hz")
+        check_number("settle time", self.settle, 0.0, MAX_TIME, "s")
+        check_number("substeps", self.substeps, 1, 20, integer=True)
+        check_number("saturation_tol", self.saturation_tol, 0.0, MAX_FORCE, "N")
 
     @property
     def dt(self) -> float:
@@ -156,8 +164,10 @@ class SimResult:
     """Reference velocities [m/s]. Shape (K, 3)."""
     tensions: FloatArray
     """Tensions applied over [t_k, t_k + dt) [N]. Shape (K, 4)."""
+    shortfall: FloatArray
+    """‖delivered − requested‖ net cable force at sample k [N]. Shape (K,)."""
     saturated: NDArray[np.bool_]
-    """Whether sample k's force request was out of reach. Shape (K,)."""
+    """Whether sample k's shortfall exceeds ``SimSettings.saturation_tol``. Shape (K,)."""
     metrics: TrackingMetrics
     """SSE, MAE and the other figures of (3.1)."""
 
@@ -186,12 +196,13 @@ def _det3(a: ca.SX, b: ca.SX, c: ca.SX) -> ca.SX:
 
 def symbolic_distribution(
     cols: list[ca.SX], f: ca.SX, t_min: float, t_max: float
-) -> tuple[ca.SX, ca.SX]:
+) -> tuple[ca.SX, ca.SX, ca.SX]:
     """The tension distribution of :mod:`samen_viz.tension` in CasADi symbols.
 
-    Returns the tensions and a 0/1 flag that is 1 when the request was infeasible (the
+    Returns the tensions, a 0/1 flag that is 1 when the request was infeasible (the
     tensions then produce the nearest achievable force: the best of every face, edge and
-    vertex candidate of the zonotope, as in :func:`samen_viz.tension.nearest_tensions`).
+    vertex candidate of the zonotope, as in :func:`samen_viz.tension.nearest_tensions`), and
+    the shortfall ‖W T − f‖ between the force delivered and the one requested [N].
     """
     W = ca.horzcat(*cols)
     n = ca.vertcat(
@@ -237,7 +248,8 @@ def symbolic_distribution(
                 d = ca.if_else(valid, ca.sumsqr(W @ cand - f), ca.inf)
                 better = d < best_d
                 best_t, best_d = ca.if_else(better, cand, best_t), ca.if_else(better, d, best_d)
-    return ca.if_else(feasible, t_ok, best_t), 1 - feasible
+    T = ca.if_else(feasible, t_ok, best_t)
+    return T, 1 - feasible, ca.norm_2(W @ T - f)
 
 
 N_PARAMS = 1 + N_GAINS + 2 + 3 + 3 + 2
@@ -273,10 +285,10 @@ def _build_step(robot: RobotParams, dt: float, substeps: int) -> ca.Function:
         force = ca.if_else(which == index, out.force, force)
         z_next = ca.if_else(which == index, out.z_next, z_next)
 
-    T, saturated = symbolic_distribution(
+    T, infeasible, shortfall = symbolic_distribution(
         _wrench(robot, p_meas), force, robot.tension_min, robot.tension_max
     )
-    z_next = ca.if_else(saturated, z, z_next)  # conditional integration
+    z_next = ca.if_else(infeasible, z, z_next)  # conditional integration (anti-windup)
 
     def f_dist(time: ca.SX) -> ca.SX:
         phase = (time - g_start) / g_len
@@ -298,9 +310,9 @@ def _build_step(robot: RobotParams, dt: float, substeps: int) -> ca.Function:
     return ca.Function(
         "step",
         [x, z, ref, noise, t, par],
-        [xn, z_next, T, saturated],
+        [xn, z_next, T, shortfall],
         ["x", "z", "ref", "noise", "t", "par"],
-        ["x_next", "z_next", "T", "sat"],
+        ["x_next", "z_next", "T", "shortfall"],
     )
 
 
@@ -402,7 +414,7 @@ def simulate(
     fn = kernel(robot, settings.rate_hz, settings.substeps).map(n)
     x = np.stack([np.concatenate([ref[0, :3], np.zeros(3)]) for ref in refs], axis=1)
     z = np.zeros((STATE_SIZE, n))
-    xs, Ts, sats = [], [], []
+    xs, Ts, shorts = [], [], []
     for c in range(n_chunks):
         sl = slice(c * CHUNK, (c + 1) * CHUNK)
         out = fn(
@@ -416,11 +428,11 @@ def simulate(
         x_chunk = np.asarray(out[0]).reshape(6, n, CHUNK)
         xs.append(x_chunk)
         Ts.append(np.asarray(out[2]).reshape(4, n, CHUNK))
-        sats.append(np.asarray(out[3]).reshape(n, CHUNK))
+        shorts.append(np.asarray(out[3]).reshape(n, CHUNK))
         x, z = x_chunk[:, :, -1], np.asarray(out[1]).reshape(STATE_SIZE, n, CHUNK)[:, :, -1]
     x_after = np.concatenate(xs, axis=2)  # state after each step
     T_all = np.concatenate(Ts, axis=2)
-    sat_all = np.concatenate(sats, axis=1) > 0.5
+    short_all = np.concatenate(shorts, axis=1)
 
     results = []
     for j, r in enumerate(runs):
@@ -428,7 +440,8 @@ def simulate(
         x0 = np.concatenate([refs[j][0, :3], np.zeros(3)])
         states = np.concatenate([x0[:, None], x_after[:, j, : k - 1]], axis=1).T
         tensions = T_all[:, j, :k].T
-        saturated = sat_all[j, :k]
+        shortfall = short_all[j, :k]
+        saturated = shortfall > settings.saturation_tol
         res_p, res_v = states[:, :3], states[:, 3:]
         p_ref, v_ref = refs[j][:k, :3], refs[j][:k, 3:6]
         err = np.linalg.norm(res_p - p_ref, axis=1)
@@ -442,6 +455,7 @@ def simulate(
                 p_ref=p_ref,
                 v_ref=v_ref,
                 tensions=tensions,
+                shortfall=shortfall,
                 saturated=saturated,
                 metrics=tracking_metrics(err, tensions, saturated),
             )

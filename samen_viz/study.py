@@ -12,7 +12,8 @@ from typing import Any
 
 import numpy as np
 
-from samen_viz.config import RobotParams, Scenario
+from samen_viz.case import validate_scenario
+from samen_viz.config import PATH_NAMES, RobotParams, Scenario
 from samen_viz.control import PID, Controller, SlidingMode
 from samen_viz.errors import InvalidParameterError
 from samen_viz.planning.brachistochrone import Cycloid, solve_cycloid
@@ -24,23 +25,14 @@ from samen_viz.planning.fit import (
 )
 from samen_viz.planning.linear import line_bead_time
 from samen_viz.planning.optimal import (
-    MAX_NODES,
-    MIN_NODES,
     OptimalPlan,
     OptimalPlanner,
     trajectory_cost,
 )
 from samen_viz.planning.paths import LinePath
 from samen_viz.planning.retime import DEFAULT_GRID, retime
-from samen_viz.robot import validate_point
 from samen_viz.sim import PlantParams, Run, SimResult, SimSettings, kernel, simulate
 from samen_viz.trajectory import Trajectory
-
-MAX_EPS = 100.0
-"""Largest ε accepted [1/(N·m)]; beyond it J is effort alone, to many digits."""
-
-MIN_SEPARATION = 1e-3
-"""Shortest move planned [m]: below a millimetre the 1 ms output grid cannot resolve it."""
 
 
 @dataclass(frozen=True)
@@ -172,37 +164,6 @@ class Plan:
         }
 
 
-def validate_scenario(scenario: Scenario) -> Scenario:
-    """Check every setting of ``scenario``; return it unchanged if all are valid.
-
-    Raises:
-        WorkspaceError: for a start or goal outside the workspace.
-        InvalidParameterError: for coinciding endpoints, ε < 0 or non-finite, nodes < 10.
-    """
-    robot = scenario.robot
-    start = validate_point(robot, scenario.start, "start")
-    goal = validate_point(robot, scenario.goal, "goal")
-    gap = float(np.linalg.norm(goal - start))
-    if gap < MIN_SEPARATION:
-        raise InvalidParameterError(
-            f"start and goal must be at least {MIN_SEPARATION:g} m apart, they are {gap:.3g} m "
-            "apart"
-        )
-    if not (isinstance(scenario.eps, (int, float)) and math.isfinite(scenario.eps)):
-        raise InvalidParameterError(f"eps must be a finite number, got {scenario.eps!r}")
-    if scenario.eps < 0.0:
-        raise InvalidParameterError(f"eps must be ≥ 0, got {scenario.eps!r}")
-    if scenario.eps > MAX_EPS:
-        raise InvalidParameterError(f"eps must be ≤ {MAX_EPS:g}, got {scenario.eps!r}")
-    if isinstance(scenario.nodes, bool) or not isinstance(scenario.nodes, (int, np.integer)):
-        raise InvalidParameterError(f"nodes must be an integer, got {scenario.nodes!r}")
-    if scenario.nodes < MIN_NODES:
-        raise InvalidParameterError(f"nodes must be ≥ {MIN_NODES}, got {scenario.nodes!r}")
-    if scenario.nodes > MAX_NODES:
-        raise InvalidParameterError(f"nodes must be ≤ {MAX_NODES}, got {scenario.nodes!r}")
-    return scenario
-
-
 def _finite_or_none(x: float) -> float | None:
     return float(x) if math.isfinite(x) else None
 
@@ -281,16 +242,16 @@ def plan_optimal(
 THEOREM2_SAMPLES = 1000
 """Points of the optimal path, uniform in time, compared with the brachistochrone."""
 
-FIT_SAMPLES = 200
-"""Points of the optimal path, uniform in time, fitted to the cycloids (2.26)."""
-
 
 def check_theorem2(scenario: Scenario, optimal: OptimalPlan, cycloid: Cycloid) -> Theorem2:
-    """Fit the optimal path to the cycloids (2.26) and measure it against the brachistochrone,
-    both on dense resamplings of the optimal trajectory (not on its nodes)."""
+    """Fit the optimal path to the cycloids (2.26) and measure it against the brachistochrone.
+
+    The fit uses the exported trajectory's own 1 ms samples, so that its RMS and largest
+    distance can be recomputed from ``plan --json``; the comparison (Figure 4) a dense
+    resampling uniform in time.
+    """
     traj = optimal.trajectory
-    t_fit = np.linspace(0.0, traj.duration, FIT_SAMPLES)
-    fit = fit_cycloid(traj.sample(t_fit).p, scenario.start, scenario.goal, r0=cycloid.r)
+    fit = fit_cycloid(traj.p, scenario.start, scenario.goal, r0=cycloid.r)
     t_cmp = np.linspace(0.0, traj.duration, THEOREM2_SAMPLES)
     comparison = compare_with_brachistochrone(
         traj.sample(t_cmp).p, cycloid, scenario.start, scenario.goal, times=t_cmp
@@ -358,7 +319,7 @@ def plan_scenario(
     return Plan(scenario, paths, cyc, opt, check_theorem2(scenario, opt, cyc))
 
 
-TRACKED_PATHS = ("optimal", "brachistochrone", "linear")
+TRACKED_PATHS = PATH_NAMES
 """The references tracked, in Table 2's order."""
 
 
@@ -442,6 +403,7 @@ def track_plan(
         "rate_hz": settings.rate_hz,
         "settle_s": settings.settle,
         "plant_substeps": settings.substeps,
+        "saturation_tol_N": settings.saturation_tol,
         "mass_error": plant.mass_error,
         "wind_N": list(plant.wind),
         "gust_peak_N": list(plant.gust),

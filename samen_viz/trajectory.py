@@ -6,7 +6,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.interpolate import CubicHermiteSpline
 
 from samen_viz.errors import InvalidParameterError
 
@@ -93,6 +92,8 @@ class Trajectory:
 
     def interpolate(self, times: ArrayLike) -> TrajectoryState:
         """The state at any ``times`` (clamped to [t_0, t_f]: the ends are held)."""
+        from scipy.interpolate import CubicHermiteSpline  # scipy loads slowly: when needed
+
         tq = np.clip(np.asarray(times, dtype=float), self.t[0], self.t[-1])
         k = np.clip(np.searchsorted(self.t, tq, side="right") - 1, 0, len(self.t) - 1)
         return TrajectoryState(

@@ -42,4 +42,4 @@ def test_bench_reports_the_documented_keys() -> None:
 def test_bench_rejects_a_bad_node_count(capsys) -> None:
     """`samen-viz bench --nodes 3` exits 2 with an error naming the limit."""
     assert main(["bench", "--nodes", "3"]) == 2
-    assert "nodes must be from 10 to 1000, got 3" in capsys.readouterr().err
+    assert "nodes must be from 10 to 240, got 3" in capsys.readouterr().err

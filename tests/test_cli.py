@@ -119,13 +119,16 @@ def test_plan_prints_table_1(capsys: pytest.CaptureFixture[str]) -> None:
         (["--goal", "5", "6", "nan"], "goal must be finite"),
         (["--goal", "5", "6", "-0.05"], "start and goal must be at least 0.001 m apart"),
         (["--goal", "5.0005", "6", "-0.05"], "must be at least 0.001 m apart, they are 0.0005"),
-        (["--nodes", "1001"], "nodes must be ≤ 1000, got 1001"),
-        (["--eps", "1e300"], "eps must be ≤ 100, got 1e+300"),
-        (["--eps", "-1"], "eps must be ≥ 0"),
-        (["--nodes", "3"], "nodes must be ≥ 10"),
+        (["--nodes", "1001"], "nodes must be from 10 to 240, got 1001"),
+        (["--eps", "1e300"], "eps must be from 0 to 100 1/(N·m), got 1e+300"),
+        (["--eps", "-1"], "eps must be from 0 to 100"),
+        (["--nodes", "3"], "nodes must be from 10 to 240, got 3"),
         (["--preset", "moon"], "unknown preset 'moon'"),
         (["--goal", "5", "6"], "argument --goal: expected 3 arguments"),
         (["--nodes", "ten"], "argument --nodes: invalid int value"),
+        (["--goal", "5", "6", "-5e-1", "--nodes", "9"], "nodes must be from 10 to 240, got 9"),
+        (["--goal", "5", "6", "-inf"], "goal must be finite"),
+        (["--goal", "5", "-.5", "-1"], "goal y = -0.5 m is outside the frame"),
     ],
 )
 def test_bad_input_exits_2_with_error(
@@ -197,18 +200,34 @@ def test_track_prints_table_2(capsys: pytest.CaptureFixture[str]) -> None:
 @pytest.mark.parametrize(
     ("flags", "message"),
     [
-        (["--kp", "-1"], "PID kp must be a finite number ≥ 0, got -1.0"),
-        (["--smc-phi", "0"], "phi must be > 0, got 0.0"),
-        (["--smc-k", "-3"], "sliding-mode k must be ≥ 0"),
-        (["--rate", "0"], "control rate must be > 0 Hz"),
+        (["--kp", "-1"], "PID kp must be from 0 to"),
+        (["--smc-phi", "0"], "phi must be above 0 and at most 100 m/s, got 0 m/s"),
+        (["--smc-k", "-3"], "sliding-mode k must be from 0 to 100000 N, got -3 N"),
+        (["--rate", "0"], "control rate must be from 100 to 10000 Hz, got 0 Hz"),
         (["--path", "spiral"], "argument --path: invalid choice: 'spiral'"),
-        (["--mass-error", "-2"], "mass_error must be > -1"),
+        (["--mass-error", "-2"], "mass_error must be above -1 and at most 10"),
+        (["--seed", "-1"], "seed must be from 0 to"),
+        (["--settle", "1e308"], "settle time must be from 0 to 10 s, got 1e+308 s"),
+        (["--wind", "1e308"], "wind x must be from -1000 to 1000 N, got 1e+308 N"),
+        (["--gust", "1e308"], "gust x must be from -1000 to 1000 N"),
+        (["--rate", "0.001"], "control rate must be from 100 to 10000 Hz, got 0.001 Hz"),
+        (["--kd", "nan"], "PID kd must be a finite number, got nan"),
+        (["--goal", "5", "6", "-5e-1", "--nodes", "1000"], "nodes must be from 10 to 240"),
     ],
 )
 def test_track_bad_settings_exit_2(
-    capsys: pytest.CaptureFixture[str], flags: list[str], message: str
+    capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+    flags: list[str],
+    message: str,
 ) -> None:
-    """Bad tracking settings: `error: …` naming the value, exit 2."""
+    """Bad tracking settings: `error: …` naming the value, exit 2, before any plan is made."""
+    import samen_viz.study
+
+    def no_planning(*args, **kwargs):
+        raise AssertionError("planned before refusing the input")
+
+    monkeypatch.setattr(samen_viz.study, "plan_scenario", no_planning)
     assert main(["track", *flags]) == 2
     err = capsys.readouterr().err
     assert message in err and "Traceback" not in err

@@ -22,7 +22,7 @@ def _evaluate(ctrl: Controller, e, de, z, ff, mass: float = 2.0, dt: float = 1e-
 
 def test_pid_law_by_hand() -> None:
     """F = ff + Kp e + Ki (z + dt e) + Kd ė, the integral advanced by forward Euler."""
-    pid = PID(kp=100.0, ki=1000.0, kd=10.0, i_limit=1e9)
+    pid = PID(kp=100.0, ki=1000.0, kd=10.0, i_limit=1e5)
     e, de, z, ff = np.array([0.01, -0.02, 0.0]), np.array([0.1, 0.0, -0.3]), np.zeros(3), np.ones(3)
     force, z_next = _evaluate(pid, e, de, z, ff)
     np.testing.assert_allclose(z_next, 1e-3 * e)
@@ -58,11 +58,13 @@ def test_registry_holds_both_controllers() -> None:
 @pytest.mark.parametrize(
     ("make", "match"),
     [
-        (lambda: PID(kp=-1.0), "PID kp must be a finite number ≥ 0, got -1.0"),
+        (lambda: PID(kp=-1.0), r"PID kp must be from 0 to 1e\+07 N/m, got -1 N/m"),
         (lambda: PID(ki=float("inf")), "PID ki must be a finite number"),
-        (lambda: SlidingMode(phi=0.0), r"phi must be > 0, got 0.0"),
-        (lambda: SlidingMode(lam=-2.0), "lambda must be ≥ 0"),
-        (lambda: SlidingMode(k=-5.0), "k must be ≥ 0"),
+        (lambda: PID(kd=1e308), "PID kd must be from 0 to 100000"),
+        (lambda: SlidingMode(phi=0.0), r"phi must be above 0 and at most 100 m/s, got 0 m/s"),
+        (lambda: SlidingMode(lam=-2.0), "lambda must be from 0 to 10000 1/s"),
+        (lambda: SlidingMode(k=-5.0), "k must be from 0 to 100000 N"),
+        (lambda: SlidingMode(k="7"), "k must be a number, got '7'"),
     ],
 )
 def test_bad_gains_are_typed_errors(make, match: str) -> None:

@@ -7,11 +7,13 @@ import math
 import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
+from scipy.spatial import cKDTree
 
 from samen_viz.config import preset
 from samen_viz.planning import LinePath, solve_cycloid
 from samen_viz.planning.fit import (
     compare_with_brachistochrone,
+    cycloid_distance,
     distance_to_polyline,
     fit_cycloid,
     plane_coordinates,
@@ -110,6 +112,47 @@ def test_a_path_rising_above_its_start_fits_badly_or_not_at_all() -> None:
     pts = START + np.stack([th, np.zeros_like(th), 0.4 * np.sin(np.pi * th)], axis=1)
     fit = fit_cycloid(pts, START, pts[-1])
     assert (not fit.available and fit.reason) or fit.rms > 0.1
+
+
+def test_cycloid_distance_is_the_true_distance_to_the_arch() -> None:
+    """Against brute force on two million points of the arch: points off the curve, beside
+    the cusp, beyond its far end and out of the plane."""
+    r, a = 0.5, 0.03
+    th = np.linspace(0.0, 2 * np.pi, 2_000_001)
+    arch = np.stack([r * (th - np.sin(th)) + a, r * (1 - np.cos(th))], axis=1)
+    rng = np.random.default_rng(3)
+    q = np.column_stack(
+        [rng.uniform(-0.2, 3.5, 300), rng.uniform(-0.1, 1.2, 300), rng.uniform(-0.05, 0.05, 300)]
+    )
+    e_h = np.array([1.0, 0.0, 0.0])
+    pts = START + q[:, :1] * e_h - q[:, 1:2] * np.array([0, 0, 1.0]) + q[:, 2:] * [0, 1.0, 0]
+    got = cycloid_distance(pts, START, START + np.array([1.0, 0.0, -1.0]), r, a)
+    d_plane = cKDTree(arch).query(q[:, :2])[0]
+    np.testing.assert_allclose(got, np.hypot(d_plane, q[:, 2]), atol=2e-6)
+    assert np.all(got <= np.hypot(d_plane, q[:, 2]) + 1e-12)  # never above a curve point
+
+
+def test_paper_preset_fit_reports_the_true_distances_of_the_exported_samples() -> None:
+    """The reported RMS and max are those of the exported 1 ms samples from the fitted arch,
+    recomputed by brute force (the fit's own residuals were 0.02 mm off before)."""
+    sc = preset("paper")
+    plan = plan_scenario(sc)
+    fit = plan.theorem2.fit
+    th = np.linspace(0.0, 2 * np.pi, 2_000_001)
+    arch = np.stack([fit.r * (th - np.sin(th)) + fit.offset, fit.r * (1 - np.cos(th))], axis=1)
+    q = plane_coordinates(plan.optimal.trajectory.p, sc.start, sc.goal)
+    d = np.hypot(cKDTree(arch).query(q[:, :2])[0], q[:, 2])
+    assert fit.rms == pytest.approx(np.sqrt(np.mean(d**2)), rel=1e-6)
+    assert fit.max == pytest.approx(d.max(), rel=1e-6)
+
+
+def test_a_goal_above_the_start_has_no_fit_and_says_why() -> None:
+    """(2.26) descends from the start: for a goal 3 cm up there is no fit, and the reason
+    gives the rise (the first release printed r = 0.0000 m)."""
+    up = START + np.array([0.0, 0.5, 0.03])
+    pts = START + np.linspace(0, 1, 20)[:, None] * (up - START)
+    fit = fit_cycloid(pts, START, up)
+    assert not fit.available and "0.03 m above" in fit.reason
 
 
 def test_too_few_points_have_no_fit() -> None:

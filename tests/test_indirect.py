@@ -8,7 +8,6 @@ import pytest
 
 from samen_viz.cli import main
 from samen_viz.config import preset
-from samen_viz.errors import InvalidParameterError
 from samen_viz.planning.indirect import solve_indirect
 from samen_viz.study import plan_scenario
 
@@ -30,17 +29,27 @@ def test_indirect_agrees_with_direct(eps: float) -> None:
     assert res.cost <= direct.cost * (1 + 1e-5)
 
 
-def test_eps_zero_is_refused() -> None:
-    """Bang-bang tensions are not unique: the indirect method needs ε > 0."""
+def test_eps_zero_is_not_applicable() -> None:
+    """Bang-bang tensions are not unique: at ε = 0 nothing is solved, and the reason says so."""
     sc = preset("paper").replace(eps=0.0)
-    with pytest.raises(InvalidParameterError, match="needs eps > 0"):
-        solve_indirect(sc, plan_scenario(sc).optimal)
+    res = solve_indirect(sc, plan_scenario(sc).optimal)
+    assert not res.applicable and "needs ε > 0" in res.reason
+    assert not res.converged and res.time is None and res.solve_ms == 0.0
+
+
+def test_an_active_speed_bound_makes_it_not_applicable() -> None:
+    """The level move rides 5 m/s: solved anyway, the tension-only conditions gave J = 0.47 at
+    13 m/s against the true 0.887. It is reported as not applicable, naming the bound."""
+    sc = preset("paper").replace(start=(3.0, 6.0, -1.0), goal=(7.0, 6.0, -1.0))
+    res = solve_indirect(sc, plan_scenario(sc).optimal)
+    assert not res.applicable and "speed bound" in res.reason and res.cost is None
 
 
 def test_plan_indirect_json(capsys) -> None:
     """`plan --indirect --json` adds the documented keys."""
     assert main(["plan", "--indirect", "--json"]) == 0
     ind = json.loads(capsys.readouterr().out)["indirect"]
-    for key in ("converged", "time_s", "cost", "max_path_diff_m", "time_rel_diff"):
+    for key in ("applicable", "reason", "converged", "time_s", "cost", "max_path_diff_m"):
         assert key in ind
+    assert ind["applicable"] is True and ind["reason"] is None
     assert ind["converged"] is True and ind["time_rel_diff"] < 1e-4

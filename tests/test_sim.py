@@ -47,6 +47,16 @@ def test_ideal_tracking_is_sub_millimetre_on_every_path(refs) -> None:
         assert res.tensions.max() <= ROBOT.tension_max
 
 
+def test_riding_the_tension_bound_is_not_saturation(refs) -> None:
+    """The optimal plan rides T_min, so the ideal plant's requests are infeasible by rounding
+    on many samples (12–16 % were counted as saturated before); none misses by 0.1 N."""
+    runs = [Run("optimal", refs["optimal"], c) for c in (PID(), SlidingMode())]
+    for res in simulate(ROBOT, runs, PlantParams.ideal()):
+        assert res.metrics.saturated_fraction == 0.0
+        assert res.shortfall.max() < SimSettings().saturation_tol
+        assert res.metrics.max_error < 2e-5
+
+
 def test_integral_action_removes_a_constant_disturbance() -> None:
     """A 5 N push on a hold: with Ki > 0 the error vanishes, with Ki = 0 it stays at
     F/Kp — the static balance Kp e = F."""
@@ -127,18 +137,19 @@ def test_symbolic_distribution_matches_numpy() -> None:
 
     cols = [ca.SX.sym(f"u{i}", 3) for i in range(4)]
     f = ca.SX.sym("f", 3)
-    T, sat = symbolic_distribution(cols, f, ROBOT.tension_min, ROBOT.tension_max)
-    fn = ca.Function("dist", [*cols, f], [T, sat])
+    T, sat, short = symbolic_distribution(cols, f, ROBOT.tension_min, ROBOT.tension_max)
+    fn = ca.Function("dist", [*cols, f], [T, sat, short])
     rng = np.random.default_rng(3)
     for _ in range(200):
         p = rng.uniform([0.3, 0.3, -2.9], [9.7, 11.7, -0.02])
         W = wrench_matrix(ROBOT, p)
         force = rng.normal(size=3) * rng.choice([20.0, 500.0, 5000.0])
         ref = distribute_tensions(W, force, ROBOT.tension_min, ROBOT.tension_max)
-        T_sym, sat_sym = fn(*[W[:, i] for i in range(4)], force)
+        T_sym, sat_sym, short_sym = fn(*[W[:, i] for i in range(4)], force)
         assert bool(float(sat_sym)) == (not bool(ref.feasible))
         got = np.linalg.norm(W @ np.asarray(T_sym).ravel() - force)
         assert got == pytest.approx(float(ref.force_error), abs=1e-7)
+        assert float(short_sym) == pytest.approx(got, abs=1e-9)
         if ref.feasible:
             np.testing.assert_allclose(np.asarray(T_sym).ravel(), ref.tensions, atol=1e-7)
 
@@ -158,12 +169,17 @@ def test_noise_is_seeded() -> None:
 @pytest.mark.parametrize(
     ("make", "match"),
     [
-        (lambda: SimSettings(rate_hz=0.0), "control rate must be > 0 Hz"),
-        (lambda: SimSettings(rate_hz=-5.0), "control rate must be > 0 Hz"),
-        (lambda: SimSettings(settle=-1.0), "settle time must be ≥ 0 s"),
-        (lambda: PlantParams(noise_std=-1e-3), "noise_std must be ≥ 0 m"),
-        (lambda: PlantParams(mass_error=-1.5), "mass_error must be > -1"),
-        (lambda: PlantParams(wind=(1.0, float("nan"), 0.0)), "wind must be three finite"),
+        (lambda: SimSettings(rate_hz=0.0), "control rate must be from 100 to 10000 Hz, got 0 Hz"),
+        (lambda: SimSettings(rate_hz=0.001), "control rate must be from 100 to 10000 Hz"),
+        (lambda: SimSettings(settle=-1.0), "settle time must be from 0 to 10 s, got -1 s"),
+        (lambda: SimSettings(settle=1e308), "settle time must be from 0 to 10 s, got 1e"),
+        (lambda: SimSettings(substeps=2.5), "substeps must be an integer"),
+        (lambda: PlantParams(noise_std=-1e-3), "noise_std must be from 0 to 0.1 m"),
+        (lambda: PlantParams(mass_error=-1.5), "mass_error must be above -1 and at most 10"),
+        (lambda: PlantParams(wind=(1.0, float("nan"), 0.0)), "wind y must be a finite number"),
+        (lambda: PlantParams(wind=(1e308, 0.0, 0.0)), "wind x must be from -1000 to 1000 N"),
+        (lambda: PlantParams(gust=(0.0, 0.0)), "gust must be three numbers in N"),
+        (lambda: PlantParams(seed=-1), "seed must be from 0 to"),
     ],
 )
 def test_bad_settings_are_typed_errors(make, match: str) -> None:

@@ -96,7 +96,8 @@ def theorem2_markdown(snap: Snapshot) -> str:
 def table2_markdown(snap: Snapshot) -> str:
     """Table 2 (MAE, SSE and more) as Markdown."""
     rows = [
-        "| path | controller | MAE [mm] | SSE [m²] | max [mm] | sat. |",
+        f"| path | controller | MAE [mm] | SSE [m²] | max [mm] | sat. > "
+        f"{snap.settings.sim.saturation_tol:g} N |",
         "|:--|:--|--:|--:|--:|--:|",
     ]
     for r in snap.track.results:

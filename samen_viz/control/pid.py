@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
 
 from samen_viz.control.base import LawInputs, LawOutputs
-from samen_viz.errors import InvalidParameterError
+from samen_viz.validate import check_number
 
 
 @dataclass(frozen=True)
@@ -33,12 +32,10 @@ class PID:
     name: str = "pid"
 
     def __post_init__(self) -> None:
-        for field_name in ("kp", "ki", "kd", "i_limit"):
-            value = getattr(self, field_name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value)) or value < 0.0:
-                raise InvalidParameterError(
-                    f"PID {field_name} must be a finite number ≥ 0, got {value!r}"
-                )
+        check_number("PID kp", self.kp, 0.0, 1e7, "N/m")
+        check_number("PID ki", self.ki, 0.0, 1e9, "N/(m·s)")
+        check_number("PID kd", self.kd, 0.0, 1e5, "N·s/m")
+        check_number("PID i_limit", self.i_limit, 0.0, 1e5, "N")
 
     def gain_vector(self) -> np.ndarray:
         """[kp, ki, kd, i_limit]."""

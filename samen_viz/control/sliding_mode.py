@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from samen_viz.control.base import LawInputs, LawOutputs, sat
-from samen_viz.errors import InvalidParameterError
+from samen_viz.validate import check_number
 
 
 @dataclass(frozen=True)
@@ -30,18 +29,9 @@ class SlidingMode:
     name: str = "smc"
 
     def __post_init__(self) -> None:
-        for field_name in ("lam", "k", "phi"):
-            value = getattr(self, field_name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value)):
-                raise InvalidParameterError(
-                    f"sliding-mode {field_name} must be a finite number, got {value!r}"
-                )
-        if self.lam < 0.0:
-            raise InvalidParameterError(f"sliding-mode lambda must be ≥ 0, got {self.lam!r}")
-        if self.k < 0.0:
-            raise InvalidParameterError(f"sliding-mode k must be ≥ 0, got {self.k!r}")
-        if self.phi <= 0.0:
-            raise InvalidParameterError(f"sliding-mode phi must be > 0, got {self.phi!r}")
+        check_number("sliding-mode lambda", self.lam, 0.0, 1e4, "1/s")
+        check_number("sliding-mode k", self.k, 0.0, 1e5, "N")
+        check_number("sliding-mode phi", self.phi, 0.0, 100.0, "m/s", lo_open=True)
 
     def gain_vector(self) -> np.ndarray:
         """[Λ, K, φ, 0]."""

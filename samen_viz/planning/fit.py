@@ -47,11 +47,12 @@ class CycloidFit:
     offset: float
     """Fitted horizontal offset a [m]."""
     rms: float
-    """RMS distance of the path's points from the fitted cycloid [m]."""
+    """RMS of the true distance of the path's points from the fitted arch [m]."""
     max: float
     """Largest such distance [m]."""
     residuals: FloatArray
-    """Distance of each point from the fitted cycloid [m]. Shape (K,)."""
+    """True distance of each point from the fitted arch (:func:`cycloid_distance`) [m].
+    Shape (K,)."""
 
 
 @dataclass(frozen=True)
@@ -93,22 +94,45 @@ def plane_coordinates(points: ArrayLike, start: ArrayLike, goal: ArrayLike) -> F
     return np.stack([rel @ e_h, -rel[:, 2], rel @ e_n], axis=-1)
 
 
-def _project(xi: FloatArray, eta: FloatArray, r: float, a: float) -> FloatArray:
+def _project(
+    xi: FloatArray, eta: FloatArray, r: float, a: float, grid_points: int = 257
+) -> FloatArray:
     """θ in [0, 2π] of the point of x = r(θ − sin θ) + a, y = r(1 − cos θ) nearest to each
-    (ξ, η): a coarse grid, then Newton steps on the squared distance. Shape (K,)."""
-    grid = np.linspace(0.0, 2.0 * math.pi, 257)
+    (ξ, η): the best of a grid, then safeguarded Newton steps on the squared distance, with
+    the arch's two ends as candidates too. Shape (K,)."""
+    grid = np.linspace(0.0, 2.0 * math.pi, grid_points)
     gx, gy = r * (grid - np.sin(grid)) + a, r * (1.0 - np.cos(grid))
     d2 = (xi[:, None] - gx[None, :]) ** 2 + (eta[:, None] - gy[None, :]) ** 2
     th = grid[np.argmin(d2, axis=1)]
-    for _ in range(8):
+    half = math.pi / (grid_points - 1)  # Newton stays within the best grid cell
+    lo, hi = np.maximum(th - half, 0.0), np.minimum(th + half, 2.0 * math.pi)
+    for _ in range(12):
         dx, dy = xi - (r * (th - np.sin(th)) + a), eta - r * (1.0 - np.cos(th))
         tx, ty = r * (1.0 - np.cos(th)), r * np.sin(th)  # dC/dθ
         sx, sy = r * np.sin(th), r * np.cos(th)  # d²C/dθ²
         grad = -(dx * tx + dy * ty)
         hess = tx * tx + ty * ty - (dx * sx + dy * sy)
         step = np.where(hess > 1e-300, grad / np.where(hess > 1e-300, hess, 1.0), 0.0)
-        th = np.clip(th - step, 0.0, 2.0 * math.pi)
+        th = np.clip(th - step, lo, hi)
     return th
+
+
+def cycloid_distance(
+    points: ArrayLike, start: ArrayLike, goal: ArrayLike, r: float, a: float
+) -> FloatArray:
+    """Distance of each point from the arch x − x_a = r(θ − sin θ) + a, y − y_a = r(1 − cos θ),
+    0 ≤ θ ≤ 2π, of Eq. (2.26) in the vertical plane through start and goal, out-of-plane
+    offset included — exact to rounding (a fine grid, Newton, and the arch's ends) [m].
+    Shape (K,)."""
+    q = plane_coordinates(points, start, goal)
+    xi, eta, zeta = q[:, 0], q[:, 1], q[:, 2]
+    th = _project(xi, eta, r, a, grid_points=4097)
+    d2 = (xi - r * (th - np.sin(th)) - a) ** 2 + (eta - r * (1.0 - np.cos(th))) ** 2
+    for end in (0.0, 2.0 * math.pi):
+        d2 = np.minimum(
+            d2, (xi - r * (end - math.sin(end)) - a) ** 2 + (eta - r * (1 - math.cos(end))) ** 2
+        )
+    return np.sqrt(d2 + zeta**2)
 
 
 def fit_cycloid(
@@ -128,10 +152,16 @@ def fit_cycloid(
         r0: initial radius [m]; by default half the path's extent.
     """
     q = plane_coordinates(points, start, goal)
-    xi, eta, zeta = q[:, 0], q[:, 1], q[:, 2]
+    xi, eta = q[:, 0], q[:, 1]
     k = len(xi)
     if k < 4:
         return _no_fit(f"{k} points are too few to fit r, a and a θ per point")
+    rise = float(np.asarray(goal, dtype=float)[2] - np.asarray(start, dtype=float)[2])
+    if rise > 0.0:
+        return _no_fit(
+            f"the cycloids of (2.26) only descend from their cusp at the start, and the goal is "
+            f"{rise:.4g} m above it"
+        )
     if r0 is None or not (math.isfinite(r0) and r0 > 0.0):
         span = max(float(np.max(np.abs(xi))), float(np.max(eta)), 1e-6)
         r0 = span / 2.0
@@ -160,13 +190,15 @@ def fit_cycloid(
         return _no_fit(f"the least-squares fit failed ({exc})")
     if sol.status <= 0 or not np.all(np.isfinite(sol.x)):
         return _no_fit(f"the least-squares fit did not converge ({sol.message})")
-    res = sol.fun
-    dist = np.sqrt(res[:k] ** 2 + res[k:] ** 2 + zeta**2)
+    r, a = float(math.exp(sol.x[0])), float(sol.x[1])
+    if r <= 1.001 * math.exp(lo[0]):
+        return _no_fit(f"the fit degenerated to r = {r:.3g} m, the smallest radius allowed")
+    dist = cycloid_distance(points, start, goal, r, a)  # the true distance, not the fit's
     return CycloidFit(
         available=True,
         reason=None,
-        r=float(math.exp(sol.x[0])),
-        offset=float(sol.x[1]),
+        r=r,
+        offset=a,
         rms=float(np.sqrt(np.mean(dist**2))),
         max=float(np.max(dist)),
         residuals=dist,

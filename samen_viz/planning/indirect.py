@@ -11,6 +11,11 @@ with x(0) = (start, 0), x(1) = (goal, 0) and H(t_f) = 0 (free final time). The c
 tensions are the pointwise minimizers of H over the bounds (2.24); ε must be > 0 for them to
 be unique. The seed: the direct plan's states, and λ_v from the optimality condition
 λ_v·u_i = −2 m ε² r_d² T_i fitted on the cables that are not at a bound, λ_p = −λ̇_v.
+
+Scope. These conditions know the tension bounds only, not the state constraints (the speed
+bound on each axis, the frame's box): where one of those is active along the direct plan, the
+boundary value problem is that of another problem, and its solution is no cross-check. The
+cross-check is then reported as not applicable, with the reason, and not solved.
 """
 
 from __future__ import annotations
@@ -24,7 +29,6 @@ from scipy.integrate import solve_bvp
 from scipy.ndimage import uniform_filter1d
 
 from samen_viz.config import Scenario
-from samen_viz.errors import InvalidParameterError
 from samen_viz.planning.fit import distance_to_polyline
 from samen_viz.planning.optimal import OptimalPlan
 from samen_viz.robot import wrench_matrix
@@ -35,10 +39,25 @@ SEED_POINTS = 200
 """Mesh points of the initial guess."""
 
 
+ACTIVE_MULTIPLIER = 1e-6
+"""A state constraint of the direct NLP counts as active where its multiplier exceeds this
+fraction of J (inactive ones sit near the interior-point barrier, ~1e-8 here; active ones at
+1e-4 and above)."""
+
+ACTIVE_TOL = 1e-3
+"""Without multipliers (a timed path returned as the plan), a state constraint counts as
+active where the plan comes within this fraction of it (of v_max; of the box's side)."""
+
+
 @dataclass(frozen=True)
 class IndirectResult:
     """The boundary-value solution and how it compares with the direct plan."""
 
+    applicable: bool
+    """Whether the indirect conditions describe this problem (ε > 0 and no state constraint
+    active along the direct plan); when not, nothing was solved."""
+    reason: str | None
+    """Why not applicable; None when applicable."""
     converged: bool
     """Whether solve_bvp met its tolerance."""
     message: str
@@ -60,6 +79,8 @@ class IndirectResult:
     def to_dict(self) -> dict:
         """The ``indirect`` object of ``samen-viz plan --indirect --json``."""
         return {
+            "applicable": self.applicable,
+            "reason": self.reason,
             "converged": self.converged,
             "message": self.message,
             "time_s": self.time,
@@ -71,17 +92,52 @@ class IndirectResult:
         }
 
 
-def solve_indirect(scenario: Scenario, direct: OptimalPlan, tol: float = 1e-6) -> IndirectResult:
-    """Solve the Pontryagin boundary value problem from the direct plan of ``scenario``.
+def not_applicable_reason(scenario: Scenario, direct: OptimalPlan) -> str | None:
+    """Why Pontryagin's conditions as posed here do not describe this plan, or None.
 
-    Raises:
-        InvalidParameterError: for ε = 0 (the tensions of (2.25) are then not unique).
+    They need ε > 0 (bang-bang tensions are not unique) and hold only where no state
+    constraint — the speed bound on each axis, the frame's box — is active along the direct
+    plan (its exported samples, away from the rest points themselves).
     """
-    eps = scenario.eps
-    if not eps > 0.0:
-        raise InvalidParameterError(
-            f"the indirect method needs eps > 0 (bang-bang tensions are not unique), got {eps!r}"
+    if not scenario.eps > 0.0:
+        return f"ε = {scenario.eps:g}: bang-bang tensions are not unique (it needs ε > 0)"
+    rb, traj = scenario.robot, direct.trajectory
+    sol = direct.solution
+    if sol is not None:  # the NLP's own word: multipliers of the interior state constraints
+        scale = ACTIVE_MULTIPLIER * max(abs(direct.cost), 1.0)
+        speed_on = np.any(np.abs(sol.lam_state[1:-1, 3:]) > scale, axis=1)
+        speed_on = np.append(speed_on, False) | np.any(np.abs(sol.lam_hull[:, :3]) > scale, 1)
+        box_on = np.any(np.abs(sol.lam_state[1:-1, :3]) > scale) or np.any(
+            np.abs(sol.lam_hull[:, 3:]) > scale
         )
+        t_speed = sol.t[:-1][speed_on]
+    else:  # a timed path: how close it comes
+        speed = np.abs(traj.v).max(axis=1)
+        t_speed = traj.t[speed >= rb.v_max * (1.0 - ACTIVE_TOL)]
+        lo, hi = rb.box_min, rb.box_max
+        inside = np.min(np.minimum(traj.p - lo, hi - traj.p), axis=1)
+        away = (np.linalg.norm(traj.p - scenario.start_world, axis=1) > 1e-3) & (
+            np.linalg.norm(traj.p - scenario.goal_world, axis=1) > 1e-3
+        )
+        box_on = bool(np.any(away & (inside <= ACTIVE_TOL * float(np.max(hi - lo)))))
+    unknown = "the indirect conditions here know only the tension bounds, so they would solve "
+    if len(t_speed):
+        return (
+            f"the speed bound |v_i| ≤ {rb.v_max:g} m/s is active along the direct plan (from "
+            f"t = {t_speed[0]:.3f} s to {t_speed[-1]:.3f} s); {unknown}another problem"
+        )
+    if box_on:
+        return f"the frame's box is active along the direct plan; {unknown}another problem"
+    return None
+
+
+def solve_indirect(scenario: Scenario, direct: OptimalPlan, tol: float = 1e-6) -> IndirectResult:
+    """Solve the Pontryagin boundary value problem from the direct plan of ``scenario``, or
+    say why it does not apply (:func:`not_applicable_reason`) without solving."""
+    reason = not_applicable_reason(scenario, direct)
+    if reason is not None:
+        return IndirectResult(False, reason, False, "not solved", None, None, None, None, 0.0)
+    eps = scenario.eps
     rb = scenario.robot
     m, rd, t_min, t_max = rb.mass, rb.drum_radius, rb.tension_min, rb.tension_max
     anchors, g = rb.anchors_world, rb.gravity_world
@@ -138,7 +194,7 @@ def solve_indirect(scenario: Scenario, direct: OptimalPlan, tol: float = 1e-6) -
     sol = solve_bvp(rhs, bc, tq / t_f0, y0, p=[t_f0], tol=tol, max_nodes=20000)
     solve_ms = 1e3 * (time.perf_counter() - t0)
     if not sol.success:
-        return IndirectResult(False, str(sol.message), None, None, None, None, solve_ms)
+        return IndirectResult(True, None, False, str(sol.message), None, None, None, None, solve_ms)
 
     t_f = float(sol.p[0])
     tau = np.linspace(0.0, 1.0, 4001)
@@ -149,6 +205,8 @@ def solve_indirect(scenario: Scenario, direct: OptimalPlan, tol: float = 1e-6) -
     path_diff = float(np.max(distance_to_polyline(direct.trajectory.p, y[0:3].T)))
     h_max = max(abs(hamiltonian(y[:, k])) for k in range(0, y.shape[1], 20))
     return IndirectResult(
+        applicable=True,
+        reason=None,
         converged=True,
         message=str(sol.message),
         time=t_f,
@@ -160,4 +218,4 @@ def solve_indirect(scenario: Scenario, direct: OptimalPlan, tol: float = 1e-6) -
     )
 
 
-__all__ = ["IndirectResult", "solve_indirect"]
+__all__ = ["IndirectResult", "not_applicable_reason", "solve_indirect"]

@@ -28,22 +28,18 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import CubicHermiteSpline
 
-from samen_viz.config import RobotParams
-from samen_viz.errors import InvalidParameterError, SolverError
+from samen_viz.config import MAX_EPS, MAX_NODES, MIN_NODES, RobotParams
+from samen_viz.errors import SolverError
 from samen_viz.planning.transcription import Bounds, OCPGuess, OCPSolution, PointMassOCP
 from samen_viz.robot import BOUND_TOL, bound_excess, static_tensions
 from samen_viz.trajectory import Trajectory, uniform_times
+from samen_viz.validate import check_number
 
 FloatArray = NDArray[np.float64]
 
 DEFAULT_NODES = 60
 """Default number of transcription intervals."""
 
-MIN_NODES = 10
-"""Fewest intervals accepted."""
-
-MAX_NODES = 1000
-"""Most intervals accepted (build time and memory grow fast beyond)."""
 
 CONTINUATION_EPS = 0.05
 """ε of the first solve when continuing towards a smaller ε."""
@@ -140,14 +136,7 @@ class OptimalPlanner:
         Raises:
             InvalidParameterError: if nodes < 10.
         """
-        if (
-            isinstance(nodes, bool)
-            or not isinstance(nodes, (int, np.integer))
-            or not MIN_NODES <= nodes <= MAX_NODES
-        ):
-            raise InvalidParameterError(
-                f"nodes must be an integer from {MIN_NODES} to {MAX_NODES}, got {nodes!r}"
-            )
+        check_number("nodes", nodes, MIN_NODES, MAX_NODES, integer=True)
         self.robot = robot
         self.nodes = int(nodes)
         accel = robot_accel(robot)
@@ -212,8 +201,7 @@ class OptimalPlanner:
             InvalidParameterError: for ε < 0 or non-finite.
             SolverError: when no solve succeeds and there is no seed to fall back on.
         """
-        if not (isinstance(eps, (int, float)) and math.isfinite(eps)) or eps < 0.0:
-            raise InvalidParameterError(f"eps must be a finite number ≥ 0, got {eps!r}")
+        check_number("eps", eps, 0.0, MAX_EPS, "1/(N·m)")
         bounds = self.bounds(start, goal)
         seed_costs = {
             name: trajectory_cost(tr, eps, self.robot.drum_radius) for name, tr in seeds.items()

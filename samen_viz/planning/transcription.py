@@ -138,6 +138,12 @@ class OCPSolution:
     interpolant's control points leave their bounds."""
     raw: tuple[FloatArray, FloatArray, FloatArray]
     """Primal point and bound/constraint multipliers, for warm starts."""
+    lam_state: FloatArray
+    """Multipliers of the node state bounds (box, speed); nonzero where a bound is active
+    (at the first and last node they are those of the rest conditions). Shape (N+1, 6)."""
+    lam_hull: FloatArray
+    """Multipliers of the interpolant's hull constraints (speed, then the two inner position
+    points); nonzero where one is active. Shape (N, 9)."""
 
     @property
     def t(self) -> FloatArray:
@@ -296,6 +302,7 @@ class PointMassOCP:
         g_val = np.asarray(self._g_fn(w, eps)).ravel()
         viol = float(np.max(np.maximum(bounds.lbg - g_val, g_val - bounds.ubg)))
         xs = w[self._ix]
+        lam_x, lam_g = np.asarray(out["lam_x"]).ravel(), np.asarray(out["lam_g"]).ravel()
         return OCPSolution(
             success=bool(stats["success"]),
             status=str(stats["return_status"]),
@@ -307,7 +314,9 @@ class PointMassOCP:
             v=xs[:, 3:],
             u=w[self._iu],
             max_violation=viol,
-            raw=(w, np.asarray(out["lam_x"]).ravel(), np.asarray(out["lam_g"]).ravel()),
+            raw=(w, lam_x, lam_g),
+            lam_state=lam_x[self._ix],
+            lam_hull=lam_g[self.n_eq :].reshape(self.nodes, 9),
         )
 
 
@@ -326,4 +335,6 @@ def _failed(ocp: PointMassOCP, status: str, solve_ms: float) -> OCPSolution:
         u=np.full((n, ocp.n_u), np.nan),
         max_violation=np.inf,
         raw=(np.zeros(ocp.n_w), np.zeros(ocp.n_w), np.zeros(ocp.n_g)),
+        lam_state=np.zeros((n + 1, 6)),
+        lam_hull=np.zeros((n, 9)),
     )
