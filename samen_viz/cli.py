@@ -220,8 +220,11 @@ def format_table2(report: TrackReport) -> str:
     lines += [
         "",
         "e_k = ‖p_k − p_ref,k‖ at every control sample; SSE = Σ e_k², MAE = Σ e_k / n, Eq. (3.1);",
-        f"saturated: samples where the cables delivered a force more than "
-        f"{st['saturation_tol_N']:g} N away from the controller's request.",
+        *textwrap.wrap(
+            f"saturated: samples where the cables delivered a force more than "
+            f"{st['saturation_tol_N']:g} N away from the controller's request.",
+            90,
+        ),
     ]
     return "\n".join(lines)
 

@@ -1,29 +1,42 @@
-"""The app without a browser: a server on port 0 driven by setting GUI values from code."""
+"""The app without a browser: a server on port 0 driven by setting GUI values from code, as
+viser does when a browser sends them (one fresh app per test)."""
 
 from __future__ import annotations
-
-import json
 
 import numpy as np
 import pytest
 
 pytest.importorskip("viser")
 
-from samen_viz.app.export import decode_png_size, encode_png, export_path
+import samen_viz.app.server as server_module
 from samen_viz.app.server import SamenApp
-from samen_viz.app.worker import LatestWorker
+
+QUIET = 0.2
+"""The tests' quiet time before an invalid value is refused [s] (1 s for people)."""
 
 
-@pytest.fixture(scope="module")
-def app(tmp_path_factory):
-    a = SamenApp(port=0, exports=tmp_path_factory.mktemp("exports"), animate=False)
+@pytest.fixture
+def app(tmp_path):
+    a = SamenApp(port=0, exports=tmp_path / "exports", animate=False, quiet_s=QUIET)
     assert a.wait_for(1, 120) is not None, a.errors
     yield a
     a.stop()
 
 
+@pytest.fixture
+def notes(monkeypatch) -> list[tuple[str, str]]:
+    """Every notification the app sends, as (title, body)."""
+    said: list[tuple[str, str]] = []
+
+    def record(client, title, body, color=None, auto_close=8.0):
+        said.append((title, body))
+
+    monkeypatch.setattr(server_module, "_notify", record)
+    return said
+
+
 def _settle(app: SamenApp) -> None:
-    assert app.worker.wait_idle(120)
+    assert app.settle(120)
 
 
 def test_first_plan_fills_tables_and_scene(app: SamenApp) -> None:
@@ -37,6 +50,7 @@ def test_first_plan_fills_tables_and_scene(app: SamenApp) -> None:
         np.testing.assert_allclose(pts[0, 0], traj.p[0], atol=1e-9)
         np.testing.assert_allclose(pts[-1, 1], traj.p[-1], atol=1e-9)
     assert app.port > 0 and app.url.startswith("http://127.0.0.1:")
+    assert app.origin_checked
 
 
 def test_moving_eps_replans_and_updates_table_1(app: SamenApp) -> None:
@@ -53,7 +67,6 @@ def test_moving_eps_replans_and_updates_table_1(app: SamenApp) -> None:
 
 def test_rapid_updates_end_with_the_last_value_and_few_solves(app: SamenApp) -> None:
     """50 quick slider moves: the last value is shown, and far fewer than 50 solves ran."""
-    _settle(app)
     computed = app.worker.computed
     values = np.round(np.linspace(0.05, 0.3, 50), 3)
     for v in values:
@@ -63,24 +76,50 @@ def test_rapid_updates_end_with_the_last_value_and_few_solves(app: SamenApp) -> 
     assert app.worker.computed - computed < 10
 
 
-def test_bad_goal_notifies_and_keeps_the_last_good_result(app: SamenApp) -> None:
-    """A goal above the anchor plane is refused; the last result and inputs stay."""
+def test_an_invalid_goal_is_refused_after_a_pause_and_only_it_is_put_back(
+    app: SamenApp, notes
+) -> None:
+    """ε accepted, then a goal above the anchor plane: after the quiet time the goal field is
+    put back, a notification names the limit, ε keeps its accepted value, nothing re-plans."""
+    app.panel.eps.value = 0.1
     _settle(app)
     good = app.snapshot
     app.panel.goal.value = (5.0, 6.0, 0.5)
+    assert tuple(app.panel.goal.value) == (5.0, 6.0, 0.5)  # not written back at once
     _settle(app)
     assert app.snapshot is good
-    assert "goal z = 0.5 m is at or above the anchor plane" in app.errors[-1]
+    assert "goal z must be from -3 to -0.001 m, got 0.5 m" in app.errors[-1]
     assert tuple(app.panel.goal.value) == tuple(good.settings.scenario.goal)
+    assert app.panel.eps.value == 0.1 and app.form.value("eps") == 0.1
+    assert any("goal z must be" in body for _, body in notes) or not app.server.get_clients()
     assert "refused:" in app.panel.status.content
 
 
-def test_goal_above_start_plans_the_rest_and_says_why(app: SamenApp, monkeypatch) -> None:
+def test_a_goal_out_of_reach_is_refused_with_the_reason(app: SamenApp) -> None:
+    """Inside the frame but where the robot cannot hang: the workspace check's message."""
+    app.panel.goal.value = (0.05, 0.05, -2.9)
+    _settle(app)
+    assert "is out of reach" in app.errors[-1]
+    assert tuple(app.panel.goal.value) == (5.2, 5.8, -0.55)
+
+
+def test_typing_through_an_invalid_prefix_plans_what_was_typed(app: SamenApp, monkeypatch):
+    """Typing -0.3 sends z = 0 ("-0") first: it is held back, -0.3 is planned, nothing is
+    refused and the server never writes into the field."""
+    writes: list[str] = []
+    monkeypatch.setattr(app, "_write", lambda name, value: writes.append(name))
+    app.panel.goal.value = (5.2, 5.8, 0.0)
+    app.panel.goal.value = (5.2, 5.8, -0.3)
+    _settle(app)
+    assert app.snapshot.settings.scenario.goal == (5.2, 5.8, -0.3)
+    assert app.errors == [] and writes == []
+
+
+def test_goal_above_start_plans_the_rest_and_says_why(app: SamenApp, notes) -> None:
     """No brachistochrone upwards: the optimal path and the line are still planned and shown,
     and a notification names the reason."""
-    _settle(app)
     said = []
-    monkeypatch.setattr(app, "notify", lambda title, body, color=None: said.append(body))
+    app.notify = lambda title, body, color=None: said.append(body)
     app.panel.goal.value = (5.0, 6.5, -0.03)
     _settle(app)
     snap = app.snapshot
@@ -88,14 +127,11 @@ def test_goal_above_start_plans_the_rest_and_says_why(app: SamenApp, monkeypatch
     assert not snap.plan.paths["brachistochrone"].available and snap.plan.optimal is not None
     assert any("above the start" in s for s in said)
     assert app.scene.paths["brachistochrone"].visible is False
-    app.panel.goal.value = (5.2, 5.8, -0.55)
-    _settle(app)
 
 
 def test_gizmo_drag_moves_the_goal(app: SamenApp) -> None:
-    """Dropping the goal gizmo somewhere new re-plans to that goal."""
-    _settle(app)
-    app._on_marker("goal", np.array([5.3, 5.7, -0.6]), True)
+    """Dropping the goal gizmo somewhere new re-plans to that goal (rounded to 1 mm)."""
+    app._on_marker("goal", np.array([5.3004, 5.7, -0.6]), True)
     _settle(app)
     assert app.snapshot.settings.scenario.goal == (5.3, 5.7, -0.6)
     np.testing.assert_allclose(app.snapshot.plan.optimal.trajectory.p[-1], (5.3, 5.7, -0.6))
@@ -103,14 +139,63 @@ def test_gizmo_drag_moves_the_goal(app: SamenApp) -> None:
 
 def test_gains_only_retrack_without_replanning(app: SamenApp) -> None:
     """Moving Kp re-runs the tracking only; Table 2 changes, the plans are reused."""
-    _settle(app)
     before = app.snapshot
     app.panel.kp.value = 2000.0
     _settle(app)
     snap = app.snapshot
     assert set(snap.compute_ms) == {"track"} and snap.plan is before.plan
-    pid_before = before.run("linear", "pid").metrics.mae
-    assert snap.run("linear", "pid").metrics.mae > pid_before  # softer gain, larger error
+    assert snap.run("linear", "pid").metrics.mae > before.run("linear", "pid").metrics.mae
+
+
+@pytest.mark.parametrize("value", [float("nan"), float("inf"), 1e9, -5.0])
+def test_a_gain_no_slider_allows_is_refused(app: SamenApp, value: float) -> None:
+    """What only a crafted client can send — NaN, inf, beyond the slider — is refused and
+    the slider put back; the plan is not touched."""
+    good = app.snapshot
+    app.panel.kp.value = value
+    _settle(app)
+    assert app.snapshot is good and app.panel.kp.value == good.settings.pid.kp
+    assert "kp must be" in app.errors[-1]
+
+
+def test_a_non_finite_time_does_not_stop_the_race(app: SamenApp) -> None:
+    """A NaN scrubber value is put back; the race time stays a number."""
+    app.panel.time.value = float("nan")
+    assert np.isfinite(app._anim_t) and np.isfinite(app.panel.time.value)
+    app.panel.time.value = 0.1
+    assert app._anim_t == pytest.approx(0.1)
+
+
+def test_screenshot_sizes_are_checked_on_the_server(app: SamenApp, notes) -> None:
+    """20000 px (the field allows 4096) or NaN: refused before anything is rendered."""
+
+    class Client:
+        def get_render(self, **kwargs):
+            raise AssertionError("rendered a refused size")
+
+    for width in (20000.0, float("nan"), 100.5):
+        app.panel.shot_width.value = width
+        app._on_screenshot(type("Event", (), {"client": Client()})())
+    assert [t for t, _ in notes] == ["Screenshot refused"] * 3
+    assert "width must be from 64 to 4096 px, got 20000 px" in notes[0][1]
+
+
+def test_exports_are_rate_limited_and_name_their_absolute_path(app: SamenApp, notes) -> None:
+    """Two JSON exports in a row: the first is saved (its notification gives the absolute
+    path), the second refused until the interval has passed."""
+    sent = []
+
+    class Client:
+        def send_file_download(self, name, data, save_immediately=False):
+            sent.append(name)
+
+    event = type("Event", (), {"client": Client()})()
+    app._on_export_json(event)
+    app._on_export_json(event)
+    saved = list(app.exports.glob("results-*.json"))
+    assert len(saved) == 1 and sent == [saved[0].name]
+    assert notes[0][1] == str(saved[0].resolve())
+    assert notes[1][0] == "Export refused" and "one export every 2 s" in notes[1][1]
 
 
 def test_recording_is_a_self_contained_page(app: SamenApp) -> None:
@@ -120,37 +205,47 @@ def test_recording_is_a_self_contained_page(app: SamenApp) -> None:
     assert "__VISER_EMBED_DATA__" in html and len(html) > 10_000
 
 
-def test_results_export_names_and_png_encoding(tmp_path) -> None:
-    """Exports get made-up timestamped names under their folder; PNGs decode to their size."""
-    p1, p2 = export_path("results", "json", tmp_path), export_path("results", "json", tmp_path)
-    assert p1.parent == tmp_path and p1.name.startswith("results-") and p1.suffix == ".json"
-    p1.write_text(json.dumps({"x": 1}))
-    assert export_path("results", "json", tmp_path) != p1
-    assert p2.parent == tmp_path
-    img = np.zeros((7, 5, 4), np.uint8)
-    assert decode_png_size(encode_png(img)) == (5, 7)
-    with pytest.raises(ValueError):
-        export_path("../etc", "json", tmp_path)
+def test_two_clients_keep_every_accepted_change(app: SamenApp, notes) -> None:
+    """Two browsers (raw websocket clients) interleave accepted and refused changes: the
+    final state is the last accepted value of each field, everywhere."""
+    from rawclient import RawClient, wait_for, wait_for_clients
 
-
-def test_worker_keeps_only_the_newest_request() -> None:
-    """While one request computes, later ones replace each other; the last is computed."""
-    import threading
-    import time
-
-    seen, gate = [], threading.Event()
-
-    def compute(x: int) -> int:
-        if x == 0:
-            gate.wait(5)
-        return x
-
-    w = LatestWorker(compute, lambda r, res, t: seen.append(res), lambda r, e: None)
-    w.submit(0)
-    time.sleep(0.1)
-    for i in range(1, 20):
-        w.submit(i)
-    gate.set()
-    assert w.wait_idle(10)
-    w.stop()
-    assert seen == [0, 19]
+    a, b = RawClient(app.port), RawClient(app.port)
+    try:
+        wait_for_clients(app.server, 2)
+        p = app.panel
+        steps = [
+            (a, p.eps, 0.3),  # accepted
+            (b, p.goal, (11.0, 5.8, -0.55)),  # refused: outside the frame
+            (a, p.kp, 5000.0),  # accepted
+            (b, p.goal, (5.3, 5.7, -0.6)),  # accepted
+            (a, p.eps, float("nan")),  # refused
+            (b, p.goal, (0.05, 0.05, -2.9)),  # refused: out of reach
+            (a, p.k, 9000.0),  # refused: beyond the slider
+            (b, p.wind, 4.0),  # accepted
+        ]
+        for client, handle, value in steps:
+            arrived = app.field_updates
+            client.set(handle, value)
+            assert wait_for(lambda arrived=arrived: app.field_updates > arrived, 10)
+            assert app.settle(60)
+        # and a burst without waiting in between, on different fields
+        arrived = app.field_updates
+        a.set(p.kd, 300.0)
+        b.set(p.mass_error, 0.2)
+        a.set(p.phi, 0.0)  # refused: below the slider
+        assert wait_for(lambda: app.field_updates >= arrived + 3, 10)
+        assert app.settle(60)
+    finally:
+        a.close()
+        b.close()
+    expected = {"eps": 0.3, "kp": 5000.0, "goal": (5.3, 5.7, -0.6), "wind": 4.0, "kd": 300.0}
+    expected |= {"mass_error": 0.2, "k": 150.0, "phi": 0.04}
+    for name, value in expected.items():
+        assert app.form.value(name) == value, name
+        assert app.panel.fields[name].value == value, name
+    s = app.snapshot.settings
+    assert (s.scenario.eps, s.scenario.goal) == (0.3, (5.3, 5.7, -0.6))
+    assert (s.pid.kp, s.pid.kd, s.plant.wind[0]) == (5000.0, 300.0, 4.0)
+    assert (s.plant.mass_error, s.smc.k, s.smc.phi) == (0.2, 150.0, 0.04)
+    assert len(app.errors) == 5

@@ -8,13 +8,18 @@ from __future__ import annotations
 
 import datetime as _dt
 import json
+import math
 import struct
+import threading
+import time
 import zlib
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+
+from samen_viz.errors import SamenVizError
 
 EXPORTS = Path("exports")
 """Where the app writes files."""
@@ -63,10 +68,57 @@ def decode_png_size(data: bytes) -> tuple[int, int]:
 
 
 def write_bytes(kind: str, ext: str, data: bytes, root: Path = EXPORTS) -> Path:
-    """Write ``data`` to a fresh export path; returns it."""
-    path = export_path(kind, ext, root)
-    path.write_bytes(data)
-    return path
+    """Write ``data`` to a fresh export path (created exclusively: never over an existing
+    file or through a planted symlink); returns it."""
+    while True:
+        path = export_path(kind, ext, root)
+        try:
+            with path.open("xb") as fh:
+                fh.write(data)
+            return path
+        except FileExistsError:  # another export took the name in between: take the next
+            continue
+
+
+class ExportRefused(SamenVizError):
+    """An export would exceed the server's export budget."""
+
+
+class ExportBudget:
+    """How often and how much a server may write: at most one export every
+    ``min_interval_s`` and ``max_total_bytes`` in all, whoever asks (thread-safe)."""
+
+    def __init__(self, min_interval_s: float = 2.0, max_total_bytes: int = 256 * 2**20) -> None:
+        self.min_interval_s = min_interval_s
+        self.max_total_bytes = max_total_bytes
+        self.written = 0
+        """Bytes written so far."""
+        self._last = -math.inf
+        self._lock = threading.Lock()
+
+    def check(self) -> None:
+        """Raise :class:`ExportRefused` if an export now would come too soon."""
+        with self._lock:
+            self._check_locked()
+
+    def _check_locked(self) -> None:
+        wait = self._last + self.min_interval_s - time.monotonic()
+        if wait > 0:
+            raise ExportRefused(
+                f"one export every {self.min_interval_s:g} s: try again in {wait:.1f} s"
+            )
+
+    def charge(self, nbytes: int) -> None:
+        """Count an export of ``nbytes``, or raise :class:`ExportRefused` (too soon, too much)."""
+        with self._lock:
+            self._check_locked()
+            if self.written + nbytes > self.max_total_bytes:
+                raise ExportRefused(
+                    f"this server has written {self.written / 2**20:.0f} MB of exports, its limit "
+                    f"is {self.max_total_bytes / 2**20:.0f} MB: restart it to export more"
+                )
+            self.written += nbytes
+            self._last = time.monotonic()
 
 
 def results_json(plan_dict: dict[str, Any], track_dict: dict[str, Any]) -> bytes:

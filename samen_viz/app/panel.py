@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import replace
 
 import numpy as np
 import viser
@@ -11,6 +10,7 @@ import viser.uplot as up
 from numpy.typing import NDArray
 
 from samen_viz.app.engine import PATH_NAMES, Settings, Snapshot
+from samen_viz.app.inputs import Field, values_of
 from samen_viz.app.scene import PATH_COLORS, PATH_LABELS
 
 FloatArray = NDArray[np.float64]
@@ -119,7 +119,8 @@ class Panel:
         self,
         server: viser.ViserServer,
         initial: Settings,
-        on_settings: Callable[[], None],
+        fields: dict[str, Field],
+        on_field: Callable[[str, viser.GuiEvent], None],
         on_view: Callable[[], None],
     ) -> None:
         """Build the panel.
@@ -127,13 +128,13 @@ class Panel:
         Args:
             server: the viser server.
             initial: the settings to show first.
-            on_settings: called (on viser's threads) when a value that needs a re-plan or a
-                re-simulation changes.
+            fields: every input that changes a result, with its range (``app.inputs``).
+            on_field: called (on viser's threads) with a field's name when a browser or the
+                server changes it.
             on_view: called when only what is shown changes (followed path, playback).
         """
         gui = server.gui
-        sc = initial.scenario
-        lo, hi = sc.robot.box_min, sc.robot.box_max
+        values = values_of(initial)
         self.legend = gui.add_markdown(
             "Paths: "
             + ", ".join(f"**{PATH_LABELS[n]}** ({_COLOUR_NAMES[n]})" for n in PATH_NAMES)
@@ -141,25 +142,24 @@ class Panel:
         )
         self.status = gui.add_markdown("starting…")
         self.progress = gui.add_progress_bar(0.0, animated=True, visible=False)
+        self.fields: dict[str, viser.GuiInputHandle] = {}
+
+        def add(name: str) -> viser.GuiInputHandle:
+            f = fields[name]
+            if f.is_point:
+                handle = gui.add_vector3(
+                    f.label, initial_value=values[name], min=f.lo, max=f.hi, step=f.step
+                )
+            else:
+                handle = gui.add_slider(
+                    f.label, min=f.lo, max=f.hi, step=f.step, initial_value=values[name]
+                )
+            handle.on_update(lambda event, name=name: on_field(name, event))
+            self.fields[name] = handle
+            return handle
 
         with gui.add_folder("Scenario"):
-            self.start = gui.add_vector3(
-                "start [m]",
-                initial_value=sc.start,
-                min=tuple(lo),
-                max=(hi[0], hi[1], -0.001),
-                step=0.01,
-            )
-            self.goal = gui.add_vector3(
-                "goal [m]",
-                initial_value=sc.goal,
-                min=tuple(lo),
-                max=(hi[0], hi[1], -0.001),
-                step=0.01,
-            )
-            self.eps = gui.add_slider(
-                "ε (epsilon)", min=0.0, max=0.5, step=0.005, initial_value=sc.eps
-            )
+            self.start, self.goal, self.eps = add("start"), add("goal"), add("eps")
         with gui.add_folder("Follow & playback"):
             self.path = gui.add_dropdown("path", options=PATH_NAMES, initial_value="optimal")
             self.controller = gui.add_dropdown(
@@ -169,39 +169,12 @@ class Panel:
             self.speed = gui.add_slider("speed ×", min=0.05, max=2.0, step=0.05, initial_value=1.0)
             self.time = gui.add_slider("time [s]", min=0.0, max=1.0, step=0.001, initial_value=0.0)
         with gui.add_folder("PID", expand_by_default=False):
-            pid = initial.pid
-            self.kp = gui.add_slider(
-                "Kp [N/m]", min=0.0, max=30000.0, step=100.0, initial_value=pid.kp
-            )
-            self.ki = gui.add_slider(
-                "Ki [N/(m·s)]", min=0.0, max=500000.0, step=1000.0, initial_value=pid.ki
-            )
-            self.kd = gui.add_slider(
-                "Kd [N·s/m]", min=0.0, max=1000.0, step=5.0, initial_value=pid.kd
-            )
+            self.kp, self.ki, self.kd = add("kp"), add("ki"), add("kd")
         with gui.add_folder("Sliding mode", expand_by_default=False):
-            smc = initial.smc
-            self.lam = gui.add_slider(
-                "Λ [1/s]", min=0.0, max=200.0, step=1.0, initial_value=smc.lam
-            )
-            self.k = gui.add_slider("K [N]", min=0.0, max=500.0, step=5.0, initial_value=smc.k)
-            self.phi = gui.add_slider(
-                "φ [m/s]", min=0.001, max=0.5, step=0.001, initial_value=smc.phi
-            )
+            self.lam, self.k, self.phi = add("lam"), add("k"), add("phi")
         with gui.add_folder("Disturbance", expand_by_default=False):
-            pl = initial.plant
-            self.wind = gui.add_slider(
-                "wind +x [N]", min=0.0, max=20.0, step=0.5, initial_value=float(pl.wind[0])
-            )
-            self.gust = gui.add_slider(
-                "gust +x [N]", min=0.0, max=20.0, step=0.5, initial_value=float(pl.gust[0])
-            )
-            self.mass_error = gui.add_slider(
-                "mass error", min=-0.5, max=0.5, step=0.01, initial_value=pl.mass_error
-            )
-            self.noise = gui.add_slider(
-                "noise σ [m]", min=0.0, max=0.005, step=0.0001, initial_value=pl.noise_std
-            )
+            self.wind, self.gust = add("wind"), add("gust")
+            self.mass_error, self.noise = add("mass_error"), add("noise")
         with gui.add_folder("Results"):
             self.table1 = gui.add_markdown("")
             self.theorem2 = gui.add_markdown("")
@@ -252,85 +225,30 @@ class Panel:
                 aspect=1.6,
             )
         with gui.add_folder("Export"):
+            # float-valued: viser casts what a browser sends to the initial value's type, and
+            # int(NaN) would raise inside viser; the server checks the value itself
             self.shot_width = gui.add_number(
-                "width [px]", initial_value=1280, min=64, max=4096, step=1
+                "width [px]", initial_value=1280.0, min=64, max=4096, step=1
             )
             self.shot_height = gui.add_number(
-                "height [px]", initial_value=720, min=64, max=4096, step=1
+                "height [px]", initial_value=720.0, min=64, max=4096, step=1
             )
             self.screenshot = gui.add_button("Screenshot")
             self.export_json = gui.add_button("Results (JSON)")
             self.export_html = gui.add_button("Recording (HTML)")
 
-        for handle in (
-            self.start,
-            self.goal,
-            self.eps,
-            self.kp,
-            self.ki,
-            self.kd,
-            self.lam,
-            self.k,
-            self.phi,
-            self.wind,
-            self.gust,
-            self.mass_error,
-            self.noise,
-        ):
-            handle.on_update(lambda _event: on_settings())
         for handle in (self.path, self.controller):
             handle.on_update(lambda _event: on_view())
 
     # ----------------------------------------------------------------------------------------
 
-    def read(self, base: Settings) -> Settings:
-        """The settings the panel shows, on top of ``base`` (robot, grid, clocks).
-
-        Raises:
-            InvalidParameterError: for values a setting refuses (checked by the dataclasses).
-        """
-        sc = base.scenario.replace(
-            start=tuple(float(x) for x in self.start.value),
-            goal=tuple(float(x) for x in self.goal.value),
-            eps=float(self.eps.value),
-        )
-        return replace(
-            base,
-            scenario=sc,
-            pid=replace(
-                base.pid, kp=float(self.kp.value), ki=float(self.ki.value), kd=float(self.kd.value)
-            ),
-            smc=replace(
-                base.smc,
-                lam=float(self.lam.value),
-                k=float(self.k.value),
-                phi=float(self.phi.value),
-            ),
-            plant=replace(
-                base.plant,
-                wind=(float(self.wind.value), 0.0, 0.0),
-                gust=(float(self.gust.value), 0.0, 0.0),
-                mass_error=float(self.mass_error.value),
-                noise_std=float(self.noise.value),
-            ),
-        )
-
-    def write(self, s: Settings) -> None:
-        """Show ``s`` in the inputs (the caller suppresses the resulting callbacks)."""
-        sc = s.scenario
-        self.start.value = tuple(sc.start)
-        self.goal.value = tuple(sc.goal)
-        self.eps.value = sc.eps
-        self.kp.value, self.ki.value, self.kd.value = s.pid.kp, s.pid.ki, s.pid.kd
-        self.lam.value, self.k.value, self.phi.value = s.smc.lam, s.smc.k, s.smc.phi
-        self.wind.value, self.gust.value = float(s.plant.wind[0]), float(s.plant.gust[0])
-        self.mass_error.value, self.noise.value = s.plant.mass_error, s.plant.noise_std
-
     @property
     def followed(self) -> tuple[str, str]:
-        """(path name, controller name) the cabled camera follows."""
-        ctrl = "pid" if self.controller.value == "PID" else "smc"
-        return str(self.path.value), ctrl
+        """(path name, controller name) the cabled camera follows (the defaults for a value
+        no option has: a browser can send anything)."""
+        path = self.path.value if self.path.value in PATH_NAMES else "optimal"
+        ctrl = "smc" if self.controller.value == "sliding mode" else "pid"
+        return str(path), ctrl
 
     def show(self, snap: Snapshot) -> None:
         """Fill the tables and plots from a snapshot."""

@@ -14,20 +14,25 @@ import contextlib
 import io
 import logging
 import math
+import sys
 import threading
 import time
 from collections.abc import Callable
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 import viser
 
 from samen_viz.app.engine import PATH_NAMES, Engine, Settings, Snapshot
-from samen_viz.app.export import EXPORTS, encode_png, results_json, write_bytes
+from samen_viz.app.export import EXPORTS, ExportBudget, encode_png, results_json, write_bytes
+from samen_viz.app.inputs import TRACKING_FIELDS, Form, scenario_fields, values_of
+from samen_viz.app.origin import is_loopback, origin_check
 from samen_viz.app.panel import Panel
 from samen_viz.app.scene import SceneView
 from samen_viz.app.worker import LatestWorker
-from samen_viz.errors import SamenVizError
+from samen_viz.errors import InvalidParameterError, SamenVizError
+from samen_viz.validate import check_number
 
 log = logging.getLogger(__name__)
 
@@ -36,6 +41,10 @@ FPS = 60.0
 
 LAP_PAUSE = 0.6
 """Pause at the end of a lap of the race before it starts again [s]."""
+
+QUIET_S = 1.0
+"""How long a field must stay unchanged before an invalid value in it is refused and put back
+(a person typing "-0.3" passes through "-0") [s]."""
 
 
 class SamenApp:
@@ -48,6 +57,7 @@ class SamenApp:
         settings: Settings | None = None,
         exports: Path = EXPORTS,
         animate: bool = True,
+        quiet_s: float = QUIET_S,
     ) -> None:
         """Start the server, build the scene and the panel, and plan the first case.
 
@@ -57,11 +67,18 @@ class SamenApp:
             settings: the first settings (default: the paper preset, default gains).
             exports: where files are written.
             animate: run the 60 fps animation thread (tests may turn it off).
+            quiet_s: how long a field must rest before an invalid value in it is refused.
         """
         self.base = settings or Settings()
         self.exports = exports
-        with contextlib.redirect_stdout(io.StringIO()):  # viser prints a banner regardless
+        self.budget = ExportBudget()
+        with contextlib.redirect_stdout(io.StringIO()), origin_check(host) as check:
+            # (viser prints a banner even with verbose=False)
             self.server = viser.ViserServer(host=host, port=port, verbose=False)
+        self.origin_checked = check["installed"]
+        """Whether websocket upgrades from foreign origins are refused (see app.origin)."""
+        if not self.origin_checked:
+            log.warning("viser started its server another way: the origin check is not active")
         self.engine = Engine()
         self._lock = threading.Lock()
         self._snapshot: Snapshot | None = None
@@ -77,13 +94,21 @@ class SamenApp:
         self._scrubbing = False
         self._paused_for_recording = threading.Event()
         self._stop = threading.Event()
-        self._suppress = False
+        self._writing = threading.local()  # set while the server itself writes a field
+        self._touched: dict[str, float] = {}  # field → when a browser last changed it
+        self._timers: dict[str, threading.Timer] = {}
+        self._quiet_s = quiet_s
+        self.field_updates = 0
+        """How many field changes have arrived (from browsers, gizmos or code)."""
 
         robot = self.base.scenario.robot
+        fields = {**scenario_fields(robot), **TRACKING_FIELDS}
+        self.form = Form(fields, self.base)
         self.scene = SceneView(self.server, robot, self._on_marker)
-        self.panel = Panel(self.server, self.base, self.request, self._on_view)
+        self.panel = Panel(self.server, self.base, fields, self._on_field, self._on_view)
         self.panel.play.on_click(lambda _e: self.toggle_play())
         self.panel.time.on_update(self._on_scrub)
+        self.panel.speed.on_update(self._on_speed)
         self.panel.screenshot.on_click(self._on_screenshot)
         self.panel.export_json.on_click(self._on_export_json)
         self.panel.export_html.on_click(self._on_export_html)
@@ -122,15 +147,9 @@ class SamenApp:
             return self._snapshot
 
     def request(self) -> None:
-        """Read the panel and queue a computation (or notify why the values are refused)."""
-        if self._suppress:
-            return
-        try:
-            settings = self.panel.read(self.base)
-        except SamenVizError as exc:
-            self._refuse(None, exc)
-            return
-        self.worker.submit(settings)
+        """Queue a computation of the accepted values."""
+        with self.form.lock:
+            self.worker.submit(self.form.settings)
 
     def wait_for(self, generation: int, timeout: float = 60.0) -> Snapshot | None:
         """Block until a snapshot of at least ``generation`` is published (or time runs out)."""
@@ -145,6 +164,22 @@ class SamenApp:
                     return snap
                 self._published.wait(left)
 
+    def settle(self, timeout: float = 60.0) -> bool:
+        """Block until no computation and no deferred refusal is pending; False on timeout."""
+        deadline = time.monotonic() + timeout
+        while True:
+            if not self.worker.wait_idle(max(0.0, deadline - time.monotonic())):
+                return False
+            with self._published:
+                if not self._timers:
+                    if self.worker.wait_idle(0.0):
+                        return True
+                    continue
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    return False
+                self._published.wait(min(left, 0.05))
+
     def toggle_play(self) -> None:
         """Play or pause the race."""
         self._playing = not self._playing
@@ -153,6 +188,8 @@ class SamenApp:
     def stop(self) -> None:
         """Stop the animation, the worker and the server."""
         self._stop.set()
+        for name in list(self._timers):
+            self._cancel(name)
         if self._anim_thread is not None:
             self._anim_thread.join(timeout=5.0)
         self.worker.stop()
@@ -185,22 +222,19 @@ class SamenApp:
         with self._published:
             self._published.notify_all()
 
-    def _refuse(self, settings: Settings | None, exc: Exception) -> None:
+    def _refuse(self, settings: Settings, exc: Exception) -> None:
+        """The worker could not compute ``settings``: put back the fields it changed."""
         message = str(exc) if isinstance(exc, SamenVizError) else f"internal error: {exc!r}"
         self.errors.append(message)
         snap = self.snapshot
         kept = "the last good result stays on screen" if snap else "nothing planned yet"
         self.panel.set_busy(False, f"refused: {message} — {kept}")
         self.notify("Cannot plan this", message, color="red")
-        if snap is not None:  # put the inputs back to the values on screen
-            self._suppress = True
-            try:
-                self.panel.write(snap.settings)
-                self.scene.set_endpoints(
-                    snap.settings.scenario.start_world, snap.settings.scenario.goal_world
-                )
-            finally:
-                self._suppress = False
+        if snap is not None:
+            good, bad = values_of(snap.settings), values_of(settings)
+            for name in good:
+                if bad[name] != good[name] and self.form.revert(name, bad[name], good[name]):
+                    self._restore_when_quiet(name)
         with self._published:
             self._published.notify_all()
 
@@ -211,19 +245,100 @@ class SamenApp:
     def notify(self, title: str, body: str, color: str | None = None) -> None:
         """Show a notification in every connected browser."""
         for client in list(self.server.get_clients().values()):
-            try:
-                client.add_notification(title, body, auto_close_seconds=8.0, color=color)
-            except Exception:  # a browser closing mid-call harms nothing
-                log.debug("notification to a closing client failed", exc_info=True)
+            _notify(client, title, body, color=color)
 
     # --- GUI callbacks (viser's threads) ----------------------------------------------------
 
     _dragging = False
 
+    def _on_field(self, name: str, event: viser.GuiEvent | None = None) -> None:
+        """A field changed: plan it at once if valid; if not, wait for the typing to stop.
+
+        A number typed key by key passes through values nobody meant ("-0" on the way to
+        "-0.3"): a valid one is planned like a slider position, an invalid one is only refused
+        — and the field put back — after ``QUIET_S`` without a change, and the server never
+        writes into a field a browser changed less than ``QUIET_S`` ago.
+        """
+        if getattr(self._writing, "name", None) == name:
+            return  # the server's own write
+        handle = self.panel.fields[name]
+        value = handle.value
+        with self.form.lock:
+            self.field_updates += 1
+            self._touched[name] = time.monotonic()
+            try:
+                settings = self.form.propose(name, value)
+            except SamenVizError as exc:
+                client = event.client if event is not None else None
+                self._after_quiet(name, partial(self._refuse_field, name, value, exc, client))
+                return
+            self._cancel(name)
+            if settings is not None:
+                self.worker.submit(settings)  # under the lock: requests leave in order
+
+    def _refuse_field(self, name: str, value: object, exc: Exception, client) -> None:
+        if not _same(self.panel.fields[name].value, value):
+            return  # changed again since: that change decides
+        message = str(exc)
+        self.errors.append(message)
+        self.panel.set_busy(False, f"refused: {message} — the last good result stays on screen")
+        targets = [client] if client is not None else list(self.server.get_clients().values())
+        for c in targets:
+            _notify(c, "Cannot plan this", message, color="red")
+        self._write(name, self.form.value(name))
+
+    def _restore_when_quiet(self, name: str) -> None:
+        self._after_quiet(name, lambda: self._write(name, self.form.value(name)))
+
+    def _after_quiet(self, name: str, action: Callable[[], None]) -> None:
+        """Run ``action`` once field ``name`` has not changed for ``QUIET_S``."""
+        self._cancel(name)
+        stamp = self._touched.get(name, 0.0)
+        wait = max(0.0, stamp + self._quiet_s - time.monotonic())
+
+        def fire() -> None:
+            with self.form.lock:
+                if self._timers.get(name) is not timer:
+                    return  # cancelled or replaced
+                try:
+                    if self._touched.get(name, 0.0) == stamp and not self._stop.is_set():
+                        action()
+                finally:
+                    del self._timers[name]
+            with self._published:
+                self._published.notify_all()
+
+        timer = threading.Timer(wait, fire)
+        timer.daemon = True
+        self._timers[name] = timer
+        timer.start()
+
+    def _cancel(self, name: str) -> None:
+        timer = self._timers.pop(name, None)
+        if timer is not None:
+            timer.cancel()
+
+    def _write(self, name: str, value: object) -> None:
+        """Put a value into a field (and move its marker) without treating it as a request."""
+        self._writing.name = name
+        try:
+            self.panel.fields[name].value = value
+        finally:
+            self._writing.name = None
+        if name in ("start", "goal"):
+            self.scene.set_endpoints(
+                np.asarray(self.form.value("start")), np.asarray(self.form.value("goal"))
+            )
+
     def _on_marker(self, name: str, position: np.ndarray, finished: bool) -> None:
         self._dragging = not finished
-        handle = self.panel.start if name == "start" else self.panel.goal
-        handle.value = tuple(float(x) for x in np.round(position, 4))  # runs request()
+        # 1 mm, the fields' step; runs _on_field
+        self.panel.fields[name].value = tuple(float(x) for x in np.round(position, 3))
+
+    def _on_speed(self, event: viser.GuiEvent) -> None:
+        v = self.panel.speed.value
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and 0.05 <= v <= 2.0):
+            self.panel.speed.value = 1.0
 
     def _on_view(self) -> None:
         snap = self.snapshot
@@ -233,50 +348,66 @@ class SamenApp:
     def _on_scrub(self, event: viser.GuiEvent) -> None:
         if self._scrubbing:  # our own update from the animation thread
             return
+        t = self.panel.time.value
+        if not (isinstance(t, (int, float)) and math.isfinite(t)):
+            self._scrubbing = True  # a NaN or infinite time: put the scrubber back
+            self.panel.time.value = round(self._anim_t, 3)
+            self._scrubbing = False
+            return
         self._playing = False
         self.panel.play.label = "Play"
-        self._anim_t = float(self.panel.time.value)
+        self._anim_t = float(np.clip(t, 0.0, self.panel.time.max))
 
     def _on_screenshot(self, event: viser.GuiEvent) -> None:
         client = event.client
         if client is None:
             return
-        width, height = int(self.panel.shot_width.value), int(self.panel.shot_height.value)
+        try:
+            width = _pixels("width", self.panel.shot_width.value)
+            height = _pixels("height", self.panel.shot_height.value)
+            self.budget.check()
+        except SamenVizError as exc:
+            _notify(client, "Screenshot refused", str(exc), color="red")
+            return
         try:
             image = client.get_render(
                 height=height, width=width, transport_format="png", timeout=30.0
             )
         except Exception as exc:  # no WebGL, a closed tab, a timeout
-            client.add_notification(
-                "Screenshot failed",
-                str(exc) or type(exc).__name__,
-                auto_close_seconds=8.0,
-                color="red",
-            )
+            _notify(client, "Screenshot failed", str(exc) or type(exc).__name__, color="red")
             return
-        data = encode_png(np.asarray(image, dtype=np.uint8))
-        path = write_bytes("screenshot", "png", data, self.exports)
-        client.send_file_download(path.name, data, save_immediately=True)
-        client.add_notification("Screenshot saved", str(path), auto_close_seconds=5.0)
+        self._save(client, "screenshot", "png", encode_png(np.asarray(image, dtype=np.uint8)))
 
     def _on_export_json(self, event: viser.GuiEvent) -> None:
         snap = self.snapshot
         if snap is None or event.client is None:
             return
-        data = results_json(snap.plan.to_dict(), snap.track.to_dict())
-        path = write_bytes("results", "json", data, self.exports)
-        event.client.send_file_download(path.name, data, save_immediately=True)
-        event.client.add_notification("Results saved", str(path), auto_close_seconds=5.0)
+        self._save(
+            event.client, "results", "json", results_json(snap.plan.to_dict(), snap.track.to_dict())
+        )
 
     def _on_export_html(self, event: viser.GuiEvent) -> None:
         if event.client is None:
             return
-        html = self.record_html()
-        if html is None:
+        try:
+            self.budget.check()
+        except SamenVizError as exc:
+            _notify(event.client, "Recording refused", str(exc), color="red")
             return
-        path = write_bytes("race", "html", html.encode(), self.exports)
-        event.client.send_file_download(path.name, html.encode(), save_immediately=True)
-        event.client.add_notification("Recording saved", str(path), auto_close_seconds=5.0)
+        html = self.record_html()
+        if html is not None:
+            self._save(event.client, "race", "html", html.encode())
+
+    def _save(self, client, kind: str, ext: str, data: bytes) -> None:
+        """Write an export under exports/ (within the budget) and send it to the browser."""
+        try:
+            self.budget.charge(len(data))
+        except SamenVizError as exc:
+            _notify(client, "Export refused", str(exc), color="red")
+            return
+        path = write_bytes(kind, ext, data, self.exports).resolve()
+        client.send_file_download(path.name, data, save_immediately=True)
+        _notify(client, f"Saved {path.name}", str(path), auto_close=10.0)
 
     # --- the race -----------------------------------------------------------------------------
 
@@ -365,10 +496,38 @@ class SamenApp:
             log.debug("could not set a new client's camera", exc_info=True)
 
 
+def _notify(client, title: str, body: str, color: str | None = None, auto_close: float = 8.0):
+    try:
+        client.add_notification(title, body, auto_close_seconds=auto_close, color=color)
+    except Exception:  # a browser closing mid-call harms nothing
+        log.debug("notification to a closing client failed", exc_info=True)
+
+
+def _same(a: object, b: object) -> bool:
+    """Equal values, NaN included (a browser may send NaN; NaN != NaN)."""
+    return a == b or repr(a) == repr(b)
+
+
+def _pixels(name: str, value: object) -> int:
+    """A screenshot size a browser sent, checked as the command line checks it."""
+    v = check_number(name, value, 64, 4096, "px")
+    if v != int(v):
+        raise InvalidParameterError(f"{name} must be a whole number of px, got {v:g}")
+    return int(v)
+
+
 def serve(
     host: str = "127.0.0.1", port: int = 8080, on_ready: Callable[[SamenApp], None] | None = None
 ) -> None:
     """Run the app until interrupted (Ctrl-C)."""
+    if not is_loopback(host):
+        print(
+            f"warning: serving on {host}, not only this machine: there is no authentication, "
+            "so anyone who can reach this port can move the robot's plan and write exports "
+            "on this machine",
+            file=sys.stderr,
+            flush=True,
+        )
     app = SamenApp(host=host, port=port)
     print(f"samen_viz is running at {app.url} (Ctrl-C to stop)", flush=True)
     if on_ready is not None:

@@ -1,0 +1,214 @@
+"""What the panel's inputs may hold, and the rule for a change: no viser here.
+
+Every input that changes a result is a :class:`Field` with its range, defined once: the panel
+builds its sliders and number fields from these, and the server checks every value a browser
+sends against them (a browser can send anything: NaN, a string, a gain beyond its slider).
+:class:`Form` keeps the last *accepted* value of each field. A change is accepted when the
+field's value is valid and the whole case built from the accepted values with it is valid;
+then it becomes part of every later request. A refused change touches nothing else: the
+other fields keep their accepted values, whoever set them.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, replace
+from typing import Any
+
+from samen_viz.case import validate_scenario
+from samen_viz.config import RobotParams
+from samen_viz.errors import InvalidParameterError, SamenVizError
+
+Value = Any
+"""A field's value: a float, or a tuple of three floats."""
+
+
+@dataclass(frozen=True)
+class Field:
+    """One input: its label, range and step, in SI units."""
+
+    name: str
+    """Key in the form (``"goal"``, ``"eps"``, ``"kp"``, …)."""
+    label: str
+    """Label in the panel, with the unit."""
+    lo: float | tuple[float, float, float]
+    """Smallest value (per component for a point)."""
+    hi: float | tuple[float, float, float]
+    """Largest value (per component for a point)."""
+    step: float
+    """Step of the slider or number field."""
+    unit: str = ""
+    """Unit, for messages."""
+
+    @property
+    def is_point(self) -> bool:
+        """Whether the field holds (x, y, z)."""
+        return isinstance(self.lo, tuple)
+
+    def check(self, value: object) -> Value:
+        """The value as floats if it is valid for this field.
+
+        Raises:
+            InvalidParameterError: naming the field, the value and the range.
+        """
+        if self.is_point:
+            parts = value if isinstance(value, (tuple, list)) else ()
+            if len(parts) != 3:
+                raise InvalidParameterError(f"{self.label} must be three numbers, got {value!r}")
+            return tuple(
+                _check_one(f"{self.name} {axis}", x, lo, hi, self.unit)
+                for axis, x, lo, hi in zip("xyz", parts, self.lo, self.hi, strict=True)  # type: ignore[arg-type]
+            )
+        return _check_one(self.name, value, self.lo, self.hi, self.unit)  # type: ignore[arg-type]
+
+
+def _check_one(name: str, x: object, lo: float, hi: float, unit: str) -> float:
+    u = f" {unit}" if unit else ""
+    if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
+        raise InvalidParameterError(f"{name} must be a finite number, got {x!r}")
+    if not lo <= x <= hi:
+        raise InvalidParameterError(f"{name} must be from {lo:g} to {hi:g}{u}, got {x:g}{u}")
+    return float(x)
+
+
+def scenario_fields(robot: RobotParams) -> dict[str, Field]:
+    """The fields that move the scenario: start, goal (1 mm steps, inside the frame) and ε."""
+    lo, hi = robot.box_min, robot.box_max
+    point_lo = (float(lo[0]), float(lo[1]), float(lo[2]))
+    point_hi = (float(hi[0]), float(hi[1]), -0.001)
+    return {
+        "start": Field("start", "start [m]", point_lo, point_hi, 0.001, "m"),
+        "goal": Field("goal", "goal [m]", point_lo, point_hi, 0.001, "m"),
+        "eps": Field("eps", "ε (epsilon)", 0.0, 0.5, 0.005, "1/(N·m)"),
+    }
+
+
+TRACKING_FIELDS: dict[str, Field] = {
+    f.name: f
+    for f in (
+        Field("kp", "Kp [N/m]", 0.0, 30000.0, 100.0, "N/m"),
+        Field("ki", "Ki [N/(m·s)]", 0.0, 500000.0, 1000.0, "N/(m·s)"),
+        Field("kd", "Kd [N·s/m]", 0.0, 1000.0, 5.0, "N·s/m"),
+        Field("lam", "Λ [1/s]", 0.0, 200.0, 1.0, "1/s"),
+        Field("k", "K [N]", 0.0, 500.0, 5.0, "N"),
+        Field("phi", "φ [m/s]", 0.001, 0.5, 0.001, "m/s"),
+        Field("wind", "wind +x [N]", 0.0, 20.0, 0.5, "N"),
+        Field("gust", "gust +x [N]", 0.0, 20.0, 0.5, "N"),
+        Field("mass_error", "mass error", -0.5, 0.5, 0.01),
+        Field("noise", "noise σ [m]", 0.0, 0.005, 0.0001, "m"),
+    )
+}
+"""The fields that move the tracking: gains and disturbance, with their sliders' ranges."""
+
+
+def values_of(settings: Any) -> dict[str, Value]:
+    """The field values of a Settings (engine) object."""
+    sc, pid, smc, pl = settings.scenario, settings.pid, settings.smc, settings.plant
+    return {
+        "start": tuple(map(float, sc.start)),
+        "goal": tuple(map(float, sc.goal)),
+        "eps": float(sc.eps),
+        "kp": pid.kp,
+        "ki": pid.ki,
+        "kd": pid.kd,
+        "lam": smc.lam,
+        "k": smc.k,
+        "phi": smc.phi,
+        "wind": float(pl.wind[0]),
+        "gust": float(pl.gust[0]),
+        "mass_error": pl.mass_error,
+        "noise": pl.noise_std,
+    }
+
+
+def settings_with(base: Any, values: Mapping[str, Value]) -> Any:
+    """``base`` with the field values applied; every dataclass checks its own values.
+
+    Raises:
+        SamenVizError: when a value or the case they make is invalid (a point out of reach,
+            start equal to goal).
+    """
+    v = values
+    scenario = validate_scenario(
+        base.scenario.replace(start=tuple(v["start"]), goal=tuple(v["goal"]), eps=v["eps"])
+    )
+    return replace(
+        base,
+        scenario=scenario,
+        pid=replace(base.pid, kp=v["kp"], ki=v["ki"], kd=v["kd"]),
+        smc=replace(base.smc, lam=v["lam"], k=v["k"], phi=v["phi"]),
+        plant=replace(
+            base.plant,
+            wind=(v["wind"], 0.0, 0.0),
+            gust=(v["gust"], 0.0, 0.0),
+            mass_error=v["mass_error"],
+            noise_std=v["noise"],
+        ),
+    )
+
+
+class Form:
+    """The accepted value of every field, changed one proposal at a time (thread-safe)."""
+
+    def __init__(
+        self,
+        fields: Mapping[str, Field],
+        base: Any,
+        build: Callable[[Any, Mapping[str, Value]], Any] = settings_with,
+    ) -> None:
+        """Start from the values of ``base`` (a valid Settings)."""
+        self.fields = dict(fields)
+        self._build = build
+        self._values = values_of(base)
+        self._base = base
+        self.settings = build(base, self._values)
+        """The Settings of the accepted values."""
+        self.lock = threading.RLock()
+
+    def value(self, name: str) -> Value:
+        """The accepted value of a field."""
+        with self.lock:
+            return self._values[name]
+
+    def propose(self, name: str, value: object) -> Any | None:
+        """Accept ``value`` for field ``name`` if it and the case it makes are valid.
+
+        Returns:
+            The new Settings, or None when the value is the accepted one already.
+
+        Raises:
+            SamenVizError: why it is refused; nothing changes then.
+        """
+        checked = self.fields[name].check(value)
+        with self.lock:
+            if checked == self._values[name]:
+                return None
+            values = {**self._values, name: checked}
+            settings = self._build(self._base, values)
+            self._values, self.settings = values, settings
+            return settings
+
+    def revert(self, name: str, refused: Value, good: Value) -> bool:
+        """Put ``good`` back for ``name`` if its accepted value is still ``refused``."""
+        with self.lock:
+            if self._values[name] != refused:
+                return False
+            values = {**self._values, name: good}
+            try:
+                settings = self._build(self._base, values)
+            except SamenVizError:  # the good value no longer fits the others: keep them
+                return False
+            self._values, self.settings = values, settings
+            return True
+
+
+__all__ = [
+    "TRACKING_FIELDS",
+    "Field",
+    "Form",
+    "scenario_fields",
+    "settings_with",
+    "values_of",
+]
