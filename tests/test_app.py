@@ -84,12 +84,12 @@ def test_an_invalid_goal_is_refused_after_a_pause_and_only_it_is_put_back(
     app.panel.eps.value = 0.1
     _settle(app)
     good = app.snapshot
-    app.panel.goal.value = (5.0, 6.0, 0.5)
-    assert tuple(app.panel.goal.value) == (5.0, 6.0, 0.5)  # not written back at once
+    app.panel.goal.value = "5, 6, 0.5"
+    assert app.panel.goal.value == "5, 6, 0.5"  # not written back at once
     _settle(app)
     assert app.snapshot is good
     assert "goal z must be from -3 to -0.001 m, got 0.5 m" in app.errors[-1]
-    assert tuple(app.panel.goal.value) == tuple(good.settings.scenario.goal)
+    assert app.panel.goal.value == "5.2, 5.8, -0.55"
     assert app.panel.eps.value == 0.1 and app.form.value("eps") == 0.1
     assert any("goal z must be" in body for _, body in notes) or not app.server.get_clients()
     assert "refused:" in app.panel.status.content
@@ -97,19 +97,20 @@ def test_an_invalid_goal_is_refused_after_a_pause_and_only_it_is_put_back(
 
 def test_a_goal_out_of_reach_is_refused_with_the_reason(app: SamenApp) -> None:
     """Inside the frame but where the robot cannot hang: the workspace check's message."""
-    app.panel.goal.value = (0.05, 0.05, -2.9)
+    app.panel.goal.value = "0.05, 0.05, -2.9"
     _settle(app)
     assert "is out of reach" in app.errors[-1]
-    assert tuple(app.panel.goal.value) == (5.2, 5.8, -0.55)
+    assert app.panel.goal.value == "5.2, 5.8, -0.55"
 
 
 def test_typing_through_an_invalid_prefix_plans_what_was_typed(app: SamenApp, monkeypatch):
-    """Typing -0.3 sends z = 0 ("-0") first: it is held back, -0.3 is planned, nothing is
-    refused and the server never writes into the field."""
+    """Typing -0.3 passes through "5.2, 5.8, -" (not a number yet) and "-0" (z = 0, out of the
+    workspace): both are held back, -0.3 is planned, nothing is refused and the server never
+    writes into the field."""
     writes: list[str] = []
     monkeypatch.setattr(app, "_write", lambda name, value: writes.append(name))
-    app.panel.goal.value = (5.2, 5.8, 0.0)
-    app.panel.goal.value = (5.2, 5.8, -0.3)
+    for text in ("5.2, 5.8, ", "5.2, 5.8, -", "5.2, 5.8, -0", "5.2, 5.8, -0.", "5.2, 5.8, -0.3"):
+        app.panel.goal.value = text
     _settle(app)
     assert app.snapshot.settings.scenario.goal == (5.2, 5.8, -0.3)
     assert app.errors == [] and writes == []
@@ -120,7 +121,7 @@ def test_goal_above_start_plans_the_rest_and_says_why(app: SamenApp, notes) -> N
     and a notification names the reason."""
     said = []
     app.notify = lambda title, body, color=None: said.append(body)
-    app.panel.goal.value = (5.0, 6.5, -0.03)
+    app.panel.goal.value = "5, 6.5, -0.03"
     _settle(app)
     snap = app.snapshot
     assert snap.settings.scenario.goal == (5.0, 6.5, -0.03)
@@ -216,11 +217,11 @@ def test_two_clients_keep_every_accepted_change(app: SamenApp, notes) -> None:
         p = app.panel
         steps = [
             (a, p.eps, 0.3),  # accepted
-            (b, p.goal, (11.0, 5.8, -0.55)),  # refused: outside the frame
+            (b, p.goal, "11, 5.8, -0.55"),  # refused: outside the frame
             (a, p.kp, 5000.0),  # accepted
-            (b, p.goal, (5.3, 5.7, -0.6)),  # accepted
+            (b, p.goal, "5.3, 5.7, -0.6"),  # accepted
             (a, p.eps, float("nan")),  # refused
-            (b, p.goal, (0.05, 0.05, -2.9)),  # refused: out of reach
+            (b, p.goal, "0.05, 0.05, -2.9"),  # refused: out of reach
             (a, p.k, 9000.0),  # refused: beyond the slider
             (b, p.wind, 4.0),  # accepted
         ]
@@ -243,7 +244,8 @@ def test_two_clients_keep_every_accepted_change(app: SamenApp, notes) -> None:
     expected |= {"mass_error": 0.2, "k": 150.0, "phi": 0.04}
     for name, value in expected.items():
         assert app.form.value(name) == value, name
-        assert app.panel.fields[name].value == value, name
+        shown = "5.3, 5.7, -0.6" if name == "goal" else value
+        assert app.panel.fields[name].value == shown, name
     s = app.snapshot.settings
     assert (s.scenario.eps, s.scenario.goal) == (0.3, (5.3, 5.7, -0.6))
     assert (s.pid.kp, s.pid.kd, s.plant.wind[0]) == (5000.0, 300.0, 4.0)

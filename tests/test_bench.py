@@ -20,6 +20,7 @@ def test_bench_reports_the_documented_keys() -> None:
         repeats=1,
         track_repeats=2,
         ui_updates=0,
+        peer_nodes=0,  # the SLSQP comparison takes seconds: test_peer checks it
         progress=quiet,
     )
     for key in (

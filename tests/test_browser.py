@@ -100,3 +100,26 @@ def test_screenshot_button_downloads_a_png(page, app) -> None:
     assert np.count_nonzero(img[..., 3]) > 0.01 * img[..., 3].size  # something was drawn
     saved = list(app.exports.glob("screenshot-*.png"))
     assert saved and saved[0].read_bytes() == data
+
+
+def test_typing_a_goal_key_by_key_plans_what_was_typed(page, app) -> None:
+    """Replace the goal's z by typing -0.3 at a person's pace: what passes on the way
+    ("5.2, 5.8, -", then z = 0) is neither planned nor refused nor written back over the
+    typing; the plan uses -0.3 and the field shows what was typed."""
+    field = page.locator("xpath=//*[text()='goal x, y, z [m]']/following::input[1]")
+    assert field.input_value() == "5.2, 5.8, -0.55"
+    errors_before = len(app.errors)
+    field.click()
+    field.press("End")
+    for _ in range(len("-0.55")):
+        field.press("Backspace", delay=50)
+    field.press_sequentially("-0.3", delay=150)
+    deadline = time.monotonic() + 30
+    while app.snapshot.settings.scenario.goal != (5.2, 5.8, -0.3) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert app.snapshot.settings.scenario.goal == (5.2, 5.8, -0.3)
+    assert app.settle(30)
+    assert field.input_value() == "5.2, 5.8, -0.3"
+    assert len(app.errors) == errors_before, app.errors[errors_before:]
+    app.panel.goal.value = "5.2, 5.8, -0.55"  # as the other tests expect
+    assert app.settle(60)

@@ -1,7 +1,7 @@
 """What the panel's inputs may hold, and the rule for a change: no viser here.
 
 Every input that changes a result is a :class:`Field` with its range, defined once: the panel
-builds its sliders and number fields from these, and the server checks every value a browser
+builds its sliders and point fields from these, and the server checks every value a browser
 sends against them (a browser can send anything: NaN, a string, a gain beyond its slider).
 :class:`Form` keeps the last *accepted* value of each field. A change is accepted when the
 field's value is valid and the whole case built from the accepted values with it is valid;
@@ -48,20 +48,38 @@ class Field:
         return isinstance(self.lo, tuple)
 
     def check(self, value: object) -> Value:
-        """The value as floats if it is valid for this field.
+        """The value as floats if it is valid for this field (a point may come as the text
+        of its field: "5.2, 5.8, -0.55").
 
         Raises:
             InvalidParameterError: naming the field, the value and the range.
         """
         if self.is_point:
-            parts = value if isinstance(value, (tuple, list)) else ()
-            if len(parts) != 3:
-                raise InvalidParameterError(f"{self.label} must be three numbers, got {value!r}")
+            parts = parse_point(value) if isinstance(value, str) else value
+            if not isinstance(parts, (tuple, list)) or len(parts) != 3:
+                raise InvalidParameterError(
+                    f"{self.name} must be three numbers x, y, z in m, got {value!r}"
+                )
             return tuple(
                 _check_one(f"{self.name} {axis}", x, lo, hi, self.unit)
                 for axis, x, lo, hi in zip("xyz", parts, self.lo, self.hi, strict=True)  # type: ignore[arg-type]
             )
         return _check_one(self.name, value, self.lo, self.hi, self.unit)  # type: ignore[arg-type]
+
+
+def parse_point(text: str) -> tuple[float, ...] | None:
+    """The numbers in a point's text — "5.2, 5.8, -0.55", "(5.2 5.8 -0.55)" — or None when
+    it is not only numbers (yet: "5.2, 5.8, -" while someone types)."""
+    cleaned = text.strip().strip("()[]").replace(",", " ").replace(";", " ")
+    try:
+        return tuple(float(part) for part in cleaned.split())
+    except ValueError:
+        return None
+
+
+def format_point(p: tuple[float, ...]) -> str:
+    """A point as its field shows it: "5.2, 5.8, -0.55" (to 0.1 mm)."""
+    return ", ".join(f"{round(float(x), 4):g}" for x in p)
 
 
 def _check_one(name: str, x: object, lo: float, hi: float, unit: str) -> float:
@@ -79,8 +97,8 @@ def scenario_fields(robot: RobotParams) -> dict[str, Field]:
     point_lo = (float(lo[0]), float(lo[1]), float(lo[2]))
     point_hi = (float(hi[0]), float(hi[1]), -0.001)
     return {
-        "start": Field("start", "start [m]", point_lo, point_hi, 0.001, "m"),
-        "goal": Field("goal", "goal [m]", point_lo, point_hi, 0.001, "m"),
+        "start": Field("start", "start x, y, z [m]", point_lo, point_hi, 0.001, "m"),
+        "goal": Field("goal", "goal x, y, z [m]", point_lo, point_hi, 0.001, "m"),
         "eps": Field("eps", "ε (epsilon)", 0.0, 0.5, 0.005, "1/(N·m)"),
     }
 
@@ -208,6 +226,8 @@ __all__ = [
     "TRACKING_FIELDS",
     "Field",
     "Form",
+    "format_point",
+    "parse_point",
     "scenario_fields",
     "settings_with",
     "values_of",

@@ -10,7 +10,7 @@ import viser.uplot as up
 from numpy.typing import NDArray
 
 from samen_viz.app.engine import PATH_NAMES, Settings, Snapshot
-from samen_viz.app.inputs import Field, values_of
+from samen_viz.app.inputs import Field, format_point, values_of
 from samen_viz.app.scene import PATH_COLORS, PATH_LABELS
 
 FloatArray = NDArray[np.float64]
@@ -146,9 +146,12 @@ class Panel:
 
         def add(name: str) -> viser.GuiInputHandle:
             f = fields[name]
-            if f.is_point:
-                handle = gui.add_vector3(
-                    f.label, initial_value=values[name], min=f.lo, max=f.hi, step=f.step
+            if f.is_point:  # text: see app.inputs on viser's number inputs and "-0"
+                handle = gui.add_text(
+                    f.label,
+                    initial_value=format_point(values[name]),
+                    hint=f"x from {f.lo[0]:g} to {f.hi[0]:g}, y from {f.lo[1]:g} to "
+                    f"{f.hi[1]:g}, z from {f.lo[2]:g} to {f.hi[2]:g} m",
                 )
             else:
                 handle = gui.add_slider(

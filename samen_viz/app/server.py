@@ -26,7 +26,13 @@ import viser
 
 from samen_viz.app.engine import PATH_NAMES, Engine, Settings, Snapshot
 from samen_viz.app.export import EXPORTS, ExportBudget, encode_png, results_json, write_bytes
-from samen_viz.app.inputs import TRACKING_FIELDS, Form, scenario_fields, values_of
+from samen_viz.app.inputs import (
+    TRACKING_FIELDS,
+    Form,
+    format_point,
+    scenario_fields,
+    values_of,
+)
 from samen_viz.app.origin import is_loopback, origin_check
 from samen_viz.app.panel import Panel
 from samen_viz.app.scene import SceneView
@@ -322,7 +328,8 @@ class SamenApp:
         """Put a value into a field (and move its marker) without treating it as a request."""
         self._writing.name = name
         try:
-            self.panel.fields[name].value = value
+            shown = format_point(value) if self.form.fields[name].is_point else value
+            self.panel.fields[name].value = shown
         finally:
             self._writing.name = None
         if name in ("start", "goal"):
@@ -332,8 +339,8 @@ class SamenApp:
 
     def _on_marker(self, name: str, position: np.ndarray, finished: bool) -> None:
         self._dragging = not finished
-        # 1 mm, the fields' step; runs _on_field
-        self.panel.fields[name].value = tuple(float(x) for x in np.round(position, 3))
+        # to 1 mm; runs _on_field
+        self.panel.fields[name].value = format_point(np.round(position, 3))
 
     def _on_speed(self, event: viser.GuiEvent) -> None:
         v = self.panel.speed.value
