@@ -126,6 +126,7 @@ class Plan:
                 "available": True,
                 "time_s": opt.time,
                 "cost": opt.cost,
+                "nlp_cost": opt.nlp_cost,
                 "start_used": opt.start_used,
                 **{k: traj[k] for k in ("t_s", "p_m", "v_mps", "tensions_N")},
             }

@@ -8,6 +8,8 @@ import sys
 
 import numpy as np
 import pytest
+from cli_fuzz import command_lines, run, violations
+from hypothesis import HealthCheck, given, settings
 
 from samen_viz.cli import main
 
@@ -261,3 +263,18 @@ def test_screenshot_without_chromium_is_a_clear_error(
     err = capsys.readouterr().err
     assert "error: no Chromium found" in err and "apt-get install -y chromium" in err
     assert not out.exists()
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(argv=command_lines())
+def test_no_command_line_crashes_or_breaks_a_promise(argv: list[str]) -> None:
+    """Random flags — in and out of the frame, edges, nan/inf, strings, extreme gains and
+    node counts: exit 0 or 2 only, never a traceback; every exit-0 output keeps the bounds,
+    the cost quadrature and the cross-checks' honesty."""
+    code, out, err = run(argv)
+    assert code in (0, 2), (argv, err)
+    assert "Traceback" not in err and "internal failure" not in err, (argv, err)
+    if code == 2:
+        assert "error: " in err, (argv, err)
+    else:
+        assert violations(argv, out) == [], argv
