@@ -53,6 +53,7 @@ def run_bench(
     track_repeats: int = TRACK_REPEATS,
     ui_updates: int = UI_UPDATES,
     peer_nodes: int = PEER_NODES,
+    kernel_cache: bool = True,
     progress: Callable[[int, str], Progress] | None = None,
 ) -> dict:
     """Measure the optimal planner; returns the ``samen-viz bench --json`` object."""
@@ -66,6 +67,7 @@ def run_bench(
         + track_repeats
         + 2 * ui_updates
         + (1 if peer_nodes else 0)
+        + (1 if kernel_cache else 0)
     )
     out: dict[str, Any] = {"nodes": nodes, "preset": sc.preset, "eps": sc.eps, "replans": replans}
     with make(steps, "bench") as bar:
@@ -128,6 +130,9 @@ def run_bench(
             bar.advance("tracking")
         out["track_ms_median"] = statistics.median(track_ms)
         out["track_ms_p90"] = float(np.percentile(track_ms, 90))
+        if kernel_cache:
+            out.update(_bench_kernel_cache())
+            bar.advance("kernel cache")
 
         if peer_nodes:
             out.update(_bench_peer(peer_nodes))
@@ -135,6 +140,49 @@ def run_bench(
         if ui_updates:
             out.update(_bench_ui(ui_updates, bar))
     return out
+
+
+_KERNEL_START = """
+import time
+t0 = time.perf_counter()
+from samen_viz.config import preset
+from samen_viz.sim import compiled_step
+r = compiled_step(preset().robot, 1000.0, 2)
+print(r.source, r.build_ms, 1e3 * (time.perf_counter() - t0))
+"""
+
+
+def _bench_kernel_cache() -> dict[str, Any]:
+    """Two fresh processes on an empty private cache: the first compiles the tracking kernel,
+    the second loads it from the cache (what every later start of the app does)."""
+    import os
+    import subprocess
+    import sys
+    import tempfile
+
+    with tempfile.TemporaryDirectory(prefix="samen_viz_bench_") as tmp:
+        env = {**os.environ, "XDG_CACHE_HOME": tmp}
+        runs = [
+            subprocess.run(
+                [sys.executable, "-c", _KERNEL_START],
+                capture_output=True,
+                text=True,
+                env=env,
+                check=True,
+                timeout=600,
+            ).stdout.split()
+            for _ in range(2)
+        ]
+    (src1, build1, start1), (src2, build2, start2) = runs
+    return {
+        "kernel_first_source": src1,
+        "kernel_compile_ms": float(build1),
+        "kernel_second_source": src2,
+        "kernel_cache_load_ms": float(build2),
+        "kernel_cache_saved_ms": float(build1) - float(build2),
+        "kernel_process_first_ms": float(start1),
+        "kernel_process_second_ms": float(start2),
+    }
 
 
 def _bench_peer(nodes: int) -> dict[str, Any]:
@@ -226,6 +274,17 @@ def format_bench(result: dict) -> str:
         f"p90 {result['track_ms_p90']:.1f} ms",
         f"  kernel build          {result['track_build_ms']:8.1f} ms   (once a process)",
     ]
+    if "kernel_compile_ms" in result:
+        lines += [
+            "tracking kernel on a fresh private cache, two new processes",
+            f"  first start ({result['kernel_first_source']})  "
+            f"{result['kernel_compile_ms']:8.0f} ms   "
+            f"(import to kernel {result['kernel_process_first_ms']:.0f} ms)",
+            f"  second start ({result['kernel_second_source']})    "
+            f"{result['kernel_cache_load_ms']:8.0f} ms   "
+            f"(import to kernel {result['kernel_process_second_ms']:.0f} ms); "
+            f"saved {result['kernel_cache_saved_ms']:.0f} ms a start",
+        ]
     if "peer_slsqp_ms" in result:
         lines += [
             f"the paper's routes (SLSQP at {result['peer_nodes']} nodes; indirect at 60)",

@@ -21,6 +21,7 @@ def test_bench_reports_the_documented_keys() -> None:
         track_repeats=2,
         ui_updates=0,
         peer_nodes=0,  # the SLSQP comparison takes seconds: test_peer checks it
+        kernel_cache=False,  # two fresh processes: test_native checks the cache
         progress=quiet,
     )
     for key in (

@@ -278,3 +278,18 @@ def test_no_command_line_crashes_or_breaks_a_promise(argv: list[str]) -> None:
         assert "error: " in err, (argv, err)
     else:
         assert violations(argv, out) == [], argv
+
+
+def test_serving_beyond_loopback_warns(capsys, monkeypatch) -> None:
+    """`serve --host 0.0.0.0` says, before it starts, that anyone on the network can use it."""
+    import samen_viz.app.server
+
+    def refuse_to_start(**kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(samen_viz.app.server, "SamenApp", refuse_to_start)
+    main(["serve", "--host", "0.0.0.0", "--port", "0"])
+    err = capsys.readouterr().err
+    assert "warning: serving on 0.0.0.0" in err and "no authentication" in err
+    main(["serve", "--port", "0"])
+    assert "warning" not in capsys.readouterr().err
