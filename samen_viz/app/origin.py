@@ -56,6 +56,21 @@ def origin_allowed(origin: str | None, host_header: str | None, loopback_only: b
     return not loopback_only or host in LOOPBACK_NAMES
 
 
+class _QuietHandshakes(logging.Filter):
+    """Drop websockets' report of connections that closed before sending a request: browsers
+    open such speculative connections, and the report is a 30-line traceback on stderr."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        return record.getMessage() not in ("opening handshake failed", "connection rejected")
+
+
+def quiet_handshake_logs() -> None:
+    """Install the filter on websockets' server logger (once)."""
+    logger = logging.getLogger("websockets.server")
+    if not any(isinstance(f, _QuietHandshakes) for f in logger.filters):
+        logger.addFilter(_QuietHandshakes())
+
+
 @contextlib.contextmanager
 def origin_check(bind_host: str) -> Iterator[dict[str, bool]]:
     """While active, websocket servers started in this process refuse foreign origins.
@@ -63,6 +78,7 @@ def origin_check(bind_host: str) -> Iterator[dict[str, bool]]:
     Yields a dict whose ``"installed"`` turns True once a server was started with the check,
     so the caller can tell whether viser still starts its server the way this expects.
     """
+    quiet_handshake_logs()
     original = ws_server.serve
     state = {"installed": False}
     loopback_only = is_loopback(bind_host)
