@@ -134,7 +134,8 @@ def make_report(
     plt = _pyplot()
     step = progress or (lambda what: None)
     try:
-        folder.mkdir(parents=True, exist_ok=True)
+        # the folder the user named: only data goes in, nothing is run from it
+        folder.mkdir(parents=True, exist_ok=True)  # ok: see above
     except OSError as exc:
         raise ReportError(f"cannot write to {folder}: {exc}") from exc
     files: list[Path] = []

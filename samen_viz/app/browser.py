@@ -168,7 +168,7 @@ def screenshot(out: Path, width: int, height: int, settings=None, timeout: float
             if image is None or is_blank(image):
                 raise BrowserError(f"Chromium drew nothing within {timeout:g} s")
         out = Path(out)
-        out.parent.mkdir(parents=True, exist_ok=True)
+        out.parent.mkdir(parents=True, exist_ok=True)  # ok: the folder of the --out the user named
         out.write_bytes(encode_png(on_white(image)))
         return out
     finally:

@@ -29,7 +29,7 @@ def export_path(kind: str, ext: str, root: Path = EXPORTS) -> Path:
     """A fresh, timestamped path under ``root`` for a file of ``kind`` (created parents)."""
     if not kind.isidentifier() or not ext.isalnum():
         raise ValueError(f"bad export name {kind!r}.{ext!r}")
-    root.mkdir(parents=True, exist_ok=True)
+    root.mkdir(parents=True, exist_ok=True)  # ok: data only, each file created exclusively
     stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S-%f")[:-3]
     path = root / f"{kind}-{stamp}.{ext}"
     n = 1
