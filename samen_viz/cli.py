@@ -176,18 +176,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
 def format_indirect(r) -> str:
     """The indirect (Pontryagin) cross-check in one paragraph."""
-    if not r.applicable:
-        return "\n" + "\n".join(
-            textwrap.wrap(f"Indirect (Pontryagin) cross-check: not applicable — {r.reason}.", 90)
-        )
-    if not r.converged:
-        return f"\nIndirect (Pontryagin, solve_bvp): did not converge — {r.message}"
-    text = (
-        f"Indirect (Pontryagin, solve_bvp): t_f = {r.time:.6f} s, J = {r.cost:.6f}; the direct "
-        f"plan's t_f differs by {r.time_rel_diff:.2e} (relative), its path by at most "
-        f"{1e3 * r.max_path_diff:.3f} mm; solved in {r.solve_ms:.0f} ms."
-    )
-    return "\n" + "\n".join(textwrap.wrap(text, 90))
+    return "\n" + "\n".join(textwrap.wrap(r.summary(), 90))
 
 
 def format_table2(report: TrackReport) -> str:

@@ -215,9 +215,20 @@ def make_report(
     # --- tables -------------------------------------------------------------------------
     t1, t2rows = table1_rows(plan), table2_rows(track)
     files += _write_table(folder, "table1", t1, "Table 1 — times and costs")
-    files += _write_table(folder, "table2", t2rows, "Table 2 — tracking errors")
+    files += _write_table(
+        folder,
+        "table2",
+        t2rows,
+        "Table 2 — tracking errors (saturated: samples whose delivered force misses the "
+        f"request by more than {track.settings['saturation_tol_N']:g} N)",
+    )
     verdict = _verdict(plan)
-    (folder / "theorem2.md").write_text(f"# Theorem 2\n\n{verdict}\n")
+    from samen_viz.planning.indirect import solve_indirect
+
+    indirect = solve_indirect(scenario, plan.optimal)
+    (folder / "theorem2.md").write_text(
+        f"# Theorem 2\n\n{verdict}\n\n## The paper's own route\n\n{indirect.summary()}\n"
+    )
     files.append(folder / "theorem2.md")
     step("tables")
 
@@ -267,6 +278,7 @@ def make_report(
         "table1": t1,
         "table2": t2rows,
         "theorem2": verdict,
+        "indirect": indirect.to_dict(),
         "eps_sweep": sweep,
     }
     (folder / "report.json").write_text(json.dumps(data))

@@ -76,6 +76,18 @@ class IndirectResult:
     """Largest |H| along the solution: an autonomous problem with free final time keeps
     H ≡ 0 on its optimum, so this measures how optimal the solution is."""
 
+    def summary(self) -> str:
+        """The cross-check in one sentence."""
+        if not self.applicable:
+            return f"Indirect (Pontryagin) cross-check: not applicable — {self.reason}."
+        if not self.converged:
+            return f"Indirect (Pontryagin, solve_bvp): did not converge — {self.message}."
+        return (
+            f"Indirect (Pontryagin, solve_bvp): t_f = {self.time:.6f} s, J = {self.cost:.6f}; "
+            f"the direct plan's t_f differs by {self.time_rel_diff:.2e} (relative), its path by "
+            f"at most {1e3 * self.max_path_diff:.3f} mm; solved in {self.solve_ms:.0f} ms."
+        )
+
     def to_dict(self) -> dict:
         """The ``indirect`` object of ``samen-viz plan --indirect --json``."""
         return {
