@@ -6,15 +6,16 @@ A benchmark, not a test: it reports medians over repeats on whatever machine run
 from __future__ import annotations
 
 import statistics
+import sys
 import time
 from collections.abc import Callable
 from typing import Any
 
 import numpy as np
+from tqdm import tqdm
 
 from samen_viz.config import Scenario, preset
 from samen_viz.planning.optimal import OptimalPlanner
-from samen_viz.progress import Progress
 from samen_viz.sim import SimSettings, kernel
 from samen_viz.study import plan_scenario, track_plan
 
@@ -40,6 +41,11 @@ PEER_NODES = 20
 """Grid of the SLSQP comparison (dense SLSQP does not finish at 60 nodes in minutes)."""
 
 
+def _advance(bar: tqdm, what: str) -> None:
+    bar.set_postfix_str(what, refresh=False)
+    bar.update()
+
+
 def _seeds(scenario: Scenario) -> dict[str, Any]:
     plan = plan_scenario(scenario, optimal=False)
     return {k: p.trajectory for k, p in plan.paths.items() if p.trajectory is not None}
@@ -54,11 +60,11 @@ def run_bench(
     ui_updates: int = UI_UPDATES,
     peer_nodes: int = PEER_NODES,
     kernel_cache: bool = True,
-    progress: Callable[[int, str], Progress] | None = None,
+    progress: Callable[[int, str], tqdm] | None = None,
 ) -> dict:
     """Measure the optimal planner; returns the ``samen-viz bench --json`` object."""
     sc = preset("paper").replace(nodes=nodes)
-    make = progress or (lambda total, label: Progress(total, label))
+    make = progress or (lambda total, label: tqdm(total=total, desc=label, file=sys.stderr))
     steps = (
         1
         + 1
@@ -74,12 +80,12 @@ def run_bench(
         t0 = time.perf_counter()
         planner = OptimalPlanner(sc.robot, nodes)
         out["cold_build_ms"] = 1e3 * (time.perf_counter() - t0)
-        bar.advance("NLP built")
+        _advance(bar, "NLP built")
 
         seeds = _seeds(sc)
         first = planner.plan(sc.start, sc.goal, sc.eps, seeds, warm=False)
         out["cold_plan_ms"] = first.solve_ms
-        bar.advance("cold plan")
+        _advance(bar, "cold plan")
 
         replan_ms, iters, starts = [], [], []
         for i in range(1, replans + 1):
@@ -91,7 +97,7 @@ def run_bench(
             replan_ms.append(1e3 * (time.perf_counter() - t0))
             iters.append(res.iterations)
             starts.append(res.start_used)
-            bar.advance(f"re-plan {i}")
+            _advance(bar, f"re-plan {i}")
         out["replan_ms_median"] = statistics.median(replan_ms)
         out["replan_ms_p90"] = float(np.percentile(replan_ms, 90))
         out["replan_iterations_median"] = statistics.median(iters)
@@ -108,7 +114,7 @@ def run_bench(
                 sol = p_n.ocp.solve(bounds, sc.eps, guess=guess)
                 times.append(sol.solve_ms)
                 its.append(sol.iterations)
-                bar.advance(f"{n} nodes")
+                _advance(bar, f"{n} nodes")
             scaling.append(
                 {
                     "nodes": n,
@@ -127,16 +133,16 @@ def run_bench(
         track_ms = []
         for _ in range(track_repeats):
             track_ms.append(track_plan(plan).elapsed_ms)
-            bar.advance("tracking")
+            _advance(bar, "tracking")
         out["track_ms_median"] = statistics.median(track_ms)
         out["track_ms_p90"] = float(np.percentile(track_ms, 90))
         if kernel_cache:
             out.update(_bench_kernel_cache())
-            bar.advance("kernel cache")
+            _advance(bar, "kernel cache")
 
         if peer_nodes:
             out.update(_bench_peer(peer_nodes))
-            bar.advance("SLSQP and indirect")
+            _advance(bar, "SLSQP and indirect")
         if ui_updates:
             out.update(_bench_ui(ui_updates, bar))
     return out
@@ -213,7 +219,7 @@ def _bench_peer(nodes: int) -> dict[str, Any]:
     }
 
 
-def _bench_ui(n: int, bar: Progress) -> dict[str, Any]:
+def _bench_ui(n: int, bar: tqdm) -> dict[str, Any]:
     """GUI change → plan, tracking, tables, plots and scene handles set, in-process, with the
     60 fps animation running: an ε slider dragged a step at a time, then the goal."""
     from samen_viz.app.server import SamenApp
@@ -227,7 +233,7 @@ def _bench_ui(n: int, bar: Progress) -> dict[str, Any]:
             app.panel.eps.value = round(0.05 + 0.005 * (1 + i % 10), 3)
             app.wait_for(gen + 1, 60)
             eps_ms.append(app.latencies_ms[-1])
-            bar.advance("ε slider")
+            _advance(bar, "ε slider")
         app.panel.eps.value = 0.05
         app.worker.wait_idle(60)
         goal = app.snapshot.settings.scenario.goal
@@ -236,7 +242,7 @@ def _bench_ui(n: int, bar: Progress) -> dict[str, Any]:
             app.panel.goal.value = (round(goal[0] + 0.01 * (i + 1), 4), goal[1], goal[2])
             app.wait_for(gen + 1, 60)
             goal_ms.append(app.latencies_ms[-1])
-            bar.advance("goal")
+            _advance(bar, "goal")
         time.sleep(2.0)  # let the animation run undisturbed
         frames = list(app.frame_ms)[5:]
     finally:

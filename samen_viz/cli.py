@@ -17,7 +17,6 @@ from samen_viz.case import validate_scenario
 from samen_viz.config import MAX_NODES, MIN_NODES, PATH_NAMES, PRESETS, Scenario, preset
 from samen_viz.control import PID, SlidingMode
 from samen_viz.errors import InvalidParameterError, SamenVizError
-from samen_viz.progress import Progress
 from samen_viz.sim import PlantParams, SimSettings
 
 if TYPE_CHECKING:  # the planners load scipy (a second): imported once the input is checked
@@ -268,8 +267,15 @@ def _cmd_report(args: argparse.Namespace) -> int:
     from samen_viz.report import SWEEP_EPS, make_report
 
     scenario = validate_scenario(scenario_from_args(args))  # before any figure
-    with Progress(5 + len(SWEEP_EPS), "report") as bar:
-        report = make_report(scenario, Path(args.out), progress=bar.advance)
+    from tqdm import tqdm
+
+    with tqdm(total=5 + len(SWEEP_EPS), desc="report", unit="step", file=sys.stderr) as bar:
+
+        def step(what: str) -> None:
+            bar.set_postfix_str(what)
+            bar.update()
+
+        report = make_report(scenario, Path(args.out), progress=step)
     print(f"wrote {len(report.files)} files to {report.folder}")
     print(report.data["theorem2"])
     return 0

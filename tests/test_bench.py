@@ -2,17 +2,17 @@
 
 from __future__ import annotations
 
-import io
 import json
+
+from tqdm import tqdm
 
 from samen_viz.bench import format_bench, run_bench
 from samen_viz.cli import main
-from samen_viz.progress import Progress
 
 
 def test_bench_reports_the_documented_keys() -> None:
     """A short run has the JSON keys of `samen-viz bench --json`, with sane values."""
-    quiet = lambda total, label: Progress(total, label, stream=io.StringIO())  # noqa: E731
+    quiet = lambda total, label: tqdm(total=total, disable=True)  # noqa: E731
     out = run_bench(
         nodes=20,
         replans=3,

@@ -12,9 +12,9 @@ from PIL import Image
 from samen_viz.app.export import (
     ExportBudget,
     ExportRefused,
-    decode_png_size,
     encode_png,
     export_path,
+    png_size,
     write_bytes,
 )
 
@@ -49,7 +49,7 @@ def test_png_round_trip(tmp_path) -> None:
     for channels in (3, 4):
         img = rng.integers(0, 256, size=(7, 5, channels), dtype=np.uint8)
         data = encode_png(img)
-        assert decode_png_size(data) == (5, 7)
+        assert png_size(data) == (5, 7)
         (tmp_path / "x.png").write_bytes(data)
         np.testing.assert_array_equal(np.asarray(Image.open(tmp_path / "x.png")), img)
 

@@ -7,17 +7,17 @@ Everything goes under ``exports/`` (relative to the working directory) with name
 from __future__ import annotations
 
 import datetime as _dt
+import io
 import json
 import math
-import struct
 import threading
 import time
-import zlib
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+from PIL import Image
 
 from samen_viz.errors import SamenVizError
 
@@ -40,31 +40,21 @@ def export_path(kind: str, ext: str, root: Path = EXPORTS) -> Path:
 
 
 def encode_png(image: NDArray[np.uint8]) -> bytes:
-    """A PNG file of an (H, W, 3) RGB or (H, W, 4) RGBA uint8 image (zlib, no filter)."""
+    """A PNG file of an (H, W, 3) RGB or (H, W, 4) RGBA uint8 image (Pillow)."""
     img = np.ascontiguousarray(image)
     if img.dtype != np.uint8 or img.ndim != 3 or img.shape[2] not in (3, 4):
         raise ValueError(f"need an (H, W, 3|4) uint8 image, got {img.dtype} {img.shape}")
-    h, w, c = img.shape
-    raw = b"".join(b"\x00" + img[row].tobytes() for row in range(h))
-
-    def chunk(tag: bytes, data: bytes) -> bytes:
-        body = tag + data
-        return struct.pack(">I", len(data)) + body + struct.pack(">I", zlib.crc32(body))
-
-    header = struct.pack(">IIBBBBB", w, h, 8, 6 if c == 4 else 2, 0, 0, 0)
-    return (
-        b"\x89PNG\r\n\x1a\n"
-        + chunk(b"IHDR", header)
-        + chunk(b"IDAT", zlib.compress(raw, 6))
-        + chunk(b"IEND", b"")
-    )
+    buf = io.BytesIO()
+    Image.fromarray(img).save(buf, format="PNG")
+    return buf.getvalue()
 
 
-def decode_png_size(data: bytes) -> tuple[int, int]:
-    """(width, height) from a PNG's header."""
-    if data[:8] != b"\x89PNG\r\n\x1a\n":
-        raise ValueError("not a PNG file")
-    return struct.unpack(">II", data[16:24])
+def png_size(data: bytes) -> tuple[int, int]:
+    """(width, height) of a PNG file."""
+    with Image.open(io.BytesIO(data)) as img:
+        if img.format != "PNG":
+            raise ValueError("not a PNG file")
+        return img.size
 
 
 def write_bytes(kind: str, ext: str, data: bytes, root: Path = EXPORTS) -> Path:

@@ -2,18 +2,16 @@
 
 from __future__ import annotations
 
-from pathlib import Path
+from importlib import resources
 
 import numpy as np
 import trimesh
 
 from samen_viz.config import RobotParams
 
-ASSETS = Path(__file__).resolve().parents[2] / "assets"
-"""The repository's assets folder."""
-
-CAMERA_FILE = ASSETS / "camera.glb"
-"""The end-effector mesh the app loads at start."""
+CAMERA_FILE = "camera.glb"
+"""The end-effector mesh the app loads at start: package data of ``samen_viz.app.assets``
+(made by its ``make_camera.py``), so that it ships with every install, editable or not."""
 
 
 def camera_mesh() -> trimesh.Trimesh:
@@ -47,10 +45,9 @@ def camera_mesh() -> trimesh.Trimesh:
 
 
 def load_camera() -> trimesh.Trimesh:
-    """The camera mesh from ``assets/camera.glb``, or built afresh if the file is missing."""
-    if CAMERA_FILE.is_file():
-        return trimesh.load(CAMERA_FILE, force="mesh")
-    return camera_mesh()
+    """The camera mesh shipped with the package (``samen_viz/app/assets/camera.glb``)."""
+    data = resources.files("samen_viz.app.assets").joinpath(CAMERA_FILE).read_bytes()
+    return trimesh.load(trimesh.util.wrap_as_stream(data), file_type="glb", force="mesh")
 
 
 def frame_mesh(robot: RobotParams, post: float = 0.12, beam: float = 0.08) -> trimesh.Trimesh:

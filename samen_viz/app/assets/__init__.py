@@ -1,0 +1,1 @@
+"""Package data of the app: the camera mesh (``camera.glb``) and the script that makes it."""
