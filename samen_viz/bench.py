@@ -16,7 +16,8 @@ from tqdm import tqdm
 
 from samen_viz.config import Scenario, preset
 from samen_viz.planning.optimal import OptimalPlanner
-from samen_viz.sim import SimSettings, kernel
+from samen_viz.sim import SimSettings
+from samen_viz.sim.kernel import kernel
 from samen_viz.study import plan_scenario, track_plan
 
 REPLANS = 20
@@ -152,7 +153,7 @@ _KERNEL_START = """
 import time
 t0 = time.perf_counter()
 from samen_viz.config import preset
-from samen_viz.sim import compiled_step
+from samen_viz.sim.kernel import compiled_step
 r = compiled_step(preset().robot, 1000.0, 2)
 print(r.source, r.build_ms, 1e3 * (time.perf_counter() - t0))
 """
@@ -194,8 +195,8 @@ def _bench_kernel_cache() -> dict[str, Any]:
 def _bench_peer(nodes: int) -> dict[str, Any]:
     """The paper's routes: SLSQP on the same NLP (at ``nodes``: it is dense) against IPOPT,
     and the indirect boundary-value solve at the default grid."""
-    from samen_viz.planning.indirect import solve_indirect
-    from samen_viz.planning.peer import solve_with_slsqp
+    from samen_viz.checks.indirect import solve_indirect
+    from samen_viz.checks.peer import solve_with_slsqp
 
     sc = preset("paper").replace(nodes=nodes)
     seeds = _seeds(sc)

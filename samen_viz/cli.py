@@ -157,7 +157,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     plan = plan_scenario(scenario)
     indirect = None
     if args.indirect:
-        from samen_viz.planning.indirect import solve_indirect
+        from samen_viz.checks.indirect import solve_indirect
 
         indirect = solve_indirect(scenario, plan.optimal)
     if args.json:

@@ -146,7 +146,7 @@ def make_report(
     step("tracking")
 
     # --- Figure 3: the three paths, in the vertical plane through start and goal ---------
-    from samen_viz.planning.fit import plane_coordinates
+    from samen_viz.checks.theorem2 import plane_coordinates
 
     fig, ax = plt.subplots(figsize=(6, 4.5))
     for name, traj in _trajectories(plan).items():
@@ -223,7 +223,7 @@ def make_report(
         f"request by more than {track.settings['saturation_tol_N']:g} N)",
     )
     verdict = _verdict(plan)
-    from samen_viz.planning.indirect import solve_indirect
+    from samen_viz.checks.indirect import solve_indirect
 
     indirect = solve_indirect(scenario, plan.optimal)
     (folder / "theorem2.md").write_text(

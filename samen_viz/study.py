@@ -13,16 +13,16 @@ from typing import Any
 import numpy as np
 
 from samen_viz.case import validate_scenario
-from samen_viz.config import PATH_NAMES, RobotParams, Scenario
-from samen_viz.control import PID, Controller, SlidingMode
-from samen_viz.errors import InvalidParameterError
-from samen_viz.planning.brachistochrone import Cycloid, solve_cycloid
-from samen_viz.planning.fit import (
+from samen_viz.checks.theorem2 import (
     BrachistochroneComparison,
     CycloidFit,
     compare_with_brachistochrone,
     fit_cycloid,
 )
+from samen_viz.config import PATH_NAMES, RobotParams, Scenario
+from samen_viz.control import PID, Controller, SlidingMode
+from samen_viz.errors import InvalidParameterError
+from samen_viz.planning.brachistochrone import Cycloid, solve_cycloid
 from samen_viz.planning.linear import line_bead_time
 from samen_viz.planning.optimal import (
     OptimalPlan,
@@ -31,7 +31,8 @@ from samen_viz.planning.optimal import (
 )
 from samen_viz.planning.paths import LinePath
 from samen_viz.planning.retime import DEFAULT_GRID, retime
-from samen_viz.sim import PlantParams, Run, SimResult, SimSettings, kernel, simulate
+from samen_viz.sim import PlantParams, Run, SimResult, SimSettings, simulate
+from samen_viz.sim.kernel import kernel
 from samen_viz.trajectory import Trajectory
 
 

@@ -6,9 +6,9 @@ import json
 
 import pytest
 
+from samen_viz.checks.indirect import solve_indirect
 from samen_viz.cli import main
 from samen_viz.config import preset
-from samen_viz.planning.indirect import solve_indirect
 from samen_viz.study import plan_scenario
 
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from samen_viz.errors import InvalidParameterError
-from samen_viz.metrics import tracking_metrics
+from samen_viz.sim.metrics import tracking_metrics
 
 
 def test_hand_made_sequence() -> None:

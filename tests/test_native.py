@@ -173,7 +173,7 @@ def test_a_second_process_loads_the_kernel_from_the_cache(tmp_path) -> None:
     script = textwrap.dedent(
         """
         from samen_viz.config import preset
-        from samen_viz.sim import compiled_step
+        from samen_viz.sim.kernel import compiled_step
         r = compiled_step(preset().robot, 1000.0, 2)
         print(r.source, r.build_ms)
         """

@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
+from samen_viz.checks.peer import solve_with_slsqp
 from samen_viz.config import preset
 from samen_viz.planning.optimal import OptimalPlanner
-from samen_viz.planning.peer import solve_with_slsqp
 from samen_viz.study import plan_scenario
 
 

@@ -11,7 +11,8 @@ from samen_viz.config import preset
 from samen_viz.control import PID, SlidingMode
 from samen_viz.errors import InvalidParameterError
 from samen_viz.robot import acceleration, static_tensions, wrench_matrix
-from samen_viz.sim import PlantParams, Run, SimSettings, simulate, symbolic_distribution
+from samen_viz.sim import PlantParams, Run, SimSettings, simulate
+from samen_viz.sim.kernel import symbolic_distribution
 from samen_viz.study import plan_scenario, references
 from samen_viz.tension import distribute_tensions
 from samen_viz.trajectory import Trajectory

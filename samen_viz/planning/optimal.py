@@ -28,6 +28,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import CubicHermiteSpline
 
+from samen_viz import cables
 from samen_viz.config import MAX_EPS, MAX_NODES, MIN_NODES, RobotParams
 from samen_viz.errors import SolverError
 from samen_viz.planning.transcription import Bounds, OCPGuess, OCPSolution, PointMassOCP
@@ -116,17 +117,6 @@ def trajectory_cost(traj: Trajectory, eps: float, drum_radius: float) -> float:
     return traj.duration + eps**2 * effort
 
 
-def robot_accel(robot: RobotParams) -> ca.Function:
-    """a(p, T) = g + W(p) T / m as a CasADi function, Eq. (2.1)."""
-    p = ca.SX.sym("p", 3)
-    T = ca.SX.sym("T", 4)
-    acc = ca.DM(robot.gravity_world)
-    for i, anchor in enumerate(robot.anchors_world):
-        d = ca.DM(anchor) - p
-        acc = acc + T[i] * d / (ca.norm_2(d) * robot.mass)
-    return ca.Function("accel", [p, T], [acc])
-
-
 class OptimalPlanner:
     """The paper's optimal-control planner for one robot and grid, built once, re-solved."""
 
@@ -139,7 +129,7 @@ class OptimalPlanner:
         check_number("nodes", nodes, MIN_NODES, MAX_NODES, integer=True)
         self.robot = robot
         self.nodes = int(nodes)
-        accel = robot_accel(robot)
+        accel = cables.acceleration_function(robot)
         r_d = robot.drum_radius
         self.ocp = PointMassOCP(
             accel=lambda p, u: accel(p, u),

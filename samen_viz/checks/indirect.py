@@ -22,14 +22,18 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from functools import lru_cache
 
+import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 from scipy.integrate import solve_bvp
 from scipy.ndimage import uniform_filter1d
 
-from samen_viz.config import Scenario
-from samen_viz.planning.fit import distance_to_polyline
+from samen_viz import cables
+from samen_viz.checks.theorem2 import distance_to_polyline
+from samen_viz.config import RobotParams, Scenario
+from samen_viz.native import native
 from samen_viz.planning.optimal import OptimalPlan
 from samen_viz.robot import wrench_matrix
 
@@ -143,6 +147,58 @@ def not_applicable_reason(scenario: Scenario, direct: OptimalPlan) -> str | None
     return None
 
 
+@dataclass(frozen=True)
+class _Pontryagin:
+    """Pontryagin's conditions (2.22)–(2.25) for one robot, compiled; every function takes
+    y = (p, v, λ_p, λ_v) as a column, or many columns at once (an input of shape (12, m))."""
+
+    rhs: ca.Function
+    """(y, t_f, ε) → t_f (ṗ, v̇, λ̇_p, λ̇_v) in scaled time τ = t/t_f, (12, m)."""
+    jac: ca.Function
+    """(y, t_f, ε) → the nonzeros of ∂rhs/∂y, (nnz, m), and ∂rhs/∂t_f, (12, m)."""
+    jac_rows: NDArray[np.int_]
+    """Row of each nonzero of ∂rhs/∂y."""
+    jac_cols: NDArray[np.int_]
+    """Column of each nonzero."""
+    H: ca.Function
+    """(y, ε) → the Hamiltonian at the minimizing tensions, (1, m)."""
+    T: ca.Function
+    """(y, ε) → the minimizing tensions (2.25), (4, m)."""
+
+
+@lru_cache(maxsize=4)
+def _pontryagin(robot: RobotParams) -> _Pontryagin:
+    """The conditions on the shared symbolic cable model (:mod:`samen_viz.cables`), with their
+    Jacobian by automatic differentiation, compiled once (:mod:`samen_viz.native`)."""
+    y, t_f, eps = ca.SX.sym("y", 12), ca.SX.sym("t_f"), ca.SX.sym("eps")
+    p, v, lp, lv = y[0:3], y[3:6], y[6:9], y[9:12]
+    T = ca.SX.sym("T", 4)
+    w = eps**2 * robot.drum_radius**2
+    H = 1.0 + w * ca.sumsqr(T) + ca.dot(lp, v) + ca.dot(lv, cables.acceleration(robot, p, T))
+    # ∂H/∂T = 0 on each cable, clipped to the bounds: the pointwise minimizer, (2.24)–(2.25)
+    T_free = -(cables.wrench(robot, p).T @ lv) / (2.0 * robot.mass * w)
+    T_opt = ca.fmin(ca.fmax(T_free, robot.tension_min), robot.tension_max)
+    # (2.23): λ̇_p = −∂H/∂p at the minimizing tensions (held: the envelope theorem), λ̇_v = −λ_p
+    dlp = ca.substitute(-ca.jacobian(H, p).T, T, T_opt)
+    rhs = t_f * ca.vertcat(v, cables.acceleration(robot, p, T_opt), dlp, -lp)
+    J = ca.jacobian(rhs, y)
+    rows, cols = J.sparsity().get_triplet()
+
+    def compiled(name: str, inputs: list, outputs: list) -> ca.Function:
+        return native(ca.Function(name, inputs, outputs)).function
+
+    return _Pontryagin(
+        rhs=compiled("pontryagin_rhs", [y, t_f, eps], [rhs]),
+        jac=compiled(
+            "pontryagin_jac", [y, t_f, eps], [ca.vertcat(*J.nonzeros()), ca.jacobian(rhs, t_f)]
+        ),
+        jac_rows=np.asarray(rows),
+        jac_cols=np.asarray(cols),
+        H=compiled("pontryagin_h", [y, eps], [ca.substitute(H, T, T_opt)]),
+        T=compiled("pontryagin_t", [y, eps], [T_opt]),
+    )
+
+
 def solve_indirect(scenario: Scenario, direct: OptimalPlan, tol: float = 1e-6) -> IndirectResult:
     """Solve the Pontryagin boundary value problem from the direct plan of ``scenario``, or
     say why it does not apply (:func:`not_applicable_reason`) without solving."""
@@ -151,36 +207,27 @@ def solve_indirect(scenario: Scenario, direct: OptimalPlan, tol: float = 1e-6) -
         return IndirectResult(False, reason, False, "not solved", None, None, None, None, 0.0)
     eps = scenario.eps
     rb = scenario.robot
-    m, rd, t_min, t_max = rb.mass, rb.drum_radius, rb.tension_min, rb.tension_max
-    anchors, g = rb.anchors_world, rb.gravity_world
-    c = 2.0 * m * eps**2 * rd**2
-
-    def tensions(p: FloatArray, lv: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-        d = anchors[:, :, None] - p[None, :, :]  # (4, 3, K)
-        L = np.linalg.norm(d, axis=1)
-        U = d / L[:, None, :]
-        T = np.clip(-np.einsum("ijk,jk->ik", U, lv) / c, t_min, t_max)  # (2.25)
-        return T, U, L
+    t_min, t_max = rb.tension_min, rb.tension_max
+    c = 2.0 * rb.mass * eps**2 * rb.drum_radius**2
+    f = _pontryagin(rb)
 
     def rhs(_tau: FloatArray, y: FloatArray, par: FloatArray) -> FloatArray:
-        p, v, lp, lv = y[0:3], y[3:6], y[6:9], y[9:12]
-        T, U, L = tensions(p, lv)
-        acc = np.einsum("ijk,ik->jk", U, T) / m + g[:, None]
-        proj = lv[None, :, :] - U * np.einsum("ijk,jk->ik", U, lv)[:, None, :]
-        dlp = np.einsum("ik,ijk->jk", T / (m * L), proj)  # (2.23)
-        return par[0] * np.vstack([v, acc, dlp, -lp])
+        return np.asarray(f.rhs(y, par[0], eps))
 
-    def hamiltonian(y: FloatArray) -> float:  # (2.22)
-        p, v, lp, lv = y[0:3], y[3:6], y[6:9], y[9:12]
-        T, U, _ = tensions(p[:, None], lv[:, None])
-        acc = (np.einsum("ijk,ik->jk", U, T) / m + g[:, None])[:, 0]
-        return float(1.0 + eps**2 * rd**2 * np.sum(T**2) + lp @ v + lv @ acc)
+    def rhs_jac(_tau: FloatArray, y: FloatArray, par: FloatArray):
+        nz, dp = f.jac(y, par[0], eps)
+        dy = np.zeros((12, 12, y.shape[1]))
+        dy[f.jac_rows, f.jac_cols, :] = np.asarray(nz).reshape(len(f.jac_rows), -1)
+        return dy, np.asarray(dp)[:, None, :]
+
+    def hamiltonian(y: FloatArray) -> FloatArray:  # (2.22), one value per column
+        return np.asarray(f.H(y, eps)).ravel()
 
     start, goal = scenario.start_world, scenario.goal_world
 
     def bc(ya: FloatArray, yb: FloatArray, _par: FloatArray) -> FloatArray:
         return np.concatenate(
-            [ya[0:3] - start, ya[3:6], yb[0:3] - goal, yb[3:6], [hamiltonian(yb)]]
+            [ya[0:3] - start, ya[3:6], yb[0:3] - goal, yb[3:6], hamiltonian(yb[:, None])]
         )
 
     # --- the seed -----------------------------------------------------------------------
@@ -203,7 +250,7 @@ def solve_indirect(scenario: Scenario, direct: OptimalPlan, tol: float = 1e-6) -
     y0 = np.vstack([state.p.T, state.v.T, lp, lv])
 
     t0 = time.perf_counter()
-    sol = solve_bvp(rhs, bc, tq / t_f0, y0, p=[t_f0], tol=tol, max_nodes=20000)
+    sol = solve_bvp(rhs, bc, tq / t_f0, y0, p=[t_f0], tol=tol, max_nodes=20000, fun_jac=rhs_jac)
     solve_ms = 1e3 * (time.perf_counter() - t0)
     if not sol.success:
         return IndirectResult(True, None, False, str(sol.message), None, None, None, None, solve_ms)
@@ -211,11 +258,10 @@ def solve_indirect(scenario: Scenario, direct: OptimalPlan, tol: float = 1e-6) -
     t_f = float(sol.p[0])
     tau = np.linspace(0.0, 1.0, 4001)
     y = sol.sol(tau)
-    T, _, _ = tensions(y[0:3], y[9:12])
-    effort = np.sum((rd * T) ** 2, axis=0)
+    effort = np.sum((rb.drum_radius * np.asarray(f.T(y, eps))) ** 2, axis=0)
     cost = t_f * float(np.trapezoid(1.0 + eps**2 * effort, tau))
     path_diff = float(np.max(distance_to_polyline(direct.trajectory.p, y[0:3].T)))
-    h_max = max(abs(hamiltonian(y[:, k])) for k in range(0, y.shape[1], 20))
+    h_max = float(np.max(np.abs(hamiltonian(y))))
     return IndirectResult(
         applicable=True,
         reason=None,

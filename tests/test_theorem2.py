@@ -9,15 +9,15 @@ import pytest
 from scipy.optimize import minimize_scalar
 from scipy.spatial import cKDTree
 
-from samen_viz.config import preset
-from samen_viz.planning import LinePath, solve_cycloid
-from samen_viz.planning.fit import (
+from samen_viz.checks.theorem2 import (
     compare_with_brachistochrone,
     cycloid_distance,
     distance_to_polyline,
     fit_cycloid,
     plane_coordinates,
 )
+from samen_viz.config import preset
+from samen_viz.planning import LinePath, solve_cycloid
 from samen_viz.study import plan_scenario
 
 START, GOAL = np.array([5.0, 6.0, -0.05]), np.array([5.2, 5.8, -0.55])

@@ -1,0 +1,215 @@
+"""Running the closed loop: a controller tracking a planned trajectory on a plant that differs
+from the controller's model, all runs at once through the compiled kernel, and their errors,
+Eq. (3.1)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from samen_viz.config import RobotParams
+from samen_viz.control import CONTROLLERS
+from samen_viz.control.base import STATE_SIZE, Controller
+from samen_viz.errors import InvalidParameterError
+from samen_viz.sim.kernel import CHUNK, kernel
+from samen_viz.sim.metrics import TrackingMetrics, tracking_metrics
+from samen_viz.sim.plant import MAX_FORCE, MAX_TIME, PlantParams
+from samen_viz.trajectory import Trajectory
+from samen_viz.validate import check_number
+
+FloatArray = NDArray[np.float64]
+
+MIN_RATE, MAX_RATE = 100.0, 10_000.0
+"""Control rates accepted [Hz]: below 100 Hz the default gains are unstable, above 10 kHz a
+run takes seconds."""
+
+
+@dataclass(frozen=True)
+class SimSettings:
+    """The simulation's clocks."""
+
+    rate_hz: float = 1000.0
+    """Control rate [Hz]."""
+    settle: float = 0.2
+    """How long the goal is held after the reference ends [s]."""
+    substeps: int = 2
+    """RK4 steps of the plant per control period."""
+    saturation_tol: float = 0.1
+    """A sample counts as saturated where the cables deliver a force farther than this from the
+    controller's request [N] (0.1 N: 0.5 % of the 2 kg camera's weight; it moves the camera
+    0.05 mm/s in a 1 ms period). Requests infeasible by less are rounding, not saturation."""
+
+    def __post_init__(self) -> None:
+        check_number("control rate", self.rate_hz, MIN_RATE, MAX_RATE, "Hz")
+        check_number("settle time", self.settle, 0.0, MAX_TIME, "s")
+        check_number("substeps", self.substeps, 1, 20, integer=True)
+        check_number("saturation_tol", self.saturation_tol, 0.0, MAX_FORCE, "N")
+
+    @property
+    def dt(self) -> float:
+        """Control period [s]."""
+        return 1.0 / self.rate_hz
+
+
+@dataclass(frozen=True)
+class Run:
+    """One closed-loop run to simulate."""
+
+    path: str
+    """Name of the reference (``"optimal"``, ``"brachistochrone"``, ``"linear"``)."""
+    reference: Trajectory
+    """The planned trajectory to track."""
+    controller: Controller
+    """The tracking controller."""
+
+
+@dataclass(frozen=True)
+class SimResult:
+    """One simulated run, sampled at the control instants."""
+
+    path: str
+    """The reference's name."""
+    controller: str
+    """The controller's name."""
+    t: FloatArray
+    """Control sample times, 0 to t_f + settle [s]. Shape (K,)."""
+    p: FloatArray
+    """True positions at the samples [m]. Shape (K, 3)."""
+    v: FloatArray
+    """True velocities [m/s]. Shape (K, 3)."""
+    p_ref: FloatArray
+    """Reference positions [m]. Shape (K, 3)."""
+    v_ref: FloatArray
+    """Reference velocities [m/s]. Shape (K, 3)."""
+    tensions: FloatArray
+    """Tensions applied over [t_k, t_k + dt) [N]. Shape (K, 4)."""
+    shortfall: FloatArray
+    """‖delivered − requested‖ net cable force at sample k [N]. Shape (K,)."""
+    saturated: NDArray[np.bool_]
+    """Whether sample k's shortfall exceeds ``SimSettings.saturation_tol``. Shape (K,)."""
+    metrics: TrackingMetrics
+    """SSE, MAE and the other figures of (3.1)."""
+
+    @property
+    def error(self) -> FloatArray:
+        """e_k = ‖p_k − p_ref,k‖, Eq. (3.1) [m]. Shape (K,)."""
+        return np.linalg.norm(self.p - self.p_ref, axis=1)
+
+
+def reference_samples(reference: Trajectory, t: FloatArray, dt: float) -> FloatArray:
+    """p_ref, v_ref at the samples and the mean reference acceleration over each period,
+    (v_ref(t_k + dt) − v_ref(t_k))/dt — what a force held for the period must produce.
+    The goal is held after the reference ends. Shape (K, 9)."""
+    k = len(t)
+    both = reference.interpolate(np.minimum(np.concatenate([t, t + dt]), reference.t[-1]))
+    a_ff = (both.v[k:] - both.v[:k]) / dt
+    return np.hstack([both.p[:k], both.v[:k], a_ff])
+
+
+def simulate(
+    robot: RobotParams,
+    runs: Sequence[Run],
+    plant: PlantParams | None = None,
+    settings: SimSettings | None = None,
+) -> list[SimResult]:
+    """Simulate every run in closed loop, all at once, and measure its tracking error.
+
+    Args:
+        robot: the robot of the controller's model (the plant's mass differs by
+            ``plant.mass_error``).
+        runs: what to track with which controller.
+        plant: disturbances and model error (default: wind, gust, +10 % mass, no noise).
+        settings: control rate, settle time, plant substeps.
+    """
+    plant = plant or PlantParams()
+    settings = settings or SimSettings()
+    if not runs:
+        return []
+    names = list(CONTROLLERS)
+    dt = settings.dt
+    n_steps = [
+        math.floor((r.reference.duration + settings.settle) / dt * (1 + 1e-12)) + 1 for r in runs
+    ]
+    k_max = max(n_steps)
+    n_chunks = -(-k_max // CHUNK)
+    k_all = n_chunks * CHUNK
+    t = np.arange(k_all) * dt
+    refs = [reference_samples(r.reference, t, dt) for r in runs]
+    m_model = robot.mass
+    m_true = robot.mass * (1.0 + plant.mass_error)
+    params = []
+    for r in runs:
+        if r.controller.name not in names:
+            raise InvalidParameterError(
+                f"unknown controller {r.controller.name!r}; known: {', '.join(names)}"
+            )
+        params.append(
+            np.concatenate(
+                [
+                    [names.index(r.controller.name)],
+                    r.controller.gain_vector(),
+                    [m_model, m_true],
+                    plant.wind,
+                    plant.gust,
+                    [plant.gust_start, plant.gust_duration],
+                ]
+            )
+        )
+    rng = np.random.default_rng(plant.seed)
+    noise = [plant.noise_std * rng.standard_normal((k_all, 3)) for _ in runs]
+
+    n = len(runs)
+    fn = kernel(robot, settings.rate_hz, settings.substeps).map(n)
+    x = np.stack([np.concatenate([ref[0, :3], np.zeros(3)]) for ref in refs], axis=1)
+    z = np.zeros((STATE_SIZE, n))
+    xs, Ts, shorts = [], [], []
+    for c in range(n_chunks):
+        sl = slice(c * CHUNK, (c + 1) * CHUNK)
+        out = fn(
+            x,
+            z,
+            np.hstack([ref[sl].T for ref in refs]),
+            np.hstack([w[sl].T for w in noise]),
+            np.tile(t[sl], n)[None, :],
+            np.hstack([np.tile(p[:, None], (1, CHUNK)) for p in params]),
+        )
+        x_chunk = np.asarray(out[0]).reshape(6, n, CHUNK)
+        xs.append(x_chunk)
+        Ts.append(np.asarray(out[2]).reshape(4, n, CHUNK))
+        shorts.append(np.asarray(out[3]).reshape(n, CHUNK))
+        x, z = x_chunk[:, :, -1], np.asarray(out[1]).reshape(STATE_SIZE, n, CHUNK)[:, :, -1]
+    x_after = np.concatenate(xs, axis=2)  # state after each step
+    T_all = np.concatenate(Ts, axis=2)
+    short_all = np.concatenate(shorts, axis=1)
+
+    results = []
+    for j, r in enumerate(runs):
+        k = n_steps[j]
+        x0 = np.concatenate([refs[j][0, :3], np.zeros(3)])
+        states = np.concatenate([x0[:, None], x_after[:, j, : k - 1]], axis=1).T
+        tensions = T_all[:, j, :k].T
+        shortfall = short_all[j, :k]
+        saturated = shortfall > settings.saturation_tol
+        res_p, res_v = states[:, :3], states[:, 3:]
+        p_ref, v_ref = refs[j][:k, :3], refs[j][:k, 3:6]
+        err = np.linalg.norm(res_p - p_ref, axis=1)
+        results.append(
+            SimResult(
+                path=r.path,
+                controller=r.controller.name,
+                t=t[:k],
+                p=res_p,
+                v=res_v,
+                p_ref=p_ref,
+                v_ref=v_ref,
+                tensions=tensions,
+                shortfall=shortfall,
+                saturated=saturated,
+                metrics=tracking_metrics(err, tensions, saturated),
+            )
+        )
+    return results
