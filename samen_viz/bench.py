@@ -18,7 +18,9 @@ from samen_viz.config import Scenario, preset
 from samen_viz.planning.optimal import OptimalPlanner
 from samen_viz.sim import SimSettings
 from samen_viz.sim.kernel import kernel
-from samen_viz.study import plan_scenario, track_plan
+from samen_viz.study.case import Case
+from samen_viz.study.plan import plan_case
+from samen_viz.study.track import track_case
 
 REPLANS = 20
 """Warm re-plans timed."""
@@ -48,7 +50,7 @@ def _advance(bar: tqdm, what: str) -> None:
 
 
 def _seeds(scenario: Scenario) -> dict[str, Any]:
-    plan = plan_scenario(scenario, optimal=False)
+    plan = plan_case(Case(scenario), optimal=False)
     return {k: p.trajectory for k, p in plan.paths.items() if p.trajectory is not None}
 
 
@@ -130,10 +132,11 @@ def run_bench(
         t0 = time.perf_counter()
         kernel(sc.robot, SimSettings().rate_hz, SimSettings().substeps)
         out["track_build_ms"] = 1e3 * (time.perf_counter() - t0)
-        plan = plan_scenario(sc, planner=planner)
+        case = Case(sc)
+        plan = plan_case(case, planner=planner)
         track_ms = []
         for _ in range(track_repeats):
-            track_ms.append(track_plan(plan).elapsed_ms)
+            track_ms.append(track_case(case, plan).elapsed_ms)
             _advance(bar, "tracking")
         out["track_ms_median"] = statistics.median(track_ms)
         out["track_ms_p90"] = float(np.percentile(track_ms, 90))
@@ -145,7 +148,9 @@ def run_bench(
             out.update(_bench_peer(peer_nodes))
             _advance(bar, "SLSQP and indirect")
         if ui_updates:
-            out.update(_bench_ui(ui_updates, bar))
+            from samen_viz.app.bench import bench_app
+
+            out.update(bench_app(ui_updates, lambda what: _advance(bar, what)))
     return out
 
 
@@ -207,7 +212,7 @@ def _bench_peer(nodes: int) -> dict[str, Any]:
     )
     peer = solve_with_slsqp(planner, sc.start_world, sc.goal_world, sc.eps, seeds["linear"])
     sc60 = preset("paper")
-    direct = plan_scenario(sc60).optimal
+    direct = plan_case(Case(sc60)).optimal
     ind_ms = [solve_indirect(sc60, direct).solve_ms for _ in range(3)]
     return {
         "peer_nodes": nodes,
@@ -217,44 +222,6 @@ def _bench_peer(nodes: int) -> dict[str, Any]:
         "peer_cost_rel_diff": (peer.cost - ours.cost) / ours.cost,
         "peer_slsqp_status": peer.message,
         "indirect_ms": statistics.median(ind_ms),
-    }
-
-
-def _bench_ui(n: int, bar: tqdm) -> dict[str, Any]:
-    """GUI change → plan, tracking, tables, plots and scene handles set, in-process, with the
-    60 fps animation running: an ε slider dragged a step at a time, then the goal."""
-    from samen_viz.app.server import SamenApp
-
-    app = SamenApp(port=0)
-    try:
-        app.wait_for(1, 120)
-        eps_ms, goal_ms = [], []
-        for i in range(n):
-            gen = app.snapshot.generation
-            app.panel.eps.value = round(0.05 + 0.005 * (1 + i % 10), 3)
-            app.wait_for(gen + 1, 60)
-            eps_ms.append(app.latencies_ms[-1])
-            _advance(bar, "ε slider")
-        app.panel.eps.value = 0.05
-        app.worker.wait_idle(60)
-        goal = app.snapshot.settings.scenario.goal
-        for i in range(n):
-            gen = app.snapshot.generation
-            app.panel.goal.value = (round(goal[0] + 0.01 * (i + 1), 4), goal[1], goal[2])
-            app.wait_for(gen + 1, 60)
-            goal_ms.append(app.latencies_ms[-1])
-            _advance(bar, "goal")
-        time.sleep(2.0)  # let the animation run undisturbed
-        frames = list(app.frame_ms)[5:]
-    finally:
-        app.stop()
-    return {
-        "animation_frame_ms_median": statistics.median(frames),
-        "animation_frame_ms_p90": float(np.percentile(frames, 90)),
-        "ui_update_ms_median": statistics.median(eps_ms),
-        "ui_update_ms_p90": float(np.percentile(eps_ms, 90)),
-        "ui_update_goal_ms_median": statistics.median(goal_ms),
-        "ui_update_goal_ms_p90": float(np.percentile(goal_ms, 90)),
     }
 
 

@@ -1,28 +1,39 @@
-"""The command line: ``samen-viz plan`` (more subcommands come with the planner, tracking and
-app). Bad input prints ``error: …`` on stderr and exits 2, never a traceback."""
+"""The command line, ``samen-viz``: plan, track, report, serve, screenshot, bench.
+
+Every value is checked — the whole :class:`~samen_viz.study.case.Case` is built — before a
+planner is imported or anything is solved. Bad input prints ``error: …`` on stderr and exits
+2, never a traceback. The flags of the tracking settings are derived from the dataclasses
+(their defaults and units are the dataclasses' own).
+"""
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import re
 import sys
 import textwrap
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, NoReturn
+from typing import TYPE_CHECKING, Any, NoReturn
 
-from samen_viz.case import validate_scenario
-from samen_viz.config import MAX_NODES, MIN_NODES, PATH_NAMES, PRESETS, Scenario, preset
+from samen_viz.config import MAX_NODES, MIN_NODES, PATH_NAMES, PRESETS, preset
 from samen_viz.control import PID, SlidingMode
 from samen_viz.errors import InvalidParameterError, SamenVizError
 from samen_viz.sim import PlantParams, SimSettings
+from samen_viz.study.case import Case
 
 if TYPE_CHECKING:  # the planners load scipy (a second): imported once the input is checked
-    from samen_viz.study import Plan, TrackReport
+    from samen_viz.study.plan import Plan
+    from samen_viz.study.track import TrackReport
 
 EXIT_USAGE = 2
+
+WRAP = 90
+"""Width of the command line's paragraphs."""
 
 _NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$|^-(inf|infinity|nan)$", re.I)
 
@@ -41,6 +52,51 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_USAGE, f"error: {message}\n")
 
 
+# --------------------------------------------------------------------------------------------
+# flags → case
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class _Flag:
+    """A tracking flag: which part of the case and which of its fields it sets."""
+
+    flag: str
+    """The flag, e.g. ``--kp``."""
+    part: str
+    """The Case attribute it changes (``pid``, ``smc``, ``plant``, ``sim``)."""
+    field: str
+    """The dataclass field."""
+    help: str
+    """What it is, with the unit."""
+    along_x: bool = False
+    """A force given as its x component (the field is a 3-vector)."""
+
+    def default(self) -> Any:
+        """The dataclass's own default."""
+        cls = {"pid": PID, "smc": SlidingMode, "plant": PlantParams, "sim": SimSettings}[self.part]
+        f = next(f for f in dataclasses.fields(cls) if f.name == self.field)
+        return f.default[0] if self.along_x else f.default
+
+
+TRACK_FLAGS = (
+    _Flag("--kp", "pid", "kp", "PID Kp [N/m]"),
+    _Flag("--ki", "pid", "ki", "PID Ki [N/(m·s)]"),
+    _Flag("--kd", "pid", "kd", "PID Kd [N·s/m]"),
+    _Flag("--smc-lambda", "smc", "lam", "sliding-mode Λ [1/s]"),
+    _Flag("--smc-k", "smc", "k", "sliding-mode K [N]"),
+    _Flag("--smc-phi", "smc", "phi", "boundary layer φ [m/s]"),
+    _Flag("--wind", "plant", "wind", "steady wind along +x [N]", along_x=True),
+    _Flag("--gust", "plant", "gust", "gust peak along +x [N]", along_x=True),
+    _Flag("--mass-error", "plant", "mass_error", "plant mass error, a fraction"),
+    _Flag("--noise", "plant", "noise_std", "position noise σ [m]"),
+    _Flag("--seed", "plant", "seed", "noise seed"),
+    _Flag("--rate", "sim", "rate_hz", "control rate [Hz]"),
+    _Flag("--settle", "sim", "settle", "goal hold after the end [s]"),
+)
+"""The tracking flags, each bound to the dataclass field it sets."""
+
+
 def _add_scenario_flags(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--preset", default="paper", help=f"named scenario ({', '.join(PRESETS)}; default paper)"
@@ -55,219 +111,130 @@ def _add_scenario_flags(p: argparse.ArgumentParser) -> None:
     )
 
 
-def scenario_from_args(args: argparse.Namespace) -> Scenario:
-    """The preset with the flags that were given applied on top."""
-    sc = preset(args.preset)
-    changes: dict[str, object] = {}
-    if args.start is not None:
-        changes["start"] = tuple(args.start)
-    if args.goal is not None:
-        changes["goal"] = tuple(args.goal)
-    if args.eps is not None:
-        changes["eps"] = args.eps
-    if args.nodes is not None:
-        changes["nodes"] = args.nodes
-    return sc.replace(**changes) if changes else sc
+def _add_track_flags(p: argparse.ArgumentParser) -> None:
+    for f in TRACK_FLAGS:
+        kind = int if isinstance(f.default(), int) else float
+        p.add_argument(f.flag, type=kind, dest=f.field, help=f"{f.help} (default {f.default():g})")
+    p.add_argument("--ideal", action="store_true", help="no wind, gust, mass error or noise")
 
 
-def _fmt(x: float | None, digits: int = 4) -> str:
-    return "—" if x is None else f"{x:.{digits}f}"
+def case_from_args(args: argparse.Namespace) -> Case:
+    """The preset with the flags that were given applied on top, checked as a whole.
+
+    Raises:
+        SamenVizError: naming the first value out of its range.
+    """
+    scenario = preset(args.preset)
+    changes = {
+        "start": tuple(args.start) if args.start is not None else None,
+        "goal": tuple(args.goal) if args.goal is not None else None,
+        "eps": args.eps,
+        "nodes": args.nodes,
+    }
+    scenario = scenario.replace(**{k: v for k, v in changes.items() if v is not None})
+    ideal = getattr(args, "ideal", False)
+    parts: dict[str, Any] = {
+        "pid": PID(),
+        "smc": SlidingMode(),
+        "plant": PlantParams.ideal() if ideal else PlantParams(),
+        "sim": SimSettings(),
+    }
+    by_part: dict[str, dict[str, Any]] = {}
+    for f in TRACK_FLAGS:
+        value = getattr(args, f.field, None)
+        if value is None or (ideal and f.part == "plant" and f.field != "seed"):
+            continue  # --ideal: no disturbance, whatever else was given
+        by_part.setdefault(f.part, {})[f.field] = (value, 0.0, 0.0) if f.along_x else value
+    for part, values in by_part.items():
+        parts[part] = dataclasses.replace(parts[part], **values)
+    return Case(scenario=scenario, **parts)
+
+
+# --------------------------------------------------------------------------------------------
+# output
+# --------------------------------------------------------------------------------------------
+
+
+def _wrap(text: str) -> list[str]:
+    return textwrap.wrap(text, WRAP)
 
 
 def format_table1(plan: Plan) -> str:
-    """Table 1 of the paper for this scenario, with robot times, costs and Theorem 2."""
-    sc = plan.scenario
-    start = ", ".join(f"{v:g}" for v in sc.start)
-    goal = ", ".join(f"{v:g}" for v in sc.goal)
-    lines = [
-        f"Table 1 — preset {sc.preset}: start ({start}) m → goal ({goal}) m, at rest at both; "
-        f"ε = {sc.eps:g}",
-        "",
-        f"{'path':<17}{'bead time [s]':>15}{'robot time [s]':>16}{'J [s]':>11}  note",
-    ]
-    if plan.optimal is not None:
-        opt = plan.optimal
-        lines.append(
-            f"{'optimal':<17}{'—':>15}{opt.time:>16.4f}{opt.cost:>11.4f}  "
-            f"won from: {opt.start_used}"
-        )
-    labels = {"brachistochrone": "brachistochrone", "linear": "straight line"}
-    for name, p in plan.paths.items():
-        note = ""
-        if name == "brachistochrone" and p.extras.get("theta_end_rad") is not None:
-            r = p.extras.get("r_m")
-            note = (
-                "vertical drop (r → ∞)"
-                if r is None
-                else f"r = {r:.4f} m, θ_end = {p.extras['theta_end_rad']:.4f} rad"
-            )
-        if not p.available:
-            note = f"unavailable: {p.reason}"
-        lines.append(
-            f"{labels.get(name, name):<17}{_fmt(p.bead_time):>15}"
-            f"{_fmt(p.robot_time):>16}{_fmt(p.cost):>11}  {note}".rstrip()
-        )
-    lines += [
-        "",
-        "bead time: a frictionless bead released at rest under gravity alone, arriving with",
-        "speed (the paper's Table 1); robot time: the fastest rest-to-rest motion along the",
-        "path within the tension and velocity bounds; J = t_f + ε² ∫ Σ τ² dt, Eq. (2.20).",
-    ]
+    """Table 1 of the paper for this plan, with robot times, costs and Theorem 2."""
+    from samen_viz.present import cycloid_fit_text, table1, theorem2_verdict
+
+    t = table1(plan)
+    lines = [t.title, "", t.text(), ""]
+    for note in t.notes:
+        lines += _wrap(note)
     if plan.theorem2 is not None:
-        lines += ["", *format_theorem2(plan)]
+        lines += ["", *_wrap(theorem2_verdict(plan)), *_wrap(cycloid_fit_text(plan))]
     return "\n".join(lines)
-
-
-def format_theorem2(plan: Plan) -> list[str]:
-    """The Theorem 2 verdict and the cycloid fit, as readable lines."""
-    assert plan.theorem2 is not None
-    fit, cmp = plan.theorem2.fit, plan.theorem2.comparison
-    tol_mm = 1e3 * cmp.tolerance
-    if not cmp.available:
-        verdict = f"cannot hold — there is no brachistochrone here ({cmp.reason})"
-    elif cmp.is_brachistochrone:
-        verdict = (
-            f"holds — the optimal path stays within {1e3 * cmp.max_distance:.1f} mm of the "
-            f"brachistochrone (tolerance {tol_mm:.1f} mm, 1 % of the start–goal distance)"
-        )
-    else:
-        verdict = (
-            f"does not hold — the optimal path strays up to {1e3 * cmp.max_distance:.1f} mm "
-            f"from the brachistochrone (tolerance {tol_mm:.1f} mm, 1 % of the start–goal "
-            "distance)"
-        )
-    cyc_r = plan.cycloid.r
-    ref = f"the brachistochrone has r = {cyc_r:.4f} m; " if cyc_r is not None else ""
-    if fit.available:
-        fit_text = (
-            f"Least-squares cycloid fit (2.26): r = {fit.r:.4f} m, offset a = {fit.offset:.4f} "
-            f"m, RMS {1e3 * fit.rms:.1f} mm, max {1e3 * fit.max:.1f} mm ({ref}the paper fits "
-            "r = 0.82 m for its own case)."
-        )
-    else:
-        fit_text = f"Least-squares cycloid fit (2.26): no fit — {fit.reason}."
-    paragraphs = [f"Theorem 2 (the optimal path is a brachistochrone): {verdict}.", fit_text]
-    return [line for p in paragraphs for line in textwrap.wrap(p, 90)]
-
-
-def _cmd_plan(args: argparse.Namespace) -> int:
-    scenario = validate_scenario(scenario_from_args(args))
-    from samen_viz.study import plan_scenario
-
-    plan = plan_scenario(scenario)
-    indirect = None
-    if args.indirect:
-        from samen_viz.checks.indirect import solve_indirect
-
-        indirect = solve_indirect(scenario, plan.optimal)
-    if args.json:
-        out = plan.to_dict()
-        if indirect is not None:
-            out["indirect"] = indirect.to_dict()
-        json.dump(out, sys.stdout)
-        sys.stdout.write("\n")
-    else:
-        print(format_table1(plan))
-        if indirect is not None:
-            print(format_indirect(indirect))
-    return 0
-
-
-def format_indirect(r) -> str:
-    """The indirect (Pontryagin) cross-check in one paragraph."""
-    return "\n" + "\n".join(textwrap.wrap(r.summary(), 90))
 
 
 def format_table2(report: TrackReport) -> str:
     """Table 2 of the paper: tracking errors of each controller on each path."""
-    st = report.settings
-    plant = (
-        f"mass {100 * st['mass_error']:+g} %, wind {_vec(st['wind_N'])} N, gust peak "
-        f"{_vec(st['gust_peak_N'])} N from {st['gust_start_s']:g} s for "
-        f"{st['gust_duration_s']:g} s, position noise σ = {1e3 * st['noise_std_m']:g} mm"
-    )
-    lines = [
-        f"Table 2 — tracking at {st['rate_hz']:g} Hz, goal held {st['settle_s']:g} s after the "
-        "reference ends",
-        *textwrap.wrap(f"plant vs model: {plant}", 90),
-        "",
-        f"{'path':<17}{'controller':<12}{'MAE [mm]':>9}{'SSE [m²]':>11}{'RMS [mm]':>10}"
-        f"{'max [mm]':>10}{'final [mm]':>11}{'peak T [N]':>11}{'saturated':>10}",
-    ]
-    label = {"pid": "PID", "smc": "sliding mode"}
-    for r in report.results:
-        m = r.metrics
-        lines.append(
-            f"{r.path:<17}{label.get(r.controller, r.controller):<12}{1e3 * m.mae:>9.3f}"
-            f"{m.sse:>11.3e}{1e3 * m.rms:>10.3f}{1e3 * m.max_error:>10.3f}"
-            f"{1e3 * m.final_error:>11.3f}{m.peak_tension:>11.1f}"
-            f"{100 * m.saturated_fraction:>9.1f}%"
-        )
-    for path, reason in report.skipped.items():
-        lines.append(f"{path:<17}not tracked: {reason}")
-    lines += [
-        "",
-        "e_k = ‖p_k − p_ref,k‖ at every control sample; SSE = Σ e_k², MAE = Σ e_k / n, Eq. (3.1);",
-        *textwrap.wrap(
-            f"saturated: samples where the cables delivered a force more than "
-            f"{st['saturation_tol_N']:g} N away from the controller's request.",
-            90,
-        ),
-    ]
+    from samen_viz.present import table2
+
+    t = table2(report)
+    plant, *notes = t.notes
+    lines = [t.title, *_wrap(plant), "", t.text(), ""]
+    for note in notes:
+        lines += _wrap(note)
     return "\n".join(lines)
 
 
-def _vec(v: Sequence[float]) -> str:
-    return "(" + ", ".join(f"{x:g}" for x in v) + ")"
+def _print_json(obj: object) -> None:
+    json.dump(obj, sys.stdout)
+    sys.stdout.write("\n")
 
 
-def _track_settings(args: argparse.Namespace) -> tuple[PID, SlidingMode, PlantParams, SimSettings]:
-    pid_defaults, smc_defaults = PID(), SlidingMode()
-    pid = PID(
-        kp=pid_defaults.kp if args.kp is None else args.kp,
-        ki=pid_defaults.ki if args.ki is None else args.ki,
-        kd=pid_defaults.kd if args.kd is None else args.kd,
-    )
-    smc = SlidingMode(
-        lam=smc_defaults.lam if args.smc_lambda is None else args.smc_lambda,
-        k=smc_defaults.k if args.smc_k is None else args.smc_k,
-        phi=smc_defaults.phi if args.smc_phi is None else args.smc_phi,
-    )
-    if args.ideal:
-        plant = PlantParams.ideal()
+# --------------------------------------------------------------------------------------------
+# commands
+# --------------------------------------------------------------------------------------------
+
+
+def _cmd_plan(args: argparse.Namespace) -> int:
+    case = case_from_args(args)
+    from samen_viz.study.plan import plan_case
+
+    plan = plan_case(case)
+    indirect = None
+    if args.indirect:
+        from samen_viz.checks.indirect import solve_indirect
+
+        indirect = solve_indirect(case.scenario, plan.optimal)
+    if args.json:
+        out = plan.to_dict()
+        if indirect is not None:
+            out["indirect"] = indirect.to_dict()
+        _print_json(out)
     else:
-        base = PlantParams()
-        plant = PlantParams(
-            mass_error=base.mass_error if args.mass_error is None else args.mass_error,
-            wind=base.wind if args.wind is None else (args.wind, 0.0, 0.0),
-            gust=base.gust if args.gust is None else (args.gust, 0.0, 0.0),
-            noise_std=base.noise_std if args.noise is None else args.noise,
-            seed=args.seed,
-        )
-    return pid, smc, plant, SimSettings(rate_hz=args.rate, settle=args.settle)
+        print(format_table1(plan))
+        if indirect is not None:
+            print("\n" + "\n".join(_wrap(indirect.summary())))
+    return 0
 
 
 def _cmd_track(args: argparse.Namespace) -> int:
-    pid, smc, plant, settings = _track_settings(args)  # every check before any solve
-    scenario = validate_scenario(scenario_from_args(args))
-    from samen_viz.study import plan_scenario, track_plan
+    case = case_from_args(args)  # every check before any solve
+    from samen_viz.study.plan import plan_case
+    from samen_viz.study.track import track_case
 
-    plan = plan_scenario(scenario)
-    paths = PATH_NAMES if args.path == "all" else (args.path,)
-    report = track_plan(plan, (pid, smc), plant, settings, paths)
+    plan = plan_case(case)
+    report = track_case(case, plan, PATH_NAMES if args.path == "all" else (args.path,))
     if args.json:
-        json.dump(report.to_dict(), sys.stdout)
-        sys.stdout.write("\n")
+        _print_json(report.to_dict())
     else:
         print(format_table2(report))
     return 0
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
-    from samen_viz.report import SWEEP_EPS, make_report
-
-    scenario = validate_scenario(scenario_from_args(args))  # before any figure
+    case = case_from_args(args)  # before any figure
     from tqdm import tqdm
+
+    from samen_viz.report import SWEEP_EPS, make_report
 
     with tqdm(total=5 + len(SWEEP_EPS), desc="report", unit="step", file=sys.stderr) as bar:
 
@@ -275,7 +242,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
             bar.set_postfix_str(what)
             bar.update()
 
-        report = make_report(scenario, Path(args.out), progress=step)
+        report = make_report(case, Path(args.out), progress=step)
     print(f"wrote {len(report.files)} files to {report.folder}")
     print(report.data["theorem2"])
     return 0
@@ -291,32 +258,30 @@ def _cmd_serve(args: argparse.Namespace) -> int:
 
 
 def _cmd_screenshot(args: argparse.Namespace) -> int:
-    from samen_viz.app.browser import screenshot
-    from samen_viz.app.engine import Settings
-
     for name in ("width", "height"):
         value = getattr(args, name)
         if not 64 <= value <= 4096:
             raise InvalidParameterError(f"{name} must be from 64 to 4096 px, got {value}")
     if not args.out.lower().endswith(".png"):
         raise InvalidParameterError(f"--out must name a .png file, got {args.out!r}")
-    scenario = validate_scenario(scenario_from_args(args))  # before a browser starts
-    path = screenshot(Path(args.out), args.width, args.height, Settings(scenario=scenario))
+    case = case_from_args(args)  # before a browser starts
+    from samen_viz.app.browser import screenshot
+
+    path = screenshot(Path(args.out), args.width, args.height, case)
     print(f"wrote {path} ({args.width}×{args.height})")
     return 0
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
-    from samen_viz.bench import format_bench, run_bench
-
     if not MIN_NODES <= args.nodes <= MAX_NODES:
         raise InvalidParameterError(
             f"nodes must be from {MIN_NODES} to {MAX_NODES}, got {args.nodes!r}"
         )
+    from samen_viz.bench import format_bench, run_bench
+
     result = run_bench(nodes=args.nodes)
     if args.json:
-        json.dump(result, sys.stdout)
-        sys.stdout.write("\n")
+        _print_json(result)
     else:
         print(format_bench(result))
     return 0
@@ -347,39 +312,13 @@ def build_parser() -> argparse.ArgumentParser:
         default="all",
         help="which reference to track (default all)",
     )
-    track.add_argument("--kp", type=float, help=f"PID Kp [N/m] (default {PID().kp:g})")
-    track.add_argument("--ki", type=float, help=f"PID Ki [N/(m·s)] (default {PID().ki:g})")
-    track.add_argument("--kd", type=float, help=f"PID Kd [N·s/m] (default {PID().kd:g})")
-    track.add_argument(
-        "--smc-lambda", type=float, help=f"sliding-mode Λ [1/s] (default {SlidingMode().lam:g})"
-    )
-    track.add_argument(
-        "--smc-k", type=float, help=f"sliding-mode K [N] (default {SlidingMode().k:g})"
-    )
-    track.add_argument(
-        "--smc-phi", type=float, help=f"boundary layer φ [m/s] (default {SlidingMode().phi:g})"
-    )
-    track.add_argument(
-        "--wind", type=float, help=f"steady wind along +x [N] (default {PlantParams().wind[0]:g})"
-    )
-    track.add_argument(
-        "--gust", type=float, help=f"gust peak along +x [N] (default {PlantParams().gust[0]:g})"
-    )
-    track.add_argument(
-        "--mass-error",
-        type=float,
-        help=f"plant mass error, fraction (default {PlantParams().mass_error:+g})",
-    )
-    track.add_argument("--noise", type=float, help="position noise σ [m] (default 0)")
-    track.add_argument("--seed", type=int, default=0, help="noise seed (default 0)")
-    track.add_argument("--rate", type=float, default=1000.0, help="control rate [Hz]")
-    track.add_argument("--settle", type=float, default=0.2, help="goal hold after the end [s]")
-    track.add_argument("--ideal", action="store_true", help="no wind, gust, mass error or noise")
+    _add_track_flags(track)
     track.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     track.set_defaults(func=_cmd_track)
 
     report = sub.add_parser("report", help="regenerate the paper's figures and tables")
     _add_scenario_flags(report)
+    _add_track_flags(report)
     report.add_argument("--out", required=True, help="the folder to write")
     report.set_defaults(func=_cmd_report)
 
@@ -390,6 +329,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     shot = sub.add_parser("screenshot", help="render the app's 3-D view to a PNG, headless")
     _add_scenario_flags(shot)
+    _add_track_flags(shot)
     shot.add_argument("--out", required=True, help="the PNG file to write")
     shot.add_argument("--width", type=int, default=1280, help="pixels (default 1280)")
     shot.add_argument("--height", type=int, default=720, help="pixels (default 720)")

@@ -17,15 +17,23 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from samen_viz.config import Scenario
 from samen_viz.errors import SamenVizError
-from samen_viz.study import Plan, TrackReport, get_planner, plan_scenario, track_plan
+from samen_viz.present import (
+    PATH_STYLES,
+    Column,
+    Table,
+    cycloid_fit_text,
+    number,
+    table1,
+    table2,
+    theorem2_verdict,
+)
+from samen_viz.study.case import Case
+from samen_viz.study.plan import get_planner, plan_case
+from samen_viz.study.track import track_case
 
 SWEEP_EPS = (0.0, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5)
 """The ε values of the sweep."""
-
-COLORS = {"optimal": "#e67e22", "brachistochrone": "#2ea043", "linear": "#3478dc"}
-LABELS = {"optimal": "optimal", "brachistochrone": "brachistochrone", "linear": "straight line"}
 
 
 class ReportError(SamenVizError):
@@ -55,60 +63,25 @@ def _pyplot():
     return plt
 
 
-def table1_rows(plan: Plan) -> list[dict[str, Any]]:
-    """Table 1 as rows: path, bead time, robot time, J."""
-    rows = []
-    if plan.optimal is not None:
-        rows.append(
-            {
-                "path": "optimal",
-                "bead_time_s": None,
-                "robot_time_s": plan.optimal.time,
-                "cost": plan.optimal.cost,
-            }
-        )
-    for name in ("brachistochrone", "linear"):
-        p = plan.paths[name]
-        rows.append(
-            {"path": name, "bead_time_s": p.bead_time, "robot_time_s": p.robot_time, "cost": p.cost}
-        )
-    return rows
-
-
-def table2_rows(track: TrackReport) -> list[dict[str, Any]]:
-    """Table 2 as rows: path, controller and the figures of (3.1)."""
-    return [
-        {"path": r.path, "controller": r.controller, **r.metrics.to_dict()} for r in track.results
-    ]
-
-
-def _write_table(folder: Path, stem: str, rows: list[dict[str, Any]], title: str) -> list[Path]:
-    keys = list(rows[0]) if rows else []
+def _write_table(folder: Path, stem: str, table: Table) -> list[Path]:
+    """``<stem>.csv`` (every value at full precision, SI, machine keys) and ``<stem>.md``
+    (the same rows as the command line prints them)."""
+    records = table.records()
     csv_path = folder / f"{stem}.csv"
     with csv_path.open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=keys)
+        w = csv.DictWriter(fh, fieldnames=[c.key for c in table.columns])
         w.writeheader()
-        for row in rows:
+        for row in records:
             w.writerow(
                 {
                     k: "" if v is None else (repr(v) if isinstance(v, float) else v)
                     for k, v in row.items()
                 }
             )
-    md = [f"# {title}", "", "| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)]
-    for row in rows:
-        md.append("| " + " | ".join(_cell(row[k]) for k in keys) + " |")
+    notes = "".join(f"\n{note}\n" for note in table.notes)
     md_path = folder / f"{stem}.md"
-    md_path.write_text("\n".join(md) + "\n")
+    md_path.write_text(f"# {table.title}\n\n{table.markdown()}\n{notes}")
     return [csv_path, md_path]
-
-
-def _cell(v: Any) -> str:
-    if v is None:
-        return "—"
-    if isinstance(v, float):
-        return f"{v:.6g}"
-    return str(v)
 
 
 def _save(fig, folder: Path, stem: str) -> list[Path]:
@@ -121,11 +94,11 @@ def _save(fig, folder: Path, stem: str) -> list[Path]:
 
 
 def make_report(
-    scenario: Scenario,
+    case: Case,
     folder: Path,
     progress: Callable[[str], None] | None = None,
 ) -> Report:
-    """Plan, track and sweep ``scenario``; write every figure, table and report.json.
+    """Plan, track and sweep a case; write every figure, table and report.json.
 
     Raises:
         ReportError: without matplotlib or when ``folder`` cannot be written.
@@ -140,20 +113,22 @@ def make_report(
         raise ReportError(f"cannot write to {folder}: {exc}") from exc
     files: list[Path] = []
 
-    plan = plan_scenario(scenario)
+    scenario = case.scenario
+    plan = plan_case(case)
     step("plan")
-    track = track_plan(plan)
+    track = track_case(case, plan)
     step("tracking")
 
     # --- Figure 3: the three paths, in the vertical plane through start and goal ---------
     from samen_viz.checks.theorem2 import plane_coordinates
 
     fig, ax = plt.subplots(figsize=(6, 4.5))
-    for name, traj in _trajectories(plan).items():
+    for name, traj in plan.trajectories().items():
         if traj is None:
             continue
         q = plane_coordinates(traj.p, scenario.start, scenario.goal)
-        ax.plot(q[:, 0], -q[:, 1], color=COLORS[name], label=LABELS[name], lw=2)
+        style = PATH_STYLES[name]
+        ax.plot(q[:, 0], -q[:, 1], color=style.color, label=style.label, lw=2)
     ax.set_xlabel("horizontal distance towards the goal [m]")
     ax.set_ylabel("height relative to the start [m]")
     ax.set_title("Figure 3 — the three paths")
@@ -166,7 +141,7 @@ def make_report(
     fig, ax = plt.subplots(figsize=(6, 3.5))
     t2 = plan.theorem2
     if t2 is not None and t2.comparison.available:
-        ax.plot(t2.comparison.t, 1e3 * t2.comparison.distance, color=COLORS["optimal"])
+        ax.plot(t2.comparison.t, 1e3 * t2.comparison.distance, color=PATH_STYLES["optimal"].color)
         ax.axhline(
             1e3 * t2.comparison.tolerance,
             color="k",
@@ -213,21 +188,16 @@ def make_report(
     step("figures")
 
     # --- tables -------------------------------------------------------------------------
-    t1, t2rows = table1_rows(plan), table2_rows(track)
-    files += _write_table(folder, "table1", t1, "Table 1 — times and costs")
-    files += _write_table(
-        folder,
-        "table2",
-        t2rows,
-        "Table 2 — tracking errors (saturated: samples whose delivered force misses the "
-        f"request by more than {track.settings['saturation_tol_N']:g} N)",
-    )
-    verdict = _verdict(plan)
+    tab1, tab2 = table1(plan), table2(track)
+    files += _write_table(folder, "table1", tab1)
+    files += _write_table(folder, "table2", tab2)
+    verdict = theorem2_verdict(plan)
     from samen_viz.checks.indirect import solve_indirect
 
     indirect = solve_indirect(scenario, plan.optimal)
     (folder / "theorem2.md").write_text(
-        f"# Theorem 2\n\n{verdict}\n\n## The paper's own route\n\n{indirect.summary()}\n"
+        f"# Theorem 2\n\n{verdict}\n\n{cycloid_fit_text(plan)}\n\n## The paper's own route\n\n"
+        f"{indirect.summary()}\n"
     )
     files.append(folder / "theorem2.md")
     step("tables")
@@ -236,7 +206,7 @@ def make_report(
     sweep = []
     planner = get_planner(scenario.robot, scenario.nodes)
     for eps in SWEEP_EPS:
-        p = plan_scenario(scenario.replace(eps=eps), planner=planner)
+        p = plan_case(case.replace(scenario=scenario.replace(eps=eps)), planner=planner)
         fit = p.theorem2.fit if p.theorem2 else None
         cmp = p.theorem2.comparison if p.theorem2 else None
         sweep.append(
@@ -251,7 +221,7 @@ def make_report(
             }
         )
         step(f"ε = {eps:g}")
-    files += _write_table(folder, "eps_sweep", sweep, "Sweep over ε")
+    files += _write_table(folder, "eps_sweep", _sweep_table(sweep))
     fig, ax = plt.subplots(1, 2, figsize=(9, 3.5))
     e = [r["eps"] for r in sweep]
     ax[0].plot(e, [r["time_s"] for r in sweep], "o-", label="t_f [s]")
@@ -275,8 +245,8 @@ def make_report(
     data = {
         "plan": plan.to_dict(),
         "track": track.to_dict(),
-        "table1": t1,
-        "table2": t2rows,
+        "table1": tab1.records(),
+        "table2": tab2.records(),
         "theorem2": verdict,
         "indirect": indirect.to_dict(),
         "eps_sweep": sweep,
@@ -291,25 +261,29 @@ def _mm(x: float | None) -> float:
     return math.nan if x is None else 1e3 * x
 
 
-def _trajectories(plan: Plan):
-    from samen_viz.study import references
-
-    return references(plan)
-
-
-def _verdict(plan: Plan) -> str:
-    t2 = plan.theorem2
-    if t2 is None:
-        return "no optimal plan"
-    c = t2.comparison
-    if not c.available:
-        return f"cannot hold: there is no brachistochrone ({c.reason})"
-    word = "holds" if c.is_brachistochrone else "does not hold"
-    return (
-        f"Theorem 2 {word}: the optimal path strays up to {1e3 * c.max_distance:.2f} mm from "
-        f"the brachistochrone (tolerance {1e3 * c.tolerance:.2f} mm, 1 % of the start–goal "
-        f"distance; RMS {1e3 * c.rms_distance:.2f} mm)."
+def _sweep_table(sweep: list[dict[str, Any]]) -> Table:
+    rows = [
+        {
+            "eps": number(r["eps"], 2),
+            "time_s": number(r["time_s"], 5),
+            "cost": number(r["cost"], 5),
+            "max_distance_to_brachistochrone_m": number(
+                r["max_distance_to_brachistochrone_m"], 1, 1e3
+            ),
+            "fit_rms_m": number(r["fit_rms_m"], 1, 1e3),
+        }
+        for r in sweep
+    ]
+    columns = (
+        Column("eps", "ε [1/(N·m)]"),
+        Column("time_s", "t_f [s]"),
+        Column("cost", "J [s]"),
+        Column("max_distance_to_brachistochrone_m", "largest distance to the brachistochrone [mm]"),
+        Column("fit_rms_m", "cycloid-fit RMS [mm]"),
+    )
+    return Table(
+        "Sweep over ε: how close the optimal path comes to a brachistochrone", columns, tuple(rows)
     )
 
 
-__all__ = ["SWEEP_EPS", "Report", "ReportError", "make_report", "table1_rows", "table2_rows"]
+__all__ = ["SWEEP_EPS", "Report", "ReportError", "make_report"]

@@ -60,7 +60,7 @@ def test_moving_eps_replans_and_updates_table_1(app: SamenApp) -> None:
     _settle(app)
     snap = app.snapshot
     assert snap.generation > before.generation
-    assert snap.settings.scenario.eps == 0.2 and "ε = 0.2" in app.panel.table1.content
+    assert snap.case.scenario.eps == 0.2 and "ε = 0.2" in app.panel.table1.content
     assert snap.plan.optimal.time > before.plan.optimal.time  # t_f grows with ε
     assert f"{snap.plan.optimal.time:.4f}" in app.panel.table1.content
 
@@ -72,7 +72,7 @@ def test_rapid_updates_end_with_the_last_value_and_few_solves(app: SamenApp) -> 
     for v in values:
         app.panel.eps.value = float(v)
     _settle(app)
-    assert app.snapshot.settings.scenario.eps == values[-1]
+    assert app.snapshot.case.scenario.eps == values[-1]
     assert app.worker.computed - computed < 10
 
 
@@ -112,7 +112,7 @@ def test_typing_through_an_invalid_prefix_plans_what_was_typed(app: SamenApp, mo
     for text in ("5.2, 5.8, ", "5.2, 5.8, -", "5.2, 5.8, -0", "5.2, 5.8, -0.", "5.2, 5.8, -0.3"):
         app.panel.goal.value = text
     _settle(app)
-    assert app.snapshot.settings.scenario.goal == (5.2, 5.8, -0.3)
+    assert app.snapshot.case.scenario.goal == (5.2, 5.8, -0.3)
     assert app.errors == [] and writes == []
 
 
@@ -124,7 +124,7 @@ def test_goal_above_start_plans_the_rest_and_says_why(app: SamenApp, notes) -> N
     app.panel.goal.value = "5, 6.5, -0.03"
     _settle(app)
     snap = app.snapshot
-    assert snap.settings.scenario.goal == (5.0, 6.5, -0.03)
+    assert snap.case.scenario.goal == (5.0, 6.5, -0.03)
     assert not snap.plan.paths["brachistochrone"].available and snap.plan.optimal is not None
     assert any("above the start" in s for s in said)
     assert app.scene.paths["brachistochrone"].visible is False
@@ -134,7 +134,7 @@ def test_gizmo_drag_moves_the_goal(app: SamenApp) -> None:
     """Dropping the goal gizmo somewhere new re-plans to that goal (rounded to 1 mm)."""
     app._on_marker("goal", np.array([5.3004, 5.7, -0.6]), True)
     _settle(app)
-    assert app.snapshot.settings.scenario.goal == (5.3, 5.7, -0.6)
+    assert app.snapshot.case.scenario.goal == (5.3, 5.7, -0.6)
     np.testing.assert_allclose(app.snapshot.plan.optimal.trajectory.p[-1], (5.3, 5.7, -0.6))
 
 
@@ -155,7 +155,7 @@ def test_a_gain_no_slider_allows_is_refused(app: SamenApp, value: float) -> None
     good = app.snapshot
     app.panel.kp.value = value
     _settle(app)
-    assert app.snapshot is good and app.panel.kp.value == good.settings.pid.kp
+    assert app.snapshot is good and app.panel.kp.value == good.case.pid.kp
     assert "kp must be" in app.errors[-1]
 
 
@@ -246,7 +246,7 @@ def test_two_clients_keep_every_accepted_change(app: SamenApp, notes) -> None:
         assert app.form.value(name) == value, name
         shown = "5.3, 5.7, -0.6" if name == "goal" else value
         assert app.panel.fields[name].value == shown, name
-    s = app.snapshot.settings
+    s = app.snapshot.case
     assert (s.scenario.eps, s.scenario.goal) == (0.3, (5.3, 5.7, -0.6))
     assert (s.pid.kp, s.pid.kd, s.plant.wind[0]) == (5000.0, 300.0, 4.0)
     assert (s.plant.mass_error, s.smc.k, s.smc.phi) == (0.2, 150.0, 0.04)

@@ -82,7 +82,7 @@ def test_eps_slider_changes_table_1(page, app, capsys) -> None:
     page.wait_for_function("() => document.body.innerText.includes('ε = 0.07')", timeout=30_000)
     elapsed = time.perf_counter() - t0
     app.worker.wait_idle(60)
-    assert app.snapshot.settings.scenario.eps == pytest.approx(0.07)
+    assert app.snapshot.case.scenario.eps == pytest.approx(0.07)
     assert app.snapshot.plan.optimal.time != before
     text = page.inner_text("body")
     assert re.search(rf"{app.snapshot.plan.optimal.time:.4f}", text)
@@ -115,9 +115,9 @@ def test_typing_a_goal_key_by_key_plans_what_was_typed(page, app) -> None:
         field.press("Backspace", delay=50)
     field.press_sequentially("-0.3", delay=150)
     deadline = time.monotonic() + 30
-    while app.snapshot.settings.scenario.goal != (5.2, 5.8, -0.3) and time.monotonic() < deadline:
+    while app.snapshot.case.scenario.goal != (5.2, 5.8, -0.3) and time.monotonic() < deadline:
         time.sleep(0.1)
-    assert app.snapshot.settings.scenario.goal == (5.2, 5.8, -0.3)
+    assert app.snapshot.case.scenario.goal == (5.2, 5.8, -0.3)
     assert app.settle(30)
     assert field.input_value() == "5.2, 5.8, -0.3"
     assert len(app.errors) == errors_before, app.errors[errors_before:]

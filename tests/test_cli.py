@@ -224,12 +224,12 @@ def test_track_bad_settings_exit_2(
     message: str,
 ) -> None:
     """Bad tracking settings: `error: …` naming the value, exit 2, before any plan is made."""
-    import samen_viz.study
+    import samen_viz.study.plan
 
     def no_planning(*args, **kwargs):
         raise AssertionError("planned before refusing the input")
 
-    monkeypatch.setattr(samen_viz.study, "plan_scenario", no_planning)
+    monkeypatch.setattr(samen_viz.study.plan, "plan_case", no_planning)
     assert main(["track", *flags]) == 2
     err = capsys.readouterr().err
     assert message in err and "Traceback" not in err

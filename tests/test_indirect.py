@@ -9,7 +9,8 @@ import pytest
 from samen_viz.checks.indirect import solve_indirect
 from samen_viz.cli import main
 from samen_viz.config import preset
-from samen_viz.study import plan_scenario
+from samen_viz.study.case import Case
+from samen_viz.study.plan import plan_case
 
 
 @pytest.mark.parametrize("eps", [0.02, 0.05, 0.3])
@@ -20,7 +21,7 @@ def test_indirect_agrees_with_direct(eps: float) -> None:
     converges to the indirect value as the grid is refined).
     """
     sc = preset("paper").replace(eps=eps, nodes=120)
-    direct = plan_scenario(sc).optimal
+    direct = plan_case(Case(sc)).optimal
     res = solve_indirect(sc, direct)
     assert res.converged, res.message
     assert res.time_rel_diff < 1e-4
@@ -32,7 +33,7 @@ def test_indirect_agrees_with_direct(eps: float) -> None:
 def test_eps_zero_is_not_applicable() -> None:
     """Bang-bang tensions are not unique: at ε = 0 nothing is solved, and the reason says so."""
     sc = preset("paper").replace(eps=0.0)
-    res = solve_indirect(sc, plan_scenario(sc).optimal)
+    res = solve_indirect(sc, plan_case(Case(sc)).optimal)
     assert not res.applicable and "needs ε > 0" in res.reason
     assert not res.converged and res.time is None and res.solve_ms == 0.0
 
@@ -41,7 +42,7 @@ def test_an_active_speed_bound_makes_it_not_applicable() -> None:
     """The level move rides 5 m/s: solved anyway, the tension-only conditions gave J = 0.47 at
     13 m/s against the true 0.887. It is reported as not applicable, naming the bound."""
     sc = preset("paper").replace(start=(3.0, 6.0, -1.0), goal=(7.0, 6.0, -1.0))
-    res = solve_indirect(sc, plan_scenario(sc).optimal)
+    res = solve_indirect(sc, plan_case(Case(sc)).optimal)
     assert not res.applicable and "speed bound" in res.reason and res.cost is None
 
 

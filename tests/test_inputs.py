@@ -6,7 +6,6 @@ import math
 
 import pytest
 
-from samen_viz.app.engine import Settings
 from samen_viz.app.inputs import (
     TRACKING_FIELDS,
     Form,
@@ -16,8 +15,9 @@ from samen_viz.app.inputs import (
     values_of,
 )
 from samen_viz.errors import InvalidParameterError, SamenVizError
+from samen_viz.study.case import Case
 
-FIELDS = {**scenario_fields(Settings().scenario.robot), **TRACKING_FIELDS}
+FIELDS = {**scenario_fields(Case().scenario.robot), **TRACKING_FIELDS}
 
 
 @pytest.mark.parametrize(
@@ -66,7 +66,7 @@ def test_a_field_refuses_what_its_slider_cannot_hold(name, value, match) -> None
 def test_the_form_accepts_one_change_at_a_time_and_keeps_the_rest() -> None:
     """An accepted change enters the settings; a refused one changes nothing; a point out of
     reach or equal to the start is refused by the case, not only the field."""
-    form = Form(FIELDS, Settings())
+    form = Form(FIELDS, Case())
     s = form.propose("eps", 0.3)
     assert s.scenario.eps == 0.3 and form.value("eps") == 0.3
     assert form.propose("eps", 0.3) is None  # no change, no request
@@ -76,8 +76,8 @@ def test_the_form_accepts_one_change_at_a_time_and_keeps_the_rest() -> None:
         form.propose("goal", "5, 6, -0.05")
     s = form.propose("goal", "5.3, 5.7, -0.6")
     assert s.scenario.goal == (5.3, 5.7, -0.6) and s.scenario.eps == 0.3
-    assert values_of(form.settings) == {
-        **values_of(Settings()),
+    assert values_of(form.case) == {
+        **values_of(Case()),
         "eps": 0.3,
         "goal": s.scenario.goal,
     }
@@ -85,7 +85,7 @@ def test_the_form_accepts_one_change_at_a_time_and_keeps_the_rest() -> None:
 
 def test_revert_only_undoes_a_value_still_accepted() -> None:
     """A failed computation reverts its field, unless a newer value was accepted since."""
-    form = Form(FIELDS, Settings())
+    form = Form(FIELDS, Case())
     form.propose("kp", 5000.0)
     assert not form.revert("kp", 4000.0, 9600.0)  # 4000 is not what is accepted
     assert form.revert("kp", 5000.0, 9600.0) and form.value("kp") == 9600.0

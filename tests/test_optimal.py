@@ -11,7 +11,8 @@ from samen_viz.config import Scenario, preset
 from samen_viz.errors import InvalidParameterError, SolverError
 from samen_viz.planning.optimal import OptimalPlanner, trajectory_cost
 from samen_viz.robot import bound_excess
-from samen_viz.study import get_planner, plan_scenario
+from samen_viz.study.case import Case
+from samen_viz.study.plan import get_planner, plan_case
 from samen_viz.trajectory import Trajectory
 
 SC = preset("paper")
@@ -19,7 +20,7 @@ ROBOT = SC.robot
 
 
 def _seeds(sc: Scenario) -> dict[str, Trajectory]:
-    plan = plan_scenario(sc, optimal=False)
+    plan = plan_case(Case(sc), optimal=False)
     return {k: p.trajectory for k, p in plan.paths.items() if p.trajectory is not None}
 
 

@@ -5,14 +5,15 @@ from __future__ import annotations
 from samen_viz.checks.peer import solve_with_slsqp
 from samen_viz.config import preset
 from samen_viz.planning.optimal import OptimalPlanner
-from samen_viz.study import plan_scenario
+from samen_viz.study.case import Case
+from samen_viz.study.plan import plan_case
 
 
 def test_slsqp_reaches_the_ipopt_cost_on_a_coarse_grid() -> None:
     """At 10 nodes SLSQP ends feasible and within 2 % of IPOPT's J (never below it by more
     than the solvers' tolerances)."""
     sc = preset("paper").replace(nodes=10)
-    seeds = {k: p.trajectory for k, p in plan_scenario(sc, optimal=False).paths.items()}
+    seeds = {k: p.trajectory for k, p in plan_case(Case(sc), optimal=False).paths.items()}
     planner = OptimalPlanner(sc.robot, 10)
     ipopt = planner.ocp.solve(
         planner.bounds(sc.start, sc.goal), sc.eps, guess=planner.guess_from(seeds["linear"])

@@ -13,7 +13,8 @@ from samen_viz.errors import InvalidParameterError
 from samen_viz.robot import acceleration, static_tensions, wrench_matrix
 from samen_viz.sim import PlantParams, Run, SimSettings, simulate
 from samen_viz.sim.kernel import symbolic_distribution
-from samen_viz.study import plan_scenario, references
+from samen_viz.study.case import Case
+from samen_viz.study.plan import plan_case
 from samen_viz.tension import distribute_tensions
 from samen_viz.trajectory import Trajectory
 
@@ -24,7 +25,7 @@ P_GOAL = np.array(SC.goal)
 
 @pytest.fixture(scope="module")
 def refs() -> dict[str, Trajectory]:
-    return references(plan_scenario(SC))
+    return plan_case(Case(SC)).trajectories()
 
 
 def _hold(p: np.ndarray, duration: float = 0.5) -> Trajectory:

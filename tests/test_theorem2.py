@@ -18,7 +18,8 @@ from samen_viz.checks.theorem2 import (
 )
 from samen_viz.config import preset
 from samen_viz.planning import LinePath, solve_cycloid
-from samen_viz.study import plan_scenario
+from samen_viz.study.case import Case
+from samen_viz.study.plan import plan_case
 
 START, GOAL = np.array([5.0, 6.0, -0.05]), np.array([5.2, 5.8, -0.55])
 
@@ -88,7 +89,7 @@ def test_paper_preset_distance_agrees_with_exact_projection() -> None:
     """The Figure 4 distances (dense polyline) equal a per-point minimization over θ on the
     analytic cycloid, and the paper preset's optimal path is far from the brachistochrone:
     Theorem 2 does not hold for this robot."""
-    plan = plan_scenario(preset("paper"))
+    plan = plan_case(Case(preset("paper")))
     cmp, cyc = plan.theorem2.comparison, plan.cycloid
     pts = plan.optimal.trajectory.sample(cmp.t[::50]).p
     exact = []
@@ -136,7 +137,7 @@ def test_paper_preset_fit_reports_the_true_distances_of_the_exported_samples() -
     """The reported RMS and max are those of the exported 1 ms samples from the fitted arch,
     recomputed by brute force (the fit's own residuals were 0.02 mm off before)."""
     sc = preset("paper")
-    plan = plan_scenario(sc)
+    plan = plan_case(Case(sc))
     fit = plan.theorem2.fit
     th = np.linspace(0.0, 2 * np.pi, 2_000_001)
     arch = np.stack([fit.r * (th - np.sin(th)) + fit.offset, fit.r * (1 - np.cos(th))], axis=1)

@@ -129,7 +129,7 @@ def wait_until(predicate, timeout: float, interval: float = 0.1) -> bool:
     return bool(predicate())
 
 
-def screenshot(out: Path, width: int, height: int, settings=None, timeout: float = 120.0) -> Path:
+def screenshot(out: Path, width: int, height: int, case=None, timeout: float = 120.0) -> Path:
     """Start the app and a headless Chromium, render the 3-D view, write a PNG, stop both.
 
     Raises:
@@ -140,7 +140,7 @@ def screenshot(out: Path, width: int, height: int, settings=None, timeout: float
     from samen_viz.app.server import SamenApp
 
     require_chromium()  # before starting a server for nothing
-    app = SamenApp(port=0, settings=settings, animate=False)
+    app = SamenApp(port=0, case=case, animate=False)
     try:
         snap = app.wait_for(1, timeout)
         if snap is None:

@@ -13,13 +13,13 @@ from __future__ import annotations
 
 import math
 import threading
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from typing import Any
 
-from samen_viz.case import validate_scenario
 from samen_viz.config import RobotParams
 from samen_viz.errors import InvalidParameterError, SamenVizError
+from samen_viz.study.case import Case
 
 Value = Any
 """A field's value: a float, or a tuple of three floats."""
@@ -121,9 +121,9 @@ TRACKING_FIELDS: dict[str, Field] = {
 """The fields that move the tracking: gains and disturbance, with their sliders' ranges."""
 
 
-def values_of(settings: Any) -> dict[str, Value]:
-    """The field values of a Settings (engine) object."""
-    sc, pid, smc, pl = settings.scenario, settings.pid, settings.smc, settings.plant
+def values_of(case: Case) -> dict[str, Value]:
+    """The field values of a case."""
+    sc, pid, smc, pl = case.scenario, case.pid, case.smc, case.plant
     return {
         "start": tuple(map(float, sc.start)),
         "goal": tuple(map(float, sc.goal)),
@@ -141,20 +141,18 @@ def values_of(settings: Any) -> dict[str, Value]:
     }
 
 
-def settings_with(base: Any, values: Mapping[str, Value]) -> Any:
-    """``base`` with the field values applied; every dataclass checks its own values.
+def case_with(base: Case, values: Mapping[str, Value]) -> Case:
+    """``base`` with the field values applied, checked as a whole (the Case).
 
     Raises:
         SamenVizError: when a value or the case they make is invalid (a point out of reach,
             start equal to goal).
     """
     v = values
-    scenario = validate_scenario(
-        base.scenario.replace(start=tuple(v["start"]), goal=tuple(v["goal"]), eps=v["eps"])
-    )
-    return replace(
-        base,
-        scenario=scenario,
+    return base.replace(
+        scenario=base.scenario.replace(
+            start=tuple(v["start"]), goal=tuple(v["goal"]), eps=v["eps"]
+        ),
         pid=replace(base.pid, kp=v["kp"], ki=v["ki"], kd=v["kd"]),
         smc=replace(base.smc, lam=v["lam"], k=v["k"], phi=v["phi"]),
         plant=replace(
@@ -170,19 +168,13 @@ def settings_with(base: Any, values: Mapping[str, Value]) -> Any:
 class Form:
     """The accepted value of every field, changed one proposal at a time (thread-safe)."""
 
-    def __init__(
-        self,
-        fields: Mapping[str, Field],
-        base: Any,
-        build: Callable[[Any, Mapping[str, Value]], Any] = settings_with,
-    ) -> None:
-        """Start from the values of ``base`` (a valid Settings)."""
+    def __init__(self, fields: Mapping[str, Field], base: Case) -> None:
+        """Start from the values of ``base``."""
         self.fields = dict(fields)
-        self._build = build
         self._values = values_of(base)
         self._base = base
-        self.settings = build(base, self._values)
-        """The Settings of the accepted values."""
+        self.case = base
+        """The case of the accepted values."""
         self.lock = threading.RLock()
 
     def value(self, name: str) -> Value:
@@ -190,11 +182,11 @@ class Form:
         with self.lock:
             return self._values[name]
 
-    def propose(self, name: str, value: object) -> Any | None:
+    def propose(self, name: str, value: object) -> Case | None:
         """Accept ``value`` for field ``name`` if it and the case it makes are valid.
 
         Returns:
-            The new Settings, or None when the value is the accepted one already.
+            The new case, or None when the value is the accepted one already.
 
         Raises:
             SamenVizError: why it is refused; nothing changes then.
@@ -204,9 +196,9 @@ class Form:
             if checked == self._values[name]:
                 return None
             values = {**self._values, name: checked}
-            settings = self._build(self._base, values)
-            self._values, self.settings = values, settings
-            return settings
+            case = case_with(self._base, values)
+            self._values, self.case = values, case
+            return case
 
     def revert(self, name: str, refused: Value, good: Value) -> bool:
         """Put ``good`` back for ``name`` if its accepted value is still ``refused``."""
@@ -215,10 +207,10 @@ class Form:
                 return False
             values = {**self._values, name: good}
             try:
-                settings = self._build(self._base, values)
+                case = case_with(self._base, values)
             except SamenVizError:  # the good value no longer fits the others: keep them
                 return False
-            self._values, self.settings = values, settings
+            self._values, self.case = values, case
             return True
 
 
@@ -226,9 +218,9 @@ __all__ = [
     "TRACKING_FIELDS",
     "Field",
     "Form",
+    "case_with",
     "format_point",
     "parse_point",
     "scenario_fields",
-    "settings_with",
     "values_of",
 ]

@@ -9,13 +9,20 @@ import viser
 import viser.uplot as up
 from numpy.typing import NDArray
 
-from samen_viz.app.engine import PATH_NAMES, Settings, Snapshot
+from samen_viz.app.engine import Snapshot
 from samen_viz.app.inputs import Field, format_point, values_of
-from samen_viz.app.scene import PATH_COLORS, PATH_LABELS
+from samen_viz.config import PATH_NAMES
+from samen_viz.present import (
+    PATH_STYLES,
+    cycloid_fit_text,
+    table1,
+    table2,
+    theorem2_verdict,
+)
+from samen_viz.study.case import Case
 
 FloatArray = NDArray[np.float64]
 
-CONTROLLER_LABELS = {"pid": "PID", "smc": "sliding mode"}
 # (emoji swatches do not render without an emoji font, as in headless Chromium: the legend
 # names the colours instead)
 _COLOUR_NAMES = {"optimal": "orange", "brachistochrone": "green", "linear": "blue"}
@@ -26,90 +33,30 @@ _SCALES = {"x": up.Scale(time=False, auto=True), "now": up.Scale(auto=False, ran
 _AXES = (up.Axis(scale="x"), up.Axis(scale="y"))
 
 
-def _hex(rgb: tuple[int, int, int]) -> str:
-    return "#{:02x}{:02x}{:02x}".format(*rgb)
-
-
-def _fmt(x: float | None, digits: int = 4) -> str:
-    return "—" if x is None else f"{x:.{digits}f}"
-
-
 def table1_markdown(snap: Snapshot) -> str:
-    """Table 1 (bead and robot-feasible times, costs) as Markdown."""
+    """Table 1 (bead and robot-feasible times, costs) as Markdown, with why a path is missing."""
+    t = table1(snap.plan).select("path", "bead_time_s", "robot_time_s", "cost")
     plan = snap.plan
-    rows = [
-        "| path | bead time [s] | robot time [s] | J [s] |",
-        "|:--|--:|--:|--:|",
-    ]
-    if plan.optimal is not None:
-        rows.append(f"| optimal | — | {plan.optimal.time:.4f} | {plan.optimal.cost:.4f} |")
-    for name in ("brachistochrone", "linear"):
-        p = plan.paths[name]
-        label = PATH_LABELS[name]
-        if p.available:
-            rows.append(
-                f"| {label} | {_fmt(p.bead_time)} | {_fmt(p.robot_time)} | {_fmt(p.cost)} |"
-            )
-        else:
-            rows.append(f"| {label} | — | — | — |")
     notes = [
-        f"*{PATH_LABELS[n]}: {plan.paths[n].reason}*"
-        for n in ("brachistochrone", "linear")
-        if not plan.paths[n].available
+        f"*{PATH_STYLES[n].label}: {p.reason}*" for n, p in plan.paths.items() if not p.available
     ]
-    sc = snap.settings.scenario
-    head = (
-        f"**Table 1** — ε = {sc.eps:g}; optimal won from *{plan.optimal.start_used}*"
-        if (plan.optimal is not None)
-        else "**Table 1**"
-    )
-    return "\n".join([head, "", *rows, "", *notes])
+    head = f"**Table 1** — ε = {snap.case.scenario.eps:g}"
+    if plan.optimal is not None:
+        head += f"; optimal won from *{plan.optimal.start_used}*"
+    return "\n".join([head, "", t.markdown(), "", *notes])
 
 
 def theorem2_markdown(snap: Snapshot) -> str:
-    """The Theorem 2 verdict with its numbers."""
-    t2 = snap.plan.theorem2
-    if t2 is None:
-        return "**Theorem 2** — no optimal plan"
-    c, f = t2.comparison, t2.fit
-    if not c.available:
-        verdict = f"cannot hold: no brachistochrone here ({c.reason})"
-    elif c.is_brachistochrone:
-        verdict = (
-            f"**holds** — the optimal path stays within {1e3 * c.max_distance:.1f} mm of the "
-            f"brachistochrone (tolerance {1e3 * c.tolerance:.1f} mm)"
-        )
-    else:
-        verdict = (
-            f"**does not hold** — the optimal path strays up to {1e3 * c.max_distance:.1f} mm "
-            f"from the brachistochrone (tolerance {1e3 * c.tolerance:.1f} mm)"
-        )
-    fit = (
-        f"Cycloid fit (2.26): r = {f.r:.3f} m, a = {f.offset:.3f} m, RMS "
-        f"{1e3 * f.rms:.1f} mm (the paper: r = 0.82 m)."
-        if f.available
-        else f"Cycloid fit (2.26): none — {f.reason}."
-    )
-    return f"**Theorem 2** (the optimal path is a brachistochrone): {verdict}.  \n{fit}"
+    """The Theorem 2 verdict and the cycloid fit, in words."""
+    return f"{theorem2_verdict(snap.plan)}  \n{cycloid_fit_text(snap.plan)}"
 
 
 def table2_markdown(snap: Snapshot) -> str:
-    """Table 2 (MAE, SSE and more) as Markdown."""
-    rows = [
-        f"| path | controller | MAE [mm] | SSE [m²] | max [mm] | sat. > "
-        f"{snap.settings.sim.saturation_tol:g} N |",
-        "|:--|:--|--:|--:|--:|--:|",
-    ]
-    for r in snap.track.results:
-        m = r.metrics
-        rows.append(
-            f"| {PATH_LABELS.get(r.path, r.path)} | "
-            f"{CONTROLLER_LABELS.get(r.controller, r.controller)} | {1e3 * m.mae:.3f} | "
-            f"{m.sse:.2e} | {1e3 * m.max_error:.2f} | {100 * m.saturated_fraction:.0f} % |"
-        )
-    for path, reason in snap.track.skipped.items():
-        rows.append(f"| {PATH_LABELS.get(path, path)} | — | not tracked: {reason} | | | |")
-    return "**Table 2** — tracking, Eq. (3.1)\n\n" + "\n".join(rows)
+    """Table 2 (MAE, SSE, largest error, saturation) as Markdown."""
+    t = table2(snap.track).select(
+        "path", "controller", "mae_m", "sse_m2", "max_error_m", "saturated_fraction"
+    )
+    return f"**Table 2** — tracking, Eq. (3.1)\n\n{t.markdown()}\n\n*{t.notes[-1]}*"
 
 
 class Panel:
@@ -118,7 +65,7 @@ class Panel:
     def __init__(
         self,
         server: viser.ViserServer,
-        initial: Settings,
+        initial: Case,
         fields: dict[str, Field],
         on_field: Callable[[str, viser.GuiEvent], None],
         on_view: Callable[[], None],
@@ -127,7 +74,7 @@ class Panel:
 
         Args:
             server: the viser server.
-            initial: the settings to show first.
+            initial: the case to show first.
             fields: every input that changes a result, with its range (``app.inputs``).
             on_field: called (on viser's threads) with a field's name when a browser or the
                 server changes it.
@@ -137,7 +84,7 @@ class Panel:
         values = values_of(initial)
         self.legend = gui.add_markdown(
             "Paths: "
-            + ", ".join(f"**{PATH_LABELS[n]}** ({_COLOUR_NAMES[n]})" for n in PATH_NAMES)
+            + ", ".join(f"**{PATH_STYLES[n].label}** ({_COLOUR_NAMES[n]})" for n in PATH_NAMES)
             + "; markers: start (black), goal (magenta); cables blue (slack) to red (limit)."
         )
         self.status = gui.add_markdown("starting…")
@@ -202,7 +149,7 @@ class Panel:
                     up.Series(label="t [s]"),
                     up.Series(
                         label="optimal ↔ brachistochrone [mm]",
-                        stroke=_hex(PATH_COLORS["optimal"]),
+                        stroke=PATH_STYLES["optimal"].color,
                         width=2,
                     ),
                     _NOW,

@@ -11,21 +11,12 @@ from numpy.typing import NDArray
 
 from samen_viz.app.meshes import frame_mesh, load_camera
 from samen_viz.config import RobotParams
+from samen_viz.present import PATH_STYLES
 
 FloatArray = NDArray[np.float64]
 
-PATH_COLORS: dict[str, tuple[int, int, int]] = {
-    "optimal": (230, 126, 34),
-    "brachistochrone": (46, 160, 67),
-    "linear": (52, 120, 220),
-}
-"""RGB of each path, its ghost and its legend entry."""
 
-PATH_LABELS = {
-    "optimal": "optimal",
-    "brachistochrone": "brachistochrone",
-    "linear": "straight line",
-}
+_PATH_RGB = {name: style.rgb for name, style in PATH_STYLES.items()}
 
 CURVE_POINTS = 200
 """Points of every path polyline (fixed, so line-segment handles keep their size)."""
@@ -97,13 +88,13 @@ class SceneView:
                 thickness=4.0,
                 thickness_units="screen",
             )
-            for name, color in PATH_COLORS.items()
+            for name, color in _PATH_RGB.items()
         }
         self.ghosts = {
             name: scene.add_icosphere(
                 f"/ghosts/{name}", radius=0.035, color=color, opacity=0.75, cast_shadow=False
             )
-            for name, color in PATH_COLORS.items()
+            for name, color in _PATH_RGB.items()
         }
         self.markers = {
             "start": scene.add_icosphere("/markers/start", radius=0.025, color=(20, 20, 20)),

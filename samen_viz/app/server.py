@@ -1,7 +1,7 @@
 """The samen_viz app: a viser server with the scene, the panel, one worker and the race.
 
 Threads. viser runs GUI callbacks on its thread pool; they only read the panel and hand the
-settings to the :class:`~samen_viz.app.worker.LatestWorker`, which computes the newest request
+case to the :class:`~samen_viz.app.worker.LatestWorker`, which computes the newest request
 alone and then publishes the snapshot (scene, tables, plots) under a lock. An animation thread
 moves the ghosts, the cabled camera and its cables at 60 frames a second from the published
 snapshot. Bad input never reaches the worker's result: the clients get a notification and the
@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 import viser
 
-from samen_viz.app.engine import PATH_NAMES, Engine, Settings, Snapshot
+from samen_viz.app.engine import Engine, Snapshot
 from samen_viz.app.export import EXPORTS, ExportBudget, encode_png, results_json, write_bytes
 from samen_viz.app.inputs import (
     TRACKING_FIELDS,
@@ -37,7 +37,9 @@ from samen_viz.app.origin import is_loopback, origin_check
 from samen_viz.app.panel import Panel
 from samen_viz.app.scene import SceneView
 from samen_viz.app.worker import LatestWorker
+from samen_viz.config import PATH_NAMES
 from samen_viz.errors import InvalidParameterError, SamenVizError
+from samen_viz.study.case import Case
 from samen_viz.validate import check_number
 
 log = logging.getLogger(__name__)
@@ -60,7 +62,7 @@ class SamenApp:
         self,
         host: str = "127.0.0.1",
         port: int = 8080,
-        settings: Settings | None = None,
+        case: Case | None = None,
         exports: Path = EXPORTS,
         animate: bool = True,
         quiet_s: float = QUIET_S,
@@ -70,12 +72,12 @@ class SamenApp:
         Args:
             host: interface to bind (loopback unless told otherwise).
             port: TCP port; 0 takes a free one.
-            settings: the first settings (default: the paper preset, default gains).
+            case: the first case (default: the paper preset, default gains).
             exports: where files are written.
             animate: run the 60 fps animation thread (tests may turn it off).
             quiet_s: how long a field must rest before an invalid value in it is refused.
         """
-        self.base = settings or Settings()
+        self.base = case or Case()
         self.exports = exports
         self.budget = ExportBudget()
         with contextlib.redirect_stdout(io.StringIO()), origin_check(host) as check:
@@ -122,7 +124,7 @@ class SamenApp:
         self.server.on_client_connect(self._on_connect)
         self.scene.set_endpoints(self.base.scenario.start_world, self.base.scenario.goal_world)
 
-        self.worker: LatestWorker[Settings, Snapshot] = LatestWorker(
+        self.worker: LatestWorker[Case, Snapshot] = LatestWorker(
             self.engine.compute, self._publish, self._refuse, self._busy
         )
         self._anim_thread: threading.Thread | None = None
@@ -155,7 +157,7 @@ class SamenApp:
     def request(self) -> None:
         """Queue a computation of the accepted values."""
         with self.form.lock:
-            self.worker.submit(self.form.settings)
+            self.worker.submit(self.form.case)
 
     def wait_for(self, generation: int, timeout: float = 60.0) -> Snapshot | None:
         """Block until a snapshot of at least ``generation`` is published (or time runs out)."""
@@ -204,8 +206,8 @@ class SamenApp:
 
     # --- worker callbacks (worker thread) --------------------------------------------------
 
-    def _publish(self, settings: Settings, snap: Snapshot, submitted_at: float) -> None:
-        sc = settings.scenario
+    def _publish(self, case: Case, snap: Snapshot, submitted_at: float) -> None:
+        sc = case.scenario
         with self.server.atomic():
             self.scene.set_endpoints(sc.start_world, sc.goal_world, move_gizmos=not self._dragging)
             for name, traj in snap.trajectories.items():
@@ -228,8 +230,8 @@ class SamenApp:
         with self._published:
             self._published.notify_all()
 
-    def _refuse(self, settings: Settings, exc: Exception) -> None:
-        """The worker could not compute ``settings``: put back the fields it changed."""
+    def _refuse(self, case: Case, exc: Exception) -> None:
+        """The worker could not compute ``case``: put back the fields it changed."""
         message = str(exc) if isinstance(exc, SamenVizError) else f"internal error: {exc!r}"
         self.errors.append(message)
         snap = self.snapshot
@@ -237,7 +239,7 @@ class SamenApp:
         self.panel.set_busy(False, f"refused: {message} — {kept}")
         self.notify("Cannot plan this", message, color="red")
         if snap is not None:
-            good, bad = values_of(snap.settings), values_of(settings)
+            good, bad = values_of(snap.case), values_of(case)
             for name in good:
                 if bad[name] != good[name] and self.form.revert(name, bad[name], good[name]):
                     self._restore_when_quiet(name)
@@ -273,14 +275,14 @@ class SamenApp:
             self.field_updates += 1
             self._touched[name] = time.monotonic()
             try:
-                settings = self.form.propose(name, value)
+                case = self.form.propose(name, value)
             except SamenVizError as exc:
                 client = event.client if event is not None else None
                 self._after_quiet(name, partial(self._refuse_field, name, value, exc, client))
                 return
             self._cancel(name)
-            if settings is not None:
-                self.worker.submit(settings)  # under the lock: requests leave in order
+            if case is not None:
+                self.worker.submit(case)  # under the lock: requests leave in order
 
     def _refuse_field(self, name: str, value: object, exc: Exception, client) -> None:
         if not _same(self.panel.fields[name].value, value):
@@ -445,11 +447,11 @@ class SamenApp:
             run = snap.run(path, ctrl)
             if run is None:  # the followed path has no trajectory: park at the start
                 self.scene.set_robot(
-                    snap.settings.scenario.start_world,
-                    np.full(4, snap.settings.scenario.robot.tension_min),
+                    snap.case.scenario.start_world,
+                    np.full(4, snap.case.scenario.robot.tension_min),
                 )
                 return
-            k = min(int(t * snap.settings.sim.rate_hz), len(run.t) - 1)
+            k = min(int(t * snap.case.sim.rate_hz), len(run.t) - 1)
             self.scene.set_robot(run.p[k], run.tensions[k])
 
     def _animate(self) -> None:
@@ -480,9 +482,9 @@ class SamenApp:
             frame += 1
             time.sleep(max(0.0, period - (time.perf_counter() - now)))
 
-    def _frame_camera(self, settings: Settings) -> None:
+    def _frame_camera(self, case: Case) -> None:
         """An initial view that frames the motion (small beside the 10 × 12 m frame)."""
-        sc = settings.scenario
+        sc = case.scenario
         a, b = sc.start_world, sc.goal_world
         centre = 0.5 * (a + b)
         size = max(float(np.linalg.norm(b - a)), 0.3)

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -26,6 +27,7 @@ from scipy.optimize import least_squares
 from scipy.spatial import cKDTree
 
 from samen_viz.planning.brachistochrone import Cycloid
+from samen_viz.trajectory import Trajectory
 
 FloatArray = NDArray[np.float64]
 
@@ -259,3 +261,54 @@ def compare_with_brachistochrone(
         tolerance=tol,
         is_brachistochrone=dmax <= tol,
     )
+
+
+THEOREM2_SAMPLES = 1000
+"""Points of the optimal path, uniform in time, compared with the brachistochrone."""
+
+
+@dataclass(frozen=True)
+class Theorem2:
+    """The paper's Theorem 2 for one case: the optimal path against the cycloids."""
+
+    fit: CycloidFit
+    """Least-squares fit of the optimal path to the cycloids (2.26)."""
+    comparison: BrachistochroneComparison
+    """Pointwise distance of the optimal path from the brachistochrone (Figure 4)."""
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``fit`` object of ``samen-viz plan --json``."""
+        c, f = self.comparison, self.fit
+        return {
+            "available": f.available,
+            "reason": f.reason,
+            "r_m": _finite_or_none(f.r),
+            "offset_m": _finite_or_none(f.offset),
+            "rms_m": _finite_or_none(f.rms),
+            "max_m": _finite_or_none(f.max),
+            "is_brachistochrone": c.is_brachistochrone,
+            "tolerance_m": c.tolerance,
+            "max_distance_to_brachistochrone_m": _finite_or_none(c.max_distance),
+            "rms_distance_to_brachistochrone_m": _finite_or_none(c.rms_distance),
+        }
+
+
+def _finite_or_none(x: float) -> float | None:
+    return float(x) if math.isfinite(x) else None
+
+
+def check_theorem2(
+    optimal: Trajectory, cycloid: Cycloid, start: ArrayLike, goal: ArrayLike
+) -> Theorem2:
+    """Fit the optimal path to the cycloids (2.26) and measure it against the brachistochrone.
+
+    The fit uses the exported trajectory's own 1 ms samples, so that its RMS and largest
+    distance can be recomputed from ``plan --json``; the comparison (Figure 4) a dense
+    resampling uniform in time.
+    """
+    fit = fit_cycloid(optimal.p, start, goal, r0=cycloid.r)
+    t_cmp = np.linspace(0.0, optimal.duration, THEOREM2_SAMPLES)
+    comparison = compare_with_brachistochrone(
+        optimal.sample(t_cmp).p, cycloid, start, goal, times=t_cmp
+    )
+    return Theorem2(fit=fit, comparison=comparison)

@@ -64,6 +64,16 @@ class Attempt:
     solve_ms: float
     """Wall time [ms]."""
 
+    def to_dict(self) -> dict[str, object]:
+        """One entry of ``solver.attempts`` in ``samen-viz plan --json``."""
+        return {
+            "start": self.start,
+            "status": self.status,
+            "cost": self.cost if math.isfinite(self.cost) else None,
+            "iterations": self.iterations,
+            "solve_ms": self.solve_ms,
+        }
+
 
 @dataclass(frozen=True)
 class OptimalPlan:
@@ -177,6 +187,7 @@ class OptimalPlanner:
         eps: float,
         seeds: Mapping[str, Trajectory],
         warm: bool = True,
+        seed_costs: Mapping[str, float] | None = None,
     ) -> OptimalPlan:
         """The least-J trajectory from rest at ``start`` to rest at ``goal``.
 
@@ -186,6 +197,7 @@ class OptimalPlanner:
             eps: effort weight ε ≥ 0 [1/(N·m)].
             seeds: feasible timed trajectories to start from and to beat (by name).
             warm: try a warm start from the previous answer first.
+            seed_costs: the seeds' J at ``eps`` when the caller has them already.
 
         Raises:
             InvalidParameterError: for ε < 0 or non-finite.
@@ -193,9 +205,9 @@ class OptimalPlanner:
         """
         check_number("eps", eps, 0.0, MAX_EPS, "1/(N·m)")
         bounds = self.bounds(start, goal)
-        seed_costs = {
-            name: trajectory_cost(tr, eps, self.robot.drum_radius) for name, tr in seeds.items()
-        }
+        if seed_costs is None:
+            r_d = self.robot.drum_radius
+            seed_costs = {name: trajectory_cost(tr, eps, r_d) for name, tr in seeds.items()}
         best_seed = min(seed_costs.values(), default=np.inf)
         attempts: list[Attempt] = []
         candidates: list[tuple[str, OCPSolution]] = []

@@ -1,0 +1,321 @@
+"""What samen_viz shows, decided once: the paths' labels and colours, Table 1 and Table 2 as
+rows of cells (a value in SI units and its text at the precision that means something), and
+the Theorem 2 verdict in words. The command line, the app's panel and the report only lay
+these out in their medium; the JSON keeps full precision.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+from samen_viz.config import PATH_NAMES
+
+# --------------------------------------------------------------------------------------------
+# names, labels, colours
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class PathStyle:
+    """How one path is named and drawn."""
+
+    name: str
+    """Its key (:data:`~samen_viz.config.PATH_NAMES`)."""
+    label: str
+    """Its name for people."""
+    color: str
+    """Its colour, ``#rrggbb``: line, ghost, legend and figures."""
+
+    @property
+    def rgb(self) -> tuple[int, int, int]:
+        """The colour as 0–255 integers."""
+        return tuple(int(self.color[i : i + 2], 16) for i in (1, 3, 5))  # type: ignore[return-value]
+
+
+PATH_STYLES: dict[str, PathStyle] = {
+    s.name: s
+    for s in (
+        PathStyle("optimal", "optimal", "#e67e22"),
+        PathStyle("brachistochrone", "brachistochrone", "#2ea043"),
+        PathStyle("linear", "straight line", "#3478dc"),
+    )
+}
+"""Every path's style, in :data:`PATH_NAMES` order."""
+assert tuple(PATH_STYLES) == PATH_NAMES
+
+CONTROLLER_LABELS = {"pid": "PID", "smc": "sliding mode"}
+"""Each controller's name for people."""
+
+# --------------------------------------------------------------------------------------------
+# tables
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Cell:
+    """One value of a table: the number (SI) or text, and how it reads."""
+
+    value: Any
+    """The value in SI units (None where there is none), as the JSON and CSV carry it."""
+    text: str
+    """How a person reads it."""
+
+
+@dataclass(frozen=True)
+class Column:
+    """One column: its key (the JSON and CSV name) and its header for people, with unit."""
+
+    key: str
+    """Machine name (``robot_time_s``)."""
+    header: str
+    """Header for people (``robot time [s]``)."""
+    numeric: bool = True
+    """Right-aligned number (else left-aligned text)."""
+
+
+@dataclass(frozen=True)
+class Table:
+    """A table to lay out: columns and rows of cells, with its title and notes."""
+
+    title: str
+    """One line saying what it is."""
+    columns: tuple[Column, ...]
+    """The columns, in order."""
+    rows: tuple[dict[str, Cell], ...]
+    """One cell per column key."""
+    notes: tuple[str, ...] = ()
+    """Sentences that explain the table (definitions, tolerances)."""
+
+    def select(self, *keys: str) -> Table:
+        """The same table with only some columns (a narrow medium)."""
+        return Table(
+            self.title, tuple(c for c in self.columns if c.key in keys), self.rows, self.notes
+        )
+
+    def records(self) -> list[dict[str, Any]]:
+        """The rows as values by key (for CSV)."""
+        return [{c.key: row[c.key].value for c in self.columns} for row in self.rows]
+
+    def text(self, gap: int = 2) -> str:
+        """A fixed-width text table (headers, then rows; numbers right-aligned)."""
+        widths = [
+            max(len(c.header), *(len(r[c.key].text) for r in self.rows)) if self.rows else 0
+            for c in self.columns
+        ]
+        sep = " " * gap
+
+        def line(cells: list[str]) -> str:
+            parts = [
+                cell.rjust(w) if col.numeric else cell.ljust(w)
+                for cell, w, col in zip(cells, widths, self.columns, strict=True)
+            ]
+            return sep.join(parts).rstrip()
+
+        out = [line([c.header for c in self.columns])]
+        out += [line([r[c.key].text for c in self.columns]) for r in self.rows]
+        return "\n".join(out)
+
+    def markdown(self) -> str:
+        """A Markdown table (headers and rows)."""
+        head = "| " + " | ".join(c.header for c in self.columns) + " |"
+        rule = "|" + "|".join("--:" if c.numeric else ":--" for c in self.columns) + "|"
+        body = ["| " + " | ".join(r[c.key].text for c in self.columns) + " |" for r in self.rows]
+        return "\n".join([head, rule, *body])
+
+
+def number(value: float | None, digits: int, scale: float = 1.0, style: str = "f") -> Cell:
+    """A number shown with ``digits`` decimals (``style`` "f") or significant digits ("e"),
+    after multiplying by ``scale`` (1e3 for mm); "—" where there is none."""
+    if value is None or not math.isfinite(value):
+        return Cell(None if value is None else float(value), "—")
+    return Cell(float(value), f"{value * scale:.{digits}{style}}")
+
+
+def word(text: str, value: Any = None) -> Cell:
+    """A text cell (its value: ``value``, or the text itself)."""
+    return Cell(text if value is None else value, text)
+
+
+def table1(plan: Any) -> Table:
+    """Table 1 of the paper for a plan: bead and robot-feasible times and J of each path."""
+    sc = plan.scenario
+    rows = []
+    for name, p in plan.paths.items():
+        if name == "optimal":
+            note = f"won from: {p.optimal.start_used}"
+        elif not p.available:
+            note = f"unavailable: {p.reason}"
+        elif name == "brachistochrone" and p.cycloid is not None:
+            c = p.cycloid
+            note = (
+                "vertical drop (r → ∞)"
+                if c.r is None
+                else f"r = {c.r:.4f} m, θ_end = {c.theta_end:.4f} rad"
+            )
+        else:
+            note = ""
+        rows.append(
+            {
+                "path": word(PATH_STYLES[name].label, name),
+                "bead_time_s": number(p.bead_time, 4),
+                "robot_time_s": number(p.time, 4),
+                "cost": number(p.cost, 4),
+                "note": word(note),
+            }
+        )
+    start = ", ".join(f"{v:g}" for v in sc.start)
+    goal = ", ".join(f"{v:g}" for v in sc.goal)
+    return Table(
+        title=f"Table 1 — preset {sc.preset}: start ({start}) m → goal ({goal}) m, at rest at "
+        f"both; ε = {sc.eps:g}",
+        columns=(
+            Column("path", "path", numeric=False),
+            Column("bead_time_s", "bead time [s]"),
+            Column("robot_time_s", "robot time [s]"),
+            Column("cost", "J [s]"),
+            Column("note", "note", numeric=False),
+        ),
+        rows=tuple(rows),
+        notes=(
+            "bead time: a frictionless bead released at rest under gravity alone, arriving "
+            "with speed (the paper's Table 1); robot time: the fastest rest-to-rest motion "
+            "along the path within the tension and velocity bounds; J = t_f + ε² ∫ Σ τ² dt, "
+            "Eq. (2.20).",
+        ),
+    )
+
+
+def table2(report: Any) -> Table:
+    """Table 2 of the paper: how each controller tracks each path, Eq. (3.1)."""
+    rows = []
+    for r in report.results:
+        m = r.metrics
+        rows.append(
+            {
+                "path": word(PATH_STYLES[r.path].label, r.path),
+                "controller": word(CONTROLLER_LABELS.get(r.controller, r.controller), r.controller),
+                "mae_m": number(m.mae, 3, 1e3),
+                "sse_m2": number(m.sse, 2, style="e"),
+                "rms_m": number(m.rms, 3, 1e3),
+                "max_error_m": number(m.max_error, 3, 1e3),
+                "final_error_m": number(m.final_error, 3, 1e3),
+                "peak_tension_N": number(m.peak_tension, 1),
+                "saturated_fraction": number(m.saturated_fraction, 1, 100.0),
+            }
+        )
+    for path, reason in report.skipped.items():
+        rows.append(
+            {
+                "path": word(PATH_STYLES[path].label, path),
+                "controller": word(f"not tracked: {reason}", None),
+                **{k: Cell(None, "") for k in _TABLE2_FIGURES},
+            }
+        )
+    c = report.case
+    pl = c.plant
+    plant = (
+        f"plant vs model: mass {100 * pl.mass_error:+g} %, wind {_vec(pl.wind)} N, gust peak "
+        f"{_vec(pl.gust)} N from {pl.gust_start:g} s for {pl.gust_duration:g} s, position "
+        f"noise σ = {1e3 * pl.noise_std:g} mm"
+    )
+    return Table(
+        title=f"Table 2 — tracking at {c.sim.rate_hz:g} Hz, goal held {c.sim.settle:g} s after "
+        "the reference ends",
+        columns=(
+            Column("path", "path", numeric=False),
+            Column("controller", "controller", numeric=False),
+            Column("mae_m", "MAE [mm]"),
+            Column("sse_m2", "SSE [m²]"),
+            Column("rms_m", "RMS [mm]"),
+            Column("max_error_m", "max [mm]"),
+            Column("final_error_m", "final [mm]"),
+            Column("peak_tension_N", "peak T [N]"),
+            Column("saturated_fraction", "saturated [%]"),
+        ),
+        rows=tuple(rows),
+        notes=(
+            plant,
+            "e_k = ‖p_k − p_ref,k‖ at every control sample; SSE = Σ e_k², MAE = Σ e_k / n, "
+            "Eq. (3.1).",
+            f"saturated: samples where the cables delivered a force more than "
+            f"{c.sim.saturation_tol:g} N away from the controller's request.",
+        ),
+    )
+
+
+_TABLE2_FIGURES = (
+    "mae_m",
+    "sse_m2",
+    "rms_m",
+    "max_error_m",
+    "final_error_m",
+    "peak_tension_N",
+    "saturated_fraction",
+)
+
+
+def _vec(v: Any) -> str:
+    return "(" + ", ".join(f"{x:g}" for x in v) + ")"
+
+
+# --------------------------------------------------------------------------------------------
+# Theorem 2 in words
+# --------------------------------------------------------------------------------------------
+
+
+def theorem2_verdict(plan: Any) -> str:
+    """One sentence: does the optimal path of this plan stay within the tolerance of the
+    brachistochrone (the paper's Theorem 2)?"""
+    t2 = plan.theorem2
+    if t2 is None:
+        return "Theorem 2 (the optimal path is a brachistochrone): no optimal plan to check."
+    c = t2.comparison
+    tol = f"tolerance {1e3 * c.tolerance:.1f} mm, 1 % of the start–goal distance"
+    if not c.available:
+        verdict = f"cannot hold — there is no brachistochrone here ({c.reason})"
+    elif c.is_brachistochrone:
+        verdict = (
+            f"holds — the optimal path stays within {1e3 * c.max_distance:.1f} mm of the "
+            f"brachistochrone ({tol})"
+        )
+    else:
+        verdict = (
+            f"does not hold — the optimal path strays up to {1e3 * c.max_distance:.1f} mm "
+            f"from the brachistochrone ({tol})"
+        )
+    return f"Theorem 2 (the optimal path is a brachistochrone): {verdict}."
+
+
+def cycloid_fit_text(plan: Any) -> str:
+    """One sentence on the least-squares cycloid fit (2.26) of the optimal path."""
+    t2 = plan.theorem2
+    if t2 is None:
+        return "Least-squares cycloid fit (2.26): no optimal plan."
+    f = t2.fit
+    if not f.available:
+        return f"Least-squares cycloid fit (2.26): no fit — {f.reason}."
+    r = plan.cycloid.r
+    ref = f"the brachistochrone has r = {r:.4f} m; " if r is not None else ""
+    return (
+        f"Least-squares cycloid fit (2.26): r = {f.r:.4f} m, offset a = {f.offset:.4f} m, RMS "
+        f"{1e3 * f.rms:.1f} mm, max {1e3 * f.max:.1f} mm ({ref}the paper fits r = 0.82 m for "
+        "its own case)."
+    )
+
+
+__all__ = [
+    "CONTROLLER_LABELS",
+    "PATH_STYLES",
+    "Cell",
+    "Column",
+    "PathStyle",
+    "Table",
+    "cycloid_fit_text",
+    "number",
+    "table1",
+    "table2",
+    "theorem2_verdict",
+    "word",
+]

@@ -1,0 +1,79 @@
+"""A case: everything one computation of samen_viz needs — the scenario, the two controllers,
+the plant and the simulation's clocks — checked once, when it is built.
+
+The command line, the app, the report and the benchmark all build a :class:`Case` from what
+the user gave and hand it to the planners and the simulation; nothing downstream checks again.
+Every part checks its own values when constructed (the dataclasses); the case adds what needs
+the robot: both points inside its workspace, and far enough apart.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from samen_viz.config import Scenario, preset
+from samen_viz.control import PID, Controller, SlidingMode
+from samen_viz.errors import InvalidParameterError
+from samen_viz.robot import validate_point
+from samen_viz.sim.plant import PlantParams
+from samen_viz.sim.run import SimSettings
+
+MIN_SEPARATION = 1e-3
+"""Shortest move planned [m]: below a millimetre the 1 ms output grid cannot resolve it."""
+
+
+def validate_scenario(scenario: Scenario) -> Scenario:
+    """Check the start and goal of ``scenario``; return it unchanged if both are valid.
+
+    Raises:
+        WorkspaceError: for a start or goal outside the workspace.
+        InvalidParameterError: for endpoints closer than ``MIN_SEPARATION``.
+    """
+    robot = scenario.robot
+    start = validate_point(robot, scenario.start, "start")
+    goal = validate_point(robot, scenario.goal, "goal")
+    gap = float(np.linalg.norm(goal - start))
+    if gap < MIN_SEPARATION:
+        raise InvalidParameterError(
+            f"start and goal must be at least {MIN_SEPARATION:g} m apart, they are {gap:.3g} m "
+            "apart"
+        )
+    return scenario
+
+
+@dataclass(frozen=True)
+class Case:
+    """One case to plan and track, valid by construction.
+
+    Raises (when built):
+        WorkspaceError, InvalidParameterError: for a scenario whose points are not in the
+            workspace or too close (every other setting is checked by its own dataclass).
+    """
+
+    scenario: Scenario = field(default_factory=preset)
+    """Robot, start, goal, ε and grid."""
+    pid: PID = field(default_factory=PID)
+    """PID gains."""
+    smc: SlidingMode = field(default_factory=SlidingMode)
+    """Sliding-mode gains."""
+    plant: PlantParams = field(default_factory=PlantParams)
+    """How the simulated robot differs from the model."""
+    sim: SimSettings = field(default_factory=SimSettings)
+    """Control rate, settle time, substeps, saturation tolerance."""
+
+    def __post_init__(self) -> None:
+        validate_scenario(self.scenario)
+
+    @property
+    def controllers(self) -> tuple[Controller, Controller]:
+        """Both tracking controllers, in Table 2's order."""
+        return (self.pid, self.smc)
+
+    def replace(self, **changes: object) -> Case:
+        """A copy with some parts changed (and checked)."""
+        return replace(self, **changes)  # type: ignore[arg-type]
+
+
+__all__ = ["MIN_SEPARATION", "Case", "validate_scenario"]

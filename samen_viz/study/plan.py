@@ -1,0 +1,246 @@
+"""Planning a case: its three paths in one shape, and the Theorem 2 check of the optimal one.
+
+Every path — the brachistochrone, the straight line, the optimal-control trajectory — is a
+:class:`PathResult`: whether it exists and why not, its bead time where a bead can slide it,
+its time (robot-feasible for a classic path, t_f for the optimal one), J of Eq. (2.20) of the
+exported trajectory, the trajectory itself, and what is particular to it as typed fields (the
+cycloid's geometry; the optimal planner's answer). A :class:`Plan` holds them in
+:data:`~samen_viz.config.PATH_NAMES` order.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from functools import lru_cache
+from typing import Any
+
+from samen_viz.checks.theorem2 import Theorem2, check_theorem2
+from samen_viz.config import PATH_NAMES, RobotParams, Scenario
+from samen_viz.planning.brachistochrone import Cycloid, solve_cycloid
+from samen_viz.planning.linear import line_bead_time
+from samen_viz.planning.optimal import OptimalPlan, OptimalPlanner, trajectory_cost
+from samen_viz.planning.paths import LinePath
+from samen_viz.planning.retime import DEFAULT_GRID, retime
+from samen_viz.study.case import Case
+from samen_viz.trajectory import Trajectory
+
+_ARRAYS = ("t_s", "p_m", "v_mps", "tensions_N")
+
+
+@dataclass(frozen=True)
+class PathResult:
+    """One planned path: how fast the robot can go along it, at what cost, or why it cannot."""
+
+    name: str
+    """One of :data:`~samen_viz.config.PATH_NAMES`."""
+    available: bool
+    """Whether the path exists and the robot can traverse it within its bounds."""
+    reason: str | None
+    """Why not; None when available."""
+    bead_time: float | None
+    """Time of a frictionless bead released at rest under gravity [s]; None where no bead
+    gets there (a goal above the start) and for the optimal path."""
+    time: float | None
+    """Rest-to-rest time within the robot's bounds [s]: the robot-feasible time of a classic
+    path, the final time t_f of the optimal one."""
+    cost: float | None
+    """J = t_f + ε² ∫ Σ τ_i² dt, Eq. (2.20), of the exported trajectory [s]."""
+    trajectory: Trajectory | None
+    """The timed motion on a uniform 1 ms grid, with its held tensions."""
+    cycloid: Cycloid | None = None
+    """The brachistochrone's geometry (radius, end angle), for the brachistochrone."""
+    optimal: OptimalPlan | None = None
+    """The optimal planner's answer (how it was found), for the optimal path."""
+    max_force_error: float | None = None
+    """Largest miss of the held tensions against the force the sampled motion needs [N], for
+    a classic path."""
+
+    def to_dict(self) -> dict[str, Any]:
+        """This path's object in ``samen-viz plan --json`` (``paths.<name>`` for a classic
+        path, ``optimal`` for the optimal one)."""
+        arrays = (
+            {k: v for k, v in self.trajectory.to_dict().items() if k in _ARRAYS}
+            if self.trajectory is not None
+            else {k: [] for k in _ARRAYS}
+        )
+        if self.optimal is not None:
+            opt = self.optimal
+            return {
+                "available": True,
+                "time_s": opt.time,
+                "cost": opt.cost,
+                "nlp_cost": opt.nlp_cost,
+                "start_used": opt.start_used,
+                **arrays,
+            }
+        out: dict[str, Any] = {
+            "available": self.available,
+            "reason": self.reason,
+            "bead_time_s": self.bead_time,
+            "robot_time_s": self.time,
+            "cost": self.cost,
+        }
+        if self.cycloid is not None:
+            out |= {"r_m": self.cycloid.r, "theta_end_rad": self.cycloid.theta_end}
+        if self.max_force_error is not None:
+            out["max_force_error_N"] = self.max_force_error
+        return out | arrays
+
+
+@dataclass(frozen=True)
+class Plan:
+    """Every planned path of a case, and the Theorem 2 check."""
+
+    scenario: Scenario
+    """The scenario planned."""
+    paths: dict[str, PathResult]
+    """The paths by name, in :data:`PATH_NAMES` order (no ``"optimal"`` when not planned)."""
+    theorem2: Theorem2 | None = None
+    """Fit and comparison of the optimal path; None without it."""
+
+    @property
+    def cycloid(self) -> Cycloid:
+        """The brachistochrone's geometry (or why there is none)."""
+        return self.paths["brachistochrone"].cycloid  # type: ignore[return-value]
+
+    @property
+    def optimal(self) -> OptimalPlan | None:
+        """The optimal planner's answer; None when it was not asked for."""
+        path = self.paths.get("optimal")
+        return path.optimal if path is not None else None
+
+    def trajectories(self) -> dict[str, Trajectory | None]:
+        """The timed trajectory of every path, by name (None where a path has none)."""
+        return {name: p.trajectory for name, p in self.paths.items()}
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON object of ``samen-viz plan --json``."""
+        sc, rb = self.scenario, self.scenario.robot
+        out: dict[str, Any] = {
+            "scenario": {
+                "preset": sc.preset,
+                "start_m": list(map(float, sc.start)),
+                "goal_m": list(map(float, sc.goal)),
+                "eps": float(sc.eps),
+                "mass_kg": float(rb.mass),
+                "tension_bounds_N": [rb.tension_min, rb.tension_max],
+                "v_max_mps": float(rb.v_max),
+            },
+            "paths": {n: p.to_dict() for n, p in self.paths.items() if n != "optimal"},
+        }
+        opt = self.optimal
+        if opt is not None:
+            out["optimal"] = self.paths["optimal"].to_dict()
+            out["solver"] = {
+                "status": opt.status,
+                "iterations": opt.iterations,
+                "solve_ms": opt.solve_ms,
+                "attempts": [a.to_dict() for a in opt.attempts],
+            }
+        if self.theorem2 is not None:
+            out["fit"] = self.theorem2.to_dict()
+        return out
+
+
+@dataclass(frozen=True)
+class ClassicPlan:
+    """The brachistochrone and the straight line, timed. Their timing does not depend on ε,
+    so a caller may keep them while ε changes (their J is recomputed per ε)."""
+
+    start: tuple[float, float, float]
+    """Where they start [m]."""
+    goal: tuple[float, float, float]
+    """Where they end [m]."""
+    paths: dict[str, PathResult]
+    """``"brachistochrone"`` and ``"linear"``."""
+
+
+@lru_cache(maxsize=8)
+def get_planner(robot: RobotParams, nodes: int) -> OptimalPlanner:
+    """The optimal planner for a robot and grid, built once per process and reused."""
+    return OptimalPlanner(robot, nodes)
+
+
+def plan_classic(scenario: Scenario, n_grid: int = DEFAULT_GRID) -> ClassicPlan:
+    """Time the brachistochrone (Eqs. (2.3)–(2.19)) and the straight line of a (validated)
+    scenario within the robot's bounds; J is left to :func:`plan_case` (it depends on ε)."""
+    robot = scenario.robot
+    cyc = solve_cycloid(scenario.start, scenario.goal, robot)
+    if cyc.available and cyc.path is not None:
+        timed = retime(robot, cyc.path, n_grid=n_grid, name="brachistochrone")
+        brachistochrone = PathResult(
+            "brachistochrone",
+            timed.available,
+            timed.reason,
+            cyc.bead_time,
+            timed.time,
+            None,
+            timed.trajectory,
+            cycloid=cyc,
+            max_force_error=timed.max_force_error,
+        )
+    else:
+        brachistochrone = PathResult(
+            "brachistochrone", False, cyc.reason, None, None, None, None, cycloid=cyc
+        )
+    timed = retime(robot, LinePath(scenario.start, scenario.goal), n_grid=n_grid, name="linear")
+    linear = PathResult(
+        "linear",
+        timed.available,
+        timed.reason,
+        line_bead_time(scenario.start, scenario.goal),
+        timed.time,
+        None,
+        timed.trajectory,
+        max_force_error=timed.max_force_error,
+    )
+    paths = {"brachistochrone": brachistochrone, "linear": linear}
+    return ClassicPlan(tuple(scenario.start), tuple(scenario.goal), paths)  # type: ignore[arg-type]
+
+
+def plan_case(
+    case: Case,
+    n_grid: int = DEFAULT_GRID,
+    optimal: bool = True,
+    planner: OptimalPlanner | None = None,
+    warm: bool = False,
+    classic: ClassicPlan | None = None,
+) -> Plan:
+    """Plan the three paths of a case and check Theorem 2.
+
+    Args:
+        case: the (validated) case; only its scenario matters here.
+        n_grid: intervals of the timing grid of the classic paths.
+        optimal: also solve the optimal-control problem (and the Theorem 2 check).
+        planner: the optimal planner to use (default: one cached per robot and node count).
+        warm: let the planner warm-start from its previous answer.
+        classic: the classic paths of this start and goal, already timed (they are reused).
+
+    Raises:
+        SolverError: when the optimal planner finds no feasible answer and no seed exists.
+    """
+    sc = case.scenario
+    if classic is None or (classic.start, classic.goal) != (tuple(sc.start), tuple(sc.goal)):
+        classic = plan_classic(sc, n_grid)
+    r_d = sc.robot.drum_radius
+    paths = {
+        name: replace(p, cost=trajectory_cost(p.trajectory, sc.eps, r_d))
+        if p.trajectory is not None
+        else p
+        for name, p in classic.paths.items()
+    }
+    if not optimal:
+        return Plan(sc, paths)
+    planner = planner or get_planner(sc.robot, sc.nodes)
+    seeds = {n: p.trajectory for n, p in paths.items() if p.trajectory is not None}
+    costs = {n: paths[n].cost for n in seeds}
+    opt = planner.plan(sc.start, sc.goal, sc.eps, seeds, warm=warm, seed_costs=costs)
+    optimal_path = PathResult(
+        "optimal", True, None, None, opt.time, opt.cost, opt.trajectory, optimal=opt
+    )
+    ordered = {name: {"optimal": optimal_path, **paths}[name] for name in PATH_NAMES}
+    theorem2 = check_theorem2(opt.trajectory, paths["brachistochrone"].cycloid, sc.start, sc.goal)
+    return Plan(sc, ordered, theorem2)
+
+
+__all__ = ["ClassicPlan", "PathResult", "Plan", "get_planner", "plan_case", "plan_classic"]

@@ -1,0 +1,75 @@
+"""Planning a case: the three paths in one shape, in order, and their JSON."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from samen_viz.config import PATH_NAMES, Scenario
+from samen_viz.study.case import Case
+from samen_viz.study.plan import PathResult, plan_case, plan_classic
+
+
+def test_paper_preset_plans_both_paths(scenario: Scenario) -> None:
+    """Both paths are available; the cycloid beats the line as a bead, not as a robot."""
+    plan = plan_case(Case(scenario))
+    b, line = plan.paths["brachistochrone"], plan.paths["linear"]
+    assert b.available and line.available
+    assert b.bead_time < line.bead_time  # the brachistochrone property
+    # the robot can pull sideways and down-brake: it beats the bead on both paths
+    assert b.time < b.bead_time and line.time < line.bead_time
+    assert b.trajectory.duration == b.time
+
+
+def test_goal_above_start_keeps_the_line(scenario: Scenario) -> None:
+    """No brachistochrone upwards, but the line still plans, with no bead time."""
+    plan = plan_case(Case(scenario.replace(goal=(5.0, 6.5, -0.03))))
+    b, line = plan.paths["brachistochrone"], plan.paths["linear"]
+    assert not b.available and "above the start" in b.reason
+    assert line.available and line.bead_time is None and line.time > 0
+
+
+def test_vertical_drop_plans_with_infinite_radius(scenario: Scenario) -> None:
+    """Straight below: r is reported as None, θ_end = 0, bead time √(2h/g)."""
+    plan = plan_case(Case(scenario.replace(goal=(5.0, 6.0, -1.05))))
+    b = plan.paths["brachistochrone"]
+    assert b.available and b.cycloid.r is None and b.cycloid.theta_end == 0.0
+    assert b.bead_time == pytest.approx(math.sqrt(2.0 / 9.81))
+    assert b.time == pytest.approx(plan.paths["linear"].time, rel=1e-12)
+
+
+def test_every_path_has_one_shape_in_one_order(scenario: Scenario) -> None:
+    """optimal, brachistochrone, linear — each a PathResult whose cost is J of its own
+    exported arrays at the case's ε, and whose time is its trajectory's duration."""
+    from samen_viz.planning.optimal import trajectory_cost
+
+    plan = plan_case(Case(scenario))
+    assert tuple(plan.paths) == PATH_NAMES
+    for name, p in plan.paths.items():
+        assert isinstance(p, PathResult) and p.name == name and p.available
+        assert p.time == pytest.approx(p.trajectory.duration, rel=1e-12)
+        assert p.cost == trajectory_cost(p.trajectory, scenario.eps, scenario.robot.drum_radius)
+    assert plan.optimal is plan.paths["optimal"].optimal and plan.paths["optimal"].bead_time is None
+
+
+def test_classic_paths_are_reused_across_eps_with_their_cost_redone(scenario: Scenario) -> None:
+    """The timed classic paths do not depend on ε: handed back in, they are not re-timed, and
+    their J is that of the new ε."""
+    first = plan_case(Case(scenario), optimal=False)
+    classic = plan_classic(scenario)
+    again = plan_case(Case(scenario.replace(eps=0.2)), optimal=False, classic=classic)
+    line0, line1 = first.paths["linear"], again.paths["linear"]
+    assert line1.trajectory is classic.paths["linear"].trajectory
+    assert line1.cost > line0.cost  # the effort term grows with ε
+
+
+def test_the_json_keeps_its_keys(scenario: Scenario) -> None:
+    """paths.<classic>, optimal, solver and fit, as `plan --json` has always printed them."""
+    d = plan_case(Case(scenario)).to_dict()
+    assert set(d) == {"scenario", "paths", "optimal", "solver", "fit"}
+    assert set(d["paths"]) == {"brachistochrone", "linear"}
+    assert {"robot_time_s", "bead_time_s", "r_m", "theta_end_rad", "max_force_error_N"} <= set(
+        d["paths"]["brachistochrone"]
+    )
+    assert {"time_s", "cost", "nlp_cost", "start_used", "t_s", "p_m"} <= set(d["optimal"])
