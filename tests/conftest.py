@@ -13,6 +13,15 @@ settings.register_profile("samen", derandomize=True, print_blob=True)
 settings.load_profile("samen")
 
 
+@pytest.fixture(autouse=True)
+def _cold_planners():
+    """Every test starts with planners that remember no earlier answer (no state carried over
+    from one test to the next through the process-wide planner cache)."""
+    from samen_viz.study.plan import forget_warm_starts
+
+    forget_warm_starts()
+
+
 @pytest.fixture
 def scenario() -> Scenario:
     """The paper preset scenario."""

@@ -145,7 +145,7 @@ def screenshot(out: Path, width: int, height: int, case=None, timeout: float = 1
         snap = app.wait_for(1, timeout)
         if snap is None:
             raise BrowserError(f"the app produced no result: {'; '.join(app.errors)}")
-        app._draw(snap, 0.55 * max(t.duration for t in snap.trajectories.values() if t))
+        app.draw(snap, 0.55 * max(t.duration for t in snap.trajectories.values() if t))
         with HeadlessChromium(app.url, width, height) as browser:
             if not wait_until(lambda: bool(app.server.get_clients()), timeout):
                 raise BrowserError(

@@ -429,13 +429,13 @@ class SamenApp:
         try:
             serializer = self.server.get_scene_serializer()
             for t in np.arange(0.0, snap.duration + 1.0 / fps, 1.0 / fps):
-                self._draw(snap, float(t))
+                self.draw(snap, float(t))
                 serializer.insert_sleep(1.0 / fps)
             return serializer.as_html()
         finally:
             self._paused_for_recording.clear()
 
-    def _draw(self, snap: Snapshot, t: float) -> None:
+    def draw(self, snap: Snapshot, t: float) -> None:
         """Put every moving thing where it is at race time ``t``."""
         with self.server.atomic():
             for name in PATH_NAMES:
@@ -470,7 +470,7 @@ class SamenApp:
                     self._anim_t = math.fmod(self._anim_t + dt * float(self.panel.speed.value), lap)
                 t = min(self._anim_t, snap.duration)
                 try:
-                    self._draw(snap, t)
+                    self.draw(snap, t)
                     if frame % 6 == 0:  # plots and scrubber at 10 Hz
                         self.panel.refresh_plots(snap, t)
                         if self._playing:

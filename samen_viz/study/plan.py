@@ -157,8 +157,20 @@ class ClassicPlan:
 
 @lru_cache(maxsize=8)
 def get_planner(robot: RobotParams, nodes: int) -> OptimalPlanner:
-    """The optimal planner for a robot and grid, built once per process and reused."""
-    return OptimalPlanner(robot, nodes)
+    """The optimal planner for a robot and grid, built once per process and reused (it keeps
+    its last answer to warm-start the next; :func:`forget_warm_starts` drops them all)."""
+    planner = OptimalPlanner(robot, nodes)
+    _PLANNERS.append(planner)
+    return planner
+
+
+_PLANNERS: list[OptimalPlanner] = []
+
+
+def forget_warm_starts() -> None:
+    """Make every cached planner solve its next plan cold (tests start from the same state)."""
+    for planner in _PLANNERS:
+        planner.forget()
 
 
 def plan_classic(scenario: Scenario, n_grid: int = DEFAULT_GRID) -> ClassicPlan:
@@ -243,4 +255,12 @@ def plan_case(
     return Plan(sc, ordered, theorem2)
 
 
-__all__ = ["ClassicPlan", "PathResult", "Plan", "get_planner", "plan_case", "plan_classic"]
+__all__ = [
+    "ClassicPlan",
+    "PathResult",
+    "Plan",
+    "forget_warm_starts",
+    "get_planner",
+    "plan_case",
+    "plan_classic",
+]

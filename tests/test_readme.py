@@ -1,0 +1,45 @@
+"""The README's printed output is what the commands print today (no number typed by hand)."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+
+from samen_viz.cli import main
+
+README = Path(__file__).resolve().parents[1] / "README.md"
+
+
+def _blocks() -> list[str]:
+    return re.findall(r"```text\n(.*?)```", README.read_text(), flags=re.S)
+
+
+def _block_starting(*words: str) -> str:
+    for block in _blocks():
+        head = block.splitlines()[0]
+        if all(w in head for w in words):
+            return block
+    raise AssertionError(f"the README has no output block whose header holds {words}")
+
+
+def _printed(capsys, argv: list[str]) -> str:
+    assert main(argv) == 0
+    return capsys.readouterr().out
+
+
+def test_the_plan_block_is_what_plan_prints(capsys: pytest.CaptureFixture[str]) -> None:
+    """README's `samen-viz plan` block equals the command's output after its title line."""
+    out = _printed(capsys, ["plan"]).splitlines()
+    expected = "\n".join(out[2:]) + "\n"  # the block leaves out the title and the blank line
+    assert _block_starting("path", "bead time") == expected, f"replace the block with:\n{expected}"
+
+
+def test_the_track_block_is_what_track_prints(capsys: pytest.CaptureFixture[str]) -> None:
+    """README's `samen-viz track` block equals the table the command prints."""
+    out = _printed(capsys, ["track"]).splitlines()
+    start = next(i for i, line in enumerate(out) if line.startswith("path"))
+    table = out[start : out.index("", start)]
+    expected = "\n".join(table) + "\n"
+    assert _block_starting("path", "controller") == expected, f"replace the block with:\n{expected}"
