@@ -29,44 +29,47 @@ def _png_pixels(data: bytes) -> np.ndarray:
 
 
 @pytest.fixture(scope="module")
-def app(tmp_path_factory):
+def browser():
+    """One headless Chromium for the module; every test opens its own page on its own app."""
+    with sync_api.sync_playwright() as pw:
+        b = pw.chromium.launch(
+            executable_path=CHROMIUM,
+            args=[f for f in CHROMIUM_FLAGS if not f.startswith("--headless")],
+        )
+        yield b
+        b.close()
+
+
+@pytest.fixture
+def app(tmp_path):
     from samen_viz.app.server import SamenApp
 
-    a = SamenApp(port=0, exports=tmp_path_factory.mktemp("exports"))
+    a = SamenApp(port=0, exports=tmp_path / "exports")
     assert a.wait_for(1, 120) is not None, a.errors
     yield a
     a.stop()
 
 
-@pytest.fixture(scope="module")
-def page(app):
-    with sync_api.sync_playwright() as pw:
-        browser = pw.chromium.launch(
-            executable_path=CHROMIUM,
-            args=[f for f in CHROMIUM_FLAGS if not f.startswith("--headless")],
-        )
-        ctx = browser.new_context(viewport={"width": 1280, "height": 800}, accept_downloads=True)
-        pg = ctx.new_page()
-        pg.goto(app.url)
-        deadline = time.monotonic() + 90
-        while not app.server.get_clients() and time.monotonic() < deadline:
-            time.sleep(0.2)
-        assert app.server.get_clients(), "the page never connected"
-        yield pg
-        browser.close()
+@pytest.fixture
+def page(browser, app):
+    ctx = browser.new_context(viewport={"width": 1280, "height": 800}, accept_downloads=True)
+    pg = ctx.new_page()
+    pg.goto(app.url)
+    assert app.wait_until(lambda: bool(app.server.get_clients()), 90), "the page never connected"
+    pg.get_by_text("Table 1").first.wait_for(timeout=60_000)
+    yield pg
+    ctx.close()
 
 
 def test_page_loads_and_the_canvas_draws(page) -> None:
     """The 3-D canvas shows more than a flat background within the first seconds."""
     canvas = page.locator("canvas").first
-    deadline = time.monotonic() + 60
     spread = 0.0
-    while time.monotonic() < deadline:
-        img = _png_pixels(canvas.screenshot())
-        spread = float(np.std(img[..., :3].astype(float)))
+    for _ in range(60):  # software WebGL: wait for pixels, a screenshot a second at most
+        spread = float(np.std(_png_pixels(canvas.screenshot())[..., :3].astype(float)))
         if spread > 5.0:
             break
-        time.sleep(1.0)
+        page.wait_for_timeout(1000)
     assert spread > 5.0, "the canvas stayed blank"
     assert page.get_by_text("Table 1").count() > 0
 
@@ -74,6 +77,7 @@ def test_page_loads_and_the_canvas_draws(page) -> None:
 def test_eps_slider_changes_table_1(page, app, capsys) -> None:
     """Arrow keys on the ε slider re-plan; Table 1 in the page shows the new ε and time."""
     slider = page.locator('[role="slider"][aria-valuemax="0.5"]').first
+    assert app.settle(60)
     before = app.snapshot.plan.optimal.time
     slider.focus()
     t0 = time.perf_counter()
@@ -81,7 +85,7 @@ def test_eps_slider_changes_table_1(page, app, capsys) -> None:
         slider.press("ArrowRight")
     page.wait_for_function("() => document.body.innerText.includes('ε = 0.07')", timeout=30_000)
     elapsed = time.perf_counter() - t0
-    app.worker.wait_idle(60)
+    assert app.settle(60)
     assert app.snapshot.case.scenario.eps == pytest.approx(0.07)
     assert app.snapshot.plan.optimal.time != before
     text = page.inner_text("body")
@@ -114,12 +118,7 @@ def test_typing_a_goal_key_by_key_plans_what_was_typed(page, app) -> None:
     for _ in range(len("-0.55")):
         field.press("Backspace", delay=50)
     field.press_sequentially("-0.3", delay=150)
-    deadline = time.monotonic() + 30
-    while app.snapshot.case.scenario.goal != (5.2, 5.8, -0.3) and time.monotonic() < deadline:
-        time.sleep(0.1)
-    assert app.snapshot.case.scenario.goal == (5.2, 5.8, -0.3)
+    assert app.wait_until(lambda: app.snapshot.case.scenario.goal == (5.2, 5.8, -0.3), 30)
     assert app.settle(30)
     assert field.input_value() == "5.2, 5.8, -0.3"
     assert len(app.errors) == errors_before, app.errors[errors_before:]
-    app.panel.goal.value = "5.2, 5.8, -0.55"  # as the other tests expect
-    assert app.settle(60)

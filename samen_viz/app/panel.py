@@ -33,6 +33,25 @@ _SCALES = {"x": up.Scale(time=False, auto=True), "now": up.Scale(auto=False, ran
 _AXES = (up.Axis(scale="x"), up.Axis(scale="y"))
 
 
+_CABLE_COLORS = ("#8c564b", "#e377c2", "#7f7f7f", "#bcbd22")
+
+
+def _chart(gui, title: str, lines: list[tuple[str, str]], width: float = 2.0):
+    """A live time-series chart: time, one series per (label, colour), the "now" marker."""
+    return gui.add_uplot(
+        data=(np.zeros(2),) * (len(lines) + 2),
+        series=(
+            up.Series(label="t [s]"),
+            *[up.Series(label=label, stroke=color, width=width) for label, color in lines],
+            _NOW,
+        ),
+        title=title,
+        scales=_SCALES,
+        axes=_AXES,
+        aspect=1.6,
+    )
+
+
 def table1_markdown(snap: Snapshot) -> str:
     """Table 1 (bead and robot-feasible times, costs) as Markdown, with why a path is missing."""
     t = table1(snap.plan).select("path", "bead_time_s", "robot_time_s", "cost")
@@ -130,49 +149,21 @@ class Panel:
             self.theorem2 = gui.add_markdown("")
             self.table2 = gui.add_markdown("")
         with gui.add_folder("Plots"):
-            self.error_plot = gui.add_uplot(
-                data=(np.zeros(2),) * 4,
-                series=(
-                    up.Series(label="t [s]"),
-                    up.Series(label="PID [mm]", stroke="#d62728", width=2),
-                    up.Series(label="sliding mode [mm]", stroke="#1f77b4", width=2),
-                    _NOW,
-                ),
-                title="tracking error (Fig. 6)",
-                scales=_SCALES,
-                axes=_AXES,
-                aspect=1.6,
+            self.error_plot = _chart(
+                gui,
+                "tracking error (Fig. 6)",
+                [("PID [mm]", "#d62728"), ("sliding mode [mm]", "#1f77b4")],
             )
-            self.distance_plot = gui.add_uplot(
-                data=(np.zeros(2),) * 3,
-                series=(
-                    up.Series(label="t [s]"),
-                    up.Series(
-                        label="optimal ↔ brachistochrone [mm]",
-                        stroke=PATH_STYLES["optimal"].color,
-                        width=2,
-                    ),
-                    _NOW,
-                ),
-                title="distance to the brachistochrone (Fig. 4)",
-                scales=_SCALES,
-                axes=_AXES,
-                aspect=1.6,
+            self.distance_plot = _chart(
+                gui,
+                "distance to the brachistochrone (Fig. 4)",
+                [("optimal ↔ brachistochrone [mm]", PATH_STYLES["optimal"].color)],
             )
-            self.tension_plot = gui.add_uplot(
-                data=(np.zeros(2),) * 6,
-                series=(
-                    up.Series(label="t [s]"),
-                    *[
-                        up.Series(label=f"T{i} [N]", stroke=c, width=1.5)
-                        for i, c in enumerate(("#8c564b", "#e377c2", "#7f7f7f", "#bcbd22"))
-                    ],
-                    _NOW,
-                ),
-                title="cable tensions of the followed run",
-                scales=_SCALES,
-                axes=_AXES,
-                aspect=1.6,
+            self.tension_plot = _chart(
+                gui,
+                "cable tensions of the followed run",
+                [(f"T{i} [N]", c) for i, c in enumerate(_CABLE_COLORS)],
+                width=1.5,
             )
         with gui.add_folder("Export"):
             # float-valued: viser casts what a browser sends to the initial value's type, and

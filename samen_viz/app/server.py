@@ -172,6 +172,18 @@ class SamenApp:
                     return snap
                 self._published.wait(left)
 
+    def wait_until(self, predicate: Callable[[], bool], timeout: float = 60.0) -> bool:
+        """Block until ``predicate()`` holds — checked whenever a snapshot is published or a
+        change refused — or ``timeout`` seconds pass; returns whether it holds."""
+        deadline = time.monotonic() + timeout
+        with self._published:
+            while not predicate():
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    return False
+                self._published.wait(min(left, 0.1))
+        return True
+
     def settle(self, timeout: float = 60.0) -> bool:
         """Block until no computation and no deferred refusal is pending; False on timeout."""
         deadline = time.monotonic() + timeout
