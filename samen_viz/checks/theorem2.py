@@ -128,7 +128,7 @@ def cycloid_distance(
     Shape (K,)."""
     q = plane_coordinates(points, start, goal)
     xi, eta, zeta = q[:, 0], q[:, 1], q[:, 2]
-    th = _project(xi, eta, r, a, grid_points=4097)
+    th = _project(xi, eta, r, a)
     d2 = (xi - r * (th - np.sin(th)) - a) ** 2 + (eta - r * (1.0 - np.cos(th))) ** 2
     for end in (0.0, 2.0 * math.pi):
         d2 = np.minimum(
