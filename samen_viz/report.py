@@ -206,7 +206,8 @@ def make_report(
     sweep = []
     planner = get_planner(scenario.robot, scenario.nodes)
     for eps in SWEEP_EPS:
-        p = plan_case(case.replace(scenario=scenario.replace(eps=eps)), planner=planner)
+        # warm from the previous ε (never worse than the timed paths: the planner checks)
+        p = plan_case(case.replace(scenario=scenario.replace(eps=eps)), planner=planner, warm=True)
         fit = p.theorem2.fit if p.theorem2 else None
         cmp = p.theorem2.comparison if p.theorem2 else None
         sweep.append(

@@ -18,9 +18,12 @@ from samen_viz.app.browser import CHROMIUM_FLAGS
 
 CHROMIUM = shutil.which("chromium")
 sync_api = pytest.importorskip("playwright.sync_api", reason="the playwright package is missing")
-pytestmark = pytest.mark.skipif(
-    CHROMIUM is None, reason="no chromium on the PATH (apt-get install -y chromium)"
-)
+pytestmark = [
+    pytest.mark.slow,
+    pytest.mark.skipif(
+        CHROMIUM is None, reason="no chromium on the PATH (apt-get install -y chromium)"
+    ),
+]
 
 
 def _png_pixels(data: bytes) -> np.ndarray:
@@ -40,25 +43,37 @@ def browser():
         b.close()
 
 
-@pytest.fixture
-def app(tmp_path):
+@pytest.fixture(scope="module")
+def shared(browser, tmp_path_factory):
+    """One app and one page for the module (a page takes seconds to load in software WebGL);
+    every test starts from the app's reset, so none sees another's changes."""
     from samen_viz.app.server import SamenApp
 
-    a = SamenApp(port=0, exports=tmp_path / "exports")
-    assert a.wait_for(1, 120) is not None, a.errors
-    yield a
-    a.stop()
-
-
-@pytest.fixture
-def page(browser, app):
+    app = SamenApp(port=0, exports=tmp_path_factory.mktemp("exports"))
+    assert app.wait_for(1, 120) is not None, app.errors
     ctx = browser.new_context(viewport={"width": 1280, "height": 800}, accept_downloads=True)
     pg = ctx.new_page()
     pg.goto(app.url)
     assert app.wait_until(lambda: bool(app.server.get_clients()), 90), "the page never connected"
     pg.get_by_text("Table 1").first.wait_for(timeout=60_000)
-    yield pg
+    yield app, pg
     ctx.close()
+    app.stop()
+
+
+@pytest.fixture
+def app(shared):
+    app, _ = shared
+    app.reset()
+    assert app.settle(60)
+    errors = len(app.errors)
+    yield app
+    assert app.errors[errors:] == [], "a test left a refusal behind"
+
+
+@pytest.fixture
+def page(shared, app):
+    return shared[1]
 
 
 def test_page_loads_and_the_canvas_draws(page) -> None:

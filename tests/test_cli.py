@@ -19,9 +19,23 @@ def _plan_json(capsys: pytest.CaptureFixture[str], *flags: str) -> dict:
     return json.loads(capsys.readouterr().out)
 
 
-def test_plan_json_has_the_documented_schema(capsys: pytest.CaptureFixture[str]) -> None:
+@pytest.fixture(scope="module")
+def paper() -> dict[str, str]:
+    """What `plan --json`, `plan` and `track --json` print for the paper preset (text: each
+    test parses its own copy)."""
+    return {
+        key: run(argv)[1]
+        for key, argv in (
+            ("plan_json", ["plan", "--json"]),
+            ("plan_text", ["plan"]),
+            ("track_json", ["track", "--json"]),
+        )
+    }
+
+
+def test_plan_json_has_the_documented_schema(paper) -> None:
     """Every documented key is there with the paper preset's values."""
-    out = _plan_json(capsys)
+    out = json.loads(paper["plan_json"])
     sc = out["scenario"]
     assert sc == {
         "preset": "paper",
@@ -48,9 +62,9 @@ def test_plan_json_has_the_documented_schema(capsys: pytest.CaptureFixture[str])
         assert T.min() >= 1.0 and T.max() <= 2000.0
 
 
-def test_plan_json_has_optimal_fit_and_solver(capsys: pytest.CaptureFixture[str]) -> None:
+def test_plan_json_has_optimal_fit_and_solver(paper) -> None:
     """The optimal planner's keys: time, cost, start used, 1 ms arrays, fit and solver."""
-    out = _plan_json(capsys)
+    out = json.loads(paper["plan_json"])
     opt, fit, solver = out["optimal"], out["fit"], out["solver"]
     assert opt["available"] is True and opt["time_s"] > 0 and opt["cost"] >= opt["time_s"]
     assert isinstance(opt["start_used"], str)
@@ -102,13 +116,12 @@ def test_table_reports_an_unavailable_brachistochrone(
     assert "unavailable:" in text and why in text
 
 
-def test_plan_prints_table_1(capsys: pytest.CaptureFixture[str]) -> None:
+def test_plan_prints_table_1(paper) -> None:
     """The readable output is Table 1 with both paths and their times."""
-    assert main(["plan"]) == 0
-    text = capsys.readouterr().out
+    text = paper["plan_text"]
     assert "Table 1" in text and "brachistochrone" in text and "straight line" in text
     assert "optimal" in text and "Theorem 2" in text and "cycloid fit (2.26)" in text
-    out = _plan_json(capsys)
+    out = json.loads(paper["plan_json"])
     assert f"{out['paths']['linear']['robot_time_s']:.4f}" in text
 
 
@@ -156,10 +169,9 @@ def test_console_entry_point_has_no_traceback() -> None:
     assert "Traceback" not in proc.stderr and proc.stdout == ""
 
 
-def test_track_json_has_the_documented_schema(capsys: pytest.CaptureFixture[str]) -> None:
+def test_track_json_has_the_documented_schema(paper) -> None:
     """Six runs; error_m holds exactly the e_k of (3.1), so MAE and SSE recompute from it."""
-    assert main(["track", "--json"]) == 0
-    out = json.loads(capsys.readouterr().out)
+    out = json.loads(paper["track_json"])
     runs = out["runs"]
     assert [(r["path"], r["controller"]) for r in runs] == [
         (p, c) for p in ("optimal", "brachistochrone", "linear") for c in ("pid", "smc")

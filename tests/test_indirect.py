@@ -13,6 +13,7 @@ from samen_viz.study.case import Case
 from samen_viz.study.plan import plan_case
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("eps", [0.02, 0.05, 0.3])
 def test_indirect_agrees_with_direct(eps: float) -> None:
     """t_f within 1e-4, the path within 1 mm, H ≡ 0 along the solution, and no higher J.

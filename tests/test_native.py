@@ -168,6 +168,7 @@ def test_a_cached_library_others_can_write_is_rebuilt(private_env) -> None:
     assert native.native(_function()).source == "compiled"
 
 
+@pytest.mark.slow
 def test_a_second_process_loads_the_kernel_from_the_cache(tmp_path) -> None:
     """The simulation kernel compiled by one process is loaded, not compiled, by the next."""
     script = textwrap.dedent(

@@ -94,6 +94,7 @@ def test_a_coarse_grid_that_cannot_beat_the_seed_returns_the_seed(seeds) -> None
     assert res.trajectory is seeds["linear"]
 
 
+@pytest.mark.slow
 def test_final_time_grows_with_eps_towards_the_least_effort_motion(planner, seeds) -> None:
     """t_f increases with ε and settles at large ε on a smooth, low-tension motion, where
     ε = 0 is bang-bang: tensions jumping across their whole range."""

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pytest
+
 from samen_viz.checks.peer import solve_with_slsqp
 from samen_viz.config import preset
 from samen_viz.planning.optimal import OptimalPlanner
@@ -9,6 +11,7 @@ from samen_viz.study.case import Case
 from samen_viz.study.plan import plan_case
 
 
+@pytest.mark.slow
 def test_slsqp_reaches_the_ipopt_cost_on_a_coarse_grid() -> None:
     """At 10 nodes SLSQP ends feasible and within 2 % of IPOPT's J (never below it by more
     than the solvers' tolerances)."""

@@ -12,6 +12,8 @@ pytest.importorskip("matplotlib")
 
 from samen_viz.cli import main
 
+pytestmark = pytest.mark.slow
+
 
 @pytest.fixture(scope="module")
 def report_dir(tmp_path_factory):

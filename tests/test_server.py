@@ -251,3 +251,16 @@ def test_two_clients_keep_every_accepted_change(app: SamenApp, notes) -> None:
     assert (s.pid.kp, s.pid.kd, s.plant.wind[0]) == (5000.0, 300.0, 4.0)
     assert (s.plant.mass_error, s.smc.k, s.smc.phi) == (0.2, 150.0, 0.04)
     assert len(app.errors) == 5
+
+
+def test_reset_puts_every_field_back_and_replans(app: SamenApp) -> None:
+    """After changes to several fields, Reset shows and plans the first case again."""
+    first = app.snapshot.case
+    app.panel.eps.value = 0.3
+    app.panel.kp.value = 4000.0
+    app.panel.goal.value = "5.3, 5.7, -0.6"
+    _settle(app)
+    app.reset()
+    _settle(app)
+    assert app.snapshot.case == first
+    assert app.panel.goal.value == "5.2, 5.8, -0.55" and app.panel.kp.value == first.pid.kp

@@ -200,6 +200,11 @@ class Form:
             self._values, self.case = values, case
             return case
 
+    def reset(self, case: Case) -> None:
+        """Accept every value of ``case`` at once (a valid case: nothing to check)."""
+        with self.lock:
+            self._values, self.case = values_of(case), case
+
     def revert(self, name: str, refused: Value, good: Value) -> bool:
         """Put ``good`` back for ``name`` if its accepted value is still ``refused``."""
         with self.lock:

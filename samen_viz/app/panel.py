@@ -129,6 +129,7 @@ class Panel:
 
         with gui.add_folder("Scenario"):
             self.start, self.goal, self.eps = add("start"), add("goal"), add("eps")
+            self.reset = gui.add_button("Reset to the preset", hint="every field back to its start")
         with gui.add_folder("Follow & playback"):
             self.path = gui.add_dropdown("path", options=PATH_NAMES, initial_value="optimal")
             self.controller = gui.add_dropdown(

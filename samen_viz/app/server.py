@@ -115,6 +115,7 @@ class SamenApp:
         self.scene = SceneView(self.server, robot, self._on_marker)
         self.panel = Panel(self.server, self.base, fields, self._on_field, self._on_view)
         self.panel.play.on_click(lambda _e: self.toggle_play())
+        self.panel.reset.on_click(lambda _e: self.reset())
         self.panel.time.on_update(self._on_scrub)
         self.panel.speed.on_update(self._on_speed)
         self.panel.screenshot.on_click(self._on_screenshot)
@@ -199,6 +200,15 @@ class SamenApp:
                 if left <= 0:
                     return False
                 self._published.wait(min(left, 0.05))
+
+    def reset(self) -> None:
+        """Every field back to the app's first case (the preset, default gains), planned."""
+        with self.form.lock:
+            self.form.reset(self.base)
+            for name, value in values_of(self.base).items():
+                self._cancel(name)
+                self._write(name, value)
+            self.worker.submit(self.form.case)
 
     def toggle_play(self) -> None:
         """Play or pause the race."""
