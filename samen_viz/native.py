@@ -83,11 +83,18 @@ def user_cache_root() -> Path:
     return Path(xdg) if xdg and os.path.isabs(xdg) else Path.home() / ".cache"
 
 
+def _trusted_owner(uid: int) -> bool:
+    return not hasattr(os, "getuid") or uid in (os.getuid(), 0)
+
+
 def unsafe_reason(path: Path, *, must_exist: bool = True) -> str | None:
     """Why ``path`` is not a private folder of this user, or None if it is.
 
-    Private: a real folder (not a symlink) owned by this user, writable by no one else, in a
-    parent where others cannot swap it (not writable by others, or sticky like /tmp).
+    Private: a real folder (not a symlink) owned by this user and writable by no one else,
+    reached through folders that only this user or root can change — each one owned by this
+    user or root, and writable by others only if sticky (like /tmp, where others cannot rename
+    this user's entries). Otherwise another user could swap a folder on the way between the
+    check and the use (every later access goes by path).
     """
     try:
         st = os.lstat(path)
@@ -101,30 +108,37 @@ def unsafe_reason(path: Path, *, must_exist: bool = True) -> str | None:
         return f"{path} belongs to user id {st.st_uid}, not to this user ({os.getuid()})"
     if st.st_mode & (stat.S_IWGRP | stat.S_IWOTH):
         return f"{path} is writable by group or others (mode {stat.S_IMODE(st.st_mode):o})"
-    parent = os.stat(path.parent)
-    if parent.st_mode & (stat.S_IWGRP | stat.S_IWOTH) and not parent.st_mode & stat.S_ISVTX:
-        return f"its parent {path.parent} lets others rename entries (writable, not sticky)"
+    for folder in Path(os.path.realpath(path)).parents:
+        fs = os.stat(folder)
+        if not _trusted_owner(fs.st_uid):
+            return f"it lies in {folder}, which belongs to user id {fs.st_uid}"
+        if fs.st_mode & (stat.S_IWGRP | stat.S_IWOTH) and not fs.st_mode & stat.S_ISVTX:
+            return f"it lies in {folder}, which others may change (writable, not sticky)"
     return None
 
 
 _fallback: Path | None = None
 
 
-def _fallback_dir() -> Path:
-    """A fresh folder of this process (mkdtemp: mode 0700), removed at exit."""
+def _fallback_dir() -> Path | None:
+    """A fresh folder of this process (mkdtemp: mode 0700), removed at exit; None when even
+    the temporary folder is not a safe place (then nothing is compiled)."""
     global _fallback
     if _fallback is None or unsafe_reason(_fallback) is not None:
-        _fallback = Path(tempfile.mkdtemp(prefix="samen_viz_build_"))
-        atexit.register(shutil.rmtree, _fallback, ignore_errors=True)
+        folder = Path(tempfile.mkdtemp(prefix="samen_viz_build_"))
+        atexit.register(shutil.rmtree, folder, ignore_errors=True)
+        if unsafe_reason(folder) is not None:
+            return None
+        _fallback = folder
     return _fallback
 
 
-def cache_dir() -> tuple[Path, bool]:
+def cache_dir() -> tuple[Path | None, bool]:
     """The folder to build and cache in, and whether it persists across processes.
 
     The user's ``samen_viz`` cache folder, created 0700 if missing; when it is refused (see
     :func:`unsafe_reason`) a :class:`CacheWarning` says why and a private temporary folder is
-    used instead.
+    used instead — or none (None), when the temporary folder is not safe either.
     """
     root = user_cache_root()
     path = root / "samen_viz"
@@ -273,6 +287,10 @@ def native(fn: ca.Function, flags: tuple[str, ...] = ("-O1",), use_cache: bool =
     code = generate_code(fn)
     key = _key(code, compiler, flags)
     folder, persistent = cache_dir() if use_cache else (_fallback_dir(), False)
+    if folder is None:
+        reason = f"no safe folder to compile in ({tempfile.gettempdir()} is not private)"
+        warnings.warn(f"{reason}: using CasADi's virtual machine", CacheWarning, stacklevel=2)
+        return NativeFunction(fn, "vm", 1e3 * (time.perf_counter() - t0), None, reason)
     lib = _cached_library(folder, key) if persistent else None
     source: Literal["cache", "compiled"] = "cache"
     if lib is not None:

@@ -95,6 +95,37 @@ def test_a_cache_folder_owned_by_another_user_is_refused(private_env) -> None:
     np.testing.assert_allclose(np.asarray(built.function([1, 2, 3])).ravel(), _expected([1, 2, 3]))
 
 
+@pytest.mark.skipif(os.geteuid() != 0, reason="needs root to make a folder owned by nobody")
+def test_a_cache_inside_another_users_folder_is_refused(private_env) -> None:
+    """XDG_CACHE_HOME owned by `nobody` (0755): its owner could swap our folder inside it
+    between the check and the compile, so our own 0700 folder there is refused too."""
+    private_env.mkdir()
+    nobody = pwd.getpwnam("nobody")
+    os.chown(private_env, nobody.pw_uid, nobody.pw_gid)
+    with pytest.warns(native.CacheWarning, match=f"lies in {private_env}, which belongs"):
+        built = native.native(_function())
+    assert built.source == "compiled" and private_env not in built.library.parents
+
+
+@pytest.mark.skipif(os.geteuid() != 0, reason="needs root to make a folder owned by nobody")
+def test_no_safe_folder_at_all_means_no_compiling(private_env, monkeypatch, tmp_path) -> None:
+    """Cache refused and a temporary folder inside someone else's folder: nothing is
+    compiled, the function runs in CasADi's VM, and a warning says why."""
+    foreign = tmp_path / "foreign"
+    foreign.mkdir()
+    nobody = pwd.getpwnam("nobody")
+    os.chown(foreign, nobody.pw_uid, nobody.pw_gid)
+    monkeypatch.setattr(tempfile, "tempdir", str(foreign))
+    private_env.mkdir()
+    os.chown(private_env, nobody.pw_uid, nobody.pw_gid)
+    with pytest.warns(native.CacheWarning) as record:
+        built = native.native(_function())
+    said = " ".join(str(w.message) for w in record)
+    assert "not using the compile cache" in said and "no safe folder to compile in" in said
+    assert built.source == "vm" and built.library is None
+    np.testing.assert_allclose(np.asarray(built.function([1, 2, 3])).ravel(), _expected([1, 2, 3]))
+
+
 @pytest.mark.parametrize("mode", [0o770, 0o707, 0o777])
 def test_a_cache_folder_others_can_write_is_refused(private_env, mode: int) -> None:
     """Group- or world-writable: refused with a warning naming the mode."""
