@@ -132,21 +132,21 @@ def case_from_args(args: argparse.Namespace) -> Case:
         "nodes": args.nodes,
     }
     scenario = scenario.replace(**{k: v for k, v in changes.items() if v is not None})
-    ideal = getattr(args, "ideal", False)
     parts: dict[str, Any] = {
         "pid": PID(),
         "smc": SlidingMode(),
-        "plant": PlantParams.ideal() if ideal else PlantParams(),
+        "plant": PlantParams(),
         "sim": SimSettings(),
     }
     by_part: dict[str, dict[str, Any]] = {}
     for f in TRACK_FLAGS:
         value = getattr(args, f.field, None)
-        if value is None or (ideal and f.part == "plant" and f.field != "seed"):
-            continue  # --ideal: no disturbance, whatever else was given
-        by_part.setdefault(f.part, {})[f.field] = (value, 0.0, 0.0) if f.along_x else value
-    for part, values in by_part.items():
+        if value is not None:
+            by_part.setdefault(f.part, {})[f.field] = (value, 0.0, 0.0) if f.along_x else value
+    for part, values in by_part.items():  # each part checks the values it is given
         parts[part] = dataclasses.replace(parts[part], **values)
+    if getattr(args, "ideal", False):  # no disturbance, whatever else was given (and checked)
+        parts["plant"] = dataclasses.replace(PlantParams.ideal(), seed=parts["plant"].seed)
     return Case(scenario=scenario, **parts)
 
 
@@ -232,6 +232,15 @@ def _cmd_track(args: argparse.Namespace) -> int:
 
 def _cmd_report(args: argparse.Namespace) -> int:
     case = case_from_args(args)  # before any figure
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise InvalidParameterError(f"--out {str(out)!r} is a file, not a folder")
+    try:  # before matplotlib loads (a second): the folder the user named, data only
+        out.mkdir(parents=True, exist_ok=True)  # ok: see above
+    except OSError as exc:
+        raise InvalidParameterError(f"cannot write to --out {str(out)!r}: {exc.strerror}") from None
+    if not os.access(out, os.W_OK):
+        raise InvalidParameterError(f"cannot write to --out {str(out)!r}: not writable")
     from tqdm import tqdm
 
     from samen_viz.report import SWEEP_EPS, make_report
@@ -242,7 +251,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
             bar.set_postfix_str(what)
             bar.update()
 
-        report = make_report(case, Path(args.out), progress=step)
+        report = make_report(case, out, progress=step)
     print(f"wrote {len(report.files)} files to {report.folder}")
     print(report.data["theorem2"])
     return 0
@@ -361,6 +370,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("error: interrupted", file=sys.stderr)
         return 130
+    except OSError as exc:  # the output could not be written (a full disk): not a bug
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
     except Exception as exc:  # a bug, not bad input: still no traceback for the user
         print(
             f"error: internal failure ({type(exc).__name__}: {exc}); please report it",

@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from samen_viz.config import RobotParams
-from samen_viz.errors import WorkspaceError
+from samen_viz.errors import InvalidParameterError, WorkspaceError
 from samen_viz.tension import TensionSolution, distribute_tensions
 from samen_viz.trajectory import Trajectory
 
@@ -143,7 +143,14 @@ def validate_point(robot: RobotParams, p: Sequence[float] | ArrayLike, name: str
         raise WorkspaceError(
             f"{name} z = {arr[2]:g} m is below the floor at z = {robot.floor_z:g} m"
         )
-    sol = static_tensions(robot, arr)
+    try:
+        sol = static_tensions(robot, arr)
+    except InvalidParameterError:  # z within rounding of 0: the cables lie in one plane
+        raise WorkspaceError(
+            f"{name} z = {arr[2]:g} m is too close to the anchor plane z = 0 m: the cables are "
+            f"flat there and cannot hold the weight within [{robot.tension_min:g}, "
+            f"{robot.tension_max:g}] N"
+        ) from None
     if not bool(sol.feasible):
         miss = float(sol.force_error)
         raise WorkspaceError(
@@ -163,17 +170,17 @@ def bound_excess(robot: RobotParams, traj: Trajectory) -> dict[str, float]:
 
     ``speed``: the largest |v_i| over v_max, minus 1; ``box``: the largest distance outside
     the frame's box (or above the anchor plane) over the box's largest side; ``tension``: the
-    largest excess beyond [T_min, T_max] over T_max.
+    largest excess below T_min over T_min, or above T_max over T_max.
     """
     lo, hi = robot.box_min, robot.box_max
     outside = np.maximum(lo - traj.p, traj.p - hi)
     return {
         "speed": float(np.max(np.abs(traj.v))) / robot.v_max - 1.0,
         "box": float(np.max(outside)) / float(np.max(hi - lo)),
-        "tension": float(
-            np.max(np.maximum(robot.tension_min - traj.tensions, traj.tensions - robot.tension_max))
-        )
-        / robot.tension_max,
+        "tension": max(
+            float(np.max(robot.tension_min - traj.tensions)) / robot.tension_min,
+            float(np.max(traj.tensions - robot.tension_max)) / robot.tension_max,
+        ),
     }
 
 

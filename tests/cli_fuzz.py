@@ -110,7 +110,7 @@ def violations(argv: list[str], stdout: str) -> list[str]:
             if np.abs(v).max() > ROBOT.v_max * (1 + 1e-9):
                 bad.append(f"{name}: |v| = {np.abs(v).max():.9g} m/s")
             box = max(float(np.max(lo - pos)), float(np.max(pos - hi)))
-            if box > 1e-9 * float(np.max(hi - lo)):
+            if box > 1e-9:
                 bad.append(f"{name}: {box:.3g} m outside the box")
             if T.min() < ROBOT.tension_min * (1 - 1e-9) or T.max() > ROBOT.tension_max * (1 + 1e-9):
                 bad.append(f"{name}: tension {T.min():.6g}…{T.max():.6g} N")

@@ -293,15 +293,40 @@ def test_no_command_line_crashes_or_breaks_a_promise(argv: list[str]) -> None:
 
 
 def test_serving_beyond_loopback_warns(capsys, monkeypatch) -> None:
-    """`serve --host 0.0.0.0` says, before it starts, that anyone on the network can use it."""
-    import samen_viz.app.server
+    """`serve --host 0.0.0.0` says that anyone on the network can use it; loopback does not."""
+    import samen_viz.app.server as server
 
-    def refuse_to_start(**kwargs):
+    class App:
+        def __init__(self, host, port):
+            self.url = f"http://{host}:{port}"
+
+        def stop(self):
+            pass
+
+    def interrupt(seconds):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(samen_viz.app.server, "SamenApp", refuse_to_start)
+    monkeypatch.setattr(server, "SamenApp", App)
+    monkeypatch.setattr(server.time, "sleep", interrupt)
     main(["serve", "--host", "0.0.0.0", "--port", "0"])
     err = capsys.readouterr().err
     assert "warning: serving on 0.0.0.0" in err and "no authentication" in err
     main(["serve", "--port", "0"])
     assert "warning" not in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["serve", "--host", "203.0.113.5", "--port", "0"], "cannot serve on 203.0.113.5:0"),
+        (["serve", "--host", "no such host"], "cannot serve on host 'no such host'"),
+        (["plan", "--start", "5", "6", "-1e-12"], "start z = -1e-12 m is too close to the anchor"),
+        (["track", "--ideal", "--wind", "1e9"], "wind x must be from -1000 to 1000 N"),
+        (["report", "--out", "/proc/version"], "is a file, not a folder"),
+    ],
+)
+def test_more_bad_input_is_refused_at_once(capsys, argv, message) -> None:
+    """Found by trying to break it: each exits 2 with the reason, before any work."""
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err

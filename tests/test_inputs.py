@@ -36,11 +36,19 @@ def test_points_are_read_from_their_text(text: str, point) -> None:
     assert parse_point(text) == point
 
 
-def test_format_and_parse_round_trip_to_a_tenth_of_a_millimetre() -> None:
-    """The text the server writes reads back to the same point (rounded to 0.1 mm)."""
-    for p in [(5.2, 5.8, -0.55), (0.0, 12.0, -2.9999), (3.14159, 2.71828, -1.41421)]:
-        back = parse_point(format_point(p))
-        assert all(abs(a - b) <= 5e-5 for a, b in zip(back, p, strict=True))
+def test_format_and_parse_round_trip_exactly() -> None:
+    """The text the server writes reads back to the very same point (a typed 5.12346 is shown
+    as 5.12346, not rounded), and the short values stay short."""
+    for p in [(5.2, 5.8, -0.55), (0.0, 12.0, -2.9999), (5.12346, 2.718281828459045, -1e-3)]:
+        assert parse_point(format_point(p)) == p
+    assert format_point((5.2, 5.8, -0.55)) == "5.2, 5.8, -0.55"
+
+
+def test_a_huge_value_is_not_echoed_whole() -> None:
+    """Sixteen megabytes in a point field: the refusal says what it got in 40 characters."""
+    with pytest.raises(InvalidParameterError) as info:
+        FIELDS["goal"].check("9" * 16_000_000)
+    assert len(str(info.value)) < 120 and "16000002 characters" in str(info.value)
 
 
 @pytest.mark.parametrize(

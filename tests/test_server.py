@@ -264,3 +264,26 @@ def test_reset_puts_every_field_back_and_replans(app: SamenApp) -> None:
     _settle(app)
     assert app.snapshot.case == first
     assert app.panel.goal.value == "5.2, 5.8, -0.55" and app.panel.kp.value == first.pid.kp
+
+
+def test_each_change_is_applied_with_its_own_value_in_order(app: SamenApp) -> None:
+    """A sends kp = 1001 and B at once NaN: each message is applied with the value it carried,
+    in order — A's 1001 is accepted, B's NaN refused and put back to 1001 (a callback that
+    read the field later saw NaN twice and lost 1001)."""
+    from rawclient import RawClient, wait_for, wait_for_clients
+
+    a, b = RawClient(app.port), RawClient(app.port)
+    try:
+        wait_for_clients(app.server, 2)
+        for trial in range(5):
+            kp = 1001.0 + trial
+            arrived = app.field_updates
+            a.set(app.panel.kp, kp)
+            b.set(app.panel.kp, float("nan"))
+            assert wait_for(lambda arrived=arrived: app.field_updates >= arrived + 2, 10)
+            assert app.settle(60)
+            assert app.form.value("kp") == kp and app.panel.kp.value == kp, trial
+            assert app.snapshot.case.pid.kp == kp
+    finally:
+        a.close()
+        b.close()

@@ -146,7 +146,9 @@ def screenshot(out: Path, width: int, height: int, case=None, timeout: float = 1
         if snap is None:
             raise BrowserError(f"the app produced no result: {'; '.join(app.errors)}")
         app.draw(snap, 0.55 * max(t.duration for t in snap.trajectories.values() if t))
-        with HeadlessChromium(app.url, width, height) as browser:
+        # the window no smaller than 640 × 480 (Chromium does not connect from a tiny one);
+        # the render has the size asked for
+        with HeadlessChromium(app.url, max(width, 640), max(height, 480)) as browser:
             if not wait_until(lambda: bool(app.server.get_clients()), timeout):
                 raise BrowserError(
                     f"Chromium did not connect to {app.url} within {timeout:g} s "

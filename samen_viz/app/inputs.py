@@ -58,7 +58,7 @@ class Field:
             parts = parse_point(value) if isinstance(value, str) else value
             if not isinstance(parts, (tuple, list)) or len(parts) != 3:
                 raise InvalidParameterError(
-                    f"{self.name} must be three numbers x, y, z in m, got {value!r}"
+                    f"{self.name} must be three numbers x, y, z in m, got {shown(value)}"
                 )
             return tuple(
                 _check_one(f"{self.name} {axis}", x, lo, hi, self.unit)
@@ -78,14 +78,22 @@ def parse_point(text: str) -> tuple[float, ...] | None:
 
 
 def format_point(p: tuple[float, ...]) -> str:
-    """A point as its field shows it: "5.2, 5.8, -0.55" (to 0.1 mm)."""
-    return ", ".join(f"{round(float(x), 4):g}" for x in p)
+    """A point as its field shows it, every digit kept: "5.2, 5.8, -0.55" (the shortest text
+    that reads back to the same numbers)."""
+    return ", ".join(repr(float(x)) for x in p)
+
+
+def shown(value: object, limit: int = 40) -> str:
+    """A value for a message: its repr, cut to ``limit`` characters (a browser may send
+    megabytes)."""
+    text = repr(value)
+    return text if len(text) <= limit else f"{text[: limit - 12]}… ({len(text)} characters)"
 
 
 def _check_one(name: str, x: object, lo: float, hi: float, unit: str) -> float:
     u = f" {unit}" if unit else ""
     if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
-        raise InvalidParameterError(f"{name} must be a finite number, got {x!r}")
+        raise InvalidParameterError(f"{name} must be a finite number, got {shown(x)}")
     if not lo <= x <= hi:
         raise InvalidParameterError(f"{name} must be from {lo:g} to {hi:g}{u}, got {x:g}{u}")
     return float(x)
@@ -227,5 +235,6 @@ __all__ = [
     "format_point",
     "parse_point",
     "scenario_fields",
+    "shown",
     "values_of",
 ]

@@ -86,7 +86,7 @@ class Panel:
         server: viser.ViserServer,
         initial: Case,
         fields: dict[str, Field],
-        on_field: Callable[[str, viser.GuiEvent], None],
+        on_field: Callable[[str, object, viser.ClientHandle | None], None],
         on_view: Callable[[], None],
     ) -> None:
         """Build the panel.
@@ -95,8 +95,9 @@ class Panel:
             server: the viser server.
             initial: the case to show first.
             fields: every input that changes a result, with its range (``app.inputs``).
-            on_field: called (on viser's threads) with a field's name when a browser or the
-                server changes it.
+            on_field: called with a field's name, its new value and the browser that sent it
+                (None for the server's own code) — for a browser's change on viser's event loop,
+                in the order the messages came, with the value the message carried.
             on_view: called when only what is shown changes (followed path, playback).
         """
         gui = server.gui
@@ -123,7 +124,17 @@ class Panel:
                 handle = gui.add_slider(
                     f.label, min=f.lo, max=f.hi, step=f.step, initial_value=values[name]
                 )
-            handle.on_update(lambda event, name=name: on_field(name, event))
+
+            async def from_browser(event: viser.GuiEvent, name: str = name) -> None:
+                if event.client is not None:  # on the event loop, at once: this message's value
+                    on_field(name, event.target.value, event.client)
+
+            def from_code(event: viser.GuiEvent, name: str = name) -> None:
+                if event.client is None:  # set by the server: synchronously, in its thread
+                    on_field(name, event.target.value, None)
+
+            handle.on_update(from_browser)
+            handle.on_update(from_code)
             self.fields[name] = handle
             return handle
 

@@ -11,9 +11,12 @@ last good snapshot stays on screen.
 from __future__ import annotations
 
 import contextlib
+import errno
 import io
 import logging
 import math
+import queue
+import socket
 import sys
 import threading
 import time
@@ -50,6 +53,12 @@ FPS = 60.0
 LAP_PAUSE = 0.6
 """Pause at the end of a lap of the race before it starts again [s]."""
 
+MAX_ERRORS = 100
+"""Refusal messages kept (``SamenApp.errors``)."""
+
+RENDER_TIMEOUT_S = 20.0
+"""Longest wait for a browser to render a screenshot [s]."""
+
 QUIET_S = 1.0
 """How long a field must stay unchanged before an invalid value in it is refused and put back
 (a person typing "-0.3" passes through "-0") [s]."""
@@ -80,6 +89,7 @@ class SamenApp:
         self.base = case or Case()
         self.exports = exports
         self.budget = ExportBudget()
+        check_listen(host, port)  # viser would hang on an address it cannot bind
         with contextlib.redirect_stdout(io.StringIO()), origin_check(host) as check:
             # (viser prints a banner even with verbose=False)
             self.server = viser.ViserServer(host=host, port=port, verbose=False)
@@ -95,7 +105,7 @@ class SamenApp:
         self.frame_ms: list[float] = []
         """Wall time between animation frames, the last few hundred [ms]."""
         self.errors: list[str] = []
-        """Messages of refused requests, newest last."""
+        """Messages of refused requests, newest last (the last ``MAX_ERRORS``)."""
         self._published = threading.Condition()
         self._anim_t = 0.0
         self._playing = True
@@ -104,8 +114,12 @@ class SamenApp:
         self._stop = threading.Event()
         self._writing = threading.local()  # set while the server itself writes a field
         self._touched: dict[str, float] = {}  # field → when a browser last changed it
+        self._last_value: dict[str, object] = {}  # field → the value of its last change
+        self._fields: queue.Queue = queue.Queue()  # field changes, applied in order
         self._timers: dict[str, threading.Timer] = {}
         self._quiet_s = quiet_s
+        self._speed = 1.0  # the race's speed, as last checked (see _on_speed)
+        self._exporting = threading.Lock()  # one screenshot or recording at a time
         self.field_updates = 0
         """How many field changes have arrived (from browsers, gizmos or code)."""
 
@@ -125,6 +139,10 @@ class SamenApp:
         self.server.on_client_connect(self._on_connect)
         self.scene.set_endpoints(self.base.scenario.start_world, self.base.scenario.goal_world)
 
+        self._field_thread = threading.Thread(
+            target=self._apply_fields, name="samen-fields", daemon=True
+        )
+        self._field_thread.start()
         self.worker: LatestWorker[Case, Snapshot] = LatestWorker(
             self.engine.compute, self._publish, self._refuse, self._busy
         )
@@ -192,7 +210,7 @@ class SamenApp:
             if not self.worker.wait_idle(max(0.0, deadline - time.monotonic())):
                 return False
             with self._published:
-                if not self._timers:
+                if not self._timers and self._fields.unfinished_tasks == 0:
                     if self.worker.wait_idle(0.0):
                         return True
                     continue
@@ -216,8 +234,10 @@ class SamenApp:
         self.panel.play.label = "Pause" if self._playing else "Play"
 
     def stop(self) -> None:
-        """Stop the animation, the worker and the server."""
+        """Stop the animation, the field thread, the worker and the server."""
         self._stop.set()
+        self._fields.put(None)
+        self._field_thread.join(timeout=5.0)
         for name in list(self._timers):
             self._cancel(name)
         if self._anim_thread is not None:
@@ -255,7 +275,7 @@ class SamenApp:
     def _refuse(self, case: Case, exc: Exception) -> None:
         """The worker could not compute ``case``: put back the fields it changed."""
         message = str(exc) if isinstance(exc, SamenVizError) else f"internal error: {exc!r}"
-        self.errors.append(message)
+        self._remember(message)
         snap = self.snapshot
         kept = "the last good result stays on screen" if snap else "nothing planned yet"
         self.panel.set_busy(False, f"refused: {message} — {kept}")
@@ -281,25 +301,43 @@ class SamenApp:
 
     _dragging = False
 
-    def _on_field(self, name: str, event: viser.GuiEvent | None = None) -> None:
-        """A field changed: plan it at once if valid; if not, wait for the typing to stop.
+    def _on_field(self, name: str, value: object, client: viser.ClientHandle | None) -> None:
+        """A field changed (a browser's message, in arrival order, or the server's code):
+        queue it for the field thread, which applies changes one by one, in order, each with
+        its own value (a callback that read the field later could see a newer value)."""
+        if getattr(self._writing, "name", None) == name:
+            return  # the server's own write
+        self._fields.put((name, value, client))
+
+    def _apply_fields(self) -> None:
+        while True:
+            item = self._fields.get()
+            try:
+                if item is None:
+                    return
+                self._apply_field(*item)
+            except Exception:  # a bug: report it, keep serving
+                log.exception("a field change failed")
+            finally:
+                self._fields.task_done()
+                with self._published:
+                    self._published.notify_all()
+
+    def _apply_field(self, name: str, value: object, client: viser.ClientHandle | None) -> None:
+        """Plan a change at once if valid; if not, wait for the typing to stop.
 
         A number typed key by key passes through values nobody meant ("-0" on the way to
         "-0.3"): a valid one is planned like a slider position, an invalid one is only refused
         — and the field put back — after ``QUIET_S`` without a change, and the server never
         writes into a field a browser changed less than ``QUIET_S`` ago.
         """
-        if getattr(self._writing, "name", None) == name:
-            return  # the server's own write
-        handle = self.panel.fields[name]
-        value = handle.value
         with self.form.lock:
             self.field_updates += 1
             self._touched[name] = time.monotonic()
+            self._last_value[name] = value
             try:
                 case = self.form.propose(name, value)
             except SamenVizError as exc:
-                client = event.client if event is not None else None
                 self._after_quiet(name, partial(self._refuse_field, name, value, exc, client))
                 return
             self._cancel(name)
@@ -307,15 +345,19 @@ class SamenApp:
                 self.worker.submit(case)  # under the lock: requests leave in order
 
     def _refuse_field(self, name: str, value: object, exc: Exception, client) -> None:
-        if not _same(self.panel.fields[name].value, value):
+        if not _same(self._last_value.get(name), value):
             return  # changed again since: that change decides
         message = str(exc)
-        self.errors.append(message)
+        self._remember(message)
         self.panel.set_busy(False, f"refused: {message} — the last good result stays on screen")
         targets = [client] if client is not None else list(self.server.get_clients().values())
         for c in targets:
             _notify(c, "Cannot plan this", message, color="red")
         self._write(name, self.form.value(name))
+
+    def _remember(self, message: str) -> None:
+        self.errors.append(message)
+        del self.errors[:-MAX_ERRORS]
 
     def _restore_when_quiet(self, name: str) -> None:
         self._after_quiet(name, lambda: self._write(name, self.form.value(name)))
@@ -363,13 +405,15 @@ class SamenApp:
 
     def _on_marker(self, name: str, position: np.ndarray, finished: bool) -> None:
         self._dragging = not finished
-        # to 1 mm; runs _on_field
+        # to 1 mm; setting the field runs _on_field
         self.panel.fields[name].value = format_point(np.round(position, 3))
 
     def _on_speed(self, event: viser.GuiEvent) -> None:
         v = self.panel.speed.value
-        if not (isinstance(v, (int, float)) and math.isfinite(v) and 0.05 <= v <= 2.0):
-            self.panel.speed.value = 1.0
+        if isinstance(v, (int, float)) and math.isfinite(v) and 0.05 <= v <= 2.0:
+            self._speed = float(v)
+        else:  # the animation keeps its own checked copy; the slider is put back
+            self.panel.speed.value = self._speed
 
     def _on_view(self) -> None:
         snap = self.snapshot
@@ -400,13 +444,20 @@ class SamenApp:
         except SamenVizError as exc:
             _notify(client, "Screenshot refused", str(exc), color="red")
             return
+        # one render at a time: a render waits on the browser (up to RENDER_TIMEOUT_S), and a
+        # flood of clicks would otherwise hold every one of viser's callback threads
+        if not self._exporting.acquire(blocking=False):
+            _notify(client, "Screenshot refused", "another export is being made", color="red")
+            return
         try:
             image = client.get_render(
-                height=height, width=width, transport_format="png", timeout=30.0
+                height=height, width=width, transport_format="png", timeout=RENDER_TIMEOUT_S
             )
         except Exception as exc:  # no WebGL, a closed tab, a timeout
             _notify(client, "Screenshot failed", str(exc) or type(exc).__name__, color="red")
             return
+        finally:
+            self._exporting.release()
         self._save(client, "screenshot", "png", encode_png(np.asarray(image, dtype=np.uint8)))
 
     def _on_export_json(self, event: viser.GuiEvent) -> None:
@@ -425,7 +476,13 @@ class SamenApp:
         except SamenVizError as exc:
             _notify(event.client, "Recording refused", str(exc), color="red")
             return
-        html = self.record_html()
+        if not self._exporting.acquire(blocking=False):
+            _notify(event.client, "Recording refused", "another export is being made", color="red")
+            return
+        try:
+            html = self.record_html()
+        finally:
+            self._exporting.release()
         if html is not None:
             self._save(event.client, "race", "html", html.encode())
 
@@ -487,11 +544,11 @@ class SamenApp:
             del self.frame_ms[:-600]
             snap = self.snapshot
             if snap is not None and not self._paused_for_recording.is_set():
-                if self._playing:
-                    lap = snap.duration + LAP_PAUSE
-                    self._anim_t = math.fmod(self._anim_t + dt * float(self.panel.speed.value), lap)
-                t = min(self._anim_t, snap.duration)
-                try:
+                try:  # never let a frame kill the animation
+                    if self._playing:
+                        lap = snap.duration + LAP_PAUSE
+                        self._anim_t = math.fmod(self._anim_t + dt * self._speed, lap)
+                    t = min(self._anim_t, snap.duration)
                     self.draw(snap, t)
                     if frame % 6 == 0:  # plots and scrubber at 10 Hz
                         self.panel.refresh_plots(snap, t)
@@ -499,7 +556,7 @@ class SamenApp:
                             self._scrubbing = True
                             self.panel.time.value = round(t, 3)
                             self._scrubbing = False
-                except Exception:  # never let a frame kill the animation
+                except Exception:
                     log.debug("animation frame failed", exc_info=True)
             frame += 1
             time.sleep(max(0.0, period - (time.perf_counter() - now)))
@@ -534,6 +591,30 @@ def _notify(client, title: str, body: str, color: str | None = None, auto_close:
         log.debug("notification to a closing client failed", exc_info=True)
 
 
+def check_listen(host: str, port: int) -> None:
+    """Refuse, before viser tries, an address this machine cannot listen on.
+
+    Raises:
+        InvalidParameterError: for a host that is not an address of this machine, or a port
+            in use — naming them (viser itself would wait forever on the first and silently
+            take the next port on the second).
+    """
+    try:
+        infos = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM)
+    except (socket.gaierror, UnicodeError) as exc:
+        raise InvalidParameterError(f"cannot serve on host {host!r}: {exc}") from None
+    family, kind, proto, _, address = infos[0]
+    with socket.socket(family, kind, proto) as probe:
+        probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # as the server will
+        try:
+            probe.bind(address)
+        except OSError as exc:
+            what = "is in use: choose another with --port" if exc.errno == errno.EADDRINUSE else ""
+            raise InvalidParameterError(
+                f"cannot serve on {host}:{port}: {what or exc.strerror or exc}"
+            ) from None
+
+
 def _same(a: object, b: object) -> bool:
     """Equal values, NaN included (a browser may send NaN; NaN != NaN)."""
     return a == b or repr(a) == repr(b)
@@ -551,6 +632,7 @@ def serve(
     host: str = "127.0.0.1", port: int = 8080, on_ready: Callable[[SamenApp], None] | None = None
 ) -> None:
     """Run the app until interrupted (Ctrl-C)."""
+    app = SamenApp(host=host, port=port)
     if not is_loopback(host):
         print(
             f"warning: serving on {host}, not only this machine: there is no authentication, "
@@ -559,7 +641,6 @@ def serve(
             file=sys.stderr,
             flush=True,
         )
-    app = SamenApp(host=host, port=port)
     print(f"samen_viz is running at {app.url} (Ctrl-C to stop)", flush=True)
     if on_ready is not None:
         on_ready(app)

@@ -30,10 +30,10 @@ p_{k+1}, and whose velocity is the quadratic with Bézier coefficients v_k,
 3 (p_{k+1} − p_k)/h − v_k − v_{k+1}, v_{k+1}. A Bézier curve lies in the convex hull of its
 control points, so keeping the two inner position points in the box and the middle velocity
 coefficient within ±v_max (nine inequalities per interval) keeps every point of the
-interpolated motion within the bounds — not only the nodes. The middle velocity coefficient
-is held ``HULL_MARGIN`` (relative) inside ±v_max to absorb the solver's constraint tolerance
-(the inner position points may not be: at a start or goal at rest on the box's face they
-coincide with it).
+interpolated motion within the bounds — not only the nodes. The inner points are held
+``HULL_MARGIN`` (relative) inside the bounds to absorb the solver's constraint tolerance —
+but the two that coincide with the start and the goal (at rest there), which may lie on a
+face of the box.
 
 CasADi is used here only; solutions leave as NumPy.
 """
@@ -79,8 +79,9 @@ _IPOPT_WARM = {
 
 
 HULL_MARGIN = 1e-7
-"""How far inside ±v_max the interpolant's middle velocity coefficient is kept, relative to
-v_max: above the solver's constraint tolerance, far below anything physical."""
+"""How far inside its bounds the interpolant's inner control points are kept, relative to the
+bound's scale (v_max; the box's largest side): above the solver's constraint tolerance, far
+below anything physical."""
 
 
 @dataclass(frozen=True)
@@ -266,11 +267,19 @@ class PointMassOCP:
         lbx[self._iu] = np.asarray(u_lo, float)
         ubx[self._iu] = np.asarray(u_hi, float)
         lbx[self._itf], ubx[self._itf] = t_f_range
-        dv = HULL_MARGIN * v_max
-        per_interval_lo = np.concatenate([np.full(3, -v_max + dv), box_lo, box_lo])
-        per_interval_hi = np.concatenate([np.full(3, v_max - dv), box_hi, box_hi])
-        lbg = np.concatenate([np.zeros(self.n_eq), np.tile(per_interval_lo, self.nodes)])
-        ubg = np.concatenate([np.zeros(self.n_eq), np.tile(per_interval_hi, self.nodes)])
+        dv, dp = HULL_MARGIN * v_max, HULL_MARGIN * float(np.max(box_hi - box_lo))
+        hull_lo = np.tile(
+            np.concatenate([np.full(3, -v_max + dv), box_lo + dp, box_lo + dp]), (self.nodes, 1)
+        )
+        hull_hi = np.tile(
+            np.concatenate([np.full(3, v_max - dv), box_hi - dp, box_hi - dp]), (self.nodes, 1)
+        )
+        # the first interval's first inner point is the start (v = 0 there), the last one's
+        # second is the goal: exactly on a face of the box they may be, no margin for them
+        hull_lo[0, 3:6], hull_hi[0, 3:6] = box_lo, box_hi
+        hull_lo[-1, 6:9], hull_hi[-1, 6:9] = box_lo, box_hi
+        lbg = np.concatenate([np.zeros(self.n_eq), hull_lo.ravel()])
+        ubg = np.concatenate([np.zeros(self.n_eq), hull_hi.ravel()])
         return Bounds(lbx, ubx, lbg, ubg)
 
     def solve(
@@ -312,7 +321,8 @@ class PointMassOCP:
             t_f=float(w[self._itf]),
             p=xs[:, :3],
             v=xs[:, 3:],
-            u=w[self._iu],
+            # IPOPT relaxes bounds by ~1e-8 relative: put the controls back within theirs
+            u=np.clip(w[self._iu], lbx[self._iu], ubx[self._iu]),
             max_violation=viol,
             raw=(w, lam_x, lam_g),
             lam_state=lam_x[self._ix],
