@@ -33,7 +33,7 @@ def test_indirect_agrees_with_direct(eps: float) -> None:
 
 def test_eps_zero_is_not_applicable() -> None:
     """Bang-bang tensions are not unique: at ε = 0 nothing is solved, and the reason says so."""
-    sc = preset("paper").replace(eps=0.0)
+    sc = preset("paper").replace(eps=0.0, nodes=20)  # the check comes before any use of the plan
     res = solve_indirect(sc, plan_case(Case(sc)).optimal)
     assert not res.applicable and "needs ε > 0" in res.reason
     assert not res.converged and res.time is None and res.solve_ms == 0.0

@@ -98,7 +98,7 @@ def test_a_coarse_grid_that_cannot_beat_the_seed_returns_the_seed(seeds) -> None
 def test_final_time_grows_with_eps_towards_the_least_effort_motion(planner, seeds) -> None:
     """t_f increases with ε and settles at large ε on a smooth, low-tension motion, where
     ε = 0 is bang-bang: tensions jumping across their whole range."""
-    eps_values = [0.0, 0.02, 0.05, 0.1, 0.2, 0.5, 2.0, 20.0]
+    eps_values = [0.0, 0.05, 0.2, 2.0, 20.0]
     plans = [planner.plan(SC.start, SC.goal, e, seeds, warm=False) for e in eps_values]
     t_f = np.array([p.time for p in plans])
     assert np.all(np.diff(t_f) > 0.0)

@@ -1,5 +1,5 @@
-"""The app without a browser: a server on port 0 driven by setting GUI values from code, as
-viser does when a browser sends them (one fresh app per test)."""
+"""The app without a browser: a server on port 0 driven by setting GUI values from code, or
+by raw websocket clients speaking viser's protocol."""
 
 from __future__ import annotations
 
@@ -9,18 +9,31 @@ import pytest
 pytest.importorskip("viser")
 
 import samen_viz.app.server as server_module
+from samen_viz.app.export import ExportBudget
 from samen_viz.app.server import SamenApp
 
 QUIET = 0.2
 """The tests' quiet time before an invalid value is refused [s] (1 s for people)."""
 
 
-@pytest.fixture
-def app(tmp_path):
-    a = SamenApp(port=0, exports=tmp_path / "exports", animate=False, quiet_s=QUIET)
+@pytest.fixture(scope="module")
+def running():
+    a = SamenApp(port=0, animate=False, quiet_s=QUIET)
     assert a.wait_for(1, 120) is not None, a.errors
     yield a
     a.stop()
+
+
+@pytest.fixture
+def app(running: SamenApp, tmp_path):
+    """The module's app as a fresh one is: reset to its first case, no refusals remembered,
+    an export folder and budget of the test's own (starting an app per test costs a second)."""
+    running.reset()
+    assert running.settle(120)
+    running.errors.clear()
+    running.exports = tmp_path / "exports"
+    running.budget = ExportBudget()
+    return running
 
 
 @pytest.fixture
@@ -116,11 +129,11 @@ def test_typing_through_an_invalid_prefix_plans_what_was_typed(app: SamenApp, mo
     assert app.errors == [] and writes == []
 
 
-def test_goal_above_start_plans_the_rest_and_says_why(app: SamenApp, notes) -> None:
+def test_goal_above_start_plans_the_rest_and_says_why(app: SamenApp, monkeypatch) -> None:
     """No brachistochrone upwards: the optimal path and the line are still planned and shown,
     and a notification names the reason."""
-    said = []
-    app.notify = lambda title, body, color=None: said.append(body)
+    said: list[str] = []
+    monkeypatch.setattr(app, "notify", lambda title, body, color=None: said.append(body))
     app.panel.goal.value = "5, 6.5, -0.03"
     _settle(app)
     snap = app.snapshot
