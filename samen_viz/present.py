@@ -117,12 +117,49 @@ class Table:
         out += [line([r[c.key].text for c in self.columns]) for r in self.rows]
         return "\n".join(out)
 
+    def html(self) -> str:
+        """An HTML table: units in the headers, numbers right-aligned in their own padded
+        columns, nothing wrapped (``data-key`` names each cell's column)."""
+        pad = "padding:0.15em 0.45em;white-space:nowrap"
+
+        def cell(tag: str, col: Column, text: str) -> str:
+            style = f"{pad};text-align:{'right' if col.numeric else 'left'}"
+            return f'<{tag} data-key="{col.key}" style="{style}">{_escape(text)}</{tag}>'
+
+        head = "".join(cell("th", c, c.header) for c in self.columns)
+        body = "".join(
+            "<tr>" + "".join(cell("td", c, r[c.key].text) for c in self.columns) + "</tr>"
+            for r in self.rows
+        )
+        return (
+            '<table style="border-collapse:collapse;font-size:0.82em;width:100%">'
+            f'<thead style="border-bottom:1px solid #ccc"><tr>{head}</tr></thead>'
+            f"<tbody>{body}</tbody></table>"
+        )
+
     def markdown(self) -> str:
         """A Markdown table (headers and rows)."""
         head = "| " + " | ".join(c.header for c in self.columns) + " |"
         rule = "|" + "|".join("--:" if c.numeric else ":--" for c in self.columns) + "|"
         body = ["| " + " | ".join(r[c.key].text for c in self.columns) + " |" for r in self.rows]
         return "\n".join([head, rule, *body])
+
+
+def _escape(text: str) -> str:
+    return text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+
+
+def start_words(start_used: str) -> str:
+    """Where the optimal planner's winning solve started, in plain words."""
+    seeds = {"linear": "the timed straight line", "brachistochrone": "the timed brachistochrone"}
+    if start_used == "warm":
+        return "started from the previous answer"
+    if start_used.startswith("seed:"):
+        name = start_used.removeprefix("seed:")
+        return f"no solve beat {seeds.get(name, name)}, which is shown instead"
+    name, _, via = start_used.partition(" via ")
+    words = f"started from {seeds.get(name, name)}"
+    return f"{words}, by continuation from {via}" if via else words
 
 
 def number(value: float | None, digits: int, scale: float = 1.0, style: str = "f") -> Cell:
@@ -144,7 +181,7 @@ def table1(plan: Any) -> Table:
     rows = []
     for name, p in plan.paths.items():
         if name == "optimal":
-            note = f"won from: {p.optimal.start_used}"
+            note = start_words(p.optimal.start_used)
         elif not p.available:
             note = f"unavailable: {p.reason}"
         elif name == "brachistochrone" and p.cycloid is not None:
@@ -197,7 +234,7 @@ def table2(report: Any) -> Table:
                 "path": word(PATH_STYLES[r.path].label, r.path),
                 "controller": word(CONTROLLER_LABELS.get(r.controller, r.controller), r.controller),
                 "mae_m": number(m.mae, 3, 1e3),
-                "sse_m2": number(m.sse, 2, style="e"),
+                "sse_m2": number(m.sse, 3, 1e6, style="g"),
                 "rms_m": number(m.rms, 3, 1e3),
                 "max_error_m": number(m.max_error, 3, 1e3),
                 "final_error_m": number(m.final_error, 3, 1e3),
@@ -227,7 +264,7 @@ def table2(report: Any) -> Table:
             Column("path", "path", numeric=False),
             Column("controller", "controller", numeric=False),
             Column("mae_m", "MAE [mm]"),
-            Column("sse_m2", "SSE [m²]"),
+            Column("sse_m2", "SSE [mm²]"),
             Column("rms_m", "RMS [mm]"),
             Column("max_error_m", "max [mm]"),
             Column("final_error_m", "final [mm]"),
@@ -314,6 +351,7 @@ __all__ = [
     "Table",
     "cycloid_fit_text",
     "number",
+    "start_words",
     "table1",
     "table2",
     "theorem2_verdict",

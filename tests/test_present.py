@@ -40,7 +40,7 @@ def test_numbers_read_at_their_precision_and_keep_their_value() -> None:
     """number() keeps the SI value; its text is scaled and rounded; none is a dash."""
     c = number(0.000193, 3, 1e3)
     assert c.value == 0.000193 and c.text == "0.193"
-    assert number(3.1e-5, 2, style="e").text == "3.10e-05"
+    assert number(3.1e-5, 3, 1e6, style="g").text == "31"
     assert number(None, 4) == Cell(None, "—")
 
 
@@ -64,7 +64,7 @@ def test_table_2_names_its_units_and_its_saturation_tolerance(planned) -> None:
     _, report = planned
     t = table2(report)
     headers = [c.header for c in t.columns]
-    assert "MAE [mm]" in headers and "SSE [m²]" in headers and "saturated [%]" in headers
+    assert "MAE [mm]" in headers and "SSE [mm²]" in headers and "saturated [%]" in headers
     assert "0.1 N" in t.notes[-1]
     mae = t.rows[0]["mae_m"]
     assert mae.value == report.results[0].metrics.mae and mae.text == f"{1e3 * mae.value:.3f}"

@@ -109,16 +109,6 @@ def is_blank(image: np.ndarray) -> bool:
     return float(np.std(img[..., :3].astype(float))) < 1.0
 
 
-def on_white(image: np.ndarray) -> np.ndarray:
-    """An RGBA render composited onto white (viser's PNG background is transparent)."""
-    img = np.asarray(image, dtype=float)
-    if img.shape[2] == 3:
-        return img.astype(np.uint8)
-    alpha = img[..., 3:4] / 255.0
-    rgb = img[..., :3] * alpha + 255.0 * (1.0 - alpha)
-    return np.clip(np.round(rgb), 0, 255).astype(np.uint8)
-
-
 def wait_until(predicate, timeout: float, interval: float = 0.1) -> bool:
     """Poll ``predicate`` until it is true or ``timeout`` seconds pass."""
     deadline = time.monotonic() + timeout
@@ -130,13 +120,13 @@ def wait_until(predicate, timeout: float, interval: float = 0.1) -> bool:
 
 
 def screenshot(out: Path, width: int, height: int, case=None, timeout: float = 120.0) -> Path:
-    """Start the app and a headless Chromium, render the 3-D view, write a PNG, stop both.
+    """Start the app and a headless Chromium, render the default view as the app's Screenshot
+    button does (white background, caption, gizmo hidden), write the PNG, stop both.
 
     Raises:
         BrowserError: without Chromium, or when it does not connect or draw within
             ``timeout`` seconds.
     """
-    from samen_viz.app.export import encode_png
     from samen_viz.app.server import SamenApp
 
     require_chromium()  # before starting a server for nothing
@@ -155,23 +145,23 @@ def screenshot(out: Path, width: int, height: int, case=None, timeout: float = 1
                     f"(exit code {browser.process.poll()})"
                 )
             client = next(iter(app.server.get_clients().values()))
+            view = app.motion_view(snap, width, height)  # the default view, at this size
+            app.apply_view(client, view)
             deadline = time.monotonic() + timeout
-            image = None
+            img = None
             while time.monotonic() < deadline:
                 try:
-                    image = client.get_render(
-                        height=height, width=width, transport_format="png", timeout=30.0
-                    )
+                    img = app.render_picture(client, width, height)
                 except Exception:  # the first frame can take seconds in software WebGL
-                    image = None
-                if image is not None and not is_blank(image):
+                    img = None
+                if img is not None and not is_blank(np.asarray(img)):
                     break
                 time.sleep(1.0)
-            if image is None or is_blank(image):
+            if img is None or is_blank(np.asarray(img)):
                 raise BrowserError(f"Chromium drew nothing within {timeout:g} s")
         out = Path(out)
         out.parent.mkdir(parents=True, exist_ok=True)  # ok: the folder of the --out the user named
-        out.write_bytes(encode_png(on_white(image)))
+        img.save(out, format="PNG")
         return out
     finally:
         app.stop()

@@ -1,4 +1,16 @@
-"""The control panel: inputs, the live tables, the plots and the export buttons."""
+"""The panels: the controls on the right; the results and the live plots on the left.
+
+Layout (viser 1.1 docked panels, the 3-D view between them):
+
+* right — the status line with a busy bar, the legend, and three tabs: *Move* (start, goal,
+  ε, which endpoint the gizmo drags, reset), *Tracking* (the followed run, playback, the
+  error magnification, the gains, the disturbance), *View & export*;
+* left, top — *Results*: Table 1, the Theorem 2 verdict, Table 2, as HTML tables (units in
+  the headers, one padded column a value);
+* left, below — *Plots*: the paths in their vertical plane (the paper's Figure 3) with the
+  race's positions, the tracking error (Figure 6), the distance to the brachistochrone
+  (Figure 4) and the cable tensions, each with its axes titled and the race time marked.
+"""
 
 from __future__ import annotations
 
@@ -11,10 +23,13 @@ from numpy.typing import NDArray
 
 from samen_viz.app.engine import Snapshot
 from samen_viz.app.inputs import Field, format_point, values_of
+from samen_viz.checks.theorem2 import plane_coordinates
 from samen_viz.config import PATH_NAMES
 from samen_viz.present import (
+    CONTROLLER_LABELS,
     PATH_STYLES,
     cycloid_fit_text,
+    start_words,
     table1,
     table2,
     theorem2_verdict,
@@ -23,59 +38,89 @@ from samen_viz.study.case import Case
 
 FloatArray = NDArray[np.float64]
 
-# (emoji swatches do not render without an emoji font, as in headless Chromium: the legend
-# names the colours instead)
-_COLOUR_NAMES = {"optimal": "orange", "brachistochrone": "green", "linear": "blue"}
+RIGHT_WIDTH = 370
+"""Width of the control panel [px]."""
+
+LEFT_WIDTH = 450
+"""Width of the results and plots column [px]."""
+
+ERROR_GAINS = ("1", "10", "100", "1000")
+"""The choices of the tracked path's error magnification."""
+
+CABLE_COLORS = ("#8c564b", "#e377c2", "#7f7f7f", "#bcbd22")
+"""Colours of cables 0–3 in the tension plot."""
+
+CONTROLLER_COLORS = {"pid": "#d62728", "smc": "#1f77b4"}
+"""Colours of the controllers in the error plot."""
+
+FIGURE3_POINTS = 200
+"""Samples of each path along the chord in the Figure 3 chart."""
+
+_NOW = "now"
+_SCALES = {
+    "x": up.Scale(time=False, auto=True),
+    _NOW: up.Scale(time=False, auto=False, range=(0.0, 1.0)),
+}
 
 
-_NOW = up.Series(label="now", stroke="#555555", width=1.5, scale="now")
-_SCALES = {"x": up.Scale(time=False, auto=True), "now": up.Scale(auto=False, range=(0.0, 1.0))}
-_AXES = (up.Axis(scale="x"), up.Axis(scale="y"))
+def _swatch(color: str, label: str, dash: bool = False) -> str:
+    style = "dashed" if dash else "solid"
+    return (
+        f'<span style="display:inline-block;width:1.6em;border-top:3px {style} {color};'
+        f'vertical-align:middle;margin:0 0.3em 0 0.6em"></span>{label}'
+    )
 
 
-_CABLE_COLORS = ("#8c564b", "#e377c2", "#7f7f7f", "#bcbd22")
+def legend_html(robot_t_min: float, robot_t_max: float) -> str:
+    """The paths' colours and the cables' tension scale."""
+    paths = "".join(_swatch(s.color, s.label) for s in PATH_STYLES.values())
+    bar = (
+        '<span style="display:inline-block;width:7em;height:0.7em;vertical-align:middle;'
+        "background:linear-gradient(to right, rgb(60,130,255), rgb(235,40,40));"
+        'margin:0 0.4em"></span>'
+    )
+    return (
+        f'<div style="font-size:0.8em;line-height:1.7">{paths}<br>'
+        f"<span style='margin-left:0.6em'>cables: {robot_t_min:g} N</span>{bar}"
+        f"{robot_t_max:g} N tension</div>"
+    )
 
 
-def _chart(gui, title: str, lines: list[tuple[str, str]], width: float = 2.0):
-    """A live time-series chart: time, one series per (label, colour), the "now" marker."""
+def _chart(
+    gui: viser.GuiApi,
+    title: str,
+    x_label: str,
+    y_label: str,
+    lines: list[tuple[str, str]],
+    markers: list[str] = (),  # type: ignore[assignment]
+    aspect: float = 1.9,
+) -> viser.GuiUplotHandle:
+    """A live chart: x, one series per (label, colour), then one vertical marker line per
+    colour on its own 0–1 scale (a marker, not a legend entry: the legend is ours)."""
+    series = [up.Series(label=x_label)]
+    series += [up.Series(label=label, stroke=color, width=2) for label, color in lines]
+    series += [up.Series(label=_NOW, stroke=color, width=1, scale=_NOW) for color in markers]
     return gui.add_uplot(
-        data=(np.zeros(2),) * (len(lines) + 2),
-        series=(
-            up.Series(label="t [s]"),
-            *[up.Series(label=label, stroke=color, width=width) for label, color in lines],
-            _NOW,
-        ),
+        data=(np.zeros(2),) * len(series),
+        series=tuple(series),
         title=title,
         scales=_SCALES,
-        axes=_AXES,
-        aspect=1.6,
+        axes=(
+            up.Axis(scale="x", label=x_label),
+            up.Axis(label=y_label),
+            up.Axis(scale=_NOW, show=False),
+        ),
+        legend=up.Legend(show=False),
+        aspect=aspect,
     )
 
 
-def table1_markdown(snap: Snapshot) -> str:
-    """Table 1 (bead and robot-feasible times, costs) as Markdown, with why a path is missing."""
-    t = table1(snap.plan).select("path", "bead_time_s", "robot_time_s", "cost")
-    plan = snap.plan
-    notes = [
-        f"*{PATH_STYLES[n].label}: {p.reason}*" for n, p in plan.paths.items() if not p.available
-    ]
-    head = f"**Table 1** — ε = {snap.case.scenario.eps:g}"
-    if plan.optimal is not None:
-        head += f"; optimal won from *{plan.optimal.start_used}*"
-    return "\n".join([head, "", t.markdown(), "", *notes])
-
-
-def theorem2_markdown(snap: Snapshot) -> str:
-    """The Theorem 2 verdict and the cycloid fit, in words."""
-    return f"{theorem2_verdict(snap.plan)}  \n{cycloid_fit_text(snap.plan)}"
-
-
-def table2_markdown(snap: Snapshot) -> str:
-    """Table 2 (MAE, SSE, largest error, saturation) as Markdown."""
-    t = table2(snap.track).select(
-        "path", "controller", "mae_m", "sse_m2", "max_error_m", "saturated_fraction"
+def _key(items: list[tuple[str, str]]) -> str:
+    return (
+        '<div style="font-size:0.78em">'
+        + "".join(_swatch(color, label) for label, color in items)
+        + "</div>"
     )
-    return f"**Table 2** — tracking, Eq. (3.1)\n\n{t.markdown()}\n\n*{t.notes[-1]}*"
 
 
 class Panel:
@@ -89,7 +134,7 @@ class Panel:
         on_field: Callable[[str, object, viser.ClientHandle | None], None],
         on_view: Callable[[], None],
     ) -> None:
-        """Build the panel.
+        """Build the panels.
 
         Args:
             server: the viser server.
@@ -98,17 +143,12 @@ class Panel:
             on_field: called with a field's name, its new value and the browser that sent it
                 (None for the server's own code) — for a browser's change on viser's event loop,
                 in the order the messages came, with the value the message carried.
-            on_view: called when only what is shown changes (followed path, playback).
+            on_view: called when only what is shown changes (followed run, magnification).
         """
         gui = server.gui
+        gui.configure_theme(control_width="large", show_logo=False, show_share_button=False)
         values = values_of(initial)
-        self.legend = gui.add_markdown(
-            "Paths: "
-            + ", ".join(f"**{PATH_STYLES[n].label}** ({_COLOUR_NAMES[n]})" for n in PATH_NAMES)
-            + "; markers: start (black), goal (magenta); cables blue (slack) to red (limit)."
-        )
-        self.status = gui.add_markdown("starting…")
-        self.progress = gui.add_progress_bar(0.0, animated=True, visible=False)
+        robot = initial.scenario.robot
         self.fields: dict[str, viser.GuiInputHandle] = {}
 
         def add(name: str) -> viser.GuiInputHandle:
@@ -138,46 +178,48 @@ class Panel:
             self.fields[name] = handle
             return handle
 
-        with gui.add_folder("Scenario"):
+        # --- right: status, legend, controls ------------------------------------------------
+        gui.main_panel.dock_right()
+        gui.main_panel.set_width(RIGHT_WIDTH)
+        self.status = gui.add_markdown("Starting: building the planner…")
+        self.progress = gui.add_progress_bar(100.0, animated=True, visible=True)
+        self.legend = gui.add_html(legend_html(robot.tension_min, robot.tension_max))
+        tabs = gui.add_tab_group()
+        with tabs.add_tab("Move"):
             self.start, self.goal, self.eps = add("start"), add("goal"), add("eps")
+            self.gizmo = gui.add_button_group(
+                "drag with the gizmo", options=("goal", "start", "off")
+            )
             self.reset = gui.add_button("Reset to the preset", hint="every field back to its start")
-        with gui.add_folder("Follow & playback"):
-            self.path = gui.add_dropdown("path", options=PATH_NAMES, initial_value="optimal")
+        with tabs.add_tab("Tracking"):
+            self.path = gui.add_dropdown("follow", options=PATH_NAMES, initial_value="optimal")
             self.controller = gui.add_dropdown(
-                "controller", options=("PID", "sliding mode"), initial_value="PID"
+                "controller", options=tuple(CONTROLLER_LABELS.values()), initial_value="PID"
+            )
+            self.error_gain = gui.add_dropdown(
+                "tracked error ×",
+                options=ERROR_GAINS,
+                initial_value="100",
+                hint="the tracked path is drawn with its error from the plan magnified",
             )
             self.play = gui.add_button("Pause")
             self.speed = gui.add_slider("speed ×", min=0.05, max=2.0, step=0.05, initial_value=1.0)
             self.time = gui.add_slider("time [s]", min=0.0, max=1.0, step=0.001, initial_value=0.0)
-        with gui.add_folder("PID", expand_by_default=False):
-            self.kp, self.ki, self.kd = add("kp"), add("ki"), add("kd")
-        with gui.add_folder("Sliding mode", expand_by_default=False):
-            self.lam, self.k, self.phi = add("lam"), add("k"), add("phi")
-        with gui.add_folder("Disturbance", expand_by_default=False):
-            self.wind, self.gust = add("wind"), add("gust")
-            self.mass_error, self.noise = add("mass_error"), add("noise")
-        with gui.add_folder("Results"):
-            self.table1 = gui.add_markdown("")
-            self.theorem2 = gui.add_markdown("")
-            self.table2 = gui.add_markdown("")
-        with gui.add_folder("Plots"):
-            self.error_plot = _chart(
-                gui,
-                "tracking error (Fig. 6)",
-                [("PID [mm]", "#d62728"), ("sliding mode [mm]", "#1f77b4")],
+            with gui.add_folder("PID", expand_by_default=False):
+                self.kp, self.ki, self.kd = add("kp"), add("ki"), add("kd")
+            with gui.add_folder("Sliding mode", expand_by_default=False):
+                self.lam, self.k, self.phi = add("lam"), add("k"), add("phi")
+            with gui.add_folder("Disturbance", expand_by_default=False):
+                self.wind, self.gust = add("wind"), add("gust")
+                self.mass_error, self.noise = add("mass_error"), add("noise")
+        with tabs.add_tab("View & export"):
+            self.frame_motion = gui.add_button("Frame the motion")
+            self.frame_robot = gui.add_button("Show the whole robot")
+            self.shot_size = gui.add_dropdown(
+                "picture size",
+                options=("as on screen ×2", "1280 × 720", "1920 × 1080", "custom"),
+                initial_value="as on screen ×2",
             )
-            self.distance_plot = _chart(
-                gui,
-                "distance to the brachistochrone (Fig. 4)",
-                [("optimal ↔ brachistochrone [mm]", PATH_STYLES["optimal"].color)],
-            )
-            self.tension_plot = _chart(
-                gui,
-                "cable tensions of the followed run",
-                [(f"T{i} [N]", c) for i, c in enumerate(_CABLE_COLORS)],
-                width=1.5,
-            )
-        with gui.add_folder("Export"):
             # float-valued: viser casts what a browser sends to the initial value's type, and
             # int(NaN) would raise inside viser; the server checks the value itself
             self.shot_width = gui.add_number(
@@ -186,11 +228,65 @@ class Panel:
             self.shot_height = gui.add_number(
                 "height [px]", initial_value=720.0, min=64, max=4096, step=1
             )
+            self.background = gui.add_dropdown(
+                "background", options=("white", "transparent"), initial_value="white"
+            )
+            self.caption = gui.add_checkbox("caption (paths, times, ε)", initial_value=True)
             self.screenshot = gui.add_button("Screenshot")
             self.export_json = gui.add_button("Results (JSON)")
             self.export_html = gui.add_button("Recording (HTML)")
 
-        for handle in (self.path, self.controller):
+        # --- left: results, then plots ------------------------------------------------------
+        results = gui.add_panel()
+        with results.add_tab("Results"):
+            self.table1 = gui.add_html("")
+            self.theorem2 = gui.add_markdown("")
+            self.table2 = gui.add_html("")
+        plots = gui.add_panel()
+        with plots.add_tab("Plots"):
+            style = [(s.label, s.color) for s in PATH_STYLES.values()]
+            gui.add_html(_key(style))
+            self.figure3 = _chart(
+                gui,
+                "the paths in their vertical plane (Fig. 3)",
+                "along the chord [m]",
+                "height [m]",
+                style,
+                markers=[s.color for s in PATH_STYLES.values()],
+                aspect=1.5,
+            )
+            controllers = [(CONTROLLER_LABELS[c], col) for c, col in CONTROLLER_COLORS.items()]
+            gui.add_html(_key(controllers))
+            self.error_plot = _chart(
+                gui,
+                "tracking error of the followed path (Fig. 6)",
+                "t [s]",
+                "error [mm]",
+                controllers,
+                markers=["#555555"],
+            )
+            self.distance_plot = _chart(
+                gui,
+                "optimal path ↔ brachistochrone (Fig. 4)",
+                "t [s]",
+                "distance [mm]",
+                [("distance", PATH_STYLES["optimal"].color)],
+                markers=["#555555"],
+            )
+            gui.add_html(_key([(f"cable {i}", c) for i, c in enumerate(CABLE_COLORS)]))
+            self.tension_plot = _chart(
+                gui,
+                "cable tensions of the followed run",
+                "t [s]",
+                "tension [N]",
+                [(f"T{i}", c) for i, c in enumerate(CABLE_COLORS)],
+                markers=["#555555"],
+            )
+        results.dock_left()
+        results.set_width(LEFT_WIDTH)
+        plots.dock_below(results)
+
+        for handle in (self.path, self.controller, self.error_gain):
             handle.on_update(lambda _event: on_view())
 
     # ----------------------------------------------------------------------------------------
@@ -200,51 +296,100 @@ class Panel:
         """(path name, controller name) the cabled camera follows (the defaults for a value
         no option has: a browser can send anything)."""
         path = self.path.value if self.path.value in PATH_NAMES else "optimal"
-        ctrl = "smc" if self.controller.value == "sliding mode" else "pid"
+        ctrl = "smc" if self.controller.value == CONTROLLER_LABELS["smc"] else "pid"
         return str(path), ctrl
+
+    @property
+    def magnification(self) -> float:
+        """The tracked path's error magnification (1 for a value no option has)."""
+        value = self.error_gain.value
+        return float(value) if value in ERROR_GAINS else 1.0
 
     def show(self, snap: Snapshot) -> None:
         """Fill the tables and plots from a snapshot."""
-        self.table1.content = table1_markdown(snap)
-        self.theorem2.content = theorem2_markdown(snap)
-        self.table2.content = table2_markdown(snap)
-        self.time.max = max(snap.duration, 1e-3)
+        plan = snap.plan
+        t1 = table1(plan).select("path", "bead_time_s", "robot_time_s", "cost")
+        missing = "".join(
+            f"<p style='font-size:0.8em;margin:0.3em 0'><i>{PATH_STYLES[n].label}</i>: "
+            f"{p.reason}</p>"
+            for n, p in plan.paths.items()
+            if not p.available
+        )
+        head = f"<b>Table 1</b> — ε = {snap.case.scenario.eps:g}"
+        if plan.optimal is not None:
+            head += f"; the optimal solve {start_words(plan.optimal.start_used)}"
+        self.table1.content = f"<div style='font-size:0.85em'>{head}</div>{t1.html()}{missing}"
+        self.theorem2.content = f"{theorem2_verdict(plan)}  \n{cycloid_fit_text(plan)}"
+        t2 = table2(snap.track).select(
+            "path", "controller", "mae_m", "max_error_m", "sse_m2", "saturated_fraction"
+        )
+        self.table2.content = (
+            "<div style='font-size:0.85em'><b>Table 2</b> — tracking, Eq. (3.1)</div>"
+            f"{t2.html()}<p style='font-size:0.75em;margin:0.3em 0'>{t2.notes[-1]}</p>"
+        )
+        self.time.max = round(max(snap.duration, 1e-3), 3)
+        self.figure3_base = figure3_data(snap)
         self.refresh_plots(snap, 0.0)
 
     def refresh_plots(self, snap: Snapshot, t_now: float) -> None:
-        """Plot data for the followed path, with the animation time marked."""
+        """Plot data for the followed run, with the race time (and positions) marked."""
         path, ctrl = self.followed
         pid, smc = snap.run(path, "pid"), snap.run(path, "smc")
         if pid is not None and smc is not None:
             t = pid.t
-            e_pid, e_smc = 1e3 * pid.error, 1e3 * smc.error
-            followed = pid if ctrl == "pid" else smc
-            marker = _marker(t, (e_pid if ctrl == "pid" else e_smc), t_now)
-            self.error_plot.data = (t, e_pid, e_smc, marker)
-            T = followed.tensions
-            self.tension_plot.data = (t, *[T[:, i] for i in range(4)], _marker(t, T[:, 0], t_now))
+            mark = _marker(t, t_now)
+            self.error_plot.data = (t, 1e3 * pid.error, 1e3 * smc.error, mark)
+            T = (pid if ctrl == "pid" else smc).tensions
+            self.tension_plot.data = (t, *[T[:, i] for i in range(4)], mark)
         t2 = snap.plan.theorem2
-        opt = snap.plan.optimal
-        if t2 is not None and opt is not None and t2.comparison.available:
+        if t2 is not None and t2.comparison.available:
             t = t2.comparison.t
-            d = 1e3 * t2.comparison.distance
-            self.distance_plot.data = (t, d, _marker(t, d, t_now))
+            self.distance_plot.data = (t, 1e3 * t2.comparison.distance, _marker(t, t_now))
+        base = getattr(self, "figure3_base", None)
+        if base is not None:
+            xi, heights, positions = base
+            marks = [_marker(xi, float(np.interp(t_now, pt, px))) for pt, px in positions]
+            self.figure3.data = (xi, *heights, *marks)
 
     def set_busy(self, busy: bool, text: str | None = None) -> None:
-        """Show or hide the progress indicator, with a status line."""
+        """Show or hide the busy bar, with a status line."""
         self.progress.visible = busy
-        self.progress.value = 100.0 if busy else 0.0
         if text is not None:
             self.status.content = text
 
 
-def _marker(t: FloatArray, y: FloatArray, t_now: float) -> FloatArray:
-    """The "now" series: 0 but 1 at the sample nearest ``t_now``, drawn on its own fixed
-    0–1 scale, it is a vertical line at the animation time. (uPlot stops drawing a chart
-    whose data hold NaN, so a lone dot is not an option.)"""
-    out = np.zeros(len(t))
-    out[int(np.clip(np.searchsorted(t, t_now), 0, len(t) - 1))] = 1.0
+def figure3_data(snap: Snapshot):
+    """The Figure 3 chart's series: a common grid along the chord, each path's height over it,
+    and each path's (time, position along the chord) for the race markers."""
+    sc = snap.case.scenario
+    planes = {
+        name: (traj.t, plane_coordinates(traj.p, sc.start, sc.goal))
+        for name, traj in snap.trajectories.items()
+        if traj is not None
+    }
+    reach = max(float(np.max(q[:, 0])) for _, q in planes.values())
+    xi = np.linspace(0.0, reach, FIGURE3_POINTS)
+    heights, positions = [], []
+    for name in PATH_NAMES:
+        if name not in planes:
+            heights.append(np.zeros_like(xi))
+            positions.append((np.array([0.0, 1.0]), np.array([-1.0, -1.0])))
+            continue
+        t, q = planes[name]
+        along = np.maximum.accumulate(q[:, 0])  # a path that turns back is drawn as it first goes
+        heights.append(np.interp(xi, along, -q[:, 1]))
+        positions.append((t, q[:, 0]))
+    return xi, heights, positions
+
+
+def _marker(x: FloatArray, x_now: float) -> FloatArray:
+    """A vertical line at ``x_now``: 0 but 1 at the sample nearest to it, on its own fixed
+    0–1 scale. (uPlot stops drawing a chart whose data hold NaN, so a lone dot is not an
+    option.)"""
+    out = np.zeros(len(x))
+    if len(x) and np.isfinite(x_now) and x[0] <= x_now <= x[-1]:
+        out[int(np.clip(np.searchsorted(x, x_now), 0, len(x) - 1))] = 1.0
     return out
 
 
-__all__ = ["Panel", "table1_markdown", "table2_markdown", "theorem2_markdown"]
+__all__ = ["Panel", "figure3_data", "legend_html"]

@@ -1,5 +1,7 @@
-"""The 3-D scene: frame, floor, cables, camera, markers with gizmos, the three paths and their
-ghosts. Everything is added once; updates only move handles or replace their points."""
+"""The 3-D scene: frame, floor, cables coloured by tension, the camera, the start and goal
+with one small gizmo, the three paths with their racing ghosts, and the followed run as
+tracked, its error magnified. Everything is added once; updates move handles or replace their
+points. Sizes follow the move: a half-metre move gets centimetre markers."""
 
 from __future__ import annotations
 
@@ -20,6 +22,16 @@ _PATH_RGB = {name: style.rgb for name, style in PATH_STYLES.items()}
 
 CURVE_POINTS = 200
 """Points of every path polyline (fixed, so line-segment handles keep their size)."""
+
+REFERENCE_MOVE = 0.574
+"""Length of the move the markers are sized for (the paper preset's chord) [m]."""
+
+CAMERA_SCALE = 0.12
+"""The camera mesh drawn at an eighth of its size (its 24 cm body would hide a half-metre
+move)."""
+
+TRACKED_RGB = (90, 20, 120)  # picture.TRACKED_COLOR
+"""Colour of the tracked path (dark violet: apart from the three paths' colours)."""
 
 SLACK_COLOR = np.array([60, 130, 255], dtype=float)
 LIMIT_COLOR = np.array([235, 40, 40], dtype=float)
@@ -65,57 +77,88 @@ class SceneView:
             section_size=1.0,
             position=((lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, robot.floor_z),
         )
-        for i, a in enumerate(robot.anchors_world):
-            label_at = tuple(a + np.array([0.0, 0.0, 0.15]))
-            scene.add_label(f"/anchors/{i}", f"anchor {i}", position=label_at)
+        for i, a in enumerate(robot.anchors_world):  # short labels, above the corners
+            scene.add_label(
+                f"/anchors/{i}", f"A{i}", position=tuple(a + np.array([0.0, 0.0, 0.25]))
+            )
 
         self.cables = scene.add_line_segments(
             "/cables",
             points=np.zeros((4, 2, 3)),
             colors=np.tile(SLACK_COLOR.astype(np.uint8), (4, 2, 1)),
-            thickness=2.5,
+            thickness=4.5,
             thickness_units="screen",
         )
         self.ee = scene.add_frame("/ee", show_axes=False)
-        # drawn at 40 % scale: full size it would hide the half-metre paths it moves along
-        scene.add_mesh_trimesh("/ee/camera", load_camera(), scale=0.4)
+        self.camera = scene.add_mesh_trimesh("/ee/camera", load_camera(), scale=CAMERA_SCALE)
 
         self.paths = {
             name: scene.add_line_segments(
                 f"/paths/{name}",
                 points=np.zeros((CURVE_POINTS - 1, 2, 3)),
                 colors=color,
-                thickness=4.0,
+                thickness=3.5,
                 thickness_units="screen",
             )
             for name, color in _PATH_RGB.items()
         }
+        self.tracked = scene.add_line_segments(
+            "/tracked",
+            points=np.zeros((CURVE_POINTS - 1, 2, 3)),
+            colors=TRACKED_RGB,
+            thickness=2.0,
+            thickness_units="screen",
+        )
+        self.tracked_label = scene.add_label("/tracked_label", "", anchor="top-left")
         self.ghosts = {
             name: scene.add_icosphere(
-                f"/ghosts/{name}", radius=0.035, color=color, opacity=0.75, cast_shadow=False
+                f"/ghosts/{name}", radius=0.006, color=color, opacity=0.9, cast_shadow=False
             )
             for name, color in _PATH_RGB.items()
         }
         self.markers = {
-            "start": scene.add_icosphere("/markers/start", radius=0.025, color=(20, 20, 20)),
-            "goal": scene.add_icosphere("/markers/goal", radius=0.025, color=(200, 30, 160)),
+            "start": scene.add_icosphere("/markers/start", radius=0.0045, color=(20, 20, 20)),
+            "goal": scene.add_icosphere("/markers/goal", radius=0.0045, color=(200, 30, 160)),
         }
         self.marker_labels = {
-            name: scene.add_label(f"/markers/{name}_label", name, anchor="bottom-left")
+            name: scene.add_label(f"/markers/{name}_label", name, anchor="center-center")
             for name in self.markers
         }
         box = ((lo[0], hi[0]), (lo[1], hi[1]), (robot.floor_z, -0.005))
         self.gizmos = {
             name: scene.add_transform_controls(
                 f"/gizmos/{name}",
-                scale=0.25,
+                scale=0.12,
+                line_width=1.5,
                 disable_rotations=True,
                 translation_limits=box,
+                visible=name == "goal",
             )
             for name in ("start", "goal")
         }
+        self.active_gizmo: str | None = "goal"
         for name, gizmo in self.gizmos.items():
             gizmo.on_update(self._gizmo_callback(name, on_marker_moved))
+
+    def show_gizmo(self, name: str | None) -> None:
+        """Show the gizmo of one endpoint (``"start"``, ``"goal"``) or none."""
+        self.active_gizmo = name
+        for key, gizmo in self.gizmos.items():
+            gizmo.visible = key == name
+
+    def hide_for_export(self) -> Callable[[], None]:
+        """Hide what is only for editing (the gizmo); returns the function that shows it."""
+        active = self.active_gizmo
+        for gizmo in self.gizmos.values():
+            gizmo.visible = False
+        return lambda: self.show_gizmo(active)
+
+    def size_for(self, start: FloatArray, goal: FloatArray) -> None:
+        """Scale the markers, ghosts and camera to the move (never below the paper's)."""
+        k = max(1.0, float(np.linalg.norm(np.subtract(goal, start))) / REFERENCE_MOVE)
+        for handle in (*self.ghosts.values(), *self.markers.values()):
+            handle.scale = k
+        self.camera.scale = CAMERA_SCALE * k
 
     def _gizmo_callback(self, name: str, on_moved: Callable[[str, FloatArray, bool], None]):
         def callback(event: viser.TransformControlsEvent) -> None:
@@ -125,12 +168,18 @@ class SceneView:
         return callback
 
     def set_endpoints(self, start: FloatArray, goal: FloatArray, move_gizmos: bool = True) -> None:
-        """Put the markers (and, unless a gizmo is being dragged, the gizmos) on the points."""
-        for name, p in (("start", start), ("goal", goal)):
+        """Put the markers (and, unless a gizmo is being dragged, the gizmos) on the points,
+        each label beyond its point, away from the other one (off the paths)."""
+        start, goal = np.asarray(start, float), np.asarray(goal, float)
+        away = goal - start
+        away = away / max(float(np.linalg.norm(away)), 1e-9)
+        gap = 0.06 * max(1.0, float(np.linalg.norm(goal - start)) / REFERENCE_MOVE)
+        for name, p, sign in (("start", start, -1.0), ("goal", goal, 1.0)):
             self.markers[name].position = tuple(p)
-            self.marker_labels[name].position = tuple(np.asarray(p) + np.array([0.03, 0.0, 0.03]))
+            self.marker_labels[name].position = tuple(p + sign * gap * away)
             if move_gizmos:
                 self.gizmos[name].position = tuple(p)
+        self.size_for(start, goal)
 
     def set_path(self, name: str, points: FloatArray | None) -> None:
         """Draw a path through ``points`` (resampled to CURVE_POINTS), or hide it."""
@@ -155,6 +204,24 @@ class SceneView:
     def set_ghost(self, name: str, p: FloatArray) -> None:
         """Move a path's ghost."""
         self.ghosts[name].position = tuple(p)
+
+    def set_tracked(
+        self, reference: FloatArray | None, actual: FloatArray | None, gain: float, label: str
+    ) -> None:
+        """Draw the run as tracked with its error from the reference magnified ``gain``
+        times, p_ref + gain (p − p_ref), labelled at its end; hide it without a run."""
+        if reference is None or actual is None or len(actual) < 2:
+            self.tracked.visible = False
+            self.tracked_label.visible = False
+            return
+        shown = reference + gain * (actual - reference)
+        idx = np.linspace(0, len(shown) - 1, CURVE_POINTS).round().astype(int)
+        pts = shown[idx]
+        self.tracked.points = np.stack([pts[:-1], pts[1:]], axis=1)
+        self.tracked.visible = True
+        self.tracked_label.text = label
+        self.tracked_label.position = tuple(pts[len(pts) // 2])
+        self.tracked_label.visible = True
 
 
 def resample_polyline(points: FloatArray, n: int) -> FloatArray:

@@ -28,7 +28,7 @@ import numpy as np
 import viser
 
 from samen_viz.app.engine import Engine, Snapshot
-from samen_viz.app.export import EXPORTS, ExportBudget, encode_png, results_json, write_bytes
+from samen_viz.app.export import EXPORTS, ExportBudget, results_json, write_bytes
 from samen_viz.app.inputs import (
     TRACKING_FIELDS,
     Form,
@@ -38,10 +38,14 @@ from samen_viz.app.inputs import (
 )
 from samen_viz.app.origin import is_loopback, origin_check
 from samen_viz.app.panel import Panel
+from samen_viz.app.picture import BACKGROUNDS, caption_lines, picture
+from samen_viz.app.recording import record_camera, with_legend
 from samen_viz.app.scene import SceneView
+from samen_viz.app.view import View, frame_motion, whole_robot
 from samen_viz.app.worker import LatestWorker
 from samen_viz.config import PATH_NAMES
 from samen_viz.errors import InvalidParameterError, SamenVizError
+from samen_viz.present import CONTROLLER_LABELS, start_words
 from samen_viz.study.case import Case
 from samen_viz.validate import check_number
 
@@ -135,9 +139,18 @@ class SamenApp:
         self.panel.screenshot.on_click(self._on_screenshot)
         self.panel.export_json.on_click(self._on_export_json)
         self.panel.export_html.on_click(self._on_export_html)
-        self._frame_camera(self.base)
+        self.panel.gizmo.on_click(lambda _e: self.scene.show_gizmo(_gizmo(self.panel.gizmo.value)))
+        self.panel.frame_motion.on_click(lambda e: self._frame(e.client))
+        self.panel.frame_robot.on_click(lambda e: self._show_robot(e.client))
+        self._views: dict[int, View] = {}  # client → the view the app last gave it
+        self._moved: dict[int, bool] = {}  # client → moved its camera since
+        sc = self.base.scenario
+        self._default_view = frame_motion(
+            {"chord": np.stack([sc.start_world, sc.goal_world])}, sc.start, sc.goal, sc.robot
+        )
+        self._set_initial_camera(self._default_view)
         self.server.on_client_connect(self._on_connect)
-        self.scene.set_endpoints(self.base.scenario.start_world, self.base.scenario.goal_world)
+        self.scene.set_endpoints(sc.start_world, sc.goal_world)
 
         self._field_thread = threading.Thread(
             target=self._apply_fields, name="samen-fields", daemon=True
@@ -250,22 +263,25 @@ class SamenApp:
 
     def _publish(self, case: Case, snap: Snapshot, submitted_at: float) -> None:
         sc = case.scenario
+        previous = self.snapshot
+        moved = previous is None or (previous.case.scenario.start, previous.case.scenario.goal) != (
+            sc.start,
+            sc.goal,
+        )
         with self.server.atomic():
             self.scene.set_endpoints(sc.start_world, sc.goal_world, move_gizmos=not self._dragging)
             for name, traj in snap.trajectories.items():
                 self.scene.set_path(name, None if traj is None else traj.p)
             self.panel.show(snap)
+            self._show_tracked(snap)
         with self._lock:
             self._snapshot = snap
             self._anim_t = 0.0
         latency = 1e3 * (time.perf_counter() - submitted_at)
         self.latencies_ms.append(latency)
-        stages = ", ".join(f"{k} {v:.0f} ms" for k, v in snap.compute_ms.items())
-        self.panel.set_busy(
-            False,
-            f"updated in {latency:.0f} ms ({stages}); solver: "
-            f"{snap.plan.optimal.status if snap.plan.optimal else '—'}",
-        )
+        self.panel.set_busy(False, status_words(snap, latency))
+        if moved:
+            self._reframe(snap)
         missing = [f"{name}: {p.reason}" for name, p in snap.plan.paths.items() if not p.available]
         if missing:  # the other paths are planned and shown; say what is not there
             self.notify("Not every path can be planned", "; ".join(missing), color="yellow")
@@ -290,7 +306,14 @@ class SamenApp:
 
     def _busy(self, busy: bool) -> None:
         if busy:
-            self.panel.set_busy(True, "planning and simulating…")
+            first = self.snapshot is None
+            self.panel.set_busy(
+                True,
+                "**Planning…** the first time the planner is built and the kernel loaded: a few "
+                "seconds"
+                if first
+                else "**Planning and simulating…**",
+            )
 
     def notify(self, title: str, body: str, color: str | None = None) -> None:
         """Show a notification in every connected browser."""
@@ -419,6 +442,95 @@ class SamenApp:
         snap = self.snapshot
         if snap is not None:
             self.panel.refresh_plots(snap, self._anim_t)
+            self._show_tracked(snap)
+
+    def _show_tracked(self, snap: Snapshot) -> None:
+        """The followed run as tracked, its error magnified (labelled with the factor)."""
+        path, ctrl = self.panel.followed
+        run = snap.run(path, ctrl)
+        gain = self.panel.magnification
+        label = self.tracked_words()
+        if run is None:
+            self.scene.set_tracked(None, None, gain, label)
+        else:
+            self.scene.set_tracked(run.p_ref, run.p, gain, label)
+
+    # --- the camera -------------------------------------------------------------------------
+
+    def _camera_size(self, client: viser.ClientHandle) -> tuple[int, int]:
+        """The client's canvas size (1280 × 720 before it has said)."""
+        try:
+            w, h = int(client.camera.image_width), int(client.camera.image_height)
+        except Exception:
+            w = h = 0
+        return (w, h) if w > 16 and h > 16 else (1280, 720)
+
+    def motion_view(self, snap: Snapshot | None, width: int, height: int) -> View:
+        """The default view of a snapshot's move for a picture of ``width`` × ``height``."""
+        if snap is None:
+            return self._default_view
+        sc = snap.case.scenario
+        paths = {n: t.p for n, t in snap.trajectories.items() if t is not None}
+        return frame_motion(paths, sc.start, sc.goal, sc.robot, width, height)
+
+    def _set_initial_camera(self, view: View) -> None:
+        cam = self.server.initial_camera
+        cam.up, cam.fov = view.up, view.fov
+        cam.position, cam.look_at = view.eye, view.target
+
+    def apply_view(self, client: viser.ClientHandle, view: View) -> None:
+        """Point a browser's camera (and remember that the app, not its user, moved it)."""
+        self._views[client.client_id] = view
+        self._moved[client.client_id] = False
+        try:
+            with client.atomic():
+                client.camera.up_direction = view.up
+                client.camera.fov = view.fov
+                client.camera.position = view.eye
+                client.camera.look_at = view.target
+        except Exception:  # a browser closing harms nothing
+            log.debug("could not set a client's camera", exc_info=True)
+
+    def _frame(self, client: viser.ClientHandle | None) -> None:
+        if client is not None:
+            self.apply_view(client, self.motion_view(self.snapshot, *self._camera_size(client)))
+
+    def _show_robot(self, client: viser.ClientHandle | None) -> None:
+        if client is not None:
+            view = whole_robot(self.base.scenario.robot, *self._camera_size(client))
+            self.apply_view(client, view)
+            self._moved[client.client_id] = True  # a view the user asked for: keep it
+
+    def _reframe(self, snap: Snapshot) -> None:
+        """A new move: frame it for every browser whose user has not moved the camera; tell
+        the others how to."""
+        self._default_view = self.motion_view(snap, 1280, 720)
+        self._set_initial_camera(self._default_view)
+        for client in list(self.server.get_clients().values()):
+            if self._moved.get(client.client_id, False):
+                _notify(
+                    client,
+                    "The move changed",
+                    "Your view is kept: “Frame the motion” (View & export) shows the new move.",
+                    auto_close=6.0,
+                )
+            else:
+                self.apply_view(client, self.motion_view(snap, *self._camera_size(client)))
+
+    def _on_camera(self, camera: viser.CameraHandle) -> None:
+        """A browser's camera changed: by its user, unless it is where the app put it."""
+        client_id = camera.client.client_id
+        view = self._views.get(client_id)
+        if view is None:
+            return
+        eye, target = np.asarray(view.eye), np.asarray(view.target)
+        scale = max(float(np.linalg.norm(eye - target)), 1e-6)
+        off = max(
+            float(np.linalg.norm(np.asarray(camera.position) - eye)),
+            float(np.linalg.norm(np.asarray(camera.look_at) - target)),
+        )
+        if off > 1e-3 * scale:
+            self._moved[client_id] = True
 
     def _on_scrub(self, event: viser.GuiEvent) -> None:
         if self._scrubbing:  # our own update from the animation thread
@@ -433,13 +545,57 @@ class SamenApp:
         self.panel.play.label = "Play"
         self._anim_t = float(np.clip(t, 0.0, self.panel.time.max))
 
+    def _shot_size(self, client: viser.ClientHandle) -> tuple[int, int]:
+        """The picture size the panel asks for (checked: a browser can send anything)."""
+        choice = self.panel.shot_size.value
+        if choice == "1280 × 720":
+            return 1280, 720
+        if choice == "1920 × 1080":
+            return 1920, 1080
+        if choice == "custom":
+            return (
+                _pixels("width", self.panel.shot_width.value),
+                _pixels("height", self.panel.shot_height.value),
+            )
+        w, h = self._camera_size(client)  # as on screen, at twice the pixels, within 4096
+        k = min(2.0, 4096 / max(w, h))
+        return _pixels("width", round(w * k)), _pixels("height", round(h * k))
+
+    def render_picture(self, client: viser.ClientHandle, width: int, height: int):
+        """The client's view, rendered at ``width`` × ``height`` with the gizmo hidden, as the
+        picture to keep (background and caption as the panel says).
+
+        Raises:
+            Exception: what the render raises (no WebGL, a closed tab, a timeout).
+        """
+        show_again = self.scene.hide_for_export()
+        try:
+            image = client.get_render(
+                height=height, width=width, transport_format="png", timeout=RENDER_TIMEOUT_S
+            )
+        finally:
+            show_again()
+        snap = self.snapshot
+        background = self.panel.background.value
+        return picture(
+            np.asarray(image, dtype=np.uint8),
+            snap.plan if snap is not None else None,
+            background if background in BACKGROUNDS else "white",
+            bool(self.panel.caption.value),
+            self.tracked_words(),
+        )
+
+    def tracked_words(self) -> str:
+        """What the violet line is: "tracked by PID, error × 100"."""
+        _, ctrl = self.panel.followed
+        return f"tracked by {CONTROLLER_LABELS[ctrl]}, error × {self.panel.magnification:g}"
+
     def _on_screenshot(self, event: viser.GuiEvent) -> None:
         client = event.client
         if client is None:
             return
         try:
-            width = _pixels("width", self.panel.shot_width.value)
-            height = _pixels("height", self.panel.shot_height.value)
+            width, height = self._shot_size(client)
             self.budget.check()
         except SamenVizError as exc:
             _notify(client, "Screenshot refused", str(exc), color="red")
@@ -450,15 +606,15 @@ class SamenApp:
             _notify(client, "Screenshot refused", "another export is being made", color="red")
             return
         try:
-            image = client.get_render(
-                height=height, width=width, transport_format="png", timeout=RENDER_TIMEOUT_S
-            )
+            img = self.render_picture(client, width, height)
         except Exception as exc:  # no WebGL, a closed tab, a timeout
             _notify(client, "Screenshot failed", str(exc) or type(exc).__name__, color="red")
             return
         finally:
             self._exporting.release()
-        self._save(client, "screenshot", "png", encode_png(np.asarray(image, dtype=np.uint8)))
+        buf = io.BytesIO()
+        img.save(buf, format="PNG")
+        self._save(client, "screenshot", "png", buf.getvalue())
 
     def _on_export_json(self, event: viser.GuiEvent) -> None:
         snap = self.snapshot
@@ -499,19 +655,33 @@ class SamenApp:
 
     # --- the race -----------------------------------------------------------------------------
 
-    def record_html(self, fps: float = 30.0) -> str | None:
-        """One lap of the race as a self-contained HTML page that plays offline."""
+    def _client_view(self, client: viser.ClientHandle) -> View:
+        """Where a browser's camera is now."""
+        cam = client.camera
+        return View(
+            tuple(map(float, cam.position)),
+            tuple(map(float, cam.look_at)),
+            float(cam.fov),
+            tuple(map(float, cam.up_direction)),
+        )
+
+    def record_html(self, fps: float = 30.0, view: View | None = None) -> str | None:
+        """One lap of the race as a self-contained HTML page that plays offline, seen from
+        ``view`` (the default view when None), with the gizmo hidden and a legend."""
         snap = self.snapshot
         if snap is None:
             return None
         self._paused_for_recording.set()
+        show_again = self.scene.hide_for_export()
         try:
             serializer = self.server.get_scene_serializer()
+            record_camera(serializer, view or self._default_view)
             for t in np.arange(0.0, snap.duration + 1.0 / fps, 1.0 / fps):
                 self.draw(snap, float(t))
                 serializer.insert_sleep(1.0 / fps)
-            return serializer.as_html()
+            return with_legend(serializer.as_html(), caption_lines(snap.plan, self.tracked_words()))
         finally:
+            show_again()
             self._paused_for_recording.clear()
 
     def draw(self, snap: Snapshot, t: float) -> None:
@@ -561,27 +731,10 @@ class SamenApp:
             frame += 1
             time.sleep(max(0.0, period - (time.perf_counter() - now)))
 
-    def _frame_camera(self, case: Case) -> None:
-        """An initial view that frames the motion (small beside the 10 × 12 m frame)."""
-        sc = case.scenario
-        a, b = sc.start_world, sc.goal_world
-        centre = 0.5 * (a + b)
-        size = max(float(np.linalg.norm(b - a)), 0.3)
-        eye = tuple(centre + size * np.array([1.9, -2.6, 0.5]))
-        self.server.initial_camera.up = (0.0, 0.0, 1.0)
-        self.server.initial_camera.position = eye
-        self.server.initial_camera.look_at = tuple(centre)
-        self._view = (eye, tuple(centre))
-
     def _on_connect(self, client: viser.ClientHandle) -> None:
-        """Point every new browser at the motion (some ignore the initial camera)."""
-        eye, centre = self._view
-        try:
-            client.camera.up_direction = (0.0, 0.0, 1.0)
-            client.camera.position = eye
-            client.camera.look_at = centre
-        except Exception:
-            log.debug("could not set a new client's camera", exc_info=True)
+        """Frame the motion for every new browser (and follow its camera from then on)."""
+        client.camera.on_update(self._on_camera)
+        self._frame(client)
 
 
 def _notify(client, title: str, body: str, color: str | None = None, auto_close: float = 8.0):
@@ -613,6 +766,28 @@ def check_listen(host: str, port: int) -> None:
             raise InvalidParameterError(
                 f"cannot serve on {host}:{port}: {what or exc.strerror or exc}"
             ) from None
+
+
+def _gizmo(choice: object) -> str | None:
+    return choice if choice in ("start", "goal") else None
+
+
+def status_words(snap: Snapshot, latency_ms: float) -> str:
+    """What was recomputed and how long it took, in words a user reads."""
+    done = []
+    ms = snap.compute_ms
+    if "classic" in ms:
+        done.append(f"timed the brachistochrone and the straight line ({ms['classic']:.0f} ms)")
+    if "optimal" in ms and snap.plan.optimal is not None:
+        opt = snap.plan.optimal
+        done.append(
+            f"re-planned the optimal path ({ms['optimal']:.0f} ms; the solver "
+            f"{start_words(opt.start_used)})"
+        )
+    if "track" in ms:
+        done.append(f"tracked the {len(snap.track.results)} runs ({ms['track']:.0f} ms)")
+    what = "; ".join(done) or "nothing to recompute"
+    return f"Updated {latency_ms:.0f} ms after the change: {what}."
 
 
 def _same(a: object, b: object) -> bool:

@@ -1,0 +1,98 @@
+"""A screenshot as a picture to keep: the 3-D render on the scene's white background (or
+transparent), with an optional caption — the paths' colours, their times and J, ε. The app's
+Screenshot button and ``samen-viz screenshot`` both make their PNG here, from the same
+defaults. No viser here (the render comes in as pixels)."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+from PIL import Image, ImageDraw, ImageFont
+
+from samen_viz.present import PATH_STYLES
+
+BACKGROUNDS = ("white", "transparent")
+"""Backgrounds of a picture."""
+
+
+def on_background(image: NDArray[np.uint8], background: str = "white") -> Image.Image:
+    """The render (RGBA from viser, its background transparent) on white, or kept transparent.
+
+    Raises:
+        ValueError: for an unknown background.
+    """
+    if background not in BACKGROUNDS:
+        raise ValueError(f"background must be one of {BACKGROUNDS}, got {background!r}")
+    img = Image.fromarray(np.ascontiguousarray(image, dtype=np.uint8))
+    img = img.convert("RGBA")
+    if background == "transparent":
+        return img
+    white = Image.new("RGBA", img.size, (255, 255, 255, 255))
+    return Image.alpha_composite(white, img).convert("RGB")
+
+
+TRACKED_COLOR = "#5a1478"
+"""Colour of the tracked path (the scene's)."""
+
+
+def caption_lines(plan, tracked: str | None = None) -> list[tuple[str | None, str]]:
+    """The caption's lines as (colour or None, text): one per path, the tracked run (``tracked``
+    says what it is, e.g. "tracked by PID, error × 100"), then ε."""
+    lines: list[tuple[str | None, str]] = []
+    for name, p in plan.paths.items():
+        style = PATH_STYLES[name]
+        if p.available and p.time is not None:
+            lines.append((style.color, f"{style.label}: {p.time:.3f} s, J = {p.cost:.3f} s"))
+        else:
+            lines.append((style.color, f"{style.label}: none"))
+    if tracked:
+        lines.append((TRACKED_COLOR, tracked))
+    lines.append((None, f"ε = {plan.scenario.eps:g} 1/(N·m)"))
+    return lines
+
+
+def _font(size: int) -> ImageFont.ImageFont:
+    for name in ("DejaVuSans.ttf", "LiberationSans-Regular.ttf", "Arial.ttf"):
+        try:
+            return ImageFont.truetype(name, size)
+        except OSError:
+            continue
+    return ImageFont.load_default(size)
+
+
+def add_caption(img: Image.Image, lines: list[tuple[str | None, str]]) -> Image.Image:
+    """Draw the caption in the picture's top-left corner, on a light box."""
+    out = img.copy()
+    draw = ImageDraw.Draw(out, "RGBA")
+    size = max(11, round(out.height / 45))
+    font = _font(size)
+    pad, swatch, step = size // 2, 2 * size, round(1.45 * size)
+    width = max(draw.textlength(text, font=font) for _, text in lines) + swatch + 3 * pad
+    height = step * len(lines) + 2 * pad
+    draw.rectangle((pad, pad, pad + width, pad + height), fill=(255, 255, 255, 215))
+    y = 2 * pad
+    for color, text in lines:
+        x = 2 * pad
+        if color is not None:
+            mid = y + step // 2 - 1
+            draw.line((x, mid, x + swatch - pad, mid), fill=color, width=max(2, size // 4))
+        draw.text((x + swatch, y), text, fill=(20, 20, 20, 255), font=font)
+        y += step
+    return out
+
+
+def picture(
+    render: NDArray[np.uint8],
+    plan=None,
+    background: str = "white",
+    caption: bool = True,
+    tracked: str | None = None,
+) -> Image.Image:
+    """The picture to save: the render on its background, captioned from ``plan``."""
+    img = on_background(render, background)
+    if caption and plan is not None:
+        img = add_caption(img, caption_lines(plan, tracked))
+    return img
+
+
+__all__ = ["BACKGROUNDS", "add_caption", "caption_lines", "on_background", "picture"]

@@ -1,0 +1,57 @@
+"""The race as an offline HTML page, seen from the camera the user had, with a legend.
+
+viser's scene serializer records the scene and replays it in a self-contained page, but its
+camera is the server's initial one. The page starts from the camera these messages set
+(recorded first, at time 0, as an *initial* camera — a viewer may still orbit); the legend is
+a fixed box added to the page.
+"""
+
+from __future__ import annotations
+
+import html
+
+from viser import _messages
+
+from samen_viz.app.view import View
+
+
+def record_camera(serializer, view: View) -> None:
+    """Record ``view`` as the page's starting camera.
+
+    viser 1.1.1 offers no public way to put a camera into a recording (setting the server's
+    initial camera would move every connected browser), so the serializer's own insertion
+    method is used — the one it uses for the scene's current state.
+    """
+    for message in (
+        _messages.SetCameraUpDirectionMessage(tuple(view.up), initial=True),
+        _messages.SetCameraFovMessage(float(view.fov), initial=True),
+        _messages.SetCameraPositionMessage(tuple(view.eye), initial=True),
+        _messages.SetCameraLookAtMessage(tuple(view.target), initial=True),
+    ):
+        serializer._insert_message(message)
+
+
+def with_legend(page: str, lines: list[tuple[str | None, str]]) -> str:
+    """The page with a legend box (the paths' colours and times, ε) in its top-left corner."""
+    rows = []
+    for color, text in lines:
+        swatch = (
+            f'<span style="display:inline-block;width:1.6em;border-top:3px solid {color};'
+            'vertical-align:middle;margin-right:0.5em"></span>'
+            if color
+            else ""
+        )
+        rows.append(f"<div>{swatch}{html.escape(text)}</div>")
+    box = (
+        '<div id="samen-legend" style="position:fixed;left:12px;bottom:12px;z-index:1000;'
+        "background:rgba(255,255,255,0.88);padding:6px 10px;border-radius:6px;"
+        'font:13px sans-serif;color:#222;pointer-events:none">'
+        "<div style='font-weight:bold;margin-bottom:2px'>samen_viz — one lap of the race</div>"
+        + "".join(rows)
+        + "</div>"
+    )
+    end = page.rindex("</body>")
+    return page[:end] + box + page[end:]
+
+
+__all__ = ["record_camera", "with_legend"]

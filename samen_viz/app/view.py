@@ -1,0 +1,195 @@
+"""Where the camera looks: a view that shows the motion, and the pinhole projection to check
+what it shows. No viser here.
+
+The three paths of a move are close together — for the paper preset the optimal path stays
+within 7.5 mm of the straight line over a 0.5 m drop — so the default view is chosen, among
+views roughly perpendicular to the vertical plane through start and goal and from a little to
+well above, as the one that draws them furthest apart at the screenshot's size, with the motion
+filling most of the frame. :func:`project` is the camera model of three.js (viser's renderer):
+a pinhole with a vertical field of view.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from samen_viz.config import RobotParams
+
+FloatArray = NDArray[np.float64]
+
+FOV = math.radians(30.0)
+"""Vertical field of view of the app's camera [rad] (narrow: less perspective on a close move)."""
+
+FILL = 0.8
+"""Share of the frame's width or height the motion fills."""
+
+MIN_SEPARATION_PX = 20.0
+"""How far apart (at their widest) the default view tries to draw the optimal path and each
+of the other two, in a 1280 × 720 picture [px]."""
+
+ELEVATIONS = tuple(math.radians(e) for e in (15, 25, 35, 45, 55))
+"""Candidate view elevations above the horizontal [rad], lowest (most side-on) first."""
+
+AZIMUTHS = tuple(math.radians(a) for a in (0, 15, -15, 30, -30, 40, -40))
+"""Candidate turns away from the plane's normal [rad], most perpendicular first."""
+
+
+@dataclass(frozen=True)
+class View:
+    """A camera pose: where it is, what it looks at, its vertical field of view."""
+
+    eye: tuple[float, float, float]
+    """Camera position [m]."""
+    target: tuple[float, float, float]
+    """The point looked at [m]."""
+    fov: float = FOV
+    """Vertical field of view [rad]."""
+    up: tuple[float, float, float] = (0.0, 0.0, 1.0)
+    """World up."""
+
+
+def project(points: FloatArray, view: View, width: int, height: int) -> FloatArray:
+    """Pixel coordinates (x right, y down) of world points seen by ``view`` in a picture of
+    ``width`` × ``height`` px. Shape (K, 2); points behind the camera give NaN."""
+    eye, target = np.asarray(view.eye, float), np.asarray(view.target, float)
+    forward = (target - eye) / np.linalg.norm(target - eye)
+    right = np.cross(forward, np.asarray(view.up, float))
+    right /= np.linalg.norm(right)
+    up = np.cross(right, forward)
+    d = np.asarray(points, float) - eye
+    x, y, z = d @ right, d @ up, d @ forward
+    f = 0.5 * height / math.tan(0.5 * view.fov)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        px = np.stack([0.5 * width + f * x / z, 0.5 * height - f * y / z], axis=-1)
+    px[z <= 0] = np.nan
+    return px
+
+
+def separation(a: FloatArray, b: FloatArray) -> float:
+    """How far apart two drawn curves are at their widest: the largest distance from a point
+    of ``a`` to the polyline ``b`` [px] (a directed Hausdorff distance)."""
+    seg0, seg1 = b[:-1], b[1:]
+    ab = seg1 - seg0
+    t = np.einsum("ksd,sd->ks", a[:, None, :] - seg0[None], ab) / np.maximum(
+        np.sum(ab * ab, axis=1), 1e-300
+    )
+    nearest = seg0[None] + np.clip(t, 0.0, 1.0)[..., None] * ab[None]
+    return float(np.max(np.min(np.linalg.norm(a[:, None, :] - nearest, axis=2), axis=1)))
+
+
+def _plane_axes(start: FloatArray, goal: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Horizontal unit vector along the chord, and the plane's horizontal normal."""
+    chord = np.asarray(goal, float) - np.asarray(start, float)
+    chord[2] = 0.0
+    length = float(np.linalg.norm(chord))
+    e_h = chord / length if length > 1e-9 else np.array([1.0, 0.0, 0.0])
+    return e_h, np.array([-e_h[1], e_h[0], 0.0])
+
+
+def _fitted(
+    points: FloatArray,
+    target: FloatArray,
+    direction: FloatArray,
+    width: int,
+    height: int,
+    fov: float,
+) -> View:
+    """The view along ``direction`` (from the target to the eye) that centres the points and
+    has them fill ``FILL`` of the frame. In camera axes a point at offset o from the target
+    has depth d − o·direction at distance d, so its pixel is an explicit function of d:
+    bisect on it, centre the drawn extent by moving across the view, and again (the move
+    changes the perspective a little)."""
+    right = np.cross(-direction, (0.0, 0.0, 1.0))
+    right /= np.linalg.norm(right)
+    up = np.cross(right, -direction)
+    f = 0.5 * height / math.tan(0.5 * fov)
+    centre = np.asarray(target, float)
+    for _ in range(4):
+        o = points - centre
+        x, y, w = o @ right, o @ up, o @ direction
+        lo, hi = float(np.max(w)) + 1e-3, 1e3
+        for _ in range(50):
+            d = math.sqrt(lo * hi)
+            u, v = f * x / (d - w), f * y / (d - w)
+            if max(np.ptp(u) / width, np.ptp(v) / height) > FILL:
+                lo = d
+            else:
+                hi = d
+        u, v = f * x / (hi - w), f * y / (hi - w)
+        du, dv = 0.5 * (u.max() + u.min()), 0.5 * (v.max() + v.min())
+        centre = centre + (du * right + dv * up) * hi / f
+    return View(tuple(centre + hi * direction), tuple(centre), fov)
+
+
+def frame_motion(
+    paths: dict[str, FloatArray],
+    start: Sequence[float],
+    goal: Sequence[float],
+    robot: RobotParams,
+    width: int = 1280,
+    height: int = 720,
+) -> View:
+    """The default view of a move: roughly perpendicular to the vertical plane through start
+    and goal, from above, the motion filling most of the frame, looking from the side of the
+    plane away from the frame's centre (so the frame is the backdrop). Among the candidate
+    views the most side-on one that draws the optimal path ``MIN_SEPARATION_PX`` from each of
+    the others is taken, else the one that draws them furthest apart.
+
+    Args:
+        paths: points of each path (``"optimal"``, …) [m]; any may be missing.
+        start, goal: the move's ends [m].
+        robot: the robot (its frame's centre).
+        width, height: the picture the separation is judged in [px].
+    """
+    start_w, goal_w = np.asarray(start, float), np.asarray(goal, float)
+    decimated = {k: p[:: max(1, len(p) // 100)] for k, p in paths.items()}
+    pts = np.vstack([start_w, goal_w, *decimated.values()])
+    target = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
+    e_h, normal = _plane_axes(start_w, goal_w)
+    centre = 0.5 * (robot.box_min + robot.box_max)
+    if np.dot(centre - target, normal) > 0:  # look towards the frame's centre
+        normal = -normal
+    others = [k for k in decimated if k != "optimal"]
+    best: tuple[float, View] | None = None
+    for elevation in ELEVATIONS:
+        for azimuth in AZIMUTHS:
+            horizontal = math.cos(azimuth) * normal + math.sin(azimuth) * e_h
+            direction = math.cos(elevation) * horizontal + np.array([0.0, 0.0, math.sin(elevation)])
+            view = _fitted(pts, target, direction, width, height, FOV)
+            if "optimal" not in decimated or not others:
+                return view
+            drawn = {k: project(p, view, width, height) for k, p in decimated.items()}
+            apart = min(separation(drawn["optimal"], drawn[k]) for k in others)
+            if apart >= MIN_SEPARATION_PX:
+                return view
+            if best is None or apart > best[0]:
+                best = (apart, view)
+    assert best is not None
+    return best[1]
+
+
+def whole_robot(robot: RobotParams, width: int = 1280, height: int = 720) -> View:
+    """The whole frame, from a corner and above."""
+    lo, hi = robot.box_min, robot.box_max
+    corners = np.array(
+        [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
+    )
+    target = 0.5 * (lo + hi)
+    direction = np.array([0.55, -0.75, 0.45])
+    return _fitted(corners, target, direction / np.linalg.norm(direction), width, height, FOV)
+
+
+__all__ = [
+    "FOV",
+    "MIN_SEPARATION_PX",
+    "View",
+    "frame_motion",
+    "project",
+    "separation",
+    "whole_robot",
+]
