@@ -48,6 +48,9 @@ assert tuple(PATH_STYLES) == PATH_NAMES
 CONTROLLER_LABELS = {"pid": "PID", "smc": "sliding mode"}
 """Each controller's name for people."""
 
+CONTROLLER_SHORT = {"smc": "SMC"}
+"""A controller's name in a narrow table, where it differs (explained under the table)."""
+
 # --------------------------------------------------------------------------------------------
 # tables
 # --------------------------------------------------------------------------------------------
@@ -61,6 +64,8 @@ class Cell:
     """The value in SI units (None where there is none), as the JSON and CSV carry it."""
     text: str
     """How a person reads it."""
+    short: str = ""
+    """How it reads in a narrow table (``text`` if empty)."""
 
 
 @dataclass(frozen=True)
@@ -73,6 +78,8 @@ class Column:
     """Header for people (``robot time [s]``)."""
     numeric: bool = True
     """Right-aligned number (else left-aligned text)."""
+    short: str = ""
+    """Header in a narrow table (``header`` if empty)."""
 
 
 @dataclass(frozen=True)
@@ -117,18 +124,25 @@ class Table:
         out += [line([r[c.key].text for c in self.columns]) for r in self.rows]
         return "\n".join(out)
 
-    def html(self) -> str:
+    def html(self, narrow: bool = False) -> str:
         """An HTML table: units in the headers, numbers right-aligned in their own padded
-        columns, nothing wrapped (``data-key`` names each cell's column)."""
+        columns, nothing wrapped (``data-key`` names each cell's column); ``narrow``: the
+        short headers and texts (a side panel)."""
         pad = "padding:0.15em 0.45em;white-space:nowrap"
 
         def cell(tag: str, col: Column, text: str) -> str:
             style = f"{pad};text-align:{'right' if col.numeric else 'left'}"
             return f'<{tag} data-key="{col.key}" style="{style}">{_escape(text)}</{tag}>'
 
-        head = "".join(cell("th", c, c.header) for c in self.columns)
+        def header(c: Column) -> str:
+            return (narrow and c.short) or c.header
+
+        def text(c: Cell) -> str:
+            return (narrow and c.short) or c.text
+
+        head = "".join(cell("th", c, header(c)) for c in self.columns)
         body = "".join(
-            "<tr>" + "".join(cell("td", c, r[c.key].text) for c in self.columns) + "</tr>"
+            "<tr>" + "".join(cell("td", c, text(r[c.key])) for c in self.columns) + "</tr>"
             for r in self.rows
         )
         return (
@@ -170,9 +184,9 @@ def number(value: float | None, digits: int, scale: float = 1.0, style: str = "f
     return Cell(float(value), f"{value * scale:.{digits}{style}}")
 
 
-def word(text: str, value: Any = None) -> Cell:
-    """A text cell (its value: ``value``, or the text itself)."""
-    return Cell(text if value is None else value, text)
+def word(text: str, value: Any = None, short: str = "") -> Cell:
+    """A text cell (its value: ``value``, or the text itself; ``short``: its narrow form)."""
+    return Cell(text if value is None else value, text, short)
 
 
 def table1(plan: Any) -> Table:
@@ -232,7 +246,11 @@ def table2(report: Any) -> Table:
         rows.append(
             {
                 "path": word(PATH_STYLES[r.path].label, r.path),
-                "controller": word(CONTROLLER_LABELS.get(r.controller, r.controller), r.controller),
+                "controller": word(
+                    CONTROLLER_LABELS.get(r.controller, r.controller),
+                    r.controller,
+                    CONTROLLER_SHORT.get(r.controller, ""),
+                ),
                 "mae_m": number(m.mae, 3, 1e3),
                 "sse_m2": number(m.sse, 3, 1e6, style="g"),
                 "rms_m": number(m.rms, 3, 1e3),
@@ -262,14 +280,14 @@ def table2(report: Any) -> Table:
         "the reference ends",
         columns=(
             Column("path", "path", numeric=False),
-            Column("controller", "controller", numeric=False),
+            Column("controller", "controller", numeric=False, short="ctrl."),
             Column("mae_m", "MAE [mm]"),
             Column("sse_m2", "SSE [mm²]"),
             Column("rms_m", "RMS [mm]"),
             Column("max_error_m", "max [mm]"),
             Column("final_error_m", "final [mm]"),
             Column("peak_tension_N", "peak T [N]"),
-            Column("saturated_fraction", "saturated [%]"),
+            Column("saturated_fraction", "saturated [%]", short="sat. [%]"),
         ),
         rows=tuple(rows),
         notes=(
@@ -344,6 +362,7 @@ def cycloid_fit_text(plan: Any) -> str:
 
 __all__ = [
     "CONTROLLER_LABELS",
+    "CONTROLLER_SHORT",
     "PATH_STYLES",
     "Cell",
     "Column",

@@ -10,6 +10,10 @@ import viser
 from viser import _messages as vm
 from websockets.sync.client import connect
 
+FIRST_POSITION = (5.0, -5.0, 2.0)
+FIRST_LOOK_AT = (5.0, 6.0, -1.0)
+"""The camera a raw client connects with [m]."""
+
 
 class RawClient:
     """Connects like a browser page (same origin), announces a camera, sends GUI values."""
@@ -25,16 +29,20 @@ class RawClient:
         self._reader = threading.Thread(target=self._drain, daemon=True)
         self._reader.start()
         # viser counts a client as connected once it has sent its camera
+        self.camera(FIRST_POSITION, FIRST_LOOK_AT)
+
+    def camera(self, position, look_at, width: int = 1280, height: int = 720) -> None:
+        """Report a camera pose, as a browser does when its view changes."""
         self._send(
             vm.ViewerCameraMessage(
                 wxyz=(1.0, 0.0, 0.0, 0.0),
-                position=(5.0, -5.0, 2.0),
+                position=tuple(float(v) for v in position),
                 fov=1.0,
                 near=0.01,
                 far=100.0,
-                image_height=720,
-                image_width=1280,
-                look_at=(5.0, 6.0, -1.0),
+                image_height=height,
+                image_width=width,
+                look_at=tuple(float(v) for v in look_at),
                 up_direction=(0.0, 0.0, 1.0),
             )
         )

@@ -300,3 +300,49 @@ def test_each_change_is_applied_with_its_own_value_in_order(app: SamenApp) -> No
     finally:
         a.close()
         b.close()
+
+
+def test_a_new_move_is_framed_unless_the_user_moved_the_camera(app: SamenApp, notes) -> None:
+    """A browser gets the motion's view when it connects and on every new move; a pose it
+    sent before the view arrived is not taken as its user's; once its user has moved the
+    camera, a new move keeps the view and says so, and "Frame the motion" frames it."""
+    from rawclient import FIRST_LOOK_AT, FIRST_POSITION, RawClient, wait_for, wait_for_clients
+
+    c = RawClient(app.port)
+    try:
+        wait_for_clients(app.server, 1)
+        (cid, handle), *_ = app.server.get_clients().items()
+        assert wait_for(lambda: app.view_of(cid) is not None, 10)
+        first = app.view_of(cid)
+        assert first == app.motion_view(app.snapshot, 1280, 720)
+
+        def report(position, look_at) -> None:
+            c.camera(position, look_at)
+            assert wait_for(lambda: np.allclose(handle.camera.position, position), 10)
+
+        report(FIRST_POSITION, FIRST_LOOK_AT)  # sent before the view came: not a move
+        report(first.eye, first.target)  # the view, as the browser shows it
+        assert not app.camera_moved(cid)
+
+        app.panel.goal.value = "5.3, 5.7, -0.6"
+        _settle(app)
+        second = app.view_of(cid)
+        assert second == app.motion_view(app.snapshot, 1280, 720) and second != first
+        assert not [n for n in notes if n[0] == "The move changed"]
+
+        report(second.eye, second.target)
+        orbited = np.add(second.eye, (0.3, -0.2, 0.1))
+        report(orbited, second.target)  # the user orbits
+        assert wait_for(lambda: app.camera_moved(cid), 10)
+        app.panel.goal.value = "5.1, 5.9, -0.7"
+        _settle(app)
+        assert app.view_of(cid) == second  # the user's view is kept …
+        assert [n for n in notes if n[0] == "The move changed"]  # … and the new one offered
+
+        c.set(app.panel.frame_motion, True)  # the browser presses "Frame the motion"
+        assert wait_for(lambda: app.view_of(cid) != second, 10)
+        third = app.view_of(cid)
+        assert third == app.motion_view(app.snapshot, 1280, 720) and third != second
+        assert not app.camera_moved(cid)
+    finally:
+        c.close()

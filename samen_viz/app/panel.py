@@ -23,6 +23,7 @@ from numpy.typing import NDArray
 
 from samen_viz.app.engine import Snapshot
 from samen_viz.app.inputs import Field, format_point, values_of
+from samen_viz.app.picture import TRACKED_COLOR
 from samen_viz.checks.theorem2 import plane_coordinates
 from samen_viz.config import PATH_NAMES
 from samen_viz.present import (
@@ -71,9 +72,12 @@ def _swatch(color: str, label: str, dash: bool = False) -> str:
     )
 
 
-def legend_html(robot_t_min: float, robot_t_max: float) -> str:
-    """The paths' colours and the cables' tension scale."""
+def legend_html(robot_t_min: float, robot_t_max: float, tracked: str = "") -> str:
+    """The paths' colours, the tracked path's (``tracked``: what it shows, as
+    "tracked by PID, error × 100"), and the cables' tension scale."""
     paths = "".join(_swatch(s.color, s.label) for s in PATH_STYLES.values())
+    if tracked:
+        paths += "<br>" + _swatch(TRACKED_COLOR, tracked)
     bar = (
         '<span style="display:inline-block;width:7em;height:0.7em;vertical-align:middle;'
         "background:linear-gradient(to right, rgb(60,130,255), rgb(235,40,40));"
@@ -93,13 +97,26 @@ def _chart(
     y_label: str,
     lines: list[tuple[str, str]],
     markers: list[str] = (),  # type: ignore[assignment]
+    dots: list[str] = (),  # type: ignore[assignment]
     aspect: float = 1.9,
 ) -> viser.GuiUplotHandle:
     """A live chart: x, one series per (label, colour), then one vertical marker line per
-    colour on its own 0–1 scale (a marker, not a legend entry: the legend is ours)."""
+    ``markers`` colour on its own 0–1 scale and one dot per ``dots`` colour (markers, not
+    legend entries: the legend is ours). A dot series is invisible but for its points, is not
+    scanned for the y range, and is far off the chart but at the dot's sample (``_dot``)."""
     series = [up.Series(label=x_label)]
     series += [up.Series(label=label, stroke=color, width=2) for label, color in lines]
     series += [up.Series(label=_NOW, stroke=color, width=1, scale=_NOW) for color in markers]
+    series += [
+        up.Series(
+            label=_NOW,
+            stroke="rgba(0,0,0,0)",
+            width=1,
+            auto=False,
+            points=up.Series_Points(show=True, size=10, space=0, width=2, stroke=color, fill=color),
+        )
+        for color in dots
+    ]
     return gui.add_uplot(
         data=(np.zeros(2),) * len(series),
         series=tuple(series),
@@ -252,7 +269,7 @@ class Panel:
                 "along the chord [m]",
                 "height [m]",
                 style,
-                markers=[s.color for s in PATH_STYLES.values()],
+                dots=[s.color for s in PATH_STYLES.values()],
                 aspect=1.5,
             )
             controllers = [(CONTROLLER_LABELS[c], col) for c, col in CONTROLLER_COLORS.items()]
@@ -321,11 +338,12 @@ class Panel:
         self.table1.content = f"<div style='font-size:0.85em'>{head}</div>{t1.html()}{missing}"
         self.theorem2.content = f"{theorem2_verdict(plan)}  \n{cycloid_fit_text(plan)}"
         t2 = table2(snap.track).select(
-            "path", "controller", "mae_m", "max_error_m", "sse_m2", "saturated_fraction"
+            "path", "controller", "mae_m", "sse_m2", "max_error_m", "saturated_fraction"
         )
         self.table2.content = (
             "<div style='font-size:0.85em'><b>Table 2</b> — tracking, Eq. (3.1)</div>"
-            f"{t2.html()}<p style='font-size:0.75em;margin:0.3em 0'>{t2.notes[-1]}</p>"
+            f"{t2.html(narrow=True)}<p style='font-size:0.75em;margin:0.3em 0'>SMC: sliding "
+            f"mode. {t2.notes[-1]}</p>"
         )
         self.time.max = round(max(snap.duration, 1e-3), 3)
         self.figure3_base = figure3_data(snap)
@@ -348,8 +366,11 @@ class Panel:
         base = getattr(self, "figure3_base", None)
         if base is not None:
             xi, heights, positions = base
-            marks = [_marker(xi, float(np.interp(t_now, pt, px))) for pt, px in positions]
-            self.figure3.data = (xi, *heights, *marks)
+            dots = [
+                _dot(xi, float(np.interp(t_now, pt, px)), h)
+                for (pt, px), h in zip(positions, heights, strict=True)
+            ]
+            self.figure3.data = (xi, *heights, *dots)
 
     def set_busy(self, busy: bool, text: str | None = None) -> None:
         """Show or hide the busy bar, with a status line."""
@@ -389,6 +410,20 @@ def _marker(x: FloatArray, x_now: float) -> FloatArray:
     out = np.zeros(len(x))
     if len(x) and np.isfinite(x_now) and x[0] <= x_now <= x[-1]:
         out[int(np.clip(np.searchsorted(x, x_now), 0, len(x) - 1))] = 1.0
+    return out
+
+
+_OFF_CHART = 1e9
+"""A dot series' value where it has no dot: far outside any chart's range (clipped)."""
+
+
+def _dot(x: FloatArray, x_now: float, y: FloatArray) -> FloatArray:
+    """A dot on curve ``y`` at the sample nearest to ``x_now``: ``y`` there, off the chart
+    everywhere else (uPlot stops drawing a chart whose data hold NaN)."""
+    out = np.full(len(x), _OFF_CHART)
+    if len(x) and np.isfinite(x_now):
+        i = int(np.clip(np.searchsorted(x, x_now), 0, len(x) - 1))
+        out[i] = y[i]
     return out
 
 

@@ -12,6 +12,7 @@ import viser
 from numpy.typing import NDArray
 
 from samen_viz.app.meshes import frame_mesh, load_camera
+from samen_viz.app.picture import TRACKED_COLOR
 from samen_viz.config import RobotParams
 from samen_viz.present import PATH_STYLES
 
@@ -26,11 +27,14 @@ CURVE_POINTS = 200
 REFERENCE_MOVE = 0.574
 """Length of the move the markers are sized for (the paper preset's chord) [m]."""
 
+GIZMO_SCALE = 0.08
+"""Size of the endpoint gizmo at the paper preset's move (viser's transform-controls scale)."""
+
 CAMERA_SCALE = 0.12
 """The camera mesh drawn at an eighth of its size (its 24 cm body would hide a half-metre
 move)."""
 
-TRACKED_RGB = (90, 20, 120)  # picture.TRACKED_COLOR
+TRACKED_RGB = tuple(int(TRACKED_COLOR[i : i + 2], 16) for i in (1, 3, 5))
 """Colour of the tracked path (dark violet: apart from the three paths' colours)."""
 
 SLACK_COLOR = np.array([60, 130, 255], dtype=float)
@@ -109,7 +113,6 @@ class SceneView:
             thickness=2.0,
             thickness_units="screen",
         )
-        self.tracked_label = scene.add_label("/tracked_label", "", anchor="top-left")
         self.ghosts = {
             name: scene.add_icosphere(
                 f"/ghosts/{name}", radius=0.006, color=color, opacity=0.9, cast_shadow=False
@@ -128,7 +131,7 @@ class SceneView:
         self.gizmos = {
             name: scene.add_transform_controls(
                 f"/gizmos/{name}",
-                scale=0.12,
+                scale=GIZMO_SCALE,
                 line_width=1.5,
                 disable_rotations=True,
                 translation_limits=box,
@@ -154,10 +157,12 @@ class SceneView:
         return lambda: self.show_gizmo(active)
 
     def size_for(self, start: FloatArray, goal: FloatArray) -> None:
-        """Scale the markers, ghosts and camera to the move (never below the paper's)."""
+        """Scale the markers, ghosts, gizmos and camera to the move (never below the paper's)."""
         k = max(1.0, float(np.linalg.norm(np.subtract(goal, start))) / REFERENCE_MOVE)
         for handle in (*self.ghosts.values(), *self.markers.values()):
             handle.scale = k
+        for gizmo in self.gizmos.values():
+            gizmo.scale = GIZMO_SCALE * k
         self.camera.scale = CAMERA_SCALE * k
 
     def _gizmo_callback(self, name: str, on_moved: Callable[[str, FloatArray, bool], None]):
@@ -173,7 +178,7 @@ class SceneView:
         start, goal = np.asarray(start, float), np.asarray(goal, float)
         away = goal - start
         away = away / max(float(np.linalg.norm(away)), 1e-9)
-        gap = 0.06 * max(1.0, float(np.linalg.norm(goal - start)) / REFERENCE_MOVE)
+        gap = 0.035 * max(1.0, float(np.linalg.norm(goal - start)) / REFERENCE_MOVE)
         for name, p, sign in (("start", start, -1.0), ("goal", goal, 1.0)):
             self.markers[name].position = tuple(p)
             self.marker_labels[name].position = tuple(p + sign * gap * away)
@@ -206,22 +211,19 @@ class SceneView:
         self.ghosts[name].position = tuple(p)
 
     def set_tracked(
-        self, reference: FloatArray | None, actual: FloatArray | None, gain: float, label: str
+        self, reference: FloatArray | None, actual: FloatArray | None, gain: float
     ) -> None:
         """Draw the run as tracked with its error from the reference magnified ``gain``
-        times, p_ref + gain (p − p_ref), labelled at its end; hide it without a run."""
+        times, p_ref + gain (p − p_ref) (the legend in the panel says so); hide it without
+        a run."""
         if reference is None or actual is None or len(actual) < 2:
             self.tracked.visible = False
-            self.tracked_label.visible = False
             return
         shown = reference + gain * (actual - reference)
         idx = np.linspace(0, len(shown) - 1, CURVE_POINTS).round().astype(int)
         pts = shown[idx]
         self.tracked.points = np.stack([pts[:-1], pts[1:]], axis=1)
         self.tracked.visible = True
-        self.tracked_label.text = label
-        self.tracked_label.position = tuple(pts[len(pts) // 2])
-        self.tracked_label.visible = True
 
 
 def resample_polyline(points: FloatArray, n: int) -> FloatArray:

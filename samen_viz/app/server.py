@@ -37,7 +37,7 @@ from samen_viz.app.inputs import (
     values_of,
 )
 from samen_viz.app.origin import is_loopback, origin_check
-from samen_viz.app.panel import Panel
+from samen_viz.app.panel import Panel, legend_html
 from samen_viz.app.picture import BACKGROUNDS, caption_lines, picture
 from samen_viz.app.recording import record_camera, with_legend
 from samen_viz.app.scene import SceneView
@@ -56,6 +56,10 @@ FPS = 60.0
 
 LAP_PAUSE = 0.6
 """Pause at the end of a lap of the race before it starts again [s]."""
+
+ECHO_WAIT = 2.0
+"""How long after the app sets a browser's camera a different pose it reports is taken as
+sent before the new one arrived [s]."""
 
 MAX_ERRORS = 100
 """Refusal messages kept (``SamenApp.errors``)."""
@@ -144,6 +148,7 @@ class SamenApp:
         self.panel.frame_robot.on_click(lambda e: self._show_robot(e.client))
         self._views: dict[int, View] = {}  # client → the view the app last gave it
         self._moved: dict[int, bool] = {}  # client → moved its camera since
+        self._echo_due: dict[int, float] = {}  # client → until when a pose is not yet its user's
         sc = self.base.scenario
         self._default_view = frame_motion(
             {"chord": np.stack([sc.start_world, sc.goal_world])}, sc.start, sc.goal, sc.robot
@@ -449,11 +454,15 @@ class SamenApp:
         path, ctrl = self.panel.followed
         run = snap.run(path, ctrl)
         gain = self.panel.magnification
-        label = self.tracked_words()
+        robot = snap.case.scenario.robot
         if run is None:
-            self.scene.set_tracked(None, None, gain, label)
+            self.scene.set_tracked(None, None, gain)
+            self.panel.legend.content = legend_html(robot.tension_min, robot.tension_max)
         else:
-            self.scene.set_tracked(run.p_ref, run.p, gain, label)
+            self.scene.set_tracked(run.p_ref, run.p, gain)
+            self.panel.legend.content = legend_html(
+                robot.tension_min, robot.tension_max, self.tracked_words()
+            )
 
     # --- the camera -------------------------------------------------------------------------
 
@@ -473,6 +482,14 @@ class SamenApp:
         paths = {n: t.p for n, t in snap.trajectories.items() if t is not None}
         return frame_motion(paths, sc.start, sc.goal, sc.robot, width, height)
 
+    def view_of(self, client_id: int) -> View | None:
+        """The view the app last gave a browser (None before it has given one)."""
+        return self._views.get(client_id)
+
+    def camera_moved(self, client_id: int) -> bool:
+        """Whether a browser's user has moved its camera since the app last set it."""
+        return self._moved.get(client_id, False)
+
     def _set_initial_camera(self, view: View) -> None:
         cam = self.server.initial_camera
         cam.up, cam.fov = view.up, view.fov
@@ -482,6 +499,7 @@ class SamenApp:
         """Point a browser's camera (and remember that the app, not its user, moved it)."""
         self._views[client.client_id] = view
         self._moved[client.client_id] = False
+        self._echo_due[client.client_id] = time.monotonic() + ECHO_WAIT
         try:
             with client.atomic():
                 client.camera.up_direction = view.up
@@ -518,7 +536,10 @@ class SamenApp:
                 self.apply_view(client, self.motion_view(snap, *self._camera_size(client)))
 
     def _on_camera(self, camera: viser.CameraHandle) -> None:
-        """A browser's camera changed: by its user, unless it is where the app put it."""
+        """A browser's camera changed: by its user, unless it is where the app put it.
+
+        Until the browser has reported the pose the app gave it (or ``ECHO_WAIT`` has passed),
+        a different pose is one it sent before it had the new one, not its user's move."""
         client_id = camera.client.client_id
         view = self._views.get(client_id)
         if view is None:
@@ -529,7 +550,14 @@ class SamenApp:
             float(np.linalg.norm(np.asarray(camera.position) - eye)),
             float(np.linalg.norm(np.asarray(camera.look_at) - target)),
         )
-        if off > 1e-3 * scale:
+        at_view = off <= 1e-3 * scale
+        due = self._echo_due.get(client_id)
+        if due is not None:
+            if at_view or time.monotonic() > due:
+                self._echo_due.pop(client_id, None)
+            if at_view or time.monotonic() <= due:
+                return
+        if not at_view:
             self._moved[client_id] = True
 
     def _on_scrub(self, event: viser.GuiEvent) -> None:
