@@ -187,6 +187,7 @@ def test_screenshot_sizes_are_checked_on_the_server(app: SamenApp, notes) -> Non
         def get_render(self, **kwargs):
             raise AssertionError("rendered a refused size")
 
+    app.panel.shot_size.value = "custom"
     for width in (20000.0, float("nan"), 100.5):
         app.panel.shot_width.value = width
         app._on_screenshot(type("Event", (), {"client": Client()})())

@@ -26,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 import viser
+from numpy.typing import NDArray
 
 from samen_viz.app.engine import Engine, Snapshot
 from samen_viz.app.export import EXPORTS, ExportBudget, results_json, write_bytes
@@ -51,15 +52,13 @@ from samen_viz.validate import check_number
 
 log = logging.getLogger(__name__)
 
+FloatArray = NDArray[np.float64]
+
 FPS = 60.0
 """Animation frame rate [1/s]."""
 
 LAP_PAUSE = 0.6
 """Pause at the end of a lap of the race before it starts again [s]."""
-
-ECHO_WAIT = 2.0
-"""How long after the app sets a browser's camera a different pose it reports is taken as
-sent before the new one arrived [s]."""
 
 MAX_ERRORS = 100
 """Refusal messages kept (``SamenApp.errors``)."""
@@ -148,7 +147,8 @@ class SamenApp:
         self.panel.frame_robot.on_click(lambda e: self._show_robot(e.client))
         self._views: dict[int, View] = {}  # client → the view the app last gave it
         self._moved: dict[int, bool] = {}  # client → moved its camera since
-        self._echo_due: dict[int, float] = {}  # client → until when a pose is not yet its user's
+        self._stale: dict[int, list[tuple[FloatArray, FloatArray]]] = {}  # client → poses it
+        # had before the app's view (what it reports before the view arrives is not a move)
         sc = self.base.scenario
         self._default_view = frame_motion(
             {"chord": np.stack([sc.start_world, sc.goal_world])}, sc.start, sc.goal, sc.robot
@@ -497,9 +497,15 @@ class SamenApp:
 
     def apply_view(self, client: viser.ClientHandle, view: View) -> None:
         """Point a browser's camera (and remember that the app, not its user, moved it)."""
-        self._views[client.client_id] = view
-        self._moved[client.client_id] = False
-        self._echo_due[client.client_id] = time.monotonic() + ECHO_WAIT
+        cid = client.client_id
+        stale = [_pose(v) for v in (self._views.get(cid), self._default_view) if v is not None]
+        try:
+            stale.append((np.array(client.camera.position), np.array(client.camera.look_at)))
+        except Exception:  # no camera reported yet
+            pass
+        self._stale[cid] = stale
+        self._views[cid] = view
+        self._moved[cid] = False
         try:
             with client.atomic():
                 client.camera.up_direction = view.up
@@ -536,29 +542,19 @@ class SamenApp:
                 self.apply_view(client, self.motion_view(snap, *self._camera_size(client)))
 
     def _on_camera(self, camera: viser.CameraHandle) -> None:
-        """A browser's camera changed: by its user, unless it is where the app put it.
+        """A browser's camera changed: by its user, unless it is where the app put it or
+        where it was before (a report sent before the app's view arrived).
 
-        Until the browser has reported the pose the app gave it (or ``ECHO_WAIT`` has passed),
-        a different pose is one it sent before it had the new one, not its user's move."""
-        client_id = camera.client.client_id
-        view = self._views.get(client_id)
+        viser runs these callbacks on a pool of threads and each reads the camera's latest
+        state, not its message's: so no order is assumed, only poses compared."""
+        cid = camera.client.client_id
+        view = self._views.get(cid)
         if view is None:
             return
-        eye, target = np.asarray(view.eye), np.asarray(view.target)
-        scale = max(float(np.linalg.norm(eye - target)), 1e-6)
-        off = max(
-            float(np.linalg.norm(np.asarray(camera.position) - eye)),
-            float(np.linalg.norm(np.asarray(camera.look_at) - target)),
-        )
-        at_view = off <= 1e-3 * scale
-        due = self._echo_due.get(client_id)
-        if due is not None:
-            if at_view or time.monotonic() > due:
-                self._echo_due.pop(client_id, None)
-            if at_view or time.monotonic() <= due:
-                return
-        if not at_view:
-            self._moved[client_id] = True
+        pose = (np.array(camera.position), np.array(camera.look_at))
+        known = [_pose(view), *self._stale.get(cid, [])]
+        if not any(_same_pose(pose, other) for other in known):
+            self._moved[cid] = True
 
     def _on_scrub(self, event: viser.GuiEvent) -> None:
         if self._scrubbing:  # our own update from the animation thread
@@ -763,6 +759,18 @@ class SamenApp:
         """Frame the motion for every new browser (and follow its camera from then on)."""
         client.camera.on_update(self._on_camera)
         self._frame(client)
+
+
+def _pose(view: View) -> tuple[FloatArray, FloatArray]:
+    return np.asarray(view.eye, float), np.asarray(view.target, float)
+
+
+def _same_pose(a: tuple[FloatArray, FloatArray], b: tuple[FloatArray, FloatArray]) -> bool:
+    """Camera poses (eye, target) equal to a thousandth of the viewing distance."""
+    scale = max(float(np.linalg.norm(b[0] - b[1])), 1e-6)
+    return bool(
+        np.linalg.norm(a[0] - b[0]) <= 1e-3 * scale and np.linalg.norm(a[1] - b[1]) <= 1e-3 * scale
+    )
 
 
 def _notify(client, title: str, body: str, color: str | None = None, auto_close: float = 8.0):
