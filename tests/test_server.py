@@ -213,11 +213,27 @@ def test_exports_are_rate_limited_and_name_their_absolute_path(app: SamenApp, no
     assert notes[1][0] == "Export refused" and "one export every 2 s" in notes[1][1]
 
 
-def test_recording_is_a_self_contained_page(app: SamenApp) -> None:
-    """The race recording is an HTML page with the scene embedded."""
+def test_recording_is_a_self_contained_page_seen_from_the_given_camera(app: SamenApp) -> None:
+    """The race recording is an HTML page with the scene embedded; it starts from the camera
+    it was given (the default view without one) and carries the legend with the paths'
+    times."""
+    from embedded import starting_camera
+
+    from samen_viz.app.view import View
+
     html = app.record_html(fps=10.0)
     assert html.lstrip().lower().startswith("<!doctype html") or "<html" in html[:200].lower()
     assert "__VISER_EMBED_DATA__" in html and len(html) > 10_000
+    default = app.motion_view(app.snapshot, 1280, 720)
+    cam = starting_camera(html)
+    assert np.allclose(cam["eye"], default.eye) and np.allclose(cam["target"], default.target)
+
+    view = View((1.0, 2.0, 0.5), (5.0, 6.0, -0.3), 0.7)
+    cam = starting_camera(app.record_html(fps=10.0, view=view))
+    assert np.allclose(cam["eye"], view.eye) and np.allclose(cam["target"], view.target)
+    assert cam["fov"] == pytest.approx(0.7)
+    optimal = app.snapshot.plan.paths["optimal"]
+    assert 'id="samen-legend"' in html and f"optimal: {optimal.time:.3f} s" in html
 
 
 def test_two_clients_keep_every_accepted_change(app: SamenApp, notes) -> None:

@@ -32,7 +32,7 @@ def record_camera(serializer, view: View) -> None:
 
 
 def with_legend(page: str, lines: list[tuple[str | None, str]]) -> str:
-    """The page with a legend box (the paths' colours and times, ε) in its top-left corner."""
+    """The page with a legend box (the paths' colours and times, ε) in its bottom-left corner."""
     rows = []
     for color, text in lines:
         swatch = (

@@ -29,10 +29,14 @@ FILL = 0.8
 """Share of the frame's width or height the motion fills."""
 
 MIN_SEPARATION_PX = 20.0
-"""How far apart (at their widest) the default view tries to draw the optimal path and each
-of the other two, in a 1280 × 720 picture [px]."""
+"""How far apart (at their widest) the default view must draw the optimal path and each of
+the other two, in a 1280 × 720 picture [px]."""
 
-ELEVATIONS = tuple(math.radians(e) for e in (15, 25, 35, 45, 55))
+SEPARATION_GOAL_PX = 1.2 * MIN_SEPARATION_PX
+"""What the view search aims for: the required separation with a fifth to spare, for a
+browser canvas a few pixels off the picture size and a plan re-solved from another start."""
+
+ELEVATIONS = tuple(math.radians(e) for e in (15, 25, 35, 45, 50, 55))
 """Candidate view elevations above the horizontal [rad], lowest (most side-on) first."""
 
 AZIMUTHS = tuple(math.radians(a) for a in (0, 15, -15, 30, -30, 40, -40))
@@ -137,7 +141,7 @@ def frame_motion(
     """The default view of a move: roughly perpendicular to the vertical plane through start
     and goal, from above, the motion filling most of the frame, looking from the side of the
     plane away from the frame's centre (so the frame is the backdrop). Among the candidate
-    views the most side-on one that draws the optimal path ``MIN_SEPARATION_PX`` from each of
+    views the most side-on one that draws the optimal path ``SEPARATION_GOAL_PX`` from each of
     the others is taken, else the one that draws them furthest apart.
 
     Args:
@@ -165,7 +169,7 @@ def frame_motion(
                 return view
             drawn = {k: project(p, view, width, height) for k, p in decimated.items()}
             apart = min(separation(drawn["optimal"], drawn[k]) for k in others)
-            if apart >= MIN_SEPARATION_PX:
+            if apart >= SEPARATION_GOAL_PX:
                 return view
             if best is None or apart > best[0]:
                 best = (apart, view)
@@ -187,6 +191,7 @@ def whole_robot(robot: RobotParams, width: int = 1280, height: int = 720) -> Vie
 __all__ = [
     "FOV",
     "MIN_SEPARATION_PX",
+    "SEPARATION_GOAL_PX",
     "View",
     "frame_motion",
     "project",

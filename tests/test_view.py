@@ -1,0 +1,103 @@
+"""The camera model and the default view: pixels checked against the pinhole's own formula,
+and the paper preset's paths drawn apart in a 1280 × 720 picture."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from samen_viz.app.view import (
+    FILL,
+    MIN_SEPARATION_PX,
+    View,
+    frame_motion,
+    project,
+    separation,
+    whole_robot,
+)
+from samen_viz.config import preset
+from samen_viz.study.case import Case
+from samen_viz.study.plan import plan_case
+
+W, H = 1280, 720
+
+
+@pytest.fixture(scope="module")
+def paper_paths() -> dict[str, np.ndarray]:
+    plan = plan_case(Case())
+    return {n: p.trajectory.p for n, p in plan.paths.items() if p.available}
+
+
+def test_project_is_a_pinhole_with_a_vertical_field_of_view() -> None:
+    """Looking along +y from 4 m: the target at the centre, a point h up and s right of it
+    at f·h/4 and f·s/4 px from the centre (f = H/2 / tan(fov/2)); behind the camera: NaN."""
+    view = View(eye=(0.0, -4.0, 0.0), target=(0.0, 0.0, 0.0), fov=math.radians(40.0))
+    f = 0.5 * H / math.tan(math.radians(20.0))
+    px = project(np.array([[0, 0, 0], [0.3, 0, 0.5], [0, -5, 0]], float), view, W, H)
+    assert px[0] == pytest.approx([W / 2, H / 2])
+    assert px[1] == pytest.approx([W / 2 + f * 0.3 / 4.0, H / 2 - f * 0.5 / 4.0])
+    assert np.isnan(px[2]).all()
+
+
+def test_separation_is_the_widest_gap_from_one_curve_to_the_other() -> None:
+    """A polyline with one point 7 px off a straight one: 7 px (not the 3.5 px a vertex
+    comparison against a coarse line would make of it)."""
+    straight = np.array([[0.0, 0.0], [100.0, 0.0]])
+    bent = np.array([[0.0, 0.0], [50.0, 7.0], [100.0, 0.0]])
+    assert separation(bent, straight) == pytest.approx(7.0)
+    assert separation(straight + np.array([0.0, 10.0]), straight) == pytest.approx(10.0)
+
+
+def test_the_paper_move_is_drawn_apart_and_fills_the_picture(paper_paths) -> None:
+    """The default view of the paper preset draws the optimal path at least 20 px from each
+    of the other two in 1280 × 720, with the motion inside the picture filling FILL of it."""
+    sc = preset("paper")
+    view = frame_motion(paper_paths, sc.start, sc.goal, sc.robot, W, H)
+    drawn = {n: project(p, view, W, H) for n, p in paper_paths.items()}
+    for other in ("brachistochrone", "linear"):
+        assert separation(drawn["optimal"], drawn[other]) >= MIN_SEPARATION_PX, other
+    every = np.vstack(list(drawn.values()))
+    assert np.all((every >= 0) & (every <= [W, H]))
+    extent = np.ptp(every, axis=0) / [W, H]
+    assert max(extent) == pytest.approx(FILL, abs=0.02)
+    centre = 0.5 * (every.min(axis=0) + every.max(axis=0))
+    assert centre == pytest.approx([W / 2, H / 2], abs=2.0)
+    # roughly perpendicular to the vertical plane through start and goal, from above
+    eye, target = np.asarray(view.eye), np.asarray(view.target)
+    d = (eye - target) / np.linalg.norm(eye - target)
+    chord = np.subtract(sc.goal, sc.start)[:2]
+    along = abs(float(d[:2] @ chord)) / (np.linalg.norm(chord) * np.linalg.norm(d[:2]))
+    assert along <= math.sin(math.radians(40.0)) + 1e-9  # within 40° of the plane's normal
+    assert 0.0 < d[2] < math.sin(math.radians(56.0))
+
+
+@pytest.mark.parametrize("shift", [(2.0, 2.5, -0.3), (-3.0, 1.0, 0.0), (1.5, -4.0, -1.0)])
+def test_a_move_elsewhere_is_seen_from_outside_and_still_drawn_apart(paper_paths, shift) -> None:
+    """The same move shifted towards a side of the frame: the camera and the frame's centre
+    are on opposite sides of the vertical plane through start and goal (the frame is the
+    backdrop), and the paths are still drawn apart."""
+    sc = preset("paper")
+    moved = {n: p + shift for n, p in paper_paths.items()}
+    view = frame_motion(moved, np.add(sc.start, shift), np.add(sc.goal, shift), sc.robot, W, H)
+    centre = 0.5 * (sc.robot.box_min + sc.robot.box_max)
+    chord = np.subtract(sc.goal, sc.start)
+    normal = np.array([-chord[1], chord[0], 0.0])
+    start = np.add(sc.start, shift)
+    assert np.dot(np.subtract(view.eye, start), normal) * np.dot(centre - start, normal) < 0
+    drawn = {n: project(p, view, W, H) for n, p in moved.items()}
+    for other in ("brachistochrone", "linear"):
+        assert separation(drawn["optimal"], drawn[other]) >= MIN_SEPARATION_PX, other
+
+
+def test_the_whole_robot_fits_the_picture() -> None:
+    """Every corner of the working box is inside the picture."""
+    robot = preset("paper").robot
+    view = whole_robot(robot, W, H)
+    lo, hi = robot.box_min, robot.box_max
+    corners = np.array(
+        [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
+    )
+    px = project(corners, view, W, H)
+    assert np.all((px >= 0) & (px <= [W, H]))
