@@ -15,6 +15,8 @@ import pytest
 from PIL import Image
 
 from samen_viz.app.browser import CHROMIUM_FLAGS
+from samen_viz.app.view import MIN_SEPARATION_PX, View, project, separation
+from samen_viz.present import PATH_STYLES
 
 CHROMIUM = shutil.which("chromium")
 sync_api = pytest.importorskip("playwright.sync_api", reason="the playwright package is missing")
@@ -24,6 +26,13 @@ pytestmark = [
         CHROMIUM is None, reason="no chromium on the PATH (apt-get install -y chromium)"
     ),
 ]
+
+
+CANVAS = (1280, 720)
+"""The 3-D view's size in the test page [px]: the issue's 1280 × 720 picture."""
+
+VIEWPORT = {"width": CANVAS[0] + 450 + 370 + 8, "height": CANVAS[1]}
+"""The page size that leaves CANVAS between the docked panels (450 and 370 px wide)."""
 
 
 def _png_pixels(data: bytes) -> np.ndarray:
@@ -49,9 +58,9 @@ def shared(browser, tmp_path_factory):
     every test starts from the app's reset, so none sees another's changes."""
     from samen_viz.app.server import SamenApp
 
-    app = SamenApp(port=0, exports=tmp_path_factory.mktemp("exports"))
+    app = SamenApp(port=0, exports=tmp_path_factory.mktemp("exports"), animate=False)
     assert app.wait_for(1, 120) is not None, app.errors
-    ctx = browser.new_context(viewport={"width": 1280, "height": 800}, accept_downloads=True)
+    ctx = browser.new_context(viewport=VIEWPORT, accept_downloads=True)
     pg = ctx.new_page()
     pg.goto(app.url)
     assert app.wait_until(lambda: bool(app.server.get_clients()), 90), "the page never connected"
@@ -109,18 +118,6 @@ def test_eps_slider_changes_table_1(page, app, capsys) -> None:
         print(f"\n[browser] 4 ε steps → Table 1 updated in the page after {1e3 * elapsed:.0f} ms")
 
 
-def test_screenshot_button_downloads_a_png(page, app) -> None:
-    """The Screenshot button renders the view, downloads a PNG and saves it under exports/."""
-    with page.expect_download(timeout=60_000) as info:
-        page.get_by_role("button", name="Screenshot").click()
-    data = open(info.value.path(), "rb").read()
-    img = _png_pixels(data)
-    assert img.shape[:2] == (720, 1280)
-    assert np.count_nonzero(img[..., 3]) > 0.01 * img[..., 3].size  # something was drawn
-    saved = list(app.exports.glob("screenshot-*.png"))
-    assert saved and saved[0].read_bytes() == data
-
-
 def test_typing_a_goal_key_by_key_plans_what_was_typed(page, app) -> None:
     """Replace the goal's z by typing -0.3 at a person's pace: what passes on the way
     ("5.2, 5.8, -", then z = 0) is neither planned nor refused nor written back over the
@@ -137,3 +134,239 @@ def test_typing_a_goal_key_by_key_plans_what_was_typed(page, app) -> None:
     assert app.settle(30)
     assert field.input_value() == "5.2, 5.8, -0.3"
     assert len(app.errors) == errors_before, app.errors[errors_before:]
+
+
+# --- the view, the plots, the tables, the exports (issue 11) ---------------------------------
+
+
+def _client(app):
+    """The page's client handle (the module's only browser)."""
+    (cid, client), *_ = app.server.get_clients().items()
+    return cid, client
+
+
+def _browser_view(client) -> tuple[View, int, int]:
+    """The camera the browser reports: pose, field of view, canvas size."""
+    cam = client.camera
+    view = View(
+        tuple(map(float, cam.position)),
+        tuple(map(float, cam.look_at)),
+        float(cam.fov),
+        tuple(map(float, cam.up_direction)),
+    )
+    return view, int(cam.image_width), int(cam.image_height)
+
+
+def _shows(app, cid, client) -> bool:
+    """Whether the browser reports the view the app gave it."""
+    given = app.view_of(cid)
+    if given is None:
+        return False
+    return bool(
+        np.allclose(client.camera.position, given.eye, atol=1e-4)
+        and np.allclose(client.camera.look_at, given.target, atol=1e-4)
+    )
+
+
+def _drawn_share(img: np.ndarray, px: np.ndarray, rgb, radius: int = 2, tol: float = 60.0):
+    """Share of the projected points inside the picture with a pixel of colour ``rgb``
+    within ``radius`` px (other lines and markers cover the rest)."""
+    h, w = img.shape[:2]
+    hits = n = 0
+    for x, y in px[:: max(1, len(px) // 80)]:
+        if not (radius <= x < w - radius and radius <= y < h - radius):
+            continue
+        n += 1
+        patch = img[int(y) - radius : int(y) + radius + 1, int(x) - radius : int(x) + radius + 1]
+        hits += np.min(np.linalg.norm(patch[..., :3].astype(float) - rgb, axis=-1)) < tol
+    return hits / max(n, 1)
+
+
+def test_the_default_view_draws_the_three_paths_apart(page, app, capsys) -> None:
+    """In the 1280 × 720 view of the paper preset the optimal path is drawn at least 20 px
+    from each of the other two at their widest — projected through the camera the browser
+    reports, and found in the browser's own render where the projection puts them."""
+    cid, client = _client(app)
+    assert app.wait_until(lambda: _shows(app, cid, client), 30), "the page never took the view"
+    view, w, h = _browser_view(client)
+    assert (w, h) == CANVAS
+    snap = app.snapshot
+    drawn = {n: project(t.p, view, w, h) for n, t in snap.trajectories.items() if t is not None}
+    apart = {k: separation(drawn["optimal"], drawn[k]) for k in ("brachistochrone", "linear")}
+    assert min(apart.values()) >= MIN_SEPARATION_PX, apart
+    render = np.asarray(client.get_render(height=h, width=w, transport_format="png"))
+    for name, px in drawn.items():
+        assert _drawn_share(render, px, PATH_STYLES[name].rgb) > 0.75, name
+    with capsys.disabled():
+        words = ", ".join(f"{k} {v:.1f} px" for k, v in apart.items())
+        print(f"\n[browser] default view, 1280 × 720: optimal path apart from {words}")
+
+
+def test_a_new_goal_is_framed_in_the_page(page, app) -> None:
+    """After a goal change the browser's camera moves to the new move's view, with start and
+    goal well inside the canvas (not under a panel)."""
+    cid, client = _client(app)
+    assert app.wait_until(lambda: _shows(app, cid, client), 30)
+    before = app.view_of(cid)
+    app.panel.goal.value = "6.1, 6.9, -1.4"
+    assert app.settle(60)
+    assert app.view_of(cid) != before
+    assert app.wait_until(lambda: _shows(app, cid, client), 30), "the page kept the old view"
+    view, w, h = _browser_view(client)
+    sc = app.snapshot.case.scenario
+    ends = project(np.array([sc.start, sc.goal], float), view, w, h)
+    assert np.all((ends > 0.05 * np.array([w, h])) & (ends < 0.95 * np.array([w, h]))), ends
+
+
+_CHART_DATA = """(title) => {
+  const charts = Object.values(window.__viserTestpoints?.uplots ?? {});
+  const c = charts.find(t => (t.chart.root.textContent || "").includes(title));
+  return c ? c.chart.data.map(a => Array.from(a)) : null;
+}"""
+
+
+def _figure3_matches(page, snap) -> bool:
+    from samen_viz.app.panel import figure3_data
+
+    data = page.evaluate(_CHART_DATA, "vertical plane (Fig. 3)")
+    if data is None:
+        return False
+    xi, heights, _ = figure3_data(snap)
+    return len(data[0]) == len(xi) and all(
+        np.allclose(data[1 + i], h, atol=1e-6) for i, h in enumerate(heights)
+    )
+
+
+def test_figure3_and_the_magnified_error_follow_a_replan(page, app) -> None:
+    """The Figure 3 chart holds the three paths of the current plan in their plane, and
+    again after a re-plan; the tracked path is drawn with its error × the chosen factor
+    (found in the browser's render where the magnified path projects), and the page says
+    the factor."""
+    cid, client = _client(app)
+    assert app.wait_until(lambda: _figure3_matches(page, app.snapshot), 30)
+    app.panel.eps.value = 0.3
+    app.panel.error_gain.value = "1000"
+    assert app.settle(60)
+    snap = app.snapshot
+    assert app.wait_until(lambda: _figure3_matches(page, snap), 30), "Fig. 3 kept the old plan"
+    page.get_by_text("tracked by PID, error × 1000").first.wait_for(timeout=10_000)
+    assert app.wait_until(lambda: _shows(app, cid, client), 30)
+    view, w, h = _browser_view(client)
+    run = snap.run("optimal", "pid")
+    magnified = run.p_ref + 1000.0 * (run.p - run.p_ref)
+    plain = project(run.p, view, w, h)
+    shown = project(magnified, view, w, h)
+    assert separation(shown, plain) > 40.0  # the factor makes the error visible
+    from samen_viz.app.scene import TRACKED_RGB
+
+    render = np.asarray(client.get_render(height=h, width=w, transport_format="png"))
+    assert _drawn_share(render, shown, TRACKED_RGB) > 0.6
+
+
+_CELL_GAPS = """() => {
+  const out = [];
+  for (const table of document.querySelectorAll("table")) {
+    const rows = table.querySelectorAll("tr");
+    if (!rows.length || !rows[0].querySelector("[data-key]")) continue;
+    const box = table.parentElement.getBoundingClientRect();
+    for (const row of rows) {
+      const cells = Array.from(row.querySelectorAll("[data-key]"));
+      const spans = cells.map(c => {
+        const r = document.createRange();
+        r.selectNodeContents(c);
+        const b = r.getBoundingClientRect();
+        return [b.left, b.right, c.scrollWidth - c.clientWidth];
+      });
+      for (let i = 0; i + 1 < spans.length; i++) {
+        out.push({gap: spans[i + 1][0] - spans[i][1], text: row.textContent});
+      }
+      for (const s of spans) {
+        out.push({overflow: s[2], beyond: s[1] - box.right, text: row.textContent});
+      }
+    }
+  }
+  return out;
+}"""
+
+
+def test_table_cells_do_not_run_together(page, app) -> None:
+    """In Tables 1 and 2 as rendered, the text of neighbouring cells is at least 6 px apart,
+    no cell clips its text and no text reaches past the panel's edge."""
+    page.get_by_text("Table 2").first.wait_for(timeout=30_000)
+    measured = page.evaluate(_CELL_GAPS)
+    gaps = [m for m in measured if "gap" in m]
+    assert len(gaps) >= 3 * 3 + 6 * 5  # Table 1: 4 columns; Table 2: 6 (header rows too)
+    tight = [m for m in gaps if m["gap"] < 6.0]
+    assert not tight, tight[:3]
+    spill = [m for m in measured if "overflow" in m and (m["overflow"] > 0 or m["beyond"] > 0)]
+    assert not spill, spill[:3]
+
+
+_NO_NOTIFICATIONS = ".mantine-Notifications-root { display: none !important; }"
+
+
+def _tab(page, name: str) -> None:
+    page.get_by_role("tab", name=name).click()
+
+
+def test_a_screenshot_is_framed_as_the_view_on_screen(page, app) -> None:
+    """The Screenshot button saves (and downloads) the view as on screen at twice its
+    pixels, on white: each path is drawn where the browser's camera projects it, in the
+    picture (scaled to the canvas) as on the page's canvas."""
+    app.panel.caption.value = False
+    cid, client = _client(app)
+    assert app.wait_until(lambda: _shows(app, cid, client), 30)
+    on_screen = _png_pixels(  # the canvas as seen, without the notifications over it
+        page.locator("canvas").first.screenshot(style=_NO_NOTIFICATIONS)
+    )
+    _tab(page, "View & export")
+    try:
+        with page.expect_download(timeout=60_000) as info:
+            page.get_by_role("button", name="Screenshot").click()
+    finally:
+        _tab(page, "Move")
+        app.panel.caption.value = True
+    data = open(info.value.path(), "rb").read()
+    saved = list(app.exports.glob("screenshot-*.png"))
+    assert saved and saved[-1].read_bytes() == data
+    shot = _png_pixels(data)
+    assert shot.shape[:2] == (2 * CANVAS[1], 2 * CANVAS[0])
+    assert (shot[..., 3] == 255).all() and (shot[0, 0, :3] >= 250).all()  # white, opaque
+    assert on_screen.shape[:2] == (CANVAS[1], CANVAS[0])
+    small = np.asarray(Image.fromarray(shot).resize(CANVAS, Image.BILINEAR))
+    view, w, h = _browser_view(client)
+    for name, traj in app.snapshot.trajectories.items():
+        px = project(traj.p, view, w, h)  # where the browser's camera puts the path
+        rgb = PATH_STYLES[name].rgb
+        assert _drawn_share(on_screen, px, rgb) > 0.75, name
+        assert _drawn_share(small, px, rgb) > 0.75, name
+
+
+def test_a_recording_starts_from_the_camera_the_user_left(page, app) -> None:
+    """Orbit the view with the mouse, then Recording (HTML): the page it downloads starts
+    from the camera the browser had, not the default one, and carries the legend."""
+    from embedded import starting_camera
+
+    cid, client = _client(app)
+    assert app.wait_until(lambda: _shows(app, cid, client), 30)
+    box = page.locator("canvas").first.bounding_box()
+    x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+    page.mouse.move(x, y)
+    page.mouse.down()
+    page.mouse.move(x + 150, y + 40, steps=4)
+    page.mouse.up()
+    assert app.wait_until(lambda: app.camera_moved(cid), 10), "the drag did not move the camera"
+    page.wait_for_timeout(500)  # the camera comes to rest
+    view, _, _ = _browser_view(client)
+    _tab(page, "View & export")
+    try:
+        with page.expect_download(timeout=90_000) as info:
+            page.get_by_role("button", name="Recording (HTML)").click()
+    finally:
+        _tab(page, "Move")
+    html = open(info.value.path(), encoding="utf-8").read()
+    cam = starting_camera(html)
+    assert np.allclose(cam["eye"], view.eye, atol=1e-3)
+    assert np.allclose(cam["target"], view.target, atol=1e-3)
+    assert not np.allclose(cam["eye"], app.view_of(cid).eye, atol=1e-2)
+    assert 'id="samen-legend"' in html

@@ -337,7 +337,8 @@ def test_a_new_move_is_framed_unless_the_user_moved_the_camera(app: SamenApp, no
             c.camera(position, look_at)
             assert wait_for(lambda: np.allclose(handle.camera.position, position), 10)
 
-        report(FIRST_POSITION, FIRST_LOOK_AT)  # sent before the view came: not a move
+        report(FIRST_POSITION, FIRST_LOOK_AT)  # sent before the view came: not moves
+        report((3.0, 3.0, 3.0), (0.0, 0.0, 0.0))  # (a page's default camera on its way)
         report(first.eye, first.target)  # the view, as the browser shows it
         assert not app.camera_moved(cid)
 

@@ -151,7 +151,7 @@ def screenshot(out: Path, width: int, height: int, case=None, timeout: float = 1
             img = None
             while time.monotonic() < deadline:
                 try:
-                    img = app.render_picture(client, width, height)
+                    img = app.render_picture(client, width, height, pixel_scale=1.0)
                 except Exception:  # the first frame can take seconds in software WebGL
                     img = None
                 if img is not None and not is_blank(np.asarray(img)):

@@ -27,7 +27,7 @@ CURVE_POINTS = 200
 REFERENCE_MOVE = 0.574
 """Length of the move the markers are sized for (the paper preset's chord) [m]."""
 
-GIZMO_SCALE = 0.08
+GIZMO_SCALE = 0.05
 """Size of the endpoint gizmo at the paper preset's move (viser's transform-controls scale)."""
 
 CAMERA_SCALE = 0.12
@@ -36,6 +36,9 @@ move)."""
 
 TRACKED_RGB = tuple(int(TRACKED_COLOR[i : i + 2], 16) for i in (1, 3, 5))
 """Colour of the tracked path (dark violet: apart from the three paths' colours)."""
+
+LINE_PX = {"cables": 4.5, "paths": 3.5, "tracked": 2.0}
+"""Line widths on screen [px] (a picture with more pixels than the screen scales them)."""
 
 SLACK_COLOR = np.array([60, 130, 255], dtype=float)
 LIMIT_COLOR = np.array([235, 40, 40], dtype=float)
@@ -90,7 +93,7 @@ class SceneView:
             "/cables",
             points=np.zeros((4, 2, 3)),
             colors=np.tile(SLACK_COLOR.astype(np.uint8), (4, 2, 1)),
-            thickness=4.5,
+            thickness=LINE_PX["cables"],
             thickness_units="screen",
         )
         self.ee = scene.add_frame("/ee", show_axes=False)
@@ -101,7 +104,7 @@ class SceneView:
                 f"/paths/{name}",
                 points=np.zeros((CURVE_POINTS - 1, 2, 3)),
                 colors=color,
-                thickness=3.5,
+                thickness=LINE_PX["paths"],
                 thickness_units="screen",
             )
             for name, color in _PATH_RGB.items()
@@ -110,18 +113,18 @@ class SceneView:
             "/tracked",
             points=np.zeros((CURVE_POINTS - 1, 2, 3)),
             colors=TRACKED_RGB,
-            thickness=2.0,
+            thickness=LINE_PX["tracked"],
             thickness_units="screen",
         )
         self.ghosts = {
             name: scene.add_icosphere(
-                f"/ghosts/{name}", radius=0.006, color=color, opacity=0.9, cast_shadow=False
+                f"/ghosts/{name}", radius=0.004, color=color, opacity=0.9, cast_shadow=False
             )
             for name, color in _PATH_RGB.items()
         }
         self.markers = {
-            "start": scene.add_icosphere("/markers/start", radius=0.0045, color=(20, 20, 20)),
-            "goal": scene.add_icosphere("/markers/goal", radius=0.0045, color=(200, 30, 160)),
+            "start": scene.add_icosphere("/markers/start", radius=0.003, color=(20, 20, 20)),
+            "goal": scene.add_icosphere("/markers/goal", radius=0.003, color=(200, 30, 160)),
         }
         self.marker_labels = {
             name: scene.add_label(f"/markers/{name}_label", name, anchor="center-center")
@@ -149,12 +152,29 @@ class SceneView:
         for key, gizmo in self.gizmos.items():
             gizmo.visible = key == name
 
-    def hide_for_export(self) -> Callable[[], None]:
-        """Hide what is only for editing (the gizmo); returns the function that shows it."""
+    def hide_for_export(self, pixel_scale: float = 1.0) -> Callable[[], None]:
+        """Hide what is only for editing (the gizmo) and widen the lines ``pixel_scale`` times
+        (a picture at twice the screen's pixels draws them as wide as the screen does);
+        returns the function that puts both back."""
         active = self.active_gizmo
         for gizmo in self.gizmos.values():
             gizmo.visible = False
-        return lambda: self.show_gizmo(active)
+        lines = {
+            "cables": [self.cables],
+            "paths": list(self.paths.values()),
+            "tracked": [self.tracked],
+        }
+        for kind, handles in lines.items():
+            for h in handles:
+                h.thickness = LINE_PX[kind] * pixel_scale
+
+        def restore() -> None:
+            for kind, handles in lines.items():
+                for h in handles:
+                    h.thickness = LINE_PX[kind]
+            self.show_gizmo(active)
+
+        return restore
 
     def size_for(self, start: FloatArray, goal: FloatArray) -> None:
         """Scale the markers, ghosts, gizmos and camera to the move (never below the paper's)."""
@@ -178,7 +198,7 @@ class SceneView:
         start, goal = np.asarray(start, float), np.asarray(goal, float)
         away = goal - start
         away = away / max(float(np.linalg.norm(away)), 1e-9)
-        gap = 0.035 * max(1.0, float(np.linalg.norm(goal - start)) / REFERENCE_MOVE)
+        gap = 0.025 * max(1.0, float(np.linalg.norm(goal - start)) / REFERENCE_MOVE)
         for name, p, sign in (("start", start, -1.0), ("goal", goal, 1.0)):
             self.markers[name].position = tuple(p)
             self.marker_labels[name].position = tuple(p + sign * gap * away)

@@ -66,6 +66,10 @@ MAX_ERRORS = 100
 RENDER_TIMEOUT_S = 20.0
 """Longest wait for a browser to render a screenshot [s]."""
 
+ECHO_WAIT = 2.0
+"""How long after the app sets a browser's camera the poses it reports may still be ones it
+sent before the view arrived [s]."""
+
 QUIET_S = 1.0
 """How long a field must stay unchanged before an invalid value in it is refused and put back
 (a person typing "-0.3" passes through "-0") [s]."""
@@ -147,8 +151,8 @@ class SamenApp:
         self.panel.frame_robot.on_click(lambda e: self._show_robot(e.client))
         self._views: dict[int, View] = {}  # client → the view the app last gave it
         self._moved: dict[int, bool] = {}  # client → moved its camera since
-        self._stale: dict[int, list[tuple[FloatArray, FloatArray]]] = {}  # client → poses it
-        # had before the app's view (what it reports before the view arrives is not a move)
+        self._awaiting: dict[int, float] = {}  # client → until when the app's view is on its
+        # way (poses reported before it arrives are not its user's)
         sc = self.base.scenario
         self._default_view = frame_motion(
             {"chord": np.stack([sc.start_world, sc.goal_world])}, sc.start, sc.goal, sc.robot
@@ -498,14 +502,9 @@ class SamenApp:
     def apply_view(self, client: viser.ClientHandle, view: View) -> None:
         """Point a browser's camera (and remember that the app, not its user, moved it)."""
         cid = client.client_id
-        stale = [_pose(v) for v in (self._views.get(cid), self._default_view) if v is not None]
-        try:
-            stale.append((np.array(client.camera.position), np.array(client.camera.look_at)))
-        except Exception:  # no camera reported yet
-            pass
-        self._stale[cid] = stale
         self._views[cid] = view
         self._moved[cid] = False
+        self._awaiting[cid] = time.monotonic() + ECHO_WAIT
         try:
             with client.atomic():
                 client.camera.up_direction = view.up
@@ -541,19 +540,25 @@ class SamenApp:
             else:
                 self.apply_view(client, self.motion_view(snap, *self._camera_size(client)))
 
-    def _on_camera(self, camera: viser.CameraHandle) -> None:
-        """A browser's camera changed: by its user, unless it is where the app put it or
-        where it was before (a report sent before the app's view arrived).
+    async def _on_camera(self, camera: viser.CameraHandle) -> None:
+        """A browser's camera changed: by its user, unless it is where the app put it.
 
-        viser runs these callbacks on a pool of threads and each reads the camera's latest
-        state, not its message's: so no order is assumed, only poses compared."""
+        On viser's event loop, so each call sees the pose its own message carried, in order.
+        Until the browser reports the app's view (or ``ECHO_WAIT`` passes) what it reports was
+        sent before the view arrived — the page's own start-up poses — not its user's."""
         cid = camera.client.client_id
         view = self._views.get(cid)
         if view is None:
             return
         pose = (np.array(camera.position), np.array(camera.look_at))
-        known = [_pose(view), *self._stale.get(cid, [])]
-        if not any(_same_pose(pose, other) for other in known):
+        at_view = _same_pose(pose, _pose(view))
+        due = self._awaiting.get(cid)
+        if due is not None:
+            if at_view or time.monotonic() > due:
+                self._awaiting.pop(cid, None)
+            if at_view or time.monotonic() <= due:
+                return
+        if not at_view:
             self._moved[cid] = True
 
     def _on_scrub(self, event: viser.GuiEvent) -> None:
@@ -585,14 +590,20 @@ class SamenApp:
         k = min(2.0, 4096 / max(w, h))
         return _pixels("width", round(w * k)), _pixels("height", round(h * k))
 
-    def render_picture(self, client: viser.ClientHandle, width: int, height: int):
+    def render_picture(
+        self, client: viser.ClientHandle, width: int, height: int, pixel_scale: float | None = None
+    ):
         """The client's view, rendered at ``width`` × ``height`` with the gizmo hidden, as the
-        picture to keep (background and caption as the panel says).
+        picture to keep (background and caption as the panel says); lines ``pixel_scale``
+        times as wide as on screen (by default the picture's height over the screen's: as
+        wide as the user sees them).
 
         Raises:
             Exception: what the render raises (no WebGL, a closed tab, a timeout).
         """
-        show_again = self.scene.hide_for_export()
+        if pixel_scale is None:
+            pixel_scale = height / self._camera_size(client)[1]
+        show_again = self.scene.hide_for_export(pixel_scale)
         try:
             image = client.get_render(
                 height=height, width=width, transport_format="png", timeout=RENDER_TIMEOUT_S
@@ -660,7 +671,7 @@ class SamenApp:
             _notify(event.client, "Recording refused", "another export is being made", color="red")
             return
         try:
-            html = self.record_html()
+            html = self.record_html(view=self._client_view(event.client))
         finally:
             self._exporting.release()
         if html is not None:

@@ -22,8 +22,10 @@ from samen_viz.config import RobotParams
 
 FloatArray = NDArray[np.float64]
 
-FOV = math.radians(30.0)
-"""Vertical field of view of the app's camera [rad] (narrow: less perspective on a close move)."""
+FOV = math.radians(20.0)
+"""Vertical field of view of the app's camera [rad]: narrow, so the camera stands back from a
+half-metre move (at 30° it came within 0.3 m of the start and drew it three times the goal's
+size)."""
 
 FILL = 0.8
 """Share of the frame's width or height the motion fills."""
