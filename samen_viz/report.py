@@ -161,26 +161,7 @@ def make_report(
     plt.close(fig)
 
     # --- Figures 5 and 6: tracking of the optimal trajectory ------------------------------
-    fig5, ax5 = plt.subplots(figsize=(6, 3.5))
-    fig6, ax6 = plt.subplots(figsize=(6, 3.5))
-    for r in track.results:
-        if r.path != "optimal":
-            continue
-        style = "-" if r.controller == "pid" else "--"
-        label = "PID" if r.controller == "pid" else "sliding mode"
-        ax5.plot(r.t, r.p[:, 2], style, label=f"{label}")
-        ax6.plot(r.t, 1e3 * r.error, style, label=label)
-        ref_t, ref_z = r.t, r.p_ref[:, 2]
-    if any(r.path == "optimal" for r in track.results):
-        ax5.plot(ref_t, ref_z, color="k", lw=1, label="reference")
-    ax5.set_xlabel("t [s]")
-    ax5.set_ylabel("z [m]")
-    ax5.set_title("Figure 5 — tracking the optimal trajectory")
-    ax5.legend()
-    ax6.set_xlabel("t [s]")
-    ax6.set_ylabel("e [mm]")
-    ax6.set_title("Figure 6 — tracking error, Eq. (3.1)")
-    ax6.legend()
+    fig5, fig6 = tracking_figures(plt, case, plan, track)
     files += _save(fig5, folder, "figure5_tracking")
     files += _save(fig6, folder, "figure6_error")
     plt.close(fig5)
@@ -226,7 +207,7 @@ def make_report(
     fig, ax = plt.subplots(1, 2, figsize=(9, 3.5))
     e = [r["eps"] for r in sweep]
     ax[0].plot(e, [r["time_s"] for r in sweep], "o-", label="t_f [s]")
-    ax[0].set_xlabel("ε")
+    ax[0].set_xlabel("ε [1/(N·m)]")
     ax[0].set_ylabel("t_f [s]")
     ax[0].set_title("final time")
     ax[1].plot(
@@ -236,10 +217,11 @@ def make_report(
         label="max distance to the brachistochrone",
     )
     ax[1].plot(e, [_mm(r["fit_rms_m"]) for r in sweep], "s--", label="cycloid-fit RMS")
-    ax[1].set_xlabel("ε")
-    ax[1].set_ylabel("[mm]")
+    ax[1].set_xlabel("ε [1/(N·m)]")
+    ax[1].set_ylabel("distance [mm]")
     ax[1].set_title("how close to a brachistochrone")
-    ax[1].legend()
+    # below the axes: inside, it covered the ε = 0 points
+    ax[1].legend(loc="upper center", bbox_to_anchor=(0.5, -0.22), ncol=2, fontsize="small")
     files += _save(fig, folder, "eps_sweep")
     plt.close(fig)
 
@@ -256,6 +238,57 @@ def make_report(
     files.append(folder / "report.json")
     step("report.json")
     return Report(folder=folder, files=files, data=data)
+
+
+_CONTROLLER_LINES = {
+    "pid": {"color": "#1f77b4", "ls": "-", "lw": 1.4, "label": "PID"},
+    "smc": {"color": "#d62728", "ls": "--", "lw": 1.4, "label": "sliding mode"},
+}
+"""How Figures 5 and 6 draw each controller."""
+
+
+def _mark_disturbance(ax, gust_start: float, gust_duration: float, optimal) -> None:
+    """Shade the gust's window and mark where the reference motion ends."""
+    ax.axvspan(gust_start, gust_start + gust_duration, color="0.85", zorder=0, label="gust")
+    if optimal is not None:
+        ax.axvline(optimal.time, color="0.4", ls=":", lw=1, label="reference ends (t_f)")
+
+
+def tracking_figures(plt, case: Case, plan, track) -> tuple[Any, Any]:
+    """Figures 5 and 6 for the optimal trajectory: each axis's deviation from the reference
+    (three panels) and the 3-D error of Eq. (3.1), both controllers, the gust shaded."""
+    runs = [r for r in track.results if r.path == "optimal"]
+    fig5, ax5 = plt.subplots(3, 1, figsize=(6.5, 6.0), sharex=True)
+    fig6, ax6 = plt.subplots(figsize=(6, 3.5))
+    for r in runs:
+        style = _CONTROLLER_LINES[r.controller]
+        for i in range(3):
+            ax5[i].plot(r.t, 1e3 * (r.p[:, i] - r.p_ref[:, i]), **style)
+        ax6.plot(r.t, 1e3 * r.error, **style)
+    plant = case.plant
+    for ax in (*ax5, ax6):
+        _mark_disturbance(ax, plant.gust_start, plant.gust_duration, plan.optimal)
+    for i, axis in enumerate("xyz"):
+        ax5[i].set_ylabel(f"{axis} − {axis}_ref [mm]")
+        ax5[i].axhline(0.0, color="k", lw=0.6)
+    ax5[-1].set_xlabel("t [s]")
+    ax5[0].set_title("Figure 5 — tracking the optimal trajectory: deviation per axis")
+    fig5.align_ylabels(ax5)
+    _legend_below(fig5, ax5[0])
+    ax6.set_xlabel("t [s]")
+    ax6.set_ylabel("|p − p_ref| [mm]")
+    ax6.set_title("Figure 6 — tracking error, Eq. (3.1)")
+    _legend_below(fig6, ax6)
+    return fig5, fig6
+
+
+def _legend_below(fig, ax) -> None:
+    """One legend under the axes, in a row, where it covers no curve."""
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
+    handles, labels = ax.get_legend_handles_labels()
+    fig.legend(
+        handles, labels, loc="lower center", ncol=len(labels), fontsize="small", frameon=False
+    )
 
 
 def _mm(x: float | None) -> float:
@@ -287,4 +320,4 @@ def _sweep_table(sweep: list[dict[str, Any]]) -> Table:
     )
 
 
-__all__ = ["SWEEP_EPS", "Report", "ReportError", "make_report"]
+__all__ = ["SWEEP_EPS", "Report", "ReportError", "make_report", "tracking_figures"]

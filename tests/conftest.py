@@ -32,3 +32,13 @@ def scenario() -> Scenario:
 def robot() -> RobotParams:
     """The paper preset robot."""
     return preset("paper").robot
+
+
+@pytest.fixture(scope="session")
+def paper_plan():
+    """The paper preset's plan (all three paths), solved once for the tests that only read
+    it; the tests of planning itself solve their own."""
+    from samen_viz.study.case import Case
+    from samen_viz.study.plan import plan_case
+
+    return plan_case(Case())

@@ -12,8 +12,6 @@ from samen_viz.control import PID
 from samen_viz.robot import acceleration, wrench_matrix
 from samen_viz.sim import PlantParams, Run, simulate
 from samen_viz.sim.kernel import symbolic_distribution
-from samen_viz.study.case import Case
-from samen_viz.study.plan import plan_case
 from samen_viz.tension import distribute_tensions
 from samen_viz.trajectory import Trajectory
 
@@ -23,8 +21,8 @@ P_GOAL = np.array(SC.goal)
 
 
 @pytest.fixture(scope="module")
-def refs() -> dict[str, Trajectory]:
-    return plan_case(Case(SC)).trajectories()
+def refs(paper_plan) -> dict[str, Trajectory]:
+    return paper_plan.trajectories()
 
 
 def test_kernel_matches_scipy_integration(refs) -> None:

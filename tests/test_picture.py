@@ -13,13 +13,11 @@ from samen_viz.app.picture import (
     picture,
 )
 from samen_viz.present import PATH_STYLES
-from samen_viz.study.case import Case
-from samen_viz.study.plan import plan_case
 
 
 @pytest.fixture(scope="module")
-def plan():
-    return plan_case(Case())
+def plan(paper_plan):
+    return paper_plan
 
 
 def _render(h: int = 90, w: int = 160) -> np.ndarray:

@@ -18,15 +18,12 @@ from samen_viz.present import (
     theorem2_verdict,
 )
 from samen_viz.study.case import Case
-from samen_viz.study.plan import plan_case
 from samen_viz.study.track import track_case
 
 
 @pytest.fixture(scope="module")
-def planned():
-    case = Case()
-    plan = plan_case(case)
-    return plan, track_case(case, plan)
+def planned(paper_plan):
+    return paper_plan, track_case(Case(), paper_plan)
 
 
 def test_every_path_has_a_label_and_a_colour() -> None:

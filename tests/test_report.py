@@ -6,6 +6,7 @@ import csv
 import itertools
 import json
 
+import numpy as np
 import pytest
 
 pytest.importorskip("matplotlib")
@@ -93,3 +94,45 @@ def test_the_indirect_cross_check_is_in_the_report(report_dir) -> None:
     ind = data["indirect"]
     assert ind["applicable"] and ind["converged"] and ind["time_rel_diff"] < 1e-4
     assert "Indirect (Pontryagin, solve_bvp): t_f =" in (report_dir / "theorem2.md").read_text()
+
+
+def test_figure5_shows_each_axis_deviation_of_both_controllers_and_the_gust(paper_plan) -> None:
+    """Figure 5 draws x − x_ref, y − y_ref and z − z_ref [mm] of both controllers' runs of the
+    optimal trajectory (the runs Table 2 reports), with the gust's window shaded on each."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from samen_viz.report import tracking_figures
+    from samen_viz.study.case import Case
+    from samen_viz.study.track import track_case
+
+    case = Case()
+    track = track_case(case, paper_plan, ("optimal",))
+    fig5, fig6 = tracking_figures(plt, case, paper_plan, track)
+    try:
+        axes = fig5.axes
+        assert [a.get_ylabel() for a in axes] == [f"{c} − {c}_ref [mm]" for c in "xyz"]
+        for i, ax in enumerate(axes):
+            drawn = {line.get_label(): line for line in ax.get_lines()}
+            for ctrl, label in (("pid", "PID"), ("smc", "sliding mode")):
+                run = track.run("optimal", ctrl)
+                np.testing.assert_allclose(drawn[label].get_xdata(), run.t)
+                np.testing.assert_allclose(
+                    drawn[label].get_ydata(), 1e3 * (run.p[:, i] - run.p_ref[:, i])
+                )
+            (gust,) = [p for p in ax.patches if p.get_label() == "gust"]
+            x0, x1 = gust.get_x(), gust.get_x() + gust.get_width()
+            assert (x0, x1) == pytest.approx(
+                (case.plant.gust_start, case.plant.gust_start + case.plant.gust_duration)
+            )
+        # the two controllers differ where the paper says they do: sliding mode tracks closer
+        pid, smc = track.run("optimal", "pid"), track.run("optimal", "smc")
+        assert np.abs(smc.p - smc.p_ref).max() < np.abs(pid.p - pid.p_ref).max()
+        (err,) = fig6.axes
+        drawn = {line.get_label(): line for line in err.get_lines()}
+        np.testing.assert_allclose(drawn["PID"].get_ydata(), 1e3 * pid.error)
+    finally:
+        plt.close(fig5)
+        plt.close(fig6)

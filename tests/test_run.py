@@ -11,8 +11,6 @@ from samen_viz.control import PID, SlidingMode
 from samen_viz.errors import InvalidParameterError
 from samen_viz.robot import static_tensions
 from samen_viz.sim import PlantParams, Run, SimSettings, simulate
-from samen_viz.study.case import Case
-from samen_viz.study.plan import plan_case
 from samen_viz.trajectory import Trajectory
 
 SC = preset("paper")
@@ -21,8 +19,8 @@ P_GOAL = np.array(SC.goal)
 
 
 @pytest.fixture(scope="module")
-def refs() -> dict[str, Trajectory]:
-    return plan_case(Case(SC)).trajectories()
+def refs(paper_plan) -> dict[str, Trajectory]:
+    return paper_plan.trajectories()
 
 
 def _hold(p: np.ndarray, duration: float = 0.5) -> Trajectory:

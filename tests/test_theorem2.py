@@ -85,11 +85,11 @@ def test_without_a_brachistochrone_there_is_no_verdict() -> None:
     assert not res.available and not res.is_brachistochrone and "above" in res.reason
 
 
-def test_paper_preset_distance_agrees_with_exact_projection() -> None:
+def test_paper_preset_distance_agrees_with_exact_projection(paper_plan) -> None:
     """The Figure 4 distances (dense polyline) equal a per-point minimization over θ on the
     analytic cycloid, and the paper preset's optimal path is far from the brachistochrone:
     Theorem 2 does not hold for this robot."""
-    plan = plan_case(Case(preset("paper")))
+    plan = paper_plan
     cmp, cyc = plan.theorem2.comparison, plan.cycloid
     pts = plan.optimal.trajectory.sample(cmp.t[::50]).p
     exact = []

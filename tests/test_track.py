@@ -13,8 +13,8 @@ from samen_viz.study.track import track_case
 
 
 @pytest.fixture(scope="module")
-def plan():
-    return plan_case(Case())
+def plan(paper_plan):
+    return paper_plan
 
 
 def test_six_runs_in_table_2_order(plan) -> None:

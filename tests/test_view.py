@@ -18,15 +18,13 @@ from samen_viz.app.view import (
     whole_robot,
 )
 from samen_viz.config import preset
-from samen_viz.study.case import Case
-from samen_viz.study.plan import plan_case
 
 W, H = 1280, 720
 
 
 @pytest.fixture(scope="module")
-def paper_paths() -> dict[str, np.ndarray]:
-    plan = plan_case(Case())
+def paper_paths(paper_plan) -> dict[str, np.ndarray]:
+    plan = paper_plan
     return {n: p.trajectory.p for n, p in plan.paths.items() if p.available}
 
 

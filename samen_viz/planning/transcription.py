@@ -55,6 +55,9 @@ FloatArray = NDArray[np.float64]
 AccelFn = Callable[[ca.SX, ca.SX], ca.SX]
 """a(p, u): acceleration [m/s²] of the point mass at p (3,) under controls u (n_u,)."""
 
+_DERIVATIVES = ("grad_f", "jac_g", "hess_l")
+"""The NLP's derivative functions CasADi builds for IPOPT (``nlp_grad_f``, …)."""
+
 _IPOPT_COLD = {
     "ipopt.print_level": 0,
     "ipopt.sb": "yes",
@@ -215,7 +218,11 @@ class PointMassOCP:
         self.n_eq = self.n_g - 9 * nodes
         nlp = {"x": ca.vertcat(*w), "p": eps, "f": cost, "g": g_all}
         self._cold = ca.nlpsol("ocp_cold", "ipopt", nlp, _IPOPT_COLD)
-        self._warm = ca.nlpsol("ocp_warm", "ipopt", nlp, _IPOPT_WARM)
+        # The warm solver differs only in IPOPT's options: it reuses the cold one's derivative
+        # functions rather than building them again (that halves the build time).
+        shared = {name: self._cold.get_function(f"nlp_{name}") for name in _DERIVATIVES}
+        shared["hess_lag"] = shared.pop("hess_l")
+        self._warm = ca.nlpsol("ocp_warm", "ipopt", nlp, {**_IPOPT_WARM, **shared})
         self._g_fn = ca.Function("g", [nlp["x"], eps], [g_all])
         self.build_ms = 1e3 * (time.perf_counter() - t0)
 
