@@ -62,8 +62,8 @@ def test_caption_lines_say_each_path_time_and_cost_then_eps(plan) -> None:
 
 
 def test_the_caption_is_drawn_in_the_top_left_corner_only(plan) -> None:
-    """The caption box changes the top-left corner and nothing beyond its box; each path's
-    colour appears in it (its swatch)."""
+    """On an empty picture the caption box changes the top-left corner and nothing beyond
+    its box; each path's colour appears in it (its swatch)."""
     base = on_background(np.zeros((720, 1280, 4), np.uint8), "white")
     out = np.asarray(add_caption(base, caption_lines(plan))).astype(int)
     changed = np.argwhere(np.any(out != 255, axis=2))
@@ -73,6 +73,23 @@ def test_the_caption_is_drawn_in_the_top_left_corner_only(plan) -> None:
     for style in PATH_STYLES.values():
         near = np.min(np.linalg.norm(out[: y1 + 1, : x1 + 1] - style.rgb, axis=2))
         assert near < 10, style.label
+
+
+@pytest.mark.parametrize("busy", ["top-left", "top-left and top-right"])
+def test_the_caption_leaves_the_paths_it_would_hide(plan, busy) -> None:
+    """Where a path runs through the top-left corner (the start, at some views), the caption
+    goes to a corner with nothing in it, and every path pixel stays as it was."""
+    render = np.zeros((720, 1280, 4), np.uint8)
+    render[40:300, 40:60] = (*PATH_STYLES["optimal"].rgb, 255)  # a path down the left
+    if "right" in busy:
+        render[40:60, 700:1240] = (*PATH_STYLES["linear"].rgb, 255)  # one along the top
+    base = on_background(render, "white")
+    out = np.asarray(add_caption(base, caption_lines(plan))).astype(int)
+    ink = np.any(np.asarray(base).astype(int) != 255, axis=2)
+    changed = np.any(out != np.asarray(base).astype(int), axis=2)
+    assert changed.any() and not (changed & ink).any()  # nothing drawn over the paths
+    rows, cols = np.nonzero(changed)
+    assert rows.min() > 360 if "right" in busy else cols.min() > 640  # an empty corner
 
 
 def test_picture_without_caption_is_the_render_on_its_background(plan) -> None:

@@ -43,3 +43,12 @@ def test_the_track_block_is_what_track_prints(capsys: pytest.CaptureFixture[str]
     table = out[start : out.index("", start)]
     expected = "\n".join(table) + "\n"
     assert _block_starting("path", "controller") == expected, f"replace the block with:\n{expected}"
+
+
+def test_the_view_figures_are_the_apps_constants() -> None:
+    """The pixel figures the README gives for the default view are the ones the app uses."""
+    from samen_viz.app.view import MIN_SEPARATION_PX, SEPARATION_GOAL_PX
+
+    text = " ".join(README.read_text().split())
+    assert f"at least {SEPARATION_GOAL_PX:g} px from each other path" in text
+    assert f"({MIN_SEPARATION_PX:g} px is the requirement" in text

@@ -319,6 +319,42 @@ def test_each_change_is_applied_with_its_own_value_in_order(app: SamenApp) -> No
         b.close()
 
 
+def test_the_view_is_framed_for_the_canvas_the_browser_has(app: SamenApp) -> None:
+    """A browser whose canvas is not 1280 × 720 (a narrow window between the panels) gets the
+    motion framed for its own canvas once it reports it, and again after a resize — the move
+    inside the picture — but not once its user has moved the camera."""
+    from rawclient import RawClient, wait_for, wait_for_clients
+
+    from samen_viz.app.view import project
+
+    c = RawClient(app.port)
+    try:
+        wait_for_clients(app.server, 1)
+        (cid, handle), *_ = app.server.get_clients().items()
+        assert wait_for(lambda: app.view_of(cid) is not None, 10)
+        paths = np.vstack([t.p for t in app.snapshot.trajectories.values() if t is not None])
+        for w, h in ((680, 950), (1600, 600)):
+            wide = app.view_of(cid)
+            c.camera(wide.eye, wide.target, width=w, height=h)
+            assert wait_for(
+                lambda w=w, h=h: app.view_of(cid) == app.motion_view(app.snapshot, w, h), 10
+            )
+            px = project(paths, app.view_of(cid), w, h)
+            assert (px[:, 0] > 0).all() and (px[:, 0] < w).all()
+            assert (px[:, 1] > 0).all() and (px[:, 1] < h).all()
+        narrow = app.view_of(cid)
+        assert project(paths, app.motion_view(app.snapshot, 1280, 720), 680, 950)[:, 0].min() < 0
+        c.camera(narrow.eye, narrow.target, width=1600, height=600)  # the view arrived
+        orbited = np.add(narrow.eye, (0.3, -0.2, 0.1))
+        c.camera(orbited, narrow.target, width=1600, height=600)  # the user orbits
+        assert wait_for(lambda: app.camera_moved(cid), 10)
+        c.camera(orbited, narrow.target, width=900, height=700)  # then resizes the window
+        assert wait_for(lambda: np.allclose(handle.camera.image_width, 900), 10)
+        assert app.view_of(cid) == narrow  # the user's view stays
+    finally:
+        c.close()
+
+
 def test_a_new_move_is_framed_unless_the_user_moved_the_camera(app: SamenApp, notes) -> None:
     """A browser gets the motion's view when it connects and on every new move; a pose it
     sent before the view arrived is not taken as its user's; once its user has moved the

@@ -1,5 +1,6 @@
 """A screenshot as a picture to keep: the 3-D render on the scene's white background (or
-transparent), with an optional caption — the paths' colours, their times and J, ε. The app's
+transparent), with an optional caption — the paths' colours, their times and J, ε — in
+the corner where it hides the least. The app's
 Screenshot button and ``samen-viz screenshot`` both make their PNG here, from the same
 defaults. No viser here (the render comes in as pixels)."""
 
@@ -60,19 +61,41 @@ def _font(size: int) -> ImageFont.ImageFont:
     return ImageFont.load_default(size)
 
 
+def _ink(img: Image.Image) -> NDArray[np.bool_]:
+    """Pixels that carry the picture (a coloured path, a marker, the robot), not its white or
+    grey background and grid: saturated or dark."""
+    rgb = np.asarray(img.convert("RGB")).astype(np.int16)
+    spread = rgb.max(axis=2) - rgb.min(axis=2)
+    return (spread > 60) | (rgb.max(axis=2) < 90)
+
+
+def caption_corner(img: Image.Image, width: int, height: int) -> tuple[int, int]:
+    """Top-left corner (x, y) of a ``width`` × ``height`` box in whichever corner of the
+    picture hides the least of it (top-left on a tie)."""
+    ink = _ink(img)
+    h, w = ink.shape
+    corners = [(0, 0), (w - width, 0), (0, h - height), (w - width, h - height)]
+    corners = [(max(0, x), max(0, y)) for x, y in corners]
+    hidden = [int(ink[y : y + height, x : x + width].sum()) for x, y in corners]
+    return corners[int(np.argmin(hidden))]
+
+
 def add_caption(img: Image.Image, lines: list[tuple[str | None, str]]) -> Image.Image:
-    """Draw the caption in the picture's top-left corner, on a light box."""
+    """Draw the caption on a light box, in the corner where it hides the least of the
+    picture (the paths, the markers): at some views the start sits in the top-left."""
     out = img.copy()
     draw = ImageDraw.Draw(out, "RGBA")
     size = max(11, round(out.height / 45))
     font = _font(size)
     pad, swatch, step = size // 2, 2 * size, round(1.45 * size)
-    width = max(draw.textlength(text, font=font) for _, text in lines) + swatch + 3 * pad
+    width = round(max(draw.textlength(text, font=font) for _, text in lines) + swatch + 3 * pad)
     height = step * len(lines) + 2 * pad
-    draw.rectangle((pad, pad, pad + width, pad + height), fill=(255, 255, 255, 215))
-    y = 2 * pad
+    x0, y0 = caption_corner(img, width + 2 * pad, height + 2 * pad)
+    x0, y0 = x0 + pad, y0 + pad
+    draw.rectangle((x0, y0, x0 + width, y0 + height), fill=(255, 255, 255, 215))
+    y = y0 + pad
     for color, text in lines:
-        x = 2 * pad
+        x = x0 + pad
         if color is not None:
             mid = y + step // 2 - 1
             draw.line((x, mid, x + swatch - pad, mid), fill=color, width=max(2, size // 4))
@@ -95,4 +118,11 @@ def picture(
     return img
 
 
-__all__ = ["BACKGROUNDS", "add_caption", "caption_lines", "on_background", "picture"]
+__all__ = [
+    "BACKGROUNDS",
+    "add_caption",
+    "caption_corner",
+    "caption_lines",
+    "on_background",
+    "picture",
+]

@@ -32,7 +32,8 @@ def record_camera(serializer, view: View) -> None:
 
 
 def with_legend(page: str, lines: list[tuple[str | None, str]]) -> str:
-    """The page with a legend box (the paths' colours and times, ε) in its bottom-left corner."""
+    """The page with a legend box (the paths' colours and times, ε) in its bottom-left corner,
+    above the page's playback bar."""
     rows = []
     for color, text in lines:
         swatch = (
@@ -43,7 +44,7 @@ def with_legend(page: str, lines: list[tuple[str | None, str]]) -> str:
         )
         rows.append(f"<div>{swatch}{html.escape(text)}</div>")
     box = (
-        '<div id="samen-legend" style="position:fixed;left:12px;bottom:12px;z-index:1000;'
+        '<div id="samen-legend" style="position:fixed;left:12px;bottom:60px;z-index:1000;'
         "background:rgba(255,255,255,0.88);padding:6px 10px;border-radius:6px;"
         'font:13px sans-serif;color:#222;pointer-events:none">'
         "<div style='font-weight:bold;margin-bottom:2px'>samen_viz — one lap of the race</div>"

@@ -10,6 +10,7 @@ last good snapshot stays on screen.
 
 from __future__ import annotations
 
+import asyncio
 import contextlib
 import errno
 import io
@@ -150,6 +151,7 @@ class SamenApp:
         self.panel.frame_motion.on_click(lambda e: self._frame(e.client))
         self.panel.frame_robot.on_click(lambda e: self._show_robot(e.client))
         self._views: dict[int, View] = {}  # client → the view the app last gave it
+        self._framed_for: dict[int, tuple[int, int]] = {}  # client → the canvas size it fits
         self._moved: dict[int, bool] = {}  # client → moved its camera since
         self._awaiting: dict[int, float] = {}  # client → until when the app's view is on its
         # way (poses reported before it arrives are not its user's)
@@ -516,7 +518,9 @@ class SamenApp:
 
     def _frame(self, client: viser.ClientHandle | None) -> None:
         if client is not None:
-            self.apply_view(client, self.motion_view(self.snapshot, *self._camera_size(client)))
+            size = self._camera_size(client)
+            self._framed_for[client.client_id] = size
+            self.apply_view(client, self.motion_view(self.snapshot, *size))
 
     def _show_robot(self, client: viser.ClientHandle | None) -> None:
         if client is not None:
@@ -538,7 +542,9 @@ class SamenApp:
                     auto_close=6.0,
                 )
             else:
-                self.apply_view(client, self.motion_view(snap, *self._camera_size(client)))
+                size = self._camera_size(client)
+                self._framed_for[client.client_id] = size
+                self.apply_view(client, self.motion_view(snap, *size))
 
     async def _on_camera(self, camera: viser.CameraHandle) -> None:
         """A browser's camera changed: by its user, unless it is where the app put it.
@@ -549,6 +555,14 @@ class SamenApp:
         cid = camera.client.client_id
         view = self._views.get(cid)
         if view is None:
+            return
+        framed = self._framed_for.get(cid)
+        size = self._camera_size(camera.client)
+        if framed is not None and size != framed and not self._moved.get(cid, False):
+            # the canvas is not the size the view was framed for (the page's first report, or
+            # a resized window): frame it again, off the event loop (it takes ~0.1 s)
+            self._framed_for[cid] = size
+            await asyncio.get_running_loop().run_in_executor(None, self._frame, camera.client)
             return
         pose = (np.array(camera.position), np.array(camera.look_at))
         at_view = _same_pose(pose, _pose(view))
