@@ -43,6 +43,10 @@ UI_UPDATES = 20
 PEER_NODES = 20
 """Grid of the SLSQP comparison (dense SLSQP does not finish at 60 nodes in minutes)."""
 
+PEER_CAP_S = 60.0
+"""Time cap of the SLSQP comparison [s] (6.6 s on a quiet machine; 358 s was seen on a loaded
+one)."""
+
 
 def _advance(bar: tqdm, what: str) -> None:
     bar.set_postfix_str(what, refresh=False)
@@ -64,8 +68,15 @@ def run_bench(
     peer_nodes: int = PEER_NODES,
     kernel_cache: bool = True,
     progress: Callable[[int, str], tqdm] | None = None,
+    peer: bool = False,
+    browser: bool = False,
 ) -> dict:
-    """Measure the optimal planner; returns the ``samen-viz bench --json`` object."""
+    """Measure the optimal planner; returns the ``samen-viz bench --json`` object.
+
+    ``peer`` adds the paper's routes (SLSQP at ``peer_nodes``, capped at ``PEER_CAP_S``, and
+    the indirect solve); ``browser`` the in-page figures of ``app/bench_browser.py``."""
+    if not peer:
+        peer_nodes = 0
     sc = preset("paper").replace(nodes=nodes)
     make = progress or (lambda total, label: tqdm(total=total, desc=label, file=sys.stderr))
     steps = (
@@ -78,6 +89,10 @@ def run_bench(
         + (1 if peer_nodes else 0)
         + (1 if kernel_cache else 0)
     )
+    if browser:
+        from samen_viz.app.bench_browser import LAUNCHES, STEPS, bench_browser
+
+        steps += 1 + LAUNCHES + 2 * STEPS + 1
     out: dict[str, Any] = {"nodes": nodes, "preset": sc.preset, "eps": sc.eps, "replans": replans}
     with make(steps, "bench") as bar:
         t0 = time.perf_counter()
@@ -145,12 +160,14 @@ def run_bench(
             _advance(bar, "kernel cache")
 
         if peer_nodes:
-            out.update(_bench_peer(peer_nodes))
+            out.update(_bench_peer(peer_nodes, bar))
             _advance(bar, "SLSQP and indirect")
         if ui_updates:
             from samen_viz.app.bench import bench_app
 
             out.update(bench_app(ui_updates, lambda what: _advance(bar, what)))
+        if browser:
+            out.update(bench_browser(advance=lambda what: _advance(bar, f"page: {what}")))
     return out
 
 
@@ -197,7 +214,7 @@ def _bench_kernel_cache() -> dict[str, Any]:
     }
 
 
-def _bench_peer(nodes: int) -> dict[str, Any]:
+def _bench_peer(nodes: int, bar: tqdm | None = None) -> dict[str, Any]:
     """The paper's routes: SLSQP on the same NLP (at ``nodes``: it is dense) against IPOPT,
     and the indirect boundary-value solve at the default grid."""
     from samen_viz.checks.indirect import solve_indirect
@@ -210,7 +227,20 @@ def _bench_peer(nodes: int) -> dict[str, Any]:
     ipopt = planner.ocp.solve(
         planner.bounds(sc.start, sc.goal), sc.eps, guess=planner.guess_from(seeds["linear"])
     )
-    peer = solve_with_slsqp(planner, sc.start_world, sc.goal_world, sc.eps, seeds["linear"])
+
+    def moved(k: int, seconds: float) -> None:
+        if bar is not None:
+            bar.set_postfix_str(f"SLSQP iteration {k}, {seconds:.0f} s of {PEER_CAP_S:g}")
+
+    peer = solve_with_slsqp(
+        planner,
+        sc.start_world,
+        sc.goal_world,
+        sc.eps,
+        seeds["linear"],
+        time_cap_s=PEER_CAP_S,
+        on_iteration=moved,
+    )
     sc60 = preset("paper")
     direct = plan_case(Case(sc60)).optimal
     ind_ms = [solve_indirect(sc60, direct).solve_ms for _ in range(3)]
@@ -276,5 +306,24 @@ def format_bench(result: dict) -> str:
             f"p90 {result['ui_update_goal_ms_p90']:.1f} ms",
             f"  animation frame       {result['animation_frame_ms_median']:8.1f} ms   "
             f"(60 fps = 16.7 ms); p90 {result['animation_frame_ms_p90']:.1f} ms",
+        ]
+    if "browser_eps_ms_median" in result:
+        r = result
+        lines += [
+            "the page in headless Chromium, input → Table 1 drawn (medians; p90)",
+            f"  ε slider step         {r['browser_eps_ms_median']:8.0f} ms   (target ≤ 100 ms); "
+            f"p90 {r['browser_eps_ms_p90']:.0f} ms",
+            f"  goal moved 1 cm       {r['browser_goal_ms_median']:8.0f} ms   (target ≤ 120 ms); "
+            f"p90 {r['browser_goal_ms_p90']:.0f} ms",
+            f"  drag, 2 s             {r['browser_drag_updates_per_s']:8.1f} results/s "
+            f"(target ≥ 8); the last {r['browser_drag_last_after_end_ms']:.0f} ms after the "
+            "drag's end (target ≤ 150 ms)",
+            f"  launch → first result {r['first_result_cached_s_median']:8.2f} s    cached "
+            f"(target ≤ 2 s); p90 {r['first_result_cached_s_p90']:.2f} s"
+            + (
+                f"; clean cache {r['first_result_clean_s']:.2f} s (target ≤ 6 s)"
+                if "first_result_clean_s" in r
+                else ""
+            ),
         ]
     return "\n".join(lines)

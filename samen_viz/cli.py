@@ -288,7 +288,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         )
     from samen_viz.bench import format_bench, run_bench
 
-    result = run_bench(nodes=args.nodes)
+    result = run_bench(nodes=args.nodes, peer=args.peer, browser=args.browser)
     if args.json:
         _print_json(result)
     else:
@@ -347,6 +347,17 @@ def build_parser() -> argparse.ArgumentParser:
     bench = sub.add_parser("bench", help="measure planner, tracking and app speed (medians)")
     bench.add_argument("--nodes", type=int, default=60, help="grid nodes (default 60)")
     bench.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    bench.add_argument(
+        "--browser",
+        action="store_true",
+        help="also time the page in headless Chromium: ε step, goal change, drag, launch "
+        '(needs Playwright: pip install -e ".[bench]")',
+    )
+    bench.add_argument(
+        "--peer",
+        action="store_true",
+        help="also run the paper's routes: SLSQP on the same NLP (capped) and the indirect solve",
+    )
     bench.set_defaults(func=_cmd_bench)
     return parser
 

@@ -400,3 +400,29 @@ def test_a_new_move_is_framed_unless_the_user_moved_the_camera(app: SamenApp, no
         assert not app.camera_moved(cid)
     finally:
         c.close()
+
+
+def test_charts_send_a_few_hundred_samples_and_only_when_they_change(app: SamenApp) -> None:
+    """The time charts get at most PLOT_POINTS samples of the followed runs (their values at
+    those times, the peak kept to within a sample's change), and a refresh that changes
+    nothing — a paused race — sends nothing."""
+    from samen_viz.app.panel import PLOT_POINTS
+
+    snap = app.snapshot
+    path, _ = app.panel.followed
+    pid, smc = snap.run(path, "pid"), snap.run(path, "smc")
+    app.panel.refresh_plots(snap, 0.1)
+    t, e_pid, e_smc, mark = app.panel.error_plot.data
+    assert len(pid.t) > PLOT_POINTS >= len(t) > PLOT_POINTS // 2
+    idx = np.searchsorted(pid.t, t)
+    np.testing.assert_array_equal(pid.t[idx], t)
+    np.testing.assert_array_equal(e_pid, 1e3 * pid.error[idx])
+    np.testing.assert_array_equal(e_smc, 1e3 * smc.error[idx])
+    step = np.max(np.abs(np.diff(1e3 * pid.error)))
+    assert np.max(e_pid) >= 1e3 * np.max(pid.error) - step
+    assert mark.sum() == 1.0 and abs(t[np.argmax(mark)] - 0.1) <= np.max(np.diff(t))
+    sent = app.panel.error_plot.data
+    app.panel.refresh_plots(snap, 0.1)  # the same time: nothing to send
+    assert app.panel.error_plot.data is sent
+    app.panel.refresh_plots(snap, 0.2)
+    assert app.panel.error_plot.data is not sent

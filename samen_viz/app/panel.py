@@ -57,6 +57,10 @@ CONTROLLER_COLORS = {"pid": "#d62728", "smc": "#1f77b4"}
 FIGURE3_POINTS = 200
 """Samples of each path along the chord in the Figure 3 chart."""
 
+PLOT_POINTS = 300
+"""Most samples a time chart is sent (a chart is about 400 px wide; the runs have one sample a
+millisecond): fewer bytes for the page to take in at every refresh of the race marker."""
+
 _NOW = "now"
 _SCALES = {
     "x": up.Scale(time=False, auto=True),
@@ -350,19 +354,26 @@ class Panel:
         self.refresh_plots(snap, 0.0)
 
     def refresh_plots(self, snap: Snapshot, t_now: float) -> None:
-        """Plot data for the followed run, with the race time (and positions) marked."""
+        """Plot data for the followed run, with the race time (and positions) marked. Sent
+        only when something drawn changes (a paused race sends nothing)."""
+        key = (snap.generation, self.followed, t_now)
+        if key == getattr(self, "_plotted", None):
+            return
+        self._plotted = key
         path, ctrl = self.followed
         pid, smc = snap.run(path, "pid"), snap.run(path, "smc")
         if pid is not None and smc is not None:
-            t = pid.t
+            k = _stride(len(pid.t))
+            t = pid.t[::k]
             mark = _marker(t, t_now)
-            self.error_plot.data = (t, 1e3 * pid.error, 1e3 * smc.error, mark)
-            T = (pid if ctrl == "pid" else smc).tensions
+            self.error_plot.data = (t, 1e3 * pid.error[::k], 1e3 * smc.error[::k], mark)
+            T = (pid if ctrl == "pid" else smc).tensions[::k]
             self.tension_plot.data = (t, *[T[:, i] for i in range(4)], mark)
         t2 = snap.plan.theorem2
         if t2 is not None and t2.comparison.available:
-            t = t2.comparison.t
-            self.distance_plot.data = (t, 1e3 * t2.comparison.distance, _marker(t, t_now))
+            k = _stride(len(t2.comparison.t))
+            t = t2.comparison.t[::k]
+            self.distance_plot.data = (t, 1e3 * t2.comparison.distance[::k], _marker(t, t_now))
         base = getattr(self, "figure3_base", None)
         if base is not None:
             xi, heights, positions = base
@@ -401,6 +412,11 @@ def figure3_data(snap: Snapshot):
         heights.append(np.interp(xi, along, -q[:, 1]))
         positions.append((t, q[:, 0]))
     return xi, heights, positions
+
+
+def _stride(n: int) -> int:
+    """Every how many samples a time chart keeps, for at most ``PLOT_POINTS``."""
+    return max(1, -(-n // PLOT_POINTS))
 
 
 def _marker(x: FloatArray, x_now: float) -> FloatArray:

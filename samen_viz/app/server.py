@@ -170,6 +170,11 @@ class SamenApp:
         self.worker: LatestWorker[Case, Snapshot] = LatestWorker(
             self.engine.compute, self._publish, self._refuse, self._busy
         )
+        # framing a new move takes ~0.15 s a view: on a thread of its own, newest move only,
+        # so the worker goes straight on to the next change (a drag of the goal)
+        self._framer: LatestWorker[Snapshot, None] = LatestWorker(
+            self._reframe, lambda snap, _, __: None, lambda snap, exc: None
+        )
         self._anim_thread: threading.Thread | None = None
         if animate:
             self._anim_thread = threading.Thread(
@@ -233,9 +238,11 @@ class SamenApp:
         while True:
             if not self.worker.wait_idle(max(0.0, deadline - time.monotonic())):
                 return False
+            if not self._framer.wait_idle(max(0.0, deadline - time.monotonic())):
+                return False
             with self._published:
                 if not self._timers and self._fields.unfinished_tasks == 0:
-                    if self.worker.wait_idle(0.0):
+                    if self.worker.wait_idle(0.0) and self._framer.wait_idle(0.0):
                         return True
                     continue
                 left = deadline - time.monotonic()
@@ -267,6 +274,7 @@ class SamenApp:
         if self._anim_thread is not None:
             self._anim_thread.join(timeout=5.0)
         self.worker.stop()
+        self._framer.stop()
         with contextlib.redirect_stdout(io.StringIO()):
             self.server.stop()
 
@@ -292,7 +300,7 @@ class SamenApp:
         self.latencies_ms.append(latency)
         self.panel.set_busy(False, status_words(snap, latency))
         if moved:
-            self._reframe(snap)
+            self._framer.submit(snap)
         missing = [f"{name}: {p.reason}" for name, p in snap.plan.paths.items() if not p.available]
         if missing:  # the other paths are planned and shown; say what is not there
             self.notify("Not every path can be planned", "; ".join(missing), color="yellow")
@@ -769,7 +777,7 @@ class SamenApp:
                         self._anim_t = math.fmod(self._anim_t + dt * self._speed, lap)
                     t = min(self._anim_t, snap.duration)
                     self.draw(snap, t)
-                    if frame % 6 == 0:  # plots and scrubber at 10 Hz
+                    if frame % 12 == 0:  # plots and scrubber at 5 Hz (each sends kilobytes)
                         self.panel.refresh_plots(snap, t)
                         if self._playing:
                             self._scrubbing = True

@@ -10,6 +10,7 @@ five minutes here), which is why the benchmark runs it on a coarser grid and say
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import casadi as ca
@@ -45,8 +46,13 @@ def solve_with_slsqp(
     eps: float,
     seed: Trajectory,
     max_iter: int = 1000,
+    time_cap_s: float | None = None,
+    on_iteration: Callable[[int, float], None] | None = None,
 ) -> PeerResult:
-    """Solve the planner's NLP from ``seed`` with SLSQP instead of IPOPT."""
+    """Solve the planner's NLP from ``seed`` with SLSQP instead of IPOPT.
+
+    ``time_cap_s`` stops it after that many seconds (its result then says so);
+    ``on_iteration(k, seconds)`` is called after each iteration (a progress line)."""
     ocp = planner.ocp
     f_fn = ocp.nlp_function("nlp_f")
     g_fn = ocp.nlp_function("nlp_g")
@@ -68,6 +74,17 @@ def solve_with_slsqp(
         return float(np.max(np.maximum(b.lbg - gw, gw - b.ubg)))
 
     t0 = time.perf_counter()
+    count = 0
+
+    def step(_: object) -> None:
+        nonlocal count
+        count += 1
+        elapsed = time.perf_counter() - t0
+        if on_iteration is not None:
+            on_iteration(count, elapsed)
+        if time_cap_s is not None and elapsed > time_cap_s:
+            raise StopIteration
+
     res = minimize(
         lambda w: float(f_fn(w, eps)),
         w0,
@@ -85,11 +102,13 @@ def solve_with_slsqp(
         ],
         method="SLSQP",
         options={"maxiter": max_iter, "ftol": 1e-10},
+        callback=step,
     )
     solve_ms = 1e3 * (time.perf_counter() - t0)
+    capped = time_cap_s is not None and 1e-3 * solve_ms > time_cap_s and not res.success
     return PeerResult(
         success=bool(res.success),
-        message=str(res.message),
+        message=f"stopped at the {time_cap_s:g} s cap" if capped else str(res.message),
         cost=float(res.fun),
         max_violation=violation(res.x),
         iterations=int(res.nit),
