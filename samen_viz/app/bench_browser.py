@@ -3,8 +3,8 @@
 The app runs as its own process (``samen-viz serve``), as a user starts it; headless Chromium
 (Debian's, driven by Playwright — the ``bench`` extra) opens the page, and every figure is
 taken in the page's own clock: from the key press or the typed value to the frame in which
-Table 1 shows the new result (a ``MutationObserver`` on Table 1, then the next
-``requestAnimationFrame``, i.e. the paint that shows it).
+Table 1 shows the new result (Table 1 read every 10 ms in the page; a change is stamped at
+the next ``requestAnimationFrame``, i.e. the paint that shows it).
 
 * ε: arrow keys on the ε slider, one step at a time, each timed alone;
 * goal: the goal field given a value 1 cm away, one at a time;
@@ -46,22 +46,22 @@ LAUNCHES = 3
 
 _OBSERVER = """
 () => {
-  const find = () => [...document.querySelectorAll('table')].find(
-    t => (t.previousElementSibling?.innerText || t.parentElement?.innerText || '')
-      .includes('Table 1'));
-  window.__samen = {changes: [], last: null};
-  const note = () => {
-    const t = find();
-    const text = t ? t.parentElement.innerText : null;
+  // Table 1 (the table whose header says "bead time") with its title, read every 10 ms;
+  // each change is stamped with the next animation frame's time: the paint that shows it
+  const read = () => {
+    const t = [...document.querySelectorAll('table')].find(
+      e => e.textContent.includes('bead time'));
+    return t ? t.parentElement.textContent : null;
+  };
+  window.__samen = {changes: [], last: read()};
+  setInterval(() => {
+    const text = read();
     if (text !== null && text !== window.__samen.last) {
       window.__samen.last = text;
       requestAnimationFrame(() => window.__samen.changes.push(performance.now()));
     }
-  };
-  new MutationObserver(note).observe(document.body,
-    {subtree: true, childList: true, characterData: true});
-  note();
-  return true;
+  }, 10);
+  return window.__samen.last !== null;
 }
 """
 
@@ -121,9 +121,10 @@ def _open(browser, url: str, t0: float, timeout: float = 120.0):
             if time.perf_counter() > deadline:
                 raise BrowserError(f"the app at {url} did not answer within {timeout:g} s") from exc
             time.sleep(0.05)
-    page.get_by_text("Table 1").first.wait_for(timeout=1e3 * timeout)
+    page.locator("table", has_text="bead time").first.wait_for(timeout=1e3 * timeout)
     first = time.perf_counter() - t0
-    page.evaluate(_OBSERVER)
+    if not page.evaluate(_OBSERVER):
+        raise BrowserError("the page shows no Table 1 to time")
     return page, first
 
 

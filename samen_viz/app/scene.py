@@ -72,6 +72,9 @@ class SceneView:
         scene = server.scene
         scene.set_up_direction("+z")
         scene.configure_environment_map(hdri=None)  # software WebGL draws its first frame fast
+        # no shadow maps: nothing here needs them, and in software WebGL they halve the frame
+        # rate of a racing scene (2.4 → 4.5 frames a second in headless Chromium)
+        scene.configure_default_lights(enabled=True, cast_shadow=False)
         scene.add_light_ambient("/lights/ambient", intensity=0.7)
         scene.add_light_directional("/lights/sun", intensity=2.2, position=(3.0, -4.0, 6.0))
         scene.add_mesh_trimesh("/frame", frame_mesh(robot))
