@@ -45,3 +45,43 @@ def test_bench_rejects_a_bad_node_count(capsys) -> None:
     """`samen-viz bench --nodes 3` exits 2 with an error naming the limit."""
     assert main(["bench", "--nodes", "3"]) == 2
     assert "nodes must be from 10 to 240, got 3" in capsys.readouterr().err
+
+
+def test_the_browser_bench_says_what_it_needs_without_chromium(monkeypatch) -> None:
+    """Without a Chromium on the PATH, `bench --browser` stops with an error naming the
+    package to install, before starting any server."""
+    import shutil
+
+    import pytest
+
+    from samen_viz.app.bench_browser import bench_browser
+    from samen_viz.app.browser import BrowserError
+
+    monkeypatch.setattr(shutil, "which", lambda name: None)
+    with pytest.raises(BrowserError, match="apt-get install -y chromium"):
+        bench_browser(steps=1, launches=1, clean=False)
+
+
+def test_the_peer_comparison_stops_at_its_time_cap_and_says_so() -> None:
+    """SLSQP on the planner's NLP stops at the cap, reports it, and has moved its progress
+    line (one call an iteration)."""
+    from samen_viz.checks.peer import solve_with_slsqp
+    from samen_viz.config import preset
+    from samen_viz.planning.optimal import OptimalPlanner
+    from samen_viz.study.case import Case
+    from samen_viz.study.plan import plan_case
+
+    sc = preset("paper").replace(nodes=10)
+    seed = plan_case(Case(sc), optimal=False).paths["linear"].trajectory
+    seen: list[int] = []
+    res = solve_with_slsqp(
+        OptimalPlanner(sc.robot, 10),
+        sc.start_world,
+        sc.goal_world,
+        sc.eps,
+        seed,
+        time_cap_s=0.0,
+        on_iteration=lambda k, s: seen.append(k),
+    )
+    assert seen == [1] and res.iterations <= 2
+    assert res.message == "stopped at the 0 s cap" and not res.success

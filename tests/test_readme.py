@@ -52,3 +52,15 @@ def test_the_view_figures_are_the_apps_constants() -> None:
     text = " ".join(README.read_text().split())
     assert f"at least {SEPARATION_GOAL_PX:g} px from each other path" in text
     assert f"({MIN_SEPARATION_PX:g} px is the requirement" in text
+
+
+def test_the_bench_table_is_made_from_the_recorded_bench_run() -> None:
+    """The README's benchmark table is `bench_markdown` of assets/bench.json, the JSON of the
+    last `samen-viz bench --browser --json` run (figures measured, not typed)."""
+    import json
+
+    from samen_viz.bench import bench_markdown
+
+    recorded = json.loads((README.parent / "assets" / "bench.json").read_text())
+    table = bench_markdown(recorded)
+    assert table in README.read_text(), f"put this table in the README:\n{table}"
