@@ -157,6 +157,14 @@ def _browser_view(client) -> tuple[View, int, int]:
     return view, int(cam.image_width), int(cam.image_height)
 
 
+def _canvas_view(client) -> tuple[View, int, int]:
+    """The browser's camera, with the canvas's CSS size (CANVAS) to project into: viser
+    reports fewer pixels when it lowers the resolution of slow frames, never another shape."""
+    view, w, h = _browser_view(client)
+    assert abs(w / h - CANVAS[0] / CANVAS[1]) < 0.01 and w <= CANVAS[0], (w, h)
+    return view, *CANVAS
+
+
 def _shows(app, cid, client) -> bool:
     """Whether the browser reports the view the app gave it."""
     given = app.view_of(cid)
@@ -188,8 +196,7 @@ def test_the_default_view_draws_the_three_paths_apart(page, app, capsys) -> None
     reports, and found in the browser's own render where the projection puts them."""
     cid, client = _client(app)
     assert app.wait_until(lambda: _shows(app, cid, client), 30), "the page never took the view"
-    view, w, h = _browser_view(client)
-    assert (w, h) == CANVAS
+    view, w, h = _canvas_view(client)
     snap = app.snapshot
     drawn = {n: project(t.p, view, w, h) for n, t in snap.trajectories.items() if t is not None}
     apart = {k: separation(drawn["optimal"], drawn[k]) for k in ("brachistochrone", "linear")}
@@ -212,7 +219,7 @@ def test_a_new_goal_is_framed_in_the_page(page, app) -> None:
     assert app.settle(60)
     assert app.view_of(cid) != before
     assert app.wait_until(lambda: _shows(app, cid, client), 30), "the page kept the old view"
-    view, w, h = _browser_view(client)
+    view, w, h = _canvas_view(client)
     sc = app.snapshot.case.scenario
     ends = project(np.array([sc.start, sc.goal], float), view, w, h)
     assert np.all((ends > 0.05 * np.array([w, h])) & (ends < 0.95 * np.array([w, h]))), ends
@@ -251,7 +258,7 @@ def test_figure3_and_the_magnified_error_follow_a_replan(page, app) -> None:
     assert app.wait_until(lambda: _figure3_matches(page, snap), 30), "Fig. 3 kept the old plan"
     page.get_by_text("tracked by PID, error × 1000").first.wait_for(timeout=10_000)
     assert app.wait_until(lambda: _shows(app, cid, client), 30)
-    view, w, h = _browser_view(client)
+    view, w, h = _canvas_view(client)
     run = snap.run("optimal", "pid")
     magnified = run.p_ref + 1000.0 * (run.p - run.p_ref)
     plain = project(run.p, view, w, h)
@@ -330,11 +337,15 @@ def test_a_screenshot_is_framed_as_the_view_on_screen(page, app) -> None:
     saved = list(app.exports.glob("screenshot-*.png"))
     assert saved and saved[-1].read_bytes() == data
     shot = _png_pixels(data)
-    assert shot.shape[:2] == (2 * CANVAS[1], 2 * CANVAS[0])
+    view, w, h = _browser_view(client)
+    # twice the canvas's pixels as the browser reports them: its CSS size, or less when viser
+    # lowers the resolution of slow frames (1120 × 630 for 1280 × 720) — the same shape
+    assert shot.shape[:2] == (2 * h, 2 * w)
+    assert abs(w / h - CANVAS[0] / CANVAS[1]) < 0.01 and w <= CANVAS[0]
     assert (shot[..., 3] == 255).all() and (shot[0, 0, :3] >= 250).all()  # white, opaque
     assert on_screen.shape[:2] == (CANVAS[1], CANVAS[0])
     small = np.asarray(Image.fromarray(shot).resize(CANVAS, Image.BILINEAR))
-    view, w, h = _browser_view(client)
+    w, h = CANVAS  # the paths are projected into the canvas as seen
     for name, traj in app.snapshot.trajectories.items():
         px = project(traj.p, view, w, h)  # where the browser's camera puts the path
         rgb = PATH_STYLES[name].rgb

@@ -564,16 +564,23 @@ class SamenApp:
         view = self._views.get(cid)
         if view is None:
             return
+        pose = (np.array(camera.position), np.array(camera.look_at))
+        at_view = _same_pose(pose, _pose(view))
         framed = self._framed_for.get(cid)
         size = self._camera_size(camera.client)
-        if framed is not None and size != framed and not self._moved.get(cid, False):
-            # the canvas is not the size the view was framed for (the page's first report, or
-            # a resized window): frame it again, off the event loop (it takes ~0.1 s)
+        if (
+            framed is not None
+            and _aspect_changed(size, framed)
+            and not self._moved.get(cid, False)
+            and (at_view or cid in self._awaiting)
+        ):
+            # the canvas is not the shape the view was framed for (the page's first report, or
+            # a resized window) and still shows the app's view, not a drag: frame it again,
+            # off the event loop (it takes ~0.1 s). Only the shape counts: viser lowers the
+            # canvas's resolution when frames are slow (1280 × 720 reported as 1120 × 630)
             self._framed_for[cid] = size
             await asyncio.get_running_loop().run_in_executor(None, self._frame, camera.client)
             return
-        pose = (np.array(camera.position), np.array(camera.look_at))
-        at_view = _same_pose(pose, _pose(view))
         due = self._awaiting.get(cid)
         if due is not None:
             if at_view or time.monotonic() > due:
@@ -792,6 +799,11 @@ class SamenApp:
         """Frame the motion for every new browser (and follow its camera from then on)."""
         client.camera.on_update(self._on_camera)
         self._frame(client)
+
+
+def _aspect_changed(a: tuple[int, int], b: tuple[int, int]) -> bool:
+    """Whether two canvas sizes (width, height) differ in shape by more than 1 %."""
+    return abs(a[0] / a[1] - b[0] / b[1]) > 0.01 * (b[0] / b[1])
 
 
 def _pose(view: View) -> tuple[FloatArray, FloatArray]:
