@@ -330,23 +330,21 @@ def format_bench(result: dict) -> str:
 
 
 _TABLE_ROWS = (
-    # (label, key of the median, key of the p90 or None, unit, scale, target)
-    ("warm re-plan, 60 nodes (server)", "replan_ms_median", "replan_ms_p90", "ms", 1.0, "≤ 8 ms"),
+    # (label, key of the median, key of the p90 or None, unit, target)
+    ("warm re-plan, 60 nodes (server)", "replan_ms_median", "replan_ms_p90", "ms", "≤ 8 ms"),
     (
         "six tracking runs at 1 kHz (server)",
         "track_ms_median",
         "track_ms_p90",
         "ms",
-        1.0,
         "≤ 10 ms",
     ),
-    ("ε slider step, server", "ui_update_ms_median", "ui_update_ms_p90", "ms", 1.0, "≤ 40 ms"),
+    ("ε slider step, server", "ui_update_ms_median", "ui_update_ms_p90", "ms", "≤ 40 ms"),
     (
         "goal moved 1 cm, server",
         "ui_update_goal_ms_median",
         "ui_update_goal_ms_p90",
         "ms",
-        1.0,
         "≤ 50 ms",
     ),
     (
@@ -354,7 +352,6 @@ _TABLE_ROWS = (
         "browser_eps_ms_median",
         "browser_eps_ms_p90",
         "ms",
-        1.0,
         "≤ 100 ms",
     ),
     (
@@ -362,16 +359,14 @@ _TABLE_ROWS = (
         "browser_goal_ms_median",
         "browser_goal_ms_p90",
         "ms",
-        1.0,
         "≤ 120 ms",
     ),
-    ("2 s drag: results drawn per second", "browser_drag_updates_per_s", None, "/s", 1.0, "≥ 8"),
+    ("2 s drag: results drawn per second", "browser_drag_updates_per_s", None, "/s", "≥ 8"),
     (
         "2 s drag: last result after its end",
         "browser_drag_last_after_end_ms",
         None,
         "ms",
-        1.0,
         "≤ 150 ms",
     ),
     (
@@ -379,16 +374,14 @@ _TABLE_ROWS = (
         "first_result_cached_s_median",
         "first_result_cached_s_p90",
         "s",
-        1.0,
         "≤ 2 s",
     ),
-    ("launch → first result, clean cache", "first_result_clean_s", None, "s", 1.0, "≤ 6 s"),
+    ("launch → first result, clean cache", "first_result_clean_s", None, "s", "≤ 6 s"),
     (
         "animation frame (server)",
         "animation_frame_ms_median",
         "animation_frame_ms_p90",
         "ms",
-        1.0,
         "16.7 ms",
     ),
 )
@@ -403,7 +396,7 @@ def bench_markdown(result: dict) -> str:
         return f"{value:.1f} {unit}" if value < 100 else f"{value:.0f} {unit}"
 
     lines = ["| figure | median | p90 | target |", "|---|--:|--:|---|"]
-    for label, key, p90, unit, _scale, target in _TABLE_ROWS:
+    for label, key, p90, unit, target in _TABLE_ROWS:
         if key not in result:
             continue
         spread = fmt(result[p90], unit) if p90 and p90 in result else "—"

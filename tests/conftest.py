@@ -42,3 +42,9 @@ def paper_plan():
     from samen_viz.study.plan import plan_case
 
     return plan_case(Case())
+
+
+@pytest.fixture(scope="session")
+def paper_trajectories(paper_plan):
+    """The paper plan's trajectories by path name."""
+    return paper_plan.trajectories()

@@ -316,6 +316,19 @@ def _tab(page, name: str) -> None:
     page.get_by_role("tab", name=name).click()
 
 
+def _download(page, button: str, timeout: float) -> bytes:
+    """Press a View & export button and return the file the page downloads (then back to
+    the Move tab)."""
+    _tab(page, "View & export")
+    try:
+        with page.expect_download(timeout=1e3 * timeout) as info:
+            page.get_by_role("button", name=button).click()
+    finally:
+        _tab(page, "Move")
+    with open(info.value.path(), "rb") as fh:
+        return fh.read()
+
+
 def test_a_screenshot_is_framed_as_the_view_on_screen(page, app) -> None:
     """The Screenshot button saves (and downloads) the view as on screen at twice its
     pixels, on white: each path is drawn where the browser's camera projects it, in the
@@ -326,14 +339,10 @@ def test_a_screenshot_is_framed_as_the_view_on_screen(page, app) -> None:
     on_screen = _png_pixels(  # the canvas as seen, without the notifications over it
         page.locator("canvas").first.screenshot(style=_NO_NOTIFICATIONS)
     )
-    _tab(page, "View & export")
     try:
-        with page.expect_download(timeout=60_000) as info:
-            page.get_by_role("button", name="Screenshot").click()
+        data = _download(page, "Screenshot", 60.0)
     finally:
-        _tab(page, "Move")
         app.panel.caption.value = True
-    data = open(info.value.path(), "rb").read()
     saved = list(app.exports.glob("screenshot-*.png"))
     assert saved and saved[-1].read_bytes() == data
     shot = _png_pixels(data)
@@ -369,13 +378,7 @@ def test_a_recording_starts_from_the_camera_the_user_left(page, app) -> None:
     assert app.wait_until(lambda: app.camera_moved(cid), 10), "the drag did not move the camera"
     page.wait_for_timeout(500)  # the camera comes to rest
     view, _, _ = _browser_view(client)
-    _tab(page, "View & export")
-    try:
-        with page.expect_download(timeout=90_000) as info:
-            page.get_by_role("button", name="Recording (HTML)").click()
-    finally:
-        _tab(page, "Move")
-    html = open(info.value.path(), encoding="utf-8").read()
+    html = _download(page, "Recording (HTML)", 90.0).decode("utf-8")
     cam = starting_camera(html)
     assert np.allclose(cam["eye"], view.eye, atol=1e-3)
     assert np.allclose(cam["target"], view.target, atol=1e-3)

@@ -21,8 +21,8 @@ P_GOAL = np.array(SC.goal)
 
 
 @pytest.fixture(scope="module")
-def refs(paper_plan) -> dict[str, Trajectory]:
-    return paper_plan.trajectories()
+def refs(paper_trajectories) -> dict[str, Trajectory]:
+    return paper_trajectories
 
 
 def test_kernel_matches_scipy_integration(refs) -> None:

@@ -19,8 +19,8 @@ P_GOAL = np.array(SC.goal)
 
 
 @pytest.fixture(scope="module")
-def refs(paper_plan) -> dict[str, Trajectory]:
-    return paper_plan.trajectories()
+def refs(paper_trajectories) -> dict[str, Trajectory]:
+    return paper_trajectories
 
 
 def _hold(p: np.ndarray, duration: float = 0.5) -> Trajectory:

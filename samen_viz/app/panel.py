@@ -166,6 +166,7 @@ class Panel:
                 in the order the messages came, with the value the message carried.
             on_view: called when only what is shown changes (followed run, magnification).
         """
+        self._plotted: tuple | None = None  # what the charts last showed: (snapshot, run, t)
         gui = server.gui
         gui.configure_theme(control_width="large", show_logo=False, show_share_button=False)
         values = values_of(initial)
@@ -357,7 +358,7 @@ class Panel:
         """Plot data for the followed run, with the race time (and positions) marked. Sent
         only when something drawn changes (a paused race sends nothing)."""
         key = (snap.generation, self.followed, t_now)
-        if key == getattr(self, "_plotted", None):
+        if key == self._plotted:
             return
         self._plotted = key
         path, ctrl = self.followed

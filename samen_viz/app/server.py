@@ -524,11 +524,22 @@ class SamenApp:
         except Exception:  # a browser closing harms nothing
             log.debug("could not set a client's camera", exc_info=True)
 
-    def _frame(self, client: viser.ClientHandle | None) -> None:
-        if client is not None:
-            size = self._camera_size(client)
-            self._framed_for[client.client_id] = size
-            self.apply_view(client, self.motion_view(self.snapshot, *size))
+    def _frame(
+        self,
+        client: viser.ClientHandle | None,
+        snap: Snapshot | None = None,
+        views: dict[tuple[int, int], View] | None = None,
+    ) -> None:
+        """Give a browser the view of ``snap``'s move (default: the latest) for its canvas;
+        ``views`` holds views already made, by canvas size (framing takes ~0.15 s)."""
+        if client is None:
+            return
+        size = self._camera_size(client)
+        self._framed_for[client.client_id] = size
+        views = {} if views is None else views
+        if size not in views:
+            views[size] = self.motion_view(snap or self.snapshot, *size)
+        self.apply_view(client, views[size])
 
     def _show_robot(self, client: viser.ClientHandle | None) -> None:
         if client is not None:
@@ -541,6 +552,7 @@ class SamenApp:
         the others how to."""
         self._default_view = self.motion_view(snap, 1280, 720)
         self._set_initial_camera(self._default_view)
+        views = {(1280, 720): self._default_view}
         for client in list(self.server.get_clients().values()):
             if self._moved.get(client.client_id, False):
                 _notify(
@@ -550,9 +562,7 @@ class SamenApp:
                     auto_close=6.0,
                 )
             else:
-                size = self._camera_size(client)
-                self._framed_for[client.client_id] = size
-                self.apply_view(client, self.motion_view(snap, *size))
+                self._frame(client, snap, views)
 
     async def _on_camera(self, camera: viser.CameraHandle) -> None:
         """A browser's camera changed: by its user, unless it is where the app put it.
