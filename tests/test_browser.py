@@ -82,6 +82,11 @@ def app(shared):
 
 @pytest.fixture
 def page(shared, app):
+    """The module's page, showing the app's view (a test before may have moved the camera:
+    the arrow keys that step a slider also turn viser's camera)."""
+    cid, client = _client(app)
+    app.frame(client)
+    assert app.wait_until(lambda: _shows(app, cid, client), 30), "the page never took the view"
     return shared[1]
 
 

@@ -3,6 +3,8 @@ by raw websocket clients speaking viser's protocol."""
 
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 import pytest
 
@@ -351,6 +353,45 @@ def test_the_view_is_framed_for_the_canvas_the_browser_has(app: SamenApp) -> Non
         c.camera(orbited, narrow.target, width=900, height=700)  # then resizes the window
         assert wait_for(lambda: np.allclose(handle.camera.image_width, 900), 10)
         assert app.view_of(cid) == narrow  # the user's view stays
+    finally:
+        c.close()
+
+
+def test_a_view_still_being_made_when_the_user_orbits_is_dropped(app: SamenApp, monkeypatch):
+    """Framing takes seconds on a busy machine: a re-frame for a resized canvas that is still
+    being made when the user orbits is dropped, not put over the user's view (in CI such a
+    late re-frame undid an orbit)."""
+    from rawclient import RawClient, wait_for, wait_for_clients
+
+    c = RawClient(app.port)
+    try:
+        wait_for_clients(app.server, 1)
+        (cid, _handle), *_ = app.server.get_clients().items()
+        assert wait_for(lambda: app.view_of(cid) is not None, 10)
+        first = app.view_of(cid)
+        c.camera(first.eye, first.target)  # the view arrived
+        started, release, made = threading.Event(), threading.Event(), threading.Event()
+        real_view, applied = app.motion_view, []
+
+        def slow_view(snap, width, height):
+            started.set()
+            release.wait(10)
+            try:
+                return real_view(snap, width, height)
+            finally:
+                made.set()
+
+        monkeypatch.setattr(app, "motion_view", slow_view)
+        monkeypatch.setattr(app, "apply_view", lambda client, view: applied.append(view))
+        c.camera(first.eye, first.target, width=680, height=950)  # a resize: a re-frame starts
+        assert started.wait(10)
+        orbited = np.add(first.eye, (0.3, -0.2, 0.1))
+        c.camera(orbited, first.target, width=680, height=950)  # the user orbits meanwhile
+        assert wait_for(lambda: app.camera_moved(cid), 10)
+        release.set()
+        assert made.wait(10)
+        assert not wait_for(lambda: bool(applied), 1.0), "a late re-frame undid the orbit"
+        assert app.view_of(cid) == first and app.camera_moved(cid)
     finally:
         c.close()
 

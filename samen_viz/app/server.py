@@ -148,7 +148,7 @@ class SamenApp:
         self.panel.export_json.on_click(self._on_export_json)
         self.panel.export_html.on_click(self._on_export_html)
         self.panel.gizmo.on_click(lambda _e: self.scene.show_gizmo(_gizmo(self.panel.gizmo.value)))
-        self.panel.frame_motion.on_click(lambda e: self._frame(e.client))
+        self.panel.frame_motion.on_click(lambda e: self.frame(e.client))
         self.panel.frame_robot.on_click(lambda e: self._show_robot(e.client))
         self._views: dict[int, View] = {}  # client → the view the app last gave it
         self._framed_for: dict[int, tuple[int, int]] = {}  # client → the canvas size it fits
@@ -524,21 +524,32 @@ class SamenApp:
         except Exception:  # a browser closing harms nothing
             log.debug("could not set a client's camera", exc_info=True)
 
+    def frame(self, client: viser.ClientHandle | None) -> None:
+        """“Frame the motion”: give a browser the default view of the current move."""
+        self._frame(client)
+
     def _frame(
         self,
         client: viser.ClientHandle | None,
         snap: Snapshot | None = None,
         views: dict[tuple[int, int], View] | None = None,
+        *,
+        asked: bool = True,
     ) -> None:
         """Give a browser the view of ``snap``'s move (default: the latest) for its canvas;
-        ``views`` holds views already made, by canvas size (framing takes ~0.15 s)."""
+        ``views`` holds views already made, by canvas size (framing takes ~0.15 s, seconds on
+        a busy machine). A view the user did not ask for (``asked=False``) is dropped if they
+        moved the camera while it was being made."""
         if client is None:
             return
+        cid = client.client_id
         size = self._camera_size(client)
-        self._framed_for[client.client_id] = size
+        self._framed_for[cid] = size
         views = {} if views is None else views
         if size not in views:
             views[size] = self.motion_view(snap or self.snapshot, *size)
+        if not asked and self._moved.get(cid, False):
+            return
         self.apply_view(client, views[size])
 
     def _show_robot(self, client: viser.ClientHandle | None) -> None:
@@ -562,7 +573,7 @@ class SamenApp:
                     auto_close=6.0,
                 )
             else:
-                self._frame(client, snap, views)
+                self._frame(client, snap, views, asked=False)
 
     async def _on_camera(self, camera: viser.CameraHandle) -> None:
         """A browser's camera changed: by its user, unless it is where the app put it.
@@ -589,7 +600,9 @@ class SamenApp:
             # off the event loop (it takes ~0.1 s). Only the shape counts: viser lowers the
             # canvas's resolution when frames are slow (1280 × 720 reported as 1120 × 630)
             self._framed_for[cid] = size
-            await asyncio.get_running_loop().run_in_executor(None, self._frame, camera.client)
+            await asyncio.get_running_loop().run_in_executor(
+                None, partial(self._frame, camera.client, asked=False)
+            )
             return
         due = self._awaiting.get(cid)
         if due is not None:
@@ -808,7 +821,7 @@ class SamenApp:
     def _on_connect(self, client: viser.ClientHandle) -> None:
         """Frame the motion for every new browser (and follow its camera from then on)."""
         client.camera.on_update(self._on_camera)
-        self._frame(client)
+        self._frame(client, asked=False)
 
 
 def _aspect_changed(a: tuple[int, int], b: tuple[int, int]) -> bool:
