@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+import numpy as np
+import pytest
+
 from samen_viz.app.engine import Engine
+from samen_viz.app.worker import Superseded
 from samen_viz.control import PID
 from samen_viz.study.case import Case
 
@@ -12,9 +16,10 @@ def test_each_change_recomputes_only_what_it_moves() -> None:
     Gains: tracking alone, the plan kept. Goal: everything again."""
     engine, case = Engine(), Case()
     first = engine.compute(case)
-    assert set(first.compute_ms) == {"classic", "optimal", "track"} and first.generation == 1
+    assert set(first.compute_ms) == {"classic", "optimal", "theorem2", "track"}
+    assert first.generation == 1
     eps = engine.compute(case.replace(scenario=case.scenario.replace(eps=0.1)))
-    assert set(eps.compute_ms) == {"optimal", "track"}
+    assert set(eps.compute_ms) == {"optimal", "theorem2", "track"}
     assert eps.plan.paths["linear"].trajectory is first.plan.paths["linear"].trajectory
     assert eps.plan.paths["optimal"].time > first.plan.paths["optimal"].time
     gains = engine.compute(eps.case.replace(pid=PID(kp=3000.0)))
@@ -22,7 +27,8 @@ def test_each_change_recomputes_only_what_it_moves() -> None:
     moved = engine.compute(
         gains.case.replace(scenario=gains.case.scenario.replace(goal=(5.3, 5.8, -0.55)))
     )
-    assert set(moved.compute_ms) == {"classic", "optimal", "track"} and moved.generation == 4
+    assert set(moved.compute_ms) == {"classic", "optimal", "theorem2", "track"}
+    assert moved.generation == 4
 
 
 def test_a_snapshot_knows_its_race() -> None:
@@ -31,3 +37,27 @@ def test_a_snapshot_knows_its_race() -> None:
     longest = max(t.duration for t in snap.trajectories.values())
     assert snap.duration == longest + snap.case.sim.settle
     assert snap.run("optimal", "smc") is snap.track.run("optimal", "smc")
+
+
+def test_the_plan_is_handed_on_before_the_checks_and_a_superseded_case_is_not_finished(
+    paper_plan,
+) -> None:
+    """``on_plan`` gets the plan (Table 1's numbers, no Theorem 2 yet) before the slow
+    stages; a superseded computation stops there, and the next call finishes from the kept
+    plan. The staged answer is the one-stage ``plan_case`` answer."""
+    engine, case = Engine(), Case()
+    seen = []
+    with pytest.raises(Superseded):
+        engine.compute(
+            case, on_plan=lambda c, p, ms: seen.append((c, p, ms)), superseded=lambda: True
+        )
+    ((c, plan, ms),) = seen
+    assert c is case and plan.theorem2 is None and set(ms) == {"classic", "optimal"}
+    assert plan.optimal.time == pytest.approx(paper_plan.optimal.time, rel=1e-6)
+    snap = engine.compute(case.replace(pid=PID(kp=3000.0)))  # a newer request: gains only
+    assert set(snap.compute_ms) == {"theorem2", "track"}  # the plan was kept, its checks done
+    assert snap.plan.paths["optimal"] is plan.paths["optimal"]
+    fit, ref = snap.plan.theorem2.fit, paper_plan.theorem2.fit
+    assert fit.r == pytest.approx(ref.r, rel=1e-6) and fit.max == pytest.approx(ref.max, rel=1e-5)
+    d, d_ref = snap.plan.theorem2.comparison.distance, paper_plan.theorem2.comparison.distance
+    assert np.allclose(d, d_ref, atol=1e-6)

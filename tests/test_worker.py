@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import threading
 
-from samen_viz.app.worker import LatestWorker
+from samen_viz.app.worker import LatestWorker, Superseded
 from samen_viz.errors import InvalidParameterError
 
 
@@ -57,3 +57,33 @@ def test_busy_is_reported_around_the_work() -> None:
     assert w.wait_idle(10)
     w.stop()
     assert busy == [True, False]
+
+
+def test_a_computation_can_give_way_to_a_newer_request() -> None:
+    """A computation that sees a newer request waiting (``pending``) and raises Superseded is
+    neither a result nor an error; the newer request is computed next, and the worker goes
+    idle only after it."""
+    seen, errors, busy = [], [], []
+    started, gate = threading.Event(), threading.Event()
+
+    def compute(x: int) -> int:
+        if x == 0:
+            started.set()
+            gate.wait(5)
+            if w.pending():
+                raise Superseded()
+        return x
+
+    w = LatestWorker(
+        compute, lambda r, res, t: seen.append(res), lambda r, e: errors.append(e), busy.append
+    )
+    assert not w.pending()
+    w.submit(0)
+    assert started.wait(5)
+    w.submit(1)
+    assert w.pending()
+    gate.set()
+    assert w.wait_idle(10)
+    w.stop()
+    assert seen == [1] and errors == [] and w.superseded == 1
+    assert busy[-1] is False and busy.count(False) == 1

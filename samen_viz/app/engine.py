@@ -5,14 +5,23 @@ snapshot, so it is tested like the rest of the core. Caching follows what each i
 the classic paths depend on start and goal only; the optimal plan also on ε (and it re-solves
 warm from the last answer); tracking on everything, and alone when only gains or disturbances
 move.
+
+A change is computed in two stages, so that the page can show the new plan (Table 1, the
+paths) before the slower checks are done: the plan, handed to ``on_plan`` as soon as it is
+solved, then the Theorem 2 fit and the tracking runs. A caller whose user has already asked
+for something newer (``superseded``) stops after the first stage: the snapshot of a case
+nobody looks at any more is never finished.
 """
 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, replace
 from functools import cached_property
 
+from samen_viz.app.worker import Superseded
+from samen_viz.checks.theorem2 import check_theorem2
 from samen_viz.sim import SimResult
 from samen_viz.study.case import Case
 from samen_viz.study.plan import ClassicPlan, Plan, get_planner, plan_case, plan_classic
@@ -31,7 +40,8 @@ class Snapshot:
     track: TrackReport
     """Table 2: every (path, controller) run."""
     compute_ms: dict[str, float]
-    """Wall time of each stage that ran (``classic``, ``optimal``, ``track``) [ms]."""
+    """Wall time of each stage that ran (``classic``, ``optimal``, ``theorem2``, ``track``)
+    [ms]."""
     generation: int
     """Counts snapshots, 1, 2, …"""
 
@@ -59,11 +69,24 @@ class Engine:
         self._plan: tuple[tuple, Plan] | None = None
         self._generation = 0
 
-    def compute(self, case: Case) -> Snapshot:
+    def compute(
+        self,
+        case: Case,
+        on_plan: Callable[[Case, Plan, dict[str, float]], None] | None = None,
+        superseded: Callable[[], bool] = lambda: False,
+    ) -> Snapshot:
         """Plan and track ``case`` (valid by construction).
 
+        Args:
+            case: what to compute.
+            on_plan: called with the case, its plan (no Theorem 2 check yet) and the stage
+                timings so far, as soon as the plan is known — before the slower stages.
+            superseded: asked after the plan; when it says True the rest is left undone.
+
         Raises:
-            SamenVizError: for a failed solve; the engine's caches keep the last good state.
+            Superseded: when ``superseded()`` said so (the plan is kept for the next call).
+            samen_viz.errors.SamenVizError: for a failed solve; the engine's caches keep the
+                last good state.
         """
         sc = case.scenario
         timings: dict[str, float] = {}
@@ -77,10 +100,21 @@ class Engine:
         if self._plan is None or self._plan[0] != key_plan:
             t0 = time.perf_counter()
             planner = get_planner(sc.robot, sc.nodes)
-            plan = plan_case(case, planner=planner, warm=True, classic=classic)
+            plan = plan_case(case, planner=planner, warm=True, classic=classic, theorem2=False)
             timings["optimal"] = 1e3 * (time.perf_counter() - t0)
             self._plan = (key_plan, plan)
         plan = self._plan[1]
+        if on_plan is not None:
+            on_plan(case, plan, dict(timings))
+        if superseded():
+            raise Superseded("a newer request is waiting")
+        if plan.theorem2 is None and plan.optimal is not None:
+            t0 = time.perf_counter()
+            cyc = plan.paths["brachistochrone"].cycloid
+            t2 = check_theorem2(plan.optimal.trajectory, cyc, sc.start, sc.goal)  # type: ignore[arg-type]
+            plan = replace(plan, theorem2=t2)
+            timings["theorem2"] = 1e3 * (time.perf_counter() - t0)
+            self._plan = (key_plan, plan)
         t0 = time.perf_counter()
         track = track_case(case, plan)
         timings["track"] = 1e3 * (time.perf_counter() - t0)

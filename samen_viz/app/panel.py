@@ -36,6 +36,7 @@ from samen_viz.present import (
     theorem2_verdict,
 )
 from samen_viz.study.case import Case
+from samen_viz.study.plan import Plan
 
 FloatArray = NDArray[np.float64]
 
@@ -327,9 +328,8 @@ class Panel:
         value = self.error_gain.value
         return float(value) if value in ERROR_GAINS else 1.0
 
-    def show(self, snap: Snapshot) -> None:
-        """Fill the tables and plots from a snapshot."""
-        plan = snap.plan
+    def show_plan(self, case: Case, plan: Plan) -> None:
+        """Table 1 of a plan (shown before its Theorem 2 check and tracking are done)."""
         t1 = table1(plan).select("path", "bead_time_s", "robot_time_s", "cost")
         missing = "".join(
             f"<p style='font-size:0.8em;margin:0.3em 0'><i>{PATH_STYLES[n].label}</i>: "
@@ -337,10 +337,15 @@ class Panel:
             for n, p in plan.paths.items()
             if not p.available
         )
-        head = f"<b>Table 1</b> — ε = {snap.case.scenario.eps:g}"
+        head = f"<b>Table 1</b> — ε = {case.scenario.eps:g}"
         if plan.optimal is not None:
             head += f"; the optimal solve {start_words(plan.optimal.start_used)}"
         self.table1.content = f"<div style='font-size:0.85em'>{head}</div>{t1.html()}{missing}"
+
+    def show(self, snap: Snapshot) -> None:
+        """Fill the tables and plots from a snapshot."""
+        plan = snap.plan
+        self.show_plan(snap.case, plan)
         self.theorem2.content = f"{theorem2_verdict(plan)}  \n{cycloid_fit_text(plan)}"
         t2 = table2(snap.track).select(
             "path", "controller", "mae_m", "sse_m2", "max_error_m", "saturated_fraction"

@@ -49,6 +49,7 @@ from samen_viz.config import PATH_NAMES
 from samen_viz.errors import InvalidParameterError, SamenVizError
 from samen_viz.present import CONTROLLER_LABELS, start_words
 from samen_viz.study.case import Case
+from samen_viz.study.plan import Plan
 from samen_viz.validate import check_number
 
 log = logging.getLogger(__name__)
@@ -70,6 +71,10 @@ RENDER_TIMEOUT_S = 20.0
 ECHO_WAIT = 2.0
 """How long after the app sets a browser's camera the poses it reports may still be ones it
 sent before the view arrived [s]."""
+
+GUI_WINDOW_S = 0.02
+"""Longest wait for the panel's messages to leave before the scene's (viser sends a window of
+messages every 1/60 s) [s]."""
 
 QUIET_S = 1.0
 """How long a field must stay unchanged before an invalid value in it is refused and put back
@@ -123,6 +128,7 @@ class SamenApp:
         self._playing = True
         self._scrubbing = False
         self._paused_for_recording = threading.Event()
+        self._race_held = False  # while a change is computed: no race frames (see _busy)
         self._stop = threading.Event()
         self._writing = threading.local()  # set while the server itself writes a field
         self._touched: dict[str, float] = {}  # field → when a browser last changed it
@@ -168,7 +174,10 @@ class SamenApp:
         )
         self._field_thread.start()
         self.worker: LatestWorker[Case, Snapshot] = LatestWorker(
-            self.engine.compute, self._publish, self._refuse, self._busy
+            lambda case: self.engine.compute(case, self._publish_plan, self.worker.pending),
+            self._publish,
+            self._refuse,
+            self._busy,
         )
         # framing a new move takes ~0.15 s a view: on a thread of its own, newest move only,
         # so the worker goes straight on to the next change (a drag of the goal)
@@ -280,6 +289,41 @@ class SamenApp:
 
     # --- worker callbacks (worker thread) --------------------------------------------------
 
+    def _publish_plan(self, case: Case, plan: Plan, timings: dict[str, float]) -> None:
+        """A change's plan, before its Theorem 2 fit and tracking (worker thread): Table 1
+        and the paths. Nothing to show when the plan did not change (gains, disturbances)."""
+        if not timings:
+            return
+        self.panel.show_plan(case, plan)
+        self.panel.set_busy(
+            True, f"**Planned** ({_stage_words(plan, timings)}); fitting Theorem 2 and tracking…"
+        )
+        self._send_gui_first()
+        sc = case.scenario
+        with self.server.atomic():
+            self.scene.set_endpoints(sc.start_world, sc.goal_world, move_gizmos=not self._dragging)
+            for name, traj in plan.trajectories().items():
+                self.scene.set_path(name, None if traj is None else traj.p)
+
+    def _send_gui_first(self) -> None:
+        """Let the GUI messages written so far leave in a message window of their own.
+
+        The page applies a batch that touches only the panel at once, but holds one that
+        also changes the 3-D scene until its next frame — hundreds of ms in software WebGL.
+        So tables go first, the scene after; waits at most ``GUI_WINDOW_S`` (viser's own
+        window is 1/60 s)."""
+        self.server.flush()
+        buffer = getattr(getattr(self.server, "_websock_server", None), "_broadcast_buffer", None)
+        deadline = time.monotonic() + GUI_WINDOW_S
+        try:
+            last = buffer.message_counter - 1  # type: ignore[union-attr]
+            while time.monotonic() < deadline:
+                if all(c >= last for c in list(buffer.generator_cursors.values())):  # type: ignore[union-attr]
+                    return
+                time.sleep(0.001)
+        except AttributeError:  # another viser: wait one window
+            time.sleep(max(0.0, deadline - time.monotonic()))
+
     def _publish(self, case: Case, snap: Snapshot, submitted_at: float) -> None:
         sc = case.scenario
         previous = self.snapshot
@@ -287,15 +331,17 @@ class SamenApp:
             sc.start,
             sc.goal,
         )
+        self.panel.show(snap)
+        self._send_gui_first()
         with self.server.atomic():
             self.scene.set_endpoints(sc.start_world, sc.goal_world, move_gizmos=not self._dragging)
             for name, traj in snap.trajectories.items():
                 self.scene.set_path(name, None if traj is None else traj.p)
-            self.panel.show(snap)
             self._show_tracked(snap)
         with self._lock:
             self._snapshot = snap
             self._anim_t = 0.0
+            self._race_held = False
         latency = 1e3 * (time.perf_counter() - submitted_at)
         self.latencies_ms.append(latency)
         self.panel.set_busy(False, status_words(snap, latency))
@@ -310,6 +356,7 @@ class SamenApp:
     def _refuse(self, case: Case, exc: Exception) -> None:
         """The worker could not compute ``case``: put back the fields it changed."""
         message = str(exc) if isinstance(exc, SamenVizError) else f"internal error: {exc!r}"
+        self._race_held = False
         self._remember(message)
         snap = self.snapshot
         kept = "the last good result stays on screen" if snap else "nothing planned yet"
@@ -325,6 +372,9 @@ class SamenApp:
 
     def _busy(self, busy: bool) -> None:
         if busy:
+            # the race stops sending frames until the result is out: the page then has no
+            # 3-D update queued and shows the new tables at once (see _send_gui_first)
+            self._race_held = True
             first = self.snapshot is None
             self.panel.set_busy(
                 True,
@@ -800,7 +850,7 @@ class SamenApp:
             self.frame_ms.append(1e3 * dt)
             del self.frame_ms[:-600]
             snap = self.snapshot
-            if snap is not None and not self._paused_for_recording.is_set():
+            if snap is not None and not self._paused_for_recording.is_set() and not self._race_held:
                 try:  # never let a frame kill the animation
                     if self._playing:
                         lap = snap.duration + LAP_PAUSE
@@ -876,6 +926,16 @@ def _gizmo(choice: object) -> str | None:
     return choice if choice in ("start", "goal") else None
 
 
+def _stage_words(plan: Plan, ms: dict[str, float]) -> str:
+    """What the plan stage recomputed, and how long it took."""
+    done = []
+    if "classic" in ms:
+        done.append(f"classic paths {ms['classic']:.0f} ms")
+    if "optimal" in ms and plan.optimal is not None:
+        done.append(f"optimal path {ms['optimal']:.0f} ms")
+    return ", ".join(done)
+
+
 def status_words(snap: Snapshot, latency_ms: float) -> str:
     """What was recomputed and how long it took, in words a user reads."""
     done = []
@@ -888,6 +948,8 @@ def status_words(snap: Snapshot, latency_ms: float) -> str:
             f"re-planned the optimal path ({ms['optimal']:.0f} ms; the solver "
             f"{start_words(opt.start_used)})"
         )
+    if "theorem2" in ms:
+        done.append(f"checked Theorem 2 ({ms['theorem2']:.0f} ms)")
     if "track" in ms:
         done.append(f"tracked the {len(snap.track.results)} runs ({ms['track']:.0f} ms)")
     what = "; ".join(done) or "nothing to recompute"

@@ -3,7 +3,8 @@
 viser runs GUI callbacks concurrently on a thread pool, and a dragged slider sends about
 twenty updates a second. Callbacks therefore only drop their request into a single pending
 slot (replacing any older one) and return; this thread takes whatever is newest when it is
-free.
+free. A computation can also ask whether a newer request is waiting (:meth:`pending`) and
+give up with :class:`Superseded`: the worker then goes straight on to the newer one.
 """
 
 from __future__ import annotations
@@ -20,6 +21,10 @@ Req = TypeVar("Req")
 Res = TypeVar("Res")
 
 log = logging.getLogger(__name__)
+
+
+class Superseded(Exception):
+    """Raised by a computation that gives up because a newer request is waiting."""
 
 
 class LatestWorker(Generic[Req, Res]):
@@ -53,6 +58,8 @@ class LatestWorker(Generic[Req, Res]):
         """How many requests were computed."""
         self.submitted = 0
         """How many requests were submitted."""
+        self.superseded = 0
+        """How many computations gave up for a newer request."""
         self._thread = threading.Thread(target=self._loop, name="samen-worker", daemon=True)
         self._thread.start()
 
@@ -62,6 +69,11 @@ class LatestWorker(Generic[Req, Res]):
             self._pending = (request, time.perf_counter())
             self.submitted += 1
             self._cond.notify_all()
+
+    def pending(self) -> bool:
+        """Whether a request is waiting (a computation may then give up: :class:`Superseded`)."""
+        with self._cond:
+            return self._pending is not None
 
     def wait_idle(self, timeout: float = 30.0) -> bool:
         """Block until nothing is pending or running; False on timeout."""
@@ -95,6 +107,8 @@ class LatestWorker(Generic[Req, Res]):
                 result = self._compute(request)
                 self.computed += 1
                 self._on_result(request, result, submitted_at)
+            except Superseded:
+                self.superseded += 1
             except SamenVizError as exc:
                 self._on_error(request, exc)
             except Exception as exc:  # a bug: report it, keep serving

@@ -217,6 +217,7 @@ def plan_case(
     planner: OptimalPlanner | None = None,
     warm: bool = False,
     classic: ClassicPlan | None = None,
+    theorem2: bool = True,
 ) -> Plan:
     """Plan the three paths of a case and check Theorem 2.
 
@@ -227,6 +228,8 @@ def plan_case(
         planner: the optimal planner to use (default: one cached per robot and node count).
         warm: let the planner warm-start from its previous answer.
         classic: the classic paths of this start and goal, already timed (they are reused).
+        theorem2: also fit the optimal path and compare it with the brachistochrone (the
+            app leaves it for later, :class:`~samen_viz.app.engine.Engine`).
 
     Raises:
         SolverError: when the optimal planner finds no feasible answer and no seed exists.
@@ -251,8 +254,10 @@ def plan_case(
         "optimal", True, None, None, opt.time, opt.cost, opt.trajectory, optimal=opt
     )
     ordered = {name: {"optimal": optimal_path, **paths}[name] for name in PATH_NAMES}
-    theorem2 = check_theorem2(opt.trajectory, paths["brachistochrone"].cycloid, sc.start, sc.goal)
-    return Plan(sc, ordered, theorem2)
+    if not theorem2:
+        return Plan(sc, ordered)
+    check = check_theorem2(opt.trajectory, paths["brachistochrone"].cycloid, sc.start, sc.goal)
+    return Plan(sc, ordered, check)
 
 
 __all__ = [
