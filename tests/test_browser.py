@@ -195,10 +195,30 @@ def _drawn_share(img: np.ndarray, px: np.ndarray, rgb, radius: int = 2, tol: flo
     return hits / max(n, 1)
 
 
+def _robot_box(at, view, w: int, h: int, margin: float = 4.0) -> np.ndarray:
+    """The pixels the camera mesh covers when it hangs at ``at``: the box round its
+    projected bounding box [[x0, y0], [x1, y1]]."""
+    from samen_viz.app.meshes import load_camera
+    from samen_viz.app.scene import CAMERA_SCALE
+
+    lo, hi = load_camera().bounds * CAMERA_SCALE
+    corners = np.array(
+        [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
+    )
+    px = project(corners + np.asarray(at, float), view, w, h)
+    return np.array([px.min(axis=0) - margin, px.max(axis=0) + margin])
+
+
+def _unhidden(px: np.ndarray, box: np.ndarray) -> np.ndarray:
+    """The projected points outside a box of pixels (:func:`_robot_box`)."""
+    return px[~np.all((px >= box[0]) & (px <= box[1]), axis=1)]
+
+
 def test_the_default_view_draws_the_three_paths_apart(page, app, capsys) -> None:
     """In the 1280 × 720 view of the paper preset the optimal path is drawn at least 20 px
     from each of the other two at their widest — projected through the camera the browser
-    reports, and found in the browser's own render where the projection puts them."""
+    reports, and found in the browser's own render where the projection puts them (but for
+    where the robot, on its marks at the start, hides them)."""
     cid, client = _client(app)
     assert app.wait_until(lambda: _shows(app, cid, client), 30), "the page never took the view"
     view, w, h = _canvas_view(client)
@@ -207,8 +227,9 @@ def test_the_default_view_draws_the_three_paths_apart(page, app, capsys) -> None
     apart = {k: separation(drawn["optimal"], drawn[k]) for k in ("brachistochrone", "linear")}
     assert min(apart.values()) >= MIN_SEPARATION_PX, apart
     render = np.asarray(client.get_render(height=h, width=w, transport_format="png"))
+    robot = _robot_box(snap.case.scenario.start_world, view, w, h)  # on its marks: in front
     for name, px in drawn.items():
-        assert _drawn_share(render, px, PATH_STYLES[name].rgb) > 0.75, name
+        assert _drawn_share(render, _unhidden(px, robot), PATH_STYLES[name].rgb) > 0.75, name
     with capsys.disabled():
         words = ", ".join(f"{k} {v:.1f} px" for k, v in apart.items())
         print(f"\n[browser] default view, 1280 × 720: optimal path apart from {words}")
@@ -360,8 +381,9 @@ def test_a_screenshot_is_framed_as_the_view_on_screen(page, app) -> None:
     assert on_screen.shape[:2] == (CANVAS[1], CANVAS[0])
     small = np.asarray(Image.fromarray(shot).resize(CANVAS, Image.BILINEAR))
     w, h = CANVAS  # the paths are projected into the canvas as seen
+    robot = _robot_box(app.snapshot.case.scenario.start_world, view, w, h)
     for name, traj in app.snapshot.trajectories.items():
-        px = project(traj.p, view, w, h)  # where the browser's camera puts the path
+        px = _unhidden(project(traj.p, view, w, h), robot)  # where the camera puts the path
         rgb = PATH_STYLES[name].rgb
         assert _drawn_share(on_screen, px, rgb) > 0.75, name
         assert _drawn_share(small, px, rgb) > 0.75, name

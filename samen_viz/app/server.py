@@ -62,6 +62,11 @@ FPS = 60.0
 LAP_PAUSE = 0.6
 """Pause at the end of a lap of the race before it starts again [s]."""
 
+RACE_REST_S = 1.0
+"""How long the race waits, on its marks, after a new result before it restarts [s]: while a
+user tunes, the machine plans instead of drawing race frames (in software WebGL one frame
+takes 0.1–0.4 s and holds every change of the page behind it)."""
+
 MAX_ERRORS = 100
 """Refusal messages kept (``SamenApp.errors``)."""
 
@@ -119,6 +124,8 @@ class SamenApp:
         self._snapshot: Snapshot | None = None
         self.latencies_ms: list[float] = []
         """Per published snapshot: from the GUI change to scene and panel set [ms]."""
+        self.plan_latencies_ms: list[float] = []
+        """Per re-plan: from the GUI change to its Table 1 sent, before the checks [ms]."""
         self.frame_ms: list[float] = []
         """Wall time between animation frames, the last few hundred [ms]."""
         self.errors: list[str] = []
@@ -128,7 +135,7 @@ class SamenApp:
         self._playing = True
         self._scrubbing = False
         self._paused_for_recording = threading.Event()
-        self._race_held = False  # while a change is computed: no race frames (see _busy)
+        self._race_rests_until = 0.0  # monotonic time; no race frames before (see _busy)
         self._stop = threading.Event()
         self._writing = threading.local()  # set while the server itself writes a field
         self._touched: dict[str, float] = {}  # field → when a browser last changed it
@@ -290,15 +297,19 @@ class SamenApp:
     # --- worker callbacks (worker thread) --------------------------------------------------
 
     def _publish_plan(self, case: Case, plan: Plan, timings: dict[str, float]) -> None:
-        """A change's plan, before its Theorem 2 fit and tracking (worker thread): Table 1
-        and the paths. Nothing to show when the plan did not change (gains, disturbances)."""
+        """A change's plan, before its Theorem 2 fit and tracking (worker thread): Table 1 at
+        once; the paths only if a newer change is waiting (else they come with the whole
+        snapshot a moment later: in software WebGL each 3-D frame costs 0.1–0.4 s, so one per
+        change). Nothing to show when the plan did not change (gains, disturbances)."""
         if not timings:
             return
         self.panel.show_plan(case, plan)
-        self.panel.set_busy(
-            True, f"**Planned** ({_stage_words(plan, timings)}); fitting Theorem 2 and tracking…"
-        )
+        words = _stage_words(plan, timings)
+        self.panel.set_busy(True, f"**Planned** ({words}); fitting Theorem 2 and tracking…")
         self._send_gui_first()
+        self.plan_latencies_ms.append(1e3 * (time.perf_counter() - self.worker.started_from))
+        if not self.worker.pending():
+            return
         sc = case.scenario
         with self.server.atomic():
             self.scene.set_endpoints(sc.start_world, sc.goal_world, move_gizmos=not self._dragging)
@@ -338,10 +349,11 @@ class SamenApp:
             for name, traj in snap.trajectories.items():
                 self.scene.set_path(name, None if traj is None else traj.p)
             self._show_tracked(snap)
+            self.draw(snap, 0.0)  # the race on its marks, until it restarts
         with self._lock:
             self._snapshot = snap
             self._anim_t = 0.0
-            self._race_held = False
+            self._race_rests_until = time.monotonic() + RACE_REST_S
         latency = 1e3 * (time.perf_counter() - submitted_at)
         self.latencies_ms.append(latency)
         self.panel.set_busy(False, status_words(snap, latency))
@@ -356,7 +368,7 @@ class SamenApp:
     def _refuse(self, case: Case, exc: Exception) -> None:
         """The worker could not compute ``case``: put back the fields it changed."""
         message = str(exc) if isinstance(exc, SamenVizError) else f"internal error: {exc!r}"
-        self._race_held = False
+        self._race_rests_until = 0.0
         self._remember(message)
         snap = self.snapshot
         kept = "the last good result stays on screen" if snap else "nothing planned yet"
@@ -372,9 +384,10 @@ class SamenApp:
 
     def _busy(self, busy: bool) -> None:
         if busy:
-            # the race stops sending frames until the result is out: the page then has no
-            # 3-D update queued and shows the new tables at once (see _send_gui_first)
-            self._race_held = True
+            # the race sends no frames while a change is computed, and rests a moment after
+            # it: the page then has no 3-D frame to draw before the new tables (see
+            # _send_gui_first), and the solver has the machine to itself
+            self._race_rests_until = math.inf
             first = self.snapshot is None
             self.panel.set_busy(
                 True,
@@ -850,7 +863,11 @@ class SamenApp:
             self.frame_ms.append(1e3 * dt)
             del self.frame_ms[:-600]
             snap = self.snapshot
-            if snap is not None and not self._paused_for_recording.is_set() and not self._race_held:
+            if (
+                snap is not None
+                and not self._paused_for_recording.is_set()
+                and time.monotonic() >= self._race_rests_until
+            ):
                 try:  # never let a frame kill the animation
                     if self._playing:
                         lap = snap.duration + LAP_PAUSE

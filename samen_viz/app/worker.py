@@ -60,6 +60,8 @@ class LatestWorker(Generic[Req, Res]):
         """How many requests were submitted."""
         self.superseded = 0
         """How many computations gave up for a newer request."""
+        self.started_from = 0.0
+        """When the request being computed was submitted (``time.perf_counter()``)."""
         self._thread = threading.Thread(target=self._loop, name="samen-worker", daemon=True)
         self._thread.start()
 
@@ -100,6 +102,7 @@ class LatestWorker(Generic[Req, Res]):
                 if self._stop:
                     return
                 request, submitted_at = self._pending  # type: ignore[misc]
+                self.started_from = submitted_at
                 self._pending = None
                 self._running = True
             self._on_busy(True)
