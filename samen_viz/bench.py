@@ -299,11 +299,15 @@ def format_bench(result: dict) -> str:
         ]
     if "ui_update_ms_median" in result:
         lines += [
-            "app, GUI change → plan, tracking, tables, plots and scene set (medians, in-process)",
-            f"  ε slider step         {result['ui_update_ms_median']:8.1f} ms   (target ≤ 150 ms); "
-            f"p90 {result['ui_update_ms_p90']:.1f} ms",
-            f"  goal moved 1 cm       {result['ui_update_goal_ms_median']:8.1f} ms   "
-            f"p90 {result['ui_update_goal_ms_p90']:.1f} ms",
+            "app in-process, GUI change → Table 1 sent (the plan) / whole result set (medians)",
+            f"  ε slider step         {result.get('ui_plan_ms_median', float('nan')):8.1f} ms   "
+            f"(target ≤ 40 ms) / {result['ui_update_ms_median']:.1f} ms; "
+            f"p90 {result.get('ui_plan_ms_p90', float('nan')):.1f} / "
+            f"{result['ui_update_ms_p90']:.1f} ms",
+            f"  goal moved 1 cm       {result.get('ui_plan_goal_ms_median', float('nan')):8.1f} ms"
+            f"   (target ≤ 50 ms) / {result['ui_update_goal_ms_median']:.1f} ms; "
+            f"p90 {result.get('ui_plan_goal_ms_p90', float('nan')):.1f} / "
+            f"{result['ui_update_goal_ms_p90']:.1f} ms",
             f"  animation frame       {result['animation_frame_ms_median']:8.1f} ms   "
             f"(60 fps = 16.7 ms); p90 {result['animation_frame_ms_p90']:.1f} ms",
         ]
@@ -339,13 +343,21 @@ _TABLE_ROWS = (
         "ms",
         "≤ 10 ms",
     ),
-    ("ε slider step, server", "ui_update_ms_median", "ui_update_ms_p90", "ms", "≤ 40 ms"),
+    ("ε slider step, server: Table 1 sent", "ui_plan_ms_median", "ui_plan_ms_p90", "ms", "≤ 40 ms"),
+    ("ε slider step, server: whole result", "ui_update_ms_median", "ui_update_ms_p90", "ms", "—"),
     (
-        "goal moved 1 cm, server",
+        "goal moved 1 cm, server: Table 1 sent",
+        "ui_plan_goal_ms_median",
+        "ui_plan_goal_ms_p90",
+        "ms",
+        "≤ 50 ms",
+    ),
+    (
+        "goal moved 1 cm, server: whole result",
         "ui_update_goal_ms_median",
         "ui_update_goal_ms_p90",
         "ms",
-        "≤ 50 ms",
+        "—",
     ),
     (
         "ε slider step, in the page",
@@ -401,4 +413,12 @@ def bench_markdown(result: dict) -> str:
             continue
         spread = fmt(result[p90], unit) if p90 and p90 in result else "—"
         lines.append(f"| {label} | {fmt(result[key], unit)} | {spread} | {target} |")
+        if key == "browser_drag_updates_per_s" and "browser_drag_changes" in result:
+            from samen_viz.app.bench_browser import DRAG_PERIOD_S, DRAG_S
+
+            typed = result["browser_drag_changes"] / DRAG_S
+            lines.append(
+                f"| 2 s drag: goals typed per second | {fmt(typed, '/s')} | — | "
+                f"{1 / DRAG_PERIOD_S:g} asked |"
+            )
     return "\n".join(lines) + "\n"

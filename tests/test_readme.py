@@ -64,3 +64,11 @@ def test_the_bench_table_is_made_from_the_recorded_bench_run() -> None:
     recorded = json.loads((README.parent / "assets" / "bench.json").read_text())
     table = bench_markdown(recorded)
     assert table in README.read_text(), f"put this table in the README:\n{table}"
+
+
+def test_the_race_rest_is_the_apps() -> None:
+    """The README's race rest after a change is the app's RACE_REST_S."""
+    from samen_viz.app.server import RACE_REST_S
+
+    text = " ".join(README.read_text().split())
+    assert f"for {RACE_REST_S:g} s after it" in text
