@@ -19,7 +19,7 @@ from samen_viz.planning.optimal import OptimalPlanner
 from samen_viz.sim import SimSettings
 from samen_viz.sim.kernel import kernel
 from samen_viz.study.case import Case
-from samen_viz.study.plan import plan_case
+from samen_viz.study.plan import get_planner, plan_case
 from samen_viz.study.track import track_case
 
 REPLANS = 20
@@ -70,17 +70,21 @@ def run_bench(
     progress: Callable[[int, str], tqdm] | None = None,
     peer: bool = False,
     browser: bool = False,
+    compile_nlp: bool = True,
 ) -> dict:
     """Measure the optimal planner; returns the ``samen-viz bench --json`` object.
 
     ``peer`` adds the paper's routes (SLSQP at ``peer_nodes``, capped at ``PEER_CAP_S``, and
-    the indirect solve); ``browser`` the in-page figures of ``app/bench_browser.py``."""
+    the indirect solve); ``browser`` the in-page figures of ``app/bench_browser.py``;
+    ``compile_nlp`` the re-plans with compiled derivatives (and it fills the private cache,
+    so that the app's launches below load them)."""
     if not peer:
         peer_nodes = 0
     sc = preset("paper").replace(nodes=nodes)
     make = progress or (lambda total, label: tqdm(total=total, desc=label, file=sys.stderr))
     steps = (
         1
+        + 1
         + 1
         + replans
         + len(scaling_nodes) * repeats
@@ -120,6 +124,28 @@ def run_bench(
         out["replan_ms_p90"] = float(np.percentile(replan_ms, 90))
         out["replan_iterations_median"] = statistics.median(iters)
         out["replan_warm_fraction"] = starts.count("warm") / len(starts)
+
+        # the same re-plans with the Jacobian and Hessian compiled (as `serve` does in the
+        # background; a minute or more the first time, then from the private cache)
+        if compile_nlp:
+            bar.set_postfix_str("compiling the planner's derivatives (cached after the first run)")
+            built = planner.ocp.compile_derivatives()
+            out["nlp_compile_ms"] = sum(b.build_ms for b in built.values())
+            out["nlp_compile_source"] = ",".join(sorted({b.source for b in built.values()}))
+            get_planner(sc.robot, nodes).ocp.compile_derivatives()  # the app's planner: cached
+            _advance(bar, "derivatives compiled")
+        if planner.ocp.native_derivatives:
+            planner.plan(sc.start, sc.goal, sc.eps, _seeds(sc), warm=False)
+            native_ms = []
+            for i in range(1, replans + 1):
+                goal = (sc.goal[0] + STEP_M * i, sc.goal[1], sc.goal[2])
+                moved = sc.replace(goal=goal)
+                seeds = _seeds(moved)
+                t0 = time.perf_counter()
+                planner.plan(moved.start, moved.goal, moved.eps, seeds, warm=True)
+                native_ms.append(1e3 * (time.perf_counter() - t0))
+            out["replan_native_ms_median"] = statistics.median(native_ms)
+            out["replan_native_ms_p90"] = float(np.percentile(native_ms, 90))
 
         scaling = []
         for n in scaling_nodes:
@@ -262,9 +288,17 @@ def format_bench(result: dict) -> str:
         f"{result['nodes']} nodes (medians)",
         f"  cold build            {result['cold_build_ms']:8.1f} ms",
         f"  cold plan (all starts){result['cold_plan_ms']:8.1f} ms",
-        f"  warm re-plan median   {result['replan_ms_median']:8.1f} ms   (target ≤ 30 ms; "
+        f"  warm re-plan median   {result['replan_ms_median']:8.1f} ms   (target ≤ 8 ms; "
         f"goal moved {1e3 * STEP_M:g} mm a step, {result['replans']} re-plans)",
         f"  warm re-plan p90      {result['replan_ms_p90']:8.1f} ms",
+    ]
+    if "replan_native_ms_median" in result:
+        lines.append(
+            f"  … derivatives compiled{result['replan_native_ms_median']:8.1f} ms   "
+            f"(target ≤ 8 ms); p90 {result['replan_native_ms_p90']:.1f} ms; compile "
+            f"{result['nlp_compile_ms'] / 1e3:.1f} s ({result['nlp_compile_source']})"
+        )
+    lines += [
         "  one cold solve from the timed line, by node count:",
     ]
     for row in result["scaling"]:
@@ -336,6 +370,13 @@ def format_bench(result: dict) -> str:
 _TABLE_ROWS = (
     # (label, key of the median, key of the p90 or None, unit, target)
     ("warm re-plan, 60 nodes (server)", "replan_ms_median", "replan_ms_p90", "ms", "≤ 8 ms"),
+    (
+        "warm re-plan, derivatives compiled",
+        "replan_native_ms_median",
+        "replan_native_ms_p90",
+        "ms",
+        "≤ 8 ms",
+    ),
     (
         "six tracking runs at 1 kHz (server)",
         "track_ms_median",

@@ -22,6 +22,7 @@ def test_bench_reports_the_documented_keys() -> None:
         ui_updates=0,
         peer_nodes=0,  # the SLSQP comparison takes seconds: test_peer checks it
         kernel_cache=False,  # two fresh processes: test_native checks the cache
+        compile_nlp=False,  # a minute of compiling: test_optimal checks compiled re-plans
         progress=quiet,
     )
     for key in (

@@ -297,7 +297,7 @@ def test_serving_beyond_loopback_warns(capsys, monkeypatch) -> None:
     import samen_viz.app.server as server
 
     class App:
-        def __init__(self, host, port):
+        def __init__(self, host, port, compile_nlp=False):
             self.url = f"http://{host}:{port}"
 
         def stop(self):

@@ -157,3 +157,30 @@ def test_eps_zero_escapes_the_straight_line_trap(planner) -> None:
     res = planner.plan(sc.start, sc.goal, 0.0, seeds, warm=False)
     assert res.cost < 0.9 * seeds["linear"].duration
     assert res.start_used != "seed:linear"
+
+
+@pytest.mark.slow
+def test_compiled_derivatives_give_the_vm_s_warm_plans(seeds, tmp_path, monkeypatch) -> None:
+    """With its Jacobian and Hessian compiled (a private cache of the test's own), a planner
+    re-plans warm exactly as one that evaluates them in CasADi's VM: the same iterations, J
+    and nodes; a second planner then loads them from the cache instead of compiling."""
+    from samen_viz import native
+
+    if not native.compiler_available():
+        pytest.skip("no C compiler")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    vm, compiled = OptimalPlanner(ROBOT, 10), OptimalPlanner(ROBOT, 10)
+    built = compiled.ocp.compile_derivatives(("-O0",))
+    assert {b.source for b in built.values()} == {"compiled"} and compiled.ocp.native_derivatives
+    assert not vm.ocp.native_derivatives
+    for planner in (vm, compiled):
+        planner.plan(SC.start, SC.goal, 0.05, seeds, warm=False)
+    for eps in (0.06, 0.08, 0.1):
+        a = vm.plan(SC.start, SC.goal, eps, seeds, warm=True)
+        b = compiled.plan(SC.start, SC.goal, eps, seeds, warm=True)
+        assert a.start_used == b.start_used == "warm"
+        assert a.iterations == b.iterations
+        assert b.cost == pytest.approx(a.cost, rel=1e-12)
+        assert np.allclose(b.trajectory.p, a.trajectory.p, rtol=0, atol=1e-12)
+    again = OptimalPlanner(ROBOT, 10).ocp.compile_derivatives(("-O0",))
+    assert {b.source for b in again.values()} == {"cache"}

@@ -467,3 +467,36 @@ def test_charts_send_a_few_hundred_samples_and_only_when_they_change(app: SamenA
     assert app.panel.error_plot.data is sent
     app.panel.refresh_plots(snap, 0.2)
     assert app.panel.error_plot.data is not sent
+
+
+def test_the_planner_is_compiled_after_the_first_result_off_the_worker(monkeypatch) -> None:
+    """With compile_nlp (as ``samen-viz serve`` runs) the planner's derivatives are compiled
+    once the first result is out, on a thread of its own — not the worker's, which serves
+    changes meanwhile — and the app says how it went; a compile that fails leaves the VM."""
+    from samen_viz.planning.transcription import PointMassOCP
+
+    calls, gate = [], threading.Event()
+
+    def compile_derivatives(ocp, flags=("-O1",)):
+        calls.append((ocp.nodes, threading.current_thread().name))
+        gate.wait(10)
+        raise RuntimeError("cc: out of memory")
+
+    monkeypatch.setattr(PointMassOCP, "compile_derivatives", compile_derivatives)
+    app = SamenApp(port=0, animate=False, compile_nlp=True)
+    try:
+        first = app.wait_for(1, 120)
+        assert first is not None
+        from rawclient import wait_for
+
+        assert wait_for(lambda: bool(calls), 10)
+        assert calls[0] == (first.case.scenario.nodes, "samen-compile")
+        app.panel.eps.value = 0.07  # the worker is not held up by the compile
+        assert app.settle(60) and app.snapshot.case.scenario.eps == 0.07
+        assert not app.compiled.is_set()
+        gate.set()
+        assert app.compiled.wait(10)
+        assert "not compiled" in app.compile_note and "out of memory" in app.compile_note
+    finally:
+        gate.set()
+        app.stop()

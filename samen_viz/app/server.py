@@ -49,7 +49,7 @@ from samen_viz.config import PATH_NAMES
 from samen_viz.errors import InvalidParameterError, SamenVizError
 from samen_viz.present import CONTROLLER_LABELS, start_words
 from samen_viz.study.case import Case
-from samen_viz.study.plan import Plan
+from samen_viz.study.plan import Plan, get_planner
 from samen_viz.validate import check_number
 
 log = logging.getLogger(__name__)
@@ -97,6 +97,7 @@ class SamenApp:
         exports: Path = EXPORTS,
         animate: bool = True,
         quiet_s: float = QUIET_S,
+        compile_nlp: bool = False,
     ) -> None:
         """Start the server, build the scene and the panel, and plan the first case.
 
@@ -107,6 +108,10 @@ class SamenApp:
             exports: where files are written.
             animate: run the 60 fps animation thread (tests may turn it off).
             quiet_s: how long a field must rest before an invalid value in it is refused.
+            compile_nlp: once the first result is out, compile the planner's Jacobian and
+                Hessian to native code on a thread of its own (a minute or more the first
+                time, then loaded from the private cache); warm re-plans use them from then
+                on (:meth:`~samen_viz.planning.transcription.PointMassOCP.compile_derivatives`).
         """
         self.base = case or Case()
         self.exports = exports
@@ -136,6 +141,11 @@ class SamenApp:
         self._scrubbing = False
         self._paused_for_recording = threading.Event()
         self._race_rests_until = 0.0  # monotonic time; no race frames before (see _busy)
+        self._compile_nlp = compile_nlp
+        self.compiled: threading.Event = threading.Event()
+        """Set once the planner's derivatives are compiled (or could not be)."""
+        self.compile_note: str | None = None
+        """How the compile went, in words (None before it ends)."""
         self._stop = threading.Event()
         self._writing = threading.local()  # set while the server itself writes a field
         self._touched: dict[str, float] = {}  # field → when a browser last changed it
@@ -296,6 +306,21 @@ class SamenApp:
 
     # --- worker callbacks (worker thread) --------------------------------------------------
 
+    def _compile(self, case: Case) -> None:
+        """Compile the planner's derivatives (thread of its own; see ``compile_nlp``)."""
+        sc = case.scenario
+        try:
+            built = get_planner(sc.robot, sc.nodes).ocp.compile_derivatives()
+            self.compile_note = "; ".join(
+                f"{name}: {b.source} ({b.build_ms / 1e3:.1f} s)"
+                + (f", {b.reason}" if b.reason else "")
+                for name, b in built.items()
+            )
+        except Exception as exc:  # the VM keeps working: say so, never fail the app
+            self.compile_note = f"not compiled: {exc!r}"
+        log.info("planner derivatives: %s", self.compile_note)
+        self.compiled.set()
+
     def _publish_plan(self, case: Case, plan: Plan, timings: dict[str, float]) -> None:
         """A change's plan, before its Theorem 2 fit and tracking (worker thread): Table 1 at
         once; the paths only if a newer change is waiting (else they come with the whole
@@ -351,9 +376,14 @@ class SamenApp:
             self._show_tracked(snap)
             self.draw(snap, 0.0)  # the race on its marks, until it restarts
         with self._lock:
+            first = self._snapshot is None
             self._snapshot = snap
             self._anim_t = 0.0
             self._race_rests_until = time.monotonic() + RACE_REST_S
+        if first and self._compile_nlp:
+            threading.Thread(
+                target=self._compile, args=(case,), name="samen-compile", daemon=True
+            ).start()
         latency = 1e3 * (time.perf_counter() - submitted_at)
         self.latencies_ms.append(latency)
         self.panel.set_busy(False, status_words(snap, latency))
@@ -990,7 +1020,7 @@ def serve(
     host: str = "127.0.0.1", port: int = 8080, on_ready: Callable[[SamenApp], None] | None = None
 ) -> None:
     """Run the app until interrupted (Ctrl-C)."""
-    app = SamenApp(host=host, port=port)
+    app = SamenApp(host=host, port=port, compile_nlp=True)
     if not is_loopback(host):
         print(
             f"warning: serving on {host}, not only this machine: there is no authentication, "

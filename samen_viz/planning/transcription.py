@@ -49,6 +49,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from samen_viz.errors import InvalidParameterError
+from samen_viz.native import NativeFunction, native
 
 FloatArray = NDArray[np.float64]
 
@@ -223,6 +224,10 @@ class PointMassOCP:
         shared = {name: self._cold.get_function(f"nlp_{name}") for name in _DERIVATIVES}
         shared["hess_lag"] = shared.pop("hess_l")
         self._warm = ca.nlpsol("ocp_warm", "ipopt", nlp, {**_IPOPT_WARM, **shared})
+        self._nlp = nlp
+        self.native_derivatives = False
+        """Whether warm solves use the compiled Jacobian and Hessian
+        (:meth:`compile_derivatives`)."""
         self._g_fn = ca.Function("g", [nlp["x"], eps], [g_all])
         self.build_ms = 1e3 * (time.perf_counter() - t0)
 
@@ -233,6 +238,34 @@ class PointMassOCP:
         self._ix = base[:, None] + np.arange(6)  # (N+1, 6)
         self._iu = base[:-1, None] + 6 + np.arange(n_u)  # (N, n_u)
         self._itf = self.n_w - 1
+
+    def compile_derivatives(self, flags: tuple[str, ...] = ("-O1",)) -> dict[str, NativeFunction]:
+        """Compile the NLP's constraint Jacobian and Lagrangian Hessian to native code and let
+        warm solves use them (most of a warm solve's time is spent evaluating the Hessian in
+        CasADi's virtual machine). The first time this takes a minute or more of compiling;
+        then the libraries load from the private cache (:mod:`samen_viz.native`) in
+        milliseconds. Nothing changes when either cannot be compiled.
+
+        Safe to call from another thread: the warm solver is replaced in one assignment, and a
+        solve already running finishes with the one it started with.
+
+        Returns:
+            Each function's :class:`~samen_viz.native.NativeFunction` (its source and time).
+        """
+        built = {
+            name: native(self._cold.get_function(f"nlp_{name}"), flags)
+            for name in ("jac_g", "hess_l")
+        }
+        if all(b.source != "vm" for b in built.values()):
+            opts = {
+                **_IPOPT_WARM,
+                "grad_f": self._cold.get_function("nlp_grad_f"),
+                "jac_g": built["jac_g"].function,
+                "hess_lag": built["hess_l"].function,
+            }
+            self._warm = ca.nlpsol("ocp_warm_native", "ipopt", self._nlp, opts)
+            self.native_derivatives = True
+        return built
 
     def nlp_function(self, name: str) -> ca.Function:
         """One of the NLP's functions as CasADi builds them for the solver (``nlp_f``,
