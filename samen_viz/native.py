@@ -28,10 +28,12 @@ import hashlib
 import json
 import os
 import shutil
+import signal
 import stat
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 import warnings
 from dataclasses import dataclass
@@ -243,6 +245,32 @@ def _cached_library(folder: Path, key: str) -> Path | None:
     return None
 
 
+_RUNNING: set[subprocess.Popen] = set()
+_RUNNING_LOCK = threading.Lock()
+
+
+def stop_builds() -> int:
+    """End every compile still running (a long one outlives nothing: the app calls this when
+    it stops, and at exit); their builds fail and nothing is cached. Returns how many."""
+    with _RUNNING_LOCK:
+        procs = list(_RUNNING)
+    for proc in procs:
+        _kill(proc)
+    return len(procs)
+
+
+def _kill(proc: subprocess.Popen) -> None:
+    """Kill a compile and what it started (cc1, as: its process group)."""
+    with contextlib.suppress(OSError):
+        if hasattr(os, "killpg"):
+            os.killpg(proc.pid, signal.SIGKILL)
+        else:
+            proc.kill()
+
+
+atexit.register(stop_builds)
+
+
 def _build(code: str, name: str, folder: Path, key: str, compiler: str, flags: tuple[str, ...]):
     """Compile ``code`` in a fresh folder inside ``folder``; move the library into place."""
     build = Path(tempfile.mkdtemp(prefix="build_", dir=folder))
@@ -250,10 +278,27 @@ def _build(code: str, name: str, folder: Path, key: str, compiler: str, flags: t
         src, lib = build / f"{name}.c", build / f"{name}.so"
         src.write_text(code)
         cmd = [compiler, *flags, "-fPIC", "-shared", str(src), "-o", str(lib), "-lm"]
-        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=COMPILE_TIMEOUT_S)
+        proc = subprocess.Popen(  # a session of its own: stop_builds ends its children too
+            cmd,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+            text=True,
+            start_new_session=True,
+        )
+        with _RUNNING_LOCK:
+            _RUNNING.add(proc)
+        try:
+            _, stderr = proc.communicate(timeout=COMPILE_TIMEOUT_S)
+        except subprocess.TimeoutExpired:
+            _kill(proc)
+            proc.communicate()
+            raise
+        finally:
+            with _RUNNING_LOCK:
+                _RUNNING.discard(proc)
         if proc.returncode != 0:
             raise RuntimeError(
-                f"{Path(compiler).name} exited {proc.returncode}: {proc.stderr.strip()[-500:]}"
+                f"{Path(compiler).name} exited {proc.returncode}: {(stderr or '').strip()[-500:]}"
             )
         os.chmod(lib, 0o600)
         digest = _sha256(lib)
@@ -317,6 +362,7 @@ __all__ = [
     "compiler_available",
     "find_compiler",
     "native",
+    "stop_builds",
     "unsafe_reason",
     "user_cache_root",
 ]

@@ -8,6 +8,7 @@ import subprocess
 import sys
 import tempfile
 import textwrap
+import time
 import warnings
 from pathlib import Path
 
@@ -229,3 +230,26 @@ def test_no_compiler_falls_back_to_the_vm(monkeypatch) -> None:
         built = native.native(_function())
     assert built.source == "vm" and "no C compiler" in built.reason
     np.testing.assert_allclose(np.asarray(built.function([1, 2, 3])).ravel(), _expected([1, 2, 3]))
+
+
+def test_a_compile_still_running_is_ended_by_stop_builds(private_env, tmp_path, monkeypatch):
+    """A compile that is still running when its app stops (or the process exits) is killed,
+    not left behind: the function falls back to the VM and nothing is cached."""
+    import threading
+
+    slow = tmp_path / "slowcc"
+    slow.write_text("#!/bin/sh\nsleep 60\n")
+    slow.chmod(0o700)
+    monkeypatch.setattr(native, "find_compiler", lambda: (str(slow), "slow 1.0"))
+    out = {}
+    worker = threading.Thread(target=lambda: out.update(r=native.native(_function(3.0))))
+    worker.start()
+    deadline = time.monotonic() + 10
+    while not native._RUNNING and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert native.stop_builds() == 1
+    worker.join(10)
+    assert not worker.is_alive()
+    assert out["r"].source == "vm" and "exited" in out["r"].reason
+    folder, _ = native.cache_dir()
+    assert not list(folder.glob("*.so"))

@@ -17,6 +17,7 @@ import io
 import logging
 import math
 import queue
+import signal
 import socket
 import sys
 import threading
@@ -47,6 +48,7 @@ from samen_viz.app.view import View, frame_motion, whole_robot
 from samen_viz.app.worker import LatestWorker
 from samen_viz.config import PATH_NAMES
 from samen_viz.errors import InvalidParameterError, SamenVizError
+from samen_viz.native import stop_builds
 from samen_viz.present import CONTROLLER_LABELS, start_words
 from samen_viz.study.case import Case
 from samen_viz.study.plan import Plan, get_planner
@@ -142,6 +144,7 @@ class SamenApp:
         self._paused_for_recording = threading.Event()
         self._race_rests_until = 0.0  # monotonic time; no race frames before (see _busy)
         self._compile_nlp = compile_nlp
+        self._compile_thread: threading.Thread | None = None
         self.compiled: threading.Event = threading.Event()
         """Set once the planner's derivatives are compiled (or could not be)."""
         self.compile_note: str | None = None
@@ -299,6 +302,9 @@ class SamenApp:
             self._cancel(name)
         if self._anim_thread is not None:
             self._anim_thread.join(timeout=5.0)
+        if self._compile_thread is not None and not self.compiled.is_set():
+            stop_builds()  # a compile of the planner's derivatives dies with the app
+            self._compile_thread.join(timeout=5.0)  # and cleans its build folder up
         self.worker.stop()
         self._framer.stop()
         with contextlib.redirect_stdout(io.StringIO()):
@@ -381,9 +387,10 @@ class SamenApp:
             self._anim_t = 0.0
             self._race_rests_until = time.monotonic() + RACE_REST_S
         if first and self._compile_nlp:
-            threading.Thread(
+            self._compile_thread = threading.Thread(
                 target=self._compile, args=(case,), name="samen-compile", daemon=True
-            ).start()
+            )
+            self._compile_thread.start()
         latency = 1e3 * (time.perf_counter() - submitted_at)
         self.latencies_ms.append(latency)
         self.panel.set_busy(False, status_words(snap, latency))
@@ -1016,6 +1023,10 @@ def _pixels(name: str, value: object) -> int:
     return int(v)
 
 
+def _interrupt(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt
+
+
 def serve(
     host: str = "127.0.0.1", port: int = 8080, on_ready: Callable[[SamenApp], None] | None = None
 ) -> None:
@@ -1032,6 +1043,8 @@ def serve(
     print(f"samen_viz is running at {app.url} (Ctrl-C to stop)", flush=True)
     if on_ready is not None:
         on_ready(app)
+    with contextlib.suppress(ValueError):  # a terminate ends it like Ctrl-C (main thread only)
+        signal.signal(signal.SIGTERM, _interrupt)
     try:
         while True:
             time.sleep(1.0)

@@ -244,7 +244,8 @@ class PointMassOCP:
         warm solves use them (most of a warm solve's time is spent evaluating the Hessian in
         CasADi's virtual machine). The first time this takes a minute or more of compiling;
         then the libraries load from the private cache (:mod:`samen_viz.native`) in
-        milliseconds. Nothing changes when either cannot be compiled.
+        milliseconds. Nothing changes when either cannot be compiled (the Hessian is not
+        tried when the Jacobian failed).
 
         Safe to call from another thread: the warm solver is replaced in one assignment, and a
         solve already running finishes with the one it started with.
@@ -252,19 +253,19 @@ class PointMassOCP:
         Returns:
             Each function's :class:`~samen_viz.native.NativeFunction` (its source and time).
         """
-        built = {
-            name: native(self._cold.get_function(f"nlp_{name}"), flags)
-            for name in ("jac_g", "hess_l")
+        built: dict[str, NativeFunction] = {}
+        for name in ("jac_g", "hess_l"):
+            built[name] = native(self._cold.get_function(f"nlp_{name}"), flags)
+            if built[name].source == "vm":  # failed or stopped: the rest is not worth it
+                return built
+        opts = {
+            **_IPOPT_WARM,
+            "grad_f": self._cold.get_function("nlp_grad_f"),
+            "jac_g": built["jac_g"].function,
+            "hess_lag": built["hess_l"].function,
         }
-        if all(b.source != "vm" for b in built.values()):
-            opts = {
-                **_IPOPT_WARM,
-                "grad_f": self._cold.get_function("nlp_grad_f"),
-                "jac_g": built["jac_g"].function,
-                "hess_lag": built["hess_l"].function,
-            }
-            self._warm = ca.nlpsol("ocp_warm_native", "ipopt", self._nlp, opts)
-            self.native_derivatives = True
+        self._warm = ca.nlpsol("ocp_warm_native", "ipopt", self._nlp, opts)
+        self.native_derivatives = True
         return built
 
     def nlp_function(self, name: str) -> ca.Function:
