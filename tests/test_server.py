@@ -500,3 +500,31 @@ def test_the_planner_is_compiled_after_the_first_result_off_the_worker(monkeypat
     finally:
         gate.set()
         app.stop()
+
+
+def test_a_change_that_fails_after_its_plan_puts_the_last_table_1_back(app, monkeypatch) -> None:
+    """The plan stage shows a change's Table 1 before its tracking; when the tracking then
+    fails, the refusal puts the last good Table 1 back with the fields (the page never keeps
+    numbers of a case it does not show)."""
+    import samen_viz.app.engine as engine_module
+    from samen_viz.errors import SolverError
+
+    real = engine_module.track_case
+
+    def track(case, plan):
+        if case.scenario.eps == 0.3:
+            raise SolverError("the plant left the workspace")
+        return real(case, plan)
+
+    shown = []
+    real_show = app.panel.show_plan
+    monkeypatch.setattr(engine_module, "track_case", track)
+    monkeypatch.setattr(
+        app.panel, "show_plan", lambda c, p: (shown.append(c.scenario.eps), real_show(c, p))
+    )
+    app.panel.eps.value = 0.3
+    assert app.settle(60)
+    assert 0.3 in shown  # the plan stage showed it …
+    assert "ε = 0.05" in app.panel.table1.content  # … and the refusal put the last one back
+    assert app.panel.eps.value == 0.05 and any("left the workspace" in e for e in app.errors)
+    app.errors.clear()

@@ -408,6 +408,8 @@ class SamenApp:
         self._race_rests_until = 0.0
         self._remember(message)
         snap = self.snapshot
+        if snap is not None:  # the plan stage may have shown the refused case's Table 1
+            self.panel.show_plan(snap.case, snap.plan)
         kept = "the last good result stays on screen" if snap else "nothing planned yet"
         self.panel.set_busy(False, f"refused: {message} — {kept}")
         self.notify("Cannot plan this", message, color="red")
