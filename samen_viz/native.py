@@ -13,8 +13,10 @@ other user can plant code in it:
 * Each build happens in a fresh ``mkdtemp`` folder inside the cache: the C file is written
   there, compiled there (the compiler gets an argument list, never a shell string, so no path
   is ever parsed by a shell) and the library is moved into the cache by an atomic rename.
-* A cached library is keyed by a SHA-256 of the generated code, the compiler (its resolved
-  path and ``--version``), the flags and the CasADi version; a manifest beside it records the
+* A cached library is keyed by a SHA-256 of the function's serialized form (which, with the
+  CasADi version, fixes the generated code; it is also 2–3 times quicker to make than the
+  code, which is only generated to build), the compiler (its resolved path and
+  ``--version``), the flags and the CasADi version; a manifest beside it records the
   library's own SHA-256. A library is loaded only when it and its manifest are regular files
   of ours that no one else can write and its bytes match the manifest: anything else (damaged,
   foreign, swapped) is rebuilt, never loaded.
@@ -43,8 +45,8 @@ from typing import Literal
 
 import casadi as ca
 
-CACHE_FORMAT = 1
-"""Bumped when the cache layout or the key changes."""
+CACHE_FORMAT = 2
+"""Bumped when the cache layout or the key changes (2: keyed by the serialized function)."""
 
 COMPILE_TIMEOUT_S = 300.0
 """Longest a single compile may take before it is abandoned [s]."""
@@ -203,9 +205,9 @@ def generate_code(fn: ca.Function) -> str:
     return cg.dump()
 
 
-def _key(code: str, compiler: tuple[str, str], flags: tuple[str, ...]) -> str:
+def _key(source: str, compiler: tuple[str, str], flags: tuple[str, ...]) -> str:
     h = hashlib.sha256()
-    for part in (str(CACHE_FORMAT), ca.__version__, *compiler, *flags, code):
+    for part in (str(CACHE_FORMAT), ca.__version__, *compiler, *flags, source):
         h.update(part.encode())
         h.update(b"\0")
     return h.hexdigest()[:32]
@@ -329,8 +331,7 @@ def native(fn: ca.Function, flags: tuple[str, ...] = ("-O1",), use_cache: bool =
     compiler = find_compiler()
     if compiler is None:
         return NativeFunction(fn, "vm", 0.0, None, "no C compiler on the PATH")
-    code = generate_code(fn)
-    key = _key(code, compiler, flags)
+    key = _key(fn.serialize(), compiler, flags)
     folder, persistent = cache_dir() if use_cache else (_fallback_dir(), False)
     if folder is None:
         reason = f"no safe folder to compile in ({tempfile.gettempdir()} is not private)"
@@ -348,7 +349,7 @@ def native(fn: ca.Function, flags: tuple[str, ...] = ("-O1",), use_cache: bool =
     if lib is None:
         source = "compiled"
         try:
-            lib = _build(code, fn.name(), folder, key, compiler[0], flags)
+            lib = _build(generate_code(fn), fn.name(), folder, key, compiler[0], flags)
             loaded = ca.external(fn.name(), str(lib))
         except (OSError, RuntimeError, subprocess.SubprocessError) as exc:
             return NativeFunction(fn, "vm", 1e3 * (time.perf_counter() - t0), None, str(exc))
