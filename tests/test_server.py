@@ -3,6 +3,7 @@ by raw websocket clients speaking viser's protocol."""
 
 from __future__ import annotations
 
+import contextlib
 import threading
 
 import numpy as np
@@ -321,19 +322,30 @@ def test_each_change_is_applied_with_its_own_value_in_order(app: SamenApp) -> No
         b.close()
 
 
-def test_the_view_is_framed_for_the_canvas_the_browser_has(app: SamenApp) -> None:
-    """A browser whose canvas is not 1280 × 720 (a narrow window between the panels) gets the
-    motion framed for its own canvas once it reports it, and again after a resize — the move
-    inside the picture — but not once its user has moved the camera."""
+@contextlib.contextmanager
+def _viewed(app: SamenApp):
+    """A raw client connected and given the app's view: yields (client, its id, its handle)."""
     from rawclient import RawClient, wait_for, wait_for_clients
-
-    from samen_viz.app.view import project
 
     c = RawClient(app.port)
     try:
         wait_for_clients(app.server, 1)
         (cid, handle), *_ = app.server.get_clients().items()
         assert wait_for(lambda: app.view_of(cid) is not None, 10)
+        yield c, cid, handle
+    finally:
+        c.close()
+
+
+def test_the_view_is_framed_for_the_canvas_the_browser_has(app: SamenApp) -> None:
+    """A browser whose canvas is not 1280 × 720 (a narrow window between the panels) gets the
+    motion framed for its own canvas once it reports it, and again after a resize — the move
+    inside the picture — but not once its user has moved the camera."""
+    from rawclient import wait_for
+
+    from samen_viz.app.view import project
+
+    with _viewed(app) as (c, cid, handle):
         paths = np.vstack([t.p for t in app.snapshot.trajectories.values() if t is not None])
         for w, h in ((680, 950), (1600, 600)):
             wide = app.view_of(cid)
@@ -353,21 +365,15 @@ def test_the_view_is_framed_for_the_canvas_the_browser_has(app: SamenApp) -> Non
         c.camera(orbited, narrow.target, width=900, height=700)  # then resizes the window
         assert wait_for(lambda: np.allclose(handle.camera.image_width, 900), 10)
         assert app.view_of(cid) == narrow  # the user's view stays
-    finally:
-        c.close()
 
 
 def test_a_view_still_being_made_when_the_user_orbits_is_dropped(app: SamenApp, monkeypatch):
     """Framing takes seconds on a busy machine: a re-frame for a resized canvas that is still
     being made when the user orbits is dropped, not put over the user's view (in CI such a
     late re-frame undid an orbit)."""
-    from rawclient import RawClient, wait_for, wait_for_clients
+    from rawclient import wait_for
 
-    c = RawClient(app.port)
-    try:
-        wait_for_clients(app.server, 1)
-        (cid, _handle), *_ = app.server.get_clients().items()
-        assert wait_for(lambda: app.view_of(cid) is not None, 10)
+    with _viewed(app) as (c, cid, _handle):
         first = app.view_of(cid)
         c.camera(first.eye, first.target)  # the view arrived
         started, release, made = threading.Event(), threading.Event(), threading.Event()
@@ -392,21 +398,15 @@ def test_a_view_still_being_made_when_the_user_orbits_is_dropped(app: SamenApp, 
         assert made.wait(10)
         assert not wait_for(lambda: bool(applied), 1.0), "a late re-frame undid the orbit"
         assert app.view_of(cid) == first and app.camera_moved(cid)
-    finally:
-        c.close()
 
 
 def test_a_new_move_is_framed_unless_the_user_moved_the_camera(app: SamenApp, notes) -> None:
     """A browser gets the motion's view when it connects and on every new move; a pose it
     sent before the view arrived is not taken as its user's; once its user has moved the
     camera, a new move keeps the view and says so, and "Frame the motion" frames it."""
-    from rawclient import FIRST_LOOK_AT, FIRST_POSITION, RawClient, wait_for, wait_for_clients
+    from rawclient import FIRST_LOOK_AT, FIRST_POSITION, wait_for
 
-    c = RawClient(app.port)
-    try:
-        wait_for_clients(app.server, 1)
-        (cid, handle), *_ = app.server.get_clients().items()
-        assert wait_for(lambda: app.view_of(cid) is not None, 10)
+    with _viewed(app) as (c, cid, handle):
         first = app.view_of(cid)
         assert first == app.motion_view(app.snapshot, 1280, 720)
 
@@ -439,8 +439,6 @@ def test_a_new_move_is_framed_unless_the_user_moved_the_camera(app: SamenApp, no
         third = app.view_of(cid)
         assert third == app.motion_view(app.snapshot, 1280, 720) and third != second
         assert not app.camera_moved(cid)
-    finally:
-        c.close()
 
 
 def test_charts_send_a_few_hundred_samples_and_only_when_they_change(app: SamenApp) -> None:
@@ -483,6 +481,7 @@ def test_the_planner_is_compiled_after_the_first_result_off_the_worker(monkeypat
         raise RuntimeError("cc: out of memory")
 
     monkeypatch.setattr(PointMassOCP, "compile_derivatives", compile_derivatives)
+    monkeypatch.setattr(server_module, "COMPILE_AFTER_S", 0.2)
     app = SamenApp(port=0, animate=False, compile_nlp=True)
     try:
         first = app.wait_for(1, 120)

@@ -79,6 +79,9 @@ ECHO_WAIT = 2.0
 """How long after the app sets a browser's camera the poses it reports may still be ones it
 sent before the view arrived [s]."""
 
+COMPILE_AFTER_S = 5.0
+"""How long after the first result the planner's derivatives are compiled or loaded [s]."""
+
 GUI_WINDOW_S = 0.02
 """Longest wait for the panel's messages to leave before the scene's (viser sends a window of
 messages every 1/60 s) [s]."""
@@ -313,7 +316,13 @@ class SamenApp:
     # --- worker callbacks (worker thread) --------------------------------------------------
 
     def _compile(self, case: Case) -> None:
-        """Compile the planner's derivatives (thread of its own; see ``compile_nlp``)."""
+        """Compile the planner's derivatives (thread of its own; see ``compile_nlp``), once
+        the page has had ``COMPILE_AFTER_S`` to show the first result (even a cache load takes
+        a core for most of a second, which the page's start then misses)."""
+        if self._stop.wait(COMPILE_AFTER_S):
+            self.compile_note = "not compiled: the app stopped first"
+            self.compiled.set()
+            return
         sc = case.scenario
         try:
             built = get_planner(sc.robot, sc.nodes).ocp.compile_derivatives()
