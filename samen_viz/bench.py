@@ -109,17 +109,24 @@ def run_bench(
         out["cold_plan_ms"] = first.solve_ms
         _advance(bar, "cold plan")
 
-        replan_ms, iters, starts = [], [], []
-        for i in range(1, replans + 1):
-            goal = (sc.goal[0] + STEP_M * i, sc.goal[1], sc.goal[2])
-            moved = sc.replace(goal=goal)
-            seeds = _seeds(moved)  # the timed paths, recomputed as the app does, not timed here
-            t0 = time.perf_counter()
-            res = planner.plan(moved.start, moved.goal, moved.eps, seeds, warm=True)
-            replan_ms.append(1e3 * (time.perf_counter() - t0))
-            iters.append(res.iterations)
-            starts.append(res.start_used)
-            _advance(bar, f"re-plan {i}")
+        # the goal moved 1 cm at a time; the timed paths as the app has them (not timed here)
+        moves = [
+            sc.replace(goal=(sc.goal[0] + STEP_M * i, *sc.goal[1:])) for i in range(1, replans + 1)
+        ]
+        moves = [(moved, _seeds(moved)) for moved in moves]
+
+        def replan_all(label: str) -> tuple[list[float], list[int], list[str]]:
+            ms, iters, starts = [], [], []
+            for i, (moved, seeds) in enumerate(moves, 1):
+                t0 = time.perf_counter()
+                res = planner.plan(moved.start, moved.goal, moved.eps, seeds, warm=True)
+                ms.append(1e3 * (time.perf_counter() - t0))
+                iters.append(res.iterations)
+                starts.append(res.start_used)
+                _advance(bar, f"{label} {i}")
+            return ms, iters, starts
+
+        replan_ms, iters, starts = replan_all("re-plan")
         out["replan_ms_median"] = statistics.median(replan_ms)
         out["replan_ms_p90"] = float(np.percentile(replan_ms, 90))
         out["replan_iterations_median"] = statistics.median(iters)
@@ -134,18 +141,11 @@ def run_bench(
             out["nlp_compile_source"] = ",".join(sorted({b.source for b in built.values()}))
             get_planner(sc.robot, nodes).ocp.compile_derivatives()  # the app's planner: cached
             _advance(bar, "derivatives compiled")
-        if planner.ocp.native_derivatives:
-            planner.plan(sc.start, sc.goal, sc.eps, _seeds(sc), warm=False)
-            native_ms = []
-            for i in range(1, replans + 1):
-                goal = (sc.goal[0] + STEP_M * i, sc.goal[1], sc.goal[2])
-                moved = sc.replace(goal=goal)
-                seeds = _seeds(moved)
-                t0 = time.perf_counter()
-                planner.plan(moved.start, moved.goal, moved.eps, seeds, warm=True)
-                native_ms.append(1e3 * (time.perf_counter() - t0))
-            out["replan_native_ms_median"] = statistics.median(native_ms)
-            out["replan_native_ms_p90"] = float(np.percentile(native_ms, 90))
+            if planner.ocp.native_derivatives:
+                planner.plan(sc.start, sc.goal, sc.eps, _seeds(sc), warm=False)
+                native_ms, _, _ = replan_all("re-plan, compiled")
+                out["replan_native_ms_median"] = statistics.median(native_ms)
+                out["replan_native_ms_p90"] = float(np.percentile(native_ms, 90))
 
         scaling = []
         for n in scaling_nodes:

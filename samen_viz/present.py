@@ -48,6 +48,9 @@ assert tuple(PATH_STYLES) == PATH_NAMES
 CONTROLLER_LABELS = {"pid": "PID", "smc": "sliding mode"}
 """Each controller's name for people."""
 
+CONTROLLER_COLORS = {"pid": "#d62728", "smc": "#1f77b4"}
+"""Each controller's colour, the same in the app's charts and the report's figures."""
+
 CONTROLLER_SHORT = {"smc": "SMC"}
 """A controller's name in a narrow table, where it differs (explained under the table)."""
 
@@ -361,6 +364,7 @@ def cycloid_fit_text(plan: Any) -> str:
 
 
 __all__ = [
+    "CONTROLLER_COLORS",
     "CONTROLLER_LABELS",
     "CONTROLLER_SHORT",
     "PATH_STYLES",

@@ -19,6 +19,8 @@ from typing import Any
 
 from samen_viz.errors import SamenVizError
 from samen_viz.present import (
+    CONTROLLER_COLORS,
+    CONTROLLER_LABELS,
     PATH_STYLES,
     Column,
     Table,
@@ -241,10 +243,10 @@ def make_report(
 
 
 _CONTROLLER_LINES = {
-    "pid": {"color": "#1f77b4", "ls": "-", "lw": 1.4, "label": "PID"},
-    "smc": {"color": "#d62728", "ls": "--", "lw": 1.4, "label": "sliding mode"},
+    name: {"color": CONTROLLER_COLORS[name], "ls": ls, "lw": 1.4, "label": CONTROLLER_LABELS[name]}
+    for name, ls in (("pid", "-"), ("smc", "--"))
 }
-"""How Figures 5 and 6 draw each controller."""
+"""How Figures 5 and 6 draw each controller (the app's colours and names)."""
 
 
 def _mark_disturbance(ax, gust_start: float, gust_duration: float, optimal) -> None:

@@ -104,6 +104,7 @@ def test_figure5_shows_each_axis_deviation_of_both_controllers_and_the_gust(pape
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from samen_viz.present import CONTROLLER_COLORS
     from samen_viz.report import tracking_figures
     from samen_viz.study.case import Case
     from samen_viz.study.track import track_case
@@ -118,6 +119,7 @@ def test_figure5_shows_each_axis_deviation_of_both_controllers_and_the_gust(pape
             drawn = {line.get_label(): line for line in ax.get_lines()}
             for ctrl, label in (("pid", "PID"), ("smc", "sliding mode")):
                 run = track.run("optimal", ctrl)
+                assert drawn[label].get_color() == CONTROLLER_COLORS[ctrl]  # as in the app
                 np.testing.assert_allclose(drawn[label].get_xdata(), run.t)
                 np.testing.assert_allclose(
                     drawn[label].get_ydata(), 1e3 * (run.p[:, i] - run.p_ref[:, i])

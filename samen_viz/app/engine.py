@@ -17,14 +17,20 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from functools import cached_property
 
 from samen_viz.app.worker import Superseded
-from samen_viz.checks.theorem2 import check_theorem2
 from samen_viz.sim import SimResult
 from samen_viz.study.case import Case
-from samen_viz.study.plan import ClassicPlan, Plan, get_planner, plan_case, plan_classic
+from samen_viz.study.plan import (
+    ClassicPlan,
+    Plan,
+    get_planner,
+    plan_case,
+    plan_classic,
+    with_theorem2,
+)
 from samen_viz.study.track import TrackReport, track_case
 from samen_viz.trajectory import Trajectory
 
@@ -110,9 +116,7 @@ class Engine:
             raise Superseded("a newer request is waiting")
         if plan.theorem2 is None and plan.optimal is not None:
             t0 = time.perf_counter()
-            cyc = plan.paths["brachistochrone"].cycloid
-            t2 = check_theorem2(plan.optimal.trajectory, cyc, sc.start, sc.goal)  # type: ignore[arg-type]
-            plan = replace(plan, theorem2=t2)
+            plan = with_theorem2(plan)
             timings["theorem2"] = 1e3 * (time.perf_counter() - t0)
             self._plan = (key_plan, plan)
         t0 = time.perf_counter()

@@ -27,6 +27,7 @@ from samen_viz.app.picture import TRACKED_COLOR
 from samen_viz.checks.theorem2 import plane_coordinates
 from samen_viz.config import PATH_NAMES
 from samen_viz.present import (
+    CONTROLLER_COLORS,
     CONTROLLER_LABELS,
     PATH_STYLES,
     cycloid_fit_text,
@@ -52,7 +53,6 @@ ERROR_GAINS = ("1", "10", "100", "1000")
 CABLE_COLORS = ("#8c564b", "#e377c2", "#7f7f7f", "#bcbd22")
 """Colours of cables 0–3 in the tension plot."""
 
-CONTROLLER_COLORS = {"pid": "#d62728", "smc": "#1f77b4"}
 """Colours of the controllers in the error plot."""
 
 FIGURE3_POINTS = 200

@@ -52,6 +52,7 @@ from samen_viz.native import stop_builds
 from samen_viz.present import CONTROLLER_LABELS, start_words
 from samen_viz.study.case import Case
 from samen_viz.study.plan import Plan, get_planner
+from samen_viz.trajectory import Trajectory
 from samen_viz.validate import check_number
 
 log = logging.getLogger(__name__)
@@ -350,11 +351,15 @@ class SamenApp:
         self.plan_latencies_ms.append(1e3 * (time.perf_counter() - self.worker.started_from))
         if not self.worker.pending():
             return
-        sc = case.scenario
         with self.server.atomic():
-            self.scene.set_endpoints(sc.start_world, sc.goal_world, move_gizmos=not self._dragging)
-            for name, traj in plan.trajectories().items():
-                self.scene.set_path(name, None if traj is None else traj.p)
+            self._show_move(case, plan.trajectories())
+
+    def _show_move(self, case: Case, trajectories: dict[str, Trajectory | None]) -> None:
+        """The endpoints and the paths of a case in the scene."""
+        sc = case.scenario
+        self.scene.set_endpoints(sc.start_world, sc.goal_world, move_gizmos=not self._dragging)
+        for name, traj in trajectories.items():
+            self.scene.set_path(name, None if traj is None else traj.p)
 
     def _send_gui_first(self) -> None:
         """Let the GUI messages written so far leave in a message window of their own.
@@ -385,9 +390,7 @@ class SamenApp:
         self.panel.show(snap)
         self._send_gui_first()
         with self.server.atomic():
-            self.scene.set_endpoints(sc.start_world, sc.goal_world, move_gizmos=not self._dragging)
-            for name, traj in snap.trajectories.items():
-                self.scene.set_path(name, None if traj is None else traj.p)
+            self._show_move(case, snap.trajectories)
             self._show_tracked(snap)
             self.draw(snap, 0.0)  # the race on its marks, until it restarts
         with self._lock:

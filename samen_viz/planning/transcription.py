@@ -219,12 +219,8 @@ class PointMassOCP:
         self.n_eq = self.n_g - 9 * nodes
         nlp = {"x": ca.vertcat(*w), "p": eps, "f": cost, "g": g_all}
         self._cold = ca.nlpsol("ocp_cold", "ipopt", nlp, _IPOPT_COLD)
-        # The warm solver differs only in IPOPT's options: it reuses the cold one's derivative
-        # functions rather than building them again (that halves the build time).
-        shared = {name: self._cold.get_function(f"nlp_{name}") for name in _DERIVATIVES}
-        shared["hess_lag"] = shared.pop("hess_l")
-        self._warm = ca.nlpsol("ocp_warm", "ipopt", nlp, {**_IPOPT_WARM, **shared})
         self._nlp = nlp
+        self._warm = self._warm_solver("ocp_warm", {})
         self.native_derivatives = False
         """Whether warm solves use the compiled Jacobian and Hessian
         (:meth:`compile_derivatives`)."""
@@ -243,8 +239,8 @@ class PointMassOCP:
         """Compile the NLP's constraint Jacobian and Lagrangian Hessian to native code and let
         warm solves use them (most of a warm solve's time is spent evaluating the Hessian in
         CasADi's virtual machine). The first time this takes a minute or more of compiling;
-        then the libraries load from the private cache (:mod:`samen_viz.native`) in
-        milliseconds. Nothing changes when either cannot be compiled (the Hessian is not
+        then the libraries load from the private cache (:mod:`samen_viz.native`) in under a
+        second. Nothing changes when either cannot be compiled (the Hessian is not
         tried when the Jacobian failed).
 
         Safe to call from another thread: the warm solver is replaced in one assignment, and a
@@ -258,15 +254,21 @@ class PointMassOCP:
             built[name] = native(self._cold.get_function(f"nlp_{name}"), flags)
             if built[name].source == "vm":  # failed or stopped: the rest is not worth it
                 return built
-        opts = {
-            **_IPOPT_WARM,
-            "grad_f": self._cold.get_function("nlp_grad_f"),
-            "jac_g": built["jac_g"].function,
-            "hess_lag": built["hess_l"].function,
-        }
-        self._warm = ca.nlpsol("ocp_warm_native", "ipopt", self._nlp, opts)
+        compiled = {name: b.function for name, b in built.items()}
+        self._warm = self._warm_solver("ocp_warm_native", compiled)
         self.native_derivatives = True
         return built
+
+    def _warm_solver(self, name: str, derivatives: dict[str, ca.Function]) -> ca.Function:
+        """IPOPT with the warm-start options. It differs from the cold solver only in those:
+        it takes the cold one's derivative functions (building them again would double the
+        build time) but for those given in ``derivatives`` (compiled ones), by name."""
+        fns = {
+            d: derivatives[d] if d in derivatives else self._cold.get_function(f"nlp_{d}")
+            for d in _DERIVATIVES
+        }
+        fns["hess_lag"] = fns.pop("hess_l")  # the option's name for nlp_hess_l
+        return ca.nlpsol(name, "ipopt", self._nlp, {**_IPOPT_WARM, **fns})
 
     def nlp_function(self, name: str) -> ca.Function:
         """One of the NLP's functions as CasADi builds them for the solver (``nlp_f``,

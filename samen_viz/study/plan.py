@@ -254,10 +254,19 @@ def plan_case(
         "optimal", True, None, None, opt.time, opt.cost, opt.trajectory, optimal=opt
     )
     ordered = {name: {"optimal": optimal_path, **paths}[name] for name in PATH_NAMES}
-    if not theorem2:
-        return Plan(sc, ordered)
-    check = check_theorem2(opt.trajectory, paths["brachistochrone"].cycloid, sc.start, sc.goal)
-    return Plan(sc, ordered, check)
+    plan = Plan(sc, ordered)
+    return with_theorem2(plan) if theorem2 else plan
+
+
+def with_theorem2(plan: Plan) -> Plan:
+    """The plan with its Theorem 2 check: the optimal path's cycloid fit and its distance
+    from the brachistochrone (unchanged when it has one already, or no optimal path)."""
+    opt = plan.optimal
+    if plan.theorem2 is not None or opt is None:
+        return plan
+    sc = plan.scenario
+    check = check_theorem2(opt.trajectory, plan.cycloid, sc.start, sc.goal)
+    return replace(plan, theorem2=check)
 
 
 __all__ = [
@@ -268,4 +277,5 @@ __all__ = [
     "get_planner",
     "plan_case",
     "plan_classic",
+    "with_theorem2",
 ]
