@@ -1,4 +1,4 @@
-"""The command line, ``samen-viz``: plan, track, report, serve, screenshot, bench.
+"""The command line, ``samen-viz``: plan, track, report, atlas, serve, screenshot, bench.
 
 Every value is checked — the whole :class:`~samen_viz.study.case.Case` is built — before a
 planner is imported or anything is solved. Bad input prints ``error: …`` on stderr and exits
@@ -20,6 +20,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn
 
+from samen_viz.atlas.spec import (
+    DEFAULT_CHUNK,
+    MAX_CHUNK,
+    MAX_GRID,
+    PAIR_COLUMNS,
+    AtlasSpec,
+    read_pairs,
+)
 from samen_viz.config import MAX_NODES, MIN_NODES, PATH_NAMES, PRESETS, preset
 from samen_viz.control import PID, SlidingMode
 from samen_viz.errors import InvalidParameterError, SamenVizError
@@ -257,6 +265,67 @@ def _cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
+def _atlas_spec(args: argparse.Namespace) -> AtlasSpec:
+    if args.goal is not None:
+        raise InvalidParameterError(
+            "--goal: an atlas's goals come from --grid or --pairs (--start sets a grid's start)"
+        )
+    if (args.grid is None) == (args.pairs is None):
+        raise InvalidParameterError("give either --grid NX NY NZ or --pairs FILE")
+    case = case_from_args(args)
+    if args.pairs is not None:
+        if args.start is not None:
+            raise InvalidParameterError("--start: with --pairs every pair has its own start")
+        starts, goals = read_pairs(args.pairs)
+        return AtlasSpec(case, starts, goals, chunk=args.chunk)
+    return AtlasSpec.from_grid(case, tuple(args.grid), chunk=args.chunk)
+
+
+def _cmd_atlas(args: argparse.Namespace) -> int:
+    spec = _atlas_spec(args)  # every value, the grid or the pairs file, before any work
+    from samen_viz.atlas.compute import AtlasIncompleteError, run_atlas
+    from samen_viz.atlas.store import ATLAS_JSON, load_atlas
+    from samen_viz.present import atlas_summary_lines
+
+    def connected(address: str, dashboard: str | None, workers: int) -> None:
+        board = dashboard or "the dashboard needs bokeh (pip install bokeh)"
+        print(
+            f"{spec.n_points} points in {spec.n_chunks} chunks on {workers} worker(s) of "
+            f"{address}; dashboard: {board}",
+            file=sys.stderr,
+        )
+
+    try:
+        run = run_atlas(
+            spec,
+            args.out,
+            scheduler=args.scheduler,
+            workers=args.workers,
+            resume=args.resume,
+            on_connect=connected,
+        )
+    except AtlasIncompleteError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(
+            f"error: interrupted; the chunks finished are kept in {args.out!r}: run the same "
+            "command with --resume to finish",
+            file=sys.stderr,
+        )
+        return 130
+    atlas = load_atlas(args.out)
+    print(
+        f"computed {run.computed} points in {run.elapsed_s:.1f} s on {run.workers} worker(s) "
+        f"({run.points_per_s:.2f} points/s)"
+        + (f"; {run.reused} already written" if run.reused else "")
+    )
+    for line in atlas_summary_lines(atlas.record["summary"]):
+        print("  " + line)
+    print(f"wrote {Path(args.out) / ATLAS_JSON}, atlas.parquet and atlas.csv")
+    return 0
+
+
 def _cmd_serve(args: argparse.Namespace) -> int:
     from samen_viz.app import serve
 
@@ -330,6 +399,41 @@ def build_parser() -> argparse.ArgumentParser:
     _add_track_flags(report)
     report.add_argument("--out", required=True, help="the folder to write")
     report.set_defaults(func=_cmd_report)
+
+    atlas = sub.add_parser(
+        "atlas", help="plan and track over the whole workspace, on Dask (a table per point)"
+    )
+    _add_scenario_flags(atlas)
+    _add_track_flags(atlas)
+    atlas.add_argument("--out", required=True, help="the atlas folder to write")
+    atlas.add_argument(
+        "--grid",
+        nargs=3,
+        type=int,
+        metavar=("NX", "NY", "NZ"),
+        help=f"goals at the centres of an NX × NY × NZ grid over the box (each 1 to {MAX_GRID})",
+    )
+    atlas.add_argument(
+        "--pairs", help=f"a CSV file of start/goal pairs, columns {', '.join(PAIR_COLUMNS)} [m]"
+    )
+    atlas.add_argument(
+        "--workers", type=int, help="worker processes of the embedded cluster (default: cores)"
+    )
+    atlas.add_argument(
+        "--scheduler", help="an existing Dask scheduler, tcp://host:port (default: embedded)"
+    )
+    atlas.add_argument(
+        "--chunk",
+        type=int,
+        default=DEFAULT_CHUNK,
+        help=f"points per task (1 to {MAX_CHUNK}; default {DEFAULT_CHUNK})",
+    )
+    atlas.add_argument(
+        "--resume",
+        action="store_true",
+        help="finish the atlas in --out, computing only what is missing",
+    )
+    atlas.set_defaults(func=_cmd_atlas)
 
     serve = sub.add_parser("serve", help="run the app in the browser (viser)")
     serve.add_argument("--host", default="127.0.0.1", help="interface (default 127.0.0.1)")

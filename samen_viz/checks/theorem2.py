@@ -307,8 +307,13 @@ def check_theorem2(
     resampling uniform in time.
     """
     fit = fit_cycloid(optimal.p, start, goal, r0=cycloid.r)
+    return Theorem2(fit=fit, comparison=compare_optimal(optimal, cycloid, start, goal))
+
+
+def compare_optimal(
+    optimal: Trajectory, cycloid: Cycloid, start: ArrayLike, goal: ArrayLike
+) -> BrachistochroneComparison:
+    """Figure 4 alone: the optimal path's distance from the brachistochrone, without the fit
+    (the atlas needs only the verdict)."""
     t_cmp = np.linspace(0.0, optimal.duration, THEOREM2_SAMPLES)
-    comparison = compare_with_brachistochrone(
-        optimal.sample(t_cmp).p, cycloid, start, goal, times=t_cmp
-    )
-    return Theorem2(fit=fit, comparison=comparison)
+    return compare_with_brachistochrone(optimal.sample(t_cmp).p, cycloid, start, goal, times=t_cmp)

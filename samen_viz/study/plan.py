@@ -167,6 +167,11 @@ def get_planner(robot: RobotParams, nodes: int) -> OptimalPlanner:
 _PLANNERS: list[OptimalPlanner] = []
 
 
+def planners_built() -> int:
+    """How many optimal planners this process has built (each is kept and reused)."""
+    return len(_PLANNERS)
+
+
 def forget_warm_starts() -> None:
     """Make every cached planner solve its next plan cold (tests start from the same state)."""
     for planner in _PLANNERS:
@@ -277,5 +282,6 @@ __all__ = [
     "get_planner",
     "plan_case",
     "plan_classic",
+    "planners_built",
     "with_theorem2",
 ]

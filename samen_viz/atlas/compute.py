@@ -1,0 +1,372 @@
+"""Computing an atlas on Dask: chunks of points as tasks, each chunk written as it finishes.
+
+Without a scheduler address the run starts an embedded ``LocalCluster`` on 127.0.0.1 with one
+single-threaded worker process per core; with one (``tcp://host:port``) it uses that cluster.
+It is the same code path: the local cluster only provides the address.
+
+Each worker process keeps what it builds — the optimal planner (``get_planner``'s cache) and
+the compiled tracking kernel (``kernel``'s cache) — for every chunk it is given, so a worker
+builds them once, not once per task. Every point is planned cold, so a row does not depend
+on which worker computed it or in what order: a cluster's rows equal a serial run's.
+
+A worker that dies loses only its chunk in flight: the scheduler gives it to another worker
+(Dask's ``allowed-failures``). A chunk that still fails is left unwritten and reported;
+``--resume`` computes it again, and nothing else.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import re
+import socket
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import pyarrow as pa
+
+from samen_viz.atlas.point import atlas_point
+from samen_viz.atlas.spec import AtlasSpec
+from samen_viz.atlas.store import SCHEMA, AtlasStore
+from samen_viz.errors import InvalidParameterError, SamenVizError
+from samen_viz.study.case import Case
+from samen_viz.validate import check_number
+
+if TYPE_CHECKING:
+    from distributed import Client
+
+CONNECT_TIMEOUT_S = 5.0
+"""How long to try to reach a scheduler before giving up [s]."""
+
+WORKER_WAIT_S = 20.0
+"""How long to wait for a scheduler that has no worker yet [s]."""
+
+MAX_WORKERS = 256
+"""Most worker processes of an embedded cluster."""
+
+_ADDRESS = re.compile(
+    r"^(?:(?P<proto>[a-z]+)://)?(?P<host>\[[0-9a-fA-F:]+\]|[^:/\s]+):(?P<port>\d+)$"
+)
+
+
+class SchedulerError(InvalidParameterError):
+    """The scheduler address is malformed or cannot be reached, or it has no usable worker."""
+
+
+class AtlasIncompleteError(SamenVizError):
+    """Some chunks failed even after their retries; the others are written."""
+
+
+@dataclass(frozen=True)
+class ChunkResult:
+    """What a task sends back: its rows and where and how it ran."""
+
+    chunk: int
+    """The chunk's number."""
+    rows: list[dict[str, Any]]
+    """One row per point (:data:`~samen_viz.atlas.point.COLUMNS`)."""
+    worker: str
+    """host:pid of the process that computed it."""
+    planners_built: int
+    """Optimal planners that process had built when it finished (1: built once, reused)."""
+    elapsed_ms: float
+    """Wall time of the task in the worker [ms]."""
+
+
+def compute_chunk(
+    case: Case, chunk: int, indices: list[int], starts: np.ndarray, goals: np.ndarray
+) -> ChunkResult:
+    """One task: every point of a chunk (runs in a worker, or in-process for a serial run)."""
+    from samen_viz.study.plan import planners_built
+
+    t0 = time.perf_counter()
+    rows = [
+        atlas_point(case, i, s, g) | {"chunk": chunk}
+        for i, s, g in zip(indices, starts, goals, strict=True)
+    ]
+    return ChunkResult(
+        chunk,
+        rows,
+        f"{socket.gethostname()}:{os.getpid()}",
+        planners_built(),
+        1e3 * (time.perf_counter() - t0),
+    )
+
+
+def _chunk_args(spec: AtlasSpec, k: int) -> tuple[Case, int, list[int], np.ndarray, np.ndarray]:
+    idx = spec.chunk_indices(k)
+    sl = slice(idx.start, idx.stop)
+    return spec.case, k, list(idx), np.array(spec.starts[sl]), np.array(spec.goals[sl])
+
+
+def compute_serial(spec: AtlasSpec) -> pa.Table:
+    """Every point in this process, in order, without Dask (the reference a cluster must
+    match, and the cost of a point without a scheduler)."""
+    rows = [row for k in range(spec.n_chunks) for row in compute_chunk(*_chunk_args(spec, k)).rows]
+    return pa.Table.from_pylist(rows, schema=SCHEMA)
+
+
+def check_address(address: str) -> None:
+    """Check a scheduler address's form and that something listens there, quickly.
+
+    Raises:
+        SchedulerError: naming the address and the reason.
+    """
+    m = _ADDRESS.match(address)
+    if m is None:
+        raise SchedulerError(
+            f"--scheduler {address!r} is not a scheduler address; expected tcp://host:port"
+        )
+    proto = m["proto"] or "tcp"
+    if proto not in ("tcp", "tls"):
+        raise SchedulerError(
+            f"--scheduler {address!r}: protocol {proto!r} is not supported (tcp or tls)"
+        )
+    host, port = m["host"].strip("[]"), int(m["port"])
+    if not 0 < port < 65536:
+        raise SchedulerError(f"--scheduler {address!r}: port must be 1 to 65535, got {port}")
+    try:
+        with socket.create_connection((host, port), timeout=CONNECT_TIMEOUT_S):
+            pass
+    except OSError as exc:
+        reason = exc.strerror or str(exc) or type(exc).__name__
+        raise SchedulerError(f"cannot reach the Dask scheduler at {address!r}: {reason}") from None
+
+
+def _dashboard(client: Client) -> str | None:
+    try:
+        import bokeh  # noqa: F401  (the dashboard is served only with bokeh installed)
+    except ImportError:
+        return None
+    return str(client.dashboard_link)
+
+
+@contextmanager
+def connect(scheduler: str | None = None, workers: int | None = None) -> Iterator[Client]:
+    """A Dask client: of an embedded local cluster, or of the scheduler at ``scheduler``.
+
+    Raises:
+        SchedulerError: for an unreachable address, a scheduler with no worker, or workers
+            that run another samen_viz.
+        InvalidParameterError: for a worker count out of range, or ``workers`` with a
+            scheduler (an existing cluster has its own).
+    """
+    from distributed import Client, LocalCluster
+
+    if scheduler is None:
+        n = workers if workers is not None else os.cpu_count() or 1
+        check_number("workers", n, 1, MAX_WORKERS, integer=True)
+        with (
+            LocalCluster(
+                n_workers=n,
+                threads_per_worker=1,
+                processes=True,
+                host="127.0.0.1",
+                dashboard_address="127.0.0.1:0",
+                silence_logs=logging.ERROR,
+            ) as cluster,
+            Client(cluster) as client,
+        ):
+            yield client
+        return
+    if workers is not None:
+        raise InvalidParameterError(
+            "--workers sets the embedded cluster's size; an existing cluster (--scheduler) "
+            "has its own workers"
+        )
+    check_address(scheduler)
+    try:
+        client = Client(scheduler, timeout=CONNECT_TIMEOUT_S)
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise SchedulerError(f"cannot reach the Dask scheduler at {scheduler!r}: {exc}") from None
+    with client:
+        try:
+            client.wait_for_workers(1, timeout=WORKER_WAIT_S)
+        except TimeoutError:
+            raise SchedulerError(
+                f"the Dask scheduler at {scheduler!r} has no worker (waited {WORKER_WAIT_S:g} s)"
+            ) from None
+        _check_workers(client, scheduler)
+        yield client
+
+
+def _samen_version() -> str:
+    from importlib import metadata
+
+    return metadata.version("samen_viz")
+
+
+def _check_workers(client: Client, address: str) -> None:
+    """Every worker must import this samen_viz: rows of another version would differ."""
+    ours = _samen_version()
+    try:
+        theirs = client.run(_samen_version)
+    except Exception as exc:  # a worker without samen_viz raises its ImportError here
+        raise SchedulerError(
+            f"the workers of {address!r} cannot run samen_viz ({type(exc).__name__}: {exc}); "
+            "start them in an environment where samen_viz is installed"
+        ) from None
+    other = {w: v for w, v in theirs.items() if v != ours}
+    if other:
+        w, v = next(iter(other.items()))
+        raise SchedulerError(
+            f"worker {w} of {address!r} runs samen_viz {v}, this is {ours}; the rows would differ"
+        )
+
+
+@dataclass(frozen=True)
+class AtlasRun:
+    """How a run went."""
+
+    out: Path
+    """The atlas folder."""
+    points: int
+    """Points of the atlas."""
+    computed: int
+    """Points computed by this run."""
+    reused: int
+    """Points already written by an earlier run (``--resume``)."""
+    failed_points: int
+    """Rows that are not ``ok`` (each says why)."""
+    elapsed_s: float
+    """Wall time from connecting to the last chunk written [s]."""
+    workers: int
+    """Worker processes."""
+    address: str
+    """The scheduler's address."""
+    dashboard: str | None
+    """The dashboard's address (None without bokeh)."""
+    chunks: tuple[ChunkResult, ...] = field(default_factory=tuple, repr=False)
+    """The chunks computed (with their rows)."""
+
+    @property
+    def points_per_s(self) -> float:
+        """Points computed a second of wall time."""
+        return self.computed / self.elapsed_s if self.elapsed_s > 0 else 0.0
+
+    def to_dict(self) -> dict[str, Any]:
+        """``atlas.json``'s ``run``."""
+        return {
+            "points": self.points,
+            "computed": self.computed,
+            "reused": self.reused,
+            "failed_points": self.failed_points,
+            "elapsed_s": self.elapsed_s,
+            "points_per_s": self.points_per_s,
+            "workers": self.workers,
+            "address": self.address,
+        }
+
+
+def run_atlas(
+    spec: AtlasSpec,
+    out: str | Path,
+    *,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    resume: bool = False,
+    progress: bool = True,
+    on_connect: Callable[[str, str | None, int], None] | None = None,
+) -> AtlasRun:
+    """Compute the atlas of ``spec`` into the folder ``out``.
+
+    Args:
+        spec: the inputs.
+        out: the atlas folder (new or empty; or this atlas's, with ``resume``).
+        scheduler: an existing Dask scheduler's address; None starts an embedded cluster.
+        workers: worker processes of the embedded cluster (default: one per core).
+        resume: finish the atlas already in ``out``, computing only its missing chunks.
+        progress: show a progress bar on stderr (points done, rate, time left).
+        on_connect: called with the scheduler's address, the dashboard's and the number of
+            workers once connected (the command line prints them).
+
+    Raises:
+        AtlasFolderError, SchedulerError, InvalidParameterError: before any point is
+            computed.
+        AtlasIncompleteError: when some chunks failed after their retries (the rest are
+            written; ``resume`` computes the failed ones).
+    """
+    from distributed import as_completed
+    from tqdm import tqdm
+
+    store = AtlasStore(out, spec, resume=resume)  # checks the folder, writes nothing yet
+    with connect(scheduler, workers) as client:
+        store.start()
+        done = store.done_chunks() if resume else set()
+        todo = [k for k in range(spec.n_chunks) if k not in done]
+        reused = sum(len(spec.chunk_indices(k)) for k in done)
+        n_workers = len(client.scheduler_info(n_workers=-1)["workers"])
+        address = str(client.scheduler.address)
+        dashboard = _dashboard(client)
+        if on_connect is not None:
+            on_connect(address, dashboard, n_workers)
+        t0 = time.perf_counter()
+        futures = [
+            client.submit(compute_chunk, *_chunk_args(spec, k), pure=False, retries=1) for k in todo
+        ]
+        results: list[ChunkResult] = []
+        failed: dict[int, str] = {}
+        chunk_of = {f.key: k for f, k in zip(futures, todo, strict=True)}
+        bar = tqdm(
+            total=spec.n_points,
+            initial=reused,
+            unit="pt",
+            desc="atlas",
+            disable=not progress,
+            dynamic_ncols=True,
+        )
+        try:
+            for fut in as_completed(futures):
+                k = chunk_of[fut.key]
+                try:
+                    result = fut.result()
+                except Exception as exc:  # the task's worker died too often, or similar
+                    failed[k] = f"{type(exc).__name__}: {exc}"
+                    continue
+                finally:
+                    fut.release()
+                store.write_chunk(k, result.rows)
+                results.append(result)
+                bar.update(len(result.rows))
+        finally:
+            bar.close()
+        elapsed = time.perf_counter() - t0
+    computed = sum(len(r.rows) for r in results)
+    run = AtlasRun(
+        out=Path(out),
+        points=spec.n_points,
+        computed=computed,
+        reused=reused,
+        failed_points=sum(1 for r in results for row in r.rows if not row["ok"]),
+        elapsed_s=elapsed,
+        workers=n_workers,
+        address=address,
+        dashboard=dashboard,
+        chunks=tuple(sorted(results, key=lambda r: r.chunk)),
+    )
+    if failed:
+        k, why = next(iter(sorted(failed.items())))
+        raise AtlasIncompleteError(
+            f"{len(failed)} of {spec.n_chunks} chunks failed (chunk {k}: {why}); the others "
+            f"are written in {str(out)!r}: run again with --resume to compute the failed ones"
+        )
+    store.finish(run.to_dict())
+    return run
+
+
+__all__ = [
+    "AtlasIncompleteError",
+    "AtlasRun",
+    "ChunkResult",
+    "SchedulerError",
+    "check_address",
+    "compute_chunk",
+    "compute_serial",
+    "connect",
+    "run_atlas",
+]

@@ -1,0 +1,93 @@
+"""How much force the cables have to spare: the capacity margin of the available force set.
+
+At a point p the bounded cables can make any net force of the *available force set*
+
+    A(p) = {W(p) T : T_min ≤ T ≤ T_max},
+
+a zonotope in ℝ³ (the sum of the four segments [T_min, T_max] u_i). To hang at rest the
+cables must make f_0 = −m g − f_d (Eq. (2.1) with p̈ = 0). The **capacity margin** (Guay,
+Cardou, Cruz-Ruiz and Caro, "Measuring how well a structure supports varying external
+wrenches", 2014; also Ruiz et al., IEEE/ASME T-Mech 2017) is the signed distance from f_0 to
+the boundary of A: positive inside, the radius of the largest ball of extra force — in any
+direction — the cables can still add, [N].
+
+The facets of A are found by the hyperplane shifting method (Bouchard, Moore and Gosselin,
+"On the ability of a cable-driven robot to generate a prescribed set of wrenches", 2010;
+Gouttefarde and Krut 2010): in ℝ³ each facet is spanned by two generators, so its normal is
+c = ± u_i × u_j / ‖u_i × u_j‖ for a pair (i, j), and A's extent along c is its support
+
+    h(c) = Σ_k max(c·u_k T_min, c·u_k T_max).
+
+The margin is min over the twelve facets of h(c) − c·f_0. Outside A this is minus the largest
+facet violation, a lower bound on the distance to A (the sign alone says whether the robot can
+hang there). Exact, closed form, vectorized over points.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from samen_viz.config import RobotParams
+from samen_viz.robot import required_cable_force, wrench_matrix
+
+FloatArray = NDArray[np.float64]
+
+
+def facet_normals(W: ArrayLike) -> FloatArray:
+    """Unit normals ±u_i × u_j of the facets of the zonotope spanned by W's columns.
+
+    Args:
+        W: wrench matrices, columns the cable unit vectors. Shape (..., 3, n).
+
+    Returns:
+        Normals, both signs of every pair (i < j). Shape (..., n(n−1), 3). A pair of parallel
+        columns (no facet) has a zero normal, which spans no facet and constrains nothing.
+    """
+    W = np.asarray(W, dtype=float)
+    n = W.shape[-1]
+    pairs = list(itertools.combinations(range(n), 2))
+    c = np.stack([np.cross(W[..., :, i], W[..., :, j]) for i, j in pairs], axis=-2)
+    norm = np.linalg.norm(c, axis=-1, keepdims=True)
+    c = np.where(norm > 1e-12, c / np.where(norm > 1e-12, norm, 1.0), 0.0)
+    return np.concatenate([c, -c], axis=-2)
+
+
+def force_margin(W: ArrayLike, force: ArrayLike, t_min: float, t_max: float) -> FloatArray:
+    """Signed distance of a required net cable force from the boundary of {W T : T ∈ box} [N].
+
+    Args:
+        W: wrench matrices. Shape (..., 3, n).
+        force: the net cable force to make [N]. Shape (..., 3).
+        t_min, t_max: the tension bounds [N].
+
+    Returns:
+        The margin: > 0 inside (room for that much extra force in every direction), < 0 where
+        the force cannot be made. Shape (...).
+    """
+    W = np.asarray(W, dtype=float)
+    f = np.asarray(force, dtype=float)
+    c = facet_normals(W)  # (..., F, 3)
+    proj = np.einsum("...fi,...ik->...fk", c, W)  # c·u_k, (..., F, n)
+    support = np.sum(np.maximum(proj * t_min, proj * t_max), axis=-1)
+    slack = support - np.einsum("...fi,...i->...f", c, f)
+    degenerate = np.all(c == 0.0, axis=-1)
+    return np.min(np.where(degenerate, np.inf, slack), axis=-1)
+
+
+def capacity_margin(
+    robot: RobotParams, p: ArrayLike, f_disturbance: ArrayLike = (0.0, 0.0, 0.0)
+) -> FloatArray:
+    """The capacity margin of the robot hanging at rest at ``p`` [N]. Shape (...).
+
+    Positive where the robot can hang within its tension bounds (then it is the largest extra
+    force, in any direction, the cables can still add), negative where it cannot.
+    """
+    p = np.asarray(p, dtype=float)
+    f0 = required_cable_force(robot, np.zeros_like(p), f_disturbance)
+    return force_margin(wrench_matrix(robot, p), f0, robot.tension_min, robot.tension_max)
+
+
+__all__ = ["capacity_margin", "facet_normals", "force_margin"]
