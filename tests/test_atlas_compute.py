@@ -1,0 +1,199 @@
+"""Computing an atlas on Dask: a 2-worker cluster gives the serial computation's rows, a resumed
+run computes only what is missing, a failing point is a row, a bad scheduler is exit 2."""
+
+from __future__ import annotations
+
+import json
+import logging
+import shutil
+import socket
+from pathlib import Path
+
+import numpy as np
+import pyarrow.csv as pa_csv
+import pyarrow.parquet as pq
+import pytest
+
+from samen_viz.atlas.compute import SchedulerError, check_address, compute_serial, run_atlas
+from samen_viz.atlas.point import COLUMNS, TIMING_COLUMNS
+from samen_viz.atlas.spec import AtlasSpec
+from samen_viz.atlas.store import (
+    ATLAS_JSON,
+    CHUNK_DIR,
+    TABLE_CSV,
+    TABLE_PARQUET,
+    AtlasFolderError,
+    load_atlas,
+)
+from samen_viz.atlas.summary import summarize
+from samen_viz.cli import main
+from samen_viz.study.case import Case
+
+pytestmark = pytest.mark.slow
+
+CASE = Case()
+COARSE = CASE.replace(scenario=CASE.scenario.replace(nodes=10))
+SPEC = AtlasSpec.from_grid(COARSE, (2, 2, 6), chunk=3)  # 24 points, 8 chunks
+
+
+@pytest.fixture(scope="module")
+def scheduler():
+    """A local cluster of two single-threaded worker processes, as a scheduler address."""
+    from distributed import LocalCluster
+
+    with LocalCluster(
+        n_workers=2,
+        threads_per_worker=1,
+        processes=True,
+        host="127.0.0.1",
+        dashboard_address=None,
+        silence_logs=logging.ERROR,
+    ) as cluster:
+        yield cluster.scheduler_address
+
+
+@pytest.fixture(scope="module")
+def grid_atlas(scheduler, tmp_path_factory):
+    out = tmp_path_factory.mktemp("atlas") / "grid"
+    run = run_atlas(SPEC, out, scheduler=scheduler, progress=False)
+    return run, out
+
+
+@pytest.fixture(scope="module")
+def serial():
+    return compute_serial(SPEC)
+
+
+def _assert_same_rows(a, b) -> None:
+    assert a.num_rows == b.num_rows
+    for col in COLUMNS:
+        if col.name in TIMING_COLUMNS:
+            continue
+        x, y = a.column(col.name).to_pylist(), b.column(col.name).to_pylist()
+        if col.kind == "float":
+            xa = np.array([np.nan if v is None else v for v in x])
+            ya = np.array([np.nan if v is None else v for v in y])
+            np.testing.assert_allclose(xa, ya, rtol=1e-9, atol=0.0, err_msg=col.name)
+        else:
+            assert x == y, col.name
+
+
+def test_a_two_worker_cluster_gives_the_serial_rows(grid_atlas, serial) -> None:
+    run, out = grid_atlas
+    assert (run.points, run.computed, run.reused, run.workers) == (24, 24, 0, 2)
+    table = pq.read_table(out / TABLE_PARQUET)
+    assert table.column("index").to_pylist() == list(range(24))
+    _assert_same_rows(table, serial)
+    assert all(table.column("ok").to_pylist())
+    csv = pa_csv.read_csv(out / TABLE_CSV)
+    assert csv.num_rows == 24
+    np.testing.assert_array_equal(
+        csv.column("optimal_time_s").to_numpy(), table.column("optimal_time_s").to_numpy()
+    )
+    record = json.loads((out / ATLAS_JSON).read_text())
+    assert record["state"] == "complete" and record["fingerprint"] == SPEC.fingerprint()
+    assert record["summary"] == summarize(serial)
+    assert record["versions"]["dask"] != "not installed"
+
+
+def test_each_worker_builds_its_planner_once_for_all_its_chunks(grid_atlas) -> None:
+    run, _ = grid_atlas
+    workers = {c.worker for c in run.chunks}
+    assert len(run.chunks) == 8 and len(workers) == 2
+    assert {c.planners_built for c in run.chunks} == {1}
+
+
+def test_resume_computes_only_the_missing_chunks(grid_atlas, scheduler, tmp_path) -> None:
+    """An interrupted run: two chunks never written, one half-written (a .tmp left), one
+    damaged; the rest must not be recomputed (their files are left as they are)."""
+    _, out = grid_atlas
+    copy = tmp_path / "resumed"
+    shutil.copytree(out, copy)
+    chunks = copy / CHUNK_DIR
+    for k in (2, 5):
+        (chunks / f"chunk-{k:06d}.parquet").unlink()
+    (chunks / "chunk-000005.parquet.tmp").write_bytes(b"half")
+    (chunks / "chunk-000006.parquet").write_bytes(b"damaged")
+    (copy / TABLE_PARQUET).unlink()
+    record = json.loads((copy / ATLAS_JSON).read_text())
+    (copy / ATLAS_JSON).write_text(json.dumps(record | {"state": "running"}))
+    kept = {p.name: p.stat().st_mtime_ns for p in chunks.glob("*.parquet")}
+    kept.pop("chunk-000006.parquet")
+
+    with pytest.raises(AtlasFolderError, match="already holds an atlas"):
+        run_atlas(SPEC, copy, scheduler=scheduler, progress=False)
+    run = run_atlas(SPEC, copy, scheduler=scheduler, resume=True, progress=False)
+
+    assert sorted(c.chunk for c in run.chunks) == [2, 5, 6]
+    assert (run.computed, run.reused) == (9, 15)
+    assert {p: (chunks / p).stat().st_mtime_ns for p in kept} == kept
+    _assert_same_rows(load_atlas(copy).table, pq.read_table(out / TABLE_PARQUET))
+
+
+def test_a_resume_with_other_inputs_is_refused(grid_atlas, scheduler) -> None:
+    _, out = grid_atlas
+    other = AtlasSpec.from_grid(COARSE, (2, 2, 6), chunk=4)
+    with pytest.raises(AtlasFolderError, match="other inputs"):
+        run_atlas(other, out, scheduler=scheduler, resume=True, progress=False)
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_the_command_line_atlas_on_an_embedded_cluster(tmp_path, capsys) -> None:
+    """Two pairs, one of them unreachable: the embedded cluster computes both rows."""
+    pairs = tmp_path / "pairs.csv"
+    pairs.write_text(
+        "start_x,start_y,start_z,goal_x,goal_y,goal_z\n"
+        "5,6,-0.05,6,7,-1\n"
+        "5,6,-0.05,0.5,6,-0.01\n",
+        encoding="utf-8",
+    )
+    out = tmp_path / "atlas"
+    args = ["atlas", "--out", str(out), "--pairs", str(pairs), "--nodes", "10"]
+    assert main([*args, "--workers", "1", "--chunk", "1"]) == 0
+    text = capsys.readouterr()
+    assert "computed 2 points" in text.out and "1 of 2 points planned and tracked" in text.out
+    assert "1 worker(s) of tcp://127.0.0.1:" in text.err
+    atlas = load_atlas(out)
+    assert atlas.table.column("ok").to_pylist() == [True, False]
+    assert "out of reach" in atlas.table.column("reason").to_pylist()[1]
+
+
+def test_an_unreachable_scheduler_is_exit_2_before_any_work(tmp_path, capsys) -> None:
+    address = f"tcp://127.0.0.1:{_free_port()}"
+    out = tmp_path / "never"
+    code = main(["atlas", "--out", str(out), "--grid", "1", "1", "1", "--scheduler", address])
+    err = capsys.readouterr().err
+    assert code == 2 and err.startswith("error: cannot reach the Dask scheduler at")
+    assert address in err and not out.exists()
+
+
+@pytest.mark.parametrize(
+    ("extra", "match"),
+    [
+        (["--scheduler", "nonsense"], "is not a scheduler address"),
+        (["--scheduler", "udp://127.0.0.1:8786"], "protocol 'udp'"),
+        (["--workers", "0"], "workers must be from 1"),
+        (["--workers", "2", "--scheduler", "tcp://127.0.0.1:1"], "--workers sets the embedded"),
+        (["--chunk", "0"], "chunk must be from 1"),
+    ],
+)
+def test_bad_cluster_flags_are_exit_2(tmp_path, capsys, extra, match) -> None:
+    code = main(["atlas", "--out", str(tmp_path / "x"), "--grid", "1", "1", "1", *extra])
+    assert code == 2 and match in capsys.readouterr().err
+
+
+def test_check_address_is_quick_to_refuse() -> None:
+    with pytest.raises(SchedulerError, match="refused|cannot reach"):
+        check_address(f"tcp://127.0.0.1:{_free_port()}")
+
+
+def test_a_folder_that_is_not_an_atlas_is_refused(tmp_path: Path) -> None:
+    (tmp_path / "notes.txt").write_text("mine")
+    with pytest.raises(AtlasFolderError, match="not empty"):
+        run_atlas(SPEC, tmp_path, workers=1, progress=False)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.txt"]
