@@ -5,8 +5,12 @@ The margin is sampled on a regular grid over the workspace box and the surface m
 extracted by marching tetrahedra (each grid cube cut into the six tetrahedra of Kuhn's
 triangulation, which meet face to face between neighbouring cubes, so the surface has no
 cracks). The grid is padded with an outside layer, so the surface is closed: where the
-feasible set reaches the box (the floor), it is closed on the box's face. Triangles face outwards, from
-positive margin to negative. trimesh merges the shared vertices.
+feasible set reaches the box (the floor), it is closed on the box's face. Triangles face
+outwards, from positive margin to negative. trimesh merges the shared vertices.
+
+The margin falls steeply where the cables become coplanar (by the anchor plane and the
+frame's sides): there the linear interpolation puts the surface up to half a cell inside
+the true boundary (a few centimetres at the default grid).
 """
 
 from __future__ import annotations
@@ -111,44 +115,48 @@ def iso_surface(
     corner_pos = np.stack([ax[d][corner_idx[..., d]] for d in range(3)], axis=-1)  # (C, 8, 3)
     tris: list[FloatArray] = []
     for tet in _TETS:
-        val = corner_val[:, tet]  # (C, 4)
-        pos = corner_pos[:, tet]  # (C, 4, 3)
-        inside = val >= 0.0
-        n_in = inside.sum(axis=1)
-        cut = (n_in > 0) & (n_in < 4)
-        if not np.any(cut):
-            continue
-        val, pos, inside, n_in = val[cut], pos[cut], inside[cut], n_in[cut]
-        order = np.argsort(~inside, axis=1, kind="stable")  # inside vertices first
-        val = np.take_along_axis(val, order, axis=1)
-        pos = np.take_along_axis(pos, order[..., None], axis=1)
-
-        def edge(a: int, b: int, rows: NDArray[np.bool_]) -> FloatArray:
-            va, vb = val[rows, a], val[rows, b]
-            t = (va / (va - vb))[:, None]
-            return pos[rows, a] + t * (pos[rows, b] - pos[rows, a])
-
-        one, three, two = n_in == 1, n_in == 3, n_in == 2
-        tris.append(np.stack([edge(0, 1, one), edge(0, 2, one), edge(0, 3, one)], axis=1))
-        tris.append(np.stack([edge(0, 3, three), edge(1, 3, three), edge(2, 3, three)], axis=1))
-        q = [edge(0, 2, two), edge(0, 3, two), edge(1, 3, two), edge(1, 2, two)]
-        tris.append(np.stack([q[0], q[1], q[2]], axis=1))
-        tris.append(np.stack([q[0], q[2], q[3]], axis=1))
-        # the outward direction of each cut tetrahedron: from its inside vertices to its outside
-        w_in = inside[np.arange(len(inside))[:, None], order].astype(float)
-        c_in = np.sum(pos * w_in[..., None], axis=1) / w_in.sum(axis=1, keepdims=True)
-        c_out = np.sum(pos * (1 - w_in)[..., None], axis=1) / (1 - w_in).sum(axis=1, keepdims=True)
-        out = c_out - c_in
-        tris[-4:] = [
-            _orient(t, d)
-            for t, d in zip(tris[-4:], (out[one], out[three], out[two], out[two]), strict=True)
-        ]
+        tris += _cut_tetrahedra(corner_val[:, tet], corner_pos[:, tet])
     if not tris:
         return np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64)
     all_tris = np.concatenate(tris)
     vertices = np.clip(all_tris.reshape(-1, 3), lo, hi)
     faces = np.arange(len(vertices), dtype=np.int64).reshape(-1, 3)
     return vertices, faces
+
+
+def _cut_tetrahedra(val: FloatArray, pos: FloatArray) -> list[FloatArray]:
+    """The surface's triangles in tetrahedra with values ``val`` (T, 4) at ``pos`` (T, 4, 3):
+    one triangle where one or three vertices are inside, two where two are."""
+    inside = val >= 0.0
+    n_in = inside.sum(axis=1)
+    cut = (n_in > 0) & (n_in < 4)
+    val, pos, n_in = val[cut], pos[cut], n_in[cut]
+    order = np.argsort(~inside[cut], axis=1, kind="stable")  # inside vertices first
+    val = np.take_along_axis(val, order, axis=1)
+    pos = np.take_along_axis(pos, order[..., None], axis=1)
+    # outwards: from the mean of the inside vertices to the mean of the outside ones
+    w_in = (np.arange(4)[None, :] < n_in[:, None]).astype(float)
+    c_in = np.einsum("tv,tvd->td", w_in, pos) / n_in[:, None]
+    c_out = np.einsum("tv,tvd->td", 1.0 - w_in, pos) / (4 - n_in)[:, None]
+    outward = c_out - c_in
+
+    def edge(a: int, b: int, rows: NDArray[np.bool_]) -> FloatArray:
+        """Where the field crosses zero between vertex a (inside) and b (outside)."""
+        va, vb = val[rows, a], val[rows, b]
+        t = (va / (va - vb))[:, None]
+        return pos[rows, a] + t * (pos[rows, b] - pos[rows, a])
+
+    one, three, two = n_in == 1, n_in == 3, n_in == 2
+    q = [edge(0, 2, two), edge(0, 3, two), edge(1, 3, two), edge(1, 2, two)]
+    return [
+        _orient(np.stack([edge(0, 1, one), edge(0, 2, one), edge(0, 3, one)], 1), outward[one]),
+        _orient(
+            np.stack([edge(0, 3, three), edge(1, 3, three), edge(2, 3, three)], 1),
+            outward[three],
+        ),
+        _orient(np.stack([q[0], q[1], q[2]], 1), outward[two]),
+        _orient(np.stack([q[0], q[2], q[3]], 1), outward[two]),
+    ]
 
 
 def _orient(tris: FloatArray, outward: FloatArray) -> FloatArray:
