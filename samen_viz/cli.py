@@ -331,7 +331,12 @@ def _cmd_serve(args: argparse.Namespace) -> int:
 
     if not 0 <= args.port <= 65535:
         raise InvalidParameterError(f"port must be from 0 to 65535, got {args.port}")
-    serve(host=args.host, port=args.port)
+    atlas = None
+    if args.atlas is not None:
+        from samen_viz.atlas.store import load_atlas
+
+        atlas = load_atlas(args.atlas).folder  # a folder that holds no atlas: exit 2 now
+    serve(host=args.host, port=args.port, atlas=atlas)
     return 0
 
 
@@ -438,6 +443,7 @@ def build_parser() -> argparse.ArgumentParser:
     serve = sub.add_parser("serve", help="run the app in the browser (viser)")
     serve.add_argument("--host", default="127.0.0.1", help="interface (default 127.0.0.1)")
     serve.add_argument("--port", type=int, default=8080, help="port (default 8080)")
+    serve.add_argument("--atlas", help="an atlas folder to show in the Atlas tab")
     serve.set_defaults(func=_cmd_serve)
 
     shot = sub.add_parser("screenshot", help="render the app's 3-D view to a PNG, headless")

@@ -368,6 +368,64 @@ def cycloid_fit_text(plan: Any) -> str:
 # --------------------------------------------------------------------------------------------
 
 
+@dataclass(frozen=True)
+class AtlasMetric:
+    """A column of the atlas as the app colours points by it and the report maps it."""
+
+    key: str
+    """Its name in menus and files."""
+    label: str
+    """Its name for people, with the unit shown."""
+    column: str
+    """The atlas column (:data:`~samen_viz.atlas.point.COLUMNS`)."""
+    scale: float
+    """Shown value = column × scale (e.g. 100 for a fraction in %)."""
+    unit: str
+    """The shown value's unit."""
+    diverging: bool = False
+    """Centred on zero (a saving that can be a loss), else sequential."""
+
+
+ATLAS_METRICS: dict[str, AtlasMetric] = {
+    m.key: m
+    for m in (
+        AtlasMetric(
+            "saved_vs_linear",
+            "time saved vs the straight line",
+            "saved_vs_linear_rel",
+            100.0,
+            "%",
+            diverging=True,
+        ),
+        AtlasMetric(
+            "saved_vs_brachistochrone",
+            "time saved vs the brachistochrone",
+            "saved_vs_brachistochrone_rel",
+            100.0,
+            "%",
+            diverging=True,
+        ),
+        AtlasMetric(
+            "theorem2_distance",
+            "optimal ↔ brachistochrone, largest distance",
+            "theorem2_distance_m",
+            1e3,
+            "mm",
+        ),
+        AtlasMetric("optimal_time", "optimal time t_f", "optimal_time_s", 1.0, "s"),
+        AtlasMetric(
+            "margin", "capacity margin at the goal", "goal_margin_N", 1.0, "N", diverging=True
+        ),
+        AtlasMetric("pid_mae", "PID MAE on the optimal path", "optimal_pid_mae_m", 1e3, "mm"),
+        AtlasMetric(
+            "smc_mae", "sliding-mode MAE on the optimal path", "optimal_smc_mae_m", 1e3, "mm"
+        ),
+        AtlasMetric("solver_ms", "optimal planner's solve time", "solver_ms", 1.0, "ms"),
+    )
+}
+"""What an atlas can be coloured by, in menu order."""
+
+
 def _share_text(share: dict[str, Any]) -> str:
     if not share["of"]:
         return "no point"
@@ -404,10 +462,12 @@ def atlas_summary_lines(summary: dict[str, Any]) -> list[str]:
 
 
 __all__ = [
+    "ATLAS_METRICS",
     "CONTROLLER_COLORS",
     "CONTROLLER_LABELS",
     "CONTROLLER_SHORT",
     "PATH_STYLES",
+    "AtlasMetric",
     "Cell",
     "Column",
     "PathStyle",

@@ -208,6 +208,25 @@ class Form:
             self._values, self.case = values, case
             return case
 
+    def propose_many(self, changes: Mapping[str, object]) -> Case | None:
+        """Accept several values at once, checked together (an atlas point's start and goal:
+        one of them alone may make no valid case with the other's old value).
+
+        Returns:
+            The new case, or None when every value is the accepted one already.
+
+        Raises:
+            SamenVizError: why it is refused; nothing changes then.
+        """
+        checked = {name: self.fields[name].check(v) for name, v in changes.items()}
+        with self.lock:
+            if all(checked[n] == self._values[n] for n in checked):
+                return None
+            values = {**self._values, **checked}
+            case = case_with(self._base, values)
+            self._values, self.case = values, case
+            return case
+
     def reset(self, case: Case) -> None:
         """Accept every value of ``case`` at once (a valid case: nothing to check)."""
         with self.lock:

@@ -207,7 +207,8 @@ class Panel:
         self.status = gui.add_markdown("Starting: building the planner…")
         self.progress = gui.add_progress_bar(100.0, animated=True, visible=True)
         self.legend = gui.add_html(legend_html(robot.tension_min, robot.tension_max))
-        tabs = gui.add_tab_group()
+        self.tabs = gui.add_tab_group()
+        tabs = self.tabs
         with tabs.add_tab("Move"):
             self.start, self.goal, self.eps = add("start"), add("goal"), add("eps")
             self.gizmo = gui.add_button_group(

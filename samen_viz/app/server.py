@@ -28,8 +28,9 @@ from pathlib import Path
 
 import numpy as np
 import viser
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
+from samen_viz.app.atlas_view import AtlasView
 from samen_viz.app.engine import Engine, Snapshot
 from samen_viz.app.export import EXPORTS, ExportBudget, results_json, write_bytes
 from samen_viz.app.inputs import (
@@ -104,6 +105,7 @@ class SamenApp:
         animate: bool = True,
         quiet_s: float = QUIET_S,
         compile_nlp: bool = False,
+        atlas: Path | None = None,
     ) -> None:
         """Start the server, build the scene and the panel, and plan the first case.
 
@@ -118,6 +120,7 @@ class SamenApp:
                 Hessian to native code on a thread of its own (a minute or more the first
                 time, then loaded from the private cache); warm re-plans use them from then
                 on (:meth:`~samen_viz.planning.transcription.PointMassOCP.compile_derivatives`).
+            atlas: an atlas folder to show in the Atlas tab from the start.
         """
         self.base = case or Case()
         self.exports = exports
@@ -180,6 +183,20 @@ class SamenApp:
         self.panel.gizmo.on_click(lambda _e: self.scene.show_gizmo(_gizmo(self.panel.gizmo.value)))
         self.panel.frame_motion.on_click(lambda e: self.frame(e.client))
         self.panel.frame_robot.on_click(lambda e: self._show_robot(e.client))
+        self.atlas = AtlasView(
+            self.server,
+            self.panel.tabs,
+            robot,
+            exports,
+            lambda: self.form.case,
+            self._on_atlas_pick,
+            lambda client, title, body, color: (
+                _notify(client, title, body, color=color)
+                if client is not None
+                else self.notify(title, body, color=color)
+            ),
+            preload=atlas,
+        )
         self._views: dict[int, View] = {}  # client → the view the app last gave it
         self._framed_for: dict[int, tuple[int, int]] = {}  # client → the canvas size it fits
         self._moved: dict[int, bool] = {}  # client → moved its camera since
@@ -292,6 +309,35 @@ class SamenApp:
                 self._write(name, value)
             self.worker.submit(self.form.case)
 
+    def set_move(self, start: ArrayLike, goal: ArrayLike) -> bool:
+        """Plan the move from ``start`` to ``goal`` (both fields at once, rounded to 1 mm as
+        a gizmo's are); False, with a notification, when it is refused."""
+        values = {
+            "start": format_point(np.round(np.asarray(start, dtype=float), 3)),
+            "goal": format_point(np.round(np.asarray(goal, dtype=float), 3)),
+        }
+        with self.form.lock:
+            try:
+                case = self.form.propose_many(values)
+            except SamenVizError as exc:
+                self._remember(str(exc))
+                self.notify("Cannot plan this", str(exc), color="red")
+                return False
+            for name in values:
+                self._cancel(name)
+                self._write(name, self.form.value(name))
+            if case is not None:
+                self.worker.submit(case)
+        return True
+
+    def _on_atlas_pick(self, start: FloatArray, goal: FloatArray, index: int) -> None:
+        if self.set_move(start, goal):
+            self.notify(
+                "A move from the atlas",
+                f"point {index}: from {format_point(np.round(start, 3))} to "
+                f"{format_point(np.round(goal, 3))} m",
+            )
+
     def toggle_play(self) -> None:
         """Play or pause the race."""
         self._playing = not self._playing
@@ -309,6 +355,7 @@ class SamenApp:
         if self._compile_thread is not None and not self.compiled.is_set():
             stop_builds()  # a compile of the planner's derivatives dies with the app
             self._compile_thread.join(timeout=5.0)  # and cleans its build folder up
+        self.atlas.stop()
         self.worker.stop()
         self._framer.stop()
         with contextlib.redirect_stdout(io.StringIO()):
@@ -1042,10 +1089,13 @@ def _interrupt(signum: int, frame: object) -> None:
 
 
 def serve(
-    host: str = "127.0.0.1", port: int = 8080, on_ready: Callable[[SamenApp], None] | None = None
+    host: str = "127.0.0.1",
+    port: int = 8080,
+    on_ready: Callable[[SamenApp], None] | None = None,
+    atlas: Path | None = None,
 ) -> None:
-    """Run the app until interrupted (Ctrl-C)."""
-    app = SamenApp(host=host, port=port, compile_nlp=True)
+    """Run the app until interrupted (Ctrl-C); ``atlas``: a folder to show in the Atlas tab."""
+    app = SamenApp(host=host, port=port, compile_nlp=True, atlas=atlas)
     if not is_loopback(host):
         print(
             f"warning: serving on {host}, not only this machine: there is no authentication, "

@@ -62,6 +62,10 @@ class AtlasIncompleteError(SamenVizError):
     """Some chunks failed even after their retries; the others are written."""
 
 
+class AtlasStopped(SamenVizError):
+    """The run was asked to stop; the chunks finished are written."""
+
+
 @dataclass(frozen=True)
 class ChunkResult:
     """What a task sends back: its rows and where and how it ran."""
@@ -272,6 +276,8 @@ def run_atlas(
     resume: bool = False,
     progress: bool = True,
     on_connect: Callable[[str, str | None, int], None] | None = None,
+    on_progress: Callable[[int, int], None] | None = None,
+    should_stop: Callable[[], bool] | None = None,
 ) -> AtlasRun:
     """Compute the atlas of ``spec`` into the folder ``out``.
 
@@ -284,12 +290,17 @@ def run_atlas(
         progress: show a progress bar on stderr (points done, rate, time left).
         on_connect: called with the scheduler's address, the dashboard's and the number of
             workers once connected (the command line prints them).
+        on_progress: called with the points written and the total after every chunk (the
+            app's progress bar).
+        should_stop: polled between chunks; when it returns true the tasks left are
+            cancelled and :class:`AtlasStopped` is raised (the chunks written are kept).
 
     Raises:
         AtlasFolderError, SchedulerError, InvalidParameterError: before any point is
             computed.
         AtlasIncompleteError: when some chunks failed after their retries (the rest are
             written; ``resume`` computes the failed ones).
+        AtlasStopped: when ``should_stop`` asked for it.
     """
     from distributed import as_completed
     from tqdm import tqdm
@@ -320,8 +331,18 @@ def run_atlas(
             disable=not progress,
             dynamic_ncols=True,
         )
+        written = reused
+        if on_progress is not None:
+            on_progress(written, spec.n_points)
         try:
-            for fut in as_completed(futures):
+            pending = as_completed(futures, timeout=None)
+            for fut in pending:
+                if should_stop is not None and should_stop():
+                    client.cancel(futures)
+                    raise AtlasStopped(
+                        f"stopped with {written} of {spec.n_points} points written in "
+                        f"{str(out)!r}; --resume finishes it"
+                    )
                 k = chunk_of[fut.key]
                 try:
                     result = fut.result()
@@ -333,6 +354,9 @@ def run_atlas(
                 store.write_chunk(k, result.rows)
                 results.append(result)
                 bar.update(len(result.rows))
+                written += len(result.rows)
+                if on_progress is not None:
+                    on_progress(written, spec.n_points)
         finally:
             bar.close()
         elapsed = time.perf_counter() - t0
@@ -362,6 +386,7 @@ def run_atlas(
 __all__ = [
     "AtlasIncompleteError",
     "AtlasRun",
+    "AtlasStopped",
     "ChunkResult",
     "SchedulerError",
     "check_address",

@@ -1,0 +1,394 @@
+"""The app's Atlas tab: an atlas's points in the frame, coloured by a chosen column, the
+statically feasible workspace as a translucent surface, and a click that makes a point the
+move to plan.
+
+Atlases are found under ``exports/atlases/`` (where ``samen-viz atlas --out`` can put them, and
+where the tab's own coarse atlases go, under names the app makes) and at the folder given to
+``samen-viz serve --atlas``; nothing a browser sends becomes a path. A coarse atlas is computed
+on a Dask cluster of one worker process in the background, so the app keeps a core, with its
+progress in the tab.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import logging
+import threading
+from collections.abc import Callable
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+import trimesh
+import viser
+from numpy.typing import NDArray
+
+from samen_viz.app.colormap import colorbar_html, colors_for, limits
+from samen_viz.config import RobotParams
+from samen_viz.errors import SamenVizError
+from samen_viz.present import ATLAS_METRICS, atlas_summary_lines
+from samen_viz.study.case import Case
+
+if TYPE_CHECKING:  # pyarrow takes a quarter of a second to import: not before an atlas is
+    from samen_viz.atlas.store import LoadedAtlas  # shown
+
+log = logging.getLogger(__name__)
+
+FloatArray = NDArray[np.float64]
+
+ATLAS_DIR = "atlases"
+"""The folder under ``exports/`` where atlases are looked for and coarse ones written."""
+
+NONE = "(none)"
+"""The menu entry that shows no atlas."""
+
+COARSE_GRIDS: dict[str, tuple[int, int, int]] = {
+    "4 × 4 × 3 (48 points)": (4, 4, 3),
+    "6 × 6 × 4 (144 points)": (6, 6, 4),
+    "8 × 8 × 5 (320 points)": (8, 8, 5),
+}
+"""The grids the tab offers to compute (about 0.7 s a point on one worker)."""
+
+POINT_SIZE = (0.2, 0.04, 0.2)
+"""An atlas point's ball: its radius is this share of the points' median spacing, within these
+bounds [m] (0.1 m on a grid of 1 m cells)."""
+
+PICK_REACH = 2.5
+"""How far from a point's centre a click's ray may pass and still pick it, in radii."""
+
+COARSE_CHUNK = 2
+"""Points per task of a coarse atlas (the tab's progress moves every two points)."""
+
+
+def find_atlases(root: Path, extra: Path | None = None) -> dict[str, Path]:
+    """Atlases under ``root`` (one level) and at ``extra``, by menu label."""
+    from samen_viz.atlas.store import ATLAS_JSON
+
+    found: dict[str, Path] = {}
+    if extra is not None:
+        found[f"{extra.name} (--atlas)"] = extra
+    if root.is_dir():
+        for folder in sorted(root.iterdir()):
+            if (folder / ATLAS_JSON).is_file():
+                found[folder.name] = folder
+    return found
+
+
+def point_radius(points: FloatArray) -> float:
+    """The radius of the atlas's balls: a share of the median distance between neighbours."""
+    share, lo, hi = POINT_SIZE
+    if len(points) < 2:
+        return hi
+    from scipy.spatial import cKDTree
+
+    dist, _ = cKDTree(points).query(points, k=2)
+    return float(np.clip(share * np.median(dist[:, 1]), lo, hi))
+
+
+def pick(
+    points: FloatArray, origin: FloatArray, direction: FloatArray, radius: float
+) -> int | None:
+    """The point a click's ray picks: the first ball of ``radius`` it passes through, else
+    the nearest to the ray within :data:`PICK_REACH` radii, in front of the camera; None if
+    none."""
+    d = np.asarray(direction, dtype=float)
+    d = d / np.linalg.norm(d)
+    rel = points - np.asarray(origin, dtype=float)
+    along = rel @ d
+    off = np.linalg.norm(rel - along[:, None] * d, axis=1)
+    ok = (along > 0.0) & (off <= PICK_REACH * radius)
+    if not np.any(ok):
+        return None
+    hit = ok & (off <= radius)
+    pool = np.flatnonzero(hit if np.any(hit) else ok)
+    key = along[pool] if np.any(hit) else off[pool]
+    return int(pool[np.argmin(key)])
+
+
+class AtlasView:
+    """The Atlas tab and its scene nodes."""
+
+    def __init__(
+        self,
+        server: viser.ViserServer,
+        tabs: viser.GuiTabGroupHandle,
+        robot: RobotParams,
+        exports: Path,
+        case_of: Callable[[], Case],
+        on_pick: Callable[[FloatArray, FloatArray, int], None],
+        notify: Callable[[viser.ClientHandle | None, str, str, str | None], None],
+        preload: Path | None = None,
+    ) -> None:
+        """Build the tab.
+
+        Args:
+            server: the viser server.
+            tabs: the tab group to add the tab to.
+            robot: the robot (its feasible workspace is drawn).
+            exports: the app's export folder; atlases live in its ``atlases/``.
+            case_of: the app's current case (the settings of a coarse atlas).
+            on_pick: called with a point's start, goal and row index when it is clicked.
+            notify: shows a notification (client None: every browser).
+            preload: an atlas folder to offer and show first (``serve --atlas``).
+        """
+        self._server = server
+        self._robot = robot
+        self._root = exports / ATLAS_DIR
+        self._extra = preload
+        self._case_of = case_of
+        self._on_pick = on_pick
+        self._notify = notify
+        self._lock = threading.Lock()
+        self._known: dict[str, Path] = {}
+        self.atlas: LoadedAtlas | None = None
+        """The atlas shown (None: none)."""
+        self._goals = np.zeros((0, 3))
+        self._starts = np.zeros((0, 3))
+        self._radius = POINT_SIZE[2]
+        self._points: viser.BatchedMeshHandle | None = None
+        self._surface: viser.MeshHandle | None = None
+        self._stop = threading.Event()
+        self._computing: threading.Thread | None = None
+        self.computed: Path | None = None
+        """The folder of the last coarse atlas the tab computed."""
+        gui = server.gui
+        labels = tuple(m.label for m in ATLAS_METRICS.values())
+        with tabs.add_tab("Atlas"):
+            self.status = gui.add_markdown(
+                "No atlas shown. Make one with `samen-viz atlas --out exports/atlases/NAME` "
+                "and pick it here, or compute a coarse one below."
+            )
+            self.choice = gui.add_dropdown("atlas", options=(NONE,), initial_value=NONE)
+            self.look = gui.add_button("Look for atlases", hint=f"in exports/{ATLAS_DIR}/")
+            self.metric = gui.add_dropdown("colour by", options=labels, initial_value=labels[0])
+            self.show_points = gui.add_checkbox("points", initial_value=True)
+            self.show_surface = gui.add_checkbox(
+                "feasible workspace", initial_value=False, hint="where the robot can hang at rest"
+            )
+            self.colorbar = gui.add_html("")
+            self.summary = gui.add_markdown("")
+            with gui.add_folder("Compute a coarse atlas", expand_by_default=False):
+                self.grid = gui.add_dropdown(
+                    "grid", options=tuple(COARSE_GRIDS), initial_value=next(iter(COARSE_GRIDS))
+                )
+                self.compute = gui.add_button(
+                    "Compute", hint="with the Move and Tracking tabs' settings, in the background"
+                )
+                self.progress = gui.add_progress_bar(0.0, visible=False)
+                self.progress_text = gui.add_markdown("")
+        self.choice.on_update(lambda _e: self._on_choice())
+        self.look.on_click(lambda _e: self.refresh())
+        self.metric.on_update(lambda _e: self._recolor())
+        self.show_points.on_update(lambda _e: self._set_visible())
+        self.show_surface.on_update(lambda _e: self._on_surface())
+        self.compute.on_click(self._on_compute)
+        self.refresh(select=preload is not None)
+
+    # --- loading ----------------------------------------------------------------------------
+
+    def refresh(self, select: bool = False) -> None:
+        """Look for atlases again (and show the ``--atlas`` one when ``select``)."""
+        self._known = find_atlases(self._root, self._extra)
+        current = self.choice.value if self.choice.value in self._known else NONE
+        self.choice.options = (NONE, *self._known)
+        if select and self._extra is not None:
+            current = next(iter(self._known))
+        self.choice.value = current
+        if select:
+            self._on_choice()
+
+    def _on_choice(self) -> None:
+        label = self.choice.value
+        if label == NONE or label not in self._known:  # a browser can send anything
+            self.show(None)
+            return
+        if self.atlas is not None and self.atlas.folder == self._known[label]:
+            return  # shown already
+        from samen_viz.atlas.store import AtlasFolderError, load_atlas
+
+        try:
+            self.show(load_atlas(self._known[label]))
+        except AtlasFolderError as exc:
+            self._notify(None, "Cannot show this atlas", str(exc), "red")
+
+    def show(self, atlas: LoadedAtlas | None) -> None:
+        """Show an atlas (None: hide the points)."""
+        with self._lock:
+            self.atlas = atlas
+            if atlas is None:
+                self._goals = self._starts = np.zeros((0, 3))
+                if self._points is not None:
+                    self._points.remove()
+                    self._points = None
+                self.colorbar.content = ""
+                self.summary.content = ""
+                self.status.content = "No atlas shown."
+                return
+            self._goals = np.stack([atlas.column(f"goal_{a}_m") for a in "xyz"], axis=1)
+            self._starts = np.stack([atlas.column(f"start_{a}_m") for a in "xyz"], axis=1)
+            self._radius = point_radius(self._goals)
+            if self._points is not None:  # a new atlas: new balls
+                self._points.remove()
+                self._points = None
+            inputs = atlas.record["inputs"]
+            sc = inputs["case"]["scenario"]
+            self.status.content = (
+                f"**{atlas.folder.name}**: {atlas.table.num_rows} points, ε = {sc['eps']:g}, "
+                f"{sc['nodes']} nodes. Click a point to plan its move."
+            )
+            self.summary.content = "\n".join(
+                f"- {line}" for line in atlas_summary_lines(atlas.record["summary"])
+            )
+            self._draw_points()
+
+    def _metric(self):
+        label = self.metric.value
+        return next((m for m in ATLAS_METRICS.values() if m.label == label), None)
+
+    def _draw_points(self) -> None:
+        atlas, metric = self.atlas, self._metric()
+        if atlas is None or metric is None:
+            return
+        values = atlas.column(metric.column) * metric.scale
+        lo, hi = limits(values, metric.diverging)
+        colors = colors_for(values, lo, hi, metric.diverging)
+        self.colorbar.content = colorbar_html(metric, lo, hi, int(np.sum(~np.isfinite(values))))
+        if self._points is not None and len(self._points.batched_positions) == len(colors):
+            self._points.batched_colors = colors
+            return
+        if self._points is not None:
+            self._points.remove()
+        ball = trimesh.creation.icosphere(subdivisions=1, radius=self._radius)
+        n = len(self._goals)
+        self._points = self._server.scene.add_batched_meshes_simple(
+            "/atlas/points",
+            np.asarray(ball.vertices, dtype=np.float32),
+            np.asarray(ball.faces, dtype=np.uint32),
+            batched_wxyzs=np.tile(np.array([1.0, 0.0, 0.0, 0.0], dtype=np.float32), (n, 1)),
+            batched_positions=self._goals.astype(np.float32),
+            batched_colors=colors,
+            lod="off",
+            cast_shadow=False,
+            receive_shadow=False,
+            visible=bool(self.show_points.value),
+        )
+        self._points.on_click(self._on_click)
+
+    def _recolor(self) -> None:
+        with self._lock:
+            self._draw_points()
+
+    def _set_visible(self) -> None:
+        if self._points is not None:
+            self._points.visible = bool(self.show_points.value)
+
+    # --- the feasible workspace -------------------------------------------------------------
+
+    def _on_surface(self) -> None:
+        if not self.show_surface.value:
+            if self._surface is not None:
+                self._surface.visible = False
+            return
+        if self._surface is None:
+            from samen_viz.workspace import feasible_workspace
+
+            mesh = feasible_workspace(self._robot).mesh  # ~0.5 s, once
+            self._surface = self._server.scene.add_mesh_simple(
+                "/atlas/workspace",
+                np.asarray(mesh.vertices, dtype=np.float32),
+                np.asarray(mesh.faces, dtype=np.uint32),
+                color=(120, 160, 200),
+                opacity=0.12,
+                side="double",
+                flat_shading=False,
+                cast_shadow=False,
+                receive_shadow=False,
+            )
+        self._surface.visible = True
+
+    # --- picking ----------------------------------------------------------------------------
+
+    def _on_click(self, event: viser.SceneNodePointerEvent) -> None:
+        with self._lock:
+            goals, radius = self._goals, self._radius
+        i = event.instance_index
+        if i is None or not 0 <= i < len(goals):
+            i = pick(goals, np.array(event.ray_origin), np.array(event.ray_direction), radius)
+        if i is None:
+            return
+        self.pick_index(i, event.client)
+
+    def pick_index(self, i: int, client: viser.ClientHandle | None = None) -> None:
+        """Make point ``i`` of the atlas shown the move to plan."""
+        with self._lock:
+            if not 0 <= i < len(self._goals):
+                return
+            start, goal = self._starts[i], self._goals[i]
+        self._on_pick(start, goal, i)
+
+    # --- computing a coarse atlas -----------------------------------------------------------
+
+    def _on_compute(self, event: viser.GuiEvent) -> None:
+        shape = COARSE_GRIDS.get(self.grid.value)
+        if shape is None:
+            return
+        if self._computing is not None and self._computing.is_alive():
+            self._notify(event.client, "An atlas is being computed", "wait for it", "yellow")
+            return
+        case = self._case_of()
+        stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
+        out = self._root / f"coarse-{'x'.join(map(str, shape))}-{stamp}"
+        self._computing = threading.Thread(
+            target=self._compute, args=(case, shape, out), name="samen-atlas", daemon=True
+        )
+        self._computing.start()
+
+    def _compute(self, case: Case, shape: tuple[int, int, int], out: Path) -> None:
+        from samen_viz.atlas.compute import AtlasStopped, run_atlas
+        from samen_viz.atlas.spec import AtlasSpec
+
+        self.progress.visible = True
+        self.progress.value = 0.0
+        self.progress_text.content = "Starting a worker…"
+
+        def moved(done: int, total: int) -> None:
+            self.progress.value = 100.0 * done / total
+            self.progress_text.content = f"{done} of {total} points"
+
+        try:
+            spec = AtlasSpec.from_grid(case, shape, chunk=COARSE_CHUNK)
+            run = run_atlas(
+                spec,
+                out,
+                workers=1,
+                progress=False,
+                on_progress=moved,
+                should_stop=self._stop.is_set,
+            )
+        except AtlasStopped:
+            return
+        except (SamenVizError, OSError) as exc:
+            self.progress_text.content = f"Failed: {exc}"
+            self._notify(None, "The atlas failed", str(exc), "red")
+            return
+        except Exception as exc:  # a bug: say so, keep serving
+            log.exception("a coarse atlas failed")
+            self.progress_text.content = f"Failed: {type(exc).__name__}: {exc}"
+            return
+        finally:
+            self.progress.visible = False
+        self.computed = out
+        self.progress_text.content = (
+            f"Done: {run.computed} points in {run.elapsed_s:.0f} s ({out.name})."
+        )
+        self.refresh()
+        self.choice.value = out.name  # runs _on_choice
+
+    def stop(self) -> None:
+        """Stop a coarse atlas being computed (its chunks written are kept)."""
+        self._stop.set()
+        if self._computing is not None:
+            self._computing.join(timeout=30.0)
+
+
+__all__ = ["ATLAS_DIR", "COARSE_GRIDS", "AtlasView", "find_atlases", "pick", "point_radius"]
