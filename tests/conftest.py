@@ -48,3 +48,24 @@ def paper_plan():
 def paper_trajectories(paper_plan):
     """The paper plan's trajectories by path name."""
     return paper_plan.trajectories()
+
+
+@pytest.fixture(scope="session")
+def tiny_atlas(tmp_path_factory):
+    """A complete atlas of six goals (a 2 × 3 × 1 grid, 10 nodes), computed in-process and
+    written through the atlas store, as `samen-viz atlas` writes one."""
+    from samen_viz.atlas.compute import compute_chunk
+    from samen_viz.atlas.spec import AtlasSpec
+    from samen_viz.atlas.store import AtlasStore
+    from samen_viz.study.case import Case
+
+    case = Case()
+    case = case.replace(scenario=case.scenario.replace(nodes=10))
+    spec = AtlasSpec.from_grid(case, (2, 3, 1), chunk=6)
+    folder = tmp_path_factory.mktemp("atlases") / "tiny"
+    store = AtlasStore(folder, spec)
+    store.start()
+    chunk = compute_chunk(case, 0, list(range(6)), spec.starts, spec.goals)
+    store.write_chunk(0, chunk.rows)
+    store.finish({"points": 6, "computed": 6, "reused": 0, "workers": 0, "address": "in-process"})
+    return folder

@@ -147,9 +147,7 @@ def test_the_command_line_atlas_on_an_embedded_cluster(tmp_path, capsys) -> None
     """Two pairs, one of them unreachable: the embedded cluster computes both rows."""
     pairs = tmp_path / "pairs.csv"
     pairs.write_text(
-        "start_x,start_y,start_z,goal_x,goal_y,goal_z\n"
-        "5,6,-0.05,6,7,-1\n"
-        "5,6,-0.05,0.5,6,-0.01\n",
+        "start_x,start_y,start_z,goal_x,goal_y,goal_z\n5,6,-0.05,6,7,-1\n5,6,-0.05,0.5,6,-0.01\n",
         encoding="utf-8",
     )
     out = tmp_path / "atlas"
@@ -188,7 +186,7 @@ def test_bad_cluster_flags_are_exit_2(tmp_path, capsys, extra, match) -> None:
 
 
 def test_check_address_is_quick_to_refuse() -> None:
-    with pytest.raises(SchedulerError, match="refused|cannot reach"):
+    with pytest.raises(SchedulerError, match="cannot reach the Dask scheduler"):
         check_address(f"tcp://127.0.0.1:{_free_port()}")
 
 

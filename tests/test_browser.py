@@ -411,3 +411,34 @@ def test_a_recording_starts_from_the_camera_the_user_left(page, app) -> None:
     assert np.allclose(cam["target"], view.target, atol=1e-3)
     assert not np.allclose(cam["eye"], app.view_of(cid).eye, atol=1e-2)
     assert 'id="samen-legend"' in html
+
+
+def test_clicking_an_atlas_point_in_the_page_plans_its_move(page, app, tiny_atlas) -> None:
+    """The Atlas tab's points are drawn in the frame; a click on one in the 3-D view (where
+    the browser's camera projects it) makes its goal the app's and re-plans."""
+    from samen_viz.atlas.store import load_atlas
+
+    atlas = load_atlas(tiny_atlas)
+    app.atlas.show(atlas)
+    cid, client = _client(app)
+    try:
+        _tab(page, "View & export")
+        page.get_by_role("button", name="Show the whole robot").click()
+        assert app.wait_until(lambda: _shows(app, cid, client), 30)
+        _tab(page, "Atlas")
+        page.get_by_text(f"{tiny_atlas.name}: 6 points").wait_for(timeout=30_000)
+        view, w, h = _canvas_view(client)
+        goals = app.atlas._goals
+        px = project(goals, view, w, h)
+        start_px = project(np.array([app.form.case.scenario.start_world]), view, w, h)[0]
+        # away from the start's label and the software-WebGL notice at the canvas's top left
+        free = (np.linalg.norm(px - start_px, axis=1) > 60) & ~((px[:, 0] < 320) & (px[:, 1] < 140))
+        i = int(np.flatnonzero(free)[np.argmax(px[free, 1])])
+        box = page.locator("canvas").first.bounding_box()
+        page.mouse.click(box["x"] + px[i, 0], box["y"] + px[i, 1])
+        goal = tuple(float(v) for v in goals[i])
+        assert app.wait_until(lambda: app.form.value("goal") == goal, 30), (i, px[i])
+        assert app.settle(60) and app.snapshot.case.scenario.goal == goal
+    finally:
+        app.atlas.show(None)
+        _tab(page, "Move")

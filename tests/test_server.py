@@ -527,3 +527,44 @@ def test_a_change_that_fails_after_its_plan_puts_the_last_table_1_back(app, monk
     assert "ε = 0.05" in app.panel.table1.content  # … and the refusal put the last one back
     assert app.panel.eps.value == 0.05 and any("left the workspace" in e for e in app.errors)
     app.errors.clear()
+
+
+def test_an_atlas_point_picked_becomes_the_move_planned(app: SamenApp, tiny_atlas) -> None:
+    """The Atlas tab shows the atlas's six points; picking one plans its start and goal (the
+    straight line's robot time is the atlas row's: it depends on neither ε nor the nodes);
+    another colour column recolours the points."""
+    from samen_viz.atlas.store import load_atlas
+    from samen_viz.present import ATLAS_METRICS
+
+    atlas = load_atlas(tiny_atlas)
+    app.atlas.show(atlas)
+    try:
+        balls = app.atlas._points
+        assert balls is not None and len(balls.batched_positions) == 6
+        assert "capacity margin" not in app.atlas.colorbar.content
+        before = np.array(balls.batched_colors)
+        app.atlas.metric.value = ATLAS_METRICS["margin"].label
+        assert "capacity margin at the goal" in app.atlas.colorbar.content
+        assert not np.array_equal(np.array(balls.batched_colors), before)
+        goal = tuple(float(atlas.column(f"goal_{a}_m")[2]) for a in "xyz")
+        app.atlas.pick_index(2)
+        assert app.wait_until(
+            lambda: app.snapshot is not None and app.snapshot.case.scenario.goal == goal, 60
+        )
+        _settle(app)
+        linear = app.snapshot.plan.paths["linear"].time
+        assert linear == pytest.approx(float(atlas.column("linear_time_s")[2]), rel=1e-9)
+        assert app.form.value("goal") == goal
+    finally:
+        app.atlas.metric.value = next(iter(ATLAS_METRICS.values())).label
+        app.atlas.show(None)
+    assert app.atlas._points is None
+
+
+def test_an_atlas_move_the_app_cannot_plan_is_refused_whole(app: SamenApp) -> None:
+    """Start and goal are checked together: a pair closer than 1 mm changes neither."""
+    start, goal = app.form.value("start"), app.form.value("goal")
+    assert not app.set_move((5.0, 6.0, -1.0), (5.0, 6.0, -1.0004))
+    assert (app.form.value("start"), app.form.value("goal")) == (start, goal)
+    assert "at least 0.001 m apart" in app.errors[-1]
+    app.errors.clear()
