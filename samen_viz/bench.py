@@ -71,13 +71,15 @@ def run_bench(
     peer: bool = False,
     browser: bool = False,
     compile_nlp: bool = True,
+    atlas: bool = False,
 ) -> dict:
     """Measure the optimal planner; returns the ``samen-viz bench --json`` object.
 
     ``peer`` adds the paper's routes (SLSQP at ``peer_nodes``, capped at ``PEER_CAP_S``, and
     the indirect solve); ``browser`` the in-page figures of ``app/bench_browser.py``;
     ``compile_nlp`` the re-plans with compiled derivatives (and it fills the private cache,
-    so that the app's launches below load them)."""
+    so that the app's launches below load them); ``atlas`` the atlas on Dask
+    (:mod:`samen_viz.atlas.bench`)."""
     if not peer:
         peer_nodes = 0
     sc = preset("paper").replace(nodes=nodes)
@@ -97,6 +99,10 @@ def run_bench(
         from samen_viz.app.bench_browser import LAUNCHES, STEPS, bench_browser
 
         steps += 1 + LAUNCHES + 2 * STEPS + 1
+    if atlas:
+        from samen_viz.atlas.bench import BENCH_ATLAS_STEPS, bench_atlas
+
+        steps += BENCH_ATLAS_STEPS
     out: dict[str, Any] = {"nodes": nodes, "preset": sc.preset, "eps": sc.eps, "replans": replans}
     with make(steps, "bench") as bar:
         t0 = time.perf_counter()
@@ -194,6 +200,8 @@ def run_bench(
             out.update(bench_app(ui_updates, lambda what: _advance(bar, what)))
         if browser:
             out.update(bench_browser(advance=lambda what: _advance(bar, f"page: {what}")))
+        if atlas:
+            out["atlas"] = bench_atlas(advance=lambda what: _advance(bar, what))
     return out
 
 
@@ -364,6 +372,10 @@ def format_bench(result: dict) -> str:
                 else ""
             ),
         ]
+    if "atlas" in result:
+        from samen_viz.atlas.bench import format_atlas_bench
+
+        lines += format_atlas_bench(result["atlas"])
     return "\n".join(lines)
 
 

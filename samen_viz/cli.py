@@ -362,7 +362,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         )
     from samen_viz.bench import format_bench, run_bench
 
-    result = run_bench(nodes=args.nodes, peer=args.peer, browser=args.browser)
+    result = run_bench(nodes=args.nodes, peer=args.peer, browser=args.browser, atlas=args.atlas)
     if args.json:
         _print_json(result)
     else:
@@ -467,6 +467,12 @@ def build_parser() -> argparse.ArgumentParser:
         "--peer",
         action="store_true",
         help="also run the paper's routes: SLSQP on the same NLP (capped) and the indirect solve",
+    )
+    bench.add_argument(
+        "--atlas",
+        action="store_true",
+        help="also time an atlas on Dask: 1 and 2 workers, cost per point and task, and a "
+        "separately started cluster",
     )
     bench.set_defaults(func=_cmd_bench)
     return parser

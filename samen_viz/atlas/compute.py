@@ -245,6 +245,8 @@ class AtlasRun:
     """The scheduler's address."""
     dashboard: str | None
     """The dashboard's address (None without bokeh)."""
+    connect_s: float = 0.0
+    """Wall time to start the embedded cluster or reach the scheduler [s]."""
     chunks: tuple[ChunkResult, ...] = field(default_factory=tuple, repr=False)
     """The chunks computed (with their rows)."""
 
@@ -261,6 +263,7 @@ class AtlasRun:
             "reused": self.reused,
             "failed_points": self.failed_points,
             "elapsed_s": self.elapsed_s,
+            "connect_s": self.connect_s,
             "points_per_s": self.points_per_s,
             "workers": self.workers,
             "address": self.address,
@@ -306,7 +309,9 @@ def run_atlas(
     from tqdm import tqdm
 
     store = AtlasStore(out, spec, resume=resume)  # checks the folder, writes nothing yet
+    t_connect = time.perf_counter()
     with connect(scheduler, workers) as client:
+        connect_s = time.perf_counter() - t_connect
         store.start()
         done = store.done_chunks() if resume else set()
         todo = [k for k in range(spec.n_chunks) if k not in done]
@@ -371,6 +376,7 @@ def run_atlas(
         workers=n_workers,
         address=address,
         dashboard=dashboard,
+        connect_s=connect_s,
         chunks=tuple(sorted(results, key=lambda r: r.chunk)),
     )
     if failed:

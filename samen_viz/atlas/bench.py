@@ -1,0 +1,216 @@
+"""The atlas's figures for ``samen-viz bench --atlas``: points a second with one and with two
+workers, what a point costs (plan, track, the rest), the scheduler's cost per task, and a run
+on a separately started cluster (``dask scheduler`` and two ``dask worker`` processes on
+127.0.0.1) that must give the embedded cluster's rows."""
+
+from __future__ import annotations
+
+import json
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pyarrow as pa
+
+from samen_viz.atlas.compute import AtlasRun, connect, run_atlas
+from samen_viz.atlas.point import COLUMNS, TIMING_COLUMNS
+from samen_viz.atlas.spec import AtlasSpec
+from samen_viz.atlas.store import load_atlas
+from samen_viz.errors import SamenVizError
+from samen_viz.study.case import Case
+
+GRID = (4, 4, 3)
+"""The benchmark's grid: 48 goals from the paper preset's start."""
+
+NOOP_TASKS = 200
+"""Empty tasks timed for the scheduler's own cost per task."""
+
+CLUSTER_START_S = 60.0
+"""How long the separately started cluster may take to come up [s]."""
+
+
+def _noop(i: int) -> int:
+    return i
+
+
+def same_rows(a: pa.Table, b: pa.Table) -> tuple[bool, float]:
+    """Whether two atlases have the same rows (every column but the timings; floats to 1e-9
+    relative), and the largest relative difference of a float."""
+    if a.num_rows != b.num_rows:
+        return False, float("inf")
+    worst = 0.0
+    for col in COLUMNS:
+        if col.name in TIMING_COLUMNS:
+            continue
+        x, y = a.column(col.name).to_pylist(), b.column(col.name).to_pylist()
+        if col.kind != "float":
+            if x != y:
+                return False, worst
+            continue
+        xa = np.array([np.nan if v is None else v for v in x], dtype=float)
+        ya = np.array([np.nan if v is None else v for v in y], dtype=float)
+        if not np.array_equal(np.isnan(xa), np.isnan(ya)):
+            return False, worst
+        both = ~np.isnan(xa)
+        if np.any(both):
+            rel = np.abs(xa[both] - ya[both]) / np.maximum(np.abs(ya[both]), 1e-300)
+            worst = max(worst, float(np.max(rel)))
+    return worst <= 1e-9, worst
+
+
+def _split(run: AtlasRun) -> dict[str, float]:
+    """Medians per point [ms]: the plan, the tracking, the rest of the point, and the task's
+    time beyond its points (the worker's first chunk builds the planner)."""
+    rows = [r for c in run.chunks for r in c.rows if r["ok"]]
+    plan = [r["plan_ms"] for r in rows]
+    track = [r["track_ms"] for r in rows]
+    rest = [r["point_ms"] - r["plan_ms"] - r["track_ms"] for r in rows]
+    task_extra = [
+        (c.elapsed_ms - sum(r["point_ms"] for r in c.rows)) / len(c.rows) for c in run.chunks
+    ]
+    median = statistics.median(r["point_ms"] for r in rows)
+    first: dict[str, float] = {}  # each worker's first point builds its planner and kernel
+    for c in run.chunks:
+        first.setdefault(c.worker, c.rows[0]["point_ms"])
+    return {
+        "worker_first_point_extra_ms_median": statistics.median(v - median for v in first.values()),
+        "cluster_start_s": run.connect_s,
+        "plan_ms_median": statistics.median(plan),
+        "track_ms_median": statistics.median(track),
+        "rest_of_point_ms_median": statistics.median(rest),
+        "task_beyond_points_ms_median": statistics.median(task_extra),
+        "point_ms_median": median,
+    }
+
+
+def _scheduler_ms_per_task(scheduler: str | None = None, workers: int | None = 2) -> float:
+    """Wall time per empty task, submitted all at once and gathered [ms]."""
+    with connect(scheduler, workers) as client:
+        client.gather(client.map(_noop, range(20), pure=False))  # warm the workers up
+        t0 = time.perf_counter()
+        client.gather(client.map(_noop, range(NOOP_TASKS), pure=False))
+        return 1e3 * (time.perf_counter() - t0) / NOOP_TASKS
+
+
+@contextmanager
+def separate_cluster(workers: int = 2) -> Iterator[str]:
+    """``dask scheduler`` and ``workers`` ``dask worker`` processes on 127.0.0.1, started as
+    commands of their own (argument lists, a private scheduler file); yields the address."""
+    folder = Path(tempfile.mkdtemp(prefix="samen-dask-"))  # 0700, ours
+    file = folder / "scheduler.json"
+    py = sys.executable
+    common = ["--no-dashboard"]
+    procs = [
+        subprocess.Popen(
+            [py, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1", "--port", "0",
+             "--scheduler-file", str(file), *common],
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        )
+    ]  # fmt: skip
+    try:
+        deadline = time.monotonic() + CLUSTER_START_S
+        while not file.exists():
+            if time.monotonic() > deadline or procs[0].poll() is not None:
+                raise SamenVizError("the separate Dask scheduler did not start")
+            time.sleep(0.1)
+        address = json.loads(file.read_text())["address"]
+        for _ in range(workers):
+            procs.append(
+                subprocess.Popen(
+                    [py, "-m", "distributed.cli.dask_worker", address, "--nthreads", "1",
+                     "--nworkers", "1", "--host", "127.0.0.1", *common],
+                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                )
+            )  # fmt: skip
+        from distributed import Client
+
+        with Client(address, timeout=CLUSTER_START_S) as client:
+            client.wait_for_workers(workers, timeout=CLUSTER_START_S)
+        yield address
+    finally:
+        for p in reversed(procs):
+            p.terminate()
+        for p in reversed(procs):
+            try:
+                p.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                p.kill()
+        file.unlink(missing_ok=True)
+        folder.rmdir()
+
+
+def bench_atlas(
+    case: Case | None = None,
+    grid: tuple[int, int, int] = GRID,
+    advance: Callable[[str], None] | None = None,
+) -> dict[str, Any]:
+    """The atlas figures of ``samen-viz bench --json`` (``atlas``)."""
+    step = advance or (lambda what: None)
+    spec = AtlasSpec.from_grid(case or Case(), grid)
+    out: dict[str, Any] = {"grid": list(grid), "points": spec.n_points, "chunk": spec.chunk}
+    with tempfile.TemporaryDirectory(prefix="samen-atlas-bench-") as tmp:
+        runs: dict[int, AtlasRun] = {}
+        for n in (1, 2):
+            runs[n] = run_atlas(spec, Path(tmp) / f"w{n}", workers=n, progress=False)
+            out[f"points_per_s_{n}_worker{'s' if n > 1 else ''}"] = runs[n].points_per_s
+            step(f"atlas on {n} worker(s)")
+        out["speedup_2_vs_1"] = runs[2].points_per_s / runs[1].points_per_s
+        out["cost_split_1_worker"] = _split(runs[1])
+        out["cost_split_2_workers"] = _split(runs[2])
+        out["scheduler_ms_per_task"] = _scheduler_ms_per_task()
+        step("scheduler cost per task")
+        with separate_cluster(2) as address:
+            ext = run_atlas(spec, Path(tmp) / "separate", scheduler=address, progress=False)
+        step("separate cluster")
+        same, worst = same_rows(load_atlas(Path(tmp) / "separate").table,
+                                load_atlas(Path(tmp) / "w2").table)  # fmt: skip
+        out["separate_cluster"] = {
+            "points_per_s": ext.points_per_s,
+            "workers": ext.workers,
+            "same_rows_as_embedded": same,
+            "largest_rel_difference": worst,
+        }
+    return out
+
+
+BENCH_ATLAS_STEPS = 4
+"""How many times :func:`bench_atlas` advances its progress."""
+
+
+def format_atlas_bench(a: dict[str, Any]) -> list[str]:
+    """The atlas rows of ``samen-viz bench``."""
+    s1, s2 = a["cost_split_1_worker"], a["cost_split_2_workers"]
+    sep = a["separate_cluster"]
+    return [
+        f"atlas, {a['points']} points ({' × '.join(map(str, a['grid']))} grid, "
+        f"{a['chunk']} a task):",
+        f"  points a second: 1 worker {a['points_per_s_1_worker']:.2f}, 2 workers "
+        f"{a['points_per_s_2_workers']:.2f} (speed-up {a['speedup_2_vs_1']:.2f})",
+        f"  a point, 1 worker: plan {s1['plan_ms_median']:.0f} ms, track "
+        f"{s1['track_ms_median']:.0f} ms, rest {s1['rest_of_point_ms_median']:.1f} ms; task "
+        f"beyond its points {s1['task_beyond_points_ms_median']:.1f} ms a point",
+        f"  once a worker: cluster start {s1['cluster_start_s']:.1f} s; its first point "
+        f"+{s1['worker_first_point_extra_ms_median']:.0f} ms (imports, planner, kernel)",
+        f"  a point, 2 workers: plan {s2['plan_ms_median']:.0f} ms, track "
+        f"{s2['track_ms_median']:.0f} ms",
+        f"  scheduler: {a['scheduler_ms_per_task']:.2f} ms an empty task",
+        f"  separate cluster (dask scheduler + 2 dask worker): {sep['points_per_s']:.2f} points "
+        f"a second, same rows as the embedded one: {sep['same_rows_as_embedded']} (largest "
+        f"relative difference {sep['largest_rel_difference']:.1e})",
+    ]
+
+
+__all__ = [
+    "BENCH_ATLAS_STEPS",
+    "bench_atlas",
+    "format_atlas_bench",
+    "same_rows",
+    "separate_cluster",
+]
