@@ -240,6 +240,16 @@ def _cmd_track(args: argparse.Namespace) -> int:
 
 def _cmd_report(args: argparse.Namespace) -> int:
     case = case_from_args(args)  # before any figure
+    atlas = None
+    if args.atlas is not None:
+        from samen_viz.atlas.store import load_atlas
+
+        atlas = load_atlas(args.atlas)
+        if atlas.record["inputs"]["grid"] is None:
+            raise InvalidParameterError(
+                f"--atlas {args.atlas!r} is an atlas of pairs; its slices need a grid atlas "
+                "(samen-viz atlas --grid)"
+            )
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise InvalidParameterError(f"--out {str(out)!r} is a file, not a folder")
@@ -253,13 +263,14 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
     from samen_viz.report import SWEEP_EPS, make_report
 
-    with tqdm(total=5 + len(SWEEP_EPS), desc="report", unit="step", file=sys.stderr) as bar:
+    steps = 5 + len(SWEEP_EPS) + (atlas is not None)
+    with tqdm(total=steps, desc="report", unit="step", file=sys.stderr) as bar:
 
         def step(what: str) -> None:
             bar.set_postfix_str(what)
             bar.update()
 
-        report = make_report(case, out, progress=step)
+        report = make_report(case, out, progress=step, atlas=atlas)
     print(f"wrote {len(report.files)} files to {report.folder}")
     print(report.data["theorem2"])
     return 0
@@ -403,6 +414,9 @@ def build_parser() -> argparse.ArgumentParser:
     _add_scenario_flags(report)
     _add_track_flags(report)
     report.add_argument("--out", required=True, help="the folder to write")
+    report.add_argument(
+        "--atlas", help="a grid atlas folder: add its columns on horizontal and vertical slices"
+    )
     report.set_defaults(func=_cmd_report)
 
     atlas = sub.add_parser(

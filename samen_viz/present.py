@@ -10,6 +10,8 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 from samen_viz.config import PATH_NAMES
 
 # --------------------------------------------------------------------------------------------
@@ -426,6 +428,21 @@ ATLAS_METRICS: dict[str, AtlasMetric] = {
 """What an atlas can be coloured by, in menu order."""
 
 
+def limits(values: Any, diverging: bool) -> tuple[float, float]:
+    """The colour scale's ends: the finite values' range; symmetric about 0 when diverging."""
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    if v.size == 0:
+        return (-1.0, 1.0) if diverging else (0.0, 1.0)
+    lo, hi = float(v.min()), float(v.max())
+    if diverging:
+        m = max(abs(lo), abs(hi)) or 1.0
+        return -m, m
+    if hi <= lo:
+        return lo - 0.5, hi + 0.5
+    return lo, hi
+
+
 def _share_text(share: dict[str, Any]) -> str:
     if not share["of"]:
         return "no point"
@@ -474,6 +491,7 @@ __all__ = [
     "Table",
     "atlas_summary_lines",
     "cycloid_fit_text",
+    "limits",
     "number",
     "start_words",
     "table1",

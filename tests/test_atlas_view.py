@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from samen_viz.app.atlas_view import PICK_REACH, find_atlases, pick, point_radius
-from samen_viz.app.colormap import MISSING, colors_for, limits
+from samen_viz.app.colormap import MISSING, colors_for
+from samen_viz.present import limits
 
 POINTS = np.array([[1.0, 1.0, -1.0], [1.0, 1.0, -2.0], [4.0, 1.0, -1.0]])
 

@@ -138,3 +138,26 @@ def test_figure5_shows_each_axis_deviation_of_both_controllers_and_the_gust(pape
     finally:
         plt.close(fig5)
         plt.close(fig6)
+
+
+def test_atlas_slices_draw_a_grid_atlas_and_refuse_pairs(tiny_atlas, tmp_path) -> None:
+    """One PNG per column asked for; an atlas of pairs has no slices."""
+    from PIL import Image
+
+    from samen_viz.atlas.store import load_atlas
+    from samen_viz.report import ReportError, atlas_figures
+
+    atlas = load_atlas(tiny_atlas)
+    files = atlas_figures(atlas, tmp_path, metrics=("saved_vs_linear", "margin"))
+    assert [f.name for f in files] == ["atlas_saved_vs_linear.png", "atlas_margin.png"]
+    for f in files:
+        with Image.open(f) as img:
+            assert img.format == "PNG" and img.width > 800 and img.height > 400
+    record = json.loads((tiny_atlas / "atlas.json").read_text())
+    record["inputs"]["grid"] = None  # as an atlas of pairs has it
+    (tmp_path / "pairs").mkdir()
+    for name in ("atlas.parquet",):
+        (tmp_path / "pairs" / name).write_bytes((tiny_atlas / name).read_bytes())
+    (tmp_path / "pairs" / "atlas.json").write_text(json.dumps(record))
+    with pytest.raises(ReportError, match="of pairs, not a grid"):
+        atlas_figures(load_atlas(tmp_path / "pairs"), tmp_path)

@@ -23,10 +23,10 @@ import trimesh
 import viser
 from numpy.typing import NDArray
 
-from samen_viz.app.colormap import colorbar_html, colors_for, limits
+from samen_viz.app.colormap import colorbar_html, colors_for
 from samen_viz.config import RobotParams
 from samen_viz.errors import SamenVizError
-from samen_viz.present import ATLAS_METRICS, atlas_summary_lines
+from samen_viz.present import ATLAS_METRICS, atlas_summary_lines, limits
 from samen_viz.study.case import Case
 
 if TYPE_CHECKING:  # pyarrow takes a quarter of a second to import: not before an atlas is

@@ -1,5 +1,6 @@
 """Colours for values: a sequential map (viridis) and a diverging one centred on zero (blue to
-red), their limits, and the colour bar the Atlas panel shows beside the points."""
+red), and the colour bar the Atlas panel shows beside the points (the scale's ends:
+:func:`samen_viz.present.limits`, which the report's figures use too)."""
 
 from __future__ import annotations
 
@@ -24,21 +25,6 @@ MISSING = (160, 160, 160)
 
 def _rgb(stops: tuple[str, ...]) -> NDArray[np.float64]:
     return np.array([[int(c[i : i + 2], 16) for i in (1, 3, 5)] for c in stops], dtype=float)
-
-
-def limits(values: ArrayLike, diverging: bool) -> tuple[float, float]:
-    """The colour scale's ends: the finite values' range; symmetric about 0 when diverging."""
-    v = np.asarray(values, dtype=float)
-    v = v[np.isfinite(v)]
-    if v.size == 0:
-        return (-1.0, 1.0) if diverging else (0.0, 1.0)
-    lo, hi = float(v.min()), float(v.max())
-    if diverging:
-        m = max(abs(lo), abs(hi)) or 1.0
-        return -m, m
-    if hi <= lo:
-        return lo - 0.5, hi + 0.5
-    return lo, hi
 
 
 def colors_for(
@@ -75,4 +61,4 @@ def colorbar_html(metric: AtlasMetric, lo: float, hi: float, missing: int = 0) -
     )
 
 
-__all__ = ["DIVERGING", "MISSING", "SEQUENTIAL", "colorbar_html", "colors_for", "limits"]
+__all__ = ["DIVERGING", "MISSING", "SEQUENTIAL", "colorbar_html", "colors_for"]
