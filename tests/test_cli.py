@@ -297,7 +297,7 @@ def test_serving_beyond_loopback_warns(capsys, monkeypatch) -> None:
     import samen_viz.app.server as server
 
     class App:
-        def __init__(self, host, port, compile_nlp=False):
+        def __init__(self, host, port, compile_nlp=False, atlas=None):
             self.url = f"http://{host}:{port}"
 
         def stop(self):
@@ -330,3 +330,9 @@ def test_more_bad_input_is_refused_at_once(capsys, argv, message) -> None:
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert message in err and "Traceback" not in err
+
+
+def test_serve_refuses_a_folder_that_holds_no_atlas(tmp_path, capsys) -> None:
+    """`serve --atlas` checks the folder before the app starts: exit 2, naming it."""
+    assert main(["serve", "--port", "0", "--atlas", str(tmp_path)]) == 2
+    assert "holds no atlas" in capsys.readouterr().err

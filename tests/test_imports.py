@@ -7,10 +7,12 @@ import sys
 
 
 def test_core_import_leaves_viser_and_plotting_out() -> None:
-    """`import samen_viz` (and its planners and CLI) never imports viser or matplotlib."""
+    """`import samen_viz` (and its planners and CLI) never imports viser or matplotlib, nor
+    Dask and pyarrow (the atlas's; the CLI checks an atlas's flags without them)."""
     code = (
         "import sys, samen_viz, samen_viz.planning, samen_viz.study, samen_viz.cli; "
-        "print(sorted(m for m in ('viser', 'matplotlib', 'plotly') if m in sys.modules))"
+        "print(sorted(m for m in ('viser', 'matplotlib', 'plotly', 'dask', 'distributed', "
+        "'pyarrow') if m in sys.modules))"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
