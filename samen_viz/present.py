@@ -428,13 +428,19 @@ ATLAS_METRICS: dict[str, AtlasMetric] = {
 """What an atlas can be coloured by, in menu order."""
 
 
+LIMIT_PERCENTILES = (2.0, 98.0)
+"""The colour scale spans these percentiles of the values (a few extreme points would
+otherwise wash the rest out); values beyond are drawn at the scale's ends."""
+
+
 def limits(values: Any, diverging: bool) -> tuple[float, float]:
-    """The colour scale's ends: the finite values' range; symmetric about 0 when diverging."""
+    """The colour scale's ends: the :data:`LIMIT_PERCENTILES` of the finite values; symmetric
+    about 0 when diverging."""
     v = np.asarray(values, dtype=float)
     v = v[np.isfinite(v)]
     if v.size == 0:
         return (-1.0, 1.0) if diverging else (0.0, 1.0)
-    lo, hi = float(v.min()), float(v.max())
+    lo, hi = (float(x) for x in np.percentile(v, LIMIT_PERCENTILES))
     if diverging:
         m = max(abs(lo), abs(hi)) or 1.0
         return -m, m
@@ -483,6 +489,7 @@ __all__ = [
     "CONTROLLER_COLORS",
     "CONTROLLER_LABELS",
     "CONTROLLER_SHORT",
+    "LIMIT_PERCENTILES",
     "PATH_STYLES",
     "AtlasMetric",
     "Cell",

@@ -33,10 +33,10 @@ def test_a_ray_that_misses_every_ball_picks_the_nearest_within_reach_or_none() -
     assert pick(POINTS, np.array([1.0, 1.0, 5.0]), np.array([0.0, 0.0, 1.0]), 0.1) is None  # behind
 
 
-def test_the_balls_are_a_fifth_of_the_spacing_within_bounds() -> None:
+def test_the_balls_are_a_quarter_of_the_spacing_within_bounds() -> None:
     grid = np.stack(np.meshgrid(np.arange(3.0), np.arange(3.0), [-1.0], indexing="ij"), -1)
-    assert point_radius(grid.reshape(-1, 3)) == pytest.approx(0.2)  # 1 m apart, the upper bound
-    assert point_radius(grid.reshape(-1, 3) * 0.5) == pytest.approx(0.1)
+    assert point_radius(grid.reshape(-1, 3) * 2.0) == pytest.approx(0.25)  # the upper bound
+    assert point_radius(grid.reshape(-1, 3) * 0.5) == pytest.approx(0.125)
     assert point_radius(grid.reshape(-1, 3) * 0.01) == pytest.approx(0.04)
 
 
@@ -53,11 +53,18 @@ def test_find_atlases_lists_the_folders_with_a_record(tmp_path: Path) -> None:
 
 
 def test_colours_run_from_the_first_stop_to_the_last_and_grey_for_missing() -> None:
-    lo, hi = limits([-3.0, 1.0, np.nan], diverging=True)
-    assert (lo, hi) == (-3.0, 3.0)
-    c = colors_for(np.array([-3.0, 0.0, 3.0, np.nan]), lo, hi, diverging=True)
+    c = colors_for(np.array([-3.0, 0.0, 3.0, 7.0, np.nan]), -3.0, 3.0, diverging=True)
     np.testing.assert_array_equal(c[0], [0x21, 0x66, 0xAC])
     np.testing.assert_array_equal(c[1], [0xF7, 0xF7, 0xF7])
     np.testing.assert_array_equal(c[2], [0xB2, 0x18, 0x2B])
-    np.testing.assert_array_equal(c[3], MISSING)
+    np.testing.assert_array_equal(c[3], c[2])  # beyond the scale: its end
+    np.testing.assert_array_equal(c[4], MISSING)
+
+
+def test_the_scale_spans_the_bulk_of_the_values_not_an_outlier() -> None:
+    values = np.append(np.linspace(-10.0, 10.0, 101), [1000.0, np.nan])
+    lo, hi = limits(values, diverging=True)
+    assert lo == -hi and 9.0 < hi < 11.0
+    lo, hi = limits(np.linspace(0.0, 1.0, 101), diverging=False)
+    assert (lo, hi) == pytest.approx((0.02, 0.98))
     assert limits([2.0, 2.0], diverging=False) == (1.5, 2.5)

@@ -49,9 +49,9 @@ COARSE_GRIDS: dict[str, tuple[int, int, int]] = {
 }
 """The grids the tab offers to compute (about 0.7 s a point on one worker)."""
 
-POINT_SIZE = (0.2, 0.04, 0.2)
+POINT_SIZE = (0.25, 0.04, 0.25)
 """An atlas point's ball: its radius is this share of the points' median spacing, within these
-bounds [m] (0.1 m on a grid of 1 m cells)."""
+bounds [m] (0.125 m on a grid of 0.5 m spacing)."""
 
 PICK_REACH = 2.5
 """How far from a point's centre a click's ray may pass and still pick it, in radii."""
@@ -268,6 +268,7 @@ class AtlasView:
             batched_positions=self._goals.astype(np.float32),
             batched_colors=colors,
             lod="off",
+            material="toon3",
             cast_shadow=False,
             receive_shadow=False,
             visible=bool(self.show_points.value),
@@ -298,7 +299,7 @@ class AtlasView:
                 np.asarray(mesh.vertices, dtype=np.float32),
                 np.asarray(mesh.faces, dtype=np.uint32),
                 color=(120, 160, 200),
-                opacity=0.12,
+                opacity=0.08,
                 side="double",
                 flat_shading=False,
                 cast_shadow=False,

@@ -43,7 +43,8 @@ def colors_for(
 
 
 def colorbar_html(metric: AtlasMetric, lo: float, hi: float, missing: int = 0) -> str:
-    """A horizontal colour bar with its two ends, the unit and the count of grey points."""
+    """A horizontal colour bar with its two ends (values beyond are drawn at them), the unit
+    and the count of grey points."""
     stops = ", ".join(DIVERGING if metric.diverging else SEQUENTIAL)
     note = (
         f"<div style='font-size:0.8em;color:#555'>grey: {missing} point"
@@ -57,7 +58,7 @@ def colorbar_html(metric: AtlasMetric, lo: float, hi: float, missing: int = 0) -
         f"<div style='height:12px;border-radius:2px;background:linear-gradient(to right, "
         f"{stops})'></div>"
         "<div style='display:flex;justify-content:space-between'>"
-        f"<span>{lo:.3g}</span><span>{hi:.3g}</span></div>{note}</div>"
+        f"<span>≤ {lo:.3g}</span><span>≥ {hi:.3g}</span></div>{note}</div>"
     )
 
 
