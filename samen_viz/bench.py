@@ -94,6 +94,7 @@ def run_bench(
         + 2 * ui_updates
         + (1 if peer_nodes else 0)
         + (1 if kernel_cache else 0)
+        + ((1 + replans) if compile_nlp else 0)
     )
     if browser:
         from samen_viz.app.bench_browser import LAUNCHES, STEPS, bench_browser
@@ -152,6 +153,8 @@ def run_bench(
                 native_ms, _, _ = replan_all("re-plan, compiled")
                 out["replan_native_ms_median"] = statistics.median(native_ms)
                 out["replan_native_ms_p90"] = float(np.percentile(native_ms, 90))
+            else:  # no compiler: the compiled re-plans are not run
+                bar.update(replans)
 
         scaling = []
         for n in scaling_nodes:

@@ -568,3 +568,39 @@ def test_an_atlas_move_the_app_cannot_plan_is_refused_whole(app: SamenApp) -> No
     assert (app.form.value("start"), app.form.value("goal")) == (start, goal)
     assert "at least 0.001 m apart" in app.errors[-1]
     app.errors.clear()
+
+
+def test_the_atlas_tab_computes_a_coarse_atlas_and_shows_it(app: SamenApp, monkeypatch) -> None:
+    """Compute: a Dask worker of its own computes the grid with the app's case into
+    exports/atlases/ under a name the app makes, the progress moves to the end, and the tab
+    shows the new atlas (two goals here; the tab offers 48 and more)."""
+    import samen_viz.app.atlas_view as atlas_view
+
+    monkeypatch.setattr(atlas_view, "COARSE_GRIDS", {"1 × 1 × 2": (1, 1, 2)})
+    view = app.atlas
+    monkeypatch.setattr(view, "_root", app.exports / atlas_view.ATLAS_DIR)
+    seen: list[float] = []
+    real = view.progress
+
+    class Spy:
+        def __setattr__(self, name, value):
+            if name == "value":
+                seen.append(value)
+            setattr(real, name, value)
+
+    monkeypatch.setattr(view, "progress", Spy())
+    view.grid.value = "1 × 1 × 2"
+    view._on_compute(type("Event", (), {"client": None})())
+    try:
+        view._computing.join(timeout=120)
+        assert not view._computing.is_alive()
+        out = view.computed
+        assert out is not None and out.parent == app.exports / atlas_view.ATLAS_DIR
+        assert out.name.startswith("coarse-1x1x2-")
+        assert seen[0] == 0.0 and seen[-1] == 100.0
+        assert view.atlas is not None and view.atlas.folder == out
+        assert view.atlas.table.num_rows == 2 and all(view.atlas.table.column("ok").to_pylist())
+        eps = view.atlas.record["inputs"]["case"]["scenario"]["eps"]
+        assert eps == app.form.case.scenario.eps
+    finally:
+        view.show(None)

@@ -90,6 +90,37 @@ def _split(run: AtlasRun) -> dict[str, float]:
     }
 
 
+_SERIAL_RUN = """
+import time
+from samen_viz.atlas.compute import compute_serial
+from samen_viz.atlas.spec import AtlasSpec
+from samen_viz.study.case import Case
+compute_serial(AtlasSpec.from_grid(Case(), (1, 1, 1)))  # imports, planner, kernel
+spec = AtlasSpec.from_grid(Case(), (2, 1, 3))
+t0 = time.perf_counter()
+compute_serial(spec)
+print(time.perf_counter() - t0)
+"""
+
+
+def two_process_ceiling() -> dict[str, float]:
+    """What two cores give this work without Dask: the same six points computed by one
+    process alone, then by two processes at once (each its own six). On a machine whose two
+    cores share caches and memory bandwidth (or a host), two processes are each slower than
+    one alone, and no scheduler can beat ``speedup``."""
+
+    def run(n: int) -> list[float]:
+        procs = [
+            subprocess.Popen([sys.executable, "-c", _SERIAL_RUN], stdout=subprocess.PIPE, text=True)
+            for _ in range(n)
+        ]
+        return [float(p.communicate()[0].split()[-1]) for p in procs]
+
+    alone = run(1)[0]
+    together = max(run(2))
+    return {"one_alone_s": alone, "two_at_once_s": together, "speedup": 2.0 * alone / together}
+
+
 def _scheduler_ms_per_task(scheduler: str | None = None, workers: int | None = 2) -> float:
     """Wall time per empty task, submitted all at once and gathered [ms]."""
     with connect(scheduler, workers) as client:
@@ -166,6 +197,8 @@ def bench_atlas(
         out["cost_split_2_workers"] = _split(runs[2])
         out["scheduler_ms_per_task"] = _scheduler_ms_per_task()
         step("scheduler cost per task")
+        out["two_process_ceiling"] = two_process_ceiling()
+        step("two processes without Dask")
         with separate_cluster(2) as address:
             ext = run_atlas(spec, Path(tmp) / "separate", scheduler=address, progress=False)
         step("separate cluster")
@@ -180,7 +213,7 @@ def bench_atlas(
     return out
 
 
-BENCH_ATLAS_STEPS = 4
+BENCH_ATLAS_STEPS = 5
 """How many times :func:`bench_atlas` advances its progress."""
 
 
@@ -193,6 +226,10 @@ def format_atlas_bench(a: dict[str, Any]) -> list[str]:
         f"{a['chunk']} a task):",
         f"  points a second: 1 worker {a['points_per_s_1_worker']:.2f}, 2 workers "
         f"{a['points_per_s_2_workers']:.2f} (speed-up {a['speedup_2_vs_1']:.2f})",
+        f"  two processes of the same work at once, without Dask: each "
+        f"{a['two_process_ceiling']['two_at_once_s'] / a['two_process_ceiling']['one_alone_s']:.2f}"
+        f" × as slow as one alone (the machine's ceiling: speed-up "
+        f"{a['two_process_ceiling']['speedup']:.2f})",
         f"  a point, 1 worker: plan {s1['plan_ms_median']:.0f} ms, track "
         f"{s1['track_ms_median']:.0f} ms, rest {s1['rest_of_point_ms_median']:.1f} ms; task "
         f"beyond its points {s1['task_beyond_points_ms_median']:.1f} ms a point",
