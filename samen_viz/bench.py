@@ -94,7 +94,7 @@ def run_bench(
         + 2 * ui_updates
         + (1 if peer_nodes else 0)
         + (1 if kernel_cache else 0)
-        + ((1 + replans) if compile_nlp else 0)
+        + (replans if compile_nlp else 0)  # the third 1 above: the compile
     )
     if browser:
         from samen_viz.app.bench_browser import LAUNCHES, STEPS, bench_browser

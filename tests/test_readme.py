@@ -98,3 +98,14 @@ def json_round_trip(obj: object) -> object:
     import json
 
     return json.loads(json.dumps(obj))
+
+
+def test_the_atlas_bench_block_is_made_from_the_recorded_run() -> None:
+    """The README's atlas figures are `format_atlas_bench` of assets/bench_atlas.json."""
+    import json
+
+    from samen_viz.atlas.bench import format_atlas_bench
+
+    recorded = json.loads((README.parent / "assets" / "bench_atlas.json").read_text())
+    expected = "\n".join(format_atlas_bench(recorded["atlas"])) + "\n"
+    assert _block_starting("atlas,", "points") == expected, expected
