@@ -32,7 +32,7 @@ from samen_viz.study.case import Case
 pytestmark = pytest.mark.slow
 
 CASE = Case()
-COARSE = CASE.replace(scenario=CASE.scenario.replace(nodes=10))
+COARSE = CASE.replace(scenario=CASE.scenario.replace(nodes=10))  # a point in ~0.2 s
 SPEC = AtlasSpec.from_grid(COARSE, (2, 2, 6), chunk=3)  # 24 points, 8 chunks
 
 
@@ -143,8 +143,9 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
-def test_the_command_line_atlas_on_an_embedded_cluster(tmp_path, capsys) -> None:
-    """Two pairs, one of them unreachable: the embedded cluster computes both rows."""
+def test_the_command_line_atlas_of_pairs(scheduler, tmp_path, capsys) -> None:
+    """Two pairs, one of them unreachable: both rows come back (the embedded cluster's path
+    is the Atlas tab's, tested with the app)."""
     pairs = tmp_path / "pairs.csv"
     pairs.write_text(
         "start_x,start_y,start_z,goal_x,goal_y,goal_z\n5,6,-0.05,6,7,-1\n5,6,-0.05,0.5,6,-0.01\n",
@@ -152,10 +153,10 @@ def test_the_command_line_atlas_on_an_embedded_cluster(tmp_path, capsys) -> None
     )
     out = tmp_path / "atlas"
     args = ["atlas", "--out", str(out), "--pairs", str(pairs), "--nodes", "10"]
-    assert main([*args, "--workers", "1", "--chunk", "1"]) == 0
+    assert main([*args, "--scheduler", scheduler, "--chunk", "1"]) == 0
     text = capsys.readouterr()
     assert "computed 2 points" in text.out and "1 of 2 points planned and tracked" in text.out
-    assert "1 worker(s) of tcp://127.0.0.1:" in text.err
+    assert f"2 worker(s) of {scheduler}" in text.err
     atlas = load_atlas(out)
     assert atlas.table.column("ok").to_pylist() == [True, False]
     assert "out of reach" in atlas.table.column("reason").to_pylist()[1]
