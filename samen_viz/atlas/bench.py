@@ -177,6 +177,54 @@ def separate_cluster(workers: int = 2) -> Iterator[str]:
         folder.rmdir()
 
 
+def killed_worker_run(spec: AtlasSpec, out: Path) -> tuple[AtlasRun, dict[str, Any]]:
+    """The atlas on a 2-worker local cluster, one worker killed (SIGKILL) once two chunks are
+    written: its chunk in flight goes to another worker, and the run still writes every row."""
+    import logging
+    import os
+    import signal
+    import threading
+
+    from distributed import Client, LocalCluster
+
+    from samen_viz.atlas.store import CHUNK_DIR
+
+    with (
+        LocalCluster(
+            n_workers=2,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address=None,
+            silence_logs=logging.CRITICAL,
+        ) as cluster,
+        Client(cluster) as client,
+    ):
+        before = client.run(os.getpid)
+        killed: list[int] = []
+
+        def kill_one() -> None:
+            deadline = time.monotonic() + 120.0
+            while time.monotonic() < deadline:
+                if len(list((out / CHUNK_DIR).glob("*.parquet"))) >= 2:
+                    pid = next(iter(before.values()))
+                    os.kill(pid, signal.SIGKILL)
+                    killed.append(pid)
+                    return
+                time.sleep(0.05)
+
+        killer = threading.Thread(target=kill_one, daemon=True)
+        killer.start()
+        run = run_atlas(spec, out, scheduler=cluster.scheduler_address, progress=False)
+        killer.join(timeout=1.0)
+        after = client.run(os.getpid)
+    return run, {
+        "killed_pids": killed,
+        "new_workers": len(set(after.values()) - set(before.values())),
+        "rows": run.computed,
+    }
+
+
 def bench_atlas(
     case: Case | None = None,
     grid: tuple[int, int, int] = GRID,
@@ -202,18 +250,22 @@ def bench_atlas(
         with separate_cluster(2) as address:
             ext = run_atlas(spec, Path(tmp) / "separate", scheduler=address, progress=False)
         step("separate cluster")
-        same, worst = same_rows(load_atlas(Path(tmp) / "separate").table,
-                                load_atlas(Path(tmp) / "w2").table)  # fmt: skip
+        reference = load_atlas(Path(tmp) / "w2").table
+        same, worst = same_rows(load_atlas(Path(tmp) / "separate").table, reference)
         out["separate_cluster"] = {
             "points_per_s": ext.points_per_s,
             "workers": ext.workers,
             "same_rows_as_embedded": same,
             "largest_rel_difference": worst,
         }
+        _, death = killed_worker_run(spec, Path(tmp) / "killed")
+        same, _ = same_rows(load_atlas(Path(tmp) / "killed").table, reference)
+        out["worker_killed"] = death | {"same_rows_as_embedded": same}
+        step("a worker killed")
     return out
 
 
-BENCH_ATLAS_STEPS = 5
+BENCH_ATLAS_STEPS = 6
 """How many times :func:`bench_atlas` advances its progress."""
 
 
@@ -221,7 +273,7 @@ def format_atlas_bench(a: dict[str, Any]) -> list[str]:
     """The atlas rows of ``samen-viz bench``."""
     s1, s2 = a["cost_split_1_worker"], a["cost_split_2_workers"]
     sep = a["separate_cluster"]
-    return [
+    lines = [
         f"atlas, {a['points']} points ({' × '.join(map(str, a['grid']))} grid, "
         f"{a['chunk']} a task):",
         f"  points a second: 1 worker {a['points_per_s_1_worker']:.2f}, 2 workers "
@@ -242,6 +294,14 @@ def format_atlas_bench(a: dict[str, Any]) -> list[str]:
         f"a second, same rows as the embedded one: {sep['same_rows_as_embedded']} (largest "
         f"relative difference {sep['largest_rel_difference']:.1e})",
     ]
+    if "worker_killed" in a:
+        k = a["worker_killed"]
+        lines.append(
+            f"  one of 2 workers killed after 2 chunks: {k['rows']} of {a['points']} rows, "
+            f"{k['new_workers']} worker restarted, same rows as the embedded run: "
+            f"{k['same_rows_as_embedded']}"
+        )
+    return lines
 
 
 __all__ = [
