@@ -4,7 +4,6 @@ run computes only what is missing, a failing point is a row, a bad scheduler is 
 from __future__ import annotations
 
 import json
-import logging
 import shutil
 import socket
 from pathlib import Path
@@ -14,7 +13,13 @@ import pyarrow.csv as pa_csv
 import pyarrow.parquet as pq
 import pytest
 
-from samen_viz.atlas.compute import SchedulerError, check_address, compute_serial, run_atlas
+from samen_viz.atlas.compute import (
+    SchedulerError,
+    check_address,
+    compute_serial,
+    local_cluster,
+    run_atlas,
+)
 from samen_viz.atlas.point import COLUMNS, TIMING_COLUMNS
 from samen_viz.atlas.spec import AtlasSpec
 from samen_viz.atlas.store import (
@@ -39,16 +44,7 @@ SPEC = AtlasSpec.from_grid(COARSE, (2, 2, 6), chunk=3)  # 24 points, 8 chunks
 @pytest.fixture(scope="module")
 def scheduler():
     """A local cluster of two single-threaded worker processes, as a scheduler address."""
-    from distributed import LocalCluster
-
-    with LocalCluster(
-        n_workers=2,
-        threads_per_worker=1,
-        processes=True,
-        host="127.0.0.1",
-        dashboard_address=None,
-        silence_logs=logging.ERROR,
-    ) as cluster:
+    with local_cluster(2, dashboard=False) as cluster:
         yield cluster.scheduler_address
 
 

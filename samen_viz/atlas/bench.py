@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 
-from samen_viz.atlas.compute import AtlasRun, connect, run_atlas
+from samen_viz.atlas.compute import AtlasRun, connect, local_cluster, run_atlas
 from samen_viz.atlas.point import COLUMNS, TIMING_COLUMNS
 from samen_viz.atlas.spec import AtlasSpec
 from samen_viz.atlas.store import load_atlas
@@ -185,21 +185,13 @@ def killed_worker_run(spec: AtlasSpec, out: Path) -> tuple[AtlasRun, dict[str, A
     import signal
     import threading
 
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
     from samen_viz.atlas.store import CHUNK_DIR
 
-    with (
-        LocalCluster(
-            n_workers=2,
-            threads_per_worker=1,
-            processes=True,
-            host="127.0.0.1",
-            dashboard_address=None,
-            silence_logs=logging.CRITICAL,
-        ) as cluster,
-        Client(cluster) as client,
-    ):
+    # the worker's death is logged as an error: expected here
+    quiet = local_cluster(2, dashboard=False, logs=logging.CRITICAL)
+    with quiet as cluster, Client(cluster) as client:
         before = client.run(os.getpid)
         killed: list[int] = []
 

@@ -38,7 +38,7 @@ from samen_viz.study.case import Case
 from samen_viz.validate import check_number
 
 if TYPE_CHECKING:
-    from distributed import Client
+    from distributed import Client, LocalCluster
 
 CONNECT_TIMEOUT_S = 5.0
 """How long to try to reach a scheduler before giving up [s]."""
@@ -150,6 +150,22 @@ def _dashboard(client: Client) -> str | None:
     return str(client.dashboard_link)
 
 
+def local_cluster(workers: int, dashboard: bool = True, logs: int = logging.ERROR) -> LocalCluster:
+    """The embedded cluster: ``workers`` single-threaded worker processes on 127.0.0.1 (a
+    context manager; its ``scheduler_address`` is what ``--scheduler`` would name); Dask's
+    log lines below ``logs`` are not shown."""
+    from distributed import LocalCluster
+
+    return LocalCluster(
+        n_workers=workers,
+        threads_per_worker=1,
+        processes=True,
+        host="127.0.0.1",
+        dashboard_address="127.0.0.1:0" if dashboard else None,
+        silence_logs=logs,
+    )
+
+
 @contextmanager
 def connect(scheduler: str | None = None, workers: int | None = None) -> Iterator[Client]:
     """A Dask client: of an embedded local cluster, or of the scheduler at ``scheduler``.
@@ -160,22 +176,12 @@ def connect(scheduler: str | None = None, workers: int | None = None) -> Iterato
         InvalidParameterError: for a worker count out of range, or ``workers`` with a
             scheduler (an existing cluster has its own).
     """
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
     if scheduler is None:
         n = workers if workers is not None else os.cpu_count() or 1
         check_number("workers", n, 1, MAX_WORKERS, integer=True)
-        with (
-            LocalCluster(
-                n_workers=n,
-                threads_per_worker=1,
-                processes=True,
-                host="127.0.0.1",
-                dashboard_address="127.0.0.1:0",
-                silence_logs=logging.ERROR,
-            ) as cluster,
-            Client(cluster) as client,
-        ):
+        with local_cluster(n) as cluster, Client(cluster) as client:
             yield client
         return
     if workers is not None:
@@ -399,5 +405,6 @@ __all__ = [
     "compute_chunk",
     "compute_serial",
     "connect",
+    "local_cluster",
     "run_atlas",
 ]
