@@ -322,7 +322,7 @@ def run_atlas(
         done = store.done_chunks() if resume else set()
         todo = [k for k in range(spec.n_chunks) if k not in done]
         reused = sum(len(spec.chunk_indices(k)) for k in done)
-        n_workers = len(client.scheduler_info(n_workers=-1)["workers"])
+        n_workers = len(client.nthreads())
         address = str(client.scheduler.address)
         dashboard = _dashboard(client)
         if on_connect is not None:
