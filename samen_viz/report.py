@@ -268,7 +268,7 @@ def atlas_figures(
 ) -> list[Path]:
     """Columns of a grid atlas on slices, one PNG each (``atlas_<metric>.png``): above,
     horizontal slices (one panel a height, the top first, ★ the start); below, the vertical
-    slices through the middle of the frame along x and along y. Grey: no value there.
+    slices through the middle of the frame along x and along y. Dark grey: no value there.
 
     Raises:
         ReportError: for an atlas of pairs (it has no slices), or without matplotlib.
@@ -295,7 +295,7 @@ def atlas_figures(
         v = (atlas.column(metric.column) * metric.scale).reshape(nx, ny, nz)
         vmin, vmax = limits(v, metric.diverging)
         cmap = plt.get_cmap("RdBu_r" if metric.diverging else "viridis").with_extremes(
-            bad="#a0a0a0"
+            bad="#404040"
         )
         style = {"cmap": cmap, "vmin": vmin, "vmax": vmax, "shading": "flat"}
         label = f"{metric.label} [{metric.unit}]"
@@ -322,7 +322,7 @@ def atlas_figures(
             ax.set_ylabel("z [m]")
         top.colorbar(mesh, ax=list(axes), label=label, shrink=0.9)
         bottom.colorbar(mesh, ax=[ax_x, ax_y], label=label, shrink=0.9)
-        fig.suptitle(f"Atlas — {label} (★ the start; grey: no value)")
+        fig.suptitle(f"Atlas — {label} (★ the start; dark grey: no value)")
         path = folder / f"atlas_{metric.key}.png"
         fig.savefig(path, dpi=120)
         plt.close(fig)

@@ -3,6 +3,7 @@ run computes only what is missing, a failing point is a row, a bad scheduler is 
 
 from __future__ import annotations
 
+import contextlib
 import json
 import shutil
 import socket
@@ -192,3 +193,28 @@ def test_a_folder_that_is_not_an_atlas_is_refused(tmp_path: Path) -> None:
     with pytest.raises(AtlasFolderError, match="not empty"):
         run_atlas(SPEC, tmp_path, workers=1, progress=False)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.txt"]
+
+
+def test_a_listener_that_is_no_dask_scheduler_is_exit_2(tmp_path, capsys) -> None:
+    """Something that answers like a web server where the scheduler should be: Dask would read
+    its reply as a message length; the command line says what it is, exit 2."""
+    import threading
+
+    with socket.socket() as srv:
+        srv.bind(("127.0.0.1", 0))
+        srv.listen(4)
+
+        def answer() -> None:
+            with contextlib.suppress(OSError):
+                while True:
+                    conn, _ = srv.accept()
+                    conn.recv(100)
+                    conn.sendall(b"HTTP/1.1 400 Bad Request\r\n\r\n" * 4)
+
+        threading.Thread(target=answer, daemon=True).start()
+        address = f"tcp://127.0.0.1:{srv.getsockname()[1]}"
+        out = tmp_path / "never"
+        code = main(["atlas", "--out", str(out), "--grid", "1", "1", "1", "--scheduler", address])
+    err = capsys.readouterr().err
+    assert code == 2 and "is not a Dask scheduler" in err and address in err
+    assert not out.exists()

@@ -100,3 +100,19 @@ def test_the_fingerprint_follows_every_input() -> None:
         AtlasSpec.from_grid(case.replace(plant=case.plant.ideal()), (2, 2, 2)),
     ]
     assert len({a.fingerprint(), *(o.fingerprint() for o in others)}) == 5
+
+
+def test_a_grid_atlas_does_not_depend_on_the_case_goal_and_says_what_differs() -> None:
+    """The goals are the grid's: the case's goal (the app's current one) is not an input; a
+    resume with another setting is told which."""
+    case = Case()
+    a = AtlasSpec.from_grid(case, (2, 2, 2))
+    moved = case.replace(scenario=case.scenario.replace(goal=(8.5, 0.5, -2.75)))
+    assert AtlasSpec.from_grid(moved, (2, 2, 2)).fingerprint() == a.fingerprint()
+    other = AtlasSpec.from_grid(case.replace(scenario=case.scenario.replace(eps=0.1)), (2, 2, 2))
+    assert other.difference(a.inputs()) == "scenario.eps: 0.1, the atlas has 0.05"
+    assert AtlasSpec.from_grid(case, (2, 2, 3)).difference(a.inputs()).startswith("the points")
+    assert AtlasSpec.from_grid(case, (2, 2, 2), chunk=3).difference(a.inputs()) == (
+        "--chunk: 3, the atlas has 8"
+    )
+    assert a.difference(a.inputs()) is None

@@ -78,7 +78,7 @@ def test_the_atlas_summary_is_the_recorded_paper_preset_atlas() -> None:
     """The README's atlas summary is what `samen-viz atlas` prints for the atlas in
     assets/atlas-paper, whose summary is its own table's, computed for the paper preset's
     case on the grid the README names."""
-    from samen_viz.atlas.spec import case_inputs
+    from samen_viz.atlas.spec import AtlasSpec
     from samen_viz.atlas.store import load_atlas
     from samen_viz.atlas.summary import summarize
     from samen_viz.present import atlas_summary_lines
@@ -86,8 +86,10 @@ def test_the_atlas_summary_is_the_recorded_paper_preset_atlas() -> None:
 
     atlas = load_atlas(README.parent / "assets" / "atlas-paper")
     assert atlas.record["summary"] == summarize(atlas.table)
-    assert atlas.record["inputs"]["case"] == json_round_trip(case_inputs(Case()))
     grid = atlas.record["inputs"]["grid"]
+    spec = AtlasSpec.from_grid(Case(), tuple(grid))
+    assert atlas.record["inputs"] == json_round_trip(spec.inputs())
+    assert atlas.record["fingerprint"] == spec.fingerprint()
     assert f"on a {grid[0]} × {grid[1]} × {grid[2]} grid" in " ".join(README.read_text().split())
     expected = "\n".join(atlas_summary_lines(atlas.record["summary"])) + "\n"
     assert _block_starting("points planned and tracked") == expected, expected

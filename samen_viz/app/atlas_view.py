@@ -118,6 +118,7 @@ class AtlasView:
         on_pick: Callable[[FloatArray, FloatArray, int], None],
         notify: Callable[[viser.ClientHandle | None, str, str, str | None], None],
         preload: Path | None = None,
+        on_shown: Callable[[], None] | None = None,
     ) -> None:
         """Build the tab.
 
@@ -130,6 +131,8 @@ class AtlasView:
             on_pick: called with a point's start, goal and row index when it is clicked.
             notify: shows a notification (client None: every browser).
             preload: an atlas folder to offer and show first (``serve --atlas``).
+            on_shown: called after an atlas is drawn (the app shows the whole frame: an atlas
+                spans it, the view of a move does not).
         """
         self._server = server
         self._robot = robot
@@ -137,6 +140,7 @@ class AtlasView:
         self._extra = preload
         self._case_of = case_of
         self._on_pick = on_pick
+        self._on_shown = on_shown
         self._notify = notify
         self._lock = threading.Lock()
         self._known: dict[str, Path] = {}
@@ -145,7 +149,8 @@ class AtlasView:
         self._goals = np.zeros((0, 3))
         self._starts = np.zeros((0, 3))
         self._radius = POINT_SIZE[2]
-        self._points: viser.BatchedMeshHandle | None = None
+        self._points: viser.BatchedMeshHandle | None = None  # invisible: they take the clicks
+        self._colors: viser.PointCloudHandle | None = None  # what is seen
         self._surface: viser.MeshHandle | None = None
         self._stop = threading.Event()
         self._computing: threading.Thread | None = None
@@ -210,6 +215,9 @@ class AtlasView:
             self.show(load_atlas(self._known[label]))
         except AtlasFolderError as exc:
             self._notify(None, "Cannot show this atlas", str(exc), "red")
+            # the menu shows what is on screen, not the atlas that could not be shown
+            shown = self.atlas.folder if self.atlas is not None else None
+            self.choice.value = next((k for k, v in self._known.items() if v == shown), NONE)
 
     def show(self, atlas: LoadedAtlas | None) -> None:
         """Show an atlas (None: hide the points)."""
@@ -217,9 +225,7 @@ class AtlasView:
             self.atlas = atlas
             if atlas is None:
                 self._goals = self._starts = np.zeros((0, 3))
-                if self._points is not None:
-                    self._points.remove()
-                    self._points = None
+                self._remove_points()
                 self.colorbar.content = ""
                 self.summary.content = ""
                 self.status.content = "No atlas shown."
@@ -227,9 +233,7 @@ class AtlasView:
             self._goals = np.stack([atlas.column(f"goal_{a}_m") for a in "xyz"], axis=1)
             self._starts = np.stack([atlas.column(f"start_{a}_m") for a in "xyz"], axis=1)
             self._radius = point_radius(self._goals)
-            if self._points is not None:  # a new atlas: new balls
-                self._points.remove()
-                self._points = None
+            self._remove_points()  # a new atlas: new points
             inputs = atlas.record["inputs"]
             sc = inputs["case"]["scenario"]
             self.status.content = (
@@ -240,6 +244,8 @@ class AtlasView:
                 f"- {line}" for line in atlas_summary_lines(atlas.record["summary"])
             )
             self._draw_points()
+        if self._on_shown is not None:
+            self._on_shown()
 
     def _metric(self):
         label = self.metric.value
@@ -254,34 +260,52 @@ class AtlasView:
         colors = colors_for(values, lo, hi, metric.diverging)
         self.colorbar.content = colorbar_html(metric, lo, hi, int(np.sum(~np.isfinite(values))))
         if self._points is not None and len(self._points.batched_positions) == len(colors):
-            self._points.batched_colors = colors
+            self._colors.colors = colors
             return
-        if self._points is not None:
-            self._points.remove()
-        ball = trimesh.creation.icosphere(subdivisions=1, radius=self._radius)
+        self._remove_points()
         n = len(self._goals)
+        shown = bool(self.show_points.value)
+        # The colours as a point cloud, unlit, so that they are the colour bar's exactly (lit
+        # balls came out lighter and shifted in hue); invisible balls over them take the clicks
+        # (a point cloud cannot be clicked in viser 1.1).
+        self._colors = self._server.scene.add_point_cloud(
+            "/atlas/colours",
+            points=self._goals.astype(np.float32),
+            colors=colors,
+            point_size=self._radius,  # viser draws a point about twice its size
+            point_shape="circle",
+            precision="float32",
+            visible=shown,
+        )
+        ball = trimesh.creation.icosphere(subdivisions=1, radius=self._radius)
         self._points = self._server.scene.add_batched_meshes_simple(
             "/atlas/points",
             np.asarray(ball.vertices, dtype=np.float32),
             np.asarray(ball.faces, dtype=np.uint32),
             batched_wxyzs=np.tile(np.array([1.0, 0.0, 0.0, 0.0], dtype=np.float32), (n, 1)),
             batched_positions=self._goals.astype(np.float32),
-            batched_colors=colors,
             lod="off",
-            material="toon3",
+            opacity=0.0,
             cast_shadow=False,
             receive_shadow=False,
-            visible=bool(self.show_points.value),
+            visible=shown,
         )
         self._points.on_click(self._on_click)
+
+    def _remove_points(self) -> None:
+        for handle in (self._points, self._colors):
+            if handle is not None:
+                handle.remove()
+        self._points = self._colors = None
 
     def _recolor(self) -> None:
         with self._lock:
             self._draw_points()
 
     def _set_visible(self) -> None:
-        if self._points is not None:
-            self._points.visible = bool(self.show_points.value)
+        for handle in (self._points, self._colors):
+            if handle is not None:
+                handle.visible = bool(self.show_points.value)
 
     # --- the feasible workspace -------------------------------------------------------------
 

@@ -19,8 +19,9 @@ DIVERGING = ("#2166ac", "#4393c3", "#92c5de", "#d1e5f0", "#f7f7f7", "#fddbc7", "
              "#d6604d", "#b2182b")  # fmt: skip
 """Blue (negative) through white (zero) to red (positive), at nine stops."""
 
-MISSING = (160, 160, 160)
-"""The colour of a point without a value (not planned, or the figure is not defined)."""
+MISSING = (64, 64, 64)
+"""The colour of a point without a value (not planned, or the figure is not defined): dark
+grey, which neither map uses (the diverging map's middle is near white)."""
 
 
 def _rgb(stops: tuple[str, ...]) -> NDArray[np.float64]:
@@ -47,7 +48,7 @@ def colorbar_html(metric: AtlasMetric, lo: float, hi: float, missing: int = 0) -
     and the count of grey points."""
     stops = ", ".join(DIVERGING if metric.diverging else SEQUENTIAL)
     note = (
-        f"<div style='font-size:0.8em;color:#555'>grey: {missing} point"
+        f"<div style='font-size:0.8em;color:#555'>dark grey: {missing} point"
         f"{'s' if missing != 1 else ''} without a value</div>"
         if missing
         else ""

@@ -196,6 +196,7 @@ class SamenApp:
                 else self.notify(title, body, color=color)
             ),
             preload=atlas,
+            on_shown=lambda: [self._show_robot(c) for c in self.server.get_clients().values()],
         )
         self._views: dict[int, View] = {}  # client → the view the app last gave it
         self._framed_for: dict[int, tuple[int, int]] = {}  # client → the canvas size it fits

@@ -190,10 +190,7 @@ def connect(scheduler: str | None = None, workers: int | None = None) -> Iterato
             "has its own workers"
         )
     check_address(scheduler)
-    try:
-        client = Client(scheduler, timeout=CONNECT_TIMEOUT_S)
-    except (OSError, TimeoutError, ValueError) as exc:
-        raise SchedulerError(f"cannot reach the Dask scheduler at {scheduler!r}: {exc}") from None
+    client = _client_of(scheduler)
     with client:
         try:
             client.wait_for_workers(1, timeout=WORKER_WAIT_S)
@@ -203,6 +200,42 @@ def connect(scheduler: str | None = None, workers: int | None = None) -> Iterato
             ) from None
         _check_workers(client, scheduler)
         yield client
+
+
+def _client_of(address: str) -> Client:
+    """A client of the scheduler at ``address``, or a :class:`SchedulerError` within
+    ``CONNECT_TIMEOUT_S`` + 2 s: something that listens there but is not a Dask scheduler
+    can make Dask's handshake wait forever or read nonsense (a web server's reply as a
+    message length), so the client is made on a thread of its own and given up on."""
+    import threading
+
+    from distributed import Client
+
+    made: dict[str, Any] = {}
+
+    def make() -> None:
+        try:
+            made["client"] = Client(address, timeout=CONNECT_TIMEOUT_S)
+        except BaseException as exc:  # whatever the other end made Dask raise
+            made["error"] = exc
+
+    thread = threading.Thread(target=make, name="samen-dask-connect", daemon=True)
+    thread.start()
+    thread.join(CONNECT_TIMEOUT_S + 2.0)
+    if "client" in made:
+        return made["client"]
+    why = made.get("error")
+    reason = (
+        f"{type(why).__name__}: {why}"
+        if why is not None
+        else f"no Dask answer within {CONNECT_TIMEOUT_S + 2.0:g} s"
+    )
+    raise SchedulerError(
+        f"cannot reach the Dask scheduler at {address!r}: something listens there, but it "
+        f"is not a Dask scheduler ({reason})"
+        if why is None or isinstance(why, (MemoryError, ValueError, TypeError))
+        else f"cannot reach the Dask scheduler at {address!r}: {reason}"
+    )
 
 
 def _samen_version() -> str:

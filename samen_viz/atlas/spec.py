@@ -190,15 +190,44 @@ class AtlasSpec:
         return range(k * self.chunk, min((k + 1) * self.chunk, self.n_points))
 
     def inputs(self) -> dict[str, Any]:
-        """Everything the rows depend on, as JSON (``atlas.json``'s ``inputs``)."""
+        """Everything the rows depend on, as JSON (``atlas.json``'s ``inputs``): the case
+        without its goal (the points are the goals), and without its start for pairs."""
+        case = case_inputs(self.case)
+        case["scenario"].pop("goal")
+        if self.grid is None:
+            case["scenario"].pop("start")
         return {
-            "case": case_inputs(self.case),
+            "case": case,
             "grid": list(self.grid) if self.grid is not None else None,
             "chunk": self.chunk,
             "n_points": self.n_points,
             "starts_m": self.starts.tolist(),
             "goals_m": self.goals.tolist(),
         }
+
+    def difference(self, other: dict[str, Any]) -> str | None:
+        """What differs between these inputs and ``other`` (an atlas.json's), in words; None
+        when nothing does."""
+        mine = json.loads(json.dumps(self.inputs()))
+        other = json.loads(json.dumps(other))  # as atlas.json holds it: lists, not tuples
+        if mine == other:
+            return None
+        for key in ("grid", "n_points", "starts_m", "goals_m"):
+            if mine.get(key) != other.get(key):
+                return "the points (the grid or the pairs)"
+        if mine.get("chunk") != other.get("chunk"):
+            return f"--chunk: {mine.get('chunk')}, the atlas has {other.get('chunk')}"
+
+        def walk(a: Any, b: Any, path: str) -> str | None:
+            if isinstance(a, dict) and isinstance(b, dict):
+                for k in sorted(set(a) | set(b)):
+                    found = walk(a.get(k), b.get(k), f"{path}.{k}" if path else k)
+                    if found:
+                        return found
+                return None
+            return None if a == b else f"{path}: {a!r}, the atlas has {b!r}"
+
+        return walk(mine.get("case"), other.get("case"), "") or "the inputs"
 
     def fingerprint(self) -> str:
         """SHA-256 of :meth:`inputs`: a resumed run must have the same."""

@@ -91,14 +91,14 @@ class AtlasStore:
                 raise AtlasFolderError(f"cannot read {str(record)!r}: {exc}") from None
             if not resume:
                 raise AtlasFolderError(
-                    f"{str(self.out)!r} already holds an atlas; pass --resume to finish it, "
-                    "or choose another folder"
+                    f"{str(self.out)!r} already holds an atlas; choose another folder, or "
+                    "pass --resume with its flags to finish it"
                 )
             if old.get("fingerprint") != self.fingerprint:
+                what = spec.difference(old.get("inputs", {})) or "the inputs"
                 raise AtlasFolderError(
-                    f"the atlas in {str(self.out)!r} was computed for other inputs (another "
-                    "grid, pairs or setting); resume it with the same flags, or choose "
-                    "another folder"
+                    f"the atlas in {str(self.out)!r} was computed for other inputs ({what}); "
+                    "resume it with the same flags, or choose another folder"
                 )
         elif self.out.exists() and any(self.out.iterdir()):
             raise AtlasFolderError(
@@ -116,9 +116,18 @@ class AtlasStore:
         }
 
     def start(self) -> None:
-        """Create the folder and write its record ("running"): nothing is written before."""
-        (self.out / CHUNK_DIR).mkdir(parents=True, exist_ok=True)
-        _write_json(self.out / ATLAS_JSON, self.record)
+        """Create the folder and write its record ("running"): nothing is written before.
+
+        Raises:
+            AtlasFolderError: when the folder cannot be made or written.
+        """
+        try:
+            (self.out / CHUNK_DIR).mkdir(parents=True, exist_ok=True)
+            _write_json(self.out / ATLAS_JSON, self.record)
+        except OSError as exc:
+            raise AtlasFolderError(
+                f"cannot write the atlas to --out {str(self.out)!r}: {exc.strerror or exc}"
+            ) from None
 
     def chunk_path(self, k: int) -> Path:
         """The file of chunk ``k``."""
