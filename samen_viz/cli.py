@@ -299,7 +299,7 @@ def _cmd_atlas(args: argparse.Namespace) -> int:
     from samen_viz.present import atlas_summary_lines
 
     def connected(address: str, dashboard: str | None, workers: int) -> None:
-        board = dashboard or "the dashboard needs bokeh (pip install bokeh)"
+        board = dashboard or 'the dashboard needs bokeh (pip install -e ".[dashboard]")'
         print(
             f"{spec.n_points} points in {spec.n_chunks} chunks on {workers} worker(s) of "
             f"{address}; dashboard: {board}",
@@ -327,7 +327,8 @@ def _cmd_atlas(args: argparse.Namespace) -> int:
         return 130
     atlas = load_atlas(args.out)
     print(
-        f"computed {run.computed} points in {run.elapsed_s:.1f} s on {run.workers} worker(s) "
+        f"computed {run.computed} point{'s' if run.computed != 1 else ''} in "
+        f"{run.elapsed_s:.1f} s on {run.workers} worker(s) "
         f"({run.points_per_s:.2f} points/s)"
         + (f"; {run.reused} already written" if run.reused else "")
     )

@@ -460,6 +460,7 @@ def atlas_summary_lines(summary: dict[str, Any]) -> list[str]:
     lines = [
         f"{summary['planned']} of {summary['points']} points planned and tracked"
         + (f"; {summary['failed']} could not be" if summary["failed"] else ""),
+        *(f"  {r['count']} × {r['reason']}" for r in summary.get("failure_reasons", [])[:3]),
         "the robot can hang at rest at the goal at "
         + _share_text(summary["goal_statically_feasible"]),
     ]

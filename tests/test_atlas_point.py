@@ -64,12 +64,15 @@ def test_a_goal_the_robot_cannot_hang_at_is_a_row_with_the_reason() -> None:
         ((5.0, 6.0, -0.0504), "at least 0.001 m apart"),
         ((5.0, 6.0, -3.5), "below the floor"),
         ((11.0, 6.0, -1.0), "outside the frame"),
+        ((5.0, 6.0, 0.5), "above the anchor plane"),
     ],
 )
 def test_every_refused_point_keeps_its_row(goal, match) -> None:
     row = atlas_point(COARSE, 3, START, goal)
     assert not row["ok"] and match in row["reason"]
     assert row["index"] == 3 and row["goal_x_m"] == goal[0]
+    # the robot cannot hang outside the box, whatever the cables could do there
+    assert row["goal_static_feasible"] is (match == "at least 0.001 m apart")
 
 
 def test_a_goal_above_the_start_has_no_brachistochrone_and_no_verdict() -> None:

@@ -116,3 +116,23 @@ def test_a_grid_atlas_does_not_depend_on_the_case_goal_and_says_what_differs() -
         "--chunk: 3, the atlas has 8"
     )
     assert a.difference(a.inputs()) is None
+
+
+@pytest.mark.parametrize(
+    ("text", "match"),
+    [
+        ("start_x,start_y,start_z,goal_x,goal_y,goal_z\n1,2,-1,4,5\n", "line 2: goal_z is missing"),
+        ("start_x,start_y,start_z,goal_x,goal_y,goal_z\n1,2,-1,4,5,-1,9\n", "7 values under"),
+        ("start_x;start_y;start_z;goal_x;goal_y;goal_z\n1;2;-1;4;5;-1\n", "comma-separated"),
+    ],
+)
+def test_short_long_and_semicolon_rows_are_named(tmp_path: Path, text, match) -> None:
+    with pytest.raises(InvalidParameterError, match=match):
+        read_pairs(_write(tmp_path, text))
+
+
+def test_spaces_after_the_commas_are_read(tmp_path: Path) -> None:
+    text = "start_x, start_y, start_z, goal_x, goal_y, goal_z\n5, 6, -0.05, 6, 7, -1\n"
+    starts, goals = read_pairs(_write(tmp_path, text))
+    np.testing.assert_array_equal(starts, [[5, 6, -0.05]])
+    np.testing.assert_array_equal(goals, [[6, 7, -1]])

@@ -18,6 +18,7 @@ from numpy.typing import ArrayLike
 
 from samen_viz.config import PATH_NAMES
 from samen_viz.errors import SamenVizError
+from samen_viz.robot import in_box
 from samen_viz.study.case import Case
 from samen_viz.wrench import capacity_margin
 
@@ -55,7 +56,8 @@ def _columns() -> tuple[Column, ...]:
             "goal_static_feasible",
             "bool",
             "",
-            "the robot can hang at rest at the goal within its tension bounds",
+            "the goal is in the frame's box and the robot can hang there at rest within its "
+            "tension bounds",
         ),
         Column(
             "goal_margin_N",
@@ -163,10 +165,11 @@ def atlas_point(case: Case, index: int, start: ArrayLike, goal: ArrayLike) -> di
     row = empty_row(index, start, goal)
     robot = case.scenario.robot
     g = np.asarray(goal, dtype=float)
+    row["goal_static_feasible"] = False  # outside the box it cannot hang there either
     if np.all(np.isfinite(g)) and g[2] < 0.0:
         margin = float(capacity_margin(robot, g))
         row["goal_margin_N"] = margin
-        row["goal_static_feasible"] = margin >= 0.0
+        row["goal_static_feasible"] = bool(margin >= 0.0 and in_box(robot, g))
     try:
         _plan_and_track(case, start, goal, row)
     except SamenVizError as exc:

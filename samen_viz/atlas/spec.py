@@ -78,18 +78,30 @@ def read_pairs(path: str | Path) -> tuple[FloatArray, FloatArray]:
         text = p.read_text(encoding="utf-8-sig")
     except (OSError, UnicodeDecodeError) as exc:
         raise InvalidParameterError(f"cannot read the pairs file {str(p)!r}: {exc}") from None
-    reader = csv.DictReader(text.splitlines())
-    missing = [c for c in PAIR_COLUMNS if c not in (reader.fieldnames or ())]
+    reader = csv.DictReader(text.splitlines(), skipinitialspace=True)
+    found = [f.strip() for f in reader.fieldnames or ()]
+    reader.fieldnames = found
+    missing = [c for c in PAIR_COLUMNS if c not in found]
     if missing:
         raise InvalidParameterError(
             f"the pairs file {str(p)!r} lacks the column(s) {', '.join(missing)}; its header "
-            f"must name {', '.join(PAIR_COLUMNS)} (metres)"
+            f"must name {', '.join(PAIR_COLUMNS)} (metres, comma-separated), and it names "
+            f"{', '.join(found) or 'nothing'}"
         )
     rows: list[list[float]] = []
     for line, record in enumerate(reader, start=2):
+        if record.get(None):  # more values than the header names
+            raise InvalidParameterError(
+                f"the pairs file {str(p)!r}, line {line}: {len(found) + len(record[None])} "
+                f"values under a header of {len(found)}"
+            )
         values = []
         for c in PAIR_COLUMNS:
             raw = record.get(c)
+            if raw is None or raw == "":
+                raise InvalidParameterError(
+                    f"the pairs file {str(p)!r}, line {line}: {c} is missing"
+                )
             try:
                 v = float(raw)  # type: ignore[arg-type]
             except (TypeError, ValueError):
