@@ -320,9 +320,14 @@ def atlas_figures(
         ax_y.set_xlabel("y [m]")
         for ax in (ax_x, ax_y):
             ax.set_ylabel("z [m]")
-        top.colorbar(mesh, ax=list(axes), label=label, shrink=0.9)
-        bottom.colorbar(mesh, ax=[ax_x, ax_y], label=label, shrink=0.9)
-        fig.suptitle(f"Atlas — {label} (★ the start; dark grey: no value)")
+        for sub, axs in ((top, list(axes)), (bottom, [ax_x, ax_y])):
+            bar = sub.colorbar(mesh, ax=axs, shrink=0.9)
+            bar.set_label(f"[{metric.unit}]")
+        sc = inputs["case"]["scenario"]
+        fig.suptitle(
+            f"{atlas.folder.name}: {label} — ε = {sc['eps']:g}, {sc['nodes']} nodes "
+            "(★ the start; dark grey: no value)"
+        )
         path = folder / f"atlas_{metric.key}.png"
         fig.savefig(path, dpi=120)
         plt.close(fig)

@@ -238,7 +238,8 @@ class AtlasView:
             sc = inputs["case"]["scenario"]
             self.status.content = (
                 f"**{atlas.folder.name}**: {atlas.table.num_rows} points, ε = {sc['eps']:g}, "
-                f"{sc['nodes']} nodes. Click a point to plan its move."
+                f"{sc['nodes']} nodes. Click a point to plan its move; *Show the whole "
+                "robot* (View & export) brings every point into view."
             )
             self.summary.content = "\n".join(
                 f"- {line}" for line in atlas_summary_lines(atlas.record["summary"])
@@ -318,6 +319,11 @@ class AtlasView:
             from samen_viz.workspace import feasible_workspace
 
             mesh = feasible_workspace(self._robot).mesh  # ~0.5 s, once
+            lo, hi = self._robot.box_min, self._robot.box_max
+            share = mesh.volume / float(np.prod(hi - lo))
+            self.show_surface.hint = (
+                f"where the robot can hang at rest: {100 * share:.0f} % of the frame's box"
+            )
             self._surface = self._server.scene.add_mesh_simple(
                 "/atlas/workspace",
                 np.asarray(mesh.vertices, dtype=np.float32),

@@ -91,7 +91,8 @@ def _columns() -> tuple[Column, ...]:
                 f"saved_vs_{other}_rel",
                 "float",
                 "",
-                f"saved_vs_{other}_s over the {other} path's time",
+                f"saved_vs_{other}_s over the {other} path's time (a fraction; the app and "
+                "the report show %)",
             ),
         ]
     cols += [
