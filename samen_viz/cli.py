@@ -319,9 +319,13 @@ def _cmd_atlas(args: argparse.Namespace) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
+        chunks = Path(args.out) / "chunks"
+        kept = chunks.is_dir() and any(chunks.glob("*.parquet"))
         print(
             f"error: interrupted; the chunks finished are kept in {args.out!r}: run the same "
-            "command with --resume to finish",
+            "command with --resume to finish"
+            if kept
+            else "error: interrupted before any point was written",
             file=sys.stderr,
         )
         return 130

@@ -181,7 +181,13 @@ def connect(scheduler: str | None = None, workers: int | None = None) -> Iterato
     if scheduler is None:
         n = workers if workers is not None else os.cpu_count() or 1
         check_number("workers", n, 1, MAX_WORKERS, integer=True)
-        with local_cluster(n) as cluster, Client(cluster) as client:
+        # A Ctrl-C while the cluster starts would leave it half made (Dask then fails in its
+        # exit hook): hold it until the cluster is up, then stop it cleanly.
+        with _sigint_held() as interrupted:
+            cluster = local_cluster(n)
+        with cluster, Client(cluster) as client:
+            if interrupted:
+                raise KeyboardInterrupt
             yield client
         return
     if workers is not None:
@@ -200,6 +206,24 @@ def connect(scheduler: str | None = None, workers: int | None = None) -> Iterato
             ) from None
         _check_workers(client, scheduler)
         yield client
+
+
+@contextmanager
+def _sigint_held() -> Iterator[list[int]]:
+    """Hold Ctrl-C (SIGINT) for the block; the list it yields is non-empty afterwards if one
+    came. Only in the main thread (elsewhere signals are not ours to set)."""
+    import signal
+    import threading
+
+    came: list[int] = []
+    if threading.current_thread() is not threading.main_thread():
+        yield came
+        return
+    before = signal.signal(signal.SIGINT, lambda signum, frame: came.append(signum))
+    try:
+        yield came
+    finally:
+        signal.signal(signal.SIGINT, before)
 
 
 def _client_of(address: str) -> Client:
