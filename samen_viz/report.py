@@ -10,6 +10,7 @@ number. Plotting needs matplotlib (the ``report`` extra); nothing else in samen_
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
 from collections.abc import Callable
@@ -20,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from samen_viz.errors import SamenVizError
+from samen_viz.files import replace_text, replace_with
 from samen_viz.present import (
     ATLAS_METRICS,
     CONTROLLER_COLORS,
@@ -69,34 +71,33 @@ def _pyplot():
     return plt
 
 
+def _csv_cell(v: Any) -> Any:
+    return "" if v is None else (repr(v) if isinstance(v, float) else v)
+
+
 def _write_table(folder: Path, stem: str, table: Table) -> list[Path]:
     """``<stem>.csv`` (every value at full precision, SI, machine keys) and ``<stem>.md``
     (the same rows as the command line prints them)."""
-    records = table.records()
-    csv_path = folder / f"{stem}.csv"
-    with csv_path.open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=[c.key for c in table.columns])
-        w.writeheader()
-        for row in records:
-            w.writerow(
-                {
-                    k: "" if v is None else (repr(v) if isinstance(v, float) else v)
-                    for k, v in row.items()
-                }
-            )
+    buf = io.StringIO(newline="")
+    w = csv.DictWriter(buf, fieldnames=[c.key for c in table.columns])
+    w.writeheader()
+    for row in table.records():
+        w.writerow({k: _csv_cell(v) for k, v in row.items()})
     notes = "".join(f"\n{note}\n" for note in table.notes)
-    md_path = folder / f"{stem}.md"
-    md_path.write_text(f"# {table.title}\n\n{table.markdown()}\n{notes}")
-    return [csv_path, md_path]
+    return [
+        replace_text(folder / f"{stem}.csv", buf.getvalue()),
+        replace_text(folder / f"{stem}.md", f"# {table.title}\n\n{table.markdown()}\n{notes}"),
+    ]
 
 
 def _save(fig, folder: Path, stem: str) -> list[Path]:
-    out = []
-    for ext in ("png", "svg"):
-        path = folder / f"{stem}.{ext}"
-        fig.savefig(path, dpi=150, bbox_inches="tight")
-        out.append(path)
-    return out
+    return [
+        replace_with(
+            folder / f"{stem}.{ext}",
+            lambda fh, ext=ext: fig.savefig(fh, format=ext, dpi=150, bbox_inches="tight"),
+        )
+        for ext in ("png", "svg")
+    ]
 
 
 def make_report(
@@ -184,11 +185,13 @@ def make_report(
     from samen_viz.checks.indirect import solve_indirect
 
     indirect = solve_indirect(scenario, plan.optimal)
-    (folder / "theorem2.md").write_text(
-        f"# Theorem 2\n\n{verdict}\n\n{cycloid_fit_text(plan)}\n\n## The paper's own route\n\n"
-        f"{indirect.summary()}\n"
+    files.append(
+        replace_text(
+            folder / "theorem2.md",
+            f"# Theorem 2\n\n{verdict}\n\n{cycloid_fit_text(plan)}\n\n## The paper's own "
+            f"route\n\n{indirect.summary()}\n",
+        )
     )
-    files.append(folder / "theorem2.md")
     step("tables")
 
     # --- the ε sweep ----------------------------------------------------------------------
@@ -246,8 +249,7 @@ def make_report(
         files += atlas_figures(atlas, folder)
         data["atlas"] = {"folder": str(atlas.folder), "summary": atlas.record["summary"]}
         step("atlas slices")
-    (folder / "report.json").write_text(json.dumps(data))
-    files.append(folder / "report.json")
+    files.append(replace_text(folder / "report.json", json.dumps(data)))
     step("report.json")
     return Report(folder=folder, files=files, data=data)
 
@@ -328,10 +330,13 @@ def atlas_figures(
             f"{atlas.folder.name}: {label} — ε = {sc['eps']:g}, {sc['nodes']} nodes "
             "(★ the start; dark grey: no value)"
         )
-        path = folder / f"atlas_{metric.key}.png"
-        fig.savefig(path, dpi=120)
+        files.append(
+            replace_with(
+                folder / f"atlas_{metric.key}.png",
+                lambda fh, fig=fig: fig.savefig(fh, format="png", dpi=120),
+            )
+        )
         plt.close(fig)
-        files.append(path)
     return files
 
 

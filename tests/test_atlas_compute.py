@@ -93,6 +93,23 @@ def test_a_two_worker_cluster_gives_the_serial_rows(grid_atlas, serial) -> None:
     assert record["versions"]["dask"] != "not installed"
 
 
+def test_the_workers_scratch_is_a_private_folder_of_ours(scheduler) -> None:
+    """Not Dask's fixed /tmp/dask-scratch-space, which another user could create first (the
+    workers unpickle what they spill there)."""
+    import os
+    import stat
+
+    from distributed import Client
+
+    with Client(scheduler) as client:
+        dirs = client.run(lambda dask_worker: dask_worker.local_directory)
+    for d in dirs.values():
+        parent = os.path.dirname(os.path.dirname(d))  # …/samen-dask-XXXX/dask-scratch-space/w
+        st = os.stat(parent)
+        assert os.path.basename(parent).startswith("samen-dask-"), d
+        assert st.st_uid == os.getuid() and stat.S_IMODE(st.st_mode) == 0o700
+
+
 def test_each_worker_builds_its_planner_once_for_all_its_chunks(grid_atlas) -> None:
     run, _ = grid_atlas
     workers = {c.worker for c in run.chunks}

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from samen_viz.errors import SamenVizError
+from samen_viz.files import replace_with
 
 CHROMIUM_NAMES = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable")
 
@@ -161,7 +162,6 @@ def screenshot(out: Path, width: int, height: int, case=None, timeout: float = 1
                 raise BrowserError(f"Chromium drew nothing within {timeout:g} s")
         out = Path(out)
         out.parent.mkdir(parents=True, exist_ok=True)  # ok: the folder of the --out the user named
-        img.save(out, format="PNG")
-        return out
+        return replace_with(out, lambda fh: img.save(fh, format="PNG"))
     finally:
         app.stop()

@@ -6,6 +6,7 @@ on a separately started cluster (``dask scheduler`` and two ``dask worker`` proc
 from __future__ import annotations
 
 import json
+import shutil
 import statistics
 import subprocess
 import sys
@@ -133,7 +134,8 @@ def _scheduler_ms_per_task(scheduler: str | None = None, workers: int | None = 2
 @contextmanager
 def separate_cluster(workers: int = 2) -> Iterator[str]:
     """``dask scheduler`` and ``workers`` ``dask worker`` processes on 127.0.0.1, started as
-    commands of their own (argument lists, a private scheduler file); yields the address."""
+    commands of their own (argument lists; the scheduler file and the workers' scratch in a
+    private folder); yields the address."""
     folder = Path(tempfile.mkdtemp(prefix="samen-dask-"))  # 0700, ours
     file = folder / "scheduler.json"
     py = sys.executable
@@ -156,7 +158,8 @@ def separate_cluster(workers: int = 2) -> Iterator[str]:
             procs.append(
                 subprocess.Popen(
                     [py, "-m", "distributed.cli.dask_worker", address, "--nthreads", "1",
-                     "--nworkers", "1", "--host", "127.0.0.1", *common],
+                     "--nworkers", "1", "--host", "127.0.0.1", "--local-directory",
+                     str(folder), *common],
                     stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                 )
             )  # fmt: skip
@@ -173,8 +176,7 @@ def separate_cluster(workers: int = 2) -> Iterator[str]:
                 p.wait(timeout=10)
             except subprocess.TimeoutExpired:
                 p.kill()
-        file.unlink(missing_ok=True)
-        folder.rmdir()
+        shutil.rmtree(folder, ignore_errors=True)  # the scheduler file, the workers' scratch
 
 
 def killed_worker_run(spec: AtlasSpec, out: Path) -> tuple[AtlasRun, dict[str, Any]]:

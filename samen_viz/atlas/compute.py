@@ -22,7 +22,7 @@ import re
 import socket
 import time
 from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -150,20 +150,37 @@ def _dashboard(client: Client) -> str | None:
     return str(client.dashboard_link)
 
 
-def local_cluster(workers: int, dashboard: bool = True, logs: int = logging.ERROR) -> LocalCluster:
-    """The embedded cluster: ``workers`` single-threaded worker processes on 127.0.0.1 (a
-    context manager; its ``scheduler_address`` is what ``--scheduler`` would name); Dask's
-    log lines below ``logs`` are not shown."""
+@contextmanager
+def local_cluster(
+    workers: int, dashboard: bool = True, logs: int = logging.ERROR
+) -> Iterator[LocalCluster]:
+    """The embedded cluster: ``workers`` single-threaded worker processes on 127.0.0.1 (its
+    ``scheduler_address`` is what ``--scheduler`` would name); Dask's log lines below
+    ``logs`` are not shown.
+
+    The workers keep their scratch files (spilled results, which they unpickle) in a fresh
+    private folder of ours, removed afterwards: Dask's default, ``/tmp/dask-scratch-space``,
+    is a fixed name in a shared folder that another user could create first.
+    """
+    import shutil
+    import tempfile
+
     from distributed import LocalCluster
 
-    return LocalCluster(
-        n_workers=workers,
-        threads_per_worker=1,
-        processes=True,
-        host="127.0.0.1",
-        dashboard_address="127.0.0.1:0" if dashboard else None,
-        silence_logs=logs,
-    )
+    scratch = tempfile.mkdtemp(prefix="samen-dask-")  # mode 0700, ours
+    try:
+        with LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address="127.0.0.1:0" if dashboard else None,
+            local_directory=scratch,
+            silence_logs=logs,
+        ) as cluster:
+            yield cluster
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
 
 
 @contextmanager
@@ -183,9 +200,10 @@ def connect(scheduler: str | None = None, workers: int | None = None) -> Iterato
         check_number("workers", n, 1, MAX_WORKERS, integer=True)
         # A Ctrl-C while the cluster starts would leave it half made (Dask then fails in its
         # exit hook): hold it until the cluster is up, then stop it cleanly.
-        with _sigint_held() as interrupted:
-            cluster = local_cluster(n)
-        with cluster, Client(cluster) as client:
+        with ExitStack() as stack:
+            with _sigint_held() as interrupted:
+                cluster = stack.enter_context(local_cluster(n))
+            client = stack.enter_context(Client(cluster))
             if interrupted:
                 raise KeyboardInterrupt
             yield client

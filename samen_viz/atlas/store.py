@@ -8,14 +8,14 @@ Layout of an atlas folder::
     atlas.parquet       every row, in point order (once complete)
     atlas.csv           the same rows as CSV
 
-A chunk file is written under a temporary name and renamed, so a run that is stopped leaves
-only whole chunks; ``--resume`` recomputes the chunks that have no file and nothing else.
+Every file is written under a fresh temporary name made exclusively and then renamed, so a
+run that is stopped leaves only whole chunks (and nothing planted under a name we use is
+written through); ``--resume`` recomputes the chunks that have no file and nothing else.
 """
 
 from __future__ import annotations
 
 import json
-import os
 import platform
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
@@ -32,6 +32,7 @@ from samen_viz.atlas.point import COLUMNS
 from samen_viz.atlas.spec import AtlasSpec
 from samen_viz.atlas.summary import summarize
 from samen_viz.errors import InvalidParameterError
+from samen_viz.files import replace_text, replace_with
 
 ATLAS_JSON = "atlas.json"
 TABLE_PARQUET = "atlas.parquet"
@@ -62,9 +63,7 @@ def versions() -> dict[str, str]:
 
 
 def _write_json(path: Path, obj: dict[str, Any]) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(obj, indent=1, allow_nan=False) + "\n", encoding="utf-8")
-    os.replace(tmp, path)
+    replace_text(path, json.dumps(obj, indent=1, allow_nan=False) + "\n")
 
 
 class AtlasStore:
@@ -151,21 +150,15 @@ class AtlasStore:
     def write_chunk(self, k: int, rows: Sequence[dict[str, Any]]) -> None:
         """Write one finished chunk atomically."""
         table = pa.Table.from_pylist(list(rows), schema=SCHEMA)
-        path = self.chunk_path(k)
-        tmp = path.with_name(path.name + ".tmp")
-        pq.write_table(table, tmp)
-        os.replace(tmp, path)
+        replace_with(self.chunk_path(k), lambda fh: pq.write_table(table, fh))
 
     def finish(self, run: dict[str, Any]) -> pa.Table:
         """Join the chunks into the whole table (Parquet and CSV), summarize it and mark the
         atlas complete."""
         table = read_chunks(self.chunk_path(k) for k in range(self.spec.n_chunks))
         summary = summarize(table)
-        for name, write in ((TABLE_PARQUET, pq.write_table), (TABLE_CSV, pa_csv.write_csv)):
-            path = self.out / name
-            tmp = path.with_name(path.name + ".tmp")
-            write(table, tmp)
-            os.replace(tmp, path)
+        replace_with(self.out / TABLE_PARQUET, lambda fh: pq.write_table(table, fh))
+        replace_with(self.out / TABLE_CSV, lambda fh: pa_csv.write_csv(table, fh))
         self.record |= {"state": "complete", "summary": summary, "run": run}
         _write_json(self.out / ATLAS_JSON, self.record)
         return table
