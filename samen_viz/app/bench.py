@@ -29,8 +29,8 @@ def bench_app(updates: int, advance: Callable[[str], None] = lambda what: None) 
             gen = app.snapshot.generation
             app.panel.eps.value = round(0.05 + 0.005 * (1 + i % 10), 3)
             app.wait_for(gen + 1, 60)
-            eps_ms.append(app.latencies_ms[-1])
-            eps_plan_ms.append(app.plan_latencies_ms[-1])
+            eps_ms.append(app.probe.latencies_ms[-1])
+            eps_plan_ms.append(app.probe.plan_latencies_ms[-1])
             advance("ε slider")
         app.panel.eps.value = 0.05
         app.settle(60)
@@ -39,11 +39,11 @@ def bench_app(updates: int, advance: Callable[[str], None] = lambda what: None) 
             gen = app.snapshot.generation
             app.panel.goal.value = format_point((goal[0] + 0.01 * (i + 1), goal[1], goal[2]))
             app.wait_for(gen + 1, 60)
-            goal_ms.append(app.latencies_ms[-1])
-            goal_plan_ms.append(app.plan_latencies_ms[-1])
+            goal_ms.append(app.probe.latencies_ms[-1])
+            goal_plan_ms.append(app.probe.plan_latencies_ms[-1])
             advance("goal")
         time.sleep(2.0)  # a benchmark, not a test: let the animation run undisturbed
-        frames = list(app.frame_ms)[5:]
+        frames = list(app.probe.frame_ms)[5:]
     finally:
         app.stop()
     return {

@@ -43,6 +43,7 @@ from samen_viz.app.inputs import (
 from samen_viz.app.origin import is_loopback, origin_check
 from samen_viz.app.panel import Panel, legend_html
 from samen_viz.app.picture import BACKGROUNDS, caption_lines, picture
+from samen_viz.app.probe import Probe
 from samen_viz.app.recording import record_camera, with_legend
 from samen_viz.app.scene import SceneView
 from samen_viz.app.view import View, frame_motion, whole_robot
@@ -136,12 +137,8 @@ class SamenApp:
         self.engine = Engine()
         self._lock = threading.Lock()
         self._snapshot: Snapshot | None = None
-        self.latencies_ms: list[float] = []
-        """Per published snapshot: from the GUI change to scene and panel set [ms]."""
-        self.plan_latencies_ms: list[float] = []
-        """Per re-plan: from the GUI change to its Table 1 sent, before the checks [ms]."""
-        self.frame_ms: list[float] = []
-        """Wall time between animation frames, the last few hundred [ms]."""
+        self.probe = Probe()
+        """What the app measures of itself, for the bench (``samen_viz.app.probe``)."""
         self.errors: list[str] = []
         """Messages of refused requests, newest last (the last ``MAX_ERRORS``)."""
         self._published = threading.Condition()
@@ -396,7 +393,9 @@ class SamenApp:
         words = _stage_words(plan, timings)
         self.panel.set_busy(True, f"**Planned** ({words}); fitting Theorem 2 and tracking…")
         self._send_gui_first()
-        self.plan_latencies_ms.append(1e3 * (time.perf_counter() - self.worker.started_from))
+        self.probe.record(
+            "plan_latencies_ms", 1e3 * (time.perf_counter() - self.worker.started_from)
+        )
         if not self.worker.pending():
             return
         with self.server.atomic():
@@ -452,7 +451,7 @@ class SamenApp:
             )
             self._compile_thread.start()
         latency = 1e3 * (time.perf_counter() - submitted_at)
-        self.latencies_ms.append(latency)
+        self.probe.record("latencies_ms", latency)
         self.panel.set_busy(False, status_words(snap, latency))
         if moved:
             self._framer.submit(snap)
@@ -959,8 +958,7 @@ class SamenApp:
         while not self._stop.is_set():
             now = time.perf_counter()
             dt, last = now - last, now
-            self.frame_ms.append(1e3 * dt)
-            del self.frame_ms[:-600]
+            self.probe.record("frame_ms", 1e3 * dt)
             snap = self.snapshot
             if (
                 snap is not None
