@@ -21,8 +21,11 @@ def check_number(
     *,
     lo_open: bool = False,
     integer: bool = False,
+    whole: bool = False,
 ) -> float:
-    """``value`` as a number within [lo, hi] (or (lo, hi] with ``lo_open``), else a typed error.
+    """``value`` as a number within [lo, hi] (or (lo, hi] with ``lo_open``), else a typed error;
+    ``integer`` asks for an int, ``whole`` for a number with no fraction (1280.0 from a
+    browser's number field).
 
     Raises:
         InvalidParameterError: for a bool, a non-number, NaN or infinity, a non-integer where an
@@ -35,6 +38,9 @@ def check_number(
         raise InvalidParameterError(f"{name} must be {what}, got {value!r}")
     if not math.isfinite(float(value)):
         raise InvalidParameterError(f"{name} must be a finite number, got {value!r}")
+    if whole and float(value) != int(value):  # type: ignore[arg-type]
+        of = f" of {unit}" if unit else ""
+        raise InvalidParameterError(f"{name} must be a whole number{of}, got {value!r}")
     below = value <= lo if lo_open else value < lo
     if below or value > hi:
         span = f"above {_fmt(lo)} and at most" if lo_open else f"from {_fmt(lo)} to"

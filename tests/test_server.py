@@ -11,7 +11,8 @@ import pytest
 
 pytest.importorskip("viser")
 
-import samen_viz.app.server as server_module
+import samen_viz.app.notices as notices
+import samen_viz.app.warmup as warmup
 from samen_viz.app.export import ExportBudget
 from samen_viz.app.server import SamenApp
 
@@ -35,7 +36,7 @@ def app(running: SamenApp, tmp_path):
     assert running.settle(120)
     running.errors.clear()
     running.exports = tmp_path / "exports"
-    running.budget = ExportBudget()
+    running.exporter.budget = ExportBudget()
     return running
 
 
@@ -47,7 +48,7 @@ def notes(monkeypatch) -> list[tuple[str, str]]:
     def record(client, title, body, color=None, auto_close=8.0):
         said.append((title, body))
 
-    monkeypatch.setattr(server_module, "_notify", record)
+    monkeypatch.setattr(notices, "notify", record)
     return said
 
 
@@ -92,44 +93,51 @@ def test_rapid_updates_end_with_the_last_value_and_few_solves(app: SamenApp) -> 
     assert app.worker.computed - computed < 10
 
 
-def test_an_invalid_goal_is_refused_after_a_pause_and_only_it_is_put_back(
-    app: SamenApp, notes
-) -> None:
-    """ε accepted, then a goal above the anchor plane: after the quiet time the goal field is
-    put back, a notification names the limit, ε keeps its accepted value, nothing re-plans."""
+def test_an_invalid_goal_stays_as_typed_with_the_limit_beside_it(app: SamenApp, notes) -> None:
+    """ε accepted, then a goal above the anchor plane: the goal field keeps what was typed,
+    the limit shows beside it (and in a notification), ε keeps its accepted value, nothing
+    re-plans; "Put back the planned value" writes the accepted goal back."""
     app.panel.eps.value = 0.1
     _settle(app)
     good = app.snapshot
     app.panel.goal.value = "5, 6, 0.5"
-    assert app.panel.goal.value == "5, 6, 0.5"  # not written back at once
     _settle(app)
     assert app.snapshot is good
     assert "goal z must be from -3 to -0.001 m, got 0.5 m" in app.errors[-1]
-    assert app.panel.goal.value == "5.2, 5.8, -0.55"
+    assert app.panel.goal.value == "5, 6, 0.5"
+    assert "got 0.5 m" in app.panel.notes["goal"].content and app.panel.notes["goal"].visible
+    assert app.panel.put_back["goal"].visible
     assert app.panel.eps.value == 0.1 and app.form.value("eps") == 0.1
     assert any("goal z must be" in body for _, body in notes) or not app.server.get_clients()
     assert "refused:" in app.panel.status.content
+    app.put_back("goal")
+    _settle(app)
+    assert app.panel.goal.value == "5.2, 5.8, -0.55" and not app.panel.notes["goal"].visible
 
 
 def test_a_goal_out_of_reach_is_refused_with_the_reason(app: SamenApp) -> None:
-    """Inside the frame but where the robot cannot hang: the workspace check's message."""
+    """Inside the frame but where the robot cannot hang: the workspace check's message,
+    beside the field, which keeps the text."""
     app.panel.goal.value = "0.05, 0.05, -2.9"
     _settle(app)
     assert "is out of reach" in app.errors[-1]
-    assert app.panel.goal.value == "5.2, 5.8, -0.55"
+    assert "is out of reach" in app.panel.notes["goal"].content
+    assert app.panel.goal.value == "0.05, 0.05, -2.9" and app.form.value("goal") == (
+        5.2,
+        5.8,
+        -0.55,
+    )
 
 
-def test_typing_through_an_invalid_prefix_plans_what_was_typed(app: SamenApp, monkeypatch):
+def test_typing_through_an_invalid_prefix_plans_what_was_typed(app: SamenApp) -> None:
     """Typing -0.3 passes through "5.2, 5.8, -" (not a number yet) and "-0" (z = 0, out of the
-    workspace): both are held back, -0.3 is planned, nothing is refused and the server never
-    writes into the field."""
-    writes: list[str] = []
-    monkeypatch.setattr(app, "_write", lambda name, value: writes.append(name))
+    workspace): -0.3 is planned, the field shows what was typed and no refusal stays beside
+    it, whatever the pauses between the keys (the desk's own test varies them)."""
     for text in ("5.2, 5.8, ", "5.2, 5.8, -", "5.2, 5.8, -0", "5.2, 5.8, -0.", "5.2, 5.8, -0.3"):
         app.panel.goal.value = text
     _settle(app)
     assert app.snapshot.case.scenario.goal == (5.2, 5.8, -0.3)
-    assert app.errors == [] and writes == []
+    assert app.panel.goal.value == "5.2, 5.8, -0.3" and not app.panel.notes["goal"].visible
 
 
 def test_goal_above_start_plans_the_rest_and_says_why(app: SamenApp, monkeypatch) -> None:
@@ -164,23 +172,35 @@ def test_gains_only_retrack_without_replanning(app: SamenApp) -> None:
     assert snap.run("linear", "pid").metrics.mae > before.run("linear", "pid").metrics.mae
 
 
-@pytest.mark.parametrize("value", [float("nan"), float("inf"), 1e9, -5.0])
-def test_a_gain_no_slider_allows_is_refused(app: SamenApp, value: float) -> None:
-    """What only a crafted client can send — NaN, inf, beyond the slider — is refused and
-    the slider put back; the plan is not touched."""
+@pytest.mark.parametrize("value", [float("nan"), float("inf")])
+def test_a_gain_no_slider_can_send_is_put_back_at_once(app: SamenApp, value: float) -> None:
+    """What only a crafted client can send — NaN, inf — is refused and the slider put back
+    at once (nothing is being edited); the plan is not touched."""
     good = app.snapshot
     app.panel.kp.value = value
     _settle(app)
     assert app.snapshot is good and app.panel.kp.value == good.case.pid.kp
-    assert "kp must be" in app.errors[-1]
+    assert "kp must be a finite number" in app.errors[-1]
+
+
+@pytest.mark.parametrize("value", [1e9, -5.0])
+def test_a_gain_beyond_the_slider_is_refused_beside_it(app: SamenApp, value: float) -> None:
+    """A number beyond the slider's range: refused with the range beside the slider, the
+    plan untouched, the accepted gain kept in the form."""
+    good = app.snapshot
+    app.panel.kp.value = value
+    _settle(app)
+    assert app.snapshot is good and app.form.value("kp") == good.case.pid.kp
+    assert "kp must be from 0 to 30000 N/m" in app.errors[-1]
+    assert "kp must be from 0 to 30000 N/m" in app.panel.notes["kp"].content
 
 
 def test_a_non_finite_time_does_not_stop_the_race(app: SamenApp) -> None:
     """A NaN scrubber value is put back; the race time stays a number."""
     app.panel.time.value = float("nan")
-    assert np.isfinite(app._anim_t) and np.isfinite(app.panel.time.value)
+    assert np.isfinite(app.race.t) and np.isfinite(app.panel.time.value)
     app.panel.time.value = 0.1
-    assert app._anim_t == pytest.approx(0.1)
+    assert app.race.t == pytest.approx(0.1)
 
 
 def test_screenshot_sizes_are_checked_on_the_server(app: SamenApp, notes) -> None:
@@ -193,7 +213,7 @@ def test_screenshot_sizes_are_checked_on_the_server(app: SamenApp, notes) -> Non
     app.panel.shot_size.value = "custom"
     for width in (20000.0, float("nan"), 100.5):
         app.panel.shot_width.value = width
-        app._on_screenshot(type("Event", (), {"client": Client()})())
+        app.exporter.screenshot(Client())
     assert [t for t, _ in notes] == ["Screenshot refused"] * 3
     assert "width must be from 64 to 4096 px, got 20000 px" in notes[0][1]
 
@@ -207,9 +227,8 @@ def test_exports_are_rate_limited_and_name_their_absolute_path(app: SamenApp, no
         def send_file_download(self, name, data, save_immediately=False):
             sent.append(name)
 
-    event = type("Event", (), {"client": Client()})()
-    app._on_export_json(event)
-    app._on_export_json(event)
+    app.exporter.results(Client())
+    app.exporter.results(Client())
     saved = list(app.exports.glob("results-*.json"))
     assert len(saved) == 1 and sent == [saved[0].name]
     assert notes[0][1] == str(saved[0].resolve())
@@ -227,7 +246,7 @@ def test_recording_is_a_self_contained_page_seen_from_the_given_camera(app: Same
     html = app.record_html(fps=10.0)
     assert html.lstrip().lower().startswith("<!doctype html") or "<html" in html[:200].lower()
     assert "__VISER_EMBED_DATA__" in html and len(html) > 10_000
-    default = app.motion_view(app.snapshot, 1280, 720)
+    default = app.cameras.motion_view(app.snapshot, 1280, 720)
     cam = starting_camera(html)
     assert np.allclose(cam["eye"], default.eye) and np.allclose(cam["target"], default.target)
 
@@ -241,7 +260,8 @@ def test_recording_is_a_self_contained_page_seen_from_the_given_camera(app: Same
 
 def test_two_clients_keep_every_accepted_change(app: SamenApp, notes) -> None:
     """Two browsers (raw websocket clients) interleave accepted and refused changes: the
-    final state is the last accepted value of each field, everywhere."""
+    plan has the last accepted value of each field; a field whose last value was refused
+    keeps it, with the reason beside it; NaN (which no slider sends) is put back."""
     from rawclient import RawClient, wait_for, wait_for_clients
 
     a, b = RawClient(app.port), RawClient(app.port)
@@ -275,10 +295,11 @@ def test_two_clients_keep_every_accepted_change(app: SamenApp, notes) -> None:
         b.close()
     expected = {"eps": 0.3, "kp": 5000.0, "goal": (5.3, 5.7, -0.6), "wind": 4.0, "kd": 300.0}
     expected |= {"mass_error": 0.2, "k": 150.0, "phi": 0.04}
+    typed = {"goal": "0.05, 0.05, -2.9", "k": 9000.0, "phi": 0.0}  # refused, kept as typed
     for name, value in expected.items():
         assert app.form.value(name) == value, name
-        shown = "5.3, 5.7, -0.6" if name == "goal" else value
-        assert app.panel.fields[name].value == shown, name
+        assert app.panel.fields[name].value == typed.get(name, value), name
+        assert app.panel.notes[name].visible == (name in typed), name
     s = app.snapshot.case
     assert (s.scenario.eps, s.scenario.goal) == (0.3, (5.3, 5.7, -0.6))
     assert (s.pid.kp, s.pid.kd, s.plant.wind[0]) == (5000.0, 300.0, 4.0)
@@ -351,13 +372,16 @@ def test_the_view_is_framed_for_the_canvas_the_browser_has(app: SamenApp) -> Non
             wide = app.view_of(cid)
             c.camera(wide.eye, wide.target, width=w, height=h)
             assert wait_for(
-                lambda w=w, h=h: app.view_of(cid) == app.motion_view(app.snapshot, w, h), 10
+                lambda w=w, h=h: app.view_of(cid) == app.cameras.motion_view(app.snapshot, w, h), 10
             )
             px = project(paths, app.view_of(cid), w, h)
             assert (px[:, 0] > 0).all() and (px[:, 0] < w).all()
             assert (px[:, 1] > 0).all() and (px[:, 1] < h).all()
         narrow = app.view_of(cid)
-        assert project(paths, app.motion_view(app.snapshot, 1280, 720), 680, 950)[:, 0].min() < 0
+        assert (
+            project(paths, app.cameras.motion_view(app.snapshot, 1280, 720), 680, 950)[:, 0].min()
+            < 0
+        )
         c.camera(narrow.eye, narrow.target, width=1600, height=600)  # the view arrived
         orbited = np.add(narrow.eye, (0.3, -0.2, 0.1))
         c.camera(orbited, narrow.target, width=1600, height=600)  # the user orbits
@@ -377,7 +401,7 @@ def test_a_view_still_being_made_when_the_user_orbits_is_dropped(app: SamenApp, 
         first = app.view_of(cid)
         c.camera(first.eye, first.target)  # the view arrived
         started, release, made = threading.Event(), threading.Event(), threading.Event()
-        real_view, applied = app.motion_view, []
+        real_view, applied = app.cameras.motion_view, []
 
         def slow_view(snap, width, height):
             started.set()
@@ -387,8 +411,8 @@ def test_a_view_still_being_made_when_the_user_orbits_is_dropped(app: SamenApp, 
             finally:
                 made.set()
 
-        monkeypatch.setattr(app, "motion_view", slow_view)
-        monkeypatch.setattr(app, "apply_view", lambda client, view: applied.append(view))
+        monkeypatch.setattr(app.cameras, "motion_view", slow_view)
+        monkeypatch.setattr(app.cameras, "apply_view", lambda client, view: applied.append(view))
         c.camera(first.eye, first.target, width=680, height=950)  # a resize: a re-frame starts
         assert started.wait(10)
         orbited = np.add(first.eye, (0.3, -0.2, 0.1))
@@ -408,7 +432,7 @@ def test_a_new_move_is_framed_unless_the_user_moved_the_camera(app: SamenApp, no
 
     with _viewed(app) as (c, cid, handle):
         first = app.view_of(cid)
-        assert first == app.motion_view(app.snapshot, 1280, 720)
+        assert first == app.cameras.motion_view(app.snapshot, 1280, 720)
 
         def report(position, look_at) -> None:
             c.camera(position, look_at)
@@ -422,7 +446,7 @@ def test_a_new_move_is_framed_unless_the_user_moved_the_camera(app: SamenApp, no
         app.panel.goal.value = "5.3, 5.7, -0.6"
         _settle(app)
         second = app.view_of(cid)
-        assert second == app.motion_view(app.snapshot, 1280, 720) and second != first
+        assert second == app.cameras.motion_view(app.snapshot, 1280, 720) and second != first
         assert not [n for n in notes if n[0] == "The move changed"]
 
         report(second.eye, second.target)
@@ -437,7 +461,7 @@ def test_a_new_move_is_framed_unless_the_user_moved_the_camera(app: SamenApp, no
         c.set(app.panel.frame_motion, True)  # the browser presses "Frame the motion"
         assert wait_for(lambda: app.view_of(cid) != second, 10)
         third = app.view_of(cid)
-        assert third == app.motion_view(app.snapshot, 1280, 720) and third != second
+        assert third == app.cameras.motion_view(app.snapshot, 1280, 720) and third != second
         assert not app.camera_moved(cid)
 
 
@@ -481,7 +505,7 @@ def test_the_planner_is_compiled_after_the_first_result_off_the_worker(monkeypat
         raise RuntimeError("cc: out of memory")
 
     monkeypatch.setattr(PointMassOCP, "compile_derivatives", compile_derivatives)
-    monkeypatch.setattr(server_module, "COMPILE_AFTER_S", 0.2)
+    monkeypatch.setattr(warmup, "COMPILE_AFTER_S", 0.2)
     app = SamenApp(port=0, animate=False, compile_nlp=True)
     try:
         first = app.wait_for(1, 120)
@@ -503,8 +527,8 @@ def test_the_planner_is_compiled_after_the_first_result_off_the_worker(monkeypat
 
 def test_a_change_that_fails_after_its_plan_puts_the_last_table_1_back(app, monkeypatch) -> None:
     """The plan stage shows a change's Table 1 before its tracking; when the tracking then
-    fails, the refusal puts the last good Table 1 back with the fields (the page never keeps
-    numbers of a case it does not show)."""
+    fails, the refusal puts the last good Table 1 back and the form's ε (the page never keeps
+    numbers of a case it does not show); the slider keeps 0.3 with the reason beside it."""
     import samen_viz.app.engine as engine_module
     from samen_viz.errors import SolverError
 
@@ -525,7 +549,8 @@ def test_a_change_that_fails_after_its_plan_puts_the_last_table_1_back(app, monk
     assert app.settle(60)
     assert 0.3 in shown  # the plan stage showed it …
     assert "ε = 0.05" in app.panel.table1.content  # … and the refusal put the last one back
-    assert app.panel.eps.value == 0.05 and any("left the workspace" in e for e in app.errors)
+    assert app.form.value("eps") == 0.05 and any("left the workspace" in e for e in app.errors)
+    assert "not planned: the plant left the workspace" in app.panel.notes["eps"].content
     app.errors.clear()
 
 

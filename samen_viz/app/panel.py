@@ -77,6 +77,12 @@ def _swatch(color: str, label: str, dash: bool = False) -> str:
     )
 
 
+def tracked_words(panel: Panel) -> str:
+    """What the violet line is: "tracked by PID, error × 100"."""
+    _, ctrl = panel.followed
+    return f"tracked by {CONTROLLER_LABELS[ctrl]}, error × {panel.magnification:g}"
+
+
 def legend_html(robot_t_min: float, robot_t_max: float, tracked: str = "") -> str:
     """The paths' colours, the tracked path's (``tracked``: what it shows, as
     "tracked by PID, error × 100"), and the cables' tension scale."""
@@ -154,7 +160,6 @@ class Panel:
         initial: Case,
         fields: dict[str, Field],
         on_field: Callable[[str, object, viser.ClientHandle | None], None],
-        on_view: Callable[[], None],
     ) -> None:
         """Build the panels.
 
@@ -165,7 +170,6 @@ class Panel:
             on_field: called with a field's name, its new value and the browser that sent it
                 (None for the server's own code) — for a browser's change on viser's event loop,
                 in the order the messages came, with the value the message carried.
-            on_view: called when only what is shown changes (followed run, magnification).
         """
         self._plotted: tuple | None = None  # what the charts last showed: (snapshot, run, t)
         gui = server.gui
@@ -173,6 +177,10 @@ class Panel:
         values = values_of(initial)
         robot = initial.scenario.robot
         self.fields: dict[str, viser.GuiInputHandle] = {}
+        self.notes: dict[str, viser.GuiMarkdownHandle] = {}
+        """Per field: why its value is refused (hidden while it shows the accepted one)."""
+        self.put_back: dict[str, viser.GuiButtonHandle] = {}
+        """Per field: the button that puts its accepted value back."""
 
         def add(name: str) -> viser.GuiInputHandle:
             f = fields[name]
@@ -199,6 +207,12 @@ class Panel:
             handle.on_update(from_browser)
             handle.on_update(from_code)
             self.fields[name] = handle
+            # a refusal is shown beside its field, with the button that puts the accepted
+            # value back (app.fields): what a person typed is never written over
+            self.notes[name] = gui.add_markdown("", visible=False)
+            self.put_back[name] = gui.add_button(
+                "Put back the planned value", visible=False, color="gray"
+            )
             return handle
 
         # --- right: status, legend, controls ------------------------------------------------
@@ -310,9 +324,6 @@ class Panel:
         results.set_width(LEFT_WIDTH)
         plots.dock_below(results)
 
-        for handle in (self.path, self.controller, self.error_gain):
-            handle.on_update(lambda _event: on_view())
-
     # ----------------------------------------------------------------------------------------
 
     @property
@@ -389,6 +400,12 @@ class Panel:
                 for (pt, px), h in zip(positions, heights, strict=True)
             ]
             self.figure3.data = (xi, *heights, *dots)
+
+    def show_note(self, name: str, text: str | None) -> None:
+        """Show ``text`` beside field ``name`` with its put-back button, or hide both."""
+        self.notes[name].content = "" if text is None else f"<small>⚠ {text}</small>"
+        self.notes[name].visible = text is not None
+        self.put_back[name].visible = text is not None
 
     def set_busy(self, busy: bool, text: str | None = None) -> None:
         """Show or hide the busy bar, with a status line."""

@@ -10,25 +10,13 @@ from __future__ import annotations
 
 import html
 
-from viser import _messages
-
+from samen_viz.app.internals import insert_initial_camera
 from samen_viz.app.view import View
 
 
 def record_camera(serializer, view: View) -> None:
-    """Record ``view`` as the page's starting camera.
-
-    viser 1.1.1 offers no public way to put a camera into a recording (setting the server's
-    initial camera would move every connected browser), so the serializer's own insertion
-    method is used — the one it uses for the scene's current state.
-    """
-    for message in (
-        _messages.SetCameraUpDirectionMessage(tuple(view.up), initial=True),
-        _messages.SetCameraFovMessage(float(view.fov), initial=True),
-        _messages.SetCameraPositionMessage(tuple(view.eye), initial=True),
-        _messages.SetCameraLookAtMessage(tuple(view.target), initial=True),
-    ):
-        serializer._insert_message(message)
+    """Record ``view`` as the page's starting camera (see ``app.internals``)."""
+    insert_initial_camera(serializer, view.up, view.fov, view.eye, view.target)
 
 
 def with_legend(page: str, lines: list[tuple[str | None, str]]) -> str:

@@ -189,7 +189,9 @@ class SceneView:
         self.camera.scale = CAMERA_SCALE * k
 
     def _gizmo_callback(self, name: str, on_moved: Callable[[str, FloatArray, bool], None]):
-        def callback(event: viser.TransformControlsEvent) -> None:
+        # on viser's event loop, so the drag's positions arrive in order (``on_moved`` must
+        # not block: the app queues them)
+        async def callback(event: viser.TransformControlsEvent) -> None:
             finished = getattr(event, "phase", "end") == "end"
             on_moved(name, np.asarray(event.target.position, dtype=float), finished)
 

@@ -1,0 +1,309 @@
+"""The field desk: every change to an input goes through here, by one rule. No viser here.
+
+A browser's change (a key typed into a point's field, a slider dragged), a gizmo's drag, an
+atlas click and Reset all end in :class:`FieldDesk`. It asks the :class:`~samen_viz.app.inputs.Form`
+whether the value is accepted; an accepted value is planned at once (``Outlet.submit``).
+
+The rule for a refused value is the design, not a timer:
+
+* **What a person typed stays in the field.** A number typed key by key passes through
+  values nobody meant ("5.2, 5.8, -0" on the way to "-0.3"); they are never written over.
+  The refusal is shown *beside* the field, in words with the limit, once the field has rested
+  ``quiet_s`` (so a prefix does not flicker a message), with a button that puts the accepted
+  value back.
+* **A field is put back only** on an explicit action (that button, Reset) or when an
+  accepted change from elsewhere (another browser, the gizmo, an atlas click) replaces it.
+* **A value no person can type** (a slider sent a string or NaN, a text of more than
+  :data:`MAX_TEXT` characters) is put back at once: nothing is being edited.
+
+The desk is a pure state machine: its clock is injected and it has no thread or timer of its
+own; the app calls :meth:`FieldDesk.poll` when :meth:`FieldDesk.next_due` says (tests call it
+with a fake clock).
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from samen_viz.app.inputs import Form, format_point, shown, values_of
+from samen_viz.errors import SamenVizError
+from samen_viz.study.case import Case
+
+QUIET_S = 1.0
+"""How long a field must rest before its refusal is shown beside it [s]."""
+
+MAX_TEXT = 100
+"""Longest text a point's field takes [characters] ("5.2, 5.8, -0.55" is 15)."""
+
+
+class Outlet(Protocol):
+    """Where the desk's decisions go: the app (viser), or a fake in the tests."""
+
+    def submit(self, case: Case) -> None:
+        """Plan ``case`` (the newest request wins)."""
+
+    def write(self, name: str, shown: object) -> None:
+        """Show ``shown`` in field ``name`` (the desk's own write: not a change)."""
+
+    def note(self, name: str, text: str | None) -> None:
+        """Show ``text`` beside field ``name`` with a put-back button (None: hide both)."""
+
+    def refused(self, message: str, client: object | None) -> None:
+        """Tell the browser that made a change (every browser for None) why it is refused."""
+
+    def endpoints(self, start: tuple[float, ...], goal: tuple[float, ...]) -> None:
+        """Move the start and goal markers to the accepted points."""
+
+
+@dataclass
+class _FieldState:
+    """What the desk knows of one field."""
+
+    refusal: str | None = None
+    """Why the field shows a value that is not the accepted one (None: it shows that)."""
+    value: object = None
+    """The refused value (for the words beside the field)."""
+    changed_at: float = -math.inf
+    """When a change last came to this field (the desk's clock) [s]."""
+    client: object | None = None
+    """The browser whose change was refused (None: the server's code)."""
+    shown_at: float | None = None
+    """When the refusal was shown beside the field (None: not yet)."""
+    tell: bool = True
+    """Whether showing it also notifies the browser (a failed plan has said so already)."""
+
+
+class FieldDesk:
+    """The accepted values of every field and the refusals beside them (thread-safe)."""
+
+    def __init__(
+        self,
+        form: Form,
+        outlet: Outlet,
+        clock: Callable[[], float] = time.monotonic,
+        quiet_s: float = QUIET_S,
+        errors: list[str] | None = None,
+    ) -> None:
+        """Start with no refusal; ``clock`` gives seconds (monotonic); ``quiet_s`` [s];
+        ``errors``: the list refusal messages are appended to (a new one by default)."""
+        self.form = form
+        self._out = outlet
+        self._clock = clock
+        self._quiet_s = quiet_s
+        self._state = {name: _FieldState() for name in form.fields}
+        self._lock = threading.RLock()
+        self.changes = 0
+        """How many changes have come to the desk (browsers, gizmos, code)."""
+        self.errors: list[str] = [] if errors is None else errors
+        """Refusal messages shown, newest last (the last 100)."""
+
+    # --- changes --------------------------------------------------------------------------
+
+    def change(self, name: str, value: object, client: object | None = None) -> None:
+        """A field changed in a browser (``client``) or by the server's code (None)."""
+        with self._lock:
+            self.changes += 1
+            state = self._state[name]
+            state.changed_at = self._clock()
+            field = self.form.fields[name]
+            if field.is_point and isinstance(value, str):
+                if len(value) > MAX_TEXT:
+                    self._put_back_now(
+                        name,
+                        f"{name} takes at most {MAX_TEXT} characters, got {len(value)}",
+                        client,
+                    )
+                    return
+                value = value.strip()
+            elif not field.is_point and not _is_number(value):
+                # a slider cannot produce it: nothing is being edited, put it back at once
+                self._put_back_now(
+                    name, f"{name} must be a finite number, got {shown(value)}", client
+                )
+                return
+            try:
+                case = self.form.propose(name, value)
+            except SamenVizError as exc:
+                self._refuse(name, value, str(exc), client)
+                return
+            self._accepted(name)
+            if case is not None:
+                self._out.submit(case)
+            if field.is_point:
+                self._endpoints()
+
+    def propose_point(self, name: str, position: ArrayLike) -> bool:
+        """A gizmo dragged ``name`` ("start" or "goal") to ``position`` [m], taken to 1 mm:
+        planned and written into its field if accepted; else refused beside the field.
+
+        Returns:
+            Whether it was accepted.
+        """
+        point = tuple(float(x) for x in np.round(np.asarray(position, dtype=float), 3))
+        with self._lock:
+            self.changes += 1
+            self._state[name].changed_at = self._clock()
+            try:
+                case = self.form.propose(name, point)
+            except SamenVizError as exc:
+                self._refuse(name, point, str(exc), None, show_now=True)
+                self._endpoints()  # the marker back where the accepted point is
+                return False
+            self._write(name)
+            self._accepted(name)
+            if case is not None:
+                self._out.submit(case)
+            return True
+
+    def propose_many(self, values: Mapping[str, object]) -> Case | None:
+        """Several fields at once, checked together (an atlas point's start and goal): all
+        accepted and written, or none.
+
+        Returns:
+            The case submitted (None: nothing changed).
+
+        Raises:
+            SamenVizError: why they are refused; no field changes.
+        """
+        with self._lock:
+            self.changes += 1
+            case = self.form.propose_many(values)
+            for name in values:
+                self._write(name)
+                self._accepted(name)
+            if case is not None:
+                self._out.submit(case)
+            return case
+
+    def put_back(self, name: str) -> None:
+        """The explicit action: field ``name`` shows its accepted value again."""
+        with self._lock:
+            self._write(name)
+            self._accepted(name)
+
+    def reset(self, case: Case) -> None:
+        """Every field to ``case`` (Reset), refusals cleared, and ``case`` planned."""
+        with self._lock:
+            self.form.reset(case)
+            for name in self.form.fields:
+                self._write(name)
+                self._accepted(name)
+            self._out.submit(case)
+
+    def plan_refused(self, refused: Case, good: Case, message: str) -> None:
+        """The worker could not plan ``refused``: the fields it changed from ``good`` go back
+        to their good values in the form (the typed text stays, with the reason beside it)."""
+        with self._lock:
+            bad, ok = values_of(refused), values_of(good)
+            for name in ok:
+                if bad[name] != ok[name] and self.form.revert(name, bad[name], ok[name]):
+                    self._refuse(name, bad[name], f"not planned: {message}", None, tell=False)
+            self._endpoints()
+
+    # --- time -------------------------------------------------------------------------------
+
+    def next_due(self) -> float | None:
+        """When :meth:`poll` has a refusal to show (the desk's clock), or None."""
+        with self._lock:
+            due = [
+                s.changed_at + self._quiet_s
+                for s in self._state.values()
+                if s.refusal is not None and s.shown_at is None
+            ]
+            return min(due) if due else None
+
+    def poll(self) -> None:
+        """Show beside its field every refusal whose field has rested ``quiet_s``."""
+        with self._lock:
+            now = self._clock()
+            for name, state in self._state.items():
+                if (
+                    state.refusal is not None
+                    and state.shown_at is None
+                    and now >= state.changed_at + self._quiet_s
+                ):
+                    self._show(name, state)
+
+    def refusal(self, name: str) -> str | None:
+        """The refusal beside field ``name`` (None when it shows its accepted value)."""
+        with self._lock:
+            state = self._state[name]
+            return state.refusal if state.shown_at is not None else None
+
+    def idle(self) -> bool:
+        """Whether no refusal waits to be shown."""
+        return self.next_due() is None
+
+    # --- inside -------------------------------------------------------------------------------
+
+    def _refuse(
+        self,
+        name: str,
+        value: object,
+        message: str,
+        client: object | None,
+        *,
+        show_now: bool = False,
+        tell: bool = True,
+    ) -> None:
+        state = self._state[name]
+        state.refusal, state.value, state.client = message, value, client
+        state.shown_at, state.tell = None, tell
+        if show_now:
+            self._show(name, state)
+
+    def _show(self, name: str, state: _FieldState) -> None:
+        assert state.refusal is not None
+        state.shown_at = self._clock()
+        self._log(state.refusal)
+        good = self.form.value(name)
+        kept = format_point(good) if self.form.fields[name].is_point else f"{good:g}"
+        self._out.note(name, f"{state.refusal} — the plan keeps {kept}")
+        if state.tell:
+            self._out.refused(state.refusal, state.client)
+
+    def _put_back_now(self, name: str, message: str, client: object | None) -> None:
+        self._write(name)
+        self._accepted(name)
+        self._log(message)
+        self._out.refused(message, client)
+
+    def _log(self, message: str) -> None:
+        self.errors.append(message)
+        del self.errors[:-100]
+
+    def _accepted(self, name: str) -> None:
+        state = self._state[name]
+        was_shown = state.shown_at is not None
+        state.refusal, state.value, state.client, state.shown_at = None, None, None, None
+        if was_shown:
+            self._out.note(name, None)
+
+    def _write(self, name: str) -> None:
+        value = self.form.value(name)
+        self._out.write(name, format_point(value) if self.form.fields[name].is_point else value)
+        if self.form.fields[name].is_point:
+            self._endpoints()
+
+    def _endpoints(self) -> None:
+        self._out.endpoints(self.form.value("start"), self.form.value("goal"))
+
+
+def _is_number(value: object) -> bool:
+    """A finite real number, not a bool (a browser may send anything)."""
+    return (
+        isinstance(value, (int, float))
+        and not isinstance(value, bool)
+        and math.isfinite(float(value))
+    )
+
+
+__all__ = ["MAX_TEXT", "QUIET_S", "FieldDesk", "Outlet"]

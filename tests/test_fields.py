@@ -1,0 +1,212 @@
+"""The field desk as a pure unit: a fake clock, a fake outlet, fake browsers."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from samen_viz.app.fields import MAX_TEXT, FieldDesk
+from samen_viz.app.inputs import TRACKING_FIELDS, Form, scenario_fields
+from samen_viz.study.case import Case
+
+QUIET = 1.0
+
+
+class Clock:
+    """A clock that moves only when told [s]."""
+
+    def __init__(self) -> None:
+        self.now = 100.0
+
+    def __call__(self) -> float:
+        return self.now
+
+
+class Outlet:
+    """Records what the desk does to the page."""
+
+    def __init__(self) -> None:
+        self.submitted: list[Case] = []
+        self.writes: list[tuple[str, object]] = []
+        self.notes: dict[str, str | None] = {}
+        self.told: list[tuple[str, object]] = []
+        self.markers: list[tuple] = []
+
+    def submit(self, case: Case) -> None:
+        self.submitted.append(case)
+
+    def write(self, name: str, shown: object) -> None:
+        self.writes.append((name, shown))
+
+    def note(self, name: str, text: str | None) -> None:
+        self.notes[name] = text
+
+    def refused(self, message: str, client: object | None) -> None:
+        self.told.append((message, client))
+
+    def endpoints(self, start, goal) -> None:
+        self.markers.append((start, goal))
+
+
+@pytest.fixture
+def desk():
+    case = Case()
+    fields = {**scenario_fields(case.scenario.robot), **TRACKING_FIELDS}
+    clock, out = Clock(), Outlet()
+    return FieldDesk(Form(fields, case), out, clock, QUIET), clock, out
+
+
+def _rest(desk: FieldDesk, clock: Clock, seconds: float) -> None:
+    """Let ``seconds`` pass, polling whenever the desk says something is due."""
+    end = clock.now + seconds
+    while (due := desk.next_due()) is not None and due <= end:
+        clock.now = due
+        desk.poll()
+    clock.now = end
+    desk.poll()
+
+
+@pytest.mark.parametrize("pause", [0.1, 1.0, 5.0, 30.0])
+def test_pauses_mid_typing_never_overwrite_the_field(desk, pause: float) -> None:
+    """Typing "-0.3" key by key with a pause after each key: the desk never writes into the
+    field; a refusal shows beside it only after a pause of at least the quiet time, and goes
+    once the typing makes a valid value, which is planned."""
+    d, clock, out = desk
+    for text in ("5.2, 5.8, ", "5.2, 5.8, -", "5.2, 5.8, -0", "5.2, 5.8, -0.", "5.2, 5.8, -0.3"):
+        d.change("goal", text, client="A")
+        _rest(d, clock, pause)
+        if text.endswith("-0"):
+            shown = d.refusal("goal")
+            assert (shown is not None) == (pause >= QUIET)
+            if shown:
+                assert "goal z must be from -3 to -0.001 m, got -0 m" in shown
+    assert out.writes == []
+    assert out.submitted[-1].scenario.goal == (5.2, 5.8, -0.3)
+    assert d.refusal("goal") is None and out.notes.get("goal") is None
+    assert len(out.told) == (4 if pause >= QUIET else 0)  # "", "-", "-0", "-0." refused
+
+
+def test_two_browsers_typing_at_once_keep_what_each_typed(desk) -> None:
+    """A types the goal and B the start, key by key and interleaved: nothing is written into
+    either field and both typed points are planned."""
+    d, clock, out = desk
+    goal = ("5.3, 5.7, -", "5.3, 5.7, -0", "5.3, 5.7, -0.6")
+    start = ("4.9, 6, -", "4.9, 6, -0.", "4.9, 6, -0.1")
+    for g, s in zip(goal, start, strict=True):
+        d.change("goal", g, client="A")
+        _rest(d, clock, 2.0)
+        d.change("start", s, client="B")
+        _rest(d, clock, 2.0)
+    assert out.writes == []
+    final = out.submitted[-1].scenario
+    assert (final.start, final.goal) == ((4.9, 6.0, -0.1), (5.3, 5.7, -0.6))
+    assert {who for _, who in out.told} == {"A", "B"}  # each told of its own refusals
+
+
+def test_a_refusal_is_put_back_only_on_the_explicit_action(desk) -> None:
+    """A refused goal stays in the field with the limit beside it, however long it rests;
+    the put-back button writes the accepted goal back and clears the words."""
+    d, clock, out = desk
+    d.change("goal", "5, 6, 0.5", client="A")
+    _rest(d, clock, 3600.0)
+    assert out.writes == [] and out.submitted == []
+    assert "goal z must be from -3 to -0.001 m, got 0.5 m" in out.notes["goal"]
+    assert "the plan keeps 5.2, 5.8, -0.55" in out.notes["goal"]
+    d.put_back("goal")
+    assert out.writes == [("goal", "5.2, 5.8, -0.55")] and out.notes["goal"] is None
+
+
+def test_another_browsers_accepted_change_replaces_a_refusal(desk) -> None:
+    """A's refused goal is replaced by B's accepted one: the words go, B's goal is planned."""
+    d, clock, out = desk
+    d.change("goal", "11, 5.8, -0.55", client="A")
+    _rest(d, clock, 2.0)
+    assert out.notes["goal"] is not None
+    d.change("goal", "5.3, 5.7, -0.6", client="B")
+    assert out.notes["goal"] is None and out.submitted[-1].scenario.goal == (5.3, 5.7, -0.6)
+
+
+def test_a_refused_field_keeps_the_others_accepted(desk) -> None:
+    """ε accepted, then a refused goal: the next request has the new ε and the old goal."""
+    d, clock, out = desk
+    d.change("eps", 0.1)
+    d.change("goal", "5, 6, 0.5")
+    d.change("kp", 5000.0)
+    sc = out.submitted[-1]
+    assert (sc.scenario.eps, sc.scenario.goal, sc.pid.kp) == (0.1, (5.2, 5.8, -0.55), 5000.0)
+
+
+@pytest.mark.parametrize("value", ["0.1", float("nan"), math.inf, True, None, [1.0]])
+def test_a_value_no_slider_can_send_is_put_back_at_once(desk, value: object) -> None:
+    """A slider given a string, NaN, infinity, a bool, None or a list: put back at once,
+    the sender told, nothing planned."""
+    d, _, out = desk
+    d.change("eps", value, client="A")
+    assert out.writes == [("eps", 0.05)] and out.submitted == []
+    assert out.told and out.told[-1][1] == "A" and "eps must be a finite number" in out.told[-1][0]
+
+
+def test_a_text_longer_than_the_cap_is_put_back_at_once(desk) -> None:
+    """16 MB of spaces around a valid goal: refused by its length, put back at once."""
+    d, _, out = desk
+    d.change("goal", " " * 2**24 + "5.3, 5.7, -0.6", client="A")
+    assert out.writes == [("goal", "5.2, 5.8, -0.55")] and out.submitted == []
+    assert f"at most {MAX_TEXT} characters" in out.told[-1][0]
+
+
+def test_padding_within_the_cap_is_stripped(desk) -> None:
+    """Spaces around a valid goal are read as the goal."""
+    d, _, out = desk
+    d.change("goal", "   5.3, 5.7, -0.6   ")
+    assert out.submitted[-1].scenario.goal == (5.3, 5.7, -0.6)
+
+
+def test_the_gizmo_proposes_a_point_with_no_text_round_trip(desk) -> None:
+    """A gizmo's point is taken to 1 mm, planned and written into the field once; one out of
+    reach is refused beside the field at once and the marker goes back."""
+    d, _, out = desk
+    assert d.propose_point("goal", (5.3004, 5.7, -0.6))
+    assert out.submitted[-1].scenario.goal == (5.3, 5.7, -0.6)
+    assert out.writes == [("goal", "5.3, 5.7, -0.6")]
+    assert not d.propose_point("goal", (0.05, 0.05, -2.9))
+    assert "out of reach" in out.notes["goal"]
+    assert out.markers[-1][1] == (5.3, 5.7, -0.6)
+
+
+def test_a_failed_plan_reverts_the_form_but_not_the_text(desk) -> None:
+    """The worker could not plan an accepted goal: the form goes back to the good goal, the
+    field keeps its text, and the reason shows beside it after the quiet time."""
+    d, clock, out = desk
+    good = d.form.case
+    d.change("goal", "5.3, 5.7, -0.6")
+    bad = out.submitted[-1]
+    d.plan_refused(bad, good, "the solver failed")
+    assert d.form.value("goal") == (5.2, 5.8, -0.55) and out.writes == []
+    _rest(d, clock, 2.0)
+    assert out.notes["goal"].startswith("not planned: the solver failed")
+    assert out.told == []  # the app's own refusal notice has said it
+
+
+def test_reset_writes_every_field_and_clears_the_refusals(desk) -> None:
+    """Reset: every field shows the first case, the words go, the first case is planned."""
+    d, clock, out = desk
+    first = d.form.case
+    d.change("eps", 0.2)
+    d.change("goal", "5, 6, 0.5")
+    _rest(d, clock, 2.0)
+    d.reset(first)
+    assert dict(out.writes)["goal"] == "5.2, 5.8, -0.55" and dict(out.writes)["eps"] == 0.05
+    assert out.notes["goal"] is None and out.submitted[-1] == first
+
+
+def test_an_atlas_pair_is_accepted_whole_or_not_at_all(desk) -> None:
+    """Start and goal together: both written and planned, or neither changed."""
+    from samen_viz.errors import SamenVizError
+
+    d, _, out = desk
+    d.propose_many({"start": (4.0, 5.0, -0.1), "goal": (6.0, 7.0, -1.0)})
+    assert out.submitted[-1].scenario.start == (4.0, 5.0, -0.1)
+    with pytest.raises(SamenVizError):
+        d.propose_many({"start": (4.0, 5.0, -0.1), "goal": (4.0, 5.0, -0.1)})
+    assert d.form.value("goal") == (6.0, 7.0, -1.0)
