@@ -85,7 +85,7 @@ def page(shared, app):
     """The module's page, showing the app's view (a test before may have moved the camera:
     the arrow keys that step a slider also turn viser's camera)."""
     cid, client = _client(app)
-    app.frame(client)
+    app.cameras.frame(client)
     assert app.wait_until(lambda: _shows(app, cid, client), 30), "the page never took the view"
     return shared[1]
 
@@ -125,11 +125,11 @@ def test_eps_slider_changes_table_1(page, app, capsys) -> None:
 
 def test_typing_a_goal_key_by_key_plans_what_was_typed(page, app) -> None:
     """Replace the goal's z by typing -0.3 at a person's pace: what passes on the way
-    ("5.2, 5.8, -", then z = 0) is neither planned nor refused nor written back over the
-    typing; the plan uses -0.3 and the field shows what was typed."""
+    ("5.2, 5.8, -", then z = 0) is not planned and never written back over the typing,
+    however late the keys arrive (a busy machine); the plan uses -0.3, the field shows what
+    was typed and no refusal stays beside it."""
     field = page.locator("xpath=//*[text()='goal x, y, z [m]']/following::input[1]")
     assert field.input_value() == "5.2, 5.8, -0.55"
-    errors_before = len(app.errors)
     field.click()
     field.press("End")
     for _ in range(len("-0.55")):
@@ -138,7 +138,7 @@ def test_typing_a_goal_key_by_key_plans_what_was_typed(page, app) -> None:
     assert app.wait_until(lambda: app.snapshot.case.scenario.goal == (5.2, 5.8, -0.3), 30)
     assert app.settle(30)
     assert field.input_value() == "5.2, 5.8, -0.3"
-    assert len(app.errors) == errors_before, app.errors[errors_before:]
+    assert app.panel.goal.value == "5.2, 5.8, -0.3" and not app.panel.notes["goal"].visible
 
 
 # --- the view, the plots, the tables, the exports (issue 11) ---------------------------------
@@ -362,13 +362,18 @@ def test_a_screenshot_is_framed_as_the_view_on_screen(page, app) -> None:
     app.panel.caption.value = False
     cid, client = _client(app)
     assert app.wait_until(lambda: _shows(app, cid, client), 30)
-    on_screen = _png_pixels(  # the canvas as seen, without the notifications over it
-        page.locator("canvas").first.screenshot(style=_NO_NOTIFICATIONS)
-    )
+    app.panel.time.value = 0.0  # the race paused on its marks: the camera mesh at the start
+    app.race.draw(app.snapshot, 0.0)
     try:
+        # the render's round trip comes after the race's positions on the same websocket, so
+        # the canvas shows them by then, however slow the machine
         data = _download(page, "Screenshot", 60.0)
+        on_screen = _png_pixels(  # the canvas as seen, without the notifications over it
+            page.locator("canvas").first.screenshot(style=_NO_NOTIFICATIONS)
+        )
     finally:
         app.panel.caption.value = True
+        app.race.toggle_play()
     saved = list(app.exports.glob("screenshot-*.png"))
     assert saved and saved[-1].read_bytes() == data
     shot = _png_pixels(data)

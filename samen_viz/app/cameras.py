@@ -87,7 +87,7 @@ class Cameras:
         self.server = server
         self._robot: RobotParams = case.scenario.robot
         self._latest = latest
-        self._lock = threading.Lock()
+        self._lock = threading.RLock()
         self._clients: dict[int, ClientCamera] = {}
         sc = case.scenario
         self.default_view = frame_motion(
@@ -174,8 +174,9 @@ class Cameras:
         if client is None:
             return
         self.apply_view(client, whole_robot(self._robot, *canvas_size(client)))
+        cam = self.state(client.client_id)
         with self._lock:
-            self.state(client.client_id).moved = True
+            cam.moved = True
 
     def new_move(self, snap: Snapshot) -> None:
         """A new move was published: frame it (on the framing thread, newest move only)."""
