@@ -1,17 +1,24 @@
-"""Refuse websocket upgrades from web pages of other origins.
+"""Refuse requests for other hosts, and websocket upgrades from web pages of other origins.
 
 A page on any web site can open a websocket to ``ws://127.0.0.1:8080``: browsers do not apply
 the same-origin policy to websockets, they only send an ``Origin`` header. viser 1.1.1 has no
-option to check it, so the app wraps the one call viser makes to start its websocket server
-(``websockets.asyncio.server.serve``) while the viser server is being constructed, and adds a
-``process_request`` hook in front of viser's own: an upgrade whose ``Origin`` is not the page
-the app itself serves is answered ``403 Forbidden`` before any message is exchanged.
+option to check it, so the app puts a ``process_request`` hook in front of viser's own while
+the viser server is being constructed (``app/internals.py``, :func:`wrap_serve`); every HTTP
+request and websocket upgrade goes through it before viser sees it:
 
-* Same origin: the ``Origin`` must name the host and port of the request's ``Host`` header.
-* No DNS rebinding: when the app is bound to loopback, that host must be a loopback name
-  (127.0.0.1, localhost, ::1), so a foreign name resolving to 127.0.0.1 is refused too.
+* No DNS rebinding: a loopback-bound app answers only requests whose ``Host`` names a loopback
+  name (127.0.0.1, localhost, ::1, or the bound address) and its own port; any other ``Host``
+  (``evil.example:8080``, a foreign name that resolves to 127.0.0.1; a malformed one) gets
+  ``403 Forbidden`` with a one-line body, page and websocket alike. An app bound to another
+  interface cannot know every name it is reached by: it checks only that ``Host`` is
+  well formed and names its port.
+* Same origin: an upgrade's ``Origin`` must be ``http`` (the app serves no https), name the
+  server's own port, and a host the app is: a loopback name for a loopback-bound app, else the
+  host of the request's ``Host`` header.
 * No ``Origin`` at all: a program, not a web page (browsers always send one); allowed — a
   local program can do whatever the user can anyway.
+
+The server's own port is the port the request arrived on (so ``port=0`` works).
 """
 
 from __future__ import annotations
@@ -23,12 +30,19 @@ from collections.abc import Callable, Iterator
 from typing import Any
 from urllib.parse import urlsplit
 
-import websockets.asyncio.server as ws_server
+from samen_viz.app.internals import guard_client_messages, wrap_serve
 
 log = logging.getLogger(__name__)
 
 LOOPBACK_NAMES = frozenset({"127.0.0.1", "localhost", "::1"})
 """Host names a loopback-bound app accepts in ``Host`` and ``Origin``."""
+
+HTTP_PORT = 80
+"""The port a ``Host`` or ``http`` origin without one means."""
+
+FOREIGN_HOST = "samen_viz answers requests for its own address only\n"
+FOREIGN_ORIGIN = "samen_viz accepts its own page only\n"
+"""Bodies of the 403 answers."""
 
 
 def is_loopback(host: str) -> bool:
@@ -36,24 +50,58 @@ def is_loopback(host: str) -> bool:
     return host in LOOPBACK_NAMES or host.startswith("127.")
 
 
-def _split_host(netloc: str) -> tuple[str, str]:
-    parts = urlsplit(f"//{netloc}")
-    return (parts.hostname or "").lower(), str(parts.port or "")
+def _names(bind_host: str) -> frozenset[str]:
+    return LOOPBACK_NAMES | {bind_host.lower()}
 
 
-def origin_allowed(origin: str | None, host_header: str | None, loopback_only: bool) -> bool:
-    """Whether a websocket upgrade with these headers comes from the app's own page."""
+def split_host(netloc: str | None) -> tuple[str, int] | None:
+    """``(host, port)`` of a ``Host`` header (lower case; port 80 if none); None if malformed."""
+    if not netloc or any(c in netloc for c in "/?#@ \t"):
+        return None
+    try:
+        parts = urlsplit(f"//{netloc}")
+        port = parts.port
+    except ValueError:  # a port that is not a number, an unclosed [ ...
+        return None
+    if not parts.hostname:
+        return None
+    return parts.hostname.lower(), HTTP_PORT if port is None else port
+
+
+def host_allowed(host_header: str | None, bind_host: str, port: int) -> bool:
+    """Whether a request's ``Host`` header names this server.
+
+    Args:
+        host_header: the request's ``Host`` (None if it had none).
+        bind_host: the address the server is bound to.
+        port: the server's own TCP port.
+    """
+    host = split_host(host_header)
+    if host is None or host[1] != port:
+        return False
+    return not is_loopback(bind_host) or host[0] in _names(bind_host)
+
+
+def origin_allowed(origin: str | None, host_header: str | None, bind_host: str, port: int) -> bool:
+    """Whether a websocket upgrade with these headers comes from the app's own page.
+
+    Args:
+        origin: the upgrade's ``Origin`` (None if it had none: not a browser).
+        host_header: its ``Host``.
+        bind_host: the address the server is bound to.
+        port: the server's own TCP port.
+    """
     if origin is None:
         return True
-    if not host_header:
-        return False
     o = urlsplit(origin)
-    if o.scheme not in ("http", "https") or not o.hostname:
+    if o.scheme != "http" or o.path or o.query or o.username is not None:
         return False
-    host, port = _split_host(host_header)
-    if (o.hostname.lower(), str(o.port or "")) != (host, port):
+    own = split_host(o.netloc)
+    if own is None or own[1] != port:
         return False
-    return not loopback_only or host in LOOPBACK_NAMES
+    if is_loopback(bind_host):
+        return own[0] in _names(bind_host)
+    return own == split_host(host_header)
 
 
 class _QuietHandshakes(logging.Filter):
@@ -71,38 +119,61 @@ def quiet_handshake_logs() -> None:
         logger.addFilter(_QuietHandshakes())
 
 
+def _forbidden(connection: Any, body: str) -> Any:
+    response = connection.respond(http.HTTPStatus.FORBIDDEN, body)
+    response.headers["Connection"] = "close"
+    return response
+
+
+def _local_port(connection: Any) -> int | None:
+    with contextlib.suppress(AttributeError, IndexError, OSError, TypeError):
+        return int(connection.local_address[1])
+    return None
+
+
 @contextlib.contextmanager
 def origin_check(bind_host: str) -> Iterator[dict[str, bool]]:
-    """While active, websocket servers started in this process refuse foreign origins.
+    """While active, servers started in this process refuse foreign hosts and origins.
 
-    Yields a dict whose ``"installed"`` turns True once a server was started with the check,
-    so the caller can tell whether viser still starts its server the way this expects.
+    Also makes viser drop malformed client messages with one warning line
+    (:func:`~samen_viz.app.internals.guard_client_messages`).
+
+    Yields:
+        A dict whose ``"installed"`` turns True once a server was started with the check, so
+        the caller can tell whether viser still starts its server the way this expects;
+        ``"messages"`` says whether malformed messages are guarded.
     """
     quiet_handshake_logs()
-    original = ws_server.serve
-    state = {"installed": False}
-    loopback_only = is_loopback(bind_host)
 
-    def serve(*args: Any, process_request: Callable | None = None, **kwargs: Any) -> Any:
+    def make_guard(process_request: Callable | None) -> Callable:
         def guard(connection: Any, request: Any) -> Any:
             headers = request.headers
+            port = _local_port(connection)
+            if port is None or not host_allowed(headers.get("Host"), bind_host, port):
+                log.warning("refused a request for host %r", headers.get("Host"))
+                return _forbidden(connection, FOREIGN_HOST)
             if headers.get("Upgrade", "").lower() == "websocket" and not origin_allowed(
-                headers.get("Origin"), headers.get("Host"), loopback_only
+                headers.get("Origin"), headers.get("Host"), bind_host, port
             ):
                 log.warning("refused a websocket from origin %r", headers.get("Origin"))
-                return connection.respond(
-                    http.HTTPStatus.FORBIDDEN, "samen_viz accepts its own page only\n"
-                )
+                return _forbidden(connection, FOREIGN_ORIGIN)
             return process_request(connection, request) if process_request else None
 
-        state["installed"] = True
-        return original(*args, process_request=guard, **kwargs)
+        return guard
 
-    ws_server.serve = serve  # type: ignore[assignment]
-    try:
+    messages = guard_client_messages()
+    if not messages:
+        log.warning("viser reads client messages another way: malformed ones are not dropped")
+    with wrap_serve(make_guard) as state:
+        state["messages"] = messages
         yield state
-    finally:
-        ws_server.serve = original  # type: ignore[assignment]
 
 
-__all__ = ["LOOPBACK_NAMES", "is_loopback", "origin_allowed", "origin_check"]
+__all__ = [
+    "LOOPBACK_NAMES",
+    "host_allowed",
+    "is_loopback",
+    "origin_allowed",
+    "origin_check",
+    "split_host",
+]
