@@ -1,5 +1,5 @@
 """Writing a file into a folder a user named: whole or not at all, and never through a file or
-link someone else put there.
+link someone else put there; and private scratch folders in the shared temporary folder.
 
 A fixed temporary name (``<name>.tmp``) or the file's own name can be planted in a shared
 folder as a symlink to another file, which a plain ``open(…, "w")`` would write through. Here
@@ -11,10 +11,21 @@ from __future__ import annotations
 
 import contextlib
 import os
+import shutil
+import stat
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import BinaryIO
+
+from samen_viz.errors import SamenVizError
+
+PRIVATE_MODE = 0o700
+"""Mode of a private folder: only its owner may list, enter or write it."""
+
+
+class UnsafeFolderError(SamenVizError, OSError):
+    """A folder meant to be private is a link, or not ours, or open to others."""
 
 
 def _umask() -> int:
@@ -49,4 +60,46 @@ def replace_text(path: Path, text: str) -> Path:
     return replace_with(path, lambda fh: fh.write(text.encode("utf-8")))
 
 
-__all__ = ["replace_text", "replace_with"]
+def check_private(path: Path) -> None:
+    """Check that ``path`` is a real folder (not a link), owned by this user, mode 0700.
+
+    Raises:
+        UnsafeFolderError: naming the folder, what it is and what it must be.
+    """
+    st = os.lstat(path)
+    if not stat.S_ISDIR(st.st_mode):
+        raise UnsafeFolderError(f"{str(path)!r} is not a folder (a link or a file)")
+    if st.st_uid != os.getuid():
+        raise UnsafeFolderError(
+            f"{str(path)!r} belongs to uid {st.st_uid}, not to this user (uid {os.getuid()})"
+        )
+    mode = stat.S_IMODE(st.st_mode)
+    if mode != PRIVATE_MODE:
+        raise UnsafeFolderError(f"{str(path)!r} has mode {mode:04o}; a private folder is 0700")
+
+
+@contextlib.contextmanager
+def private_folder(prefix: str) -> Iterator[Path]:
+    """A fresh folder only this user can use (0700, checked), in the temporary folder under a
+    random name (made exclusively, so nobody can have made it first); removed afterwards with
+    everything in it.
+
+    Args:
+        prefix: the start of its name (``"samen-dask-"``).
+    """
+    path = Path(tempfile.mkdtemp(prefix=prefix))
+    try:
+        check_private(path)
+        yield path
+    finally:
+        shutil.rmtree(path, ignore_errors=True)
+
+
+__all__ = [
+    "PRIVATE_MODE",
+    "UnsafeFolderError",
+    "check_private",
+    "private_folder",
+    "replace_text",
+    "replace_with",
+]

@@ -18,6 +18,8 @@ from samen_viz.atlas.compute import (
     SchedulerError,
     check_address,
     compute_serial,
+    estimate_note,
+    estimate_s,
     local_cluster,
     run_atlas,
 )
@@ -235,3 +237,123 @@ def test_a_listener_that_is_no_dask_scheduler_is_exit_2(tmp_path, capsys) -> Non
     err = capsys.readouterr().err
     assert code == 2 and "is not a Dask scheduler" in err and address in err
     assert not out.exists()
+
+
+def test_resume_names_the_damaged_chunks_on_stderr_and_in_the_record(
+    scheduler, tmp_path, capsys
+) -> None:
+    """A truncated chunk, one that is not Parquet, one of other columns, one of another
+    atlas: the resume names each file and why before computing, and atlas.json's run keeps
+    them; a chunk with no file is not called damaged."""
+    import pyarrow as pa
+
+    from samen_viz.atlas.store import FINGERPRINT_KEY
+
+    out = tmp_path / "atlas"
+    args = ["atlas", "--out", str(out), "--grid", "2", "1", "3", "--nodes", "10", "--chunk", "1"]
+    args += ["--scheduler", scheduler]
+    assert main(args) == 0
+    capsys.readouterr()
+    chunks = out / CHUNK_DIR
+    name = [f"chunk-{k:06d}.parquet" for k in range(6)]
+    whole = (chunks / name[0]).read_bytes()
+    (chunks / name[0]).write_bytes(whole[: len(whole) // 2])
+    (chunks / name[1]).write_bytes(b"garbage, not a table")
+    pq.write_table(pa.table({"index": [2], "mine": ["x"]}), chunks / name[2])
+    other = pq.read_table(chunks / name[3])
+    pq.write_table(other.replace_schema_metadata({FINGERPRINT_KEY: b"0" * 64}), chunks / name[3])
+    (chunks / name[4]).unlink()  # never written: missing, not damaged
+    record = json.loads((out / ATLAS_JSON).read_text())
+    (out / ATLAS_JSON).write_text(json.dumps(record | {"state": "running"}))
+
+    assert main([*args, "--resume"]) == 0
+    text = capsys.readouterr()
+    note = next(line for line in text.err.splitlines() if "damaged chunk" in line)
+    assert note.startswith("--resume: 4 damaged chunk files computed again")
+    assert f"{name[0]}: truncated" in note
+    assert f"{name[1]}: not Parquet" in note
+    assert f"{name[2]}: wrong columns (missing" in note and "unexpected mine" in note
+    assert f"{name[3]}: of other inputs" in note
+    assert name[4] not in note and name[5] not in note
+    assert text.err.index(note) < text.err.index("points: about")  # before computing
+    run = load_atlas(out).record["run"]
+    assert sorted(run["damaged_chunks"]) == name[:4]
+    assert run["damaged_chunks"][name[1]].startswith("not Parquet")
+    assert (run["computed"], run["reused"]) == (5, 1)
+
+
+def test_the_estimate_says_plainly_when_a_run_takes_hours() -> None:
+    """100,000 points at an injected time a point: the hours, the workers, and what to do."""
+    seconds = estimate_s(100_000, 2, nodes=60, point_s=0.65)
+    assert seconds == pytest.approx(100_000 * 0.65 / 2)
+    line = estimate_note(100_000, 2, seconds)
+    assert line == (
+        "100000 points: this will take about 9 h on 2 workers; Ctrl-C keeps finished chunks "
+        "and --resume continues"
+    )
+    assert estimate_note(48, 1, 40.0) == "48 points: about 40 s on 1 worker"
+    assert estimate_note(720, 2, 12 * 60.0) == "720 points: about 12 min on 2 workers"
+    assert "this will take about 1.5 h" in estimate_note(1, 1, 5400.0)
+    # the default: the bench's time a point, in proportion to the nodes
+    assert estimate_s(10, 1, nodes=120) == pytest.approx(2 * estimate_s(10, 1, nodes=60))
+
+
+def test_no_dask_folder_appears_in_the_shared_temp(tmp_path, monkeypatch) -> None:
+    """A tiny atlas on the embedded cluster with the temporary folder pointed at a fresh one:
+    while it runs, only a private folder of ours (0700) is there — no dask-scratch-space or
+    its lock files — and nothing is left afterwards. The run also says how long it will take
+    before it starts (an injected time a point)."""
+    import os
+    import stat
+    import tempfile
+
+    shared = tmp_path / "shared-tmp"
+    shared.mkdir()
+    monkeypatch.setenv("TMPDIR", str(shared))  # the worker processes'
+    monkeypatch.setattr(tempfile, "tempdir", str(shared))  # this process's
+    spec = AtlasSpec.from_grid(COARSE, (2, 1, 1), chunk=2)
+    seen: list[list[str]] = []
+    notes: list[str] = []
+
+    def connected(address: str, dashboard: str | None, workers: int) -> None:
+        seen.append(sorted(os.listdir(shared)))
+        for name in seen[-1]:
+            st = os.lstat(shared / name)
+            assert stat.S_ISDIR(st.st_mode) and stat.S_IMODE(st.st_mode) == 0o700, name
+            assert st.st_uid == os.getuid()
+
+    run = run_atlas(
+        spec,
+        tmp_path / "atlas",
+        workers=1,
+        progress=False,
+        on_connect=connected,
+        on_note=notes.append,
+        point_s=4000.0,
+    )
+    assert run.computed == 2
+    assert len(seen) == 1 and all(n.startswith("samen-dask-") for n in seen[0]), seen
+    assert list(shared.iterdir()) == []
+    assert notes == [
+        "2 points: this will take about 2.2 h on 1 worker; Ctrl-C keeps finished chunks and "
+        "--resume continues"
+    ]
+
+
+def test_a_separate_cluster_keeps_its_files_in_a_private_folder(tmp_path, monkeypatch) -> None:
+    """The bench's ``dask scheduler`` + ``dask worker`` commands: no dask-scratch-space in the
+    shared temporary folder while they run, nothing left after."""
+    import os
+    import tempfile
+
+    from samen_viz.atlas.bench import separate_cluster
+
+    shared = tmp_path / "shared-tmp"
+    shared.mkdir()
+    monkeypatch.setenv("TMPDIR", str(shared))
+    monkeypatch.setattr(tempfile, "tempdir", str(shared))
+    with separate_cluster(1) as address:
+        assert address.startswith("tcp://127.0.0.1:")
+        names = os.listdir(shared)
+        assert len(names) == 1 and names[0].startswith("samen-dask-"), names
+    assert list(shared.iterdir()) == []

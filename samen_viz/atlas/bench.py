@@ -6,7 +6,6 @@ on a separately started cluster (``dask scheduler`` and two ``dask worker`` proc
 from __future__ import annotations
 
 import json
-import shutil
 import statistics
 import subprocess
 import sys
@@ -20,7 +19,14 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 
-from samen_viz.atlas.compute import AtlasRun, connect, local_cluster, run_atlas
+from samen_viz.atlas.compute import (
+    AtlasRun,
+    connect,
+    dask_env,
+    dask_scratch,
+    local_cluster,
+    run_atlas,
+)
 from samen_viz.atlas.point import COLUMNS, TIMING_COLUMNS
 from samen_viz.atlas.spec import AtlasSpec
 from samen_viz.atlas.store import load_atlas
@@ -134,17 +140,25 @@ def _scheduler_ms_per_task(scheduler: str | None = None, workers: int | None = 2
 @contextmanager
 def separate_cluster(workers: int = 2) -> Iterator[str]:
     """``dask scheduler`` and ``workers`` ``dask worker`` processes on 127.0.0.1, started as
-    commands of their own (argument lists; the scheduler file and the workers' scratch in a
-    private folder); yields the address."""
-    folder = Path(tempfile.mkdtemp(prefix="samen-dask-"))  # 0700, ours
+    commands of their own (argument lists; the scheduler file, the scheduler's and the workers'
+    scratch and lock files in a private folder: ``--local-directory`` and Dask's
+    ``temporary-directory`` in their environment, :func:`~samen_viz.atlas.compute.dask_env`);
+    yields the address."""
+    with dask_scratch() as folder:
+        yield from _separate_cluster(workers, folder)
+
+
+def _separate_cluster(workers: int, folder: Path) -> Iterator[str]:
+    """The body of :func:`separate_cluster`, its files in ``folder``."""
     file = folder / "scheduler.json"
+    env = dask_env(folder)
     py = sys.executable
     common = ["--no-dashboard"]
     procs = [
         subprocess.Popen(
             [py, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1", "--port", "0",
              "--scheduler-file", str(file), *common],
-            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env,
         )
     ]  # fmt: skip
     try:
@@ -160,7 +174,7 @@ def separate_cluster(workers: int = 2) -> Iterator[str]:
                     [py, "-m", "distributed.cli.dask_worker", address, "--nthreads", "1",
                      "--nworkers", "1", "--host", "127.0.0.1", "--local-directory",
                      str(folder), *common],
-                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env,
                 )
             )  # fmt: skip
         from distributed import Client
@@ -176,7 +190,6 @@ def separate_cluster(workers: int = 2) -> Iterator[str]:
                 p.wait(timeout=10)
             except subprocess.TimeoutExpired:
                 p.kill()
-        shutil.rmtree(folder, ignore_errors=True)  # the scheduler file, the workers' scratch
 
 
 def killed_worker_run(spec: AtlasSpec, out: Path) -> tuple[AtlasRun, dict[str, Any]]:

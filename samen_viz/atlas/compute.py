@@ -11,7 +11,12 @@ on which worker computed it or in what order: a cluster's rows equal a serial ru
 
 A worker that dies loses only its chunk in flight: the scheduler gives it to another worker
 (Dask's ``allowed-failures``). A chunk that still fails is left unwritten and reported;
-``--resume`` computes it again, and nothing else.
+``--resume`` computes it again, and nothing else (and names the chunk files it computes again
+because they are damaged).
+
+Before computing, a run says how long it will take (:func:`estimate_s`), plainly when it is
+more than an hour. Every file Dask writes for a cluster of ours (the scheduler's and the
+workers' scratch and lock files) goes into a private folder of ours (:func:`dask_scratch`).
 """
 
 from __future__ import annotations
@@ -20,6 +25,7 @@ import logging
 import os
 import re
 import socket
+import sys
 import time
 from collections.abc import Callable, Iterator
 from contextlib import ExitStack, contextmanager
@@ -34,6 +40,7 @@ from samen_viz.atlas.point import atlas_point
 from samen_viz.atlas.spec import AtlasSpec
 from samen_viz.atlas.store import SCHEMA, AtlasStore
 from samen_viz.errors import InvalidParameterError, SamenVizError
+from samen_viz.files import private_folder
 from samen_viz.study.case import Case
 from samen_viz.validate import check_number
 
@@ -48,6 +55,19 @@ WORKER_WAIT_S = 20.0
 
 MAX_WORKERS = 256
 """Most worker processes of an embedded cluster."""
+
+POINT_S = 0.8
+"""Wall time of a point on one worker at :data:`POINT_S_NODES` nodes, for the estimate a run
+gives before it starts [s]: the bench's figures on the 2-core development machine (README:
+1.26 points a second on 1 worker, 2.00 on 2 — 0.8 to 1.0 s a point a worker). A point's cost
+grows with the planner's nodes; the estimate scales it in proportion (a little low for more
+nodes, where the solver's work grows faster)."""
+
+POINT_S_NODES = 60
+"""The nodes :data:`POINT_S` was measured at."""
+
+LONG_S = 3600.0
+"""A run estimated to take longer than this is said to, plainly [s]."""
 
 _ADDRESS = re.compile(
     r"^(?:(?P<proto>[a-z]+)://)?(?P<host>\[[0-9a-fA-F:]+\]|[^:/\s]+):(?P<port>\d+)$"
@@ -158,29 +178,50 @@ def local_cluster(
     ``scheduler_address`` is what ``--scheduler`` would name); Dask's log lines below
     ``logs`` are not shown.
 
-    The workers keep their scratch files (spilled results, which they unpickle) in a fresh
-    private folder of ours, removed afterwards: Dask's default, ``/tmp/dask-scratch-space``,
-    is a fixed name in a shared folder that another user could create first.
+    The scheduler and the workers keep their scratch files (spilled results, which the
+    workers unpickle; lock files) in a fresh private folder of ours, removed afterwards
+    (:func:`dask_scratch`).
     """
-    import shutil
-    import tempfile
-
     from distributed import LocalCluster
 
-    scratch = tempfile.mkdtemp(prefix="samen-dask-")  # mode 0700, ours
-    try:
+    with dask_scratch() as scratch:
         with LocalCluster(
             n_workers=workers,
             threads_per_worker=1,
             processes=True,
             host="127.0.0.1",
             dashboard_address="127.0.0.1:0" if dashboard else None,
-            local_directory=scratch,
+            local_directory=str(scratch),
             silence_logs=logs,
         ) as cluster:
             yield cluster
-    finally:
-        shutil.rmtree(scratch, ignore_errors=True)
+
+
+@contextmanager
+def dask_scratch() -> Iterator[Path]:
+    """A private folder for every file Dask writes meanwhile in this process; yields it.
+
+    Dask's default, ``<temp>/dask-scratch-space`` (with its ``global.lock`` and
+    ``purge.lock``), is a fixed name in the shared temporary folder that another user could
+    create first, and its workers unpickle what they spill there. Inside the block Dask's
+    ``temporary-directory`` is the private folder (0700, ours, checked: :func:`private_folder`),
+    so a scheduler or worker made without a ``local_directory`` of its own uses it too; the
+    folder is removed with everything in it afterwards. Processes started meanwhile get it in
+    ``DASK_TEMPORARY_DIRECTORY`` (:func:`dask_env`).
+    """
+    import dask
+
+    with (
+        private_folder("samen-dask-") as folder,
+        dask.config.set({"temporary-directory": str(folder)}),
+    ):
+        yield folder
+
+
+def dask_env(folder: Path) -> dict[str, str]:
+    """The environment for a Dask process of ours (``dask scheduler``, ``dask worker``):
+    this one's, with Dask's ``temporary-directory`` set to ``folder``."""
+    return os.environ | {"DASK_TEMPORARY_DIRECTORY": str(folder)}
 
 
 @contextmanager
@@ -304,6 +345,52 @@ def _check_workers(client: Client, address: str) -> None:
         )
 
 
+def estimate_s(points: int, workers: int, nodes: int, point_s: float | None = None) -> float:
+    """How long ``points`` points take on ``workers`` workers [s].
+
+    Args:
+        points: points to compute.
+        workers: worker processes (each computes one point at a time).
+        nodes: the planner's grid nodes.
+        point_s: wall time of a point on one worker [s]; default :data:`POINT_S` scaled by
+            ``nodes`` / :data:`POINT_S_NODES`.
+    """
+    per_point = POINT_S * nodes / POINT_S_NODES if point_s is None else point_s
+    return points * per_point / max(1, workers)
+
+
+def _duration(seconds: float) -> str:
+    """``seconds`` in words, rounded as an estimate deserves: "40 s", "12 min", "2.5 h", "9 h"."""
+    if seconds < 90:
+        return f"{max(1, round(seconds))} s"
+    if seconds < 90 * 60:
+        return f"{round(seconds / 60)} min"
+    hours = seconds / 3600
+    return f"{hours:.1f}".removesuffix(".0") + " h" if hours < 10 else f"{round(hours)} h"
+
+
+def estimate_note(points: int, workers: int, seconds: float) -> str:
+    """The line a run prints before it starts: how long it will take, plainly above an hour
+    (what to do about it: a Ctrl-C keeps the chunks written, ``--resume`` goes on)."""
+    on = f"on {workers} worker{'s' if workers != 1 else ''}"
+    if seconds > LONG_S:
+        return (
+            f"{points} points: this will take about {_duration(seconds)} {on}; Ctrl-C keeps "
+            "finished chunks and --resume continues"
+        )
+    return f"{points} points: about {_duration(seconds)} {on}"
+
+
+def damaged_note(damaged: dict[str, str], shown: int = 10) -> str:
+    """The line a resume prints for the chunk files it computes again: each name and why."""
+    items = sorted(damaged.items())
+    n = len(items)
+    listed = "; ".join(f"{name}: {why}" for name, why in items[:shown])
+    if n > shown:
+        listed += f"; and {n - shown} more (atlas.json's run lists them)"
+    return f"--resume: {n} damaged chunk file{'s' if n != 1 else ''} computed again — {listed}"
+
+
 @dataclass(frozen=True)
 class AtlasRun:
     """How a run went."""
@@ -328,6 +415,10 @@ class AtlasRun:
     """The dashboard's address (None without bokeh)."""
     connect_s: float = 0.0
     """Wall time to start the embedded cluster or reach the scheduler [s]."""
+    estimate_s: float = 0.0
+    """How long the run was estimated to take before it started [s]."""
+    damaged: dict[str, str] = field(default_factory=dict)
+    """Chunk file name → why a resume computed it again (damaged)."""
     chunks: tuple[ChunkResult, ...] = field(default_factory=tuple, repr=False)
     """The chunks computed (with their rows)."""
 
@@ -348,6 +439,8 @@ class AtlasRun:
             "points_per_s": self.points_per_s,
             "workers": self.workers,
             "address": self.address,
+            "estimate_s": self.estimate_s,
+            "damaged_chunks": dict(self.damaged),
         }
 
 
@@ -362,6 +455,8 @@ def run_atlas(
     on_connect: Callable[[str, str | None, int], None] | None = None,
     on_progress: Callable[[int, int], None] | None = None,
     should_stop: Callable[[], bool] | None = None,
+    on_note: Callable[[str], None] | None = None,
+    point_s: float | None = None,
 ) -> AtlasRun:
     """Compute the atlas of ``spec`` into the folder ``out``.
 
@@ -378,6 +473,11 @@ def run_atlas(
             app's progress bar).
         should_stop: polled between chunks; when it returns true the tasks left are
             cancelled and :class:`AtlasStopped` is raised (the chunks written are kept).
+        on_note: called, before any point is computed, with each line the run has to say:
+            the damaged chunk files a resume computes again, and how long the run will take
+            (default: printed on stderr when ``progress``, else dropped).
+        point_s: wall time of a point on one worker for that estimate [s] (default
+            :data:`POINT_S` scaled by the nodes).
 
     Raises:
         AtlasFolderError, SchedulerError, InvalidParameterError: before any point is
@@ -389,12 +489,21 @@ def run_atlas(
     from distributed import as_completed
     from tqdm import tqdm
 
+    if on_note is None:
+
+        def on_note(line: str) -> None:
+            if progress:
+                print(line, file=sys.stderr, flush=True)
+
     store = AtlasStore(out, spec, resume=resume)  # checks the folder, writes nothing yet
+    checked = store.check_chunks() if resume else None
+    if checked is not None and checked.damaged:
+        on_note(damaged_note(checked.damaged))
     t_connect = time.perf_counter()
     with connect(scheduler, workers) as client:
         connect_s = time.perf_counter() - t_connect
         store.start()
-        done = store.done_chunks() if resume else set()
+        done = checked.done if checked is not None else frozenset()
         todo = [k for k in range(spec.n_chunks) if k not in done]
         reused = sum(len(spec.chunk_indices(k)) for k in done)
         n_workers = len(client.nthreads())
@@ -402,6 +511,9 @@ def run_atlas(
         dashboard = _dashboard(client)
         if on_connect is not None:
             on_connect(address, dashboard, n_workers)
+        n_todo = spec.n_points - reused
+        expected_s = estimate_s(n_todo, n_workers, spec.case.scenario.nodes, point_s)
+        on_note(estimate_note(n_todo, n_workers, expected_s))
         t0 = time.perf_counter()
         futures = [
             client.submit(compute_chunk, *_chunk_args(spec, k), pure=False, retries=1) for k in todo
@@ -458,6 +570,8 @@ def run_atlas(
         address=address,
         dashboard=dashboard,
         connect_s=connect_s,
+        estimate_s=expected_s,
+        damaged=dict(checked.damaged) if checked is not None else {},
         chunks=tuple(sorted(results, key=lambda r: r.chunk)),
     )
     if failed:
@@ -480,6 +594,11 @@ __all__ = [
     "compute_chunk",
     "compute_serial",
     "connect",
+    "damaged_note",
+    "dask_env",
+    "dask_scratch",
+    "estimate_note",
+    "estimate_s",
     "local_cluster",
     "run_atlas",
 ]

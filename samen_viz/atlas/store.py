@@ -10,7 +10,10 @@ Layout of an atlas folder::
 
 Every file is written under a fresh temporary name made exclusively and then renamed, so a
 run that is stopped leaves only whole chunks (and nothing planted under a name we use is
-written through); ``--resume`` recomputes the chunks that have no file and nothing else.
+written through); ``--resume`` recomputes the chunks that have no file, and those whose file
+is damaged — truncated, not Parquet, of other columns, of other inputs (each chunk carries
+the atlas's fingerprint in its Parquet metadata) or of other points — naming each and why
+(:meth:`AtlasStore.check_chunks`), and nothing else.
 """
 
 from __future__ import annotations
@@ -18,7 +21,7 @@ from __future__ import annotations
 import json
 import platform
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from importlib import metadata
 from pathlib import Path
 from typing import Any
@@ -46,9 +49,87 @@ _ARROW_TYPES = {"float": pa.float64(), "int": pa.int64(), "bool": pa.bool_(), "s
 SCHEMA = pa.schema([pa.field(c.name, _ARROW_TYPES[c.kind]) for c in COLUMNS])
 """The Parquet schema of every chunk and of the whole table."""
 
+FINGERPRINT_KEY = b"samen_viz.fingerprint"
+"""Key of a chunk file's Parquet metadata that holds its atlas's fingerprint."""
+
+PARQUET_MAGIC = b"PAR1"
+"""The 4 bytes a Parquet file starts and ends with."""
+
 
 class AtlasFolderError(InvalidParameterError):
     """The output folder cannot take this atlas (not empty, another atlas, unreadable)."""
+
+
+@dataclass(frozen=True)
+class ChunkCheck:
+    """What a resume finds in the chunk files."""
+
+    done: frozenset[int] = frozenset()
+    """Chunks whose file holds exactly their rows (kept)."""
+    damaged: dict[str, str] = field(default_factory=dict)
+    """Chunk file name → why it is computed again (truncated, not Parquet, …)."""
+
+
+def _columns_problem(schema: pa.Schema) -> str | None:
+    """Why a chunk's columns are not :data:`SCHEMA`'s (None if they are)."""
+    schema = schema.remove_metadata()
+    if schema.equals(SCHEMA):
+        return None
+    ours, theirs = set(SCHEMA.names), set(schema.names)
+    missing = [n for n in SCHEMA.names if n not in theirs]
+    extra = [n for n in schema.names if n not in ours]
+    typed = [
+        f"{n} is {schema.field(n).type}, not {SCHEMA.field(n).type}"
+        for n in SCHEMA.names
+        if n in theirs and not schema.field(n).type.equals(SCHEMA.field(n).type)
+    ]
+
+    def some(names: list[str]) -> str:
+        return ", ".join(names[:3]) + (" …" if len(names) > 3 else "")
+
+    parts = [f"missing {some(missing)}"] if missing else []
+    parts += [f"unexpected {some(extra)}"] if extra else []
+    parts += typed[:2]
+    return f"wrong columns ({'; '.join(parts) or 'another order'})"
+
+
+def chunk_problem(path: Path, indices: range, fingerprint: str) -> str | None:
+    """Why the chunk file ``path`` cannot be kept for the points ``indices`` of the atlas
+    ``fingerprint``, in words; None if it can.
+
+    The reasons: not a file; not Parquet (no ``PAR1`` at its start); truncated (no Parquet
+    footer at its end); unreadable; wrong columns; of other inputs (another atlas's
+    fingerprint); of other points.
+    """
+    try:
+        size = path.stat().st_size
+        with path.open("rb") as fh:
+            head = fh.read(4)
+            fh.seek(max(0, size - 4))
+            tail = fh.read(4)
+    except IsADirectoryError:
+        return "not a file"
+    except OSError as exc:
+        return f"unreadable ({exc.strerror or exc})"
+    if head != PARQUET_MAGIC:
+        return f"not Parquet ({size} bytes that do not start with PAR1)"
+    if size < 12 or tail != PARQUET_MAGIC:
+        return f"truncated ({size} bytes, no Parquet footer)"
+    try:
+        schema = pq.read_schema(path)
+        columns = _columns_problem(schema)
+        if columns is not None:
+            return columns
+        theirs = (schema.metadata or {}).get(FINGERPRINT_KEY)
+        if theirs is not None and theirs.decode(errors="replace") != fingerprint:
+            return "of other inputs (its atlas fingerprint is not this atlas's)"
+        index = pq.read_table(path, schema=SCHEMA).column("index").to_pylist()
+    except (OSError, pa.ArrowException) as exc:
+        return f"unreadable ({type(exc).__name__}: {' '.join(str(exc).split())[:120]})"
+    if index != list(indices):
+        first = f"{index[0]}…{index[-1]}" if index else "none"
+        return f"of other points (rows {first}, this chunk is {indices.start}…{indices.stop - 1})"
+    return None
 
 
 def versions() -> dict[str, str]:
@@ -132,24 +213,31 @@ class AtlasStore:
         """The file of chunk ``k``."""
         return self.out / CHUNK_DIR / f"chunk-{k:06d}.parquet"
 
-    def done_chunks(self) -> set[int]:
-        """Chunks whose file holds exactly their points (a damaged file is recomputed)."""
-        done = set()
+    def check_chunks(self) -> ChunkCheck:
+        """The chunks whose file holds exactly their rows, and the damaged files with why
+        (:func:`chunk_problem`); a chunk with no file is neither."""
+        done: set[int] = set()
+        damaged: dict[str, str] = {}
         for k in range(self.spec.n_chunks):
             path = self.chunk_path(k)
-            if not path.exists():
+            if not path.exists() and not path.is_symlink():
                 continue
-            try:
-                index = pq.read_table(path, columns=["index"]).column("index").to_pylist()
-            except (OSError, pa.ArrowException):
-                continue
-            if index == list(self.spec.chunk_indices(k)):
+            why = chunk_problem(path, self.spec.chunk_indices(k), self.fingerprint)
+            if why is None:
                 done.add(k)
-        return done
+            else:
+                damaged[path.name] = why
+        return ChunkCheck(frozenset(done), damaged)
+
+    def done_chunks(self) -> set[int]:
+        """Chunks whose file holds exactly their points (a damaged file is recomputed)."""
+        return set(self.check_chunks().done)
 
     def write_chunk(self, k: int, rows: Sequence[dict[str, Any]]) -> None:
-        """Write one finished chunk atomically."""
-        table = pa.Table.from_pylist(list(rows), schema=SCHEMA)
+        """Write one finished chunk atomically, with the atlas's fingerprint."""
+        table = pa.Table.from_pylist(list(rows), schema=SCHEMA).replace_schema_metadata(
+            {FINGERPRINT_KEY: self.fingerprint.encode()}
+        )
         replace_with(self.chunk_path(k), lambda fh: pq.write_table(table, fh))
 
     def finish(self, run: dict[str, Any]) -> pa.Table:
@@ -227,7 +315,9 @@ __all__ = [
     "TABLE_PARQUET",
     "AtlasFolderError",
     "AtlasStore",
+    "ChunkCheck",
     "LoadedAtlas",
+    "chunk_problem",
     "load_atlas",
     "read_chunks",
     "versions",
