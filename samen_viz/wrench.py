@@ -21,6 +21,12 @@ c = ± u_i × u_j / ‖u_i × u_j‖ for a pair (i, j), and A's extent along c i
 The margin is min over the twelve facets of h(c) − c·f_0. Outside A this is minus the largest
 facet violation, a lower bound on the distance to A (the sign alone says whether the robot can
 hang there). Exact, closed form, vectorized over points.
+
+Where the cables are parallel — numerically, a point some 10¹⁴ m away, where every u_i × u_j
+vanishes — A has no facet: it is a segment along the common direction, and the margin is
+minus the exact distance from f_0 to that segment (never +∞: a set without interior leaves no
+room for extra force). Where the geometry is not finite (a point ~10¹⁵⁴ m away overflows) the
+margin is NaN: there is no number to give.
 """
 
 from __future__ import annotations
@@ -31,7 +37,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from samen_viz.config import RobotParams
-from samen_viz.robot import required_cable_force, wrench_matrix
+from samen_viz.robot import cable_lengths, required_cable_force, wrench_matrix
 
 FloatArray = NDArray[np.float64]
 
@@ -65,7 +71,7 @@ def force_margin(W: ArrayLike, force: ArrayLike, t_min: float, t_max: float) -> 
 
     Returns:
         The margin: > 0 inside (room for that much extra force in every direction), < 0 where
-        the force cannot be made. Shape (...).
+        the force cannot be made; finite, or NaN where W or the force is not. Shape (...).
     """
     W = np.asarray(W, dtype=float)
     f = np.asarray(force, dtype=float)
@@ -73,8 +79,25 @@ def force_margin(W: ArrayLike, force: ArrayLike, t_min: float, t_max: float) -> 
     proj = np.einsum("...fi,...ik->...fk", c, W)  # c·u_k, (..., F, n)
     support = np.sum(np.maximum(proj * t_min, proj * t_max), axis=-1)
     slack = support - np.einsum("...fi,...i->...f", c, f)
-    degenerate = np.all(c == 0.0, axis=-1)
-    return np.min(np.where(degenerate, np.inf, slack), axis=-1)
+    degenerate = np.all(c == 0.0, axis=-1)  # (..., F)
+    with np.errstate(invalid="ignore"):  # every facet degenerate: replaced just below
+        margin = np.min(np.where(degenerate, np.inf, slack), axis=-1)
+    no_facet = np.all(degenerate, axis=-1)
+    if np.any(no_facet):
+        margin = np.where(no_facet, _segment_margin(W, f, t_min, t_max), margin)
+    finite = np.all(np.isfinite(W), axis=(-2, -1)) & np.all(np.isfinite(f), axis=-1)
+    return np.where(finite, margin, np.nan)
+
+
+def _segment_margin(W: FloatArray, f: FloatArray, t_min: float, t_max: float) -> FloatArray:
+    """Minus the distance from ``f`` to {W T : T ∈ box} when W's columns are parallel: that
+    set is the segment {s u : s_lo ≤ s ≤ s_hi} along u, the first column [N]. Shape (...)."""
+    u = W[..., :, 0]
+    sigma = np.sign(np.einsum("...i,...ik->...k", u, W))  # u_k = σ_k u
+    s_lo = np.sum(np.minimum(sigma * t_min, sigma * t_max), axis=-1)
+    s_hi = np.sum(np.maximum(sigma * t_min, sigma * t_max), axis=-1)
+    s = np.clip(np.einsum("...i,...i->...", u, f), s_lo, s_hi)
+    return -np.linalg.norm(f - s[..., None] * u, axis=-1)
 
 
 def capacity_margin(
@@ -83,11 +106,17 @@ def capacity_margin(
     """The capacity margin of the robot hanging at rest at ``p`` [N]. Shape (...).
 
     Positive where the robot can hang within its tension bounds (then it is the largest extra
-    force, in any direction, the cables can still add), negative where it cannot.
+    force, in any direction, the cables can still add), negative where it cannot. It is a
+    property of the cables alone: outside the frame's box it is still computed (finite; NaN
+    where the geometry overflows), though the robot cannot be there (the atlas leaves it
+    missing there, CONVENTIONS.md).
     """
     p = np.asarray(p, dtype=float)
     f0 = required_cable_force(robot, np.zeros_like(p), f_disturbance)
-    return force_margin(wrench_matrix(robot, p), f0, robot.tension_min, robot.tension_max)
+    with np.errstate(over="ignore", invalid="ignore"):
+        lengths = cable_lengths(robot, p)  # inf where ‖a_i − p‖² overflows: u_i would be 0
+        margin = force_margin(wrench_matrix(robot, p), f0, robot.tension_min, robot.tension_max)
+    return np.where(np.all(np.isfinite(lengths), axis=-1), margin, np.nan)
 
 
 __all__ = ["capacity_margin", "facet_normals", "force_margin"]

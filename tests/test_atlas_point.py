@@ -75,6 +75,22 @@ def test_every_refused_point_keeps_its_row(goal, match) -> None:
     assert row["goal_static_feasible"] is (match == "at least 0.001 m apart")
 
 
+@pytest.mark.parametrize(
+    "goal", [(10.01, 6.0, -1.0), (1e15, 6.0, -1.0), (5.0, 6.0, -1e300), (-1e200, 6.0, -1.0)]
+)
+def test_outside_the_box_the_margin_is_missing_near_and_far(goal) -> None:
+    """Just outside the frame and far outside (where the cables' margin was +inf): no margin,
+    not feasible; the point is still a row with its reason."""
+    row = atlas_point(COARSE, 0, START, np.array(goal))
+    assert row["goal_margin_N"] is None and row["goal_static_feasible"] is False
+    assert not row["ok"] and row["reason"]
+
+
+def test_just_inside_the_box_the_margin_is_given() -> None:
+    row = atlas_point(COARSE, 0, START, np.array([9.99, 6.0, -1.0]))
+    assert row["goal_margin_N"] is not None and np.isfinite(row["goal_margin_N"])
+
+
 def test_a_goal_above_the_start_has_no_brachistochrone_and_no_verdict() -> None:
     start = np.array([4.0, 5.0, -1.5])
     row = atlas_point(COARSE, 0, start, np.array([4.5, 5.5, -0.6]))

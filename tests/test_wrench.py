@@ -91,3 +91,30 @@ def test_facet_normals_are_unit_and_come_in_opposite_pairs() -> None:
     assert c.shape == (5, 12, 3)
     np.testing.assert_allclose(np.linalg.norm(c, axis=-1), 1.0)
     np.testing.assert_array_equal(c[:, :6], -c[:, 6:])
+
+
+@pytest.mark.parametrize("x", [10.01, 11.0, 1e6, 1e13, 1e15, 1e100])
+def test_outside_the_box_the_margin_is_finite_and_negative(x: float) -> None:
+    """Beyond the frame's side, near and far: the robot cannot hang there, and the margin says
+    so with a finite negative number — never +inf, where the cables become parallel (x ≳ 1e14
+    m) and A has no facet left."""
+    m = float(capacity_margin(ROBOT, [x, 6.0, -1.0]))
+    assert np.isfinite(m) and m < 0.0
+
+
+def test_with_parallel_cables_the_margin_is_minus_the_distance_to_the_segment() -> None:
+    """Four parallel cables make the segment {s u : 4 T_min ≤ s ≤ 4 T_max}: the margin is minus
+    the exact distance to it, a point on it has margin 0."""
+    u = np.array([1.0, 0.0, 0.0])
+    W = np.repeat(u[:, None], 4, axis=1)
+    up = np.array([0.0, 0.0, 3.0])
+    on = 4 * T_MIN + 1.0
+    assert force_margin(W, on * u, T_MIN, T_MAX) == pytest.approx(0.0, abs=1e-12)
+    assert force_margin(W, on * u + up, T_MIN, T_MAX) == pytest.approx(-3.0)
+    beyond = (4 * T_MAX + 4.0) * u
+    assert force_margin(W, beyond + up, T_MIN, T_MAX) == pytest.approx(-5.0)
+    assert np.isnan(force_margin(W, np.array([np.inf, 0.0, 0.0]), T_MIN, T_MAX))
+
+
+def test_a_point_whose_geometry_overflows_has_no_margin() -> None:
+    assert np.isnan(capacity_margin(ROBOT, [5.0, 6.0, -1e300]))

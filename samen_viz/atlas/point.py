@@ -64,7 +64,8 @@ def _columns() -> tuple[Column, ...]:
             "float",
             "N",
             "capacity margin at the goal at rest: the extra force, in any direction, the "
-            "cables can still make (negative: cannot hang there); CONVENTIONS.md",
+            "cables can still make (negative: cannot hang there; missing outside the frame's "
+            "box); CONVENTIONS.md",
         ),
     ]
     for p in PATH_NAMES:
@@ -167,10 +168,12 @@ def atlas_point(case: Case, index: int, start: ArrayLike, goal: ArrayLike) -> di
     robot = case.scenario.robot
     g = np.asarray(goal, dtype=float)
     row["goal_static_feasible"] = False  # outside the box it cannot hang there either
-    if np.all(np.isfinite(g)) and g[2] < 0.0:
+    if np.all(np.isfinite(g)) and bool(in_box(robot, g)):
+        # only in the box: outside it the robot cannot be, and the margin is left missing
+        # rather than a number of room that is not there (CONVENTIONS.md)
         margin = float(capacity_margin(robot, g))
-        row["goal_margin_N"] = margin
-        row["goal_static_feasible"] = bool(margin >= 0.0 and in_box(robot, g))
+        row["goal_margin_N"] = _finite(margin)
+        row["goal_static_feasible"] = bool(margin >= 0.0)
     try:
         _plan_and_track(case, start, goal, row)
     except SamenVizError as exc:
