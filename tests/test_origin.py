@@ -15,7 +15,7 @@ import viser
 from websockets.exceptions import InvalidStatus
 from websockets.sync.client import connect
 
-from samen_viz.app.origin import FOREIGN_HOST, host_allowed, origin_allowed
+from samen_viz.app.origin import FOREIGN_HOST, REPEATED, host_allowed, origin_allowed
 from samen_viz.app.server import SamenApp
 
 P = 8080
@@ -154,3 +154,22 @@ def test_a_request_for_another_host_is_forbidden(app: SamenApp, caplog, host: st
     # the app's own name still works
     assert _get(app, f"127.0.0.1:{app.port}")[0] == 200
     assert _upgrade(app, f"localhost:{app.port}").startswith(b"HTTP/1.1 101 ")
+
+
+@pytest.mark.parametrize("repeated", ["Host: evil.example:1", "Origin: http://evil.example"])
+def test_a_repeated_host_or_origin_is_a_clean_400(app: SamenApp, caplog, repeated) -> None:
+    """Two Host (or Origin) headers: which one would count is ambiguous; a 400 with one line,
+    not the 500 a repeated header used to raise."""
+    caplog.set_level(logging.INFO)
+    with socket.create_connection(("127.0.0.1", app.port), timeout=10) as s:
+        s.sendall(
+            (
+                f"GET / HTTP/1.1\r\nHost: 127.0.0.1:{app.port}\r\n"
+                f"Origin: http://127.0.0.1:{app.port}\r\n{repeated}\r\n\r\n"
+            ).encode()
+        )
+        answer = b""
+        while chunk := s.recv(4096):  # until the server closes
+            answer += chunk
+    assert answer.startswith(b"HTTP/1.1 400 ") and answer.endswith(REPEATED.encode())
+    assert not [r for r in caplog.records if r.exc_info or r.levelno >= logging.ERROR]

@@ -44,6 +44,15 @@ FOREIGN_HOST = "samen_viz answers requests for its own address only\n"
 FOREIGN_ORIGIN = "samen_viz accepts its own page only\n"
 """Bodies of the 403 answers."""
 
+REPEATED = "samen_viz takes one Host, Origin and Upgrade header at most\n"
+"""Body of the 400 answer to a request that repeats one of them."""
+
+CHECKED_HEADERS = ("Host", "Origin", "Upgrade")
+"""The headers the check reads (viser reads Upgrade too): each at most once."""
+
+LOGGED_CHARS = 80
+"""Most characters of a refused header value quoted in the log."""
+
 
 def is_loopback(host: str) -> bool:
     """Whether a bind address is loopback only."""
@@ -119,10 +128,16 @@ def quiet_handshake_logs() -> None:
         logger.addFilter(_QuietHandshakes())
 
 
-def _forbidden(connection: Any, body: str) -> Any:
-    response = connection.respond(http.HTTPStatus.FORBIDDEN, body)
+def _refuse(connection: Any, body: str, status: http.HTTPStatus = http.HTTPStatus.FORBIDDEN) -> Any:
+    response = connection.respond(status, body)
     response.headers["Connection"] = "close"
     return response
+
+
+def _quoted(value: str | None) -> str:
+    return repr(
+        value if value is None or len(value) <= LOGGED_CHARS else value[:LOGGED_CHARS] + "…"
+    )
 
 
 def _local_port(connection: Any) -> int | None:
@@ -148,15 +163,20 @@ def origin_check(bind_host: str) -> Iterator[dict[str, bool]]:
     def make_guard(process_request: Callable | None) -> Callable:
         def guard(connection: Any, request: Any) -> Any:
             headers = request.headers
+            # (Headers.get raises on a repeated header: the 500 a fuzzer found)
+            if any(len(headers.get_all(name)) > 1 for name in CHECKED_HEADERS):
+                log.warning("refused a request that repeats its Host, Origin or Upgrade header")
+                return _refuse(connection, REPEATED, http.HTTPStatus.BAD_REQUEST)
+            host, origin = headers.get("Host"), headers.get("Origin")
             port = _local_port(connection)
-            if port is None or not host_allowed(headers.get("Host"), bind_host, port):
-                log.warning("refused a request for host %r", headers.get("Host"))
-                return _forbidden(connection, FOREIGN_HOST)
+            if port is None or not host_allowed(host, bind_host, port):
+                log.warning("refused a request for host %s", _quoted(host))
+                return _refuse(connection, FOREIGN_HOST)
             if headers.get("Upgrade", "").lower() == "websocket" and not origin_allowed(
-                headers.get("Origin"), headers.get("Host"), bind_host, port
+                origin, host, bind_host, port
             ):
-                log.warning("refused a websocket from origin %r", headers.get("Origin"))
-                return _forbidden(connection, FOREIGN_ORIGIN)
+                log.warning("refused a websocket from origin %s", _quoted(origin))
+                return _refuse(connection, FOREIGN_ORIGIN)
             return process_request(connection, request) if process_request else None
 
         return guard
