@@ -84,6 +84,7 @@ def test_outside_the_box_the_margin_is_missing_near_and_far(goal) -> None:
     row = atlas_point(COARSE, 0, START, np.array(goal))
     assert row["goal_margin_N"] is None and row["goal_static_feasible"] is False
     assert not row["ok"] and row["reason"]
+    assert row["distance_m"] is None or np.isfinite(row["distance_m"])
 
 
 def test_just_inside_the_box_the_margin_is_given() -> None:

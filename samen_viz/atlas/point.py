@@ -148,7 +148,8 @@ def empty_row(index: int, start: ArrayLike, goal: ArrayLike) -> dict[str, Any]:
     row |= {"index": int(index), "ok": False}
     row |= {f"start_{a}_m": float(v) for a, v in zip("xyz", s, strict=True)}
     row |= {f"goal_{a}_m": float(v) for a, v in zip("xyz", g, strict=True)}
-    row["distance_m"] = float(np.linalg.norm(g - s))
+    with np.errstate(over="ignore"):  # a goal ~1e154 m away: no distance, not a warning
+        row["distance_m"] = _finite(float(np.linalg.norm(g - s)))
     return row
 
 
