@@ -376,9 +376,10 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         raise InvalidParameterError(
             f"nodes must be from {MIN_NODES} to {MAX_NODES}, got {args.nodes!r}"
         )
-    from samen_viz.bench import format_bench, run_bench
+    from samen_viz.bench import BenchOptions, format_bench, run_bench
 
-    result = run_bench(nodes=args.nodes, peer=args.peer, browser=args.browser, atlas=args.atlas)
+    options = BenchOptions(nodes=args.nodes, peer=args.peer, browser=args.browser, atlas=args.atlas)
+    result = run_bench(options)
     if args.json:
         _print_json(result)
     else:
@@ -485,7 +486,8 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument(
         "--peer",
         action="store_true",
-        help="also run the paper's routes: SLSQP on the same NLP (capped) and the indirect solve",
+        help="also run the paper's routes: SLSQP on the same NLP against IPOPT (time, J, "
+        "constraint violation and status of each; capped) and the indirect solve",
     )
     bench.add_argument(
         "--atlas",

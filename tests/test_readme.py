@@ -106,7 +106,7 @@ def test_the_atlas_bench_block_is_made_from_the_recorded_run() -> None:
     """The README's atlas figures are `format_atlas_bench` of assets/bench_atlas.json."""
     import json
 
-    from samen_viz.atlas.bench import format_atlas_bench
+    from samen_viz.bench.atlas import format_atlas_bench
 
     recorded = json.loads((README.parent / "assets" / "bench_atlas.json").read_text())
     expected = "\n".join(format_atlas_bench(recorded["atlas"])) + "\n"

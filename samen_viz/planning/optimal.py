@@ -31,6 +31,7 @@ from scipy.interpolate import CubicHermiteSpline
 from samen_viz import cables
 from samen_viz.config import MAX_EPS, MAX_NODES, MIN_NODES, RobotParams
 from samen_viz.errors import SolverError
+from samen_viz.native import NativeFunction
 from samen_viz.planning.transcription import Bounds, OCPGuess, OCPSolution, PointMassOCP
 from samen_viz.robot import BOUND_TOL, bound_excess, static_tensions
 from samen_viz.trajectory import Trajectory, uniform_times
@@ -45,7 +46,7 @@ DEFAULT_NODES = 60
 CONTINUATION_EPS = 0.05
 """ε of the first solve when continuing towards a smaller ε."""
 
-_FEAS_TOL = 1e-6
+FEAS_TOL = 1e-6
 """Largest constraint residual of an accepted solution."""
 
 
@@ -154,6 +155,45 @@ class OptimalPlanner:
         """Wall time of the NLP build [ms]."""
         return self.ocp.build_ms
 
+    @property
+    def native_derivatives(self) -> bool:
+        """Whether warm solves use the compiled Jacobian and Hessian
+        (:meth:`compile_derivatives`)."""
+        return self.ocp.native_derivatives
+
+    def compile_derivatives(self, flags: tuple[str, ...] = ("-O1",)) -> dict[str, NativeFunction]:
+        """Compile the NLP's Jacobian and Hessian for the warm solves (a minute or more the
+        first time, then from the private cache); see
+        :meth:`~samen_viz.planning.transcription.PointMassOCP.compile_derivatives`.
+
+        Returns:
+            Each function's :class:`~samen_viz.native.NativeFunction` (its source and time).
+        """
+        return self.ocp.compile_derivatives(flags)
+
+    def solve_from(
+        self, start: ArrayLike, goal: ArrayLike, eps: float, seed: Trajectory
+    ) -> OCPSolution:
+        """One cold solve of the NLP from ``seed`` sampled onto the grid, and nothing else: no
+        warm start, no continuation, no fallback to the seed (what :meth:`plan` tries first
+        for each seed; the bench times it, the SLSQP peer compares with it).
+
+        Raises:
+            InvalidParameterError: for ε < 0 or non-finite.
+        """
+        check_number("eps", eps, 0.0, MAX_EPS, "1/(N·m)")
+        return self.ocp.solve(self.bounds(start, goal), eps, guess=self.guess_from(seed))
+
+    def nlp_function(self, name: str) -> ca.Function:
+        """One of the NLP's functions as IPOPT evaluates them (``nlp_f``, ``nlp_g``,
+        ``nlp_grad_f``, ``nlp_jac_g``; arguments the decision vector and ε): the same problem
+        for another solver."""
+        return self.ocp.nlp_function(name)
+
+    def decision_vector(self, guess: OCPGuess) -> FloatArray:
+        """The NLP's decision vector of a guess on the grid. Shape (n_w,)."""
+        return self.ocp.pack(guess)
+
     def forget(self) -> None:
         """Drop the warm-start memory (the next plan solves cold)."""
         self._last = None
@@ -214,7 +254,7 @@ class OptimalPlanner:
 
         def record(start_name: str, sol: OCPSolution) -> None:
             attempts.append(Attempt(start_name, sol.status, sol.cost, sol.iterations, sol.solve_ms))
-            if sol.success and sol.max_violation < _FEAS_TOL:
+            if sol.success and sol.max_violation < FEAS_TOL:
                 candidates.append((start_name, sol))
 
         if warm and self._last is not None:

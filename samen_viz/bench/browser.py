@@ -20,7 +20,6 @@ from __future__ import annotations
 import contextlib
 import os
 import socket
-import statistics
 import subprocess
 import sys
 import tempfile
@@ -28,9 +27,8 @@ import time
 from collections.abc import Callable, Iterator
 from typing import Any
 
-import numpy as np
-
 from samen_viz.app.browser import CHROMIUM_FLAGS, BrowserError, require_chromium
+from samen_viz.bench.suite import BenchOptions, Figures, Progress, Suite, spread
 
 STEPS = 20
 """ε steps and goal changes timed, each."""
@@ -151,13 +149,6 @@ def _quiet(page, ms: float = 400.0, timeout: float = 30.0) -> None:
         page.wait_for_timeout(ms / 4)
 
 
-def _stats(name: str, values: list[float]) -> dict[str, float]:
-    return {
-        f"{name}_median": statistics.median(values),
-        f"{name}_p90": float(np.percentile(values, 90)),
-    }
-
-
 def bench_browser(
     steps: int = STEPS,
     launches: int = LAUNCHES,
@@ -193,7 +184,7 @@ def bench_browser(
                     if i < launches - 1:
                         page.close()
                         continue
-                    out.update(_stats("first_result_cached_s", firsts))
+                    out.update(spread("first_result_cached_s", firsts))
                     out.update(_interact(page, steps, advance))
         finally:
             browser.close()
@@ -213,7 +204,7 @@ def _interact(page, steps: int, advance: Callable[[str], None]) -> dict[str, Any
         eps_ms.append(_wait_change(page, t) - t)
         _quiet(page)
         advance("ε step")
-    out.update(_stats("browser_eps_ms", eps_ms))
+    out.update(spread("browser_eps_ms", eps_ms))
     # --- the goal: a value 1 cm away, one at a time ------------------------------------------
     goal = page.locator("xpath=//*[text()='goal x, y, z [m]']/following::input[1]")
     base = (5.2, 5.8, -0.55)
@@ -225,7 +216,7 @@ def _interact(page, steps: int, advance: Callable[[str], None]) -> dict[str, Any
         goal_ms.append(_wait_change(page, t) - t)
         _quiet(page)
         advance("goal")
-    out.update(_stats("browser_goal_ms", goal_ms))
+    out.update(spread("browser_goal_ms", goal_ms))
     # --- a drag: a new goal every 40 ms for 2 s ------------------------------------------------
     _quiet(page, 1000.0)
     start = page.evaluate("() => performance.now()")
@@ -246,4 +237,54 @@ def _interact(page, steps: int, advance: Callable[[str], None]) -> dict[str, Any
     return out
 
 
-__all__ = ["DRAG_PERIOD_S", "DRAG_S", "LAUNCHES", "STEPS", "bench_browser"]
+def browser_steps(steps: int, launches: int, clean: bool) -> int:
+    """How many times :func:`bench_browser` advances with these arguments."""
+    return (1 if clean else 0) + launches + 2 * steps + 1
+
+
+def _steps(o: BenchOptions) -> int:
+    return browser_steps(o.browser_steps, o.launches, o.clean_launch) if o.browser else 0
+
+
+def _run(o: BenchOptions, progress: Progress) -> Figures:
+    return bench_browser(
+        o.browser_steps,
+        o.launches,
+        o.clean_launch,
+        advance=lambda what: progress.advance(f"page: {what}"),
+    )
+
+
+def _lines(r: dict[str, Any]) -> list[str]:
+    clean = (
+        f"; clean cache {r['first_result_clean_s']:.2f} s (target ≤ 6 s)"
+        if "first_result_clean_s" in r
+        else ""
+    )
+    return [
+        "the page in headless Chromium, input → Table 1 drawn (medians; p90)",
+        f"  ε slider step         {r['browser_eps_ms_median']:8.0f} ms   (target ≤ 100 ms); "
+        f"p90 {r['browser_eps_ms_p90']:.0f} ms",
+        f"  goal moved 1 cm       {r['browser_goal_ms_median']:8.0f} ms   (target ≤ 120 ms); "
+        f"p90 {r['browser_goal_ms_p90']:.0f} ms",
+        f"  drag, 2 s             {r['browser_drag_updates_per_s']:8.1f} results/s "
+        f"(target ≥ 8); the last {r['browser_drag_last_after_end_ms']:.0f} ms after the "
+        "drag's end (target ≤ 150 ms)",
+        f"  launch → first result {r['first_result_cached_s_median']:8.2f} s    cached "
+        f"(target ≤ 2 s); p90 {r['first_result_cached_s_p90']:.2f} s" + clean,
+    ]
+
+
+BROWSER = Suite("browser", _steps, _run, _lines, "browser_eps_ms_median")
+"""The page in headless Chromium."""
+
+
+__all__ = [
+    "BROWSER",
+    "DRAG_PERIOD_S",
+    "DRAG_S",
+    "LAUNCHES",
+    "STEPS",
+    "bench_browser",
+    "browser_steps",
+]

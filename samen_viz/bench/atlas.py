@@ -1,30 +1,24 @@
 """The atlas's figures for ``samen-viz bench --atlas``: points a second with one and with two
-workers, what a point costs (plan, track, the rest), the scheduler's cost per task, and a run
-on a separately started cluster (``dask scheduler`` and two ``dask worker`` processes on
-127.0.0.1) that must give the embedded cluster's rows."""
+workers, what a point costs (plan, track, the rest), the scheduler's cost per task, what two
+processes give without Dask, and the two cluster checks of :mod:`samen_viz.bench.cluster` (a
+separately started cluster, a worker killed) that must give the embedded cluster's rows."""
 
 from __future__ import annotations
 
-import json
-import shutil
 import statistics
 import subprocess
 import sys
 import tempfile
 import time
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-import pyarrow as pa
-
-from samen_viz.atlas.compute import AtlasRun, connect, local_cluster, run_atlas
-from samen_viz.atlas.point import COLUMNS, TIMING_COLUMNS
+from samen_viz.atlas.compute import AtlasRun, connect, run_atlas
 from samen_viz.atlas.spec import AtlasSpec
 from samen_viz.atlas.store import load_atlas
-from samen_viz.errors import SamenVizError
+from samen_viz.bench.cluster import killed_worker_check, separate_cluster_check
+from samen_viz.bench.suite import BenchOptions, Figures, Progress, Suite
 from samen_viz.study.case import Case
 
 GRID = (4, 4, 3)
@@ -33,37 +27,9 @@ GRID = (4, 4, 3)
 NOOP_TASKS = 200
 """Empty tasks timed for the scheduler's own cost per task."""
 
-CLUSTER_START_S = 60.0
-"""How long the separately started cluster may take to come up [s]."""
-
 
 def _noop(i: int) -> int:
     return i
-
-
-def same_rows(a: pa.Table, b: pa.Table) -> tuple[bool, float]:
-    """Whether two atlases have the same rows (every column but the timings; floats to 1e-9
-    relative), and the largest relative difference of a float."""
-    if a.num_rows != b.num_rows:
-        return False, float("inf")
-    worst = 0.0
-    for col in COLUMNS:
-        if col.name in TIMING_COLUMNS:
-            continue
-        x, y = a.column(col.name).to_pylist(), b.column(col.name).to_pylist()
-        if col.kind != "float":
-            if x != y:
-                return False, worst
-            continue
-        xa = np.array([np.nan if v is None else v for v in x], dtype=float)
-        ya = np.array([np.nan if v is None else v for v in y], dtype=float)
-        if not np.array_equal(np.isnan(xa), np.isnan(ya)):
-            return False, worst
-        both = ~np.isnan(xa)
-        if np.any(both):
-            rel = np.abs(xa[both] - ya[both]) / np.maximum(np.abs(ya[both]), 1e-300)
-            worst = max(worst, float(np.max(rel)))
-    return worst <= 1e-9, worst
 
 
 def _split(run: AtlasRun) -> dict[str, float]:
@@ -131,94 +97,6 @@ def _scheduler_ms_per_task(scheduler: str | None = None, workers: int | None = 2
         return 1e3 * (time.perf_counter() - t0) / NOOP_TASKS
 
 
-@contextmanager
-def separate_cluster(workers: int = 2) -> Iterator[str]:
-    """``dask scheduler`` and ``workers`` ``dask worker`` processes on 127.0.0.1, started as
-    commands of their own (argument lists; the scheduler file and the workers' scratch in a
-    private folder); yields the address."""
-    folder = Path(tempfile.mkdtemp(prefix="samen-dask-"))  # 0700, ours
-    file = folder / "scheduler.json"
-    py = sys.executable
-    common = ["--no-dashboard"]
-    procs = [
-        subprocess.Popen(
-            [py, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1", "--port", "0",
-             "--scheduler-file", str(file), *common],
-            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-        )
-    ]  # fmt: skip
-    try:
-        deadline = time.monotonic() + CLUSTER_START_S
-        while not file.exists():
-            if time.monotonic() > deadline or procs[0].poll() is not None:
-                raise SamenVizError("the separate Dask scheduler did not start")
-            time.sleep(0.1)
-        address = json.loads(file.read_text())["address"]
-        for _ in range(workers):
-            procs.append(
-                subprocess.Popen(
-                    [py, "-m", "distributed.cli.dask_worker", address, "--nthreads", "1",
-                     "--nworkers", "1", "--host", "127.0.0.1", "--local-directory",
-                     str(folder), *common],
-                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                )
-            )  # fmt: skip
-        from distributed import Client
-
-        with Client(address, timeout=CLUSTER_START_S) as client:
-            client.wait_for_workers(workers, timeout=CLUSTER_START_S)
-        yield address
-    finally:
-        for p in reversed(procs):
-            p.terminate()
-        for p in reversed(procs):
-            try:
-                p.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                p.kill()
-        shutil.rmtree(folder, ignore_errors=True)  # the scheduler file, the workers' scratch
-
-
-def killed_worker_run(spec: AtlasSpec, out: Path) -> tuple[AtlasRun, dict[str, Any]]:
-    """The atlas on a 2-worker local cluster, one worker killed (SIGKILL) once two chunks are
-    written: its chunk in flight goes to another worker, and the run still writes every row."""
-    import logging
-    import os
-    import signal
-    import threading
-
-    from distributed import Client
-
-    from samen_viz.atlas.store import CHUNK_DIR
-
-    # the worker's death is logged as an error: expected here
-    quiet = local_cluster(2, dashboard=False, logs=logging.CRITICAL)
-    with quiet as cluster, Client(cluster) as client:
-        before = client.run(os.getpid)
-        killed: list[int] = []
-
-        def kill_one() -> None:
-            deadline = time.monotonic() + 120.0
-            while time.monotonic() < deadline:
-                if len(list((out / CHUNK_DIR).glob("*.parquet"))) >= 2:
-                    pid = next(iter(before.values()))
-                    os.kill(pid, signal.SIGKILL)
-                    killed.append(pid)
-                    return
-                time.sleep(0.05)
-
-        killer = threading.Thread(target=kill_one, daemon=True)
-        killer.start()
-        run = run_atlas(spec, out, scheduler=cluster.scheduler_address, progress=False)
-        killer.join(timeout=1.0)
-        after = client.run(os.getpid)
-    return run, {
-        "killed_pids": killed,
-        "new_workers": len(set(after.values()) - set(before.values())),
-        "rows": run.computed,
-    }
-
-
 def bench_atlas(
     case: Case | None = None,
     grid: tuple[int, int, int] = GRID,
@@ -241,26 +119,20 @@ def bench_atlas(
         step("scheduler cost per task")
         out["two_process_ceiling"] = two_process_ceiling()
         step("two processes without Dask")
-        with separate_cluster(2) as address:
-            ext = run_atlas(spec, Path(tmp) / "separate", scheduler=address, progress=False)
-        step("separate cluster")
         reference = load_atlas(Path(tmp) / "w2").table
-        same, worst = same_rows(load_atlas(Path(tmp) / "separate").table, reference)
-        out["separate_cluster"] = {
-            "points_per_s": ext.points_per_s,
-            "workers": ext.workers,
-            "same_rows_as_embedded": same,
-            "largest_rel_difference": worst,
-        }
-        _, death = killed_worker_run(spec, Path(tmp) / "killed")
-        same, _ = same_rows(load_atlas(Path(tmp) / "killed").table, reference)
-        out["worker_killed"] = death | {"same_rows_as_embedded": same}
+        out["separate_cluster"] = separate_cluster_check(spec, Path(tmp) / "separate", reference)
+        step("separate cluster")
+        out["worker_killed"] = killed_worker_check(spec, Path(tmp) / "killed", reference)
         step("a worker killed")
     return out
 
 
 BENCH_ATLAS_STEPS = 6
 """How many times :func:`bench_atlas` advances its progress."""
+
+
+def _run(o: BenchOptions, progress: Progress) -> Figures:
+    return {"atlas": bench_atlas(grid=o.atlas_grid, advance=progress.advance)}
 
 
 def format_atlas_bench(a: dict[str, Any]) -> list[str]:
@@ -298,10 +170,21 @@ def format_atlas_bench(a: dict[str, Any]) -> list[str]:
     return lines
 
 
+ATLAS = Suite(
+    "atlas",
+    lambda o: BENCH_ATLAS_STEPS if o.atlas else 0,
+    _run,
+    lambda r: format_atlas_bench(r["atlas"]),
+    "atlas",
+)
+"""The atlas on Dask."""
+
+
 __all__ = [
+    "ATLAS",
     "BENCH_ATLAS_STEPS",
+    "GRID",
     "bench_atlas",
     "format_atlas_bench",
-    "same_rows",
-    "separate_cluster",
+    "two_process_ceiling",
 ]

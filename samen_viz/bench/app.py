@@ -1,0 +1,87 @@
+"""The app's own benchmark, in-process: from a GUI change to its Table 1 sent (the plan
+stage) and to plan, tracking, tables, plots and scene handles set, with the 60 fps animation
+running (``samen-viz bench`` calls it).
+
+It reads only the app's :class:`~samen_viz.app.probe.Probe` and its public methods and panel
+handles; viser is imported when it runs, not when this module is.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from typing import Any
+
+from samen_viz.bench.suite import BenchOptions, Figures, Progress, Suite, spread
+
+SETTLE_S = 2.0
+"""How long the animation runs undisturbed before its frame times are read [s]."""
+
+
+def bench_app(updates: int, advance: Callable[[str], None] = lambda what: None) -> Figures:
+    """An ε slider dragged a step at a time, then the goal moved 1 cm at a time.
+
+    Returns:
+        Medians and 90th percentiles of both latencies and of the animation's frame time [ms].
+    """
+    from samen_viz.app.inputs import format_point
+    from samen_viz.app.server import SamenApp
+
+    app = SamenApp(port=0)
+    try:
+        app.wait_for(1, 120)
+        eps_ms, goal_ms, eps_plan_ms, goal_plan_ms = [], [], [], []
+        for i in range(updates):
+            gen = app.snapshot.generation
+            app.panel.eps.value = round(0.05 + 0.005 * (1 + i % 10), 3)
+            app.wait_for(gen + 1, 60)
+            eps_ms.append(app.probe.latencies_ms[-1])
+            eps_plan_ms.append(app.probe.plan_latencies_ms[-1])
+            advance("ε slider")
+        app.panel.eps.value = 0.05
+        app.settle(60)
+        goal = app.snapshot.case.scenario.goal
+        for i in range(updates):
+            gen = app.snapshot.generation
+            app.panel.goal.value = format_point((goal[0] + 0.01 * (i + 1), goal[1], goal[2]))
+            app.wait_for(gen + 1, 60)
+            goal_ms.append(app.probe.latencies_ms[-1])
+            goal_plan_ms.append(app.probe.plan_latencies_ms[-1])
+            advance("goal")
+        time.sleep(SETTLE_S)  # a benchmark, not a test: let the animation run undisturbed
+        frames = list(app.probe.frame_ms)[5:]
+    finally:
+        app.stop()
+    return (
+        spread("animation_frame_ms", frames)
+        | spread("ui_update_ms", eps_ms)
+        | spread("ui_update_goal_ms", goal_ms)
+        | spread("ui_plan_ms", eps_plan_ms)
+        | spread("ui_plan_goal_ms", goal_plan_ms)
+    )
+
+
+def _lines(r: dict[str, Any]) -> list[str]:
+    nan = float("nan")
+    return [
+        "app in-process, GUI change → Table 1 sent (the plan) / whole result set (medians)",
+        f"  ε slider step         {r.get('ui_plan_ms_median', nan):8.1f} ms   "
+        f"(target ≤ 40 ms) / {r['ui_update_ms_median']:.1f} ms; "
+        f"p90 {r.get('ui_plan_ms_p90', nan):.1f} / {r['ui_update_ms_p90']:.1f} ms",
+        f"  goal moved 1 cm       {r.get('ui_plan_goal_ms_median', nan):8.1f} ms"
+        f"   (target ≤ 50 ms) / {r['ui_update_goal_ms_median']:.1f} ms; "
+        f"p90 {r.get('ui_plan_goal_ms_p90', nan):.1f} / {r['ui_update_goal_ms_p90']:.1f} ms",
+        f"  animation frame       {r['animation_frame_ms_median']:8.1f} ms   "
+        f"(60 fps = 16.7 ms); p90 {r['animation_frame_ms_p90']:.1f} ms",
+    ]
+
+
+def _run(o: BenchOptions, progress: Progress) -> Figures:
+    return bench_app(o.ui_updates, progress.advance)
+
+
+APP = Suite("app", lambda o: 2 * o.ui_updates, _run, _lines, "ui_update_ms_median")
+"""The app in-process: GUI change to result, and the animation's frame time."""
+
+
+__all__ = ["APP", "SETTLE_S", "bench_app"]
