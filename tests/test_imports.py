@@ -16,3 +16,17 @@ def test_core_import_leaves_viser_and_plotting_out() -> None:
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
+
+
+def test_the_product_never_imports_the_bench() -> None:
+    """Importing the library, the app's server, the atlas and the command line leaves
+    `samen_viz.bench` (and every module of it) out of `sys.modules`: only the `bench`
+    subcommand loads it, when it runs."""
+    code = (
+        "import sys, samen_viz, samen_viz.app.server, samen_viz.atlas, samen_viz.atlas.compute, "
+        "samen_viz.checks.peer, samen_viz.cli; "
+        "print(sorted(m for m in sys.modules if m == 'samen_viz.bench' "
+        "or m.startswith('samen_viz.bench.')))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
