@@ -170,9 +170,9 @@ def test_compiled_derivatives_give_the_vm_s_warm_plans(seeds, tmp_path, monkeypa
         pytest.skip("no C compiler")
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
     vm, compiled = OptimalPlanner(ROBOT, 10), OptimalPlanner(ROBOT, 10)
-    built = compiled.ocp.compile_derivatives(("-O0",))
-    assert {b.source for b in built.values()} == {"compiled"} and compiled.ocp.native_derivatives
-    assert not vm.ocp.native_derivatives
+    built = compiled.compile_derivatives(("-O0",))
+    assert {b.source for b in built.values()} == {"compiled"} and compiled.native_derivatives
+    assert not vm.native_derivatives
     for planner in (vm, compiled):
         planner.plan(SC.start, SC.goal, 0.05, seeds, warm=False)
     for eps in (0.06, 0.08, 0.1):
@@ -182,5 +182,20 @@ def test_compiled_derivatives_give_the_vm_s_warm_plans(seeds, tmp_path, monkeypa
         assert a.iterations == b.iterations
         assert b.cost == pytest.approx(a.cost, rel=1e-12)
         assert np.allclose(b.trajectory.p, a.trajectory.p, rtol=0, atol=1e-12)
-    again = OptimalPlanner(ROBOT, 10).ocp.compile_derivatives(("-O0",))
+    again = OptimalPlanner(ROBOT, 10).compile_derivatives(("-O0",))
     assert {b.source for b in again.values()} == {"cache"}
+
+
+def test_one_cold_solve_is_the_plans_first_attempt_from_that_seed(seeds) -> None:
+    """`solve_from` a seed is the solve `plan` tries first from it: the same status,
+    iterations and J (the bench times one; the SLSQP peer starts where it starts)."""
+    planner = OptimalPlanner(ROBOT, 10)
+    sc = SC.replace(nodes=10)
+    plan = planner.plan(sc.start, sc.goal, sc.eps, {"linear": seeds["linear"]}, warm=False)
+    first = plan.attempts[0]
+    sol = planner.solve_from(sc.start, sc.goal, sc.eps, seeds["linear"])
+    assert first.start == "linear"
+    assert (sol.status, sol.iterations) == (first.status, first.iterations)
+    assert sol.cost == pytest.approx(first.cost, rel=1e-12)
+    with pytest.raises(InvalidParameterError, match="eps"):
+        planner.solve_from(sc.start, sc.goal, -1.0, seeds["linear"])
