@@ -146,3 +146,24 @@ def test_the_browser_bench_says_what_it_needs_without_chromium(monkeypatch) -> N
     monkeypatch.setattr(shutil, "which", lambda name: None)
     with pytest.raises(BrowserError, match="apt-get install -y chromium"):
         bench_browser(steps=1, launches=1, clean=False)
+
+
+@pytest.mark.slow
+def test_the_browser_suite_takes_the_steps_it_declares() -> None:
+    """A tiny in-page run (one launch, one ε step and one goal change, the drag) advances
+    exactly the steps the browser suite declares, and its figures read back."""
+    from samen_viz.app.browser import BrowserError
+    from samen_viz.bench.browser import BROWSER
+
+    options = dataclasses.replace(
+        TINY, browser=True, browser_steps=1, launches=1, clean_launch=False
+    )
+    counts: dict[str, int] = {}
+    (suite,) = _counted((BROWSER,), counts)
+    try:
+        out = suite.run(options, Progress())
+    except BrowserError as exc:  # no Chromium or Playwright on this machine
+        pytest.skip(str(exc))
+    assert counts == {"browser": BROWSER.steps(options)}
+    assert out["browser_drag_changes"] > 0 and "first_result_cached_s_median" in out
+    assert "in headless Chromium" in "\n".join(BROWSER.lines(out))
