@@ -57,6 +57,6 @@ def test_a_worker_killed_mid_run_loses_no_row(embedded, tmp_path) -> None:
     arrives, and they are the embedded cluster's."""
     out = killed_worker_check(SPEC, tmp_path / "killed", embedded)
     assert len(out["killed_pids"]) == 1, "the run ended before a worker could be killed"
-    assert SPEC.n_chunks > KILL_AFTER_CHUNKS
+    assert KILL_AFTER_CHUNKS <= out["chunks_at_kill"] < SPEC.n_chunks  # killed mid-run
     assert out["rows"] == SPEC.n_points
     assert out["same_rows_as_embedded"]

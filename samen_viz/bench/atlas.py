@@ -17,7 +17,7 @@ from typing import Any
 from samen_viz.atlas.compute import AtlasRun, connect, run_atlas
 from samen_viz.atlas.spec import AtlasSpec
 from samen_viz.atlas.store import load_atlas
-from samen_viz.bench.cluster import killed_worker_check, separate_cluster_check
+from samen_viz.bench.cluster import KILL_AFTER_CHUNKS, killed_worker_check, separate_cluster_check
 from samen_viz.bench.suite import BenchOptions, Figures, Progress, Suite
 from samen_viz.study.case import Case
 
@@ -162,11 +162,17 @@ def format_atlas_bench(a: dict[str, Any]) -> list[str]:
     ]
     if "worker_killed" in a:
         k = a["worker_killed"]
-        lines.append(
-            f"  one of 2 workers killed after 2 chunks: {k['rows']} of {a['points']} rows, "
-            f"{k['new_workers']} worker restarted, same rows as the embedded run: "
-            f"{k['same_rows_as_embedded']}"
-        )
+        if k["killed_pids"]:
+            lines.append(
+                f"  one of 2 workers killed after {KILL_AFTER_CHUNKS} chunks: {k['rows']} of "
+                f"{a['points']} rows, {k['new_workers']} worker restarted, same rows as the "
+                f"embedded run: {k['same_rows_as_embedded']}"
+            )
+        else:
+            lines.append(
+                f"  no worker killed: the run ended before {KILL_AFTER_CHUNKS} chunks were "
+                f"written ({a['chunk']} points a chunk); {k['rows']} of {a['points']} rows"
+            )
     return lines
 
 

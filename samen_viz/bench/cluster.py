@@ -117,8 +117,9 @@ def killed_worker_run(spec: AtlasSpec, out: Path) -> tuple[AtlasRun, dict[str, A
     written: its chunk in flight goes to another worker, and the run still writes every row.
 
     Returns:
-        The run, and ``killed_pids`` (empty when the run ended before two chunks were
-        written), ``new_workers`` (processes the nanny started in their place) and ``rows``.
+        The run, and ``killed_pids`` (empty when the run ended first), ``chunks_at_kill``
+        (chunks written when it was killed: fewer than the spec's, or the kill was not
+        mid-run), ``new_workers`` (processes the nanny started in their place) and ``rows``.
     """
     from distributed import Client
 
@@ -127,24 +128,32 @@ def killed_worker_run(spec: AtlasSpec, out: Path) -> tuple[AtlasRun, dict[str, A
     with quiet as cluster, Client(cluster) as client:
         before = client.run(os.getpid)
         killed: list[int] = []
+        written: list[int] = []
+        done = threading.Event()
 
         def kill_one() -> None:
             deadline = time.monotonic() + KILL_WAIT_S
-            while time.monotonic() < deadline:
-                if len(list((out / CHUNK_DIR).glob("*.parquet"))) >= KILL_AFTER_CHUNKS:
+            while time.monotonic() < deadline and not done.is_set():
+                chunks = len(list((out / CHUNK_DIR).glob("*.parquet")))
+                if chunks >= KILL_AFTER_CHUNKS:
                     pid = next(iter(before.values()))
                     os.kill(pid, signal.SIGKILL)
                     killed.append(pid)
+                    written.append(chunks)
                     return
                 time.sleep(0.05)
 
         killer = threading.Thread(target=kill_one, daemon=True)
         killer.start()
-        run = run_atlas(spec, out, scheduler=cluster.scheduler_address, progress=False)
+        try:
+            run = run_atlas(spec, out, scheduler=cluster.scheduler_address, progress=False)
+        finally:
+            done.set()  # no kill once the run is over
         killer.join(timeout=1.0)
         after = client.run(os.getpid)
     return run, {
         "killed_pids": killed,
+        "chunks_at_kill": written[0] if written else None,
         "new_workers": len(set(after.values()) - set(before.values())),
         "rows": run.computed,
     }

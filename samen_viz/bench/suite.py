@@ -34,7 +34,12 @@ Figures = dict[str, Any]
 
 @dataclass(frozen=True)
 class BenchOptions:
-    """How much each suite does (the defaults are what ``samen-viz bench`` runs)."""
+    """How much each suite does (the defaults are what ``samen-viz bench`` runs).
+
+    Raises:
+        InvalidParameterError: for a node count out of [MIN_NODES, MAX_NODES], a count
+            below 1 (``ui_updates`` below 0), or a time cap out of [0, 1 day].
+    """
 
     nodes: int = 60
     """Grid nodes of the planner's figures."""
