@@ -167,3 +167,16 @@ def test_the_browser_suite_takes_the_steps_it_declares() -> None:
     assert counts == {"browser": BROWSER.steps(options)}
     assert out["browser_drag_changes"] > 0 and "first_result_cached_s_median" in out
     assert "in headless Chromium" in "\n".join(BROWSER.lines(out))
+
+
+@pytest.mark.slow
+def test_the_compiled_replans_take_the_steps_they_declare(tmp_path, monkeypatch) -> None:
+    """With the NLP's derivatives compiled (into a private cache of the test's own), the
+    planner suite still takes exactly its declared steps, compiled or not."""
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    options = dataclasses.replace(TINY, nodes=10, scaling_nodes=(10,), replans=2, compile_nlp=True)
+    out, bar, counts = _run_counted(options)
+    _check_steps(options, bar, counts)
+    assert "nlp_compile_source" in out
+    compiled = "vm" not in out["nlp_compile_source"].split(",")  # vm: no compiler, or failed
+    assert ("replan_native_ms_median" in out) == compiled
