@@ -346,7 +346,7 @@ def test_a_separate_cluster_keeps_its_files_in_a_private_folder(tmp_path, monkey
     import os
     import tempfile
 
-    from samen_viz.atlas.bench import separate_cluster
+    from samen_viz.bench.cluster import separate_cluster
 
     shared = tmp_path / "shared-tmp"
     shared.mkdir()

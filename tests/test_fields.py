@@ -129,7 +129,7 @@ def test_another_browsers_accepted_change_replaces_a_refusal(desk) -> None:
 
 def test_a_refused_field_keeps_the_others_accepted(desk) -> None:
     """ε accepted, then a refused goal: the next request has the new ε and the old goal."""
-    d, clock, out = desk
+    d, _, out = desk
     d.change("eps", 0.1)
     d.change("goal", "5, 6, 0.5")
     d.change("kp", 5000.0)
