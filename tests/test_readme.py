@@ -67,8 +67,8 @@ def test_the_bench_table_is_made_from_the_recorded_bench_run() -> None:
 
 
 def test_the_race_rest_is_the_apps() -> None:
-    """The README's race rest after a change is the app's RACE_REST_S."""
-    from samen_viz.app.server import RACE_REST_S
+    """The README's race rest after a change is the race's REST_S."""
+    from samen_viz.app.race import REST_S as RACE_REST_S
 
     text = " ".join(README.read_text().split())
     assert f"for {RACE_REST_S:g} s after it" in text
