@@ -2,8 +2,9 @@
 
 Every value is checked — the whole :class:`~samen_viz.study.case.Case` is built — before a
 planner is imported or anything is solved. Bad input prints ``error: …`` on stderr and exits
-2, never a traceback. The flags of the tracking settings are derived from the dataclasses
-(their defaults and units are the dataclasses' own).
+2, never a traceback. The flags of the tracking settings are derived from the dataclasses'
+Params (``samen_viz.params``: their defaults, units, ranges and help); :data:`FLAGS` maps a
+library parameter's name to its flag, for the flags and for the errors.
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ from samen_viz.atlas.spec import (
 from samen_viz.config import MAX_NODES, MIN_NODES, PATH_NAMES, PRESETS, preset
 from samen_viz.control import PID, SlidingMode
 from samen_viz.errors import InvalidParameterError, SamenVizError
+from samen_viz.params import Param, params_of
 from samen_viz.sim import PlantParams, SimSettings
 from samen_viz.study.case import Case
 
@@ -65,44 +67,68 @@ class _Parser(argparse.ArgumentParser):
 # --------------------------------------------------------------------------------------------
 
 
+FLAGS: dict[str, str] = {
+    "kp": "--kp",
+    "ki": "--ki",
+    "kd": "--kd",
+    "lam": "--smc-lambda",
+    "k": "--smc-k",
+    "phi": "--smc-phi",
+    "wind": "--wind",
+    "gust": "--gust",
+    "mass_error": "--mass-error",
+    "noise_std": "--noise",
+    "seed": "--seed",
+    "rate_hz": "--rate",
+    "settle": "--settle",
+}
+"""Library parameter name → the flag that sets it: the one table of the command line's names.
+A tracking setting has a flag when its Param's name is here; an error whose ``param`` is here
+is printed with the flag."""
+
+_TRACK_PARTS: dict[str, type] = {
+    "pid": PID,
+    "smc": SlidingMode,
+    "plant": PlantParams,
+    "sim": SimSettings,
+}
+"""Case attribute → the settings dataclass whose Params give the tracking flags."""
+
+
 @dataclass(frozen=True)
 class _Flag:
-    """A tracking flag: which part of the case and which of its fields it sets."""
+    """A tracking flag: the Case part it changes and the Param it sets (all else derived)."""
 
-    flag: str
-    """The flag, e.g. ``--kp``."""
     part: str
     """The Case attribute it changes (``pid``, ``smc``, ``plant``, ``sim``)."""
-    field: str
-    """The dataclass field."""
-    help: str
-    """What it is, with the unit."""
-    along_x: bool = False
-    """A force given as its x component (the field is a 3-vector)."""
+    param: Param
+    """What it sets: name, unit, range, default and help, declared on the dataclass."""
+
+    @property
+    def flag(self) -> str:
+        """The flag, e.g. ``--kp``."""
+        return FLAGS[self.param.name]
+
+    @property
+    def field(self) -> str:
+        """The dataclass field (and the argparse destination)."""
+        return self.param.name
+
+    @property
+    def along_x(self) -> bool:
+        """A force given as its x component (the field is a 3-vector)."""
+        return self.param.vector
 
     def default(self) -> Any:
-        """The dataclass's own default."""
-        cls = {"pid": PID, "smc": SlidingMode, "plant": PlantParams, "sim": SimSettings}[self.part]
-        f = next(f for f in dataclasses.fields(cls) if f.name == self.field)
-        return f.default[0] if self.along_x else f.default
+        """The dataclass's own default (a vector's x component)."""
+        d = self.param.default
+        return d[0] if self.param.vector else d
 
 
-TRACK_FLAGS = (
-    _Flag("--kp", "pid", "kp", "PID Kp [N/m]"),
-    _Flag("--ki", "pid", "ki", "PID Ki [N/(m·s)]"),
-    _Flag("--kd", "pid", "kd", "PID Kd [N·s/m]"),
-    _Flag("--smc-lambda", "smc", "lam", "sliding-mode Λ [1/s]"),
-    _Flag("--smc-k", "smc", "k", "sliding-mode K [N]"),
-    _Flag("--smc-phi", "smc", "phi", "boundary layer φ [m/s]"),
-    _Flag("--wind", "plant", "wind", "steady wind along +x [N]", along_x=True),
-    _Flag("--gust", "plant", "gust", "gust peak along +x [N]", along_x=True),
-    _Flag("--mass-error", "plant", "mass_error", "plant mass error, a fraction"),
-    _Flag("--noise", "plant", "noise_std", "position noise σ [m]"),
-    _Flag("--seed", "plant", "seed", "noise seed"),
-    _Flag("--rate", "sim", "rate_hz", "control rate [Hz]"),
-    _Flag("--settle", "sim", "settle", "goal hold after the end [s]"),
+TRACK_FLAGS = tuple(
+    _Flag(part, p) for part, cls in _TRACK_PARTS.items() for p in params_of(cls) if p.name in FLAGS
 )
-"""The tracking flags, each bound to the dataclass field it sets."""
+"""The tracking flags, each bound to the Param it sets."""
 
 
 def _add_scenario_flags(p: argparse.ArgumentParser) -> None:
@@ -121,8 +147,8 @@ def _add_scenario_flags(p: argparse.ArgumentParser) -> None:
 
 def _add_track_flags(p: argparse.ArgumentParser) -> None:
     for f in TRACK_FLAGS:
-        kind = int if isinstance(f.default(), int) else float
-        p.add_argument(f.flag, type=kind, dest=f.field, help=f"{f.help} (default {f.default():g})")
+        kind = int if f.param.integer else float
+        p.add_argument(f.flag, type=kind, dest=f.field, help=f.param.help)
     p.add_argument("--ideal", action="store_true", help="no wind, gust, mass error or noise")
 
 
@@ -140,12 +166,7 @@ def case_from_args(args: argparse.Namespace) -> Case:
         "nodes": args.nodes,
     }
     scenario = scenario.replace(**{k: v for k, v in changes.items() if v is not None})
-    parts: dict[str, Any] = {
-        "pid": PID(),
-        "smc": SlidingMode(),
-        "plant": PlantParams(),
-        "sim": SimSettings(),
-    }
+    parts: dict[str, Any] = {part: cls() for part, cls in _TRACK_PARTS.items()}
     by_part: dict[str, dict[str, Any]] = {}
     for f in TRACK_FLAGS:
         value = getattr(args, f.field, None)

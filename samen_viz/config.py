@@ -151,7 +151,8 @@ class Scenario:
 
     def __post_init__(self) -> None:
         check_number("eps", self.eps, 0.0, MAX_EPS, "1/(N·m)")
-        check_number("nodes", self.nodes, MIN_NODES, MAX_NODES, integer=True)
+        nodes = check_number("nodes", self.nodes, MIN_NODES, MAX_NODES, integer=True)
+        object.__setattr__(self, "nodes", nodes)  # 60.0 → 60
 
     @property
     def start_world(self) -> NDArray[np.float64]:

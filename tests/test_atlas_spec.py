@@ -85,7 +85,9 @@ def test_the_spec_checks_its_arrays_and_chunk() -> None:
         AtlasSpec(case, one, np.array([[np.nan, 6.0, -1.0]]))
     with pytest.raises(InvalidParameterError, match="chunk"):
         AtlasSpec(case, one, one, chunk=0)
-    with pytest.raises(InvalidParameterError, match=f"1 to {MAX_POINTS} points"):
+    with pytest.raises(
+        InvalidParameterError, match=f"number of points must be from 1 to {MAX_POINTS}"
+    ):
         AtlasSpec.from_grid(case, (100, 100, 11))
 
 

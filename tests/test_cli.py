@@ -11,7 +11,8 @@ import pytest
 from cli_fuzz import command_lines, run, violations
 from hypothesis import HealthCheck, given, settings
 
-from samen_viz.cli import main
+from samen_viz.cli import FLAGS, TRACK_FLAGS, main
+from samen_viz.errors import InvalidParameterError
 
 
 def _plan_json(capsys: pytest.CaptureFixture[str], *flags: str) -> dict:
@@ -336,3 +337,29 @@ def test_serve_refuses_a_folder_that_holds_no_atlas(tmp_path, capsys) -> None:
     """`serve --atlas` checks the folder before the app starts: exit 2, naming it."""
     assert main(["serve", "--port", "0", "--atlas", str(tmp_path)]) == 2
     assert "holds no atlas" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("flag", TRACK_FLAGS, ids=lambda f: f.flag)
+def test_a_tracking_flag_accepts_exactly_its_params_range(flag) -> None:
+    """Each derived flag takes both ends of its Param's accepted range (an open lower end
+    excepted) and refuses the next number beyond either end, naming the flag."""
+    import math
+
+    from samen_viz.cli import build_parser, case_from_args
+
+    p = flag.param
+
+    def case(value: float):
+        text = str(int(value)) if p.integer else repr(float(value))
+        return case_from_args(build_parser().parse_args(["track", flag.flag, text]))
+
+    lo, hi = p.lo, p.hi
+    if not p.lo_open:
+        case(lo)
+    case(hi)
+    below = lo if p.lo_open else (lo - 1 if p.integer else math.nextafter(lo, -math.inf))
+    above = hi + 1 if p.integer else math.nextafter(hi, math.inf)
+    for bad in (below, above):
+        with pytest.raises(InvalidParameterError):
+            case(bad)
+    assert f"{p.doc}" in flag.param.help and flag.flag == FLAGS[p.name]

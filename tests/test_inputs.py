@@ -9,6 +9,7 @@ import pytest
 from samen_viz.app.inputs import (
     TRACKING_FIELDS,
     Form,
+    case_with,
     format_point,
     parse_point,
     scenario_fields,
@@ -61,7 +62,7 @@ def test_a_huge_value_is_not_echoed_whole() -> None:
         ("eps", math.nan, "eps must be a finite number"),
         ("eps", 0.6, "eps must be from 0 to 0.5"),
         ("kp", 1e9, "kp must be from 0 to 30000 N/m, got 1e\\+09 N/m"),
-        ("kp", "9600", "kp must be a finite number"),
+        ("kp", "9600", "kp must be a number, got '9600'"),
         ("phi", 0.0, "phi must be from 0.001 to 0.5 m/s"),
     ],
 )
@@ -97,3 +98,33 @@ def test_revert_only_undoes_a_value_still_accepted() -> None:
     form.propose("kp", 5000.0)
     assert not form.revert("kp", 4000.0, 9600.0)  # 4000 is not what is accepted
     assert form.revert("kp", 5000.0, 9600.0) and form.value("kp") == 9600.0
+
+
+def test_the_tracking_sliders_are_the_params_sliders() -> None:
+    """Each tracking field's bounds, step and unit are its Param's slider, and a field
+    accepts the slider's ends and refuses just beyond them."""
+    from samen_viz.control import PID, SlidingMode
+    from samen_viz.params import param
+    from samen_viz.sim import PlantParams
+
+    owners = {"kp": PID, "ki": PID, "kd": PID, "lam": SlidingMode, "k": SlidingMode}
+    owners |= {"phi": SlidingMode, "wind": PlantParams, "gust": PlantParams}
+    owners |= {"mass_error": PlantParams, "noise": PlantParams}
+    assert set(TRACKING_FIELDS) == set(owners)
+    for key, cls in owners.items():
+        p = param(cls, "noise_std" if key == "noise" else key)
+        f = TRACKING_FIELDS[key]
+        assert (f.lo, f.hi, f.step, f.unit) == (*p.slider, p.step, p.unit)
+        assert f.check(f.lo) == f.lo and f.check(f.hi) == f.hi
+        for bad in (math.nextafter(f.lo, -math.inf), math.nextafter(f.hi, math.inf)):
+            with pytest.raises(InvalidParameterError, match=f"{key} must be from"):
+                f.check(bad)
+
+
+def test_values_and_case_round_trip_through_the_fields() -> None:
+    """case_with(values_of(case)) gives back the case; a changed field reaches its dataclass."""
+    case = Case()
+    assert case_with(case, values_of(case)) == case
+    changed = case_with(case, {**values_of(case), "noise": 0.001, "wind": 4.0, "lam": 12.0})
+    assert changed.plant.noise_std == 0.001 and changed.plant.wind == (4.0, 0.0, 0.0)
+    assert changed.smc.lam == 12.0 and changed.pid == case.pid

@@ -11,15 +11,18 @@ other fields keep their accepted values, whoever set them.
 
 from __future__ import annotations
 
-import math
 import threading
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from typing import Any
 
 from samen_viz.config import RobotParams
+from samen_viz.control import PID, SlidingMode
 from samen_viz.errors import InvalidParameterError, SamenVizError
+from samen_viz.params import Param, param
+from samen_viz.sim import PlantParams
 from samen_viz.study.case import Case
+from samen_viz.validate import check_number, shown
 
 Value = Any
 """A field's value: a float, or a tuple of three floats."""
@@ -61,10 +64,10 @@ class Field:
                     f"{self.name} must be three numbers x, y, z in m, got {shown(value)}"
                 )
             return tuple(
-                _check_one(f"{self.name} {axis}", x, lo, hi, self.unit)
+                float(check_number(f"{self.name} {axis}", x, lo, hi, self.unit))
                 for axis, x, lo, hi in zip("xyz", parts, self.lo, self.hi, strict=True)  # type: ignore[arg-type]
             )
-        return _check_one(self.name, value, self.lo, self.hi, self.unit)  # type: ignore[arg-type]
+        return float(check_number(self.name, value, self.lo, self.hi, self.unit))  # type: ignore[arg-type]
 
 
 def parse_point(text: str) -> tuple[float, ...] | None:
@@ -83,22 +86,6 @@ def format_point(p: tuple[float, ...]) -> str:
     return ", ".join(repr(float(x)) for x in p)
 
 
-def shown(value: object, limit: int = 40) -> str:
-    """A value for a message: its repr, cut to ``limit`` characters (a browser may send
-    megabytes)."""
-    text = repr(value)
-    return text if len(text) <= limit else f"{text[: limit - 12]}… ({len(text)} characters)"
-
-
-def _check_one(name: str, x: object, lo: float, hi: float, unit: str) -> float:
-    u = f" {unit}" if unit else ""
-    if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
-        raise InvalidParameterError(f"{name} must be a finite number, got {shown(x)}")
-    if not lo <= x <= hi:
-        raise InvalidParameterError(f"{name} must be from {lo:g} to {hi:g}{u}, got {x:g}{u}")
-    return float(x)
-
-
 def scenario_fields(robot: RobotParams) -> dict[str, Field]:
     """The fields that move the scenario: start, goal (1 mm steps, inside the frame) and ε."""
     lo, hi = robot.box_min, robot.box_max
@@ -111,42 +98,52 @@ def scenario_fields(robot: RobotParams) -> dict[str, Field]:
     }
 
 
-TRACKING_FIELDS: dict[str, Field] = {
-    f.name: f
-    for f in (
-        Field("kp", "Kp [N/m]", 0.0, 30000.0, 100.0, "N/m"),
-        Field("ki", "Ki [N/(m·s)]", 0.0, 500000.0, 1000.0, "N/(m·s)"),
-        Field("kd", "Kd [N·s/m]", 0.0, 1000.0, 5.0, "N·s/m"),
-        Field("lam", "Λ [1/s]", 0.0, 200.0, 1.0, "1/s"),
-        Field("k", "K [N]", 0.0, 500.0, 5.0, "N"),
-        Field("phi", "φ [m/s]", 0.001, 0.5, 0.001, "m/s"),
-        Field("wind", "wind +x [N]", 0.0, 20.0, 0.5, "N"),
-        Field("gust", "gust +x [N]", 0.0, 20.0, 0.5, "N"),
-        Field("mass_error", "mass error", -0.5, 0.5, 0.01),
-        Field("noise", "noise σ [m]", 0.0, 0.005, 0.0001, "m"),
-    )
-}
-"""The fields that move the tracking: gains and disturbance, with their sliders' ranges."""
+@dataclass(frozen=True)
+class _Tracked:
+    """A tracking field: the Case part and the Param it edits (a vector: its x component)."""
+
+    key: str
+    """The field's name in the form."""
+    part: str
+    """The Case attribute (``"pid"``, ``"smc"``, ``"plant"``)."""
+    param: Param
+    """What it is, its range and default, declared once on the dataclass."""
+
+
+_TRACKED: tuple[_Tracked, ...] = (
+    *(_Tracked(n, "pid", param(PID, n)) for n in ("kp", "ki", "kd")),
+    *(_Tracked(n, "smc", param(SlidingMode, n)) for n in ("lam", "k", "phi")),
+    *(_Tracked(n, "plant", param(PlantParams, n)) for n in ("wind", "gust", "mass_error")),
+    _Tracked("noise", "plant", param(PlantParams, "noise_std")),
+)
+"""The panel's tracking fields in panel order, each bound to the Param it edits."""
+
+
+def field_of(key: str, p: Param) -> Field:
+    """The panel's field of a Param: its slider range (``Param.slider``), step, label and
+    unit; a vector's field holds its x component."""
+    lo, hi = p.slider
+    label = f"{p.label} [{p.unit}]" if p.unit else p.label
+    return Field(key, label, float(lo), float(hi), float(p.step or 0.0), p.unit)
+
+
+TRACKING_FIELDS: dict[str, Field] = {t.key: field_of(t.key, t.param) for t in _TRACKED}
+"""The fields that move the tracking: gains and disturbance, with their sliders' ranges
+(derived from the dataclasses' Params)."""
 
 
 def values_of(case: Case) -> dict[str, Value]:
     """The field values of a case."""
-    sc, pid, smc, pl = case.scenario, case.pid, case.smc, case.plant
-    return {
+    sc = case.scenario
+    values: dict[str, Value] = {
         "start": tuple(map(float, sc.start)),
         "goal": tuple(map(float, sc.goal)),
         "eps": float(sc.eps),
-        "kp": pid.kp,
-        "ki": pid.ki,
-        "kd": pid.kd,
-        "lam": smc.lam,
-        "k": smc.k,
-        "phi": smc.phi,
-        "wind": float(pl.wind[0]),
-        "gust": float(pl.gust[0]),
-        "mass_error": pl.mass_error,
-        "noise": pl.noise_std,
     }
+    for t in _TRACKED:
+        v = getattr(getattr(case, t.part), t.param.name)
+        values[t.key] = float(v[0] if t.param.vector else v)
+    return values
 
 
 def case_with(base: Case, values: Mapping[str, Value]) -> Case:
@@ -157,19 +154,15 @@ def case_with(base: Case, values: Mapping[str, Value]) -> Case:
             start equal to goal).
     """
     v = values
+    by_part: dict[str, dict[str, Value]] = {}
+    for t in _TRACKED:  # a vector field is the force along +x
+        value = (v[t.key], 0.0, 0.0) if t.param.vector else v[t.key]
+        by_part.setdefault(t.part, {})[t.param.name] = value
     return base.replace(
         scenario=base.scenario.replace(
             start=tuple(v["start"]), goal=tuple(v["goal"]), eps=v["eps"]
         ),
-        pid=replace(base.pid, kp=v["kp"], ki=v["ki"], kd=v["kd"]),
-        smc=replace(base.smc, lam=v["lam"], k=v["k"], phi=v["phi"]),
-        plant=replace(
-            base.plant,
-            wind=(v["wind"], 0.0, 0.0),
-            gust=(v["gust"], 0.0, 0.0),
-            mass_error=v["mass_error"],
-            noise_std=v["noise"],
-        ),
+        **{part: replace(getattr(base, part), **changes) for part, changes in by_part.items()},
     )
 
 
@@ -251,6 +244,7 @@ __all__ = [
     "Field",
     "Form",
     "case_with",
+    "field_of",
     "format_point",
     "parse_point",
     "scenario_fields",

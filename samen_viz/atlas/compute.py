@@ -197,7 +197,7 @@ def connect(scheduler: str | None = None, workers: int | None = None) -> Iterato
 
     if scheduler is None:
         n = workers if workers is not None else os.cpu_count() or 1
-        check_number("workers", n, 1, MAX_WORKERS, integer=True)
+        n = check_number("workers", n, 1, MAX_WORKERS, integer=True)
         # A Ctrl-C while the cluster starts would leave it half made (Dask then fails in its
         # exit hook): hold it until the cluster is up, then stop it cleanly.
         with ExitStack() as stack:

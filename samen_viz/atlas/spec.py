@@ -55,8 +55,10 @@ def grid_goals(robot: RobotParams, shape: tuple[int, int, int]) -> FloatArray:
     Raises:
         InvalidParameterError: for a count below 1 or above ``MAX_GRID``.
     """
-    for axis, n in zip("xyz", shape, strict=True):
-        check_number(f"grid N{axis.upper()}", n, 1, MAX_GRID, integer=True)
+    shape = tuple(
+        int(check_number(f"grid N{axis.upper()}", n, 1, MAX_GRID, integer=True))
+        for axis, n in zip("xyz", shape, strict=True)
+    )
     lo, hi = robot.box_min, robot.box_max
     axes = [lo[i] + (np.arange(n) + 0.5) * (hi[i] - lo[i]) / n for i, n in enumerate(shape)]
     mesh = np.meshgrid(*axes, indexing="ij")
@@ -162,9 +164,10 @@ class AtlasSpec:
         if not (np.all(np.isfinite(starts)) and np.all(np.isfinite(goals))):
             raise InvalidParameterError("every start and goal must be finite")
         n = len(goals)
-        if not 1 <= n <= MAX_POINTS:
-            raise InvalidParameterError(f"an atlas has 1 to {MAX_POINTS} points, got {n}")
-        check_number("chunk", self.chunk, 1, MAX_CHUNK, integer=True)
+        check_number("an atlas's number of points", n, 1, MAX_POINTS, integer=True)
+        object.__setattr__(
+            self, "chunk", check_number("chunk", self.chunk, 1, MAX_CHUNK, integer=True)
+        )
         if self.grid is not None:
             grid = tuple(int(g) for g in self.grid)
             if len(grid) != 3 or math.prod(grid) != n:

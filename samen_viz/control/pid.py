@@ -8,7 +8,7 @@ import casadi as ca
 import numpy as np
 
 from samen_viz.control.base import LawInputs, LawOutputs
-from samen_viz.validate import check_number
+from samen_viz.params import Param, check_params
 
 
 @dataclass(frozen=True)
@@ -21,21 +21,30 @@ class PID:
     and the integral is frozen on samples whose force request saturates.
     """
 
-    kp: float = 9600.0
+    kp: float = Param(
+        "kp", "Kp", "N/m", 0.0, 1e7, 9600.0, "PID proportional gain", title="PID kp",
+        step=100.0, ui_hi=30000.0,
+    ).field()  # fmt: skip
     """Proportional gain [N/m]."""
-    ki: float = 128000.0
+    ki: float = Param(
+        "ki", "Ki", "N/(m·s)", 0.0, 1e9, 128000.0, "PID integral gain", title="PID ki",
+        step=1000.0, ui_hi=500000.0,
+    ).field()  # fmt: skip
     """Integral gain [N/(m·s)]."""
-    kd: float = 240.0
+    kd: float = Param(
+        "kd", "Kd", "N·s/m", 0.0, 1e5, 240.0, "PID derivative gain", title="PID kd",
+        step=5.0, ui_hi=1000.0,
+    ).field()  # fmt: skip
     """Derivative gain [N·s/m]."""
-    i_limit: float = 50.0
+    i_limit: float = Param(
+        "i_limit", "integral limit", "N", 0.0, 1e5, 50.0,
+        "largest force of the PID's integral term, per axis", title="PID i_limit",
+    ).field()  # fmt: skip
     """Largest force the integral term may contribute on each axis [N]."""
     name: str = "pid"
 
     def __post_init__(self) -> None:
-        check_number("PID kp", self.kp, 0.0, 1e7, "N/m")
-        check_number("PID ki", self.ki, 0.0, 1e9, "N/(m·s)")
-        check_number("PID kd", self.kd, 0.0, 1e5, "N·s/m")
-        check_number("PID i_limit", self.i_limit, 0.0, 1e5, "N")
+        check_params(self)  # every gain against its Param's range
 
     def gain_vector(self) -> np.ndarray:
         """[kp, ki, kd, i_limit]."""

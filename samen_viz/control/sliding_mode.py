@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from samen_viz.control.base import LawInputs, LawOutputs, sat
-from samen_viz.validate import check_number
+from samen_viz.params import Param, check_params
 
 
 @dataclass(frozen=True)
@@ -20,18 +20,25 @@ class SlidingMode:
     settles within |e| ≤ φ/Λ. sat() in place of sign() avoids chattering.
     """
 
-    lam: float = 40.0
+    lam: float = Param(
+        "lam", "Λ", "1/s", 0.0, 1e4, 40.0, "sliding-mode surface slope Λ",
+        title="sliding-mode lambda", step=1.0, ui_hi=200.0,
+    ).field()  # fmt: skip
     """Sliding-surface slope Λ [1/s]."""
-    k: float = 150.0
+    k: float = Param(
+        "k", "K", "N", 0.0, 1e5, 150.0, "sliding-mode switching gain K",
+        title="sliding-mode k", step=5.0, ui_hi=500.0,
+    ).field()  # fmt: skip
     """Switching gain K: the largest disturbance force it rejects [N]."""
-    phi: float = 0.04
+    phi: float = Param(
+        "phi", "φ", "m/s", 0.0, 100.0, 0.04, "sliding-mode boundary layer φ",
+        title="sliding-mode phi", lo_open=True, step=0.001, ui_lo=0.001, ui_hi=0.5,
+    ).field()  # fmt: skip
     """Boundary-layer width φ [m/s]."""
     name: str = "smc"
 
     def __post_init__(self) -> None:
-        check_number("sliding-mode lambda", self.lam, 0.0, 1e4, "1/s")
-        check_number("sliding-mode k", self.k, 0.0, 1e5, "N")
-        check_number("sliding-mode phi", self.phi, 0.0, 100.0, "m/s", lo_open=True)
+        check_params(self)  # every gain against its Param's range
 
     def gain_vector(self) -> np.ndarray:
         """[Λ, K, φ, 0]."""

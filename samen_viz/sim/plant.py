@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from samen_viz.validate import check_number, check_vector
+from samen_viz.params import Param, check_params
 
 FloatArray = NDArray[np.float64]
 
@@ -29,29 +29,41 @@ MAX_NOISE = 0.1
 class PlantParams:
     """How the simulated robot differs from the controller's model."""
 
-    mass_error: float = 0.10
+    mass_error: float = Param(
+        "mass_error", "mass error", "", -1.0, MAX_MASS_ERROR, 0.10,
+        "plant mass error, a fraction (m_true = m (1 + mass error))", lo_open=True,
+        step=0.01, ui_lo=-0.5, ui_hi=0.5,
+    ).field()  # fmt: skip
     """Relative error of the controller's mass: m_true = m (1 + mass_error) [-]."""
-    wind: tuple[float, float, float] = (2.0, 0.0, 0.0)
+    wind: tuple[float, float, float] = Param(
+        "wind", "wind +x", "N", -MAX_FORCE, MAX_FORCE, (2.0, 0.0, 0.0), "steady wind",
+        vector=True, step=0.5, ui_lo=0.0, ui_hi=20.0,
+    ).field()  # fmt: skip
     """Steady wind force on the end effector [N]."""
-    gust: tuple[float, float, float] = (3.0, 0.0, 0.0)
+    gust: tuple[float, float, float] = Param(
+        "gust", "gust +x", "N", -MAX_FORCE, MAX_FORCE, (3.0, 0.0, 0.0),
+        "gust peak, added to the wind", vector=True, step=0.5, ui_lo=0.0, ui_hi=20.0,
+    ).field()  # fmt: skip
     """Peak of the gust force, added to the wind [N]."""
-    gust_start: float = 0.1
+    gust_start: float = Param(
+        "gust_start", "gust start", "s", 0.0, MAX_TIME, 0.1, "when the gust begins"
+    ).field()
     """When the gust begins [s]."""
-    gust_duration: float = 0.1
+    gust_duration: float = Param(
+        "gust_duration", "gust duration", "s", 0.0, MAX_TIME, 0.1,
+        "how long the gust blows", lo_open=True,
+    ).field()  # fmt: skip
     """How long it blows, as a 1 − cos pulse [s]."""
-    noise_std: float = 0.0
+    noise_std: float = Param(
+        "noise_std", "noise σ", "m", 0.0, MAX_NOISE, 0.0, "position noise σ",
+        step=0.0001, ui_hi=0.005,
+    ).field()  # fmt: skip
     """Standard deviation of the position measurement noise, per axis [m]."""
-    seed: int = 0
+    seed: int = Param("seed", "seed", "", 0, 2**63 - 1, 0, "noise seed", integer=True).field()
     """Seed of the measurement noise."""
 
     def __post_init__(self) -> None:
-        check_number("mass_error", self.mass_error, -1.0, MAX_MASS_ERROR, lo_open=True)
-        check_number("gust_start", self.gust_start, 0.0, MAX_TIME, "s")
-        check_number("gust_duration", self.gust_duration, 0.0, MAX_TIME, "s", lo_open=True)
-        check_number("noise_std", self.noise_std, 0.0, MAX_NOISE, "m")
-        check_number("seed", self.seed, 0, 2**63 - 1, integer=True)
-        object.__setattr__(self, "wind", check_vector("wind", self.wind, MAX_FORCE, "N"))
-        object.__setattr__(self, "gust", check_vector("gust", self.gust, MAX_FORCE, "N"))
+        check_params(self)  # every value against its Param's range
 
     @classmethod
     def ideal(cls) -> PlantParams:

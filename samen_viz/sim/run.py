@@ -15,11 +15,11 @@ from samen_viz.config import RobotParams
 from samen_viz.control import CONTROLLERS
 from samen_viz.control.base import STATE_SIZE, Controller
 from samen_viz.errors import InvalidParameterError
+from samen_viz.params import Param, check_params
 from samen_viz.sim.kernel import CHUNK, kernel
 from samen_viz.sim.metrics import TrackingMetrics, tracking_metrics
 from samen_viz.sim.plant import MAX_FORCE, MAX_TIME, PlantParams
 from samen_viz.trajectory import Trajectory
-from samen_viz.validate import check_number
 
 FloatArray = NDArray[np.float64]
 
@@ -32,22 +32,31 @@ run takes seconds."""
 class SimSettings:
     """The simulation's clocks."""
 
-    rate_hz: float = 1000.0
+    rate_hz: float = Param(
+        "rate_hz", "control rate", "Hz", MIN_RATE, MAX_RATE, 1000.0, "control rate",
+        title="control rate",
+    ).field()  # fmt: skip
     """Control rate [Hz]."""
-    settle: float = 0.2
+    settle: float = Param(
+        "settle", "settle time", "s", 0.0, MAX_TIME, 0.2, "goal hold after the end",
+        title="settle time",
+    ).field()  # fmt: skip
     """How long the goal is held after the reference ends [s]."""
-    substeps: int = 2
+    substeps: int = Param(
+        "substeps", "substeps", "", 1, 20, 2, "RK4 steps of the plant per control period",
+        integer=True,
+    ).field()  # fmt: skip
     """RK4 steps of the plant per control period."""
-    saturation_tol: float = 0.1
+    saturation_tol: float = Param(
+        "saturation_tol", "saturation tolerance", "N", 0.0, MAX_FORCE, 0.1,
+        "force shortfall counted as saturation",
+    ).field()  # fmt: skip
     """A sample counts as saturated where the cables deliver a force farther than this from the
     controller's request [N] (0.1 N: 0.5 % of the 2 kg camera's weight; it moves the camera
     0.05 mm/s in a 1 ms period). Requests infeasible by less are rounding, not saturation."""
 
     def __post_init__(self) -> None:
-        check_number("control rate", self.rate_hz, MIN_RATE, MAX_RATE, "Hz")
-        check_number("settle time", self.settle, 0.0, MAX_TIME, "s")
-        check_number("substeps", self.substeps, 1, 20, integer=True)
-        check_number("saturation_tol", self.saturation_tol, 0.0, MAX_FORCE, "N")
+        check_params(self)  # every value against its Param's range
 
     @property
     def dt(self) -> float:
