@@ -150,8 +150,8 @@ class Scenario:
     """Name of the preset this scenario came from."""
 
     def __post_init__(self) -> None:
-        check_number("eps", self.eps, 0.0, MAX_EPS, "1/(N·m)")
-        nodes = check_number("nodes", self.nodes, MIN_NODES, MAX_NODES, integer=True)
+        check_number("eps", self.eps, 0.0, MAX_EPS, "1/(N·m)", param="eps")
+        nodes = check_number("nodes", self.nodes, MIN_NODES, MAX_NODES, integer=True, param="nodes")
         object.__setattr__(self, "nodes", nodes)  # 60.0 → 60
 
     @property

@@ -98,7 +98,7 @@ class Param:
             InvalidParameterError: naming the setting, the value and the limit.
         """
         if self.vector:
-            return check_vector(self.title, value, self.hi, self.unit)
+            return check_vector(self.title, value, self.hi, self.unit, param=self.name)
         return check_number(
             self.title,
             value,
@@ -107,6 +107,7 @@ class Param:
             self.unit,
             lo_open=self.lo_open,
             integer=self.integer,
+            param=self.name,
         )
 
     def field(self) -> Any:

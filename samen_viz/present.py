@@ -201,7 +201,7 @@ def table1(plan: Any) -> Table:
     for name, p in plan.paths.items():
         if name == "optimal":
             note = start_words(p.optimal.start_used)
-        elif not p.available:
+        elif not p.ok:
             note = f"unavailable: {p.reason}"
         elif name == "brachistochrone" and p.cycloid is not None:
             c = p.cycloid
@@ -333,7 +333,7 @@ def theorem2_verdict(plan: Any) -> str:
         return "Theorem 2 (the optimal path is a brachistochrone): no optimal plan to check."
     c = t2.comparison
     tol = f"tolerance {1e3 * c.tolerance:.1f} mm, 1 % of the start–goal distance"
-    if not c.available:
+    if not c.ok:
         verdict = f"cannot hold — there is no brachistochrone here ({c.reason})"
     elif c.is_brachistochrone:
         verdict = (
@@ -354,7 +354,7 @@ def cycloid_fit_text(plan: Any) -> str:
     if t2 is None:
         return "Least-squares cycloid fit (2.26): no optimal plan."
     f = t2.fit
-    if not f.available:
+    if not f.ok:
         return f"Least-squares cycloid fit (2.26): no fit — {f.reason}."
     r = plan.cycloid.r
     ref = f"the brachistochrone has r = {r:.4f} m; " if r is not None else ""
@@ -460,7 +460,10 @@ def atlas_summary_lines(summary: dict[str, Any]) -> list[str]:
     lines = [
         f"{summary['planned']} of {summary['points']} points planned and tracked"
         + (f"; {summary['failed']} could not be" if summary["failed"] else ""),
-        *(f"  {r['count']} × {r['reason']}" for r in summary.get("failure_reasons", [])[:3]),
+        *(
+            f"  {r['count']} × {r['code']} (e.g. {r['example']})"
+            for r in summary.get("failure_codes", [])[:3]
+        ),
         "the robot can hang at rest at the goal at "
         + _share_text(summary["goal_statically_feasible"]),
     ]

@@ -149,7 +149,7 @@ def make_report(
     # --- Figure 4: distance between the optimal path and the brachistochrone ------------
     fig, ax = plt.subplots(figsize=(6, 3.5))
     t2 = plan.theorem2
-    if t2 is not None and t2.comparison.available:
+    if t2 is not None and t2.comparison.ok:
         ax.plot(t2.comparison.t, 1e3 * t2.comparison.distance, color=PATH_STYLES["optimal"].color)
         ax.axhline(
             1e3 * t2.comparison.tolerance,
@@ -207,10 +207,8 @@ def make_report(
                 "eps": eps,
                 "time_s": p.optimal.time,
                 "cost": p.optimal.cost,
-                "fit_rms_m": fit.rms if fit and fit.available else None,
-                "max_distance_to_brachistochrone_m": (
-                    cmp.max_distance if cmp and cmp.available else None
-                ),
+                "fit_rms_m": fit.rms if fit and fit.ok else None,
+                "max_distance_to_brachistochrone_m": (cmp.max_distance if cmp and cmp.ok else None),
             }
         )
         step(f"ε = {eps:g}")

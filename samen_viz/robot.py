@@ -23,6 +23,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from samen_viz.config import RobotParams
 from samen_viz.errors import InvalidParameterError, WorkspaceError
+from samen_viz.outcome import Code
 from samen_viz.tension import TensionSolution, distribute_tensions
 from samen_viz.trajectory import Trajectory
 
@@ -124,24 +125,36 @@ def validate_point(robot: RobotParams, p: Sequence[float] | ArrayLike, name: str
     """
     arr = np.asarray(p, dtype=float)
     if arr.shape != (3,):
-        raise WorkspaceError(f"{name} must be three numbers (x, y, z) in m, got shape {arr.shape}")
+        raise WorkspaceError(
+            f"{name} must be three numbers (x, y, z) in m, got shape {arr.shape}",
+            param=name,
+            code=Code.INVALID,
+        )
     if not np.all(np.isfinite(arr)):
-        raise WorkspaceError(f"{name} must be finite, got {_fmt(arr)}")
+        raise WorkspaceError(
+            f"{name} must be finite, got {_fmt(arr)}", param=name, code=Code.INVALID
+        )
     lo, hi = robot.box_min, robot.box_max
     for axis, label in enumerate("xy"):
         if not lo[axis] <= arr[axis] <= hi[axis]:
             raise WorkspaceError(
                 f"{name} {label} = {arr[axis]:g} m is outside the frame, "
-                f"which spans {lo[axis]:g} … {hi[axis]:g} m"
+                f"which spans {lo[axis]:g} … {hi[axis]:g} m",
+                param=name,
+                code=Code.OUTSIDE_FRAME,
             )
     if arr[2] >= 0.0:
         raise WorkspaceError(
             f"{name} z = {arr[2]:g} m is at or above the anchor plane z = 0 m; "
-            "the end effector hangs below it (z < 0)"
+            "the end effector hangs below it (z < 0)",
+            param=name,
+            code=Code.ABOVE_ANCHORS,
         )
     if arr[2] < robot.floor_z:
         raise WorkspaceError(
-            f"{name} z = {arr[2]:g} m is below the floor at z = {robot.floor_z:g} m"
+            f"{name} z = {arr[2]:g} m is below the floor at z = {robot.floor_z:g} m",
+            param=name,
+            code=Code.BELOW_FLOOR,
         )
     try:
         sol = static_tensions(robot, arr)
@@ -149,14 +162,18 @@ def validate_point(robot: RobotParams, p: Sequence[float] | ArrayLike, name: str
         raise WorkspaceError(
             f"{name} z = {arr[2]:g} m is too close to the anchor plane z = 0 m: the cables are "
             f"flat there and cannot hold the weight within [{robot.tension_min:g}, "
-            f"{robot.tension_max:g}] N"
+            f"{robot.tension_max:g}] N",
+            param=name,
+            code=Code.ABOVE_ANCHORS,
         ) from None
     if not bool(sol.feasible):
         miss = float(sol.force_error)
         raise WorkspaceError(
             f"{name} {_fmt(arr)} m is out of reach: the robot cannot hang there with tensions in "
             f"[{robot.tension_min:g}, {robot.tension_max:g}] N (the nearest force it can make "
-            f"misses the weight by {miss:.3g} N)"
+            f"misses the weight by {miss:.3g} N)",
+            param=name,
+            code=Code.OUT_OF_REACH,
         )
     return arr
 

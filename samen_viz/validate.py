@@ -42,11 +42,14 @@ def check_number(
     *,
     lo_open: bool = False,
     integer: bool = False,
+    param: str | None = None,
 ) -> float:
     """``value`` as a number within [lo, hi] (or (lo, hi] with ``lo_open``), else a typed error.
 
     With ``integer``, a whole number is required: an int, or a float with no fraction (a
-    browser's number field sends 300.0), returned as an int.
+    browser's number field sends 300.0), returned as an int. ``param`` names the library
+    parameter on the error (``InvalidParameterError.param``; the command line maps it to its
+    flag); the message names ``name``.
 
     Raises:
         InvalidParameterError: for a bool, a non-number, NaN or infinity, a non-integer where an
@@ -55,34 +58,44 @@ def check_number(
     u = f" {unit}" if unit else ""
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         what = "an integer" if integer else "a number"
-        raise InvalidParameterError(f"{name} must be {what}, got {shown(value)}")
+        raise InvalidParameterError(f"{name} must be {what}, got {shown(value)}", param=param)
     if not math.isfinite(float(value)):
-        raise InvalidParameterError(f"{name} must be a finite number, got {shown(value)}")
+        raise InvalidParameterError(
+            f"{name} must be a finite number, got {shown(value)}", param=param
+        )
     if integer and not isinstance(value, numbers.Integral):
         if not float(value).is_integer():
-            raise InvalidParameterError(f"{name} must be an integer, got {_fmt(float(value))}{u}")
+            raise InvalidParameterError(
+                f"{name} must be an integer, got {_fmt(float(value))}{u}", param=param
+            )
         value = int(value)
     below = value <= lo if lo_open else value < lo
     if below or value > hi:
         raise InvalidParameterError(
             f"{name} must be {range_text(lo, hi, unit, lo_open=lo_open)}, "
-            f"got {_fmt(float(value))}{u}"
+            f"got {_fmt(float(value))}{u}",
+            param=param,
         )
     return value  # type: ignore[return-value]
 
 
-def check_vector(name: str, value: object, limit: float, unit: str) -> tuple[float, float, float]:
-    """Three finite numbers, each within ±limit, as a tuple of floats."""
+def check_vector(
+    name: str, value: object, limit: float, unit: str, *, param: str | None = None
+) -> tuple[float, float, float]:
+    """Three finite numbers, each within ±limit, as a tuple of floats (``param`` as in
+    :func:`check_number`)."""
     try:
         parts = tuple(value)  # type: ignore[arg-type]
     except TypeError:
         raise InvalidParameterError(
-            f"{name} must be three numbers in {unit}, got {shown(value)}"
+            f"{name} must be three numbers in {unit}, got {shown(value)}", param=param
         ) from None
     if len(parts) != 3:
-        raise InvalidParameterError(f"{name} must be three numbers in {unit}, got {shown(value)}")
+        raise InvalidParameterError(
+            f"{name} must be three numbers in {unit}, got {shown(value)}", param=param
+        )
     for axis, x in zip("xyz", parts, strict=True):
-        check_number(f"{name} {axis}", x, -limit, limit, unit)
+        check_number(f"{name} {axis}", x, -limit, limit, unit, param=param)
     return tuple(float(x) for x in parts)  # type: ignore[return-value]
 
 

@@ -94,7 +94,7 @@ def _trajectories(plan: dict) -> list[tuple[str, dict]]:
     items = [(name, p) for name, p in plan["paths"].items()]
     if "optimal" in plan:
         items.append(("optimal", plan["optimal"]))
-    return [(name, p) for name, p in items if p.get("available") and p["t_s"]]
+    return [(name, p) for name, p in items if p.get("ok") and p["t_s"]]
 
 
 def violations(argv: list[str], stdout: str) -> list[str]:
@@ -119,15 +119,15 @@ def violations(argv: list[str], stdout: str) -> list[str]:
                 bad.append(f"{name}: cost {p['cost']!r} but the arrays give {J!r}")
         start, goal = data["scenario"]["start_m"], data["scenario"]["goal_m"]
         fit = data.get("fit")
-        if fit is not None and goal[2] > start[2] and fit["available"]:
+        if fit is not None and goal[2] > start[2] and fit["ok"]:
             bad.append("a cycloid fit for a goal above the start")
         ind = data.get("indirect")
-        applicable = ind is not None and ind.get("applicable", True)
-        if ind is not None and not applicable and (ind["converged"] or not ind["reason"]):
+        applicable = ind is not None and ind["code"] != "not_applicable"
+        if ind is not None and not applicable and (ind["ok"] or not ind["reason"]):
             bad.append("an inapplicable cross-check reported as solved or without a reason")
         if applicable and eps == 0.0:
             bad.append("the indirect cross-check applied at ε = 0")
-        if applicable and ind["converged"] and ind["time_rel_diff"] > 1e-2:
+        if applicable and ind["ok"] and ind["time_rel_diff"] > 1e-2:
             bad.append(f"a 'cross-check' whose t_f differs by {ind['time_rel_diff']:.2g}")
     else:
         for r in data["runs"]:

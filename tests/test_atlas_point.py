@@ -23,11 +23,11 @@ def test_the_row_is_what_the_planner_and_the_simulation_give() -> None:
     goal = np.array([6.5, 4.0, -1.2])
     row = atlas_point(COARSE, 7, START, goal)
     assert set(row) == {c.name for c in COLUMNS}
-    assert row["ok"] and row["reason"] is None and row["index"] == 7
+    assert row["ok"] and row["code"] == "ok" and row["reason"] is None and row["index"] == 7
     case = COARSE.replace(scenario=COARSE.scenario.replace(goal=tuple(goal)))
     plan = plan_case(case)
     for name, path in plan.paths.items():
-        assert row[f"{name}_available"] is True
+        assert row[f"{name}_ok"] is True and row[f"{name}_code"] == "ok"
         assert row[f"{name}_time_s"] == pytest.approx(path.time, rel=1e-9)
         assert row[f"{name}_cost_s"] == pytest.approx(path.cost, rel=1e-9)
     assert row["brachistochrone_bead_time_s"] == plan.paths["brachistochrone"].bead_time
@@ -53,23 +53,24 @@ def test_a_goal_the_robot_cannot_hang_at_is_a_row_with_the_reason() -> None:
     # by a side's middle, just under the anchors: two cables pull sideways, too flat to hold it
     goal = np.array([0.5, 6.0, -0.01])
     row = atlas_point(COARSE, 0, START, goal)
-    assert not row["ok"] and "out of reach" in row["reason"]
+    assert not row["ok"] and "out of reach" in row["reason"] and row["code"] == "out_of_reach"
     assert row["goal_static_feasible"] is False and row["goal_margin_N"] < 0.0
     assert row["optimal_time_s"] is None and row["distance_m"] > 0.0
 
 
 @pytest.mark.parametrize(
-    ("goal", "match"),
+    ("goal", "match", "code"),
     [
-        ((5.0, 6.0, -0.0504), "at least 0.001 m apart"),
-        ((5.0, 6.0, -3.5), "below the floor"),
-        ((11.0, 6.0, -1.0), "outside the frame"),
-        ((5.0, 6.0, 0.5), "above the anchor plane"),
+        ((5.0, 6.0, -0.0504), "at least 0.001 m apart", "too_close"),
+        ((5.0, 6.0, -3.5), "below the floor", "below_floor"),
+        ((11.0, 6.0, -1.0), "outside the frame", "outside_frame"),
+        ((5.0, 6.0, 0.5), "above the anchor plane", "above_anchors"),
     ],
 )
-def test_every_refused_point_keeps_its_row(goal, match) -> None:
+def test_every_refused_point_keeps_its_row(goal, match, code) -> None:
+    """A refused point is a row with its code and its reason."""
     row = atlas_point(COARSE, 3, START, goal)
-    assert not row["ok"] and match in row["reason"]
+    assert not row["ok"] and match in row["reason"] and row["code"] == code
     assert row["index"] == 3 and row["goal_x_m"] == goal[0]
     # the robot cannot hang outside the box, whatever the cables could do there
     assert row["goal_static_feasible"] is (match == "at least 0.001 m apart")
@@ -79,7 +80,8 @@ def test_a_goal_above_the_start_has_no_brachistochrone_and_no_verdict() -> None:
     start = np.array([4.0, 5.0, -1.5])
     row = atlas_point(COARSE, 0, start, np.array([4.5, 5.5, -0.6]))
     assert row["ok"]
-    assert row["brachistochrone_available"] is False and "descend" in row["brachistochrone_reason"]
+    assert row["brachistochrone_ok"] is False and "descend" in row["brachistochrone_reason"]
+    assert row["brachistochrone_code"] == "above_start"
     assert row["saved_vs_brachistochrone_s"] is None
     assert row["theorem2_holds"] is None and row["theorem2_reason"]
     assert row["linear_pid_mae_m"] > 0.0 and row["brachistochrone_pid_mae_m"] is None

@@ -85,4 +85,4 @@ def test_the_peer_comparison_stops_at_its_time_cap_and_says_so() -> None:
         on_iteration=lambda k, s: seen.append(k),
     )
     assert seen == [1] and res.iterations <= 2
-    assert res.message == "stopped at the 0 s cap" and not res.success
+    assert res.message == "stopped at the 0 s cap" and not res.ok

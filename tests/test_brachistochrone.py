@@ -25,7 +25,7 @@ GOALS = [(5.2, 5.8, -0.55), (6.0, 6.0, -0.3), (5.0, 7.5, -0.2), (5.001, 6.0, -1.
 def test_cycloid_passes_through_both_endpoints(goal: tuple) -> None:
     """The solved r and θ_end put the curve's ends on start and goal to 1e-12 m."""
     c = solve_cycloid(START, goal)
-    assert c.available and isinstance(c.path, CycloidPath)
+    assert c.ok and isinstance(c.path, CycloidPath)
     ends = c.path.point([0.0, c.theta_end])
     np.testing.assert_allclose(ends[0], START, atol=1e-12)
     np.testing.assert_allclose(ends[1], goal, atol=1e-12)
@@ -112,7 +112,7 @@ def test_closed_form_time_equals_quadrature(goal: tuple) -> None:
 def test_goal_straight_below_is_the_vertical_drop() -> None:
     """The cycloid degenerates to a free fall: t = √(2h/g)."""
     c = solve_cycloid(START, (5.0, 6.0, -1.05))
-    assert c.available and c.vertical and isinstance(c.path, LinePath)
+    assert c.ok and c.vertical and isinstance(c.path, LinePath)
     assert c.bead_time == pytest.approx(math.sqrt(2 * 1.0 / G), rel=1e-15)
     # and the limit from the side agrees
     near = solve_cycloid(START, (5.0 + 1e-7, 6.0, -1.05))
@@ -131,14 +131,14 @@ def test_goal_at_the_same_height_needs_a_full_arch() -> None:
 def test_goal_above_start_is_unavailable_with_reason() -> None:
     """No brachistochrone climbs; the reason says by how much the goal is higher."""
     c = solve_cycloid(START, (5.0, 6.5, -0.03))
-    assert not c.available and c.bead_time is None and c.path is None
-    assert "0.02 m above the start" in c.reason
+    assert not c.ok and c.bead_time is None and c.path is None
+    assert c.code == "above_start" and "0.02 m above the start" in c.reason
 
 
 def test_cycloid_below_the_floor_is_unavailable_with_its_depth() -> None:
     """A long shallow move would need a cycloid deeper than the 3 m pillars."""
     c = solve_cycloid((0.5, 6.0, -1.0), (9.5, 6.0, -1.2), RobotParams())
-    assert not c.available
+    assert not c.ok and c.code == "below_floor"
     assert "below the floor" in c.reason and "dip to z =" in c.reason
     assert c.lowest_z < -3.0
 

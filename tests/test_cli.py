@@ -48,10 +48,10 @@ def test_plan_json_has_the_documented_schema(paper) -> None:
         "v_max_mps": 5.0,
     }
     b = out["paths"]["brachistochrone"]
-    for key in ("available", "reason", "bead_time_s", "robot_time_s", "r_m", "theta_end_rad"):
+    for key in ("ok", "code", "reason", "bead_time_s", "robot_time_s", "r_m", "theta_end_rad"):
         assert key in b
     line = out["paths"]["linear"]
-    assert line["available"] is True and line["bead_time_s"] > 0
+    assert line["ok"] is True and line["code"] == "ok" and line["bead_time_s"] > 0
     for path in (b, line):
         t = np.array(path["t_s"])
         p, v, T = (np.array(path[k]) for k in ("p_m", "v_mps", "tensions_N"))
@@ -67,7 +67,7 @@ def test_plan_json_has_optimal_fit_and_solver(paper) -> None:
     """The optimal planner's keys: time, cost, start used, 1 ms arrays, fit and solver."""
     out = json.loads(paper["plan_json"])
     opt, fit, solver = out["optimal"], out["fit"], out["solver"]
-    assert opt["available"] is True and opt["time_s"] > 0 and opt["cost"] >= opt["time_s"]
+    assert opt["ok"] is True and opt["time_s"] > 0 and opt["cost"] >= opt["time_s"]
     assert isinstance(opt["start_used"], str)
     t = np.array(opt["t_s"])
     assert t[-1] == opt["time_s"] and len(opt["p_m"]) == len(t) == len(opt["tensions_N"])
@@ -81,7 +81,7 @@ def test_plan_json_has_optimal_fit_and_solver(paper) -> None:
     assert fit["max_distance_to_brachistochrone_m"] > 5 * fit["tolerance_m"]
     assert solver["status"] and solver["iterations"] >= 0 and solver["solve_ms"] > 0
     # never worse than the timed paths, in J
-    assert opt["cost"] <= min(p["cost"] for p in out["paths"].values() if p["available"])
+    assert opt["cost"] <= min(p["cost"] for p in out["paths"].values() if p["ok"])
 
 
 def test_plan_flags_override_the_preset(capsys: pytest.CaptureFixture[str]) -> None:
@@ -94,9 +94,9 @@ def test_plan_flags_override_the_preset(capsys: pytest.CaptureFixture[str]) -> N
 def test_unavailable_brachistochrone_is_reported_in_json(
     capsys: pytest.CaptureFixture[str],
 ) -> None:
-    """A goal above the start: available false, the reason, nulls and empty arrays."""
+    """A goal above the start: ok false, its code, the reason, nulls and empty arrays."""
     b = _plan_json(capsys, "--goal", "5", "6.5", "-0.03")["paths"]["brachistochrone"]
-    assert b["available"] is False and "above the start" in b["reason"]
+    assert b["ok"] is False and b["code"] == "above_start" and "above the start" in b["reason"]
     assert b["bead_time_s"] is None and b["robot_time_s"] is None and b["t_s"] == []
     assert b["cost"] is None and b["r_m"] is None and b["theta_end_rad"] is None
 

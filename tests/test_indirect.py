@@ -24,7 +24,7 @@ def test_indirect_agrees_with_direct(eps: float) -> None:
     sc = preset("paper").replace(eps=eps, nodes=120)
     direct = plan_case(Case(sc)).optimal
     res = solve_indirect(sc, direct)
-    assert res.converged, res.message
+    assert res.ok, res.message
     assert res.time_rel_diff < 1e-4
     assert res.max_path_diff < 1e-3
     assert res.hamiltonian_max < 1e-3
@@ -36,7 +36,7 @@ def test_eps_zero_is_not_applicable() -> None:
     sc = preset("paper").replace(eps=0.0, nodes=20)  # the check comes before any use of the plan
     res = solve_indirect(sc, plan_case(Case(sc)).optimal)
     assert not res.applicable and "needs ε > 0" in res.reason
-    assert not res.converged and res.time is None and res.solve_ms == 0.0
+    assert not res.ok and res.time is None and res.solve_ms == 0.0
 
 
 def test_an_active_speed_bound_makes_it_not_applicable() -> None:
@@ -51,7 +51,7 @@ def test_plan_indirect_json(capsys) -> None:
     """`plan --indirect --json` adds the documented keys."""
     assert main(["plan", "--indirect", "--json"]) == 0
     ind = json.loads(capsys.readouterr().out)["indirect"]
-    for key in ("applicable", "reason", "converged", "time_s", "cost", "max_path_diff_m"):
+    for key in ("ok", "code", "reason", "message", "time_s", "cost", "max_path_diff_m"):
         assert key in ind
-    assert ind["applicable"] is True and ind["reason"] is None
-    assert ind["converged"] is True and ind["time_rel_diff"] < 1e-4
+    assert ind["ok"] is True and ind["code"] == "ok" and ind["reason"] is None
+    assert ind["time_rel_diff"] < 1e-4

@@ -22,6 +22,6 @@ def test_slsqp_reaches_the_ipopt_cost_on_a_coarse_grid() -> None:
         planner.bounds(sc.start, sc.goal), sc.eps, guess=planner.guess_from(seeds["linear"])
     )
     peer = solve_with_slsqp(planner, sc.start_world, sc.goal_world, sc.eps, seeds["linear"])
-    assert ipopt.success and peer.max_violation < 1e-5
+    assert ipopt.ok and peer.max_violation < 1e-5
     assert abs(peer.cost - ipopt.cost) / ipopt.cost < 0.02
     assert peer.cost >= ipopt.cost * (1 - 1e-6)

@@ -15,7 +15,7 @@ def test_paper_preset_plans_both_paths(scenario: Scenario) -> None:
     """Both paths are available; the cycloid beats the line as a bead, not as a robot."""
     plan = plan_case(Case(scenario))
     b, line = plan.paths["brachistochrone"], plan.paths["linear"]
-    assert b.available and line.available
+    assert b.ok and line.ok
     assert b.bead_time < line.bead_time  # the brachistochrone property
     # the robot can pull sideways and down-brake: it beats the bead on both paths
     assert b.time < b.bead_time and line.time < line.bead_time
@@ -26,15 +26,15 @@ def test_goal_above_start_keeps_the_line(scenario: Scenario) -> None:
     """No brachistochrone upwards, but the line still plans, with no bead time."""
     plan = plan_case(Case(scenario.replace(goal=(5.0, 6.5, -0.03))))
     b, line = plan.paths["brachistochrone"], plan.paths["linear"]
-    assert not b.available and "above the start" in b.reason
-    assert line.available and line.bead_time is None and line.time > 0
+    assert not b.ok and "above the start" in b.reason
+    assert line.ok and line.bead_time is None and line.time > 0
 
 
 def test_vertical_drop_plans_with_infinite_radius(scenario: Scenario) -> None:
     """Straight below: r is reported as None, θ_end = 0, bead time √(2h/g)."""
     plan = plan_case(Case(scenario.replace(goal=(5.0, 6.0, -1.05))))
     b = plan.paths["brachistochrone"]
-    assert b.available and b.cycloid.r is None and b.cycloid.theta_end == 0.0
+    assert b.ok and b.cycloid.r is None and b.cycloid.theta_end == 0.0
     assert b.bead_time == pytest.approx(math.sqrt(2.0 / 9.81))
     assert b.time == pytest.approx(plan.paths["linear"].time, rel=1e-12)
 
@@ -47,7 +47,7 @@ def test_every_path_has_one_shape_in_one_order(scenario: Scenario) -> None:
     plan = plan_case(Case(scenario))
     assert tuple(plan.paths) == PATH_NAMES
     for name, p in plan.paths.items():
-        assert isinstance(p, PathResult) and p.name == name and p.available
+        assert isinstance(p, PathResult) and p.name == name and p.ok
         assert p.time == pytest.approx(p.trajectory.duration, rel=1e-12)
         assert p.cost == trajectory_cost(p.trajectory, scenario.eps, scenario.robot.drum_radius)
     assert plan.optimal is plan.paths["optimal"].optimal and plan.paths["optimal"].bead_time is None

@@ -61,7 +61,7 @@ def _topp_with_ipopt(robot: RobotParams, path, n: int) -> float:
 def test_reachability_optimum_matches_ipopt(path) -> None:
     """TOPP-RA's greedy answer is the global optimum of the convex program IPOPT solves."""
     res = retime(ROBOT, path, n_grid=100)
-    assert res.available
+    assert res.ok
     assert res.time == pytest.approx(_topp_with_ipopt(ROBOT, path, 100), rel=1e-6)
 
 
@@ -153,7 +153,7 @@ def test_grid_refinement_converges_from_above_at_first_order(path) -> None:
 def test_path_through_unholdable_point_is_unavailable() -> None:
     """A path rising to 5 mm below the anchors cannot be timed; the reason names the point."""
     res = retime(ROBOT, LinePath((5.0, 6.0, -0.3), (5.0, 6.0, -0.005)))
-    assert not res.available and res.trajectory is None
+    assert not res.ok and res.code == "out_of_reach" and res.trajectory is None
     assert "cannot hang within its tensions [1, 2000] N" in res.reason
 
 

@@ -82,7 +82,7 @@ def test_without_a_brachistochrone_there_is_no_verdict() -> None:
     up = START + np.array([0.0, 0.5, 0.03])
     cyc = solve_cycloid(START, up)
     res = compare_with_brachistochrone(np.array([START, up]), cyc, START, up)
-    assert not res.available and not res.is_brachistochrone and "above" in res.reason
+    assert not res.ok and not res.is_brachistochrone and "above" in res.reason
 
 
 def test_paper_preset_distance_agrees_with_exact_projection(paper_plan) -> None:
@@ -112,7 +112,7 @@ def test_a_path_rising_above_its_start_fits_badly_or_not_at_all() -> None:
     th = np.linspace(0.0, 1.0, 50)
     pts = START + np.stack([th, np.zeros_like(th), 0.4 * np.sin(np.pi * th)], axis=1)
     fit = fit_cycloid(pts, START, pts[-1])
-    assert (not fit.available and fit.reason) or fit.rms > 0.1
+    assert (not fit.ok and fit.reason) or fit.rms > 0.1
 
 
 def test_cycloid_distance_is_the_true_distance_to_the_arch() -> None:
@@ -153,10 +153,10 @@ def test_a_goal_above_the_start_has_no_fit_and_says_why() -> None:
     up = START + np.array([0.0, 0.5, 0.03])
     pts = START + np.linspace(0, 1, 20)[:, None] * (up - START)
     fit = fit_cycloid(pts, START, up)
-    assert not fit.available and "0.03 m above" in fit.reason
+    assert not fit.ok and "0.03 m above" in fit.reason
 
 
 def test_too_few_points_have_no_fit() -> None:
     """Two points cannot determine r, a and a θ per point."""
     fit = fit_cycloid(np.array([START, GOAL]), START, GOAL)
-    assert not fit.available and "too few" in fit.reason
+    assert not fit.ok and "too few" in fit.reason

@@ -40,7 +40,7 @@ def test_bang_bang_double_integrator_is_exact() -> None:
     v = np.outer(D / t_f0 * 6 * s * (1 - s), [1.0, 0.0, 0.0])
     guess = OCPGuess(t_f=t_f0, p=p, v=v, u=np.zeros((n, 3)))
     sol = ocp.solve(bounds, 0.0, guess=guess)
-    assert sol.success, sol.status
+    assert sol.ok, sol.status
     # exact up to the interior-point tolerance (IPOPT tol 1e-8 on the KKT conditions)
     assert sol.t_f == pytest.approx(2.0 * math.sqrt(D / a_max), rel=1e-7)
     np.testing.assert_allclose(sol.u[: n // 2, 0], a_max, rtol=1e-6)
@@ -59,7 +59,7 @@ def _bead_time(n: int, start: np.ndarray, goal: np.ndarray) -> float:
         start, goal, [-10] * 3, [10] * 3, 100.0, [-1e3] * 3, [1e3] * 3, goal_velocity_free=True
     )
     sol = ocp.solve(bounds, 0.0, guess=_line_guess(start, goal, 0.4, n, 3))
-    assert sol.success
+    assert sol.ok
     return sol.t_f
 
 

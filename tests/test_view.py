@@ -25,7 +25,7 @@ W, H = 1280, 720
 @pytest.fixture(scope="module")
 def paper_paths(paper_plan) -> dict[str, np.ndarray]:
     plan = paper_plan
-    return {n: p.trajectory.p for n, p in plan.paths.items() if p.available}
+    return {n: p.trajectory.p for n, p in plan.paths.items() if p.ok}
 
 
 def test_project_is_a_pinhole_with_a_vertical_field_of_view() -> None:

@@ -336,7 +336,7 @@ class Panel:
             f"<p style='font-size:0.8em;margin:0.3em 0'><i>{PATH_STYLES[n].label}</i>: "
             f"{p.reason}</p>"
             for n, p in plan.paths.items()
-            if not p.available
+            if not p.ok
         )
         head = f"<b>Table 1</b> — ε = {case.scenario.eps:g}"
         if plan.optimal is not None:
@@ -377,7 +377,7 @@ class Panel:
             T = (pid if ctrl == "pid" else smc).tensions[::k]
             self.tension_plot.data = (t, *[T[:, i] for i in range(4)], mark)
         t2 = snap.plan.theorem2
-        if t2 is not None and t2.comparison.available:
+        if t2 is not None and t2.comparison.ok:
             k = _stride(len(t2.comparison.t))
             t = t2.comparison.t[::k]
             self.distance_plot.data = (t, 1e3 * t2.comparison.distance[::k], _marker(t, t_now))

@@ -42,7 +42,7 @@ def caption_lines(plan, tracked: str | None = None) -> list[tuple[str | None, st
     lines: list[tuple[str | None, str]] = []
     for name, p in plan.paths.items():
         style = PATH_STYLES[name]
-        if p.available and p.time is not None:
+        if p.ok and p.time is not None:
             lines.append((style.color, f"{style.label}: {p.time:.3f} s, J = {p.cost:.3f} s"))
         else:
             lines.append((style.color, f"{style.label}: none"))

@@ -2,7 +2,8 @@
 
 :data:`COLUMNS` is the atlas's schema — every column's name, type, unit and meaning — used by
 the writer (the Parquet schema), the app (a colour bar's unit) and the docs. A point that
-cannot be planned or tracked is still a row: ``ok`` is false and ``reason`` says why, with
+cannot be planned or tracked is still a row: ``ok`` is false, ``code`` says why as a constant
+(:class:`~samen_viz.outcome.Code`, what the summary counts) and ``reason`` in words, with
 whatever was computed before it failed.
 """
 
@@ -18,6 +19,7 @@ from numpy.typing import ArrayLike
 
 from samen_viz.config import PATH_NAMES
 from samen_viz.errors import SamenVizError
+from samen_viz.outcome import Code
 from samen_viz.robot import in_box
 from samen_viz.study.case import Case
 from samen_viz.wrench import capacity_margin
@@ -50,8 +52,9 @@ def _columns() -> tuple[Column, ...]:
         *(Column(f"start_{a}_m", "float", "m", f"start {a}") for a in "xyz"),
         *(Column(f"goal_{a}_m", "float", "m", f"goal {a}") for a in "xyz"),
         Column("distance_m", "float", "m", "straight-line distance from start to goal"),
-        Column("ok", "bool", "", "planned and tracked; false: see reason"),
-        Column("reason", "str", "-", "why the point could not be planned or tracked"),
+        Column("ok", "bool", "", "planned and tracked; false: see code and reason"),
+        Column("code", "str", "-", "why not, as a constant: ok, out_of_reach, too_close, …"),
+        Column("reason", "str", "-", "why the point could not be planned or tracked, in words"),
         Column(
             "goal_static_feasible",
             "bool",
@@ -69,8 +72,9 @@ def _columns() -> tuple[Column, ...]:
     ]
     for p in PATH_NAMES:
         cols += [
-            Column(f"{p}_available", "bool", "", f"the {p} path exists and is feasible"),
-            Column(f"{p}_reason", "str", "-", f"why the {p} path is not available"),
+            Column(f"{p}_ok", "bool", "", f"the {p} path exists and is feasible"),
+            Column(f"{p}_code", "str", "-", "why not, as a constant (above_start, …)"),
+            Column(f"{p}_reason", "str", "-", f"why the {p} path is not ok, in words"),
         ]
         if p != "optimal":
             cols.append(Column(f"{p}_bead_time_s", "float", "s", f"a bead's time on the {p} path"))
@@ -174,8 +178,9 @@ def atlas_point(case: Case, index: int, start: ArrayLike, goal: ArrayLike) -> di
     try:
         _plan_and_track(case, start, goal, row)
     except SamenVizError as exc:
-        row["reason"] = str(exc)
+        row["code"], row["reason"] = str(exc.code), str(exc)
     except Exception as exc:  # a bug must not lose the row: it is reported in it
+        row["code"] = str(Code.INTERNAL)
         row["reason"] = f"internal failure ({type(exc).__name__}: {exc})"
     row["point_ms"] = 1e3 * (time.perf_counter() - t0)
     return row
@@ -201,7 +206,8 @@ def _plan_and_track(case: Case, start: ArrayLike, goal: ArrayLike, row: dict[str
     )
     row["plan_ms"] = 1e3 * (time.perf_counter() - t0)
     for name, path in plan.paths.items():
-        row[f"{name}_available"] = path.available
+        row[f"{name}_ok"] = path.ok
+        row[f"{name}_code"] = str(path.code)
         row[f"{name}_reason"] = path.reason
         if name != "optimal":
             row[f"{name}_bead_time_s"] = _finite(path.bead_time)
@@ -219,7 +225,7 @@ def _plan_and_track(case: Case, start: ArrayLike, goal: ArrayLike, row: dict[str
                 row[f"saved_vs_{other}_rel"] = saved / t_other
     if cmp is not None:
         row["theorem2_tolerance_m"] = _finite(cmp.tolerance)
-        if cmp.available:
+        if cmp.ok:
             row["theorem2_distance_m"] = _finite(cmp.max_distance)
             row["theorem2_holds"] = bool(cmp.is_brachistochrone)
         else:
@@ -232,7 +238,7 @@ def _plan_and_track(case: Case, start: ArrayLike, goal: ArrayLike, row: dict[str
         row[f"{r.path}_{r.controller}_mae_m"] = m.mae
         row[f"{r.path}_{r.controller}_sse_m2"] = m.sse
         row[f"{r.path}_{r.controller}_max_error_m"] = m.max_error
-    row["ok"] = True
+    row["ok"], row["code"] = True, str(Code.OK)
 
 
 __all__ = [

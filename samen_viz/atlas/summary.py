@@ -11,6 +11,7 @@ import pyarrow as pa
 
 from samen_viz.atlas.point import CONTROLLERS, SAVING_THRESHOLD
 from samen_viz.config import PATH_NAMES
+from samen_viz.outcome import Code
 
 
 def _floats(table: pa.Table, name: str) -> np.ndarray:
@@ -36,22 +37,41 @@ def _share(hits: int, of: int) -> dict[str, Any]:
     return {"count": int(hits), "of": int(of), "fraction": hits / of if of else None}
 
 
+def _codes(table: pa.Table, code: str, reason: str, where: np.ndarray) -> list[dict[str, Any]]:
+    """How often each code occurs on the rows ``where`` (commonest first), each with the
+    first row's reason as an example (the reasons embed coordinates: they are not counted)."""
+    codes = table.column(code).to_pylist()
+    why = table.column(reason).to_pylist()
+    counts: Counter[str] = Counter()
+    example: dict[str, str | None] = {}
+    for c, r, w in zip(codes, why, where, strict=True):
+        if w:
+            c = c or str(Code.INTERNAL)  # a row without a code is a bug's
+            counts[c] += 1
+            example.setdefault(c, r)
+    return [{"code": c, "count": k, "example": example[c]} for c, k in counts.most_common()]
+
+
 def summarize(table: pa.Table) -> dict[str, Any]:
     """The summary statistics of ``atlas.json``.
 
-    Shares are of the points where the quantity is defined: savings of the points planned
-    (``ok``) that have the other path, Theorem 2 of those with a brachistochrone to compare.
+    Failures are counted by code (``failure_codes``; per path, of the points planned,
+    ``path_codes``). Shares are of the points where the quantity is defined: savings of the
+    points planned (``ok``) that have the other path, Theorem 2 of those with a
+    brachistochrone to compare.
     """
     n = table.num_rows
     ok, _ = _flags(table, "ok")
     feasible, has_margin = _flags(table, "goal_static_feasible")
-    why = table.column("reason").to_pylist()
-    reasons = Counter(r for r, good in zip(why, ok, strict=True) if not good)
     out: dict[str, Any] = {
         "points": n,
         "planned": int(ok.sum()),
         "failed": int(n - ok.sum()),
-        "failure_reasons": [{"reason": r, "count": c} for r, c in reasons.most_common(5)],
+        "failure_codes": _codes(table, "code", "reason", ~ok),
+        "path_codes": {
+            p: _codes(table, f"{p}_code", f"{p}_reason", ok & ~_flags(table, f"{p}_ok")[0])
+            for p in PATH_NAMES
+        },
         "goal_statically_feasible": _share(int((feasible & has_margin).sum()), n),
         "goal_margin_N": _stats(_floats(table, "goal_margin_N")),
     }

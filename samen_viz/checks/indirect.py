@@ -34,6 +34,7 @@ from samen_viz import cables
 from samen_viz.checks.theorem2 import distance_to_polyline
 from samen_viz.config import RobotParams, Scenario
 from samen_viz.native import native
+from samen_viz.outcome import Code, Outcome
 from samen_viz.planning.optimal import OptimalPlan
 from samen_viz.robot import wrench_matrix
 
@@ -54,16 +55,16 @@ active where the plan comes within this fraction of it (of v_max; of the box's s
 
 
 @dataclass(frozen=True)
-class IndirectResult:
-    """The boundary-value solution and how it compares with the direct plan."""
+class IndirectResult(Outcome):
+    """The boundary-value solution and how it compares with the direct plan (``ok``: it
+    applies and solve_bvp met its tolerance)."""
 
-    applicable: bool
-    """Whether the indirect conditions describe this problem (ε > 0 and no state constraint
-    active along the direct plan); when not, nothing was solved."""
+    code: Code
+    """``Code.OK``; ``NOT_APPLICABLE`` where the indirect conditions do not describe this
+    problem (ε = 0, or a state constraint active along the direct plan: nothing was solved);
+    ``SOLVER_FAILED`` where solve_bvp did not meet its tolerance."""
     reason: str | None
-    """Why not applicable; None when applicable."""
-    converged: bool
-    """Whether solve_bvp met its tolerance."""
+    """Why not, in words; None when ok."""
     message: str
     """solve_bvp's message."""
     time: float | None
@@ -82,9 +83,9 @@ class IndirectResult:
 
     def summary(self) -> str:
         """The cross-check in one sentence."""
-        if not self.applicable:
+        if self.code == Code.NOT_APPLICABLE:
             return f"Indirect (Pontryagin) cross-check: not applicable — {self.reason}."
-        if not self.converged:
+        if not self.ok:
             return f"Indirect (Pontryagin, solve_bvp): did not converge — {self.message}."
         return (
             f"Indirect (Pontryagin, solve_bvp): t_f = {self.time:.6f} s, J = {self.cost:.6f}; "
@@ -92,12 +93,22 @@ class IndirectResult:
             f"at most {1e3 * self.max_path_diff:.3f} mm; solved in {self.solve_ms:.0f} ms."
         )
 
+    @property
+    def applicable(self) -> bool:
+        """Whether the indirect conditions describe this problem (it was solved)."""
+        return self.code != Code.NOT_APPLICABLE
+
+    @property
+    def converged(self) -> bool:
+        """Old name of :attr:`ok` (read-only)."""
+        return self.ok
+
     def to_dict(self) -> dict:
         """The ``indirect`` object of ``samen-viz plan --indirect --json``."""
         return {
-            "applicable": self.applicable,
+            "ok": self.ok,
+            "code": str(self.code),
             "reason": self.reason,
-            "converged": self.converged,
             "message": self.message,
             "time_s": self.time,
             "cost": self.cost,
@@ -204,7 +215,9 @@ def solve_indirect(scenario: Scenario, direct: OptimalPlan, tol: float = 1e-6) -
     say why it does not apply (:func:`not_applicable_reason`) without solving."""
     reason = not_applicable_reason(scenario, direct)
     if reason is not None:
-        return IndirectResult(False, reason, False, "not solved", None, None, None, None, 0.0)
+        return IndirectResult(
+            Code.NOT_APPLICABLE, reason, "not solved", None, None, None, None, 0.0
+        )
     eps = scenario.eps
     rb = scenario.robot
     t_min, t_max = rb.tension_min, rb.tension_max
@@ -253,7 +266,10 @@ def solve_indirect(scenario: Scenario, direct: OptimalPlan, tol: float = 1e-6) -
     sol = solve_bvp(rhs, bc, tq / t_f0, y0, p=[t_f0], tol=tol, max_nodes=20000, fun_jac=rhs_jac)
     solve_ms = 1e3 * (time.perf_counter() - t0)
     if not sol.success:
-        return IndirectResult(True, None, False, str(sol.message), None, None, None, None, solve_ms)
+        why = f"solve_bvp did not converge ({sol.message})"
+        return IndirectResult(
+            Code.SOLVER_FAILED, why, str(sol.message), None, None, None, None, solve_ms
+        )
 
     t_f = float(sol.p[0])
     tau = np.linspace(0.0, 1.0, 4001)
@@ -263,9 +279,8 @@ def solve_indirect(scenario: Scenario, direct: OptimalPlan, tol: float = 1e-6) -
     path_diff = float(np.max(distance_to_polyline(direct.trajectory.p, y[0:3].T)))
     h_max = float(np.max(np.abs(hamiltonian(y))))
     return IndirectResult(
-        applicable=True,
+        code=Code.OK,
         reason=None,
-        converged=True,
         message=str(sol.message),
         time=t_f,
         cost=cost,

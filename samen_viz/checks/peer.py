@@ -17,16 +17,17 @@ import casadi as ca
 import numpy as np
 from scipy.optimize import minimize
 
+from samen_viz.outcome import Code, Outcome
 from samen_viz.planning.optimal import OptimalPlanner
 from samen_viz.trajectory import Trajectory
 
 
 @dataclass(frozen=True)
-class PeerResult:
-    """One SLSQP solve of the optimal-control NLP."""
+class PeerResult(Outcome):
+    """One SLSQP solve of the optimal-control NLP (``ok``: SLSQP's own verdict)."""
 
-    success: bool
-    """SLSQP's own verdict."""
+    code: Code
+    """``Code.OK``, or ``SOLVER_FAILED`` (``message`` says why)."""
     message: str
     """SLSQP's message."""
     cost: float
@@ -107,7 +108,7 @@ def solve_with_slsqp(
     solve_ms = 1e3 * (time.perf_counter() - t0)
     capped = time_cap_s is not None and 1e-3 * solve_ms > time_cap_s and not res.success
     return PeerResult(
-        success=bool(res.success),
+        code=Code.OK if res.success else Code.SOLVER_FAILED,
         message=f"stopped at the {time_cap_s:g} s cap" if capped else str(res.message),
         cost=float(res.fun),
         max_violation=violation(res.x),

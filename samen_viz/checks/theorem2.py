@@ -26,6 +26,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import least_squares
 from scipy.spatial import cKDTree
 
+from samen_viz.outcome import Code, Outcome
 from samen_viz.planning.brachistochrone import Cycloid
 from samen_viz.trajectory import Trajectory
 
@@ -36,14 +37,14 @@ TOLERANCE_FRACTION = 0.01
 
 
 @dataclass(frozen=True)
-class CycloidFit:
-    """Least-squares fit of a path to the cycloids of Eq. (2.26)."""
+class CycloidFit(Outcome):
+    """Least-squares fit of a path to the cycloids of Eq. (2.26) (``ok``: the fit converged;
+    it cannot when the path climbs above its start, where no cycloid of the family goes)."""
 
-    available: bool
-    """Whether the fit converged (it cannot when the path climbs far above its start, where no
-    cycloid of the family goes)."""
+    code: Code
+    """``Code.OK``, or why not (``ABOVE_START``, ``TOO_FEW_POINTS``, ``SOLVER_FAILED``)."""
     reason: str | None
-    """Why not, when unavailable."""
+    """Why not, in words; None when ok."""
     r: float
     """Fitted rolling-circle radius [m]."""
     offset: float
@@ -58,22 +59,23 @@ class CycloidFit:
 
 
 @dataclass(frozen=True)
-class BrachistochroneComparison:
-    """How far a path strays from the brachistochrone between its endpoints (Figure 4)."""
+class BrachistochroneComparison(Outcome):
+    """How far a path strays from the brachistochrone between its endpoints (Figure 4)
+    (``ok``: there is a brachistochrone to compare with)."""
 
-    available: bool
-    """Whether there is a brachistochrone to compare with."""
+    code: Code
+    """``Code.OK``, or the brachistochrone's code when there is none."""
     reason: str | None
-    """Why not, when unavailable."""
+    """Why not, in words; None when ok."""
     t: FloatArray
     """Time of each compared point of the path [s] (its index when no times are given).
     Shape (K,)."""
     distance: FloatArray
     """Distance of each point of the path from the brachistochrone [m]. Shape (K,)."""
     max_distance: float
-    """Largest distance [m] (nan when unavailable)."""
+    """Largest distance [m] (nan when not ok)."""
     rms_distance: float
-    """RMS distance [m] (nan when unavailable)."""
+    """RMS distance [m] (nan when not ok)."""
     tolerance: float
     """Tolerance of the verdict: 1 % of the start–goal distance [m]."""
     is_brachistochrone: bool
@@ -157,12 +159,13 @@ def fit_cycloid(
     xi, eta = q[:, 0], q[:, 1]
     k = len(xi)
     if k < 4:
-        return _no_fit(f"{k} points are too few to fit r, a and a θ per point")
+        return _no_fit(Code.TOO_FEW_POINTS, f"{k} points are too few to fit r, a and a θ per point")
     rise = float(np.asarray(goal, dtype=float)[2] - np.asarray(start, dtype=float)[2])
     if rise > 0.0:
         return _no_fit(
+            Code.ABOVE_START,
             f"the cycloids of (2.26) only descend from their cusp at the start, and the goal is "
-            f"{rise:.4g} m above it"
+            f"{rise:.4g} m above it",
         )
     if r0 is None or not (math.isfinite(r0) and r0 > 0.0):
         span = max(float(np.max(np.abs(xi))), float(np.max(eta)), 1e-6)
@@ -189,15 +192,20 @@ def fit_cycloid(
             max_nfev=500,
         )
     except (np.linalg.LinAlgError, ValueError, OverflowError) as exc:
-        return _no_fit(f"the least-squares fit failed ({exc})")
+        return _no_fit(Code.SOLVER_FAILED, f"the least-squares fit failed ({exc})")
     if sol.status <= 0 or not np.all(np.isfinite(sol.x)):
-        return _no_fit(f"the least-squares fit did not converge ({sol.message})")
+        return _no_fit(
+            Code.SOLVER_FAILED, f"the least-squares fit did not converge ({sol.message})"
+        )
     r, a = float(math.exp(sol.x[0])), float(sol.x[1])
     if r <= 1.001 * math.exp(lo[0]):
-        return _no_fit(f"the fit degenerated to r = {r:.3g} m, the smallest radius allowed")
+        return _no_fit(
+            Code.SOLVER_FAILED,
+            f"the fit degenerated to r = {r:.3g} m, the smallest radius allowed",
+        )
     dist = cycloid_distance(points, start, goal, r, a)  # the true distance, not the fit's
     return CycloidFit(
-        available=True,
+        code=Code.OK,
         reason=None,
         r=r,
         offset=a,
@@ -207,8 +215,8 @@ def fit_cycloid(
     )
 
 
-def _no_fit(reason: str) -> CycloidFit:
-    return CycloidFit(False, reason, math.nan, math.nan, math.nan, math.nan, np.zeros(0))
+def _no_fit(code: Code, reason: str) -> CycloidFit:
+    return CycloidFit(code, reason, math.nan, math.nan, math.nan, math.nan, np.zeros(0))
 
 
 def distance_to_polyline(points: ArrayLike, curve: ArrayLike) -> FloatArray:
@@ -243,16 +251,16 @@ def compare_with_brachistochrone(
     pts = np.asarray(points, dtype=float)
     t = np.arange(len(pts), dtype=float) if times is None else np.asarray(times, dtype=float)
     tol = TOLERANCE_FRACTION * float(np.linalg.norm(np.subtract(goal, start)))
-    if not cycloid.available or cycloid.path is None:
+    if not cycloid.ok or cycloid.path is None:
         nan = np.full(len(pts), np.nan)
         return BrachistochroneComparison(
-            False, cycloid.reason, t, nan, math.nan, math.nan, tol, False
+            cycloid.code, cycloid.reason, t, nan, math.nan, math.nan, tol, False
         )
     curve = cycloid.path.evaluate(np.linspace(0.0, cycloid.path.length, samples)).p
     d = distance_to_polyline(pts, curve)
     dmax = float(np.max(d))
     return BrachistochroneComparison(
-        available=True,
+        code=Code.OK,
         reason=None,
         t=t,
         distance=d,
@@ -280,7 +288,8 @@ class Theorem2:
         """The ``fit`` object of ``samen-viz plan --json``."""
         c, f = self.comparison, self.fit
         return {
-            "available": f.available,
+            "ok": f.ok,
+            "code": str(f.code),
             "reason": f.reason,
             "r_m": _finite_or_none(f.r),
             "offset_m": _finite_or_none(f.offset),

@@ -24,6 +24,7 @@ from numpy.typing import ArrayLike
 from scipy.optimize import brentq
 
 from samen_viz.config import GRAVITY, RobotParams
+from samen_viz.outcome import Code, Outcome
 from samen_viz.planning.paths import CycloidPath, GeometricPath, LinePath, theta_minus_sin
 
 _VERTICAL_RATIO = 1e-6
@@ -32,15 +33,16 @@ _VERTICAL_RATIO = 1e-6
 
 
 @dataclass(frozen=True)
-class Cycloid:
-    """The brachistochrone from a start to a goal, or why there is none."""
+class Cycloid(Outcome):
+    """The brachistochrone from a start to a goal, or why there is none (``ok``: it exists
+    and stays inside the frame)."""
 
-    available: bool
-    """Whether a brachistochrone exists and stays inside the frame."""
+    code: Code
+    """``Code.OK``, or why there is none (``ABOVE_START``, ``TOO_CLOSE``, ``BELOW_FLOOR``)."""
     reason: str | None
-    """Why it is unavailable; None when available."""
+    """Why there is none, in words; None when ok."""
     r: float | None
-    """Rolling-circle radius [m]; None for the vertical drop (r → ∞) or when unavailable."""
+    """Rolling-circle radius [m]; None for the vertical drop (r → ∞) or when not ok."""
     theta_end: float | None
     """Rolling angle at the goal [rad]; 0 for the vertical drop."""
     bead_time: float | None
@@ -53,7 +55,7 @@ class Cycloid:
     @property
     def vertical(self) -> bool:
         """Whether the brachistochrone degenerated to the vertical drop."""
-        return self.available and self.r is None
+        return self.ok and self.r is None
 
 
 def cycloid_angle(ratio: float) -> float:
@@ -77,7 +79,7 @@ def solve_cycloid(
     Args:
         start: start point, the bead released at rest there [m].
         goal: goal point [m].
-        robot: if given, a curve that dips below its floor is unavailable, with the depth.
+        robot: if given, a curve that dips below its floor is not ok, with the depth.
         g: gravitational acceleration [m/s²].
     """
     a = np.asarray(start, dtype=float)
@@ -87,14 +89,15 @@ def solve_cycloid(
     h = float(a[2] - b[2])
     if h < 0.0:
         return _unavailable(
+            Code.ABOVE_START,
             f"the goal is {-h:.4g} m above the start; a brachistochrone starts at rest and "
-            "only descends, so it needs the goal at or below the start"
+            "only descends, so it needs the goal at or below the start",
         )
     if d == 0.0 and h == 0.0:
-        return _unavailable("start and goal coincide")
+        return _unavailable(Code.TOO_CLOSE, "start and goal coincide")
     if d <= _VERTICAL_RATIO * h:
         return Cycloid(
-            available=True,
+            code=Code.OK,
             reason=None,
             r=None,
             theta_end=0.0,
@@ -108,6 +111,7 @@ def solve_cycloid(
     e_h = np.array([dxy[0] / d, dxy[1] / d, 0.0])
     if robot is not None and lowest_z < robot.floor_z:
         return _unavailable(
+            Code.BELOW_FLOOR,
             f"the cycloid would dip to z = {lowest_z:.4g} m (a depth of {2.0 * r:.4g} m below "
             f"the start), {robot.floor_z - lowest_z:.4g} m below the floor at "
             f"z = {robot.floor_z:g} m",
@@ -116,7 +120,7 @@ def solve_cycloid(
             lowest_z=lowest_z,
         )
     return Cycloid(
-        available=True,
+        code=Code.OK,
         reason=None,
         r=r,
         theta_end=theta,
@@ -127,13 +131,14 @@ def solve_cycloid(
 
 
 def _unavailable(
+    code: Code,
     reason: str,
     r: float | None = None,
     theta_end: float | None = None,
     lowest_z: float | None = None,
 ) -> Cycloid:
     return Cycloid(
-        available=False,
+        code=code,
         reason=reason,
         r=r,
         theta_end=theta_end,

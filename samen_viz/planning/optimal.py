@@ -214,7 +214,7 @@ class OptimalPlanner:
 
         def record(start_name: str, sol: OCPSolution) -> None:
             attempts.append(Attempt(start_name, sol.status, sol.cost, sol.iterations, sol.solve_ms))
-            if sol.success and sol.max_violation < _FEAS_TOL:
+            if sol.ok and sol.max_violation < _FEAS_TOL:
                 candidates.append((start_name, sol))
 
         if warm and self._last is not None:
@@ -235,7 +235,7 @@ class OptimalPlanner:
                             first.solve_ms,
                         )
                     )
-                    if first.success:
+                    if first.ok:
                         record(
                             f"{name} via ε={CONTINUATION_EPS:g}",
                             self.ocp.solve(bounds, eps, warm=first),

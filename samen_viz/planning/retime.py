@@ -35,6 +35,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from samen_viz.config import RobotParams
 from samen_viz.errors import InvalidParameterError
+from samen_viz.outcome import Code, Outcome
 from samen_viz.planning.paths import GeometricPath
 from samen_viz.robot import hold_tensions, required_cable_force, wrench_matrix
 from samen_viz.tension import null_vector, pseudo_inverse
@@ -47,13 +48,14 @@ DEFAULT_GRID = 400
 
 
 @dataclass(frozen=True)
-class RetimeResult:
-    """The time-optimal rest-to-rest timing of a path, or why there is none."""
+class RetimeResult(Outcome):
+    """The time-optimal rest-to-rest timing of a path, or why there is none (``ok``: the path
+    can be traversed from rest to rest within the bounds)."""
 
-    available: bool
-    """Whether the path can be traversed from rest to rest within the bounds."""
+    code: Code
+    """``Code.OK``, or why not (``OUT_OF_REACH``, ``NO_TIMING``)."""
     reason: str | None
-    """Why not; None when available."""
+    """Why not, in words; None when ok."""
     time: float | None
     """Minimum traversal time t_f [s]."""
     trajectory: Trajectory | None
@@ -206,7 +208,8 @@ def retime(
         name: the trajectory's name.
 
     Returns:
-        The timing and the timed trajectory, or ``available=False`` with the reason.
+        The timing and the timed trajectory, or a result that is not ``ok``, with the code
+        and the reason.
     """
     if n_grid < 10:
         raise InvalidParameterError(f"n_grid must be ≥ 10, got {n_grid!r}")
@@ -233,27 +236,31 @@ def retime(
     G = np.concatenate([G_pt[:-1], G_end], axis=1)  # (N, 24, 2) for intervals 0 … N−1
     h = np.concatenate([h_pt[:-1], h_pt[1:]], axis=1)
 
-    def unavailable(reason: str) -> RetimeResult:
-        return RetimeResult(False, reason, None, None, s, None, None, None)
+    def unavailable(code: Code, reason: str) -> RetimeResult:
+        return RetimeResult(code, reason, None, None, s, None, None, None)
 
     cannot_hold = np.any(h_pt < -1e-9 * (1.0 + np.abs(h_pt)), axis=-1)
     if np.any(cannot_hold):
         k = int(np.argmax(cannot_hold))
         x, y, z = points[k]
         return unavailable(
+            Code.OUT_OF_REACH,
             f"the path passes through ({x:.4g}, {y:.4g}, {z:.4g}) m, {s[k]:.4g} m along it, "
-            f"where the robot cannot hang within its tensions [{t_min:g}, {t_max:g}] N"
+            f"where the robot cannot hang within its tensions [{t_min:g}, {t_max:g}] N",
         )
 
     # Backward pass: controllable intervals K_k = [lo_k, hi_k] of b.
     lo, hi, failed = _backward_pass(G, h, b_max, ds)
     if failed >= 0:
         return unavailable(
+            Code.NO_TIMING,
             f"no timing within the bounds: {s[failed]:.4g} m along the path the robot can no "
-            "longer come to rest at the goal"
+            "longer come to rest at the goal",
         )
     if lo[0] > 1e-9:
-        return unavailable("no timing within the bounds can leave the start from rest")
+        return unavailable(
+            Code.NO_TIMING, "no timing within the bounds can leave the start from rest"
+        )
 
     # Forward pass: greatest admissible acceleration that stays controllable.
     b = np.zeros(n_grid + 1)
@@ -276,7 +283,7 @@ def retime(
     t_grid = np.concatenate([[0.0], np.cumsum(dt_k)])
     traj, force_err = _sample(robot, path, s, sqrt_b, acc, t_grid, dt, f_d, name)
     return RetimeResult(
-        available=True,
+        code=Code.OK,
         reason=None,
         time=float(t_grid[-1]),
         trajectory=traj,

@@ -50,6 +50,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from samen_viz.errors import InvalidParameterError
 from samen_viz.native import NativeFunction, native
+from samen_viz.outcome import Code, Outcome
 
 FloatArray = NDArray[np.float64]
 
@@ -117,11 +118,12 @@ class OCPGuess:
 
 
 @dataclass(frozen=True)
-class OCPSolution:
-    """One solve of the transcription."""
+class OCPSolution(Outcome):
+    """One solve of the transcription (``ok``: the solver reports a (locally) optimal,
+    feasible point)."""
 
-    success: bool
-    """Whether the solver reports a (locally) optimal, feasible point."""
+    code: Code
+    """``Code.OK``, or ``SOLVER_FAILED`` (``status`` says why)."""
     status: str
     """The solver's return status."""
     iterations: int
@@ -356,7 +358,7 @@ class PointMassOCP:
         xs = w[self._ix]
         lam_x, lam_g = np.asarray(out["lam_x"]).ravel(), np.asarray(out["lam_g"]).ravel()
         return OCPSolution(
-            success=bool(stats["success"]),
+            code=Code.OK if stats["success"] else Code.SOLVER_FAILED,
             status=str(stats["return_status"]),
             iterations=int(stats["iter_count"]),
             solve_ms=solve_ms,
@@ -377,7 +379,7 @@ def _failed(ocp: PointMassOCP, status: str, solve_ms: float) -> OCPSolution:
     n = ocp.nodes
     nan3 = np.full((n + 1, 3), np.nan)
     return OCPSolution(
-        success=False,
+        code=Code.SOLVER_FAILED,
         status=status,
         iterations=0,
         solve_ms=solve_ms,

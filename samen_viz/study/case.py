@@ -16,6 +16,7 @@ import numpy as np
 from samen_viz.config import Scenario, preset
 from samen_viz.control import PID, Controller, SlidingMode
 from samen_viz.errors import InvalidParameterError
+from samen_viz.outcome import Code
 from samen_viz.robot import validate_point
 from samen_viz.sim.plant import PlantParams
 from samen_viz.sim.run import SimSettings
@@ -38,7 +39,8 @@ def validate_scenario(scenario: Scenario) -> Scenario:
     if gap < MIN_SEPARATION:
         raise InvalidParameterError(
             f"start and goal must be at least {MIN_SEPARATION:g} m apart, they are {gap:.3g} m "
-            "apart"
+            "apart",
+            code=Code.TOO_CLOSE,
         )
     return scenario
 

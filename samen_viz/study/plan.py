@@ -16,6 +16,7 @@ from typing import Any
 
 from samen_viz.checks.theorem2 import Theorem2, check_theorem2
 from samen_viz.config import PATH_NAMES, RobotParams, Scenario
+from samen_viz.outcome import Code, Outcome
 from samen_viz.planning.brachistochrone import Cycloid, solve_cycloid
 from samen_viz.planning.linear import line_bead_time
 from samen_viz.planning.optimal import OptimalPlan, OptimalPlanner, trajectory_cost
@@ -28,15 +29,17 @@ _ARRAYS = ("t_s", "p_m", "v_mps", "tensions_N")
 
 
 @dataclass(frozen=True)
-class PathResult:
-    """One planned path: how fast the robot can go along it, at what cost, or why it cannot."""
+class PathResult(Outcome):
+    """One planned path: how fast the robot can go along it, at what cost, or why it cannot
+    (``ok``: the path exists and the robot can traverse it within its bounds)."""
 
     name: str
     """One of :data:`~samen_viz.config.PATH_NAMES`."""
-    available: bool
-    """Whether the path exists and the robot can traverse it within its bounds."""
+    code: Code
+    """``Code.OK``, or why not: the cycloid's code (``ABOVE_START``, ``BELOW_FLOOR``, …) or
+    the timing's (``OUT_OF_REACH``, ``NO_TIMING``)."""
     reason: str | None
-    """Why not; None when available."""
+    """Why not, in words; None when ok."""
     bead_time: float | None
     """Time of a frictionless bead released at rest under gravity [s]; None where no bead
     gets there (a goal above the start) and for the optimal path."""
@@ -66,7 +69,8 @@ class PathResult:
         if self.optimal is not None:
             opt = self.optimal
             return {
-                "available": True,
+                "ok": True,
+                "code": str(Code.OK),
                 "time_s": opt.time,
                 "cost": opt.cost,
                 "nlp_cost": opt.nlp_cost,
@@ -74,7 +78,8 @@ class PathResult:
                 **arrays,
             }
         out: dict[str, Any] = {
-            "available": self.available,
+            "ok": self.ok,
+            "code": str(self.code),
             "reason": self.reason,
             "bead_time_s": self.bead_time,
             "robot_time_s": self.time,
@@ -183,11 +188,11 @@ def plan_classic(scenario: Scenario, n_grid: int = DEFAULT_GRID) -> ClassicPlan:
     scenario within the robot's bounds; J is left to :func:`plan_case` (it depends on ε)."""
     robot = scenario.robot
     cyc = solve_cycloid(scenario.start, scenario.goal, robot)
-    if cyc.available and cyc.path is not None:
+    if cyc.ok and cyc.path is not None:
         timed = retime(robot, cyc.path, n_grid=n_grid, name="brachistochrone")
         brachistochrone = PathResult(
             "brachistochrone",
-            timed.available,
+            timed.code,
             timed.reason,
             cyc.bead_time,
             timed.time,
@@ -198,12 +203,12 @@ def plan_classic(scenario: Scenario, n_grid: int = DEFAULT_GRID) -> ClassicPlan:
         )
     else:
         brachistochrone = PathResult(
-            "brachistochrone", False, cyc.reason, None, None, None, None, cycloid=cyc
+            "brachistochrone", cyc.code, cyc.reason, None, None, None, None, cycloid=cyc
         )
     timed = retime(robot, LinePath(scenario.start, scenario.goal), n_grid=n_grid, name="linear")
     linear = PathResult(
         "linear",
-        timed.available,
+        timed.code,
         timed.reason,
         line_bead_time(scenario.start, scenario.goal),
         timed.time,
@@ -256,7 +261,7 @@ def plan_case(
     costs = {n: paths[n].cost for n in seeds}
     opt = planner.plan(sc.start, sc.goal, sc.eps, seeds, warm=warm, seed_costs=costs)
     optimal_path = PathResult(
-        "optimal", True, None, None, opt.time, opt.cost, opt.trajectory, optimal=opt
+        "optimal", Code.OK, None, None, opt.time, opt.cost, opt.trajectory, optimal=opt
     )
     ordered = {name: {"optimal": optimal_path, **paths}[name] for name in PATH_NAMES}
     plan = Plan(sc, ordered)
