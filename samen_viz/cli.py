@@ -35,6 +35,7 @@ from samen_viz.errors import InvalidParameterError, SamenVizError
 from samen_viz.params import Param, params_of
 from samen_viz.sim import PlantParams, SimSettings
 from samen_viz.study.case import Case
+from samen_viz.validate import check_number
 
 if TYPE_CHECKING:  # the planners load scipy (a second): imported once the input is checked
     from samen_viz.study.plan import Plan
@@ -81,10 +82,40 @@ FLAGS: dict[str, str] = {
     "seed": "--seed",
     "rate_hz": "--rate",
     "settle": "--settle",
+    "start": "--start",
+    "goal": "--goal",
+    "eps": "--eps",
+    "nodes": "--nodes",
+    "grid": "--grid",
+    "chunk": "--chunk",
+    "workers": "--workers",
+    "scheduler": "--scheduler",
+    "resume": "--resume",
+    "out": "--out",
+    "atlas": "--atlas",
+    "port": "--port",
+    "width": "--width",
+    "height": "--height",
 }
 """Library parameter name → the flag that sets it: the one table of the command line's names.
-A tracking setting has a flag when its Param's name is here; an error whose ``param`` is here
-is printed with the flag."""
+A tracking setting (a Param of the dataclasses in ``_TRACK_PARTS``) has a flag when its name
+is here; an error whose ``param`` is here is printed after its flag (:func:`error_text`): the
+library's own messages name parameters, never flags."""
+
+
+def error_text(exc: BaseException) -> str:
+    """An error as the command line prints it after ``error:``: the library's message with the
+    flag of the parameter it is about — in place of the parameter's name where the message
+    starts with it (``--workers must be from 1 to 64, got 0``), else before it (``--kp: PID kp
+    must be …``)."""
+    name = getattr(exc, "param", None) or ""
+    text, flag = str(exc), FLAGS.get(name)
+    if flag is None:
+        return text
+    if text.startswith((f"{name} ", f"{name}:")):
+        return flag + text[len(name) :]
+    return f"{flag}: {text}"
+
 
 _TRACK_PARTS: dict[str, type] = {
     "pid": PID,
@@ -337,7 +368,7 @@ def _cmd_atlas(args: argparse.Namespace) -> int:
             on_connect=connected,
         )
     except AtlasIncompleteError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"error: {error_text(exc)}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         chunks = Path(args.out) / "chunks"
@@ -366,8 +397,7 @@ def _cmd_atlas(args: argparse.Namespace) -> int:
 def _cmd_serve(args: argparse.Namespace) -> int:
     from samen_viz.app import serve
 
-    if not 0 <= args.port <= 65535:
-        raise InvalidParameterError(f"port must be from 0 to 65535, got {args.port}")
+    check_number("port", args.port, 0, 65535, integer=True, param="port")
     atlas = None
     if args.atlas is not None:
         from samen_viz.atlas.store import load_atlas
@@ -379,9 +409,7 @@ def _cmd_serve(args: argparse.Namespace) -> int:
 
 def _cmd_screenshot(args: argparse.Namespace) -> int:
     for name in ("width", "height"):
-        value = getattr(args, name)
-        if not 64 <= value <= 4096:
-            raise InvalidParameterError(f"{name} must be from 64 to 4096 px, got {value}")
+        check_number(name, getattr(args, name), 64, 4096, "px", integer=True, param=name)
     if not args.out.lower().endswith(".png"):
         raise InvalidParameterError(f"--out must name a .png file, got {args.out!r}")
     case = case_from_args(args)  # before a browser starts
@@ -393,10 +421,7 @@ def _cmd_screenshot(args: argparse.Namespace) -> int:
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
-    if not MIN_NODES <= args.nodes <= MAX_NODES:
-        raise InvalidParameterError(
-            f"nodes must be from {MIN_NODES} to {MAX_NODES}, got {args.nodes!r}"
-        )
+    check_number("nodes", args.nodes, MIN_NODES, MAX_NODES, integer=True, param="nodes")
     from samen_viz.bench import format_bench, run_bench
 
     result = run_bench(nodes=args.nodes, peer=args.peer, browser=args.browser, atlas=args.atlas)
@@ -528,7 +553,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return int(args.func(args))
     except SamenVizError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"error: {error_text(exc)}", file=sys.stderr)
         return EXIT_USAGE
     except BrokenPipeError:
         # The reader (``| head``) went away: not an error of ours.

@@ -23,8 +23,7 @@ GRAVITY = 9.81
 
 
 def _check_finite(name: str, value: float) -> None:
-    if not math.isfinite(value):
-        raise InvalidParameterError(f"{name} must be a finite number, got {value!r}")
+    check_number(name, value, -math.inf, math.inf, param=name)
 
 
 @dataclass(frozen=True)
@@ -68,8 +67,7 @@ class RobotParams:
         for name in ("mass", "drum_radius", "torque_min", "torque_max", "v_max", "floor_z"):
             _check_finite(name, getattr(self, name))
         for name in ("mass", "drum_radius", "torque_min", "v_max"):
-            if getattr(self, name) <= 0.0:
-                raise InvalidParameterError(f"{name} must be > 0, got {getattr(self, name)!r}")
+            check_number(name, getattr(self, name), 0.0, math.inf, lo_open=True, param=name)
         if self.torque_max <= self.torque_min:
             raise InvalidParameterError(
                 f"torque_max ({self.torque_max!r} N·m) must exceed torque_min "

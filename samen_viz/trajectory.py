@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from samen_viz.errors import InvalidParameterError
+from samen_viz.validate import check_number
 
 FloatArray = NDArray[np.float64]
 
@@ -17,8 +19,7 @@ def uniform_times(duration: float, dt: float) -> FloatArray:
 
     The last interval is shorter than ``dt`` unless ``duration`` is a multiple of it.
     """
-    if not (np.isfinite(dt) and dt > 0.0):
-        raise InvalidParameterError(f"time step must be > 0 s, got {dt!r}")
+    check_number("time step", dt, 0.0, math.inf, "s", lo_open=True, param="dt")
     n = int(np.floor(duration / dt * (1.0 + 1e-12)))
     t = np.arange(n + 1) * dt
     if duration - t[-1] > 1e-9 * max(dt, 1.0):

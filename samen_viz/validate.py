@@ -27,8 +27,11 @@ def shown(value: object, limit: int = 40) -> str:
 
 
 def range_text(lo: float, hi: float, unit: str = "", *, lo_open: bool = False) -> str:
-    """A range in the one wording of messages: "from 0 to 10 m", "above 0 and at most 100 m/s"."""
+    """A range in the one wording of messages: "from 0 to 10 m", "above 0 and at most 100 m/s";
+    with no upper limit (``hi`` = inf) "at least 10", "above 0 s"."""
     u = f" {unit}" if unit else ""
+    if math.isinf(hi):
+        return f"{'above' if lo_open else 'at least'} {_fmt(lo)}{u}"
     span = f"above {_fmt(lo)} and at most" if lo_open else f"from {_fmt(lo)} to"
     return f"{span} {_fmt(hi)}{u}"
 

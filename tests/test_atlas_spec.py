@@ -115,7 +115,7 @@ def test_a_grid_atlas_does_not_depend_on_the_case_goal_and_says_what_differs() -
     assert other.difference(a.inputs()) == "scenario.eps: 0.1, the atlas has 0.05"
     assert AtlasSpec.from_grid(case, (2, 2, 3)).difference(a.inputs()).startswith("the points")
     assert AtlasSpec.from_grid(case, (2, 2, 2), chunk=3).difference(a.inputs()) == (
-        "--chunk: 3, the atlas has 8"
+        "chunk: 3, the atlas has 8"
     )
     assert a.difference(a.inputs()) is None
 

@@ -166,7 +166,7 @@ def test_console_entry_point_has_no_traceback() -> None:
         timeout=120,
     )
     assert proc.returncode == 2
-    assert proc.stderr.startswith("error: goal z = 1 m is at or above the anchor plane")
+    assert proc.stderr.startswith("error: --goal z = 1 m is at or above the anchor plane")
     assert "Traceback" not in proc.stderr and proc.stdout == ""
 
 
@@ -220,7 +220,7 @@ def test_track_prints_table_2(capsys: pytest.CaptureFixture[str]) -> None:
         (["--smc-k", "-3"], "sliding-mode k must be from 0 to 100000 N, got -3 N"),
         (["--rate", "0"], "control rate must be from 100 to 10000 Hz, got 0 Hz"),
         (["--path", "spiral"], "argument --path: invalid choice: 'spiral'"),
-        (["--mass-error", "-2"], "mass_error must be above -1 and at most 10"),
+        (["--mass-error", "-2"], "--mass-error must be above -1 and at most 10"),
         (["--seed", "-1"], "seed must be from 0 to"),
         (["--settle", "1e308"], "settle time must be from 0 to 10 s, got 1e+308 s"),
         (["--wind", "1e308"], "wind x must be from -1000 to 1000 N, got 1e+308 N"),

@@ -56,7 +56,7 @@ def test_unknown_preset_is_a_typed_error() -> None:
 @pytest.mark.parametrize(
     ("field", "value", "match"),
     [
-        ("mass", 0.0, "mass must be > 0"),
+        ("mass", 0.0, "mass must be above 0, got 0"),
         ("mass", float("nan"), "mass must be a finite"),
         ("torque_max", 0.01, "torque_max .* must exceed torque_min"),
         ("floor_z", 1.0, "floor_z must be < 0"),

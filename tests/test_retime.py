@@ -159,7 +159,7 @@ def test_path_through_unholdable_point_is_unavailable() -> None:
 
 def test_bad_grid_is_a_typed_error() -> None:
     """Fewer than 10 intervals is rejected."""
-    with pytest.raises(InvalidParameterError, match="n_grid must be ≥ 10, got 5"):
+    with pytest.raises(InvalidParameterError, match="n_grid must be at least 10, got 5"):
         retime(ROBOT, LINE, n_grid=5)
 
 

@@ -80,5 +80,5 @@ def test_solve_needs_a_start_point() -> None:
     b = ocp.bounds(np.zeros(3), np.ones(3), [-5] * 3, [5] * 3, 10.0, [-1] * 3, [1] * 3)
     with pytest.raises(InvalidParameterError, match="needs a guess"):
         ocp.solve(b, 0.0)
-    with pytest.raises(InvalidParameterError, match="nodes must be ≥ 2"):
+    with pytest.raises(InvalidParameterError, match="nodes must be at least 2, got 1"):
         PointMassOCP(accel=lambda p, u: u, n_u=3, nodes=1)

@@ -39,3 +39,33 @@ def test_good_values_pass_through() -> None:
         check_vector("wind", (1, 2, 6), 5.0, "N")
     with pytest.raises(InvalidParameterError, match="wind must be three numbers in N"):
         check_vector("wind", 3.0, 5.0, "N")
+
+
+def test_an_integer_may_come_as_a_whole_float() -> None:
+    """300.0 (a browser's number field) is the integer 300; 300.5 is refused, and so is a
+    whole float out of range."""
+    got = check_number("width", 300.0, 64, 4096, "px", integer=True)
+    assert got == 300 and isinstance(got, int)
+    with pytest.raises(InvalidParameterError, match=r"width must be an integer, got 300\.5 px"):
+        check_number("width", 300.5, 64, 4096, "px", integer=True)
+    with pytest.raises(InvalidParameterError, match="width must be from 64 to 4096 px, got 5000"):
+        check_number("width", 5000.0, 64, 4096, "px", integer=True)
+
+
+def test_no_upper_limit_reads_at_least_or_above() -> None:
+    """An open-ended range is worded "at least" (or "above" when its end is open)."""
+    with pytest.raises(InvalidParameterError, match="n must be at least 10, got 3"):
+        check_number("n", 3, 10, math.inf, integer=True)
+    with pytest.raises(InvalidParameterError, match="dt must be above 0 s, got 0 s"):
+        check_number("dt", 0.0, 0.0, math.inf, "s", lo_open=True)
+    assert check_number("n", 10**9, 10, math.inf, integer=True) == 10**9
+
+
+def test_the_error_names_the_parameter_for_the_caller() -> None:
+    """``param`` rides on the error (the command line maps it to its flag), not in the text."""
+    with pytest.raises(InvalidParameterError) as info:
+        check_number("PID kp", -1.0, 0, 10, "N/m", param="kp")
+    assert info.value.param == "kp" and str(info.value).startswith("PID kp must be")
+    with pytest.raises(InvalidParameterError) as info:
+        check_vector("wind", (0, 0, 9), 5.0, "N", param="wind")
+    assert info.value.param == "wind"

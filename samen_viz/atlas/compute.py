@@ -124,16 +124,20 @@ def check_address(address: str) -> None:
     m = _ADDRESS.match(address)
     if m is None:
         raise SchedulerError(
-            f"--scheduler {address!r} is not a scheduler address; expected tcp://host:port"
+            f"scheduler {address!r} is not a scheduler address; expected tcp://host:port",
+            param="scheduler",
         )
     proto = m["proto"] or "tcp"
     if proto not in ("tcp", "tls"):
         raise SchedulerError(
-            f"--scheduler {address!r}: protocol {proto!r} is not supported (tcp or tls)"
+            f"scheduler {address!r}: protocol {proto!r} is not supported (tcp or tls)",
+            param="scheduler",
         )
     host, port = m["host"].strip("[]"), int(m["port"])
-    if not 0 < port < 65536:
-        raise SchedulerError(f"--scheduler {address!r}: port must be 1 to 65535, got {port}")
+    try:
+        check_number(f"scheduler {address!r}: port", port, 1, 65535, param="scheduler")
+    except InvalidParameterError as exc:
+        raise SchedulerError(str(exc), param="scheduler") from None
     try:
         with socket.create_connection((host, port), timeout=CONNECT_TIMEOUT_S):
             pass
@@ -197,7 +201,7 @@ def connect(scheduler: str | None = None, workers: int | None = None) -> Iterato
 
     if scheduler is None:
         n = workers if workers is not None else os.cpu_count() or 1
-        n = check_number("workers", n, 1, MAX_WORKERS, integer=True)
+        n = check_number("workers", n, 1, MAX_WORKERS, integer=True, param="workers")
         # A Ctrl-C while the cluster starts would leave it half made (Dask then fails in its
         # exit hook): hold it until the cluster is up, then stop it cleanly.
         with ExitStack() as stack:
@@ -210,8 +214,9 @@ def connect(scheduler: str | None = None, workers: int | None = None) -> Iterato
         return
     if workers is not None:
         raise InvalidParameterError(
-            "--workers sets the embedded cluster's size; an existing cluster (--scheduler) "
-            "has its own workers"
+            "workers sets the embedded cluster's size; an existing cluster (a scheduler) "
+            "has its own workers",
+            param="workers",
         )
     check_address(scheduler)
     client = _client_of(scheduler)
@@ -427,7 +432,8 @@ def run_atlas(
                     client.cancel(futures)
                     raise AtlasStopped(
                         f"stopped with {written} of {spec.n_points} points written in "
-                        f"{str(out)!r}; --resume finishes it"
+                        f"{str(out)!r}; resuming the atlas finishes it",
+                        param="resume",
                     )
                 k = chunk_of[fut.key]
                 try:
@@ -464,7 +470,8 @@ def run_atlas(
         k, why = next(iter(sorted(failed.items())))
         raise AtlasIncompleteError(
             f"{len(failed)} of {spec.n_chunks} chunks failed (chunk {k}: {why}); the others "
-            f"are written in {str(out)!r}: run again with --resume to compute the failed ones"
+            f"are written in {str(out)!r}: resume the atlas to compute the failed ones",
+            param="resume",
         )
     store.finish(run.to_dict())
     return run

@@ -56,7 +56,7 @@ def grid_goals(robot: RobotParams, shape: tuple[int, int, int]) -> FloatArray:
         InvalidParameterError: for a count below 1 or above ``MAX_GRID``.
     """
     shape = tuple(
-        int(check_number(f"grid N{axis.upper()}", n, 1, MAX_GRID, integer=True))
+        int(check_number(f"grid N{axis.upper()}", n, 1, MAX_GRID, integer=True, param="grid"))
         for axis, n in zip("xyz", shape, strict=True)
     )
     lo, hi = robot.box_min, robot.box_max
@@ -165,9 +165,8 @@ class AtlasSpec:
             raise InvalidParameterError("every start and goal must be finite")
         n = len(goals)
         check_number("an atlas's number of points", n, 1, MAX_POINTS, integer=True)
-        object.__setattr__(
-            self, "chunk", check_number("chunk", self.chunk, 1, MAX_CHUNK, integer=True)
-        )
+        chunk = check_number("chunk", self.chunk, 1, MAX_CHUNK, integer=True, param="chunk")
+        object.__setattr__(self, "chunk", chunk)
         if self.grid is not None:
             grid = tuple(int(g) for g in self.grid)
             if len(grid) != 3 or math.prod(grid) != n:
@@ -231,7 +230,7 @@ class AtlasSpec:
             if mine.get(key) != other.get(key):
                 return "the points (the grid or the pairs)"
         if mine.get("chunk") != other.get("chunk"):
-            return f"--chunk: {mine.get('chunk')}, the atlas has {other.get('chunk')}"
+            return f"chunk: {mine.get('chunk')}, the atlas has {other.get('chunk')}"
 
         def walk(a: Any, b: Any, path: str) -> str | None:
             if isinstance(a, dict) and isinstance(b, dict):

@@ -81,7 +81,7 @@ class AtlasStore:
         self.spec = spec
         self.fingerprint = spec.fingerprint()
         if self.out.exists() and not self.out.is_dir():
-            raise AtlasFolderError(f"--out {str(self.out)!r} is a file, not a folder")
+            raise AtlasFolderError(f"{str(self.out)!r} is a file, not a folder", param="out")
         record = self.out / ATLAS_JSON
         if record.exists():
             try:
@@ -91,7 +91,8 @@ class AtlasStore:
             if not resume:
                 raise AtlasFolderError(
                     f"{str(self.out)!r} already holds an atlas; choose another folder, or "
-                    "pass --resume with its flags to finish it"
+                    "resume it with the same inputs to finish it",
+                    param="resume",
                 )
             if old.get("fingerprint") != self.fingerprint:
                 what = spec.difference(old.get("inputs", {})) or "the inputs"
@@ -125,7 +126,8 @@ class AtlasStore:
             _write_json(self.out / ATLAS_JSON, self.record)
         except OSError as exc:
             raise AtlasFolderError(
-                f"cannot write the atlas to --out {str(self.out)!r}: {exc.strerror or exc}"
+                f"cannot write the atlas to {str(self.out)!r}: {exc.strerror or exc}",
+                param="out",
             ) from None
 
     def chunk_path(self, k: int) -> Path:
@@ -205,7 +207,7 @@ def load_atlas(folder: str | Path) -> LoadedAtlas:
         )
     if record.get("state") != "complete":
         raise AtlasFolderError(
-            f"the atlas in {str(path)!r} is not finished; run samen-viz atlas with --resume"
+            f"the atlas in {str(path)!r} is not finished; resume its computation to finish it"
         )
     try:
         table = pq.read_table(path / TABLE_PARQUET, schema=SCHEMA)

@@ -28,18 +28,19 @@ intervals the paper preset's times are within 0.05 % of the fine-grid limit.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from samen_viz.config import RobotParams
-from samen_viz.errors import InvalidParameterError
 from samen_viz.outcome import Code, Outcome
 from samen_viz.planning.paths import GeometricPath
 from samen_viz.robot import hold_tensions, required_cable_force, wrench_matrix
 from samen_viz.tension import null_vector, pseudo_inverse
 from samen_viz.trajectory import Trajectory, uniform_times
+from samen_viz.validate import check_number
 
 FloatArray = NDArray[np.float64]
 
@@ -211,11 +212,9 @@ def retime(
         The timing and the timed trajectory, or a result that is not ``ok``, with the code
         and the reason.
     """
-    if n_grid < 10:
-        raise InvalidParameterError(f"n_grid must be ≥ 10, got {n_grid!r}")
+    check_number("n_grid", n_grid, 10, math.inf, integer=True, param="n_grid")
     length = path.length
-    if not length > 0.0:
-        raise InvalidParameterError(f"path length must be > 0 m, got {length!r}")
+    check_number("path length", length, 0.0, math.inf, "m", lo_open=True)
     f_d = np.asarray(f_disturbance, dtype=float)
     s = path_grid(length, n_grid)
     ds = np.diff(s)

@@ -40,6 +40,7 @@ CasADi is used here only; solutions leave as NumPy.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -51,6 +52,7 @@ from numpy.typing import ArrayLike, NDArray
 from samen_viz.errors import InvalidParameterError
 from samen_viz.native import NativeFunction, native
 from samen_viz.outcome import Code, Outcome
+from samen_viz.validate import check_number
 
 FloatArray = NDArray[np.float64]
 
@@ -183,8 +185,7 @@ class PointMassOCP:
             effort: effort(u) per unit time, weighted by ε²; None for pure minimum time.
             path_equalities: g(p_mid, v_mid, u) = 0 imposed on every interval, if any.
         """
-        if nodes < 2:
-            raise InvalidParameterError(f"nodes must be ≥ 2, got {nodes!r}")
+        check_number("nodes", nodes, 2, math.inf, integer=True, param="nodes")
         self.nodes = nodes
         self.n_u = n_u
         t0 = time.perf_counter()
