@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from samen_viz.config import PATH_NAMES
+from samen_viz.sim.metrics import METRIC, METRICS
 
 # --------------------------------------------------------------------------------------------
 # names, labels, colours
@@ -247,7 +248,6 @@ def table2(report: Any) -> Table:
     """Table 2 of the paper: how each controller tracks each path, Eq. (3.1)."""
     rows = []
     for r in report.results:
-        m = r.metrics
         rows.append(
             {
                 "path": word(PATH_STYLES[r.path].label, r.path),
@@ -256,13 +256,10 @@ def table2(report: Any) -> Table:
                     r.controller,
                     CONTROLLER_SHORT.get(r.controller, ""),
                 ),
-                "mae_m": number(m.mae, 3, 1e3),
-                "sse_m2": number(m.sse, 3, 1e6, style="g"),
-                "rms_m": number(m.rms, 3, 1e3),
-                "max_error_m": number(m.max_error, 3, 1e3),
-                "final_error_m": number(m.final_error, 3, 1e3),
-                "peak_tension_N": number(m.peak_tension, 1),
-                "saturated_fraction": number(m.saturated_fraction, 1, 100.0),
+                **{
+                    m.key: number(getattr(r.metrics, m.name), m.digits, m.scale, style=m.style)
+                    for m in METRICS
+                },
             }
         )
     for path, reason in report.skipped.items():
@@ -270,7 +267,7 @@ def table2(report: Any) -> Table:
             {
                 "path": word(PATH_STYLES[path].label, path),
                 "controller": word(f"not tracked: {reason}", None),
-                **{k: Cell(None, "") for k in _TABLE2_FIGURES},
+                **{m.key: Cell(None, "") for m in METRICS},
             }
         )
     c = report.case
@@ -286,13 +283,10 @@ def table2(report: Any) -> Table:
         columns=(
             Column("path", "path", numeric=False),
             Column("controller", "controller", numeric=False, short="ctrl."),
-            Column("mae_m", "MAE [mm]"),
-            Column("sse_m2", "SSE [mm²]"),
-            Column("rms_m", "RMS [mm]"),
-            Column("max_error_m", "max [mm]"),
-            Column("final_error_m", "final [mm]"),
-            Column("peak_tension_N", "peak T [N]"),
-            Column("saturated_fraction", "saturated [%]", short="sat. [%]"),
+            *(
+                Column(m.key, m.header(), short=m.header(narrow=True) if m.short else "")
+                for m in METRICS
+            ),
         ),
         rows=tuple(rows),
         notes=(
@@ -303,17 +297,6 @@ def table2(report: Any) -> Table:
             f"{c.sim.saturation_tol:g} N away from the controller's request.",
         ),
     )
-
-
-_TABLE2_FIGURES = (
-    "mae_m",
-    "sse_m2",
-    "rms_m",
-    "max_error_m",
-    "final_error_m",
-    "peak_tension_N",
-    "saturated_fraction",
-)
 
 
 def _vec(v: Any) -> str:
@@ -418,9 +401,15 @@ ATLAS_METRICS: dict[str, AtlasMetric] = {
         AtlasMetric(
             "margin", "capacity margin at the goal", "goal_margin_N", 1.0, "N", diverging=True
         ),
-        AtlasMetric("pid_mae", "PID MAE on the optimal path", "optimal_pid_mae_m", 1e3, "mm"),
-        AtlasMetric(
-            "smc_mae", "sliding-mode MAE on the optimal path", "optimal_smc_mae_m", 1e3, "mm"
+        *(
+            AtlasMetric(
+                f"{c}_mae",
+                f"{CONTROLLER_LABELS[c]} {METRIC['mae'].label} on the optimal path",
+                f"optimal_{c}_{METRIC['mae'].key}",
+                METRIC["mae"].scale,
+                METRIC["mae"].shown_unit,
+            )
+            for c in ("pid", "smc")
         ),
         AtlasMetric("solver_ms", "optimal planner's solve time", "solver_ms", 1.0, "ms"),
     )

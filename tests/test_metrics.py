@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from samen_viz.errors import InvalidParameterError
-from samen_viz.sim.metrics import tracking_metrics
+from samen_viz.sim.metrics import TrackingMetrics, tracking_metrics
 
 
 def test_hand_made_sequence() -> None:
@@ -42,3 +42,32 @@ def test_bad_sequences_are_typed_errors(bad: list) -> None:
     """Empty, negative or non-finite errors are rejected."""
     with pytest.raises(InvalidParameterError):
         tracking_metrics(bad)
+
+
+def test_every_figure_is_declared_once_and_keyed_by_its_unit() -> None:
+    """METRICS names each TrackingMetrics figure (but the count) once; its key ends in its
+    SI unit, and to_dict gives exactly those keys with the figures' values."""
+    from dataclasses import fields
+
+    from samen_viz.sim.metrics import METRICS
+
+    names = [m.name for m in METRICS]
+    assert sorted(names) == sorted(f.name for f in fields(TrackingMetrics) if f.name != "samples")
+    units = {"m": "_m", "m²": "_m2", "N": "_N", "": "_fraction"}
+    assert all(m.key.endswith(units[m.unit]) for m in METRICS)
+    got = tracking_metrics([0.1, 0.2], np.ones((2, 4)), [True, False]).to_dict()
+    assert list(got) == [m.key for m in METRICS]
+    assert got["mae_m"] == pytest.approx(0.15) and got["saturated_fraction"] == 0.5
+
+
+def test_the_atlas_and_table_2_derive_their_keys_from_the_list() -> None:
+    """The atlas's tracking columns carry the declared keys and units; headers the shown
+    unit."""
+    from samen_viz.atlas.point import COLUMN_BY_NAME, TRACKED_METRICS
+    from samen_viz.sim.metrics import METRIC
+
+    for m in TRACKED_METRICS:
+        col = COLUMN_BY_NAME[f"optimal_pid_{m.key}"]
+        assert col.unit == m.unit and col.kind == "float"
+    assert METRIC["sse"].header() == "SSE [mm²]"
+    assert METRIC["saturated_fraction"].header(narrow=True) == "sat. [%]"

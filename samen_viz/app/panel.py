@@ -36,6 +36,7 @@ from samen_viz.present import (
     table2,
     theorem2_verdict,
 )
+from samen_viz.sim.metrics import METRIC
 from samen_viz.study.case import Case
 from samen_viz.study.plan import Plan
 
@@ -349,7 +350,9 @@ class Panel:
         self.show_plan(snap.case, plan)
         self.theorem2.content = f"{theorem2_verdict(plan)}  \n{cycloid_fit_text(plan)}"
         t2 = table2(snap.track).select(
-            "path", "controller", "mae_m", "sse_m2", "max_error_m", "saturated_fraction"
+            "path",
+            "controller",
+            *(METRIC[n].key for n in ("mae", "sse", "max_error", "saturated_fraction")),
         )
         self.table2.content = (
             "<div style='font-size:0.85em'><b>Table 2</b> — tracking, Eq. (3.1)</div>"

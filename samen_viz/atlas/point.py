@@ -21,11 +21,15 @@ from samen_viz.config import PATH_NAMES
 from samen_viz.errors import SamenVizError
 from samen_viz.outcome import Code
 from samen_viz.robot import in_box
+from samen_viz.sim.metrics import METRIC, MetricSpec
 from samen_viz.study.case import Case
 from samen_viz.wrench import capacity_margin
 
 CONTROLLERS = ("pid", "smc")
 """The tracking controllers, in Table 2's order."""
+
+TRACKED_METRICS: tuple[MetricSpec, ...] = tuple(METRIC[n] for n in ("mae", "sse", "max_error"))
+"""The tracking figures a row keeps per path and controller (columns ``<path>_<ctrl>_<key>``)."""
 
 SAVING_THRESHOLD = 0.01
 """A relative time saving counted as "the optimal path saves" in the summary (1 %)."""
@@ -119,9 +123,8 @@ def _columns() -> tuple[Column, ...]:
     for p in PATH_NAMES:
         for c in CONTROLLERS:
             cols += [
-                Column(f"{p}_{c}_mae_m", "float", "m", f"MAE, Eq. (3.1), of {c} on the {p} path"),
-                Column(f"{p}_{c}_sse_m2", "float", "m²", f"SSE, Eq. (3.1), of {c} on {p}"),
-                Column(f"{p}_{c}_max_error_m", "float", "m", f"largest error of {c} on {p}"),
+                Column(f"{p}_{c}_{m.key}", "float", m.unit, f"{m.doc}, of {c} on the {p} path")
+                for m in TRACKED_METRICS
             ]
     cols += [
         Column("solver_status", "str", "-", "the optimal planner's status"),
@@ -234,10 +237,8 @@ def _plan_and_track(case: Case, start: ArrayLike, goal: ArrayLike, row: dict[str
     report = track_case(point_case, plan)
     row["track_ms"] = 1e3 * (time.perf_counter() - t0)
     for r in report.results:
-        m = r.metrics
-        row[f"{r.path}_{r.controller}_mae_m"] = m.mae
-        row[f"{r.path}_{r.controller}_sse_m2"] = m.sse
-        row[f"{r.path}_{r.controller}_max_error_m"] = m.max_error
+        for m in TRACKED_METRICS:
+            row[f"{r.path}_{r.controller}_{m.key}"] = getattr(r.metrics, m.name)
     row["ok"], row["code"] = True, str(Code.OK)
 
 
@@ -247,6 +248,7 @@ __all__ = [
     "CONTROLLERS",
     "SAVING_THRESHOLD",
     "TIMING_COLUMNS",
+    "TRACKED_METRICS",
     "Column",
     "atlas_point",
     "empty_row",

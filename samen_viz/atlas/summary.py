@@ -12,6 +12,7 @@ import pyarrow as pa
 from samen_viz.atlas.point import CONTROLLERS, SAVING_THRESHOLD
 from samen_viz.config import PATH_NAMES
 from samen_viz.outcome import Code
+from samen_viz.sim.metrics import METRIC
 
 
 def _floats(table: pa.Table, name: str) -> np.ndarray:
@@ -96,12 +97,13 @@ def summarize(table: pa.Table) -> dict[str, Any]:
     for p in PATH_NAMES:
         for c in CONTROLLERS:
             tracking[f"{p}_{c}"] = {
-                "mae_m": _stats(_floats(table, f"{p}_{c}_mae_m")),
-                "max_error_m": _stats(_floats(table, f"{p}_{c}_max_error_m")),
+                m.key: _stats(_floats(table, f"{p}_{c}_{m.key}"))
+                for m in (METRIC["mae"], METRIC["max_error"])
             }
     out["tracking"] = tracking
-    pid = _floats(table, "optimal_pid_mae_m")
-    smc = _floats(table, "optimal_smc_mae_m")
+    mae = METRIC["mae"].key
+    pid = _floats(table, f"optimal_pid_{mae}")
+    smc = _floats(table, f"optimal_smc_{mae}")
     both = np.isfinite(pid) & np.isfinite(smc)
     out["smc_tracks_optimal_better"] = _share(int((smc[both] < pid[both]).sum()), int(both.sum()))
     return out
