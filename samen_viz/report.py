@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from samen_viz.errors import SamenVizError
+from samen_viz.figures import figure3, figure4
 from samen_viz.files import replace_text, replace_with
 from samen_viz.present import (
     ATLAS_METRICS,
@@ -129,15 +130,10 @@ def make_report(
     step("tracking")
 
     # --- Figure 3: the three paths, in the vertical plane through start and goal ---------
-    from samen_viz.checks.theorem2 import plane_coordinates
-
     fig, ax = plt.subplots(figsize=(6, 4.5))
-    for name, traj in plan.trajectories().items():
-        if traj is None:
-            continue
-        q = plane_coordinates(traj.p, scenario.start, scenario.goal)
+    for name, path in figure3(plan.trajectories(), scenario.start, scenario.goal).paths.items():
         style = PATH_STYLES[name]
-        ax.plot(q[:, 0], -q[:, 1], color=style.color, label=style.label, lw=2)
+        ax.plot(path.along_m, path.height_m, color=style.color, label=style.label, lw=2)
     ax.set_xlabel("horizontal distance towards the goal [m]")
     ax.set_ylabel("height relative to the start [m]")
     ax.set_title("Figure 3 — the three paths")
@@ -148,11 +144,11 @@ def make_report(
 
     # --- Figure 4: distance between the optimal path and the brachistochrone ------------
     fig, ax = plt.subplots(figsize=(6, 3.5))
-    t2 = plan.theorem2
-    if t2 is not None and t2.comparison.ok:
-        ax.plot(t2.comparison.t, 1e3 * t2.comparison.distance, color=PATH_STYLES["optimal"].color)
+    f4 = figure4(plan.theorem2.comparison if plan.theorem2 is not None else None)
+    if f4.ok:
+        ax.plot(f4.t_s, 1e3 * f4.distance_m, color=PATH_STYLES["optimal"].color)
         ax.axhline(
-            1e3 * t2.comparison.tolerance,
+            1e3 * f4.tolerance_m,
             color="k",
             ls="--",
             lw=1,

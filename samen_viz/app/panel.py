@@ -24,8 +24,8 @@ from numpy.typing import NDArray
 from samen_viz.app.engine import Snapshot
 from samen_viz.app.inputs import Field, format_point, values_of
 from samen_viz.app.picture import TRACKED_COLOR
-from samen_viz.checks.theorem2 import plane_coordinates
 from samen_viz.config import PATH_NAMES
+from samen_viz.figures import figure3, figure4
 from samen_viz.present import (
     CONTROLLER_COLORS,
     CONTROLLER_LABELS,
@@ -380,10 +380,11 @@ class Panel:
             T = (pid if ctrl == "pid" else smc).tensions[::k]
             self.tension_plot.data = (t, *[T[:, i] for i in range(4)], mark)
         t2 = snap.plan.theorem2
-        if t2 is not None and t2.comparison.ok:
-            k = _stride(len(t2.comparison.t))
-            t = t2.comparison.t[::k]
-            self.distance_plot.data = (t, 1e3 * t2.comparison.distance[::k], _marker(t, t_now))
+        f4 = figure4(t2.comparison if t2 is not None else None)
+        if f4.ok:
+            k = _stride(len(f4.t_s))
+            t = f4.t_s[::k]
+            self.distance_plot.data = (t, 1e3 * f4.distance_m[::k], _marker(t, t_now))
         base = getattr(self, "figure3_base", None)
         if base is not None:
             xi, heights, positions = base
@@ -401,26 +402,22 @@ class Panel:
 
 
 def figure3_data(snap: Snapshot):
-    """The Figure 3 chart's series: a common grid along the chord, each path's height over it,
-    and each path's (time, position along the chord) for the race markers."""
+    """The Figure 3 chart's series (built by :func:`samen_viz.figures.figure3`): the common
+    grid along the chord, each path's height over it, and each path's (time, position along
+    the chord) for the race markers — a path without a trajectory flat and its marker off the
+    chart (a uPlot series cannot be absent)."""
     sc = snap.case.scenario
-    planes = {
-        name: (traj.t, plane_coordinates(traj.p, sc.start, sc.goal))
-        for name, traj in snap.trajectories.items()
-        if traj is not None
-    }
-    reach = max(float(np.max(q[:, 0])) for _, q in planes.values())
-    xi = np.linspace(0.0, reach, FIGURE3_POINTS)
-    heights, positions = [], []
+    fig = figure3(snap.trajectories, sc.start, sc.goal)
+    grid = fig.on_chord_grid(FIGURE3_POINTS)
+    xi, heights, positions = grid.along_m, [], []
     for name in PATH_NAMES:
-        if name not in planes:
+        path = fig.paths.get(name)
+        if path is None:
             heights.append(np.zeros_like(xi))
             positions.append((np.array([0.0, 1.0]), np.array([-1.0, -1.0])))
             continue
-        t, q = planes[name]
-        along = np.maximum.accumulate(q[:, 0])  # a path that turns back is drawn as it first goes
-        heights.append(np.interp(xi, along, -q[:, 1]))
-        positions.append((t, q[:, 0]))
+        heights.append(grid.height_m[name])
+        positions.append((path.t_s, path.along_m))
     return xi, heights, positions
 
 
