@@ -73,3 +73,22 @@ def test_the_json_keeps_its_keys(scenario: Scenario) -> None:
         d["paths"]["brachistochrone"]
     )
     assert {"time_s", "cost", "nlp_cost", "start_used", "t_s", "p_m"} <= set(d["optimal"])
+
+
+def test_the_plan_key_follows_what_a_plan_depends_on(scenario: Scenario) -> None:
+    """plan_key changes with the robot, start, goal, ε and nodes, and only the first three
+    move the classic key; classic paths of another robot are not reused."""
+    from dataclasses import replace as dc_replace
+
+    from samen_viz.study.plan import plan_classic, plan_key
+
+    base, classic = plan_key(scenario), plan_key(scenario, classic=True)
+    assert plan_key(scenario.replace(eps=scenario.eps + 0.01)) != base
+    assert plan_key(scenario.replace(nodes=scenario.nodes + 1)) != base
+    assert plan_key(scenario.replace(eps=scenario.eps + 0.01), classic=True) == classic
+    moved = scenario.replace(goal=(6.0, 6.0, -1.0))
+    assert plan_key(moved) != base and plan_key(moved, classic=True) != classic
+    heavier = scenario.replace(robot=dc_replace(scenario.robot, mass=2.5))
+    assert plan_key(heavier, classic=True) != classic
+    timed = plan_classic(scenario)
+    assert timed.fits(scenario) and not timed.fits(heavier) and not timed.fits(moved)

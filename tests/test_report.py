@@ -88,11 +88,11 @@ def test_sweep_covers_every_eps(report_dir) -> None:
 
 
 def test_the_indirect_cross_check_is_in_the_report(report_dir) -> None:
-    """The paper's own route for the paper preset: applicable, converged, t_f within 1e-4 of
+    """The paper's own route for the paper preset: ok (it applies and converged), t_f within 1e-4 of
     the direct plan, in report.json and theorem2.md."""
     data = json.loads((report_dir / "report.json").read_text())
     ind = data["indirect"]
-    assert ind["applicable"] and ind["converged"] and ind["time_rel_diff"] < 1e-4
+    assert ind["ok"] and ind["code"] == "ok" and ind["time_rel_diff"] < 1e-4
     assert "Indirect (Pontryagin, solve_bvp): t_f =" in (report_dir / "theorem2.md").read_text()
 
 

@@ -29,6 +29,7 @@ from samen_viz.study.plan import (
     get_planner,
     plan_case,
     plan_classic,
+    plan_key,
     with_theorem2,
 )
 from samen_viz.study.track import TrackReport, track_case
@@ -96,13 +97,13 @@ class Engine:
         """
         sc = case.scenario
         timings: dict[str, float] = {}
-        key_classic = (sc.robot, sc.start, sc.goal)
+        key_classic = plan_key(sc, classic=True)
         if self._classic is None or self._classic[0] != key_classic:
             t0 = time.perf_counter()
             self._classic = (key_classic, plan_classic(sc))
             timings["classic"] = 1e3 * (time.perf_counter() - t0)
         classic = self._classic[1]
-        key_plan = (*key_classic, sc.eps, sc.nodes)
+        key_plan = plan_key(sc)
         if self._plan is None or self._plan[0] != key_plan:
             t0 = time.perf_counter()
             planner = get_planner(sc.robot, sc.nodes)

@@ -147,6 +147,14 @@ class Plan:
         return out
 
 
+def plan_key(scenario: Scenario, *, classic: bool = False) -> tuple[Any, ...]:
+    """What a plan of ``scenario`` depends on, as a cache key: the robot, start and goal (all
+    the classic paths depend on, ``classic``), and ε and the grid's nodes for the optimal one.
+    Two scenarios with equal keys have the same plan."""
+    key = (scenario.robot, tuple(map(float, scenario.start)), tuple(map(float, scenario.goal)))
+    return key if classic else (*key, float(scenario.eps), int(scenario.nodes))
+
+
 @dataclass(frozen=True)
 class ClassicPlan:
     """The brachistochrone and the straight line, timed. Their timing does not depend on ε,
@@ -158,6 +166,12 @@ class ClassicPlan:
     """Where they end [m]."""
     paths: dict[str, PathResult]
     """``"brachistochrone"`` and ``"linear"``."""
+    key: tuple[Any, ...] = ()
+    """``plan_key(scenario, classic=True)`` of the scenario they were timed for."""
+
+    def fits(self, scenario: Scenario) -> bool:
+        """Whether these are the classic paths of ``scenario`` (same robot, start and goal)."""
+        return self.key == plan_key(scenario, classic=True)
 
 
 @lru_cache(maxsize=8)
@@ -217,7 +231,12 @@ def plan_classic(scenario: Scenario, n_grid: int = DEFAULT_GRID) -> ClassicPlan:
         max_force_error=timed.max_force_error,
     )
     paths = {"brachistochrone": brachistochrone, "linear": linear}
-    return ClassicPlan(tuple(scenario.start), tuple(scenario.goal), paths)  # type: ignore[arg-type]
+    return ClassicPlan(
+        tuple(scenario.start),  # type: ignore[arg-type]
+        tuple(scenario.goal),  # type: ignore[arg-type]
+        paths,
+        plan_key(scenario, classic=True),
+    )
 
 
 def plan_case(
@@ -245,7 +264,7 @@ def plan_case(
         SolverError: when the optimal planner finds no feasible answer and no seed exists.
     """
     sc = case.scenario
-    if classic is None or (classic.start, classic.goal) != (tuple(sc.start), tuple(sc.goal)):
+    if classic is None or not classic.fits(sc):
         classic = plan_classic(sc, n_grid)
     r_d = sc.robot.drum_radius
     paths = {
@@ -287,6 +306,7 @@ __all__ = [
     "get_planner",
     "plan_case",
     "plan_classic",
+    "plan_key",
     "planners_built",
     "with_theorem2",
 ]
