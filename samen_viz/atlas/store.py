@@ -38,7 +38,7 @@ ATLAS_JSON = "atlas.json"
 TABLE_PARQUET = "atlas.parquet"
 TABLE_CSV = "atlas.csv"
 CHUNK_DIR = "chunks"
-FORMAT = 1
+FORMAT = 2
 """Version of the folder's layout and columns."""
 
 _ARROW_TYPES = {"float": pa.float64(), "int": pa.int64(), "bool": pa.bool_(), "str": pa.string()}
