@@ -1,0 +1,69 @@
+"""What samen_viz shows, decided once, split by what it presents:
+
+- :mod:`~samen_viz.present.styles`: the paths' and controllers' labels and colours;
+- :mod:`~samen_viz.present.table`: the one table model (:class:`Table`, :meth:`Table.select`);
+- :mod:`~samen_viz.present.tables`: the paper's Table 1 and Table 2;
+- :mod:`~samen_viz.present.theorem2`: the Theorem 2 verdict and the cycloid fit in words;
+- the atlas's colourings and colour limits (:mod:`samen_viz.atlas.colors`) and its summary in
+  words (:mod:`samen_viz.atlas.words`) live next to the atlas, re-exported here.
+
+The command line, the app's panel and the report only lay these out in their medium; the
+JSON keeps full precision. ``from samen_viz.present import X`` keeps working for every name.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from samen_viz.present.styles import (
+    CONTROLLER_COLORS,
+    CONTROLLER_LABELS,
+    CONTROLLER_SHORT,
+    PATH_STYLES,
+    PathStyle,
+)
+from samen_viz.present.table import Cell, Column, Table, number, word
+from samen_viz.present.tables import start_words, table1, table2
+from samen_viz.present.theorem2 import cycloid_fit_text, theorem2_verdict
+
+_ATLAS = {
+    "ATLAS_METRICS": "colors",
+    "LIMIT_PERCENTILES": "colors",
+    "AtlasMetric": "colors",
+    "limits": "colors",
+    "atlas_summary_lines": "words",
+}
+"""Names re-exported from ``samen_viz.atlas.colors`` and ``.words``, looked up when first
+asked for (those modules use the styles here: imported eagerly, the two would be a cycle)."""
+
+
+def __getattr__(name: str) -> Any:
+    if name in _ATLAS:
+        from importlib import import_module
+
+        return getattr(import_module(f"samen_viz.atlas.{_ATLAS[name]}"), name)
+    raise AttributeError(f"module 'samen_viz.present' has no attribute {name!r}")
+
+
+__all__ = [
+    "ATLAS_METRICS",
+    "CONTROLLER_COLORS",
+    "CONTROLLER_LABELS",
+    "CONTROLLER_SHORT",
+    "LIMIT_PERCENTILES",
+    "PATH_STYLES",
+    "AtlasMetric",
+    "Cell",
+    "Column",
+    "PathStyle",
+    "Table",
+    "atlas_summary_lines",
+    "cycloid_fit_text",
+    "limits",
+    "number",
+    "start_words",
+    "table1",
+    "table2",
+    "theorem2_verdict",
+    "word",
+]
