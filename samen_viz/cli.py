@@ -29,10 +29,10 @@ from samen_viz.atlas.spec import (
     AtlasSpec,
     read_pairs,
 )
-from samen_viz.config import MAX_NODES, MIN_NODES, PATH_NAMES, PRESETS, preset
+from samen_viz.config import MAX_NODES, MIN_NODES, PATH_NAMES, PRESETS, Scenario, preset
 from samen_viz.control import PID, SlidingMode
 from samen_viz.errors import InvalidParameterError, SamenVizError
-from samen_viz.params import Param, params_of
+from samen_viz.params import Param, param, params_of
 from samen_viz.sim import PlantParams, SimSettings
 from samen_viz.study.case import Case
 from samen_viz.validate import check_number
@@ -168,12 +168,9 @@ def _add_scenario_flags(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--start", nargs=3, type=float, metavar=("X", "Y", "Z"), help="start [m]")
     p.add_argument("--goal", nargs=3, type=float, metavar=("X", "Y", "Z"), help="goal [m]")
-    p.add_argument("--eps", type=float, help="effort weight ε of Eq. (2.20) [1/(N·m)]")
-    p.add_argument(
-        "--nodes",
-        type=int,
-        help=f"optimal planner's grid nodes ({MIN_NODES} to {MAX_NODES}; default 60)",
-    )
+    for name in ("eps", "nodes"):
+        prm = param(Scenario, name)
+        p.add_argument(FLAGS[name], type=int if prm.integer else float, help=prm.help)
 
 
 def _add_track_flags(p: argparse.ArgumentParser) -> None:

@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from samen_viz.errors import InvalidParameterError
+from samen_viz.params import Param, check_params
 from samen_viz.validate import check_number
 
 GRAVITY = 9.81
@@ -140,17 +141,21 @@ class Scenario:
     """Start point, at rest [m]."""
     goal: tuple[float, float, float] = (5.2, 5.8, -0.55)
     """Goal point, at rest [m]."""
-    eps: float = 0.05
+    eps: float = Param(
+        "eps", "ε (epsilon)", "1/(N·m)", 0.0, MAX_EPS, 0.05, "effort weight ε of Eq. (2.20)",
+        step=0.005, ui_hi=0.5,
+    ).field()  # fmt: skip
     """Effort weight ε of J = ∫(1 + ε² Σ τ_i²) dt, Eq. (2.20) [1/(N·m)]."""
-    nodes: int = 60
+    nodes: int = Param(
+        "nodes", "nodes", "", MIN_NODES, MAX_NODES, 60, "optimal planner's grid nodes",
+        integer=True,
+    ).field()  # fmt: skip
     """Grid nodes of the optimal planner's transcription."""
     preset: str = "paper"
     """Name of the preset this scenario came from."""
 
     def __post_init__(self) -> None:
-        check_number("eps", self.eps, 0.0, MAX_EPS, "1/(N·m)", param="eps")
-        nodes = check_number("nodes", self.nodes, MIN_NODES, MAX_NODES, integer=True, param="nodes")
-        object.__setattr__(self, "nodes", nodes)  # 60.0 → 60
+        check_params(self)  # ε and the nodes against their Params (60.0 stored as 60)
 
     @property
     def start_world(self) -> NDArray[np.float64]:

@@ -16,7 +16,8 @@ from samen_viz.errors import InvalidParameterError
 
 
 def _fmt(x: float) -> str:
-    return f"{x:g}"
+    # an integer limit exactly (a seed's 2**63 - 1), anything else to six digits
+    return str(x) if isinstance(x, numbers.Integral) else f"{x:g}"
 
 
 def shown(value: object, limit: int = 40) -> str:

@@ -7,13 +7,14 @@ import re
 
 import pytest
 
+from samen_viz.config import Scenario
 from samen_viz.control import PID, SlidingMode
 from samen_viz.errors import InvalidParameterError
 from samen_viz.params import Param, param, params_of
 from samen_viz.sim import PlantParams, SimSettings
 
 SETTINGS = (PID, SlidingMode, PlantParams, SimSettings)
-SCALARS = [(cls, p) for cls in SETTINGS for p in params_of(cls) if not p.vector]
+SCALARS = [(cls, p) for cls in (*SETTINGS, Scenario) for p in params_of(cls) if not p.vector]
 
 
 def test_every_settings_field_but_the_name_has_a_param() -> None:
@@ -70,6 +71,15 @@ def test_a_slider_lies_within_what_the_library_accepts() -> None:
     for cls in SETTINGS:
         for p in params_of(cls):
             assert p.lo <= p.slider[0] <= p.slider[1] <= p.hi
+
+
+def test_the_eps_field_is_the_scenarios_param() -> None:
+    """The panel's ε slider is the Scenario's Param: narrower than what the planner accepts."""
+    from samen_viz.app.inputs import scenario_fields
+
+    eps = param(Scenario, "eps")
+    f = scenario_fields(Scenario().robot)["eps"]
+    assert (f.lo, f.hi, f.step) == (*eps.slider, eps.step) and f.hi < eps.hi
 
 
 def test_help_gives_the_range_and_default() -> None:

@@ -16,7 +16,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from typing import Any
 
-from samen_viz.config import RobotParams
+from samen_viz.config import RobotParams, Scenario
 from samen_viz.control import PID, SlidingMode
 from samen_viz.errors import InvalidParameterError, SamenVizError
 from samen_viz.params import Param, param
@@ -94,7 +94,7 @@ def scenario_fields(robot: RobotParams) -> dict[str, Field]:
     return {
         "start": Field("start", "start x, y, z [m]", point_lo, point_hi, 0.001, "m"),
         "goal": Field("goal", "goal x, y, z [m]", point_lo, point_hi, 0.001, "m"),
-        "eps": Field("eps", "ε (epsilon)", 0.0, 0.5, 0.005, "1/(N·m)"),
+        "eps": field_of("eps", param(Scenario, "eps")),
     }
 
 
