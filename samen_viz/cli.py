@@ -29,7 +29,7 @@ from samen_viz.atlas.spec import (
     AtlasSpec,
     read_pairs,
 )
-from samen_viz.config import MAX_NODES, MIN_NODES, PATH_NAMES, PRESETS, Scenario, preset
+from samen_viz.config import PATH_NAMES, PRESETS, Scenario, preset
 from samen_viz.control import PID, SlidingMode
 from samen_viz.errors import InvalidParameterError, SamenVizError
 from samen_viz.params import Param, param, params_of
@@ -149,11 +149,6 @@ class _Flag:
     def along_x(self) -> bool:
         """A force given as its x component (the field is a 3-vector)."""
         return self.param.vector
-
-    def default(self) -> Any:
-        """The dataclass's own default (a vector's x component)."""
-        d = self.param.default
-        return d[0] if self.param.vector else d
 
 
 TRACK_FLAGS = tuple(
@@ -418,7 +413,7 @@ def _cmd_screenshot(args: argparse.Namespace) -> int:
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
-    check_number("nodes", args.nodes, MIN_NODES, MAX_NODES, integer=True, param="nodes")
+    param(Scenario, "nodes").check(args.nodes)
     from samen_viz.bench import format_bench, run_bench
 
     result = run_bench(nodes=args.nodes, peer=args.peer, browser=args.browser, atlas=args.atlas)

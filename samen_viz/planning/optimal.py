@@ -29,12 +29,12 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import CubicHermiteSpline
 
 from samen_viz import cables
-from samen_viz.config import MAX_EPS, MAX_NODES, MIN_NODES, RobotParams
+from samen_viz.config import RobotParams, Scenario
 from samen_viz.errors import SolverError
+from samen_viz.params import param
 from samen_viz.planning.transcription import Bounds, OCPGuess, OCPSolution, PointMassOCP
 from samen_viz.robot import BOUND_TOL, bound_excess, static_tensions
 from samen_viz.trajectory import Trajectory, uniform_times
-from samen_viz.validate import check_number
 
 FloatArray = NDArray[np.float64]
 
@@ -134,9 +134,9 @@ class OptimalPlanner:
         """Build the NLP (a few hundred ms).
 
         Raises:
-            InvalidParameterError: if nodes < 10.
+            InvalidParameterError: for nodes outside the Scenario's range (10 to 240).
         """
-        check_number("nodes", nodes, MIN_NODES, MAX_NODES, integer=True)
+        param(Scenario, "nodes").check(nodes)
         self.robot = robot
         self.nodes = int(nodes)
         accel = cables.acceleration_function(robot)
@@ -203,7 +203,7 @@ class OptimalPlanner:
             InvalidParameterError: for ε < 0 or non-finite.
             SolverError: when no solve succeeds and there is no seed to fall back on.
         """
-        check_number("eps", eps, 0.0, MAX_EPS, "1/(N·m)")
+        param(Scenario, "eps").check(eps)
         bounds = self.bounds(start, goal)
         if seed_costs is None:
             r_d = self.robot.drum_radius
