@@ -56,6 +56,16 @@ class Outcome:
 
     code: Code
 
+    def __post_init__(self) -> None:
+        # a code given as its text becomes the constant; a bool is the old ``available``
+        # written in the code's place (positionally): refused, not read as "not ok"
+        if isinstance(self.code, bool) or self.code not in set(Code):
+            raise TypeError(
+                f"{type(self).__name__}.code must be a samen_viz.outcome.Code, got "
+                f"{self.code!r} (results carry a code, ok is derived from it)"
+            )
+        object.__setattr__(self, "code", Code(self.code))
+
     @property
     def ok(self) -> bool:
         """Whether the result exists (``code`` is ``Code.OK``)."""

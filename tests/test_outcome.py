@@ -57,3 +57,14 @@ def test_errors_have_a_default_code_and_survive_pickling() -> None:
     assert SolverError("x").code == Code.SOLVER_FAILED
     err = pickle.loads(pickle.dumps(InvalidParameterError("w", param="workers")))
     assert (str(err), err.param, err.code) == ("w", "workers", Code.INVALID)
+
+
+def test_a_bool_in_the_codes_place_is_refused() -> None:
+    """Code given as text becomes the constant; the old boolean flag, passed where the code
+    now goes, is a TypeError rather than a silent "not ok"."""
+    from samen_viz.planning.brachistochrone import Cycloid
+
+    c = Cycloid("above_start", "up", None, None, None, None, None)
+    assert c.code is Code.ABOVE_START
+    with pytest.raises(TypeError, match=r"must be a samen_viz\.outcome\.Code"):
+        Cycloid(True, None, None, None, None, None, None)  # type: ignore[arg-type]
