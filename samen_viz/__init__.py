@@ -14,14 +14,18 @@ from samen_viz.errors import (
     SolverError,
     WorkspaceError,
 )
+from samen_viz.outcome import Code
+from samen_viz.params import Param
 from samen_viz.tension import TensionSolution, distribute_tensions
 from samen_viz.trajectory import Trajectory
 
 __all__ = [
     "GRAVITY",
     "PRESETS",
+    "Code",
     "InfeasibleError",
     "InvalidParameterError",
+    "Param",
     "RobotParams",
     "SamenVizError",
     "Scenario",
