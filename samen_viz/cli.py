@@ -2,8 +2,9 @@
 
 Every value is checked — the whole :class:`~samen_viz.study.case.Case` is built — before a
 planner is imported or anything is solved. Bad input prints ``error: …`` on stderr and exits
-2, never a traceback. The flags of the tracking settings are derived from the dataclasses
-(their defaults and units are the dataclasses' own).
+2, never a traceback. The flags of the tracking settings are derived from the dataclasses'
+Params (``samen_viz.params``: their defaults, units, ranges and help); :data:`FLAGS` maps a
+library parameter's name to its flag, for the flags and for the errors.
 """
 
 from __future__ import annotations
@@ -28,11 +29,13 @@ from samen_viz.atlas.spec import (
     AtlasSpec,
     read_pairs,
 )
-from samen_viz.config import MAX_NODES, MIN_NODES, PATH_NAMES, PRESETS, preset
+from samen_viz.config import PATH_NAMES, PRESETS, Scenario, preset
 from samen_viz.control import PID, SlidingMode
 from samen_viz.errors import InvalidParameterError, SamenVizError
+from samen_viz.params import Param, param, params_of
 from samen_viz.sim import PlantParams, SimSettings
 from samen_viz.study.case import Case
+from samen_viz.validate import check_number
 
 if TYPE_CHECKING:  # the planners load scipy (a second): imported once the input is checked
     from samen_viz.study.plan import Plan
@@ -65,44 +68,93 @@ class _Parser(argparse.ArgumentParser):
 # --------------------------------------------------------------------------------------------
 
 
+FLAGS: dict[str, str] = {
+    "kp": "--kp",
+    "ki": "--ki",
+    "kd": "--kd",
+    "lam": "--smc-lambda",
+    "k": "--smc-k",
+    "phi": "--smc-phi",
+    "wind": "--wind",
+    "gust": "--gust",
+    "mass_error": "--mass-error",
+    "noise_std": "--noise",
+    "seed": "--seed",
+    "rate_hz": "--rate",
+    "settle": "--settle",
+    "start": "--start",
+    "goal": "--goal",
+    "eps": "--eps",
+    "nodes": "--nodes",
+    "grid": "--grid",
+    "chunk": "--chunk",
+    "workers": "--workers",
+    "scheduler": "--scheduler",
+    "resume": "--resume",
+    "out": "--out",
+    "atlas": "--atlas",
+    "port": "--port",
+    "width": "--width",
+    "height": "--height",
+}
+"""Library parameter name → the flag that sets it: the one table of the command line's names.
+A tracking setting (a Param of the dataclasses in ``_TRACK_PARTS``) has a flag when its name
+is here; an error whose ``param`` is here is printed after its flag (:func:`error_text`): the
+library's own messages name parameters, never flags."""
+
+
+def error_text(exc: BaseException) -> str:
+    """An error as the command line prints it after ``error:``: the library's message with the
+    flag of the parameter it is about — in place of the parameter's name where the message
+    starts with it (``--workers must be from 1 to 64, got 0``), else before it (``--kp: PID kp
+    must be …``)."""
+    name = getattr(exc, "param", None) or ""
+    text, flag = str(exc), FLAGS.get(name)
+    if flag is None:
+        return text
+    if text.startswith((f"{name} ", f"{name}:")):
+        return flag + text[len(name) :]
+    return f"{flag}: {text}"
+
+
+_TRACK_PARTS: dict[str, type] = {
+    "pid": PID,
+    "smc": SlidingMode,
+    "plant": PlantParams,
+    "sim": SimSettings,
+}
+"""Case attribute → the settings dataclass whose Params give the tracking flags."""
+
+
 @dataclass(frozen=True)
 class _Flag:
-    """A tracking flag: which part of the case and which of its fields it sets."""
+    """A tracking flag: the Case part it changes and the Param it sets (all else derived)."""
 
-    flag: str
-    """The flag, e.g. ``--kp``."""
     part: str
     """The Case attribute it changes (``pid``, ``smc``, ``plant``, ``sim``)."""
-    field: str
-    """The dataclass field."""
-    help: str
-    """What it is, with the unit."""
-    along_x: bool = False
-    """A force given as its x component (the field is a 3-vector)."""
+    param: Param
+    """What it sets: name, unit, range, default and help, declared on the dataclass."""
 
-    def default(self) -> Any:
-        """The dataclass's own default."""
-        cls = {"pid": PID, "smc": SlidingMode, "plant": PlantParams, "sim": SimSettings}[self.part]
-        f = next(f for f in dataclasses.fields(cls) if f.name == self.field)
-        return f.default[0] if self.along_x else f.default
+    @property
+    def flag(self) -> str:
+        """The flag, e.g. ``--kp``."""
+        return FLAGS[self.param.name]
+
+    @property
+    def field(self) -> str:
+        """The dataclass field (and the argparse destination)."""
+        return self.param.name
+
+    @property
+    def along_x(self) -> bool:
+        """A force given as its x component (the field is a 3-vector)."""
+        return self.param.vector
 
 
-TRACK_FLAGS = (
-    _Flag("--kp", "pid", "kp", "PID Kp [N/m]"),
-    _Flag("--ki", "pid", "ki", "PID Ki [N/(m·s)]"),
-    _Flag("--kd", "pid", "kd", "PID Kd [N·s/m]"),
-    _Flag("--smc-lambda", "smc", "lam", "sliding-mode Λ [1/s]"),
-    _Flag("--smc-k", "smc", "k", "sliding-mode K [N]"),
-    _Flag("--smc-phi", "smc", "phi", "boundary layer φ [m/s]"),
-    _Flag("--wind", "plant", "wind", "steady wind along +x [N]", along_x=True),
-    _Flag("--gust", "plant", "gust", "gust peak along +x [N]", along_x=True),
-    _Flag("--mass-error", "plant", "mass_error", "plant mass error, a fraction"),
-    _Flag("--noise", "plant", "noise_std", "position noise σ [m]"),
-    _Flag("--seed", "plant", "seed", "noise seed"),
-    _Flag("--rate", "sim", "rate_hz", "control rate [Hz]"),
-    _Flag("--settle", "sim", "settle", "goal hold after the end [s]"),
+TRACK_FLAGS = tuple(
+    _Flag(part, p) for part, cls in _TRACK_PARTS.items() for p in params_of(cls) if p.name in FLAGS
 )
-"""The tracking flags, each bound to the dataclass field it sets."""
+"""The tracking flags, each bound to the Param it sets."""
 
 
 def _add_scenario_flags(p: argparse.ArgumentParser) -> None:
@@ -111,18 +163,15 @@ def _add_scenario_flags(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--start", nargs=3, type=float, metavar=("X", "Y", "Z"), help="start [m]")
     p.add_argument("--goal", nargs=3, type=float, metavar=("X", "Y", "Z"), help="goal [m]")
-    p.add_argument("--eps", type=float, help="effort weight ε of Eq. (2.20) [1/(N·m)]")
-    p.add_argument(
-        "--nodes",
-        type=int,
-        help=f"optimal planner's grid nodes ({MIN_NODES} to {MAX_NODES}; default 60)",
-    )
+    for name in ("eps", "nodes"):
+        prm = param(Scenario, name)
+        p.add_argument(FLAGS[name], type=int if prm.integer else float, help=prm.help)
 
 
 def _add_track_flags(p: argparse.ArgumentParser) -> None:
     for f in TRACK_FLAGS:
-        kind = int if isinstance(f.default(), int) else float
-        p.add_argument(f.flag, type=kind, dest=f.field, help=f"{f.help} (default {f.default():g})")
+        kind = int if f.param.integer else float
+        p.add_argument(f.flag, type=kind, dest=f.field, help=f.param.help)
     p.add_argument("--ideal", action="store_true", help="no wind, gust, mass error or noise")
 
 
@@ -140,12 +189,7 @@ def case_from_args(args: argparse.Namespace) -> Case:
         "nodes": args.nodes,
     }
     scenario = scenario.replace(**{k: v for k, v in changes.items() if v is not None})
-    parts: dict[str, Any] = {
-        "pid": PID(),
-        "smc": SlidingMode(),
-        "plant": PlantParams(),
-        "sim": SimSettings(),
-    }
+    parts: dict[str, Any] = {part: cls() for part, cls in _TRACK_PARTS.items()}
     by_part: dict[str, dict[str, Any]] = {}
     for f in TRACK_FLAGS:
         value = getattr(args, f.field, None)
@@ -316,7 +360,7 @@ def _cmd_atlas(args: argparse.Namespace) -> int:
             on_connect=connected,
         )
     except AtlasIncompleteError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"error: {error_text(exc)}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         chunks = Path(args.out) / "chunks"
@@ -345,8 +389,7 @@ def _cmd_atlas(args: argparse.Namespace) -> int:
 def _cmd_serve(args: argparse.Namespace) -> int:
     from samen_viz.app import serve
 
-    if not 0 <= args.port <= 65535:
-        raise InvalidParameterError(f"port must be from 0 to 65535, got {args.port}")
+    check_number("port", args.port, 0, 65535, integer=True, param="port")
     atlas = None
     if args.atlas is not None:
         from samen_viz.atlas.store import load_atlas
@@ -358,9 +401,7 @@ def _cmd_serve(args: argparse.Namespace) -> int:
 
 def _cmd_screenshot(args: argparse.Namespace) -> int:
     for name in ("width", "height"):
-        value = getattr(args, name)
-        if not 64 <= value <= 4096:
-            raise InvalidParameterError(f"{name} must be from 64 to 4096 px, got {value}")
+        check_number(name, getattr(args, name), 64, 4096, "px", integer=True, param=name)
     if not args.out.lower().endswith(".png"):
         raise InvalidParameterError(f"--out must name a .png file, got {args.out!r}")
     case = case_from_args(args)  # before a browser starts
@@ -372,10 +413,7 @@ def _cmd_screenshot(args: argparse.Namespace) -> int:
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
-    if not MIN_NODES <= args.nodes <= MAX_NODES:
-        raise InvalidParameterError(
-            f"nodes must be from {MIN_NODES} to {MAX_NODES}, got {args.nodes!r}"
-        )
+    param(Scenario, "nodes").check(args.nodes)
     from samen_viz.bench import BenchOptions, format_bench, run_bench
 
     options = BenchOptions(nodes=args.nodes, peer=args.peer, browser=args.browser, atlas=args.atlas)
@@ -509,7 +547,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return int(args.func(args))
     except SamenVizError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"error: {error_text(exc)}", file=sys.stderr)
         return EXIT_USAGE
     except BrokenPipeError:
         # The reader (``| head``) went away: not an error of ours.

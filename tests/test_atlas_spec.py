@@ -85,7 +85,9 @@ def test_the_spec_checks_its_arrays_and_chunk() -> None:
         AtlasSpec(case, one, np.array([[np.nan, 6.0, -1.0]]))
     with pytest.raises(InvalidParameterError, match="chunk"):
         AtlasSpec(case, one, one, chunk=0)
-    with pytest.raises(InvalidParameterError, match=f"1 to {MAX_POINTS} points"):
+    with pytest.raises(
+        InvalidParameterError, match=f"number of points must be from 1 to {MAX_POINTS}"
+    ):
         AtlasSpec.from_grid(case, (100, 100, 11))
 
 
@@ -113,7 +115,7 @@ def test_a_grid_atlas_does_not_depend_on_the_case_goal_and_says_what_differs() -
     assert other.difference(a.inputs()) == "scenario.eps: 0.1, the atlas has 0.05"
     assert AtlasSpec.from_grid(case, (2, 2, 3)).difference(a.inputs()).startswith("the points")
     assert AtlasSpec.from_grid(case, (2, 2, 2), chunk=3).difference(a.inputs()) == (
-        "--chunk: 3, the atlas has 8"
+        "chunk: 3, the atlas has 8"
     )
     assert a.difference(a.inputs()) is None
 

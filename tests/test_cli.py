@@ -11,7 +11,8 @@ import pytest
 from cli_fuzz import command_lines, run, violations
 from hypothesis import HealthCheck, given, settings
 
-from samen_viz.cli import main
+from samen_viz.cli import FLAGS, TRACK_FLAGS, main
+from samen_viz.errors import InvalidParameterError
 
 
 def _plan_json(capsys: pytest.CaptureFixture[str], *flags: str) -> dict:
@@ -47,10 +48,10 @@ def test_plan_json_has_the_documented_schema(paper) -> None:
         "v_max_mps": 5.0,
     }
     b = out["paths"]["brachistochrone"]
-    for key in ("available", "reason", "bead_time_s", "robot_time_s", "r_m", "theta_end_rad"):
+    for key in ("ok", "code", "reason", "bead_time_s", "robot_time_s", "r_m", "theta_end_rad"):
         assert key in b
     line = out["paths"]["linear"]
-    assert line["available"] is True and line["bead_time_s"] > 0
+    assert line["ok"] is True and line["code"] == "ok" and line["bead_time_s"] > 0
     for path in (b, line):
         t = np.array(path["t_s"])
         p, v, T = (np.array(path[k]) for k in ("p_m", "v_mps", "tensions_N"))
@@ -66,7 +67,7 @@ def test_plan_json_has_optimal_fit_and_solver(paper) -> None:
     """The optimal planner's keys: time, cost, start used, 1 ms arrays, fit and solver."""
     out = json.loads(paper["plan_json"])
     opt, fit, solver = out["optimal"], out["fit"], out["solver"]
-    assert opt["available"] is True and opt["time_s"] > 0 and opt["cost"] >= opt["time_s"]
+    assert opt["ok"] is True and opt["time_s"] > 0 and opt["cost"] >= opt["time_s"]
     assert isinstance(opt["start_used"], str)
     t = np.array(opt["t_s"])
     assert t[-1] == opt["time_s"] and len(opt["p_m"]) == len(t) == len(opt["tensions_N"])
@@ -80,7 +81,7 @@ def test_plan_json_has_optimal_fit_and_solver(paper) -> None:
     assert fit["max_distance_to_brachistochrone_m"] > 5 * fit["tolerance_m"]
     assert solver["status"] and solver["iterations"] >= 0 and solver["solve_ms"] > 0
     # never worse than the timed paths, in J
-    assert opt["cost"] <= min(p["cost"] for p in out["paths"].values() if p["available"])
+    assert opt["cost"] <= min(p["cost"] for p in out["paths"].values() if p["ok"])
 
 
 def test_plan_flags_override_the_preset(capsys: pytest.CaptureFixture[str]) -> None:
@@ -93,9 +94,9 @@ def test_plan_flags_override_the_preset(capsys: pytest.CaptureFixture[str]) -> N
 def test_unavailable_brachistochrone_is_reported_in_json(
     capsys: pytest.CaptureFixture[str],
 ) -> None:
-    """A goal above the start: available false, the reason, nulls and empty arrays."""
+    """A goal above the start: ok false, its code, the reason, nulls and empty arrays."""
     b = _plan_json(capsys, "--goal", "5", "6.5", "-0.03")["paths"]["brachistochrone"]
-    assert b["available"] is False and "above the start" in b["reason"]
+    assert b["ok"] is False and b["code"] == "above_start" and "above the start" in b["reason"]
     assert b["bead_time_s"] is None and b["robot_time_s"] is None and b["t_s"] == []
     assert b["cost"] is None and b["r_m"] is None and b["theta_end_rad"] is None
 
@@ -165,7 +166,7 @@ def test_console_entry_point_has_no_traceback() -> None:
         timeout=120,
     )
     assert proc.returncode == 2
-    assert proc.stderr.startswith("error: goal z = 1 m is at or above the anchor plane")
+    assert proc.stderr.startswith("error: --goal z = 1 m is at or above the anchor plane")
     assert "Traceback" not in proc.stderr and proc.stdout == ""
 
 
@@ -219,7 +220,7 @@ def test_track_prints_table_2(capsys: pytest.CaptureFixture[str]) -> None:
         (["--smc-k", "-3"], "sliding-mode k must be from 0 to 100000 N, got -3 N"),
         (["--rate", "0"], "control rate must be from 100 to 10000 Hz, got 0 Hz"),
         (["--path", "spiral"], "argument --path: invalid choice: 'spiral'"),
-        (["--mass-error", "-2"], "mass_error must be above -1 and at most 10"),
+        (["--mass-error", "-2"], "--mass-error must be above -1 and at most 10"),
         (["--seed", "-1"], "seed must be from 0 to"),
         (["--settle", "1e308"], "settle time must be from 0 to 10 s, got 1e+308 s"),
         (["--wind", "1e308"], "wind x must be from -1000 to 1000 N, got 1e+308 N"),
@@ -336,3 +337,29 @@ def test_serve_refuses_a_folder_that_holds_no_atlas(tmp_path, capsys) -> None:
     """`serve --atlas` checks the folder before the app starts: exit 2, naming it."""
     assert main(["serve", "--port", "0", "--atlas", str(tmp_path)]) == 2
     assert "holds no atlas" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("flag", TRACK_FLAGS, ids=lambda f: f.flag)
+def test_a_tracking_flag_accepts_exactly_its_params_range(flag) -> None:
+    """Each derived flag takes both ends of its Param's accepted range (an open lower end
+    excepted) and refuses the next number beyond either end, naming the flag."""
+    import math
+
+    from samen_viz.cli import build_parser, case_from_args
+
+    p = flag.param
+
+    def case(value: float):
+        text = str(int(value)) if p.integer else repr(float(value))
+        return case_from_args(build_parser().parse_args(["track", flag.flag, text]))
+
+    lo, hi = p.lo, p.hi
+    if not p.lo_open:
+        case(lo)
+    case(hi)
+    below = lo if p.lo_open else (lo - 1 if p.integer else math.nextafter(lo, -math.inf))
+    above = hi + 1 if p.integer else math.nextafter(hi, math.inf)
+    for bad in (below, above):
+        with pytest.raises(InvalidParameterError):
+            case(bad)
+    assert f"{p.doc}" in flag.param.help and flag.flag == FLAGS[p.name]

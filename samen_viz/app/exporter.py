@@ -201,7 +201,7 @@ class Exporter:
 
 def _pixels(name: str, value: object) -> int:
     """A screenshot side a browser sent, checked as the command line checks it [px]."""
-    return int(check_number(name, value, *SHOT_PX, "px", whole=True))
+    return int(check_number(name, value, *SHOT_PX, "px", integer=True))
 
 
 __all__ = ["RENDER_TIMEOUT_S", "Exporter"]

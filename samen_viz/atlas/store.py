@@ -41,7 +41,7 @@ ATLAS_JSON = "atlas.json"
 TABLE_PARQUET = "atlas.parquet"
 TABLE_CSV = "atlas.csv"
 CHUNK_DIR = "chunks"
-FORMAT = 1
+FORMAT = 2
 """Version of the folder's layout and columns."""
 
 _ARROW_TYPES = {"float": pa.float64(), "int": pa.int64(), "bool": pa.bool_(), "str": pa.string()}
@@ -162,7 +162,7 @@ class AtlasStore:
         self.spec = spec
         self.fingerprint = spec.fingerprint()
         if self.out.exists() and not self.out.is_dir():
-            raise AtlasFolderError(f"--out {str(self.out)!r} is a file, not a folder")
+            raise AtlasFolderError(f"{str(self.out)!r} is a file, not a folder", param="out")
         record = self.out / ATLAS_JSON
         if record.exists():
             try:
@@ -172,7 +172,8 @@ class AtlasStore:
             if not resume:
                 raise AtlasFolderError(
                     f"{str(self.out)!r} already holds an atlas; choose another folder, or "
-                    "pass --resume with its flags to finish it"
+                    "resume it with the same inputs to finish it",
+                    param="resume",
                 )
             if old.get("fingerprint") != self.fingerprint:
                 what = spec.difference(old.get("inputs", {})) or "the inputs"
@@ -206,7 +207,8 @@ class AtlasStore:
             _write_json(self.out / ATLAS_JSON, self.record)
         except OSError as exc:
             raise AtlasFolderError(
-                f"cannot write the atlas to --out {str(self.out)!r}: {exc.strerror or exc}"
+                f"cannot write the atlas to {str(self.out)!r}: {exc.strerror or exc}",
+                param="out",
             ) from None
 
     def chunk_path(self, k: int) -> Path:
@@ -293,7 +295,7 @@ def load_atlas(folder: str | Path) -> LoadedAtlas:
         )
     if record.get("state") != "complete":
         raise AtlasFolderError(
-            f"the atlas in {str(path)!r} is not finished; run samen-viz atlas with --resume"
+            f"the atlas in {str(path)!r} is not finished; resume its computation to finish it"
         )
     try:
         table = pq.read_table(path / TABLE_PARQUET, schema=SCHEMA)

@@ -23,6 +23,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import minimize
 
+from samen_viz.outcome import Code, Outcome
 from samen_viz.planning.optimal import FEAS_TOL, OptimalPlanner
 from samen_viz.trajectory import Trajectory
 
@@ -33,11 +34,12 @@ SLSQP_FTOL = 1e-10
 
 
 @dataclass(frozen=True)
-class PeerResult:
+class PeerResult(Outcome):
     """One SLSQP solve of the optimal-control NLP."""
 
-    success: bool
-    """SLSQP said it converged *and* its answer is feasible to :attr:`tolerance`."""
+    code: Code
+    """``Code.OK`` when SLSQP said it converged *and* its answer is feasible to
+    :attr:`tolerance`; else ``SOLVER_FAILED`` (``message`` says why)."""
     message: str
     """SLSQP's own message, or why the answer is not accepted (time cap, infeasible)."""
     cost: float
@@ -165,7 +167,7 @@ def solve_with_slsqp(
             f"{FEAS_TOL:g}: not accepted"
         )
     return PeerResult(
-        success=bool(res.success) and viol <= FEAS_TOL,
+        code=Code.OK if bool(res.success) and viol <= FEAS_TOL else Code.SOLVER_FAILED,
         message=message,
         cost=nlp.objective(w),
         max_violation=viol,

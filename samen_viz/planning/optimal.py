@@ -29,13 +29,13 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import CubicHermiteSpline
 
 from samen_viz import cables
-from samen_viz.config import MAX_EPS, MAX_NODES, MIN_NODES, RobotParams
+from samen_viz.config import RobotParams, Scenario
 from samen_viz.errors import SolverError
 from samen_viz.native import NativeFunction
+from samen_viz.params import param
 from samen_viz.planning.transcription import Bounds, OCPGuess, OCPSolution, PointMassOCP
 from samen_viz.robot import BOUND_TOL, bound_excess, static_tensions
 from samen_viz.trajectory import Trajectory, uniform_times
-from samen_viz.validate import check_number
 
 FloatArray = NDArray[np.float64]
 
@@ -135,9 +135,9 @@ class OptimalPlanner:
         """Build the NLP (a few hundred ms).
 
         Raises:
-            InvalidParameterError: if nodes < 10.
+            InvalidParameterError: for nodes outside the Scenario's range (10 to 240).
         """
-        check_number("nodes", nodes, MIN_NODES, MAX_NODES, integer=True)
+        param(Scenario, "nodes").check(nodes)
         self.robot = robot
         self.nodes = int(nodes)
         accel = cables.acceleration_function(robot)
@@ -181,7 +181,7 @@ class OptimalPlanner:
         Raises:
             InvalidParameterError: for ε < 0 or non-finite.
         """
-        check_number("eps", eps, 0.0, MAX_EPS, "1/(N·m)")
+        param(Scenario, "eps").check(eps)
         return self.ocp.solve(self.bounds(start, goal), eps, guess=self.guess_from(seed))
 
     def nlp_function(self, name: str) -> ca.Function:
@@ -243,7 +243,7 @@ class OptimalPlanner:
             InvalidParameterError: for ε < 0 or non-finite.
             SolverError: when no solve succeeds and there is no seed to fall back on.
         """
-        check_number("eps", eps, 0.0, MAX_EPS, "1/(N·m)")
+        param(Scenario, "eps").check(eps)
         bounds = self.bounds(start, goal)
         if seed_costs is None:
             r_d = self.robot.drum_radius
@@ -254,7 +254,7 @@ class OptimalPlanner:
 
         def record(start_name: str, sol: OCPSolution) -> None:
             attempts.append(Attempt(start_name, sol.status, sol.cost, sol.iterations, sol.solve_ms))
-            if sol.success and sol.max_violation < FEAS_TOL:
+            if sol.ok and sol.max_violation < FEAS_TOL:
                 candidates.append((start_name, sol))
 
         if warm and self._last is not None:
@@ -275,7 +275,7 @@ class OptimalPlanner:
                             first.solve_ms,
                         )
                     )
-                    if first.success:
+                    if first.ok:
                         record(
                             f"{name} via ε={CONTINUATION_EPS:g}",
                             self.ocp.solve(bounds, eps, warm=first),

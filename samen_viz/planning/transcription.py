@@ -40,6 +40,7 @@ CasADi is used here only; solutions leave as NumPy.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -50,6 +51,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from samen_viz.errors import InvalidParameterError
 from samen_viz.native import NativeFunction, native
+from samen_viz.outcome import Code, Outcome
+from samen_viz.validate import check_number
 
 FloatArray = NDArray[np.float64]
 
@@ -117,11 +120,12 @@ class OCPGuess:
 
 
 @dataclass(frozen=True)
-class OCPSolution:
-    """One solve of the transcription."""
+class OCPSolution(Outcome):
+    """One solve of the transcription (``ok``: the solver reports a (locally) optimal,
+    feasible point)."""
 
-    success: bool
-    """Whether the solver reports a (locally) optimal, feasible point."""
+    code: Code
+    """``Code.OK``, or ``SOLVER_FAILED`` (``status`` says why)."""
     status: str
     """The solver's return status."""
     iterations: int
@@ -181,8 +185,7 @@ class PointMassOCP:
             effort: effort(u) per unit time, weighted by ε²; None for pure minimum time.
             path_equalities: g(p_mid, v_mid, u) = 0 imposed on every interval, if any.
         """
-        if nodes < 2:
-            raise InvalidParameterError(f"nodes must be ≥ 2, got {nodes!r}")
+        check_number("nodes", nodes, 2, math.inf, integer=True, param="nodes")
         self.nodes = nodes
         self.n_u = n_u
         t0 = time.perf_counter()
@@ -356,7 +359,7 @@ class PointMassOCP:
         xs = w[self._ix]
         lam_x, lam_g = np.asarray(out["lam_x"]).ravel(), np.asarray(out["lam_g"]).ravel()
         return OCPSolution(
-            success=bool(stats["success"]),
+            code=Code.OK if stats["success"] else Code.SOLVER_FAILED,
             status=str(stats["return_status"]),
             iterations=int(stats["iter_count"]),
             solve_ms=solve_ms,
@@ -377,7 +380,7 @@ def _failed(ocp: PointMassOCP, status: str, solve_ms: float) -> OCPSolution:
     n = ocp.nodes
     nan3 = np.full((n + 1, 3), np.nan)
     return OCPSolution(
-        success=False,
+        code=Code.SOLVER_FAILED,
         status=status,
         iterations=0,
         solve_ms=solve_ms,

@@ -16,6 +16,7 @@ from typing import Any
 
 from samen_viz.checks.theorem2 import Theorem2, check_theorem2
 from samen_viz.config import PATH_NAMES, RobotParams, Scenario
+from samen_viz.outcome import Code, Outcome
 from samen_viz.planning.brachistochrone import Cycloid, solve_cycloid
 from samen_viz.planning.linear import line_bead_time
 from samen_viz.planning.optimal import OptimalPlan, OptimalPlanner, trajectory_cost
@@ -28,15 +29,17 @@ _ARRAYS = ("t_s", "p_m", "v_mps", "tensions_N")
 
 
 @dataclass(frozen=True)
-class PathResult:
-    """One planned path: how fast the robot can go along it, at what cost, or why it cannot."""
+class PathResult(Outcome):
+    """One planned path: how fast the robot can go along it, at what cost, or why it cannot
+    (``ok``: the path exists and the robot can traverse it within its bounds)."""
 
     name: str
     """One of :data:`~samen_viz.config.PATH_NAMES`."""
-    available: bool
-    """Whether the path exists and the robot can traverse it within its bounds."""
+    code: Code
+    """``Code.OK``, or why not: the cycloid's code (``ABOVE_START``, ``BELOW_FLOOR``, …) or
+    the timing's (``OUT_OF_REACH``, ``NO_TIMING``)."""
     reason: str | None
-    """Why not; None when available."""
+    """Why not, in words; None when ok."""
     bead_time: float | None
     """Time of a frictionless bead released at rest under gravity [s]; None where no bead
     gets there (a goal above the start) and for the optimal path."""
@@ -66,7 +69,8 @@ class PathResult:
         if self.optimal is not None:
             opt = self.optimal
             return {
-                "available": True,
+                "ok": True,
+                "code": str(Code.OK),
                 "time_s": opt.time,
                 "cost": opt.cost,
                 "nlp_cost": opt.nlp_cost,
@@ -74,7 +78,8 @@ class PathResult:
                 **arrays,
             }
         out: dict[str, Any] = {
-            "available": self.available,
+            "ok": self.ok,
+            "code": str(self.code),
             "reason": self.reason,
             "bead_time_s": self.bead_time,
             "robot_time_s": self.time,
@@ -142,6 +147,14 @@ class Plan:
         return out
 
 
+def plan_key(scenario: Scenario, *, classic: bool = False) -> tuple[Any, ...]:
+    """What a plan of ``scenario`` depends on, as a cache key: the robot, start and goal (all
+    the classic paths depend on, ``classic``), and ε and the grid's nodes for the optimal one.
+    Two scenarios with equal keys have the same plan."""
+    key = (scenario.robot, tuple(map(float, scenario.start)), tuple(map(float, scenario.goal)))
+    return key if classic else (*key, float(scenario.eps), int(scenario.nodes))
+
+
 @dataclass(frozen=True)
 class ClassicPlan:
     """The brachistochrone and the straight line, timed. Their timing does not depend on ε,
@@ -153,6 +166,12 @@ class ClassicPlan:
     """Where they end [m]."""
     paths: dict[str, PathResult]
     """``"brachistochrone"`` and ``"linear"``."""
+    key: tuple[Any, ...] = ()
+    """``plan_key(scenario, classic=True)`` of the scenario they were timed for."""
+
+    def fits(self, scenario: Scenario) -> bool:
+        """Whether these are the classic paths of ``scenario`` (same robot, start and goal)."""
+        return self.key == plan_key(scenario, classic=True)
 
 
 @lru_cache(maxsize=8)
@@ -183,11 +202,11 @@ def plan_classic(scenario: Scenario, n_grid: int = DEFAULT_GRID) -> ClassicPlan:
     scenario within the robot's bounds; J is left to :func:`plan_case` (it depends on ε)."""
     robot = scenario.robot
     cyc = solve_cycloid(scenario.start, scenario.goal, robot)
-    if cyc.available and cyc.path is not None:
+    if cyc.ok and cyc.path is not None:
         timed = retime(robot, cyc.path, n_grid=n_grid, name="brachistochrone")
         brachistochrone = PathResult(
             "brachistochrone",
-            timed.available,
+            timed.code,
             timed.reason,
             cyc.bead_time,
             timed.time,
@@ -198,12 +217,12 @@ def plan_classic(scenario: Scenario, n_grid: int = DEFAULT_GRID) -> ClassicPlan:
         )
     else:
         brachistochrone = PathResult(
-            "brachistochrone", False, cyc.reason, None, None, None, None, cycloid=cyc
+            "brachistochrone", cyc.code, cyc.reason, None, None, None, None, cycloid=cyc
         )
     timed = retime(robot, LinePath(scenario.start, scenario.goal), n_grid=n_grid, name="linear")
     linear = PathResult(
         "linear",
-        timed.available,
+        timed.code,
         timed.reason,
         line_bead_time(scenario.start, scenario.goal),
         timed.time,
@@ -212,7 +231,12 @@ def plan_classic(scenario: Scenario, n_grid: int = DEFAULT_GRID) -> ClassicPlan:
         max_force_error=timed.max_force_error,
     )
     paths = {"brachistochrone": brachistochrone, "linear": linear}
-    return ClassicPlan(tuple(scenario.start), tuple(scenario.goal), paths)  # type: ignore[arg-type]
+    return ClassicPlan(
+        tuple(scenario.start),  # type: ignore[arg-type]
+        tuple(scenario.goal),  # type: ignore[arg-type]
+        paths,
+        plan_key(scenario, classic=True),
+    )
 
 
 def plan_case(
@@ -240,7 +264,7 @@ def plan_case(
         SolverError: when the optimal planner finds no feasible answer and no seed exists.
     """
     sc = case.scenario
-    if classic is None or (classic.start, classic.goal) != (tuple(sc.start), tuple(sc.goal)):
+    if classic is None or not classic.fits(sc):
         classic = plan_classic(sc, n_grid)
     r_d = sc.robot.drum_radius
     paths = {
@@ -256,7 +280,7 @@ def plan_case(
     costs = {n: paths[n].cost for n in seeds}
     opt = planner.plan(sc.start, sc.goal, sc.eps, seeds, warm=warm, seed_costs=costs)
     optimal_path = PathResult(
-        "optimal", True, None, None, opt.time, opt.cost, opt.trajectory, optimal=opt
+        "optimal", Code.OK, None, None, opt.time, opt.cost, opt.trajectory, optimal=opt
     )
     ordered = {name: {"optimal": optimal_path, **paths}[name] for name in PATH_NAMES}
     plan = Plan(sc, ordered)
@@ -282,6 +306,7 @@ __all__ = [
     "get_planner",
     "plan_case",
     "plan_classic",
+    "plan_key",
     "planners_built",
     "with_theorem2",
 ]
