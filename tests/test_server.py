@@ -156,7 +156,7 @@ def test_goal_above_start_plans_the_rest_and_says_why(app: SamenApp, monkeypatch
 
 def test_gizmo_drag_moves_the_goal(app: SamenApp) -> None:
     """Dropping the goal gizmo somewhere new re-plans to that goal (rounded to 1 mm)."""
-    app._on_marker("goal", np.array([5.3004, 5.7, -0.6]), True)
+    app.fields.on_marker("goal", np.array([5.3004, 5.7, -0.6]), True)
     _settle(app)
     assert app.snapshot.case.scenario.goal == (5.3, 5.7, -0.6)
     np.testing.assert_allclose(app.snapshot.plan.optimal.trajectory.p[-1], (5.3, 5.7, -0.6))

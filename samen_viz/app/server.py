@@ -3,6 +3,7 @@
 The rooms, each a small class with its own module:
 
 * :mod:`~samen_viz.app.fields` — the field desk: every change to an input, by one rule;
+* :mod:`~samen_viz.app.desk` — the desk's thread, its outlet into the page, vetted values;
 * :mod:`~samen_viz.app.worker` — one worker that computes the newest request alone;
 * :mod:`~samen_viz.app.publisher` — what the worker computed goes to the page, in two stages;
 * :mod:`~samen_viz.app.cameras` — each browser's camera, framed for its canvas;
@@ -23,7 +24,6 @@ import contextlib
 import errno
 import io
 import logging
-import queue
 import signal
 import socket
 import sys
@@ -39,12 +39,12 @@ from numpy.typing import ArrayLike, NDArray
 from samen_viz.app import notices
 from samen_viz.app.atlas_view import AtlasView
 from samen_viz.app.cameras import Cameras
+from samen_viz.app.desk import PageDesk
 from samen_viz.app.engine import Engine, Snapshot
 from samen_viz.app.export import EXPORTS
 from samen_viz.app.exporter import Exporter
-from samen_viz.app.fields import QUIET_S, FieldDesk
+from samen_viz.app.fields import QUIET_S
 from samen_viz.app.inputs import TRACKING_FIELDS, Form, format_point, scenario_fields
-from samen_viz.app.internals import guard_gui_updates, input_uuid
 from samen_viz.app.origin import is_loopback, origin_check
 from samen_viz.app.panel import Panel
 from samen_viz.app.probe import Probe
@@ -108,21 +108,26 @@ class SamenApp:
         self.errors: list[str] = []
         """Messages of refused changes, newest last (the last ``MAX_ERRORS``)."""
         self.published = Published()
-        self._stop = threading.Event()
-        self._dragging = False
-        self._writing = threading.local()  # set while the desk writes a field
-        self._clock = clock
-        self._changes: queue.Queue = queue.Queue()  # the desk's work, in arrival order
 
         robot = self.base.scenario.robot
         fields = {**scenario_fields(robot), **TRACKING_FIELDS}
         self.form = Form(fields, self.base)
-        self.scene = SceneView(self.server, robot, self._on_marker)
-        self.panel = Panel(self.server, self.base, fields, self._on_field)
-        self.desk = FieldDesk(self.form, _PageOutlet(self), clock, quiet_s, errors=self.errors)
-        self._uuids = {input_uuid(h): name for name, h in self.panel.fields.items()}
-        self.vetted = guard_gui_updates(self.server, self._vet)
-        """Whether browser values are vetted before viser applies them (app.internals)."""
+        # the scene's and the panel's callbacks reach the desk, made once both exist
+        self.scene = SceneView(self.server, robot, lambda *a: self.fields.on_marker(*a))
+        self.panel = Panel(self.server, self.base, fields, lambda *a: self.fields.on_field(*a))
+        self.fields = PageDesk(
+            self.server,
+            self.panel,
+            self.scene,
+            self.form,
+            lambda case: self.worker.submit(case),
+            self.published.news,
+            clock,
+            quiet_s,
+            self.errors,
+        )
+        self.desk = self.fields.desk
+        """The field desk's rule (``app.fields.FieldDesk``)."""
         latest = lambda: self.published.snapshot  # noqa: E731
         self.cameras = Cameras(self.server, self.base, latest)
         self.race = Race(self.server, self.scene, self.panel, latest, self.probe, animate)
@@ -142,9 +147,9 @@ class SamenApp:
             started_from=lambda: self.worker.started_from,
             on_first=self.warmup.start,
             remember=self._remember,
-            dragging=lambda: self._dragging,
+            dragging=lambda: self.fields.dragging,
             notify=lambda *args, **kwargs: self.notify(*args, **kwargs),
-            plan_refused=lambda *args: self._changes.put(("plan_refused", *args)),
+            plan_refused=self.fields.plan_refused,
         )
         self._wire_panel()
         self.atlas = AtlasView(
@@ -167,8 +172,6 @@ class SamenApp:
         sc = self.base.scenario
         self.scene.set_endpoints(sc.start_world, sc.goal_world)
 
-        self._desk_thread = threading.Thread(target=self._run_desk, name="samen-desk", daemon=True)
-        self._desk_thread.start()
         self.worker: LatestWorker[Case, Snapshot] = LatestWorker(
             lambda case: self.engine.compute(case, self.publisher.plan, self.worker.pending),
             self.publisher.snapshot,
@@ -217,7 +220,7 @@ class SamenApp:
     @property
     def field_updates(self) -> int:
         """How many changes have come to the field desk (browsers, gizmos, code)."""
-        return self.desk.changes
+        return self.fields.changes
 
     @property
     def compiled(self) -> threading.Event:
@@ -257,37 +260,26 @@ class SamenApp:
             return max(0.0, deadline - time.monotonic())
 
         while True:
-            if not self.published.wait_until(
-                lambda: self._changes.unfinished_tasks == 0 and self.desk.idle(), left()
-            ):
+            if not self.published.wait_until(self.fields.idle, left()):
                 return False
             if not (self.worker.wait_idle(left()) and self.cameras.wait_idle(left())):
                 return False
-            if (
-                self._changes.unfinished_tasks == 0
-                and self.desk.idle()
-                and self.worker.wait_idle(0.0)
-                and self.cameras.wait_idle(0.0)
-            ):
+            if self.fields.idle() and self.worker.wait_idle(0.0) and self.cameras.wait_idle(0.0):
                 return True
 
     def reset(self) -> None:
         """Every field back to the app's first case (the preset, default gains), planned."""
-        self._changes.put(("reset", self.base))
+        self.fields.reset(self.base)
 
     def put_back(self, name: str) -> None:
         """Field ``name`` shows its accepted value again (its put-back button)."""
-        self._changes.put(("put_back", name))
+        self.fields.put_back(name)
 
     def set_move(self, start: ArrayLike, goal: ArrayLike) -> bool:
         """Plan the move from ``start`` to ``goal`` (both fields at once, rounded to 1 mm as
         a gizmo's are); False, with a notification, when it is refused."""
-        values = {
-            name: tuple(float(x) for x in np.round(np.asarray(p, dtype=float), 3))
-            for name, p in (("start", start), ("goal", goal))
-        }
         try:
-            self.desk.propose_many(values)
+            self.fields.propose_many({"start": start, "goal": goal})
         except SamenVizError as exc:
             self._remember(str(exc))
             self.notify("Cannot plan this", str(exc), color="red")
@@ -304,9 +296,7 @@ class SamenApp:
 
     def stop(self) -> None:
         """Stop every room's thread and the server."""
-        self._stop.set()
-        self._changes.put(None)
-        self._desk_thread.join(timeout=5.0)
+        self.fields.stop()
         self.race.stop()
         self.warmup.stop()
         self.atlas.stop()
@@ -333,71 +323,6 @@ class SamenApp:
         """One lap of the race as an offline page (``Exporter.record_html``)."""
         return self.exporter.record_html(fps, view)
 
-    # --- changes, from viser's threads to the desk's --------------------------------------
-
-    def _on_field(self, name: str, value: object, client: viser.ClientHandle | None) -> None:
-        """A field changed (a browser's message, in arrival order, or the server's code):
-        queued for the desk's thread, which applies changes one by one, in order, each with
-        its own value (a callback that read the field later could see a newer value)."""
-        if getattr(self._writing, "name", None) == name:
-            return  # the desk's own write
-        self._changes.put(("change", name, value, client))
-
-    def _on_marker(self, name: str, position: FloatArray, finished: bool) -> None:
-        """A gizmo moved (on viser's event loop, in order): its point goes to the desk."""
-        self._dragging = not finished
-        self._changes.put(("point", name, position))
-
-    def _vet(self, client_id: int, uuid: str, value: object) -> tuple[bool, object]:
-        """A browser's value before viser applies it (``app.internals.guard_gui_updates``):
-        a text is stripped and capped, a slider takes only a number; anything else goes to
-        the desk as it came, which puts it back and says why."""
-        name = self._uuids.get(uuid)
-        if name is None:
-            return True, value
-        field = self.form.fields[name]
-        ok = isinstance(value, str) if field.is_point else _is_plain_number(value)
-        if ok and isinstance(value, str):
-            ok = len(value) <= MAX_TEXT_SENT
-            value = value.strip() if ok else value
-        if ok:
-            return True, value
-        client = self.server.get_clients().get(client_id)
-        self._changes.put(("change", name, value, client))
-        return False, value
-
-    def _run_desk(self) -> None:
-        """The desk's thread: changes in order, and refusals shown once their field rests."""
-        while True:
-            due = self.desk.next_due()
-            timeout = None if due is None else max(0.0, due - self._clock())
-            try:
-                item = self._changes.get(timeout=timeout)
-            except queue.Empty:
-                self.desk.poll()
-                self.published.news()
-                continue
-            try:
-                if item is None:
-                    return
-                kind, *args = item
-                if kind == "change":
-                    self.desk.change(*args)
-                elif kind == "point":
-                    self.desk.propose_point(*args)
-                elif kind == "put_back":
-                    self.desk.put_back(*args)
-                elif kind == "reset":
-                    self.desk.reset(*args)
-                elif kind == "plan_refused":
-                    self.desk.plan_refused(*args)
-                self.desk.poll()
-            except Exception:  # a bug: report it, keep serving
-                log.exception("a field change failed")
-            finally:
-                self._changes.task_done()
-                self.published.news()
-
     def _on_atlas_pick(self, start: FloatArray, goal: FloatArray, index: int) -> None:
         if self.set_move(start, goal):
             self.notify(
@@ -409,47 +334,6 @@ class SamenApp:
     def _remember(self, message: str) -> None:
         self.errors.append(message)
         del self.errors[:-MAX_ERRORS]
-
-
-MAX_TEXT_SENT = 1000
-"""Longest text a browser's message may carry into a field before viser takes it
-[characters]; the desk's own cap (``app.fields.MAX_TEXT``) is shorter and says so."""
-
-
-class _PageOutlet:
-    """The desk's decisions, carried out in the page (``app.fields.Outlet``)."""
-
-    def __init__(self, app: SamenApp) -> None:
-        self._app = app
-
-    def submit(self, case: Case) -> None:
-        self._app.worker.submit(case)
-
-    def write(self, name: str, shown: object) -> None:
-        app = self._app
-        app._writing.name = name
-        try:
-            app.panel.fields[name].value = shown
-        finally:
-            app._writing.name = None
-
-    def note(self, name: str, text: str | None) -> None:
-        self._app.panel.show_note(name, text)
-
-    def refused(self, message: str, client: object | None) -> None:
-        app = self._app
-        app.panel.set_busy(False, f"refused: {message} — the last good result stays on screen")
-        targets = [client] if client is not None else list(app.server.get_clients().values())
-        for c in targets:
-            notices.notify(c, "Cannot plan this", message, color="red")  # type: ignore[arg-type]
-
-    def endpoints(self, start: tuple[float, ...], goal: tuple[float, ...]) -> None:
-        app = self._app
-        app.scene.set_endpoints(np.asarray(start), np.asarray(goal), move_gizmos=not app._dragging)
-
-
-def _is_plain_number(value: object) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
 def _gizmo(choice: object) -> str | None:
