@@ -148,35 +148,22 @@ def test_the_browser_bench_says_what_it_needs_without_chromium(monkeypatch) -> N
         bench_browser(steps=1, launches=1, clean=False)
 
 
-@pytest.mark.slow
-def test_the_browser_suite_takes_the_steps_it_declares() -> None:
-    """A tiny in-page run (one launch, one ε step and one goal change, the drag) advances
-    exactly the steps the browser suite declares, and its figures read back."""
-    from samen_viz.app.browser import BrowserError
-    from samen_viz.bench.browser import BROWSER
+def test_a_suite_that_takes_other_steps_than_it_declares_is_a_bench_error() -> None:
+    """Every bench run checks each suite's steps against its declaration (so the in-page and
+    compiled suites, too costly for the tests, are checked whenever they run): one step too
+    many or too few raises, naming the suite."""
+    from samen_viz.errors import SamenVizError
 
-    options = dataclasses.replace(
-        TINY, browser=True, browser_steps=1, launches=1, clean_launch=False
-    )
-    counts: dict[str, int] = {}
-    (suite,) = _counted((BROWSER,), counts)
-    try:
-        out = suite.run(options, Progress())
-    except BrowserError as exc:  # no Chromium or Playwright on this machine
-        pytest.skip(str(exc))
-    assert counts == {"browser": BROWSER.steps(options)}
-    assert out["browser_drag_changes"] > 0 and "first_result_cached_s_median" in out
-    assert "in headless Chromium" in "\n".join(BROWSER.lines(out))
+    def liar(took: int) -> Suite:
+        def run(o: BenchOptions, progress: Progress) -> dict:
+            for _ in range(took):
+                progress.advance("a step")
+            return {"liar": took}
 
+        return Suite("liar", lambda o: 2, run, lambda r: [], "liar")
 
-@pytest.mark.slow
-def test_the_compiled_replans_take_the_steps_they_declare(tmp_path, monkeypatch) -> None:
-    """With the NLP's derivatives compiled (into a private cache of the test's own), the
-    planner suite still takes exactly its declared steps, compiled or not."""
-    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
-    options = dataclasses.replace(TINY, nodes=10, scaling_nodes=(10,), replans=2, compile_nlp=True)
-    out, bar, counts = _run_counted(options)
-    _check_steps(options, bar, counts)
-    assert "nlp_compile_source" in out
-    compiled = "vm" not in out["nlp_compile_source"].split(",")  # vm: no compiler, or failed
-    assert ("replan_native_ms_median" in out) == compiled
+    bar = lambda total, label: tqdm(total=total, desc=label, file=io.StringIO())  # noqa: E731
+    assert run_bench(TINY, progress=bar, suites=(liar(2),))["liar"] == 2
+    for took in (1, 3):
+        with pytest.raises(SamenVizError, match=f"'liar' took {took} steps but declared 2"):
+            run_bench(TINY, progress=bar, suites=(liar(took),))

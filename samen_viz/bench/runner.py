@@ -16,6 +16,7 @@ from samen_viz.bench.browser import BROWSER
 from samen_viz.bench.core import KERNEL_CACHE, PLANNER, TRACKING, bench_scenario
 from samen_viz.bench.peer import PEER
 from samen_viz.bench.suite import BenchOptions, Figures, Progress, Suite, total_steps
+from samen_viz.errors import SamenVizError
 
 SUITES: tuple[Suite, ...] = (PLANNER, TRACKING, KERNEL_CACHE, PEER, APP, BROWSER, ATLAS)
 """Every suite, in the order they run and read."""
@@ -48,15 +49,22 @@ def run_bench(
     object.
 
     ``progress(total, label)`` makes the progress bar (default: tqdm on stderr); its total
-    is the sum of the suites' declared steps, and each suite advances it once a step.
+    is the sum of the suites' declared steps, and each suite advances it once a step. Every
+    run checks it: a suite that takes another number of steps than it declares is a bench
+    bug, and raises.
+
+    Raises:
+        SamenVizError: a suite took another number of steps than it declared.
     """
     o = options or BenchOptions()
     sc = bench_scenario(o)
     out: Figures = {"nodes": o.nodes, "preset": sc.preset, "eps": sc.eps, "replans": o.replans}
     chosen = [s for s in suites if s.steps(o) > 0]
     with (progress or _stderr_bar)(total_steps(chosen, o), "bench") as bar:
+        taken = [0]
 
         def advance(what: str) -> None:
+            taken[0] += 1
             bar.set_postfix_str(what, refresh=False)
             bar.update()
 
@@ -65,7 +73,13 @@ def run_bench(
 
         for suite in chosen:
             note(suite.name)
+            taken[0] = 0
             out.update(suite.run(o, Progress(advance, note)))
+            if taken[0] != suite.steps(o):
+                raise SamenVizError(
+                    f"bench suite {suite.name!r} took {taken[0]} steps but declared "
+                    f"{suite.steps(o)}: the progress bar would lie"
+                )
     return out
 
 
