@@ -69,3 +69,13 @@ def tiny_atlas(tmp_path_factory):
     store.write_chunk(0, chunk.rows)
     store.finish({"points": 6, "computed": 6, "reused": 0, "workers": 0, "address": "in-process"})
     return folder
+
+
+@pytest.fixture(scope="session")
+def dask_scheduler():
+    """One local Dask cluster of two single-threaded worker processes for every test that
+    only computes on it (starting one costs seconds), as a scheduler address."""
+    from samen_viz.atlas.compute import local_cluster
+
+    with local_cluster(2, dashboard=False) as cluster:
+        yield cluster.scheduler_address

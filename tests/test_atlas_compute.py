@@ -20,7 +20,6 @@ from samen_viz.atlas.compute import (
     compute_serial,
     estimate_note,
     estimate_s,
-    local_cluster,
     run_atlas,
 )
 from samen_viz.atlas.point import COLUMNS, TIMING_COLUMNS
@@ -45,10 +44,9 @@ SPEC = AtlasSpec.from_grid(COARSE, (2, 2, 6), chunk=3)  # 24 points, 8 chunks
 
 
 @pytest.fixture(scope="module")
-def scheduler():
-    """A local cluster of two single-threaded worker processes, as a scheduler address."""
-    with local_cluster(2, dashboard=False) as cluster:
-        yield cluster.scheduler_address
+def scheduler(dask_scheduler):
+    """The session's local cluster of two single-threaded worker processes (conftest)."""
+    return dask_scheduler
 
 
 @pytest.fixture(scope="module")
@@ -338,22 +336,3 @@ def test_no_dask_folder_appears_in_the_shared_temp(tmp_path, monkeypatch) -> Non
         "2 points: this will take about 2.2 h on 1 worker; Ctrl-C keeps finished chunks and "
         "--resume continues"
     ]
-
-
-def test_a_separate_cluster_keeps_its_files_in_a_private_folder(tmp_path, monkeypatch) -> None:
-    """The bench's ``dask scheduler`` + ``dask worker`` commands: no dask-scratch-space in the
-    shared temporary folder while they run, nothing left after."""
-    import os
-    import tempfile
-
-    from samen_viz.bench.cluster import separate_cluster
-
-    shared = tmp_path / "shared-tmp"
-    shared.mkdir()
-    monkeypatch.setenv("TMPDIR", str(shared))
-    monkeypatch.setattr(tempfile, "tempdir", str(shared))
-    with separate_cluster(1) as address:
-        assert address.startswith("tcp://127.0.0.1:")
-        names = os.listdir(shared)
-        assert len(names) == 1 and names[0].startswith("samen-dask-"), names
-    assert list(shared.iterdir()) == []

@@ -25,10 +25,10 @@ SPEC = AtlasSpec.from_grid(COARSE, (2, 2, 3), chunk=1)  # 12 points, 12 chunks
 
 
 @pytest.fixture(scope="module")
-def embedded(tmp_path_factory):
-    """The tiny atlas's table from the embedded cluster of two workers."""
+def embedded(tmp_path_factory, dask_scheduler):
+    """The tiny atlas's table from the session's local cluster of two workers (conftest)."""
     out = tmp_path_factory.mktemp("atlas") / "embedded"
-    run_atlas(SPEC, out, workers=2, progress=False)
+    run_atlas(SPEC, out, scheduler=dask_scheduler, progress=False)
     return load_atlas(out).table
 
 
@@ -44,12 +44,30 @@ def test_same_rows_tells_two_atlases_apart(embedded) -> None:
     assert not same and worst == pytest.approx(1e-6, rel=1e-3)
 
 
-def test_a_separately_started_cluster_gives_the_embedded_rows(embedded, tmp_path) -> None:
-    """`dask scheduler` and two `dask worker` processes write the embedded cluster's rows."""
-    out = separate_cluster_check(SPEC, tmp_path / "separate", embedded)
+def test_a_separately_started_cluster_gives_the_embedded_rows(
+    embedded, tmp_path, monkeypatch
+) -> None:
+    """`dask scheduler` and two `dask worker` processes write the embedded cluster's rows, and
+    keep their files in a private folder: no dask-scratch-space in the shared temporary
+    folder while they run, nothing left after."""
+    import os
+    import tempfile
+
+    shared = tmp_path / "shared-tmp"
+    shared.mkdir()
+    monkeypatch.setenv("TMPDIR", str(shared))
+    monkeypatch.setattr(tempfile, "tempdir", str(shared))
+    seen: list[list[str]] = []
+
+    def look(done: int, total: int) -> None:
+        seen.append(os.listdir(shared))
+
+    out = separate_cluster_check(SPEC, tmp_path / "separate", embedded, on_progress=look)
     assert out["workers"] == 2
     assert out["same_rows_as_embedded"], out
     assert load_atlas(tmp_path / "separate").table.num_rows == SPEC.n_points
+    assert seen and all(len(n) == 1 and n[0].startswith("samen-dask-") for n in seen), seen
+    assert list(shared.iterdir()) == []
 
 
 def test_a_worker_killed_mid_run_loses_no_row(embedded, tmp_path) -> None:

@@ -13,7 +13,7 @@ import subprocess
 import sys
 import threading
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
@@ -164,16 +164,22 @@ def killed_worker_run(spec: AtlasSpec, out: Path) -> tuple[AtlasRun, dict[str, A
     }
 
 
-def separate_cluster_check(spec: AtlasSpec, out: Path, reference: pa.Table) -> dict[str, Any]:
+def separate_cluster_check(
+    spec: AtlasSpec,
+    out: Path,
+    reference: pa.Table,
+    on_progress: Callable[[int, int], None] | None = None,
+) -> dict[str, Any]:
     """The atlas of ``spec`` written to ``out`` on a separately started cluster of two
-    workers, against ``reference`` (the embedded cluster's table).
+    workers, against ``reference`` (the embedded cluster's table); ``on_progress(done,
+    total)`` after every chunk, while the cluster runs.
 
     Returns:
         ``points_per_s``, ``workers``, ``same_rows_as_embedded`` and
         ``largest_rel_difference``.
     """
     with separate_cluster(2) as address:
-        run = run_atlas(spec, out, scheduler=address, progress=False)
+        run = run_atlas(spec, out, scheduler=address, progress=False, on_progress=on_progress)
     same, worst = same_rows(load_atlas(out).table, reference)
     return {
         "points_per_s": run.points_per_s,
