@@ -363,6 +363,9 @@ def test_a_screenshot_is_framed_as_the_view_on_screen(page, app) -> None:
     cid, client = _client(app)
     assert app.wait_until(lambda: _shows(app, cid, client), 30)
     app.panel.time.value = 0.0  # the race paused on its marks: the camera mesh at the start
+    # the tracked path at its true error (× 1) rides inside the followed path's line instead
+    # of crossing the paths (× 100): what is measured is where the paths are drawn
+    app.panel.error_gain.value = "1"
     app.race.draw(app.snapshot, 0.0)
     try:
         # the render's round trip comes after the race's positions on the same websocket, so
@@ -373,6 +376,7 @@ def test_a_screenshot_is_framed_as_the_view_on_screen(page, app) -> None:
         )
     finally:
         app.panel.caption.value = True
+        app.panel.error_gain.value = "100"
         app.race.toggle_play()
     saved = list(app.exports.glob("screenshot-*.png"))
     assert saved and saved[-1].read_bytes() == data
