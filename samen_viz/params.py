@@ -6,7 +6,7 @@ declares each field as ``kp: float = Param(...).field()``; then
 
 - its ``__post_init__`` is :func:`check_params` (every value through ``validate``),
 - the app's panel builds a slider from the same Param (``app/inputs.py``), and
-- the command line builds a flag, its type and its help from it (``cli.py``).
+- the command line builds a flag, its type and its help from it (``cli/flags.py``).
 
 A Param has two ranges. ``lo``/``hi`` is what the library accepts; ``ui_lo``/``ui_hi`` is the
 panel's slider, which may be narrower (a slider from 0 to 1e7 N/m could not be moved by the

@@ -29,13 +29,13 @@ def _raised_texts(tree: ast.AST) -> list[tuple[int, str]]:
 
 
 def test_no_library_error_names_a_flag() -> None:
-    """No raise outside cli.py (and the app's bench and the browser launcher, which run
+    """No raise outside cli/ (and the app's bench and the browser launcher, which run
     programs) has a text with a --flag in it."""
-    skip = {"cli.py", "app/bench_browser.py", "app/browser.py", "atlas/bench.py"}
+    skip = {"app/bench_browser.py", "app/browser.py", "atlas/bench.py"}
     found = []
     for path in sorted(PACKAGE.rglob("*.py")):
         rel = path.relative_to(PACKAGE).as_posix()
-        if rel in skip:
+        if rel in skip or rel.startswith("cli/"):
             continue
         for line, text in _raised_texts(ast.parse(path.read_text(encoding="utf-8"))):
             if FLAG.search(text):

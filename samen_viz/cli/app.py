@@ -1,0 +1,38 @@
+"""The app's commands: ``serve`` (viser, in the browser) and ``screenshot`` (its 3-D view
+rendered to a PNG in headless Chromium). Every value is checked before viser or a browser
+loads."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from samen_viz.cli.flags import case_from_args
+from samen_viz.errors import InvalidParameterError
+from samen_viz.validate import check_number
+
+
+def cmd_serve(args: argparse.Namespace) -> int:
+    from samen_viz.app import serve
+
+    check_number("port", args.port, 0, 65535, integer=True, param="port")
+    atlas = None
+    if args.atlas is not None:
+        from samen_viz.atlas.store import load_atlas
+
+        atlas = load_atlas(args.atlas).folder  # a folder that holds no atlas: exit 2 now
+    serve(host=args.host, port=args.port, atlas=atlas)
+    return 0
+
+
+def cmd_screenshot(args: argparse.Namespace) -> int:
+    for name in ("width", "height"):
+        check_number(name, getattr(args, name), 64, 4096, "px", integer=True, param=name)
+    if not args.out.lower().endswith(".png"):
+        raise InvalidParameterError(f"--out must name a .png file, got {args.out!r}")
+    case = case_from_args(args)  # before a browser starts
+    from samen_viz.app.browser import screenshot
+
+    path = screenshot(Path(args.out), args.width, args.height, case)
+    print(f"wrote {path} ({args.width}×{args.height})")
+    return 0

@@ -1,0 +1,105 @@
+"""Flags → case: the scenario and tracking flags, derived from the dataclasses' Params.
+
+A tracking flag's default, unit, range and help are declared once on its dataclass
+(``samen_viz.params``); :data:`TRACK_FLAGS` binds each flag to the Param it sets and
+:func:`case_from_args` builds the whole :class:`~samen_viz.study.case.Case` — every value
+checked — before a planner is imported or anything is solved.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
+
+from samen_viz.cli.errors import FLAGS
+from samen_viz.config import PRESETS, Scenario, preset
+from samen_viz.control import PID, SlidingMode
+from samen_viz.params import Param, param, params_of
+from samen_viz.sim import PlantParams, SimSettings
+from samen_viz.study.case import Case
+
+_TRACK_PARTS: dict[str, type] = {
+    "pid": PID,
+    "smc": SlidingMode,
+    "plant": PlantParams,
+    "sim": SimSettings,
+}
+"""Case attribute → the settings dataclass whose Params give the tracking flags."""
+
+
+@dataclass(frozen=True)
+class _Flag:
+    """A tracking flag: the Case part it changes and the Param it sets (all else derived)."""
+
+    part: str
+    """The Case attribute it changes (``pid``, ``smc``, ``plant``, ``sim``)."""
+    param: Param
+    """What it sets: name, unit, range, default and help, declared on the dataclass."""
+
+    @property
+    def flag(self) -> str:
+        """The flag, e.g. ``--kp``."""
+        return FLAGS[self.param.name]
+
+    @property
+    def field(self) -> str:
+        """The dataclass field (and the argparse destination)."""
+        return self.param.name
+
+    @property
+    def along_x(self) -> bool:
+        """A force given as its x component (the field is a 3-vector)."""
+        return self.param.vector
+
+
+TRACK_FLAGS = tuple(
+    _Flag(part, p) for part, cls in _TRACK_PARTS.items() for p in params_of(cls) if p.name in FLAGS
+)
+"""The tracking flags, each bound to the Param it sets."""
+
+
+def add_scenario_flags(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--preset", default="paper", help=f"named scenario ({', '.join(PRESETS)}; default paper)"
+    )
+    p.add_argument("--start", nargs=3, type=float, metavar=("X", "Y", "Z"), help="start [m]")
+    p.add_argument("--goal", nargs=3, type=float, metavar=("X", "Y", "Z"), help="goal [m]")
+    for name in ("eps", "nodes"):
+        prm = param(Scenario, name)
+        p.add_argument(FLAGS[name], type=int if prm.integer else float, help=prm.help)
+
+
+def add_track_flags(p: argparse.ArgumentParser) -> None:
+    for f in TRACK_FLAGS:
+        kind = int if f.param.integer else float
+        p.add_argument(f.flag, type=kind, dest=f.field, help=f.param.help)
+    p.add_argument("--ideal", action="store_true", help="no wind, gust, mass error or noise")
+
+
+def case_from_args(args: argparse.Namespace) -> Case:
+    """The preset with the flags that were given applied on top, checked as a whole.
+
+    Raises:
+        SamenVizError: naming the first value out of its range.
+    """
+    scenario = preset(args.preset)
+    changes = {
+        "start": tuple(args.start) if args.start is not None else None,
+        "goal": tuple(args.goal) if args.goal is not None else None,
+        "eps": args.eps,
+        "nodes": args.nodes,
+    }
+    scenario = scenario.replace(**{k: v for k, v in changes.items() if v is not None})
+    parts: dict[str, Any] = {part: cls() for part, cls in _TRACK_PARTS.items()}
+    by_part: dict[str, dict[str, Any]] = {}
+    for f in TRACK_FLAGS:
+        value = getattr(args, f.field, None)
+        if value is not None:
+            by_part.setdefault(f.part, {})[f.field] = (value, 0.0, 0.0) if f.along_x else value
+    for part, values in by_part.items():  # each part checks the values it is given
+        parts[part] = dataclasses.replace(parts[part], **values)
+    if getattr(args, "ideal", False):  # no disturbance, whatever else was given (and checked)
+        parts["plant"] = dataclasses.replace(PlantParams.ideal(), seed=parts["plant"].seed)
+    return Case(scenario=scenario, **parts)

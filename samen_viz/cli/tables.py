@@ -1,0 +1,109 @@
+"""The commands that print their result on stdout, a table or one JSON object (``--json``):
+``plan`` (Table 1), ``track`` (Table 2) and ``bench``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import textwrap
+from typing import TYPE_CHECKING
+
+from samen_viz.cli.flags import case_from_args
+from samen_viz.config import PATH_NAMES, Scenario
+from samen_viz.params import param
+
+if TYPE_CHECKING:  # the planners load scipy (a second): imported once the input is checked
+    from samen_viz.study.plan import Plan
+    from samen_viz.study.track import TrackReport
+
+WRAP = 90
+"""Width of the command line's paragraphs."""
+
+
+def _wrap(text: str) -> list[str]:
+    return textwrap.wrap(text, WRAP)
+
+
+def format_table1(plan: Plan) -> str:
+    """Table 1 of the paper for this plan, with robot times, costs and Theorem 2."""
+    from samen_viz.present import cycloid_fit_text, table1, theorem2_verdict
+
+    t = table1(plan)
+    lines = [t.title, "", t.text(), ""]
+    for note in t.notes:
+        lines += _wrap(note)
+    if plan.theorem2 is not None:
+        lines += ["", *_wrap(theorem2_verdict(plan)), *_wrap(cycloid_fit_text(plan))]
+    return "\n".join(lines)
+
+
+def format_table2(report: TrackReport) -> str:
+    """Table 2 of the paper: tracking errors of each controller on each path."""
+    from samen_viz.present import table2
+
+    t = table2(report)
+    plant, *notes = t.notes
+    lines = [t.title, *_wrap(plant), "", t.text(), ""]
+    for note in notes:
+        lines += _wrap(note)
+    return "\n".join(lines)
+
+
+def _print_json(obj: object) -> None:
+    json.dump(obj, sys.stdout)
+    sys.stdout.write("\n")
+
+
+# --------------------------------------------------------------------------------------------
+# commands
+# --------------------------------------------------------------------------------------------
+
+
+def cmd_plan(args: argparse.Namespace) -> int:
+    case = case_from_args(args)
+    from samen_viz.study.plan import plan_case
+
+    plan = plan_case(case)
+    indirect = None
+    if args.indirect:
+        from samen_viz.checks.indirect import solve_indirect
+
+        indirect = solve_indirect(case.scenario, plan.optimal)
+    if args.json:
+        out = plan.to_dict()
+        if indirect is not None:
+            out["indirect"] = indirect.to_dict()
+        _print_json(out)
+    else:
+        print(format_table1(plan))
+        if indirect is not None:
+            print("\n" + "\n".join(_wrap(indirect.summary())))
+    return 0
+
+
+def cmd_track(args: argparse.Namespace) -> int:
+    case = case_from_args(args)  # every check before any solve
+    from samen_viz.study.plan import plan_case
+    from samen_viz.study.track import track_case
+
+    plan = plan_case(case)
+    report = track_case(case, plan, PATH_NAMES if args.path == "all" else (args.path,))
+    if args.json:
+        _print_json(report.to_dict())
+    else:
+        print(format_table2(report))
+    return 0
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    param(Scenario, "nodes").check(args.nodes)
+    from samen_viz.bench import BenchOptions, format_bench, run_bench
+
+    options = BenchOptions(nodes=args.nodes, peer=args.peer, browser=args.browser, atlas=args.atlas)
+    result = run_bench(options)
+    if args.json:
+        _print_json(result)
+    else:
+        print(format_bench(result))
+    return 0
