@@ -14,15 +14,9 @@ import pyarrow.csv as pa_csv
 import pyarrow.parquet as pq
 import pytest
 
-from samen_viz.atlas.compute import (
-    SchedulerError,
-    check_address,
-    compute_serial,
-    estimate_note,
-    estimate_s,
-    local_cluster,
-    run_atlas,
-)
+from samen_viz.atlas.cluster import SchedulerError, check_address, local_cluster
+from samen_viz.atlas.compute import compute_serial, run_atlas
+from samen_viz.atlas.estimate import estimate_note, estimate_s
 from samen_viz.atlas.point import COLUMNS, TIMING_COLUMNS
 from samen_viz.atlas.spec import AtlasSpec
 from samen_viz.atlas.store import (

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 import samen_viz
-from samen_viz.atlas.compute import SchedulerError, check_address, connect
+from samen_viz.atlas.cluster import SchedulerError, check_address, connect
 from samen_viz.cli import FLAGS, error_text, main
 from samen_viz.errors import InvalidParameterError
 

@@ -14,7 +14,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from samen_viz.atlas.compute import AtlasRun, connect, run_atlas
+from samen_viz.atlas.cluster import connect
+from samen_viz.atlas.compute import AtlasRun, run_atlas
 from samen_viz.atlas.spec import AtlasSpec
 from samen_viz.atlas.store import load_atlas
 from samen_viz.bench.cluster import KILL_AFTER_CHUNKS, killed_worker_check, separate_cluster_check

@@ -21,7 +21,8 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 
-from samen_viz.atlas.compute import AtlasRun, dask_env, dask_scratch, local_cluster, run_atlas
+from samen_viz.atlas.cluster import dask_env, dask_scratch, local_cluster
+from samen_viz.atlas.compute import AtlasRun, run_atlas
 from samen_viz.atlas.point import COLUMNS, TIMING_COLUMNS
 from samen_viz.atlas.spec import AtlasSpec
 from samen_viz.atlas.store import CHUNK_DIR, load_atlas
@@ -67,7 +68,7 @@ def separate_cluster(workers: int = 2) -> Iterator[str]:
     """``dask scheduler`` and ``workers`` ``dask worker`` processes on 127.0.0.1, started as
     commands of their own (argument lists; the scheduler file, the scheduler's and the workers'
     scratch and lock files in a private folder: ``--local-directory`` and Dask's
-    ``temporary-directory`` in their environment, :func:`~samen_viz.atlas.compute.dask_env`);
+    ``temporary-directory`` in their environment, :func:`~samen_viz.atlas.cluster.dask_env`);
     yields the address."""
     with dask_scratch() as folder:
         yield from _separate_cluster(workers, folder)
