@@ -259,7 +259,7 @@ _CHART_DATA = """(title) => {
 
 
 def _figure3_matches(page, snap) -> bool:
-    from samen_viz.app.panel import figure3_data
+    from samen_viz.app.results import figure3_data
 
     data = page.evaluate(_CHART_DATA, "vertical plane (Fig. 3)")
     if data is None:

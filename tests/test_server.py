@@ -469,7 +469,7 @@ def test_charts_send_a_few_hundred_samples_and_only_when_they_change(app: SamenA
     """The time charts get at most PLOT_POINTS samples of the followed runs (their values at
     those times, the peak kept to within a sample's change), and a refresh that changes
     nothing — a paused race — sends nothing."""
-    from samen_viz.app.panel import PLOT_POINTS
+    from samen_viz.app.results import PLOT_POINTS
 
     snap = app.snapshot
     path, _ = app.panel.followed
