@@ -8,7 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from samen_viz.app.atlas_view import PICK_REACH, find_atlases, pick, point_radius
+from samen_viz.app.atlas_pick import PICK_REACH, pick, point_radius
+from samen_viz.app.atlas_view import find_atlases
 from samen_viz.app.colormap import MISSING, colors_for
 from samen_viz.present import limits
 

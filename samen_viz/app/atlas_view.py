@@ -23,6 +23,7 @@ import trimesh
 import viser
 from numpy.typing import NDArray
 
+from samen_viz.app.atlas_pick import POINT_SIZE, pick, point_radius
 from samen_viz.app.colormap import colorbar_html, colors_for
 from samen_viz.config import RobotParams
 from samen_viz.errors import SamenVizError
@@ -49,13 +50,6 @@ COARSE_GRIDS: dict[str, tuple[int, int, int]] = {
 }
 """The grids the tab offers to compute (about 0.7 s a point on one worker)."""
 
-POINT_SIZE = (0.25, 0.04, 0.25)
-"""An atlas point's ball: its radius is this share of the points' median spacing, within these
-bounds [m] (0.125 m on a grid of 0.5 m spacing)."""
-
-PICK_REACH = 2.5
-"""How far from a point's centre a click's ray may pass and still pick it, in radii."""
-
 COARSE_CHUNK = 2
 """Points per task of a coarse atlas (the tab's progress moves every two points)."""
 
@@ -72,37 +66,6 @@ def find_atlases(root: Path, extra: Path | None = None) -> dict[str, Path]:
             if (folder / ATLAS_JSON).is_file():
                 found[folder.name] = folder
     return found
-
-
-def point_radius(points: FloatArray) -> float:
-    """The radius of the atlas's balls: a share of the median distance between neighbours."""
-    share, lo, hi = POINT_SIZE
-    if len(points) < 2:
-        return hi
-    from scipy.spatial import cKDTree
-
-    dist, _ = cKDTree(points).query(points, k=2)
-    return float(np.clip(share * np.median(dist[:, 1]), lo, hi))
-
-
-def pick(
-    points: FloatArray, origin: FloatArray, direction: FloatArray, radius: float
-) -> int | None:
-    """The point a click's ray picks: the first ball of ``radius`` it passes through, else
-    the nearest to the ray within :data:`PICK_REACH` radii, in front of the camera; None if
-    none."""
-    d = np.asarray(direction, dtype=float)
-    d = d / np.linalg.norm(d)
-    rel = points - np.asarray(origin, dtype=float)
-    along = rel @ d
-    off = np.linalg.norm(rel - along[:, None] * d, axis=1)
-    ok = (along > 0.0) & (off <= PICK_REACH * radius)
-    if not np.any(ok):
-        return None
-    hit = ok & (off <= radius)
-    pool = np.flatnonzero(hit if np.any(hit) else ok)
-    key = along[pool] if np.any(hit) else off[pool]
-    return int(pool[np.argmin(key)])
 
 
 class AtlasView:
@@ -422,4 +385,4 @@ class AtlasView:
             self._computing.join(timeout=30.0)
 
 
-__all__ = ["ATLAS_DIR", "COARSE_GRIDS", "AtlasView", "find_atlases", "pick", "point_radius"]
+__all__ = ["ATLAS_DIR", "COARSE_GRIDS", "AtlasView", "find_atlases"]
