@@ -75,7 +75,7 @@ def tiny_atlas(tmp_path_factory):
 def dask_scheduler():
     """One local Dask cluster of two single-threaded worker processes for every test that
     only computes on it (starting one costs seconds), as a scheduler address."""
-    from samen_viz.atlas.compute import local_cluster
+    from samen_viz.atlas.cluster import local_cluster
 
     with local_cluster(2, dashboard=False) as cluster:
         yield cluster.scheduler_address
