@@ -1,0 +1,273 @@
+"""The camera room as a unit: a real viser server, fake browsers, one real snapshot."""
+
+from __future__ import annotations
+
+import asyncio
+
+import numpy as np
+import pytest
+
+pytest.importorskip("viser")
+
+from fakes import FakeClient, compute_snapshot, patch_clients, small_case, viser_server
+
+import samen_viz.app.cameras as cameras_mod
+import samen_viz.app.notices as notices
+from samen_viz.app.cameras import DEFAULT_SIZE, Cameras, canvas_size, client_view
+from samen_viz.app.view import View, whole_robot
+
+WAIT_S = 30.0
+"""Longest wait for the framing thread (it only bounds a hang) [s]."""
+
+
+@pytest.fixture(scope="module")
+def snap():
+    """One real snapshot of the paper preset on 10 nodes."""
+    return compute_snapshot()
+
+
+@pytest.fixture
+def latest():
+    """What the rooms see as the published snapshot (set ``latest["snap"]``)."""
+    return {"snap": None}
+
+
+@pytest.fixture
+def cams(latest):
+    """A camera room on a fresh server, its framing thread ended afterwards."""
+    with viser_server() as server:
+        c = Cameras(server, small_case(), lambda: latest["snap"])
+        yield c
+        c.stop()
+
+
+@pytest.fixture
+def notes(monkeypatch) -> list[tuple[int, str, str]]:
+    """Every notification the camera room sends, as (client id, title, body)."""
+    said: list[tuple[int, str, str]] = []
+
+    def record(client, title, body, color=None, auto_close=8.0):
+        said.append((client.client_id, title, body))
+
+    monkeypatch.setattr(notices, "notify", record)
+    return said
+
+
+def _report(client: FakeClient, eye, target) -> None:
+    """The browser reports its camera at (eye, target), through the callback the room
+    registered when it connected (on an event loop, as viser calls it)."""
+    client.camera.position = np.asarray(eye, float)
+    client.camera.look_at = np.asarray(target, float)
+    for callback in client.camera.callbacks:
+        asyncio.run(callback(client.camera))
+
+
+def _report_view(client: FakeClient, view: View) -> None:
+    _report(client, view.eye, view.target)
+
+
+def _far_from(view: View) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """A pose a user's orbit could leave: the eye a metre off the view's, same target."""
+    return tuple(np.add(view.eye, (1.0, -1.0, 0.5))), view.target
+
+
+def _close(a: View | None, b: View) -> bool:
+    """Two views equal to float noise (eye, target, fov, up)."""
+    return a is not None and all(
+        np.allclose(getattr(a, k), getattr(b, k), atol=1e-9) for k in ("eye", "target", "fov", "up")
+    )
+
+
+def test_canvas_size_is_the_default_until_the_browser_says() -> None:
+    """A browser that has not reported its canvas (0 × 0) is taken as 1280 × 720; one that has
+    is taken at its word."""
+    assert canvas_size(FakeClient(1, 0, 0)) == DEFAULT_SIZE == (1280, 720)
+    assert canvas_size(FakeClient(2, 900, 1400)) == (900, 1400)
+
+
+def test_a_new_browser_gets_the_motions_view_for_its_own_canvas(cams, latest, snap) -> None:
+    """Two browsers with canvases of different shapes connect: each is given the motion's
+    view framed for its own canvas, and its camera is put there."""
+    latest["snap"] = snap
+    wide, tall = FakeClient(1, 1600, 600), FakeClient(2, 600, 1000)
+    for client in (wide, tall):
+        cams._on_connect(client)
+    for client, (w, h) in ((wide, (1600, 600)), (tall, (600, 1000))):
+        expected = cams.motion_view(snap, w, h)
+        assert _close(cams.view_of(client.client_id), expected)
+        assert client.camera.pose() == (expected.eye, expected.target)
+        assert client.camera.fov == expected.fov
+        assert not cams.moved(client.client_id)
+    assert not _close(cams.view_of(1), cams.view_of(2))  # the shape mattered
+
+
+def test_the_view_is_set_in_one_atomic_batch(cams, snap) -> None:
+    """The room sets up, fov, position and look-at inside the browser's ``atomic()``."""
+    client = FakeClient(1)
+    cams.apply_view(client, cams.motion_view(snap, 1280, 720))
+    assert sorted(name for name, _ in client.camera.writes) == sorted(client.camera.POSE)
+    assert all(depth == 1 for _, depth in client.camera.writes)
+
+
+def test_apply_view_marks_the_camera_not_moved(cams, snap) -> None:
+    """A browser the user had moved is pointed by the app: it counts as not moved, and its
+    view is the one applied."""
+    client = FakeClient(1)
+    cams.show_robot(client)
+    assert cams.moved(1)
+    view = cams.motion_view(snap, 1280, 720)
+    cams.apply_view(client, view)
+    assert not cams.moved(1) and _close(cams.view_of(1), view)
+
+
+def test_poses_before_the_view_arrives_are_not_the_users(cams, latest, snap) -> None:
+    """Within the echo window, a pose far from the app's view (the page's own start-up pose,
+    sent before the view arrived) does not count as the user's move."""
+    latest["snap"] = snap
+    client = FakeClient(1)
+    cams._on_connect(client)
+    _report(client, *_far_from(cams.view_of(1)))
+    assert not cams.moved(1)
+
+
+def test_a_pose_away_from_the_view_after_its_echo_is_a_move(cams, latest, snap) -> None:
+    """Once the browser has echoed the app's view, a pose far from it is the user's: moved."""
+    latest["snap"] = snap
+    client = FakeClient(1)
+    cams._on_connect(client)
+    view = cams.view_of(1)
+    _report_view(client, view)  # the echo: the view arrived
+    assert not cams.moved(1)
+    _report(client, *_far_from(view))
+    assert cams.moved(1)
+
+
+def test_a_pose_away_from_the_view_after_the_echo_window_is_a_move(
+    cams, latest, snap, monkeypatch
+) -> None:
+    """With the echo window already over (no echo came), a pose far from the view is the
+    user's: moved."""
+    monkeypatch.setattr(cameras_mod, "ECHO_WAIT", -1.0)
+    latest["snap"] = snap
+    client = FakeClient(1)
+    cams._on_connect(client)
+    _report(client, *_far_from(cams.view_of(1)))
+    assert cams.moved(1)
+
+
+def test_a_pose_within_a_thousandth_of_the_view_is_not_a_move(cams, latest, snap) -> None:
+    """After the echo, a pose off the view by less than a thousandth of the viewing distance
+    (float noise of the page's round trip) is still the app's view."""
+    latest["snap"] = snap
+    client = FakeClient(1)
+    cams._on_connect(client)
+    view = cams.view_of(1)
+    _report_view(client, view)
+    distance = float(np.linalg.norm(np.subtract(view.eye, view.target)))
+    _report(client, np.add(view.eye, (0.0004 * distance, 0.0, 0.0)), view.target)
+    assert not cams.moved(1)
+
+
+def test_a_canvas_of_another_shape_is_framed_again(cams, latest, snap) -> None:
+    """The page's first report says the canvas is tall, not the assumed 1280 × 720, while it
+    still shows the app's view: the room frames the motion again for the tall canvas."""
+    latest["snap"] = snap
+    client = FakeClient(1, 0, 0)  # not said yet: framed for 1280 × 720
+    cams._on_connect(client)
+    assert _close(cams.view_of(1), cams.motion_view(snap, *DEFAULT_SIZE))
+    client.camera.image_width, client.camera.image_height = 700, 1100
+    _report_view(client, cams.view_of(1))
+    assert _close(cams.view_of(1), cams.motion_view(snap, 700, 1100))
+    assert not cams.moved(1)
+
+
+def test_new_move_reframes_unmoved_browsers_and_tells_moved_ones(
+    cams, latest, snap, notes, monkeypatch
+) -> None:
+    """A new move is published: a browser whose user did not move the camera gets the new
+    move's view for its canvas; one whose user did keeps its pose and is told how to frame."""
+    still, moved = FakeClient(1, 1000, 800), FakeClient(2, 1280, 720)
+    patch_clients(monkeypatch, cams.server, still, moved)
+    for client in (still, moved):
+        cams._on_connect(client)  # no snapshot yet: the default (chord) view
+    assert _close(cams.view_of(1), cams.default_view)
+    _report_view(moved, cams.view_of(2))
+    _report(moved, *_far_from(cams.view_of(2)))
+    kept = moved.camera.pose()
+    assert cams.moved(2)
+
+    latest["snap"] = snap
+    cams.new_move(snap)
+    assert cams.wait_idle(WAIT_S)
+    expected = cams.motion_view(snap, 1000, 800)
+    assert not _close(expected, cams.motion_view(None, 1000, 800))  # the view did change
+    assert _close(cams.view_of(1), expected)
+    assert still.camera.pose() == (expected.eye, expected.target)
+    assert moved.camera.pose() == kept and cams.moved(2)
+    assert [(cid, title) for cid, title, _ in notes] == [(2, "The move changed")]
+    assert "Frame the motion" in notes[0][2]
+
+
+def test_new_move_is_the_view_new_browsers_start_from(cams, snap) -> None:
+    """After a new move is framed, the server's initial camera (what a page shows before
+    the room frames it) is the new move's default view."""
+    cams.new_move(snap)
+    assert cams.wait_idle(WAIT_S)
+    view = cams.motion_view(snap, *DEFAULT_SIZE)
+    assert _close(cams.default_view, view)
+    initial = cams.server.initial_camera
+    np.testing.assert_allclose(initial.position, view.eye)
+    np.testing.assert_allclose(initial.look_at, view.target)
+
+
+def test_show_robot_keeps_the_view_as_the_users(cams, latest, snap, notes, monkeypatch) -> None:
+    """ "Show the whole robot" frames the robot for the browser's canvas and counts as the
+    user's choice: a new move does not take it away."""
+    client = FakeClient(1, 1200, 900)
+    patch_clients(monkeypatch, cams.server, client)
+    cams.show_robot(client)
+    robot_view = whole_robot(small_case().scenario.robot, 1200, 900)
+    assert _close(cams.view_of(1), robot_view) and cams.moved(1)
+    latest["snap"] = snap
+    cams.new_move(snap)
+    assert cams.wait_idle(WAIT_S)
+    assert _close(cams.view_of(1), robot_view)
+    assert client.camera.pose() == (robot_view.eye, robot_view.target)
+    assert [title for _, title, _ in notes] == ["The move changed"]
+
+
+def test_frame_when_asked_overrides_a_moved_camera(cams, snap) -> None:
+    """ "Frame the motion" (asked) points even a moved camera at the motion, for its canvas."""
+    client = FakeClient(1, 800, 800)
+    cams.show_robot(client)
+    cams.frame(client, snap)
+    assert _close(cams.view_of(1), cams.motion_view(snap, 800, 800)) and not cams.moved(1)
+
+
+def test_a_disconnected_browser_is_forgotten(cams, latest, snap) -> None:
+    """A browser that leaves has its state dropped: no view, not moved."""
+    latest["snap"] = snap
+    client = FakeClient(7)
+    cams._on_connect(client)
+    cams.show_robot(client)
+    assert cams.view_of(7) is not None and cams.moved(7)
+    cams._on_disconnect(client)
+    assert cams.view_of(7) is None and not cams.moved(7)
+
+
+def test_a_pose_from_a_forgotten_browser_is_ignored(cams, latest, snap) -> None:
+    """A camera report that arrives after its browser left creates no state."""
+    latest["snap"] = snap
+    client = FakeClient(7)
+    cams._on_connect(client)
+    cams._on_disconnect(client)
+    _report(client, (9.0, 9.0, 9.0), (0.0, 0.0, 0.0))
+    assert cams.view_of(7) is None and not cams.moved(7)
+
+
+def test_client_view_reads_the_browsers_camera() -> None:
+    """``client_view`` is where the browser's camera is now: eye, target, fov and up."""
+    client = FakeClient(1)
+    client.camera.position, client.camera.look_at = np.array([4.0, 5.0, 6.0]), np.zeros(3)
+    client.camera.fov, client.camera.up_direction = 0.7, np.array([0.0, 1.0, 0.0])
+    assert client_view(client) == View((4.0, 5.0, 6.0), (0.0, 0.0, 0.0), 0.7, (0.0, 1.0, 0.0))
