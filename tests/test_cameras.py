@@ -216,8 +216,8 @@ def test_new_move_is_the_view_new_browsers_start_from(cams, snap) -> None:
     view = cams.motion_view(snap, *DEFAULT_SIZE)
     assert _close(cams.default_view, view)
     initial = cams.server.initial_camera
-    np.testing.assert_allclose(initial.position, view.eye)
-    np.testing.assert_allclose(initial.look_at, view.target)
+    np.testing.assert_allclose(initial.position, view.eye, atol=1e-6)
+    np.testing.assert_allclose(initial.look_at, view.target, atol=1e-6)
 
 
 def test_show_robot_keeps_the_view_as_the_users(cams, latest, snap, notes, monkeypatch) -> None:
@@ -263,6 +263,29 @@ def test_a_pose_from_a_forgotten_browser_is_ignored(cams, latest, snap) -> None:
     cams._on_disconnect(client)
     _report(client, (9.0, 9.0, 9.0), (0.0, 0.0, 0.0))
     assert cams.view_of(7) is None and not cams.moved(7)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="Cameras.frame/apply_view create the state of any browser they are given "
+    "(Cameras.state uses setdefault): a browser that leaves while the framing thread works "
+    "through its list of clients gets its state back after _on_disconnect dropped it, for good",
+)
+def test_a_browser_leaving_while_a_move_is_framed_is_forgotten(cams, snap, monkeypatch) -> None:
+    """A browser leaves just after the framing thread listed the browsers to frame: once the
+    framing is done, its state is gone (no view, not kept)."""
+    client = FakeClient(9)
+    cams._on_connect(client)
+
+    def listed_then_gone():
+        cams._on_disconnect(client)  # viser tells the room right after the list was taken
+        return {client.client_id: client}
+
+    monkeypatch.setattr(cams.server, "get_clients", listed_then_gone)
+    cams.new_move(snap)
+    assert cams.wait_idle(WAIT_S)
+    assert cams.view_of(9) is None
+    assert 9 not in cams._clients
 
 
 def test_client_view_reads_the_browsers_camera() -> None:

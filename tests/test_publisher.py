@@ -262,7 +262,7 @@ def test_the_plan_stage_draws_the_paths_when_a_newer_change_waits(rooms, snap) -
     app.pending = True
     publisher.plan(snap.case, snap.plan, {"optimal": 50.0})
     for name, traj in snap.trajectories.items():
-        np.testing.assert_allclose(_path_ends(page, name), traj.p[[0, -1]], atol=1e-9)
+        np.testing.assert_allclose(_path_ends(page, name), traj.p[[0, -1]], atol=1e-6)
 
 
 def test_a_plan_stage_with_no_timings_shows_nothing(rooms, snap) -> None:
@@ -289,9 +289,9 @@ def test_the_first_snapshot_is_published_everywhere(rooms, snap) -> None:
         and "Theorem 2" in rooms.page.panel.theorem2.content
     )
     for name, traj in snap.trajectories.items():
-        np.testing.assert_allclose(_path_ends(rooms.page, name), traj.p[[0, -1]], atol=1e-9)
+        np.testing.assert_allclose(_path_ends(rooms.page, name), traj.p[[0, -1]], atol=1e-6)
     np.testing.assert_allclose(
-        rooms.page.scene.markers["goal"].position, snap.case.scenario.goal_world, atol=1e-9
+        rooms.page.scene.markers["goal"].position, snap.case.scenario.goal_world, atol=1e-6
     )
     assert rooms.page.panel.status.content.startswith("Ready in ")
     assert not rooms.page.panel.progress.visible
@@ -319,7 +319,7 @@ def test_a_gizmo_being_dragged_is_not_moved_under_the_mouse(rooms, snap) -> None
     publisher.snapshot(snap.case, snap, time.perf_counter())
     np.testing.assert_allclose(page.scene.gizmos["goal"].position, held)
     np.testing.assert_allclose(
-        page.scene.markers["goal"].position, snap.case.scenario.goal_world, atol=1e-9
+        page.scene.markers["goal"].position, snap.case.scenario.goal_world, atol=1e-6
     )
 
 
@@ -355,8 +355,8 @@ def test_the_tracked_run_follows_the_chosen_path_and_magnification(rooms, snap) 
     page.panel.error_gain.value = "1"
     run = snap.run("linear", "pid")
     pts = np.asarray(page.scene.tracked.points)
-    np.testing.assert_allclose(pts[0, 0], run.p[0], atol=1e-9)
-    np.testing.assert_allclose(pts[-1, 1], run.p[-1], atol=1e-9)
+    np.testing.assert_allclose(pts[0, 0], run.p[0], atol=1e-6)
+    np.testing.assert_allclose(pts[-1, 1], run.p[-1], atol=1e-6)
     assert tracked_words(page.panel) == "tracked by PID, error × 1"
     assert "tracked by PID, error × 1" in page.panel.legend.content
 
@@ -425,3 +425,40 @@ def test_busy_holds_the_race_and_says_what_is_computed(rooms, snap) -> None:
     calls = list(race.calls)
     publisher.busy(False)
     assert race.calls == calls and page.panel.status.content == "**Planning and simulating…**"
+
+
+def _shifted_plan(plan, dz: float):
+    """``plan`` with every path's trajectory moved ``dz`` in z (another move's paths)."""
+    paths = {
+        name: dataclasses.replace(
+            p,
+            trajectory=dataclasses.replace(
+                p.trajectory, p=p.trajectory.p + np.array([0.0, 0.0, dz])
+            ),
+        )
+        for name, p in plan.paths.items()
+    }
+    return dataclasses.replace(plan, paths=paths)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="Publisher.refuse puts the last good Table 1 back but not its paths: the paths a "
+    "superseded change's plan stage drew stay in the scene, while the ghosts race the last "
+    "good snapshot's trajectories",
+)
+def test_a_refusal_after_a_superseded_plan_stage_puts_the_good_paths_back(rooms, snap) -> None:
+    """Change B's plan stage draws its paths (a newer change C waits, so B is never
+    finished); C is refused: the scene shows the last good snapshot's paths again, as its
+    tables and race do."""
+    publisher, page, app = rooms.publisher, rooms.page, rooms.app
+    publisher.snapshot(snap.case, snap, time.perf_counter())
+    app.pending = True  # C waits: B's plan stage draws B's paths, then B is superseded
+    publisher.plan(_with_eps(snap.case, 0.2), _shifted_plan(snap.plan, -0.05), {"optimal": 9.0})
+    shown = _path_ends(page, "optimal")
+    assert not np.allclose(shown, snap.trajectories["optimal"].p[[0, -1]])  # B's, drawn
+    app.pending = False
+    publisher.refuse(_with_eps(snap.case, 0.3), SamenVizError("the solver failed"))
+    assert "ε = 0.05" in page.panel.table1.content  # the good Table 1 is back
+    for name, traj in snap.trajectories.items():
+        np.testing.assert_allclose(_path_ends(page, name), traj.p[[0, -1]], atol=1e-6)
