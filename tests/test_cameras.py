@@ -26,6 +26,30 @@ def snap():
     return compute_snapshot()
 
 
+_FRAMED: dict[tuple, View] = {}
+
+
+@pytest.fixture(autouse=True)
+def _frame_each_view_once(monkeypatch):
+    """``frame_motion`` (tested in test_view.py) remembered by its inputs' values: it takes
+    ~0.3 s a view here, and the room and the tests ask for the same few views many times."""
+    real = cameras_mod.frame_motion
+
+    def remembered(paths, start, goal, robot, width=1280, height=720):
+        key = (
+            tuple((name, np.asarray(p).tobytes()) for name, p in sorted(paths.items())),
+            tuple(map(float, start)),
+            tuple(map(float, goal)),
+            width,
+            height,
+        )
+        if key not in _FRAMED:
+            _FRAMED[key] = real(paths, start, goal, robot, width, height)
+        return _FRAMED[key]
+
+    monkeypatch.setattr(cameras_mod, "frame_motion", remembered)
+
+
 @pytest.fixture
 def latest():
     """What the rooms see as the published snapshot (set ``latest["snap"]``)."""
