@@ -19,6 +19,7 @@ from fakes import build_page, compute_snapshot, small_case, viser_server
 import samen_viz.app.race as race_mod
 from samen_viz.app.probe import Probe
 from samen_viz.app.race import LAP_PAUSE, SPEED_RANGE, Race
+from samen_viz.app.scene import SLACK_COLOR
 from samen_viz.config import PATH_NAMES
 from samen_viz.present import CONTROLLER_LABELS
 
@@ -162,7 +163,9 @@ def test_a_path_with_no_run_parks_the_camera_at_the_start(race, page, snap) -> N
     its cables at the slack tension's colour."""
     untracked = dataclasses.replace(snap, track=dataclasses.replace(snap.track, results=[]))
     race.draw(untracked, 0.5 * snap.duration)
-    np.testing.assert_allclose(page.scene.ee.position, snap.case.scenario.start_world)
+    np.testing.assert_allclose(page.scene.ee.position, snap.case.scenario.start_world, atol=1e-6)
+    colors = np.asarray(page.scene.cables.colors)
+    np.testing.assert_array_equal(colors, np.broadcast_to(SLACK_COLOR.astype(np.uint8), (4, 2, 3)))
 
 
 def test_a_frame_advances_the_race_by_dt_times_the_speed(race, page, snap) -> None:
