@@ -125,9 +125,16 @@ def test_a_new_browser_gets_the_motions_view_for_its_own_canvas(cams, latest, sn
     assert not _close(cams.view_of(1), cams.view_of(2))  # the shape mattered
 
 
+def _connected(cams, client) -> None:
+    """``client`` connects (and is framed, as a browser is); what it was sent is forgotten."""
+    cams._on_connect(client)
+    client.camera.writes.clear()
+
+
 def test_the_view_is_set_in_one_atomic_batch(cams, snap) -> None:
     """The room sets up, fov, position and look-at inside the browser's ``atomic()``."""
     client = FakeClient(1)
+    _connected(cams, client)
     cams.apply_view(client, cams.motion_view(snap, 1280, 720))
     assert sorted(name for name, _ in client.camera.writes) == sorted(client.camera.POSE)
     assert all(depth == 1 for _, depth in client.camera.writes)
@@ -137,6 +144,7 @@ def test_apply_view_marks_the_camera_not_moved(cams, snap) -> None:
     """A browser the user had moved is pointed by the app: it counts as not moved, and its
     view is the one applied."""
     client = FakeClient(1)
+    _connected(cams, client)
     cams.show_robot(client)
     assert cams.moved(1)
     view = cams.motion_view(snap, 1280, 720)
@@ -248,6 +256,7 @@ def test_show_robot_keeps_the_view_as_the_users(cams, latest, snap, notes, monke
     """ "Show the whole robot" frames the robot for the browser's canvas and counts as the
     user's choice: a new move does not take it away."""
     client = FakeClient(1, 1200, 900)
+    _connected(cams, client)
     patch_clients(monkeypatch, cams.server, client)
     cams.show_robot(client)
     robot_view = whole_robot(small_case().scenario.robot, 1200, 900)
@@ -263,6 +272,7 @@ def test_show_robot_keeps_the_view_as_the_users(cams, latest, snap, notes, monke
 def test_frame_when_asked_overrides_a_moved_camera(cams, snap) -> None:
     """ "Frame the motion" (asked) points even a moved camera at the motion, for its canvas."""
     client = FakeClient(1, 800, 800)
+    _connected(cams, client)
     cams.show_robot(client)
     cams.frame(client, snap)
     assert _close(cams.view_of(1), cams.motion_view(snap, 800, 800)) and not cams.moved(1)
@@ -289,12 +299,6 @@ def test_a_pose_from_a_forgotten_browser_is_ignored(cams, latest, snap) -> None:
     assert cams.view_of(7) is None and not cams.moved(7)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="Cameras.frame/apply_view create the state of any browser they are given "
-    "(Cameras.state uses setdefault): a browser that leaves while the framing thread works "
-    "through its list of clients gets its state back after _on_disconnect dropped it, for good",
-)
 def test_a_browser_leaving_while_a_move_is_framed_is_forgotten(cams, snap, monkeypatch) -> None:
     """A browser leaves just after the framing thread listed the browsers to frame: once the
     framing is done, its state is gone (no view, not kept)."""

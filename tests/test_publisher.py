@@ -441,12 +441,6 @@ def _shifted_plan(plan, dz: float):
     return dataclasses.replace(plan, paths=paths)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="Publisher.refuse puts the last good Table 1 back but not its paths: the paths a "
-    "superseded change's plan stage drew stay in the scene, while the ghosts race the last "
-    "good snapshot's trajectories",
-)
 def test_a_refusal_after_a_superseded_plan_stage_puts_the_good_paths_back(rooms, snap) -> None:
     """Change B's plan stage draws its paths (a newer change C waits, so B is never
     finished); C is refused: the scene shows the last good snapshot's paths again, as its

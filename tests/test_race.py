@@ -224,11 +224,6 @@ def test_scrubbing_is_clamped_to_the_lap(race, page, scrubbed, expected) -> None
     assert not race.playing
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="Race._on_scrub clamps the race time to the lap but leaves the scrubber showing the "
-    "out-of-range value (a NaN scrub is put back, a speed out of range too)",
-)
 def test_a_scrub_past_the_lap_shows_the_lap_end_on_the_scrubber(race, page) -> None:
     """A scrubber value past the lap's end (only a crafted message can send one): the race
     and the scrubber both show the lap's end."""

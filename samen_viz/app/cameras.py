@@ -102,10 +102,10 @@ class Cameras:
 
     # --- what tests and other rooms ask -------------------------------------------------------
 
-    def state(self, client_id: int) -> ClientCamera:
-        """The camera state of a browser (a fresh one for a browser not seen yet)."""
+    def state(self, client_id: int) -> ClientCamera | None:
+        """The camera state of a connected browser (None for one not connected, or gone)."""
         with self._lock:
-            return self._clients.setdefault(client_id, ClientCamera())
+            return self._clients.get(client_id)
 
     def view_of(self, client_id: int) -> View | None:
         """The view the app last gave a browser (None before it has given one)."""
@@ -130,8 +130,11 @@ class Cameras:
     # --- actions ------------------------------------------------------------------------------
 
     def apply_view(self, client: viser.ClientHandle, view: View) -> None:
-        """Point a browser's camera (and remember that the app, not its user, moved it)."""
+        """Point a browser's camera (and remember that the app, not its user, moved it); a
+        browser that has left is not brought back."""
         cam = self.state(client.client_id)
+        if cam is None:
+            return
         with self._lock:
             cam.view, cam.moved = view, False
             cam.awaiting_until = time.monotonic() + ECHO_WAIT
@@ -156,9 +159,9 @@ class Cameras:
 
         ``views`` holds views already made, by canvas size. A view the user did not ask for
         (``asked=False``) is dropped if they moved the camera while it was being made."""
-        if client is None:
+        cam = None if client is None else self.state(client.client_id)
+        if client is None or cam is None:  # no browser, or one that has left
             return
-        cam = self.state(client.client_id)
         size = canvas_size(client)
         with self._lock:
             cam.framed_for = size
@@ -175,8 +178,9 @@ class Cameras:
             return
         self.apply_view(client, whole_robot(self._robot, *canvas_size(client)))
         cam = self.state(client.client_id)
-        with self._lock:
-            cam.moved = True
+        if cam is not None:
+            with self._lock:
+                cam.moved = True
 
     def new_move(self, snap: Snapshot) -> None:
         """A new move was published: frame it (on the framing thread, newest move only)."""
@@ -216,6 +220,8 @@ class Cameras:
 
     def _on_connect(self, client: viser.ClientHandle) -> None:
         """Frame the motion for every new browser (and follow its camera from then on)."""
+        with self._lock:
+            self._clients.setdefault(client.client_id, ClientCamera())
         client.camera.on_update(self._on_camera)
         self.frame(client, asked=False)
 

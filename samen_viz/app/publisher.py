@@ -155,7 +155,10 @@ class Publisher:
         self._remember(message)
         snap = self._published.snapshot
         if snap is not None:  # the plan stage may have shown the refused case's Table 1
-            self.panel.show_plan(snap.case, snap.plan)
+            self.panel.show_plan(snap.case, snap.plan)  # and paths: the good ones go back
+            with self.server.atomic():
+                self._show_move(snap.case, snap.trajectories)
+                self.show_tracked(snap)
             self._plan_refused(case, snap.case, message)
         kept = "the last good result stays on screen" if snap else "nothing planned yet"
         self.panel.set_busy(False, f"refused: {message} — {kept}")

@@ -181,6 +181,12 @@ class Race:
         self.playing = False
         self.panel.play.label = "Play"
         self.t = float(np.clip(t, 0.0, self.panel.time.max))
+        if self.t != t:  # past the lap (only a crafted message): the scrubber shows where it is
+            self._scrubbing = True
+            try:
+                self.panel.time.value = round(self.t, 3)
+            finally:
+                self._scrubbing = False
 
     def _on_speed(self, _event: viser.GuiEvent) -> None:
         v = self.panel.speed.value
