@@ -92,7 +92,9 @@ def test_bench_reports_the_documented_keys_and_counts_its_steps() -> None:
 def test_the_peer_and_app_suites_take_the_steps_they_declare() -> None:
     """With the SLSQP comparison and the app in-process on, the progress total is still the
     steps every suite declares, each suite takes its own, and the figures read back."""
-    options = dataclasses.replace(TINY, scaling_nodes=(20,), peer=True, peer_nodes=10, ui_updates=1)
+    options = dataclasses.replace(  # SLSQP capped: its convergence is bench --peer's business
+        TINY, scaling_nodes=(20,), peer=True, peer_nodes=10, peer_cap_s=0.2, ui_updates=1
+    )
     out, bar, counts = _run_counted(options)
     _check_steps(options, bar, counts)
     assert set(counts) == {"planner", "tracking", "peer", "app"}
