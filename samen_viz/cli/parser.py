@@ -48,6 +48,12 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="also solve Pontryagin's boundary value problem (needs eps > 0)",
     )
+    plan.add_argument(
+        "--cables",
+        metavar="FILE.csv",
+        help="also write each path's winch commands (cable length, rate, tension, torque, "
+        "drum angle per sample) to FILE-optimal.csv, FILE-brachistochrone.csv, FILE-linear.csv",
+    )
     plan.set_defaults(func=cmd_plan)
 
     track = sub.add_parser("track", help="track the planned paths with PID and sliding mode")
@@ -60,6 +66,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     add_track_flags(track)
     track.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    track.add_argument(
+        "--cables",
+        metavar="FILE.csv",
+        help="also write each run's winch commands (its commanded tensions, its actual "
+        "positions) to FILE-<path>-<controller>.csv, e.g. FILE-optimal-pid.csv",
+    )
     track.set_defaults(func=cmd_track)
 
     report = sub.add_parser("report", help="regenerate the paper's figures and tables")

@@ -9,6 +9,7 @@ import sys
 import textwrap
 from typing import TYPE_CHECKING
 
+from samen_viz.cli.cables import cable_files, write_cable_files
 from samen_viz.cli.flags import case_from_args
 from samen_viz.config import PATH_NAMES, Scenario
 from samen_viz.params import param
@@ -62,9 +63,13 @@ def _print_json(obj: object) -> None:
 
 def cmd_plan(args: argparse.Namespace) -> int:
     case = case_from_args(args)
+    files = cable_files(getattr(args, "cables", None), PATH_NAMES)  # before any solve
     from samen_viz.study.plan import plan_case
 
     plan = plan_case(case)
+    if files:
+        missing = {n: p.reason or "" for n, p in plan.paths.items()}
+        write_cable_files(files, plan.cables(), missing)
     indirect = None
     if args.indirect:
         from samen_viz.checks.indirect import solve_indirect
@@ -84,11 +89,18 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
 def cmd_track(args: argparse.Namespace) -> int:
     case = case_from_args(args)  # every check before any solve
+    paths = PATH_NAMES if args.path == "all" else (args.path,)
+    runs = [(p, c.name) for p in paths for c in case.controllers]
+    files = cable_files(getattr(args, "cables", None), [f"{p}-{c}" for p, c in runs])
     from samen_viz.study.plan import plan_case
     from samen_viz.study.track import track_case
 
     plan = plan_case(case)
-    report = track_case(case, plan, PATH_NAMES if args.path == "all" else (args.path,))
+    report = track_case(case, plan, paths)
+    if files:
+        commands = {f"{r.path}-{r.controller}": report.cables(r) for r in report.results}
+        missing = {f"{p}-{c}": report.skipped.get(p, "") for p, c in runs}
+        write_cable_files(files, commands, missing)
     if args.json:
         _print_json(report.to_dict())
     else:

@@ -24,6 +24,7 @@ from samen_viz.planning.paths import LinePath
 from samen_viz.planning.retime import DEFAULT_GRID, retime
 from samen_viz.study.case import Case
 from samen_viz.trajectory import Trajectory
+from samen_viz.winch import WinchCommands, empty_cables_dict, winch_commands
 
 _ARRAYS = ("t_s", "p_m", "v_mps", "tensions_N")
 
@@ -118,9 +119,27 @@ class Plan:
         """The timed trajectory of every path, by name (None where a path has none)."""
         return {name: p.trajectory for name, p in self.paths.items()}
 
+    def cables(self) -> dict[str, WinchCommands]:
+        """The winch commands of every path that has a trajectory, by name, on its 1 ms
+        grid (:func:`samen_viz.winch.winch_commands`)."""
+        robot = self.scenario.robot
+        return {
+            name: winch_commands(robot, p.trajectory, name)
+            for name, p in self.paths.items()
+            if p.trajectory is not None
+        }
+
+    def _path_dict(self, name: str, cables: dict[str, WinchCommands]) -> dict[str, Any]:
+        """A path's JSON object with its ``cables`` (empty lists where it has none)."""
+        cab = cables.get(name)
+        return self.paths[name].to_dict() | {
+            "cables": cab.to_dict() if cab is not None else empty_cables_dict()
+        }
+
     def to_dict(self) -> dict[str, Any]:
         """The JSON object of ``samen-viz plan --json``."""
         sc, rb = self.scenario, self.scenario.robot
+        cables = self.cables()
         out: dict[str, Any] = {
             "scenario": {
                 "preset": sc.preset,
@@ -131,11 +150,11 @@ class Plan:
                 "tension_bounds_N": [rb.tension_min, rb.tension_max],
                 "v_max_mps": float(rb.v_max),
             },
-            "paths": {n: p.to_dict() for n, p in self.paths.items() if n != "optimal"},
+            "paths": {n: self._path_dict(n, cables) for n in self.paths if n != "optimal"},
         }
         opt = self.optimal
         if opt is not None:
-            out["optimal"] = self.paths["optimal"].to_dict()
+            out["optimal"] = self._path_dict("optimal", cables)
             out["solver"] = {
                 "status": opt.status,
                 "iterations": opt.iterations,

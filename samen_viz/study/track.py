@@ -13,6 +13,7 @@ from samen_viz.sim.kernel import kernel
 from samen_viz.sim.run import Run, SimResult, simulate
 from samen_viz.study.case import Case
 from samen_viz.study.plan import Plan
+from samen_viz.winch import WinchCommands, winch_commands
 
 
 @dataclass(frozen=True)
@@ -36,6 +37,12 @@ class TrackReport:
             if r.path == path and r.controller == controller:
                 return r
         return None
+
+    def cables(self, result: SimResult) -> WinchCommands:
+        """The winch commands of a run, named ``<path>-<controller>``: its commanded
+        (applied) tensions and its actual positions and velocities, on the control grid."""
+        name = f"{result.path}-{result.controller}"
+        return winch_commands(self.case.scenario.robot, result, name)
 
     def settings(self) -> dict[str, Any]:
         """Every gain and disturbance used, with units in the keys (the JSON ``settings``)."""
@@ -66,6 +73,7 @@ class TrackReport:
                     **r.metrics.to_dict(),
                     "t_s": r.t.tolist(),
                     "error_m": r.error.tolist(),
+                    "cables": self.cables(r).to_dict(),
                 }
                 for r in self.results
             ],
