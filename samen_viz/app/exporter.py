@@ -1,4 +1,5 @@
-"""The exporter: the Screenshot, Results (JSON) and Recording (HTML) buttons.
+"""The exporter: the Screenshot, Results (JSON), Recording (HTML) and Cable commands (CSV)
+buttons.
 
 Exports are what a browser sees: its camera, the gizmo hidden, lines as wide as on screen.
 One export is made at a time (a render waits on the browser, and a flood of clicks would
@@ -28,6 +29,7 @@ from samen_viz.app.scene import SceneView
 from samen_viz.app.view import View
 from samen_viz.errors import SamenVizError
 from samen_viz.validate import check_number
+from samen_viz.winch import winch_commands
 
 RENDER_TIMEOUT_S = 20.0
 """Longest wait for a browser to render a screenshot [s]."""
@@ -63,6 +65,7 @@ class Exporter:
         panel.screenshot.on_click(lambda e: self.screenshot(e.client))
         panel.export_json.on_click(lambda e: self.results(e.client))
         panel.export_html.on_click(lambda e: self.recording(e.client))
+        panel.export_cables.on_click(lambda e: self.cables(e.client))
 
     # --- the buttons --------------------------------------------------------------------------
 
@@ -99,6 +102,21 @@ class Exporter:
             return
         data = results_json(snap.plan.to_dict(), snap.track.to_dict())
         self._save(client, "results", "json", data)
+
+    def cables(self, client: viser.ClientHandle | None) -> None:
+        """Send the winch commands of the followed path, as planned, as CSV (one row per
+        1 ms sample: cable lengths, rates, tensions, torques, drum angles)."""
+        snap = self._latest()
+        if snap is None or client is None:
+            return
+        name, _ = self.panel.followed
+        path = snap.plan.paths.get(name)
+        if path is None or path.trajectory is None:
+            why = (path.reason if path is not None else None) or "not planned"
+            notices.notify(client, "No cable commands", f"{name} has no motion: {why}", color="red")
+            return
+        commands = winch_commands(snap.plan.scenario.robot, path.trajectory, name)
+        self._save(client, "cables", "csv", commands.to_csv().encode())
 
     def recording(self, client: viser.ClientHandle | None) -> None:
         """Send one lap of the race, seen from the browser's camera, as an offline page."""

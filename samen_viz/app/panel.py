@@ -178,6 +178,7 @@ class Panel:
             self.screenshot = gui.add_button("Screenshot")
             self.export_json = gui.add_button("Results (JSON)")
             self.export_html = gui.add_button("Recording (HTML)")
+            self.export_cables = gui.add_button("Cable commands (CSV)")
 
         # --- left: results, then plots ------------------------------------------------------
         self.results = ResultsPanel(gui)
