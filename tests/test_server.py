@@ -235,6 +235,40 @@ def test_exports_are_rate_limited_and_name_their_absolute_path(app: SamenApp, no
     assert notes[1][0] == "Export refused" and "one export every 2 s" in notes[1][1]
 
 
+def test_the_cable_commands_are_the_followed_paths_as_planned(app: SamenApp, notes) -> None:
+    """The Cable commands (CSV) button sends and saves ``cables-<time>.csv``: the winch
+    commands of the followed path, its lengths the distances from that path's planned
+    positions to the anchors, one row per 1 ms sample."""
+    import csv
+
+    from samen_viz.winch import CSV_COLUMNS
+
+    sent: list[tuple[str, bytes]] = []
+
+    class Client:
+        def send_file_download(self, name, data, save_immediately=False):
+            sent.append((name, data))
+
+    app.panel.path.value = "linear"
+    try:
+        app.exporter.cables(Client())
+    finally:
+        app.panel.path.value = "optimal"
+    saved = list(app.exports.glob("cables-*.csv"))
+    assert len(saved) == 1 and [name for name, _ in sent] == [saved[0].name]
+    assert saved[0].read_bytes() == sent[0][1] and notes[0][1] == str(saved[0].resolve())
+    rows = list(csv.reader(saved[0].read_text().splitlines()))
+    assert tuple(rows[0]) == CSV_COLUMNS
+    table = np.array(rows[1:], dtype=float)
+    snap = app.snapshot()
+    assert snap is not None
+    traj = snap.plan.paths["linear"].trajectory
+    anchors = np.array(snap.plan.scenario.robot.anchors)
+    lengths = np.linalg.norm(traj.p[:, None, :] - anchors[None], axis=2)
+    np.testing.assert_allclose(table[:, 0], traj.t, rtol=1e-12, atol=0)
+    np.testing.assert_allclose(table[:, 1:5], lengths, rtol=1e-12)
+
+
 def test_recording_is_a_self_contained_page_seen_from_the_given_camera(app: SamenApp) -> None:
     """The race recording is an HTML page with the scene embedded; it starts from the camera
     it was given (the default view without one) and carries the legend with the paths'

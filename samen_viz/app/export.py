@@ -1,4 +1,5 @@
-"""Files the app writes: PNG screenshots, results as JSON, the race as an offline HTML page.
+"""Files the app writes: PNG screenshots, results as JSON, the race as an offline HTML page,
+the followed path's winch commands as CSV.
 
 Everything goes under ``exports/`` (relative to the working directory) with names made here:
 ``<kind>-YYYYmmdd-HHMMSS-mmm.<ext>``; nothing a user types becomes part of a path.

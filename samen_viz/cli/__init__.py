@@ -8,7 +8,8 @@ library parameter's name to its flag, for the flags and for the errors.
 
 The modules: ``errors`` (the flag table, ``error: …`` and the exit status), ``flags`` (flags →
 case), ``parser`` (the subcommands and their flags), and the commands: ``tables`` (plan,
-track, bench), ``report``, ``atlas``, ``app`` (serve, screenshot).
+track, bench), ``report``, ``atlas``, ``app`` (serve, screenshot); ``cables`` (the files of
+``--cables``).
 """
 
 from __future__ import annotations
