@@ -260,7 +260,7 @@ def test_the_cable_commands_are_the_followed_paths_as_planned(app: SamenApp, not
     rows = list(csv.reader(saved[0].read_text().splitlines()))
     assert tuple(rows[0]) == CSV_COLUMNS
     table = np.array(rows[1:], dtype=float)
-    snap = app.snapshot()
+    snap = app.snapshot
     assert snap is not None
     traj = snap.plan.paths["linear"].trajectory
     anchors = np.array(snap.plan.scenario.robot.anchors)
