@@ -11,7 +11,9 @@ progress in the tab.
 
 from __future__ import annotations
 
+import dataclasses
 import datetime as _dt
+import json
 import logging
 import threading
 from collections.abc import Callable
@@ -66,6 +68,15 @@ def find_atlases(root: Path, extra: Path | None = None) -> dict[str, Path]:
             if (folder / ATLAS_JSON).is_file():
                 found[folder.name] = folder
     return found
+
+
+def of_robot(record: dict, robot: RobotParams) -> bool:
+    """Whether an atlas's ``atlas.json`` record was computed for ``robot``."""
+    try:
+        theirs = record["inputs"]["case"]["scenario"]["robot"]
+    except (KeyError, TypeError):
+        return False
+    return theirs == json.loads(json.dumps(dataclasses.asdict(robot)))
 
 
 class AtlasView:
@@ -182,8 +193,36 @@ class AtlasView:
             shown = self.atlas.folder if self.atlas is not None else None
             self.choice.value = next((k for k, v in self._known.items() if v == shown), NONE)
 
+    def set_robot(self, robot: RobotParams) -> None:
+        """Another robot is drawn: its feasible workspace (made again when next shown), and
+        no atlas of another robot on it (hidden, and the tab says so)."""
+        with self._lock:
+            if robot == self._robot:
+                return
+            self._robot = robot
+            if self._surface is not None:
+                self._surface.remove()
+                self._surface = None
+        if self.show_surface.value:
+            self._on_surface()
+        atlas = self.atlas
+        if atlas is not None and not of_robot(atlas.record, robot):
+            self.show(None)
+            self.choice.value = NONE
+            self.status.content = (
+                f"The atlas **{atlas.folder.name}** was computed for another robot: hidden."
+            )
+
     def show(self, atlas: LoadedAtlas | None) -> None:
-        """Show an atlas (None: hide the points)."""
+        """Show an atlas (None: hide the points); one of another robot is refused, and the
+        tab says so."""
+        if atlas is not None and not of_robot(atlas.record, self._robot):
+            self.show(None)
+            self.status.content = (
+                f"The atlas **{atlas.folder.name}** was computed for another robot than the one "
+                "shown: not shown (switch to its robot in the Robot tab first)."
+            )
+            return
         with self._lock:
             self.atlas = atlas
             if atlas is None:
@@ -385,4 +424,4 @@ class AtlasView:
             self._computing.join(timeout=30.0)
 
 
-__all__ = ["ATLAS_DIR", "COARSE_GRIDS", "AtlasView", "find_atlases"]
+__all__ = ["ATLAS_DIR", "COARSE_GRIDS", "AtlasView", "find_atlases", "of_robot"]

@@ -176,7 +176,9 @@ class Cameras:
         """Show a browser the whole frame (a view its user asked for: kept)."""
         if client is None:
             return
-        self.apply_view(client, whole_robot(self._robot, *canvas_size(client)))
+        with self._lock:
+            robot = self._robot
+        self.apply_view(client, whole_robot(robot, *canvas_size(client)))
         cam = self.state(client.client_id)
         if cam is not None:
             with self._lock:
@@ -184,6 +186,20 @@ class Cameras:
 
     def new_move(self, snap: Snapshot) -> None:
         """A new move was published: frame it (on the framing thread, newest move only)."""
+        self._framer.submit(snap)
+
+    def set_robot(self, robot: RobotParams) -> None:
+        """Another robot is drawn: "Show the whole robot" shows it from now on."""
+        with self._lock:
+            self._robot = robot
+
+    def new_robot(self, snap: Snapshot) -> None:
+        """Another robot's first snapshot was published: every browser's view is framed again,
+        even one its user had moved (that view looked at a frame that is gone)."""
+        with self._lock:
+            for cam in self._clients.values():
+                cam.moved = False
+        self.set_robot(snap.case.scenario.robot)
         self._framer.submit(snap)
 
     def wait_idle(self, timeout: float) -> bool:

@@ -26,6 +26,7 @@ from samen_viz.app.inputs import Form
 from samen_viz.app.internals import guard_gui_updates, input_uuid
 from samen_viz.app.panel import Panel
 from samen_viz.app.scene import SceneView
+from samen_viz.errors import SamenVizError
 from samen_viz.study.case import Case
 
 log = logging.getLogger(__name__)
@@ -92,6 +93,11 @@ class PageDesk:
         """The worker could not plan ``refused``: its fields go back to ``good`` in the form."""
         self._queue.put(("plan_refused", refused, good, message))
 
+    def set_case(self, case: Case) -> None:
+        """Switch to ``case`` whole, robot included, in order with the field changes queued
+        before it (``FieldDesk.set_case``: every field written, every refusal cleared)."""
+        self._queue.put(("case", case))
+
     # --- synchronous ---------------------------------------------------------------------------
 
     def propose_many(self, values: dict[str, ArrayLike]) -> Case | None:
@@ -145,6 +151,7 @@ class PageDesk:
             "put_back": self.desk.put_back,
             "reset": self.desk.reset,
             "plan_refused": self.desk.plan_refused,
+            "case": self._set_case,
         }
         while True:
             due = self.desk.next_due()
@@ -166,6 +173,13 @@ class PageDesk:
             finally:
                 self._queue.task_done()
                 self._news()
+
+    def _set_case(self, case: Case) -> None:
+        try:
+            self.desk.set_case(case)
+        except SamenVizError as exc:  # checked when queued; a change since may refuse it
+            self.desk.errors.append(str(exc))
+            _PageOutlet(self).refused(str(exc), None)
 
 
 class _PageOutlet:

@@ -95,6 +95,8 @@ class FieldDesk:
         """Start with no refusal; ``clock`` gives seconds (monotonic); ``quiet_s`` [s];
         ``errors``: the list refusal messages are appended to (a new one by default)."""
         self.form = form
+        self.base = form.case
+        """The case Reset goes back to: the first, or the last one switched to whole."""
         self._out = outlet
         self._clock = clock
         self._quiet_s = quiet_s
@@ -198,10 +200,39 @@ class FieldDesk:
                 self._accepted(name)
             self._out.submit(case)
 
+    def set_case(self, case: Case) -> None:
+        """Switch to ``case`` whole, robot included (a preset, a scenario file): it becomes
+        the base Reset goes back to, every field shows its value, every refusal is cleared,
+        and it is planned.
+
+        Raises:
+            SamenVizError: when a value is outside the range the case's own robot gives it
+                (a start outside its box); nothing changes.
+        """
+        with self._lock:
+            self.changes += 1
+            self.form.check_case(case)
+            self.form.set_case(case)
+            self.base = case
+            for name in self.form.fields:
+                self._write(name)
+                self._accepted(name)
+            self._out.submit(case)
+
     def plan_refused(self, refused: Case, good: Case, message: str) -> None:
         """The worker could not plan ``refused``: the fields it changed from ``good`` go back
-        to their good values in the form (the typed text stays, with the reason beside it)."""
+        to their good values in the form (the typed text stays, with the reason beside it).
+        A refused switch of the whole case (another robot, another base) puts ``good`` back
+        whole."""
         with self._lock:
+            if self.base == refused and refused != good:  # a switch (set_case) not planned
+                self.form.set_case(good)
+                self.base = good
+                for name in self.form.fields:
+                    self._write(name)
+                    self._accepted(name)
+                self._log(f"not switched: {message}")  # the worker's refusal has told them
+                return
             bad, ok = values_of(refused), values_of(good)
             for name in ok:
                 if bad[name] != ok[name] and self.form.revert(name, bad[name], ok[name]):

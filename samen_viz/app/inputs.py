@@ -12,7 +12,7 @@ other fields keep their accepted values, whoever set them.
 from __future__ import annotations
 
 import threading
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -132,13 +132,53 @@ TRACKING_FIELDS: dict[str, Field] = {t.key: field_of(t.key, t.param) for t in _T
 (derived from the dataclasses' Params)."""
 
 
+ANCHOR_LIMIT_M = 1000.0
+"""Largest anchor coordinate the Robot tab takes, each axis [m] (a stadium is ~100 m)."""
+
+_ROBOT_NUMBERS: tuple[tuple[str, str, float, float, float, str], ...] = (
+    # (attribute of RobotParams, label, lo, hi, step, unit): the field's range is what a
+    # person may type; RobotParams checks the rest (mass > 0, torque_max > torque_min, …)
+    ("mass", "mass [kg]", 0.0, 1e4, 0.01, "kg"),
+    ("drum_radius", "drum radius [m]", 0.0, 10.0, 0.001, "m"),
+    ("torque_min", "torque min [N·m]", 0.0, 1e6, 0.01, "N·m"),
+    ("torque_max", "torque max [N·m]", 0.0, 1e6, 0.1, "N·m"),
+    ("v_max", "v_max [m/s]", 0.0, 1e3, 0.1, "m/s"),
+    ("floor_z", "floor z [m]", -ANCHOR_LIMIT_M, ANCHOR_LIMIT_M, 0.01, "m"),
+)
+
+ANCHOR_FIELDS = tuple(f"anchor{i}" for i in range(4))
+"""The names of the four anchors' fields, in cable order."""
+
+ROBOT_FIELDS: dict[str, Field] = {
+    **{a: Field(a, label, lo, hi, step, unit) for a, label, lo, hi, step, unit in _ROBOT_NUMBERS},
+    **{
+        name: Field(
+            name,
+            f"anchor A{i} x, y, z [m]",
+            (-ANCHOR_LIMIT_M,) * 3,
+            (ANCHOR_LIMIT_M,) * 3,
+            0.001,
+            "m",
+        )
+        for i, name in enumerate(ANCHOR_FIELDS)
+    },
+}
+"""The fields of the robot's values (the Robot tab): each number of ``RobotParams`` and the
+four anchors as points; a change builds a new robot with ``dataclasses.replace``."""
+
+
 def values_of(case: Case) -> dict[str, Value]:
-    """The field values of a case."""
+    """The field values of a case (the scenario's, the robot's, the tracking's)."""
     sc = case.scenario
+    robot = sc.robot
     values: dict[str, Value] = {
         "start": tuple(map(float, sc.start)),
         "goal": tuple(map(float, sc.goal)),
         "eps": float(sc.eps),
+        **{name: float(getattr(robot, name)) for name, *_ in _ROBOT_NUMBERS},
+        **{
+            name: tuple(map(float, a)) for name, a in zip(ANCHOR_FIELDS, robot.anchors, strict=True)
+        },
     }
     for t in _TRACKED:
         v = getattr(getattr(case, t.part), t.param.name)
@@ -160,23 +200,88 @@ def case_with(base: Case, values: Mapping[str, Value]) -> Case:
         by_part.setdefault(t.part, {})[t.param.name] = value
     return base.replace(
         scenario=base.scenario.replace(
-            start=tuple(v["start"]), goal=tuple(v["goal"]), eps=v["eps"]
+            robot=robot_with(base.scenario.robot, v),
+            start=tuple(v["start"]),
+            goal=tuple(v["goal"]),
+            eps=v["eps"],
         ),
         **{part: replace(getattr(base, part), **changes) for part, changes in by_part.items()},
     )
 
 
-class Form:
-    """The accepted value of every field, changed one proposal at a time (thread-safe)."""
+def robot_with(robot: RobotParams, values: Mapping[str, Value]) -> RobotParams:
+    """``robot`` with the robot fields among ``values`` applied (the same robot when none
+    changes it).
 
-    def __init__(self, fields: Mapping[str, Field], base: Case) -> None:
-        """Start from the values of ``base``."""
+    Raises:
+        InvalidParameterError: in ``RobotParams``'s words (mass −1, torque_max below
+            torque_min, …).
+    """
+    changes: dict[str, Any] = {
+        name: values[name]
+        for name, *_ in _ROBOT_NUMBERS
+        if name in values and values[name] != getattr(robot, name)
+    }
+    if any(name in values for name in ANCHOR_FIELDS):
+        anchors = tuple(
+            tuple(values.get(name, a)) for name, a in zip(ANCHOR_FIELDS, robot.anchors, strict=True)
+        )
+        if anchors != tuple(map(tuple, robot.anchors)):
+            changes["anchors"] = anchors
+    return replace(robot, **changes) if changes else robot
+
+
+class Form:
+    """The accepted value of every field, changed one proposal at a time (thread-safe).
+
+    The fields whose ranges follow the robot (start and goal: its box) are made again by
+    ``fields_of(robot)`` whenever an accepted change brings another robot."""
+
+    def __init__(
+        self,
+        fields: Mapping[str, Field],
+        base: Case,
+        fields_of: Callable[[RobotParams], Mapping[str, Field]] | None = None,
+    ) -> None:
+        """Start from the values of ``base``; ``fields_of``: the robot-dependent fields."""
         self.fields = dict(fields)
+        """Every field by name (replaced whole, never changed in place)."""
+        self._fields_of = fields_of
         self._values = values_of(base)
         self._base = base
         self.case = base
         """The case of the accepted values."""
         self.lock = threading.RLock()
+
+    def _accept(self, values: dict[str, Value], case: Case) -> None:
+        """Make ``values`` and their ``case`` the accepted ones (under the lock), with the
+        ranges of their robot."""
+        robot = case.scenario.robot
+        if self._fields_of is not None and robot != self.case.scenario.robot:
+            self.fields = {**self.fields, **self._fields_of(robot)}
+        self._values, self.case = values, case
+
+    def check_case(self, case: Case) -> Case:
+        """``case`` if its fields' values are within the ranges its own robot gives them.
+
+        Raises:
+            SamenVizError: naming the field, the value and the range (a start outside the
+                robot's box); nothing changes.
+        """
+        fields = self.fields
+        if self._fields_of is not None:
+            fields = {**fields, **self._fields_of(case.scenario.robot)}
+        for name, value in values_of(case).items():
+            if name in fields:
+                fields[name].check(value)
+        return case
+
+    def set_case(self, case: Case) -> None:
+        """Take ``case`` whole, robot included, as the new base and accepted values, with
+        the ranges of its robot — atomically (check it first with :meth:`check_case`)."""
+        with self.lock:
+            self._base = case
+            self._accept(values_of(case), case)
 
     def value(self, name: str) -> Value:
         """The accepted value of a field."""
@@ -197,8 +302,8 @@ class Form:
             if checked == self._values[name]:
                 return None
             values = {**self._values, name: checked}
-            case = case_with(self._base, values)
-            self._values, self.case = values, case
+            case = self.check_case(case_with(self._base, values))
+            self._accept(values, case)
             return case
 
     def propose_many(self, changes: Mapping[str, object]) -> Case | None:
@@ -216,14 +321,14 @@ class Form:
             if all(checked[n] == self._values[n] for n in checked):
                 return None
             values = {**self._values, **checked}
-            case = case_with(self._base, values)
-            self._values, self.case = values, case
+            case = self.check_case(case_with(self._base, values))
+            self._accept(values, case)
             return case
 
     def reset(self, case: Case) -> None:
         """Accept every value of ``case`` at once (a valid case: nothing to check)."""
         with self.lock:
-            self._values, self.case = values_of(case), case
+            self._accept(values_of(case), case)
 
     def revert(self, name: str, refused: Value, good: Value) -> bool:
         """Put ``good`` back for ``name`` if its accepted value is still ``refused``."""
@@ -232,14 +337,16 @@ class Form:
                 return False
             values = {**self._values, name: good}
             try:
-                case = case_with(self._base, values)
+                case = self.check_case(case_with(self._base, values))
             except SamenVizError:  # the good value no longer fits the others: keep them
                 return False
-            self._values, self.case = values, case
+            self._accept(values, case)
             return True
 
 
 __all__ = [
+    "ANCHOR_FIELDS",
+    "ROBOT_FIELDS",
     "TRACKING_FIELDS",
     "Field",
     "Form",
@@ -247,6 +354,7 @@ __all__ = [
     "field_of",
     "format_point",
     "parse_point",
+    "robot_with",
     "scenario_fields",
     "shown",
     "values_of",

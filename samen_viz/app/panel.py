@@ -57,6 +57,14 @@ def legend_html(robot_t_min: float, robot_t_max: float, tracked: str = "") -> st
     )
 
 
+def point_hint(f: Field) -> str:
+    """A point field's hint: its range per axis."""
+    return (
+        f"x from {f.lo[0]:g} to {f.hi[0]:g}, y from {f.lo[1]:g} to {f.hi[1]:g}, "  # type: ignore[index]
+        f"z from {f.lo[2]:g} to {f.hi[2]:g} m"  # type: ignore[index]
+    )
+
+
 class Panel:
     """Every GUI handle of the app and the code that reads and fills them."""
 
@@ -87,38 +95,9 @@ class Panel:
         self.put_back: dict[str, viser.GuiButtonHandle] = {}
         """Per field: the button that puts its accepted value back."""
 
-        def add(name: str) -> viser.GuiInputHandle:
-            f = fields[name]
-            if f.is_point:  # text: see app.inputs on viser's number inputs and "-0"
-                handle = gui.add_text(
-                    f.label,
-                    initial_value=format_point(values[name]),
-                    hint=f"x from {f.lo[0]:g} to {f.hi[0]:g}, y from {f.lo[1]:g} to "
-                    f"{f.hi[1]:g}, z from {f.lo[2]:g} to {f.hi[2]:g} m",
-                )
-            else:
-                handle = gui.add_slider(
-                    f.label, min=f.lo, max=f.hi, step=f.step, initial_value=values[name]
-                )
-
-            async def from_browser(event: viser.GuiEvent, name: str = name) -> None:
-                if event.client is not None:  # on the event loop, at once: this message's value
-                    on_field(name, event.target.value, event.client)
-
-            def from_code(event: viser.GuiEvent, name: str = name) -> None:
-                if event.client is None:  # set by the server: synchronously, in its thread
-                    on_field(name, event.target.value, None)
-
-            handle.on_update(from_browser)
-            handle.on_update(from_code)
-            self.fields[name] = handle
-            # a refusal is shown beside its field, with the button that puts the accepted
-            # value back (app.fields): what a person typed is never written over
-            self.notes[name] = gui.add_markdown("", visible=False)
-            self.put_back[name] = gui.add_button(
-                "Put back the planned value", visible=False, color="gray"
-            )
-            return handle
+        self._gui, self._fields, self._values = gui, fields, values
+        self._on_field = on_field
+        add = self.add_field
 
         # --- right: status, legend, controls ------------------------------------------------
         gui.main_panel.dock_right()
@@ -193,6 +172,44 @@ class Panel:
 
     # ----------------------------------------------------------------------------------------
 
+    def add_field(self, name: str, number: bool = False) -> viser.GuiInputHandle:
+        """The input of field ``name`` where the GUI is being built (a point: a text field; a
+        number: a slider, or a number input with ``number``), with its refusal note and
+        put-back button; its changes go to ``on_field``."""
+        gui, f, value = self._gui, self._fields[name], self._values[name]
+        if f.is_point:  # text: see app.inputs on viser's number inputs and "-0"
+            handle = gui.add_text(f.label, initial_value=format_point(value), hint=point_hint(f))
+        elif number:
+            handle = gui.add_number(f.label, initial_value=value, min=f.lo, max=f.hi, step=f.step)
+        else:
+            handle = gui.add_slider(f.label, min=f.lo, max=f.hi, step=f.step, initial_value=value)
+        on_field = self._on_field
+
+        async def from_browser(event: viser.GuiEvent, name: str = name) -> None:
+            if event.client is not None:  # on the event loop, at once: this message's value
+                on_field(name, event.target.value, event.client)
+
+        def from_code(event: viser.GuiEvent, name: str = name) -> None:
+            if event.client is None:  # set by the server: synchronously, in its thread
+                on_field(name, event.target.value, None)
+
+        handle.on_update(from_browser)
+        handle.on_update(from_code)
+        self.fields[name] = handle
+        # a refusal is shown beside its field, with the button that puts the accepted
+        # value back (app.fields): what a person typed is never written over
+        self.notes[name] = gui.add_markdown("", visible=False)
+        self.put_back[name] = gui.add_button(
+            "Put back the planned value", visible=False, color="gray"
+        )
+        return handle
+
+    def show_ranges(self, fields: dict[str, Field]) -> None:
+        """The point fields' hints say ``fields``' ranges (another robot's box)."""
+        for name, f in fields.items():
+            if f.is_point and name in self.fields:
+                self.fields[name].hint = point_hint(f)
+
     @property
     def followed(self) -> tuple[str, str]:
         """(path name, controller name) the cabled camera follows (the defaults for a value
@@ -236,4 +253,4 @@ class Panel:
             self.status.content = text
 
 
-__all__ = ["Panel", "legend_html", "tracked_words"]
+__all__ = ["Panel", "legend_html", "point_hint", "tracked_words"]

@@ -23,6 +23,7 @@ from samen_viz.app.panel import Panel, legend_html, tracked_words
 from samen_viz.app.probe import Probe
 from samen_viz.app.race import Race
 from samen_viz.app.scene import SceneView
+from samen_viz.config import RobotParams
 from samen_viz.errors import SamenVizError
 from samen_viz.present import start_words
 from samen_viz.study.case import Case
@@ -88,19 +89,24 @@ class Publisher:
         dragging: Callable[[], bool],
         notify: Callable[..., None],
         plan_refused: Callable[[Case, Case, str], None],
+        on_robot: Callable[[Case], None] | None = None,
     ) -> None:
         """Publish through these rooms; ``pending`` says whether a newer change waits,
         ``started_from`` when the change being computed was made (``perf_counter``),
         ``on_first`` runs after the first result, ``remember`` logs a refusal, ``dragging``
         says whether a gizmo is being dragged (its gizmo is then not moved), ``notify(title,
         body, color=)`` tells every browser, ``plan_refused(refused, good, message)`` hands a
-        failed plan's fields to the field desk (``FieldDesk.plan_refused``)."""
+        failed plan's fields to the field desk (``FieldDesk.plan_refused``), ``on_robot(case)``
+        draws another case's robot in the rooms that show one (called inside the ``atomic()`` that
+        publishes that robot's first snapshot)."""
         self.server, self.panel, self.scene = server, panel, scene
         self._race, self._cameras = race, cameras
         self._published, self._probe = published, probe
         self._pending, self._started_from = pending, started_from
         self._on_first, self._remember, self._dragging = on_first, remember, dragging
         self._notify, self._plan_refused = notify, plan_refused
+        self._on_robot = on_robot
+        self._switch: str | None = None  # the robot being switched to, in words
         for handle in (panel.path, panel.controller, panel.error_gain):
             handle.on_update(lambda _event: self.on_view())
 
@@ -110,6 +116,10 @@ class Publisher:
         later: in software WebGL each 3-D frame costs 0.1–0.4 s, so one per change). Nothing
         to show when the plan did not change (gains, disturbances)."""
         if not timings:
+            return
+        if self.switching(case):  # not another robot's numbers beside this robot's frame
+            self.panel.set_busy(True, f"**Switching to {robot_words(case)}**: planned; tracking…")
+            send_gui_first(self.server)
             return
         self.panel.show_plan(case, plan)
         words = stage_words(plan, timings)
@@ -129,9 +139,18 @@ class Publisher:
             sc.start,
             sc.goal,
         )
-        self.panel.show(snap)
-        send_gui_first(self.server)
+        switching = self.switching(case)
+        reframe = switching and _geometry(sc.robot) != _geometry(self.scene.robot)
+        if not switching:
+            self.panel.show(snap)
+            send_gui_first(self.server)
         with self.server.atomic():
+            if switching:  # the robot's model and its tables in one window
+                if self._on_robot is not None:
+                    self._on_robot(case)
+                else:
+                    self.scene.set_robot_model(sc.robot)
+                self.panel.show(snap)
             self._show_move(case, snap.trajectories)
             self.show_tracked(snap)
             self._race.on_marks(snap)  # the race on its marks, until it restarts
@@ -141,16 +160,32 @@ class Publisher:
         latency = 1e3 * (time.perf_counter() - submitted_at)
         self._probe.record("latencies_ms", latency)
         self.panel.set_busy(False, status_words(snap, latency, first))
-        if moved:
+        if switching:
+            self._switch = None
+        if reframe:
+            self._cameras.new_robot(snap)
+        elif moved:
             self._cameras.new_move(snap)
         missing = [f"{name}: {p.reason}" for name, p in snap.plan.paths.items() if not p.available]
         if missing:  # the other paths are planned and shown; say what is not there
             self._notify("Not every path can be planned", "; ".join(missing), color="yellow")
 
+    def announce_switch(self, case: Case) -> None:
+        """A switch to ``case``'s robot was asked: the status says so until it is drawn (the
+        old robot and its tables stay until then)."""
+        if self.switching(case):
+            self._switch = robot_words(case)
+            self.panel.set_busy(True, f"**Switching to {self._switch}**…")
+
+    def switching(self, case: Case) -> bool:
+        """Whether ``case`` is of another robot than the one drawn."""
+        return case.scenario.robot != self.scene.robot
+
     def refuse(self, case: Case, exc: Exception) -> None:
         """The worker could not compute ``case``: the last good result stays, and the fields
         it changed go back to their good values in the form (their text stays)."""
         message = str(exc) if isinstance(exc, SamenVizError) else f"internal error: {exc!r}"
+        self._switch = None
         self._race.release()
         self._remember(message)
         snap = self._published.snapshot
@@ -173,6 +208,9 @@ class Publisher:
         # no 3-D frame to draw before the new tables, and the solver has the machine
         self._race.hold()
         first = self._published.snapshot is None
+        if self._switch is not None:
+            self.panel.set_busy(True, f"**Switching to {self._switch}**: planning…")
+            return
         self.panel.set_busy(
             True,
             "**Planning…** the first time the planner is built and the kernel loaded: a few seconds"
@@ -209,6 +247,21 @@ class Publisher:
             self.scene.set_path(name, None if traj is None else traj.p)
 
 
+def robot_words(case: Case) -> str:
+    """The robot of a case in a few words: "the traverse preset's robot (10 × 12 m, 2 kg)"."""
+    robot = case.scenario.robot
+    lo, hi = robot.box_min, robot.box_max
+    return (
+        f"the {case.scenario.preset} robot ({hi[0] - lo[0]:g} × {hi[1] - lo[1]:g} × "
+        f"{hi[2] - lo[2]:g} m, {robot.mass:g} kg)"
+    )
+
+
+def _geometry(robot: RobotParams) -> tuple:
+    """What the view of a robot depends on: its anchors and floor."""
+    return (robot.anchors, robot.floor_z)
+
+
 def stage_words(plan: Plan, ms: dict[str, float]) -> str:
     """What the plan stage recomputed, and how long it took."""
     done = []
@@ -241,4 +294,4 @@ def status_words(snap: Snapshot, latency_ms: float, first: bool = False) -> str:
     return f"Updated {latency_ms:.0f} ms after the change: {what}."
 
 
-__all__ = ["Published", "Publisher", "stage_words", "status_words"]
+__all__ = ["Published", "Publisher", "robot_words", "stage_words", "status_words"]

@@ -50,6 +50,12 @@ def tension_colors(tensions: FloatArray, t_min: float, t_max: float) -> NDArray[
     return (SLACK_COLOR + frac[:, None] * (LIMIT_COLOR - SLACK_COLOR)).astype(np.uint8)
 
 
+def gizmo_box(robot: RobotParams) -> tuple[tuple[float, float], ...]:
+    """The gizmos' translation limits: the robot's box, 5 mm under the anchor plane [m]."""
+    lo, hi = robot.box_min, robot.box_max
+    return ((lo[0], hi[0]), (lo[1], hi[1]), (robot.floor_z, -0.005))
+
+
 class SceneView:
     """Owns every scene handle of the app."""
 
@@ -77,20 +83,7 @@ class SceneView:
         scene.configure_default_lights(enabled=True, cast_shadow=False)
         scene.add_light_ambient("/lights/ambient", intensity=0.7)
         scene.add_light_directional("/lights/sun", intensity=2.2, position=(3.0, -4.0, 6.0))
-        scene.add_mesh_trimesh("/frame", frame_mesh(robot))
-        lo, hi = robot.box_min, robot.box_max
-        scene.add_grid(
-            "/floor",
-            width=float(hi[0] - lo[0]),
-            height=float(hi[1] - lo[1]),
-            cell_size=0.5,
-            section_size=1.0,
-            position=((lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, robot.floor_z),
-        )
-        for i, a in enumerate(robot.anchors_world):  # short labels, above the corners
-            scene.add_label(
-                f"/anchors/{i}", f"A{i}", position=tuple(a + np.array([0.0, 0.0, 0.25]))
-            )
+        self._draw_frame(robot)
 
         self.cables = scene.add_line_segments(
             "/cables",
@@ -133,7 +126,7 @@ class SceneView:
             name: scene.add_label(f"/markers/{name}_label", name, anchor="center-center")
             for name in self.markers
         }
-        box = ((lo[0], hi[0]), (lo[1], hi[1]), (robot.floor_z, -0.005))
+        box = gizmo_box(robot)
         self.gizmos = {
             name: scene.add_transform_controls(
                 f"/gizmos/{name}",
@@ -148,6 +141,35 @@ class SceneView:
         self.active_gizmo: str | None = "goal"
         for name, gizmo in self.gizmos.items():
             gizmo.on_update(self._gizmo_callback(name, on_marker_moved))
+
+    def set_robot_model(self, robot: RobotParams) -> None:
+        """Draw another robot: its frame, floor and anchor labels replace the old ones (viser
+        replaces a node added again under its name), the gizmos stay in its box, and the
+        cables are drawn from its anchors from now on."""
+        self.robot = robot
+        self._draw_frame(robot)
+        for gizmo in self.gizmos.values():
+            gizmo.translation_limits = gizmo_box(robot)
+
+    def _draw_frame(self, robot: RobotParams) -> None:
+        """The frame's mesh, the floor's grid and the anchors' labels of ``robot``."""
+        scene = self.server.scene
+        self.frame = scene.add_mesh_trimesh("/frame", frame_mesh(robot))
+        lo, hi = robot.box_min, robot.box_max
+        self.floor = scene.add_grid(
+            "/floor",
+            width=float(hi[0] - lo[0]),
+            height=float(hi[1] - lo[1]),
+            cell_size=0.5,
+            section_size=1.0,
+            position=((lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, robot.floor_z),
+        )
+        self.anchor_labels = [  # short labels, above the corners
+            scene.add_label(
+                f"/anchors/{i}", f"A{i}", position=tuple(a + np.array([0.0, 0.0, 0.25]))
+            )
+            for i, a in enumerate(robot.anchors_world)
+        ]
 
     def show_gizmo(self, name: str | None) -> None:
         """Show the gizmo of one endpoint (``"start"``, ``"goal"``) or none."""

@@ -9,6 +9,8 @@ The rooms, each a small class with its own module:
 * :mod:`~samen_viz.app.cameras` — each browser's camera, framed for its canvas;
 * :mod:`~samen_viz.app.race` — the 60 fps race and its playback controls;
 * :mod:`~samen_viz.app.exporter` — screenshots, results and recordings;
+* :mod:`~samen_viz.app.robot_tab` — the Robot tab: a preset, the robot's values, a scenario
+  file; the switch itself is :meth:`SamenApp.set_case`;
 * :mod:`~samen_viz.app.warmup` — the planner's derivatives compiled after the first result;
 * :mod:`~samen_viz.app.internals` — every use of viser's internals.
 
@@ -44,12 +46,19 @@ from samen_viz.app.engine import Engine, Snapshot
 from samen_viz.app.export import EXPORTS
 from samen_viz.app.exporter import Exporter
 from samen_viz.app.fields import QUIET_S
-from samen_viz.app.inputs import TRACKING_FIELDS, Form, format_point, scenario_fields
+from samen_viz.app.inputs import (
+    ROBOT_FIELDS,
+    TRACKING_FIELDS,
+    Form,
+    format_point,
+    scenario_fields,
+)
 from samen_viz.app.origin import is_loopback, origin_check
 from samen_viz.app.panel import Panel
 from samen_viz.app.probe import Probe
 from samen_viz.app.publisher import Published, Publisher
 from samen_viz.app.race import Race
+from samen_viz.app.robot_tab import RobotTab
 from samen_viz.app.scene import SceneView
 from samen_viz.app.warmup import Warmup
 from samen_viz.app.worker import LatestWorker
@@ -93,7 +102,7 @@ class SamenApp:
             atlas: an atlas folder to show in the Atlas tab from the start.
             clock: the field desk's clock [s] (monotonic).
         """
-        self.base = case or Case()
+        base = case or Case()
         check_listen(host, port)  # viser would hang on an address it cannot bind
         with contextlib.redirect_stdout(io.StringIO()), origin_check(host) as check:
             # (viser prints a banner even with verbose=False)
@@ -109,12 +118,21 @@ class SamenApp:
         """Messages of refused changes, newest last (the last ``MAX_ERRORS``)."""
         self.published = Published()
 
-        robot = self.base.scenario.robot
-        fields = {**scenario_fields(robot), **TRACKING_FIELDS}
-        self.form = Form(fields, self.base)
+        robot = base.scenario.robot
+        fields = {**scenario_fields(robot), **ROBOT_FIELDS, **TRACKING_FIELDS}
+        self.form = Form(fields, base, fields_of=scenario_fields)
         # the scene's and the panel's callbacks reach the desk, made once both exist
         self.scene = SceneView(self.server, robot, lambda *a: self.fields.on_marker(*a))
-        self.panel = Panel(self.server, self.base, fields, lambda *a: self.fields.on_field(*a))
+        self.panel = Panel(self.server, base, fields, lambda *a: self.fields.on_field(*a))
+        self.robot_tab = RobotTab(  # before the desk: its fields are the panel's
+            self.server,
+            self.panel,
+            base,
+            self.set_case,
+            lambda: self.form.case,
+            lambda: self.exports,
+            self._notify_one,
+        )
         self.fields = PageDesk(
             self.server,
             self.panel,
@@ -129,7 +147,7 @@ class SamenApp:
         self.desk = self.fields.desk
         """The field desk's rule (``app.fields.FieldDesk``)."""
         latest = lambda: self.published.snapshot  # noqa: E731
-        self.cameras = Cameras(self.server, self.base, latest)
+        self.cameras = Cameras(self.server, base, latest)
         self.race = Race(self.server, self.scene, self.panel, latest, self.probe, animate)
         self.exporter = Exporter(
             self.server, self.panel, self.scene, self.cameras, self.race, latest, exports
@@ -150,6 +168,7 @@ class SamenApp:
             dragging=lambda: self.fields.dragging,
             notify=lambda *args, **kwargs: self.notify(*args, **kwargs),
             plan_refused=self.fields.plan_refused,
+            on_robot=self._show_robot,
         )
         self._wire_panel()
         self.atlas = AtlasView(
@@ -159,17 +178,13 @@ class SamenApp:
             exports,
             lambda: self.form.case,
             self._on_atlas_pick,
-            lambda client, title, body, color: (
-                notices.notify(client, title, body, color=color)
-                if client is not None
-                else self.notify(title, body, color=color)
-            ),
+            self._notify_one,
             preload=atlas,
             on_shown=lambda: [
                 self.cameras.show_robot(c) for c in self.server.get_clients().values()
             ],
         )
-        sc = self.base.scenario
+        sc = base.scenario
         self.scene.set_endpoints(sc.start_world, sc.goal_world)
 
         self.worker: LatestWorker[Case, Snapshot] = LatestWorker(
@@ -267,9 +282,40 @@ class SamenApp:
             if self.fields.idle() and self.worker.wait_idle(0.0) and self.cameras.wait_idle(0.0):
                 return True
 
+    @property
+    def base(self) -> Case:
+        """The case Reset goes back to: the first, or the last one switched to
+        (:meth:`set_case`)."""
+        return self.desk.base
+
     def reset(self) -> None:
-        """Every field back to the app's first case (the preset, default gains), planned."""
+        """Every field back to the base case (the preset, default gains), planned."""
         self.fields.reset(self.base)
+
+    def set_case(self, case: Case, client: viser.ClientHandle | None = None) -> bool:
+        """Switch to ``case`` whole, robot included (the Robot tab's preset, a scenario file).
+
+        Checked first: its start and goal must be inside its robot's box as the fields take
+        them (a Case is valid by construction otherwise). Then, in order with the field
+        changes queued before it, every field shows the case's value (their ranges its
+        robot's box), every refusal is cleared and it is planned; the old robot and its
+        tables stay on screen, the status saying "Switching to …", until its first snapshot
+        draws the new robot's frame together with its tables (``Publisher.snapshot``).
+
+        Returns:
+            Whether it was taken; False, with a notification (to ``client``, or every
+            browser) saying why, when it is refused — then nothing changes.
+        """
+        try:
+            self.form.check_case(case)
+        except SamenVizError as exc:
+            message = f"cannot switch to this case: {exc}"
+            self._remember(message)
+            self._notify_one(client, "Cannot switch the robot", message, "red")
+            return False
+        self.publisher.announce_switch(case)
+        self.fields.set_case(case)
+        return True
 
     def put_back(self, name: str) -> None:
         """Field ``name`` shows its accepted value again (its put-back button)."""
@@ -330,6 +376,25 @@ class SamenApp:
                 f"point {index}: from {format_point(np.round(start, 3))} to "
                 f"{format_point(np.round(goal, 3))} m",
             )
+
+    def _show_robot(self, case: Case) -> None:
+        """Another robot's first snapshot is being published (inside its ``atomic()``): the
+        rooms that show a robot show this one."""
+        robot = case.scenario.robot
+        self.scene.set_robot_model(robot)
+        self.panel.show_ranges(scenario_fields(robot))
+        self.cameras.set_robot(robot)
+        self.atlas.set_robot(robot)
+        self.robot_tab.show_case(case)
+
+    def _notify_one(
+        self, client: viser.ClientHandle | None, title: str, body: str, color: str | None
+    ) -> None:
+        """A notification to one browser (None: every browser)."""
+        if client is not None:
+            notices.notify(client, title, body, color=color)
+        else:
+            self.notify(title, body, color=color)
 
     def _remember(self, message: str) -> None:
         self.errors.append(message)
