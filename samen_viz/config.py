@@ -179,6 +179,14 @@ PRESETS: dict[str, Scenario] = {
 }
 """Named scenarios. ``paper`` is the default everywhere; none may change its numbers."""
 
+PRESET_NOTES: dict[str, str] = {
+    "paper": "the paper's case: 0.2 m aside and 0.5 m down from just below the anchor plane, "
+    "ε = 0.05",
+    "traverse": "a longer sideways move (4.3 m), deeper in the frame: the cycloid dips below the "
+    "goal",
+}
+"""What each preset is, in one line (``samen-viz presets``)."""
+
 
 def preset(name: str = "paper") -> Scenario:
     """Return the named preset scenario.

@@ -53,3 +53,30 @@ class SolverError(SamenVizError):
     """A numerical solver failed and produced no usable answer."""
 
     default_code = Code.SOLVER_FAILED
+
+
+class ScenarioFileError(InvalidParameterError):
+    """A scenario file (or a JSON's ``scenario`` block) that does not describe a valid case:
+    unreadable, not TOML, an unknown section or key, a wrong shape or type, a value out of its
+    range. The message names the file, the key and the limit.
+
+    Args:
+        message: the words, starting with the file's name.
+        file: the file's name as the message gives it, if one.
+        key: the key the error is about (``"robot.mass"``), if one.
+        code: why, as a constant (a point out of reach keeps ``out_of_reach``).
+    """
+
+    def __init__(
+        self,
+        message: str,
+        *,
+        file: str | None = None,
+        key: str | None = None,
+        code: Code | None = None,
+    ):
+        super().__init__(message, code=code)
+        self.file = file
+        """The file's name as the message gives it, or None."""
+        self.key = key
+        """The file's key (``"robot.mass"``, ``"preset"``), or None."""

@@ -97,7 +97,7 @@ class Exporter:
         snap = self._latest()
         if snap is None or client is None:
             return
-        data = results_json(snap.plan.to_dict(), snap.track.to_dict())
+        data = results_json(snap.plan.to_dict(snap.case), snap.track.to_dict())
         self._save(client, "results", "json", data)
 
     def recording(self, client: viser.ClientHandle | None) -> None:

@@ -373,9 +373,11 @@ def serve(
     port: int = 8080,
     on_ready: Callable[[SamenApp], None] | None = None,
     atlas: Path | None = None,
+    case: Case | None = None,
 ) -> None:
-    """Run the app until interrupted (Ctrl-C); ``atlas``: a folder to show in the Atlas tab."""
-    app = SamenApp(host=host, port=port, compile_nlp=True, atlas=atlas)
+    """Run the app until interrupted (Ctrl-C); ``atlas``: a folder to show in the Atlas tab;
+    ``case``: the case it starts on (default: the paper preset, default gains)."""
+    app = SamenApp(host=host, port=port, case=case, compile_nlp=True, atlas=atlas)
     if not is_loopback(host):
         print(
             f"warning: serving on {host}, not only this machine: there is no authentication, "

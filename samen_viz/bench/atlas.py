@@ -133,7 +133,7 @@ BENCH_ATLAS_STEPS = 6
 
 
 def _run(o: BenchOptions, progress: Progress) -> Figures:
-    return {"atlas": bench_atlas(grid=o.atlas_grid, advance=progress.advance)}
+    return {"atlas": bench_atlas(o.case, grid=o.atlas_grid, advance=progress.advance)}
 
 
 def format_atlas_bench(a: dict[str, Any]) -> list[str]:

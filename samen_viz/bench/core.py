@@ -14,9 +14,8 @@ import time
 from typing import Any
 
 from samen_viz.bench.suite import BenchOptions, Figures, Progress, Suite, spread
-from samen_viz.config import Scenario, preset
+from samen_viz.config import Scenario
 from samen_viz.planning.optimal import OptimalPlanner
-from samen_viz.sim import SimSettings
 from samen_viz.sim.kernel import kernel
 from samen_viz.study.case import Case
 from samen_viz.study.plan import get_planner, plan_case
@@ -34,8 +33,8 @@ def seeds_of(scenario: Scenario) -> dict[str, Trajectory]:
 
 
 def bench_scenario(options: BenchOptions) -> Scenario:
-    """The paper preset at the options' node count."""
-    return preset("paper").replace(nodes=options.nodes)
+    """The options' scenario (the paper preset by default) at their node count."""
+    return options.case.scenario.replace(nodes=options.nodes)
 
 
 # --- the optimal planner ------------------------------------------------------------------
@@ -155,9 +154,9 @@ def _run_tracking(o: BenchOptions, progress: Progress) -> Figures:
     """All six runs (3 paths × 2 controllers) at 1 kHz, together."""
     sc = bench_scenario(o)
     t0 = time.perf_counter()
-    kernel(sc.robot, SimSettings().rate_hz, SimSettings().substeps)
+    kernel(sc.robot, o.case.sim.rate_hz, o.case.sim.substeps)
     out: Figures = {"track_build_ms": 1e3 * (time.perf_counter() - t0)}
-    case = Case(sc)
+    case = o.case.replace(scenario=sc)
     plan = plan_case(case)
     track_ms = []
     for _ in range(o.track_repeats):

@@ -5,12 +5,13 @@ from __future__ import annotations
 
 import statistics
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from samen_viz.config import MAX_NODES, MIN_NODES
+from samen_viz.study.case import Case
 from samen_viz.validate import check_number
 
 
@@ -43,6 +44,10 @@ class BenchOptions:
 
     nodes: int = 60
     """Grid nodes of the planner's figures."""
+    case: Case = field(default_factory=Case)
+    """The case the planner, tracking and atlas figures are measured on (``samen-viz bench
+    --scenario``), its scenario at ``nodes``; the peer and browser suites keep the paper
+    preset."""
     replans: int = 20
     """Warm re-plans timed."""
     scaling_nodes: tuple[int, ...] = (30, 60, 120, 240)

@@ -16,12 +16,13 @@ def cmd_serve(args: argparse.Namespace) -> int:
     from samen_viz.app import serve
 
     check_number("port", args.port, 0, 65535, integer=True, param="port")
+    case = case_from_args(args)  # the file, the preset and the flags, before viser loads
     atlas = None
     if args.atlas is not None:
         from samen_viz.atlas.store import load_atlas
 
         atlas = load_atlas(args.atlas).folder  # a folder that holds no atlas: exit 2 now
-    serve(host=args.host, port=args.port, atlas=atlas)
+    serve(host=args.host, port=args.port, atlas=atlas, case=case)
     return 0
 
 

@@ -1,9 +1,11 @@
-"""Flags → case: the scenario and tracking flags, derived from the dataclasses' Params.
+"""Flags → case: the scenario file, the preset, and the scenario and tracking flags, derived
+from the dataclasses' Params.
 
 A tracking flag's default, unit, range and help are declared once on its dataclass
 (``samen_viz.params``); :data:`TRACK_FLAGS` binds each flag to the Param it sets and
 :func:`case_from_args` builds the whole :class:`~samen_viz.study.case.Case` — every value
-checked — before a planner is imported or anything is solved.
+checked — before a planner is imported or anything is solved: the case of ``--scenario FILE``
+(or of ``--preset NAME``), with every flag given on top of it.
 """
 
 from __future__ import annotations
@@ -11,12 +13,14 @@ from __future__ import annotations
 import argparse
 import dataclasses
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 from samen_viz.cli.errors import FLAGS
 from samen_viz.config import PRESETS, Scenario, preset
 from samen_viz.control import PID, SlidingMode
 from samen_viz.params import Param, param, params_of
+from samen_viz.scenario_file import load_case
 from samen_viz.sim import PlantParams, SimSettings
 from samen_viz.study.case import Case
 
@@ -60,10 +64,23 @@ TRACK_FLAGS = tuple(
 """The tracking flags, each bound to the Param it sets."""
 
 
-def add_scenario_flags(p: argparse.ArgumentParser) -> None:
+def add_case_flags(p: argparse.ArgumentParser) -> None:
+    """``--scenario FILE`` and ``--preset NAME``: where the case comes from."""
     p.add_argument(
-        "--preset", default="paper", help=f"named scenario ({', '.join(PRESETS)}; default paper)"
+        "--scenario",
+        metavar="FILE",
+        help="a scenario file (TOML), or a JSON that samen-viz wrote (read by its scenario "
+        "block); the flags given override its values",
     )
+    p.add_argument(
+        "--preset",
+        help=f"named scenario ({', '.join(PRESETS)}; default paper); with --scenario, the base "
+        "of the keys the file leaves out",
+    )
+
+
+def add_scenario_flags(p: argparse.ArgumentParser) -> None:
+    add_case_flags(p)
     p.add_argument("--start", nargs=3, type=float, metavar=("X", "Y", "Z"), help="start [m]")
     p.add_argument("--goal", nargs=3, type=float, metavar=("X", "Y", "Z"), help="goal [m]")
     for name in ("eps", "nodes"):
@@ -78,21 +95,36 @@ def add_track_flags(p: argparse.ArgumentParser) -> None:
     p.add_argument("--ideal", action="store_true", help="no wind, gust, mass error or noise")
 
 
-def case_from_args(args: argparse.Namespace) -> Case:
-    """The preset with the flags that were given applied on top, checked as a whole.
+def base_case(args: argparse.Namespace) -> Case:
+    """The case of ``--scenario`` (its missing keys from ``--preset`` when given), else of the
+    preset (``paper`` by default), before the other flags.
 
     Raises:
-        SamenVizError: naming the first value out of its range.
+        ScenarioFileError: for a file that does not describe a valid case.
+        InvalidParameterError: for an unknown preset.
     """
-    scenario = preset(args.preset)
+    name, source = getattr(args, "preset", None), getattr(args, "scenario", None)
+    if source is not None:
+        return load_case(Path(source), preset=name)
+    return Case(scenario=preset(name or "paper"))
+
+
+def case_from_args(args: argparse.Namespace) -> Case:
+    """The case of ``--scenario`` or ``--preset`` with the flags that were given applied on
+    top, checked as a whole.
+
+    Raises:
+        SamenVizError: naming the first value out of its range (a file's: its key).
+    """
+    base = base_case(args)
     changes = {
-        "start": tuple(args.start) if args.start is not None else None,
-        "goal": tuple(args.goal) if args.goal is not None else None,
-        "eps": args.eps,
-        "nodes": args.nodes,
+        "start": tuple(v) if (v := getattr(args, "start", None)) is not None else None,
+        "goal": tuple(v) if (v := getattr(args, "goal", None)) is not None else None,
+        "eps": getattr(args, "eps", None),
+        "nodes": getattr(args, "nodes", None),
     }
-    scenario = scenario.replace(**{k: v for k, v in changes.items() if v is not None})
-    parts: dict[str, Any] = {part: cls() for part, cls in _TRACK_PARTS.items()}
+    scenario = base.scenario.replace(**{k: v for k, v in changes.items() if v is not None})
+    parts: dict[str, Any] = {part: getattr(base, part) for part in _TRACK_PARTS}
     by_part: dict[str, dict[str, Any]] = {}
     for f in TRACK_FLAGS:
         value = getattr(args, f.field, None)

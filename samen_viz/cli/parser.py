@@ -11,9 +11,9 @@ from samen_viz.atlas.spec import DEFAULT_CHUNK, MAX_CHUNK, MAX_GRID, PAIR_COLUMN
 from samen_viz.cli.app import cmd_screenshot, cmd_serve
 from samen_viz.cli.atlas import cmd_atlas
 from samen_viz.cli.errors import EXIT_USAGE
-from samen_viz.cli.flags import add_scenario_flags, add_track_flags
+from samen_viz.cli.flags import add_case_flags, add_scenario_flags, add_track_flags
 from samen_viz.cli.report import cmd_report
-from samen_viz.cli.tables import cmd_bench, cmd_plan, cmd_track
+from samen_viz.cli.tables import cmd_bench, cmd_plan, cmd_presets, cmd_scenario, cmd_track
 from samen_viz.config import PATH_NAMES
 
 _NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$|^-(inf|infinity|nan)$", re.I)
@@ -107,6 +107,8 @@ def build_parser() -> argparse.ArgumentParser:
     atlas.set_defaults(func=cmd_atlas)
 
     serve = sub.add_parser("serve", help="run the app in the browser (viser)")
+    add_scenario_flags(serve)
+    add_track_flags(serve)
     serve.add_argument("--host", default="127.0.0.1", help="interface (default 127.0.0.1)")
     serve.add_argument("--port", type=int, default=8080, help="port (default 8080)")
     serve.add_argument("--atlas", help="an atlas folder to show in the Atlas tab")
@@ -121,7 +123,10 @@ def build_parser() -> argparse.ArgumentParser:
     shot.set_defaults(func=cmd_screenshot)
 
     bench = sub.add_parser("bench", help="measure planner, tracking and app speed (medians)")
-    bench.add_argument("--nodes", type=int, default=60, help="grid nodes (default 60)")
+    add_case_flags(bench)
+    bench.add_argument(
+        "--nodes", type=int, help="grid nodes (default: the scenario's, 60 for the presets)"
+    )
     bench.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     bench.add_argument(
         "--browser",
@@ -142,4 +147,14 @@ def build_parser() -> argparse.ArgumentParser:
         "separately started cluster",
     )
     bench.set_defaults(func=cmd_bench)
+
+    presets = sub.add_parser("presets", help="list the named presets, one line each")
+    presets.set_defaults(func=cmd_presets)
+
+    scenario = sub.add_parser(
+        "scenario", help="print the scenario file (TOML) of a case: every key, with units"
+    )
+    add_scenario_flags(scenario)
+    add_track_flags(scenario)
+    scenario.set_defaults(func=cmd_scenario)
     return parser

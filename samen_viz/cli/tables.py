@@ -1,5 +1,6 @@
 """The commands that print their result on stdout, a table or one JSON object (``--json``):
-``plan`` (Table 1), ``track`` (Table 2) and ``bench``."""
+``plan`` (Table 1), ``track`` (Table 2) and ``bench``; and the two that print what a case is
+made of: ``presets`` (one line each) and ``scenario`` (a case's scenario file)."""
 
 from __future__ import annotations
 
@@ -10,8 +11,7 @@ import textwrap
 from typing import TYPE_CHECKING
 
 from samen_viz.cli.flags import case_from_args
-from samen_viz.config import PATH_NAMES, Scenario
-from samen_viz.params import param
+from samen_viz.config import PATH_NAMES, PRESET_NOTES, PRESETS
 
 if TYPE_CHECKING:  # the planners load scipy (a second): imported once the input is checked
     from samen_viz.study.plan import Plan
@@ -71,7 +71,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
         indirect = solve_indirect(case.scenario, plan.optimal)
     if args.json:
-        out = plan.to_dict()
+        out = plan.to_dict(case)  # its scenario block: the whole case, a scenario file
         if indirect is not None:
             out["indirect"] = indirect.to_dict()
         _print_json(out)
@@ -97,13 +97,35 @@ def cmd_track(args: argparse.Namespace) -> int:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
-    param(Scenario, "nodes").check(args.nodes)
+    case = case_from_args(args)  # --nodes checked here, as the scenario's
     from samen_viz.bench import BenchOptions, format_bench, run_bench
 
-    options = BenchOptions(nodes=args.nodes, peer=args.peer, browser=args.browser, atlas=args.atlas)
+    options = BenchOptions(
+        nodes=case.scenario.nodes,
+        case=case,
+        peer=args.peer,
+        browser=args.browser,
+        atlas=args.atlas,
+    )
     result = run_bench(options)
     if args.json:
         _print_json(result)
     else:
         print(format_bench(result))
+    return 0
+
+
+def cmd_presets(args: argparse.Namespace) -> int:
+    for name, sc in PRESETS.items():
+        start = ", ".join(f"{x:g}" for x in sc.start)
+        goal = ", ".join(f"{x:g}" for x in sc.goal)
+        note = PRESET_NOTES.get(name) or f"start ({start}) m → goal ({goal}) m, ε = {sc.eps:g}"
+        print(f"{name}: {note}")
+    return 0
+
+
+def cmd_scenario(args: argparse.Namespace) -> int:
+    from samen_viz.scenario_file import case_to_toml
+
+    sys.stdout.write(case_to_toml(case_from_args(args)))
     return 0

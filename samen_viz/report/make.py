@@ -176,7 +176,7 @@ def make_report(
     plt.close(fig)
 
     data = {
-        "plan": plan.to_dict(),
+        "plan": plan.to_dict(case),
         "track": track.to_dict(),
         "table1": tab1.records(),
         "table2": tab2.records(),

@@ -22,6 +22,7 @@ from samen_viz.planning.linear import line_bead_time
 from samen_viz.planning.optimal import OptimalPlan, OptimalPlanner, trajectory_cost
 from samen_viz.planning.paths import LinePath
 from samen_viz.planning.retime import DEFAULT_GRID, retime
+from samen_viz.scenario_file import case_to_dict, scenario_to_dict
 from samen_viz.study.case import Case
 from samen_viz.trajectory import Trajectory
 
@@ -118,19 +119,20 @@ class Plan:
         """The timed trajectory of every path, by name (None where a path has none)."""
         return {name: p.trajectory for name, p in self.paths.items()}
 
-    def to_dict(self) -> dict[str, Any]:
-        """The JSON object of ``samen-viz plan --json``."""
-        sc, rb = self.scenario, self.scenario.robot
+    def to_dict(self, case: Case | None = None) -> dict[str, Any]:
+        """The JSON object of ``samen-viz plan --json``; its ``scenario`` block is the scenario
+        file of ``case`` (:func:`~samen_viz.scenario_file.case_to_dict`, every key), or of
+        this plan's scenario alone when no case is given (then it reads back with the default
+        tracking settings).
+
+        Raises:
+            ValueError: for a case this plan is not a plan of (its block would lie).
+        """
+        sc = self.scenario
+        if case is not None and plan_key(case.scenario) != plan_key(sc):
+            raise ValueError("to_dict: the case's scenario is not the one this plan planned")
         out: dict[str, Any] = {
-            "scenario": {
-                "preset": sc.preset,
-                "start_m": list(map(float, sc.start)),
-                "goal_m": list(map(float, sc.goal)),
-                "eps": float(sc.eps),
-                "mass_kg": float(rb.mass),
-                "tension_bounds_N": [rb.tension_min, rb.tension_max],
-                "v_max_mps": float(rb.v_max),
-            },
+            "scenario": case_to_dict(case) if case is not None else scenario_to_dict(sc),
             "paths": {n: p.to_dict() for n, p in self.paths.items() if n != "optimal"},
         }
         opt = self.optimal

@@ -9,6 +9,7 @@ from typing import Any
 
 from samen_viz.config import PATH_NAMES
 from samen_viz.errors import InvalidParameterError
+from samen_viz.scenario_file import case_to_dict
 from samen_viz.sim.kernel import kernel
 from samen_viz.sim.run import Run, SimResult, simulate
 from samen_viz.study.case import Case
@@ -57,8 +58,10 @@ class TrackReport:
         }
 
     def to_dict(self) -> dict[str, Any]:
-        """The JSON object of ``samen-viz track --json``."""
+        """The JSON object of ``samen-viz track --json``; its ``scenario`` block is the
+        case's scenario file (:func:`~samen_viz.scenario_file.case_to_dict`)."""
         return {
+            "scenario": case_to_dict(self.case),
             "runs": [
                 {
                     "path": r.path,
