@@ -354,7 +354,9 @@ class _Reader:
         """The value as the dataclass stores it, once its type and shape are right (its range
         is the dataclass's to check)."""
         if key.kind == "anchors":
-            rows = self._sequence(key.dotted, value, 4, "four points [x, y, z] in m, one per cable")
+            rows = self._sequence(
+                key.dotted, value, 4, "four points [x, y, z] in m, one per cable", key.dotted
+            )
             return tuple(
                 self._point(f"{key.dotted}[{i}]", row, "m", key.dotted)
                 for i, row in enumerate(rows)
@@ -374,14 +376,14 @@ class _Reader:
                 f"{key.dotted} must be a finite number, got {shown(value)}", key.dotted
             ) from None
 
-    def _sequence(self, where: str, value: object, n: int, what: str) -> list[Any]:
+    def _sequence(self, where: str, value: object, n: int, what: str, key: str) -> list[Any]:
         if not isinstance(value, list | tuple) or len(value) != n:
-            raise self.fail(f"{where} must be {what}, got {shown(value, 80)}", where)
+            raise self.fail(f"{where} must be {what}, got {shown(value, 80)}", key)
         return list(value)
 
     def _point(self, where: str, value: object, unit: str, key: str) -> tuple[float, ...]:
         what = f"three numbers [x, y, z] in {unit}"
-        parts = self._sequence(where, value, 3, what)
+        parts = self._sequence(where, value, 3, what, key)
         for x in parts:
             if isinstance(x, bool) or not isinstance(x, numbers.Real):
                 raise self.fail(f"{where} must be {what}, got {shown(value, 80)}", key)

@@ -102,7 +102,7 @@ def violations(argv: list[str], stdout: str) -> list[str]:
     data = json.loads(stdout)
     bad = []
     if argv[0] == "plan":
-        eps, rd = data["scenario"]["eps"], ROBOT.drum_radius
+        eps, rd = data["scenario"]["move"]["eps"], ROBOT.drum_radius
         lo, hi = ROBOT.box_min, ROBOT.box_max
         for name, p in _trajectories(data):
             t, pos = np.array(p["t_s"]), np.array(p["p_m"])
@@ -117,7 +117,7 @@ def violations(argv: list[str], stdout: str) -> list[str]:
             J = t[-1] + eps**2 * float(np.sum(np.diff(t)[:, None] * (rd * T[:-1]) ** 2))
             if abs(J / p["cost"] - 1.0) > 1e-6:
                 bad.append(f"{name}: cost {p['cost']!r} but the arrays give {J!r}")
-        start, goal = data["scenario"]["start_m"], data["scenario"]["goal_m"]
+        start, goal = data["scenario"]["move"]["start"], data["scenario"]["move"]["goal"]
         fit = data.get("fit")
         if fit is not None and goal[2] > start[2] and fit["ok"]:
             bad.append("a cycloid fit for a goal above the start")

@@ -35,18 +35,15 @@ def paper() -> dict[str, str]:
 
 
 def test_plan_json_has_the_documented_schema(paper) -> None:
-    """Every documented key is there with the paper preset's values."""
+    """Every documented key is there with the paper preset's values; the scenario block is
+    the whole case's scenario file."""
+    from samen_viz.scenario_file import case_to_dict
+    from samen_viz.study.case import Case
+
     out = json.loads(paper["plan_json"])
-    sc = out["scenario"]
-    assert sc == {
-        "preset": "paper",
-        "start_m": [5.0, 6.0, -0.05],
-        "goal_m": [5.2, 5.8, -0.55],
-        "eps": 0.05,
-        "mass_kg": 2.0,
-        "tension_bounds_N": [1.0, 2000.0],
-        "v_max_mps": 5.0,
-    }
+    sc = out["scenario"]["move"]
+    assert out["scenario"] == case_to_dict(Case())
+    assert sc == {"start": [5.0, 6.0, -0.05], "goal": [5.2, 5.8, -0.55], "eps": 0.05, "nodes": 60}
     b = out["paths"]["brachistochrone"]
     for key in ("ok", "code", "reason", "bead_time_s", "robot_time_s", "r_m", "theta_end_rad"):
         assert key in b
@@ -58,8 +55,8 @@ def test_plan_json_has_the_documented_schema(paper) -> None:
         assert p.shape == v.shape == (len(t), 3) and T.shape == (len(t), 4)
         assert t[0] == 0.0 and t[-1] == path["robot_time_s"]
         np.testing.assert_allclose(np.diff(t[:-1]), 1e-3, rtol=1e-9)
-        np.testing.assert_allclose(p[0], sc["start_m"], atol=1e-12)
-        np.testing.assert_allclose(p[-1], sc["goal_m"], atol=1e-12)
+        np.testing.assert_allclose(p[0], sc["start"], atol=1e-12)
+        np.testing.assert_allclose(p[-1], sc["goal"], atol=1e-12)
         assert T.min() >= 1.0 and T.max() <= 2000.0
 
 
@@ -71,10 +68,11 @@ def test_plan_json_has_optimal_fit_and_solver(paper) -> None:
     assert isinstance(opt["start_used"], str)
     t = np.array(opt["t_s"])
     assert t[-1] == opt["time_s"] and len(opt["p_m"]) == len(t) == len(opt["tensions_N"])
-    np.testing.assert_allclose(opt["p_m"][-1], out["scenario"]["goal_m"], atol=1e-9)
+    move = out["scenario"]["move"]
+    np.testing.assert_allclose(opt["p_m"][-1], move["goal"], atol=1e-9)
     for key in ("r_m", "offset_m", "rms_m", "max_m", "is_brachistochrone", "tolerance_m"):
         assert key in fit
-    chord = np.linalg.norm(np.subtract(out["scenario"]["goal_m"], out["scenario"]["start_m"]))
+    chord = np.linalg.norm(np.subtract(move["goal"], move["start"]))
     assert fit["tolerance_m"] == pytest.approx(0.01 * chord)
     # the paper preset's finding: the optimal path is not the brachistochrone
     assert fit["is_brachistochrone"] is False
@@ -87,7 +85,8 @@ def test_plan_json_has_optimal_fit_and_solver(paper) -> None:
 def test_plan_flags_override_the_preset(capsys: pytest.CaptureFixture[str]) -> None:
     """--start/--goal/--eps/--nodes replace the preset's values."""
     out = _plan_json(capsys, "--goal", "6", "6", "-0.3", "--eps", "0.2", "--nodes", "30")
-    assert out["scenario"]["goal_m"] == [6.0, 6.0, -0.3] and out["scenario"]["eps"] == 0.2
+    move = out["scenario"]["move"]
+    assert move["goal"] == [6.0, 6.0, -0.3] and move["eps"] == 0.2 and move["nodes"] == 30
     assert out["paths"]["brachistochrone"]["theta_end_rad"] > np.pi
 
 
