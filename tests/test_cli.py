@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import subprocess
 import sys
@@ -297,7 +298,7 @@ def test_serving_beyond_loopback_warns(capsys, monkeypatch) -> None:
     import samen_viz.app.server as server
 
     class App:
-        def __init__(self, host, port, compile_nlp=False, atlas=None):
+        def __init__(self, host, port, case=None, compile_nlp=False, atlas=None):
             self.url = f"http://{host}:{port}"
 
         def stop(self):
@@ -362,3 +363,197 @@ def test_a_tracking_flag_accepts_exactly_its_params_range(flag) -> None:
         with pytest.raises(InvalidParameterError):
             case(bad)
     assert f"{p.doc}" in flag.param.help and flag.flag == FLAGS[p.name]
+
+
+# --------------------------------------------------------------------------------------------
+# scenario files: --scenario, --preset, presets, scenario
+# --------------------------------------------------------------------------------------------
+
+GOAL_FLAGS = ["--goal", "6", "6", "-0.3", "--eps", "0.2", "--nodes", "30"]
+GOAL_FILE = "[move]\ngoal = [6, 6, -0.3]\neps = 0.2\nnodes = 30\n"
+
+
+def _file(tmp_path, text: str, name: str = "case.toml") -> str:
+    path = tmp_path / name
+    path.write_text(text, encoding="utf-8")
+    return str(path)
+
+
+def test_table_1_from_a_file_is_the_table_of_the_same_flags(tmp_path) -> None:
+    """`plan --scenario` of a file that sets the goal, ε and the nodes prints, to the last
+    character, what `plan` with those flags prints."""
+    by_file = run(["plan", "--scenario", _file(tmp_path, GOAL_FILE)])
+    by_flags = run(["plan", *GOAL_FLAGS])
+    assert by_file[0] == by_flags[0] == 0
+    assert "goal (6, 6, -0.3) m" in by_file[1] and by_file[1] == by_flags[1]
+
+
+def test_a_plan_json_reproduces_its_table_1(tmp_path) -> None:
+    """plan --json → that JSON as --scenario → the same Table 1 as the flags gave, every
+    digit: the JSON's scenario block is the whole case."""
+    code, out, _ = run(["plan", "--json", *GOAL_FLAGS])
+    assert code == 0
+    saved = _file(tmp_path, out, "plan.json")
+    again = run(["plan", "--scenario", saved])
+    assert again[0] == 0 and again[1] == run(["plan", *GOAL_FLAGS])[1]
+
+
+def test_a_track_json_reproduces_its_runs(tmp_path) -> None:
+    """track --json of a file with tracking settings → that JSON as --scenario → the same
+    errors to every digit; its scenario block is the file's case."""
+    from samen_viz.scenario_file import case_to_dict, load_case
+
+    text = "[move]\nnodes = 20\n[tracking]\nkp = 5000\nmass_error = 0.0\nnoise_std = 1e-4\n"
+    source = _file(tmp_path, text)
+    code, out, _ = run(["track", "--json", "--path", "linear", "--scenario", source])
+    assert code == 0
+    first = json.loads(out)
+    assert first["scenario"] == case_to_dict(load_case(source))
+    assert first["settings"]["controllers"]["pid"]["kp_N_per_m"] == 5000.0
+    saved = _file(tmp_path, out, "track.json")
+    code, out, _ = run(["track", "--json", "--path", "linear", "--scenario", saved])
+    second = json.loads(out)
+    for a, b in zip(first["runs"], second["runs"], strict=True):
+        assert a["error_m"] == b["error_m"] and a["sse_m2"] == b["sse_m2"]
+
+
+def test_flags_override_the_files_values(tmp_path) -> None:
+    """--eps and --kp given with --scenario replace the file's; the rest is the file's."""
+    from samen_viz.cli import build_parser, case_from_args
+    from samen_viz.config import preset
+    from samen_viz.control import PID
+    from samen_viz.sim import PlantParams
+    from samen_viz.study.case import Case
+
+    text = "[move]\ngoal = [6, 6, -0.3]\neps = 0.2\n[tracking]\nkp = 5000\nseed = 7\n"
+    argv = ["track", "--scenario", _file(tmp_path, text), "--eps", "0.1", "--kp", "7000"]
+    case = case_from_args(build_parser().parse_args([*argv, "--ideal"]))
+    assert case == Case(
+        scenario=preset().replace(goal=(6.0, 6.0, -0.3), eps=0.1),
+        pid=PID(kp=7000.0),
+        plant=dataclasses.replace(PlantParams.ideal(), seed=7),
+    )
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["plan"],
+        ["track"],
+        ["report", "--out", "r"],
+        ["atlas", "--out", "a", "--grid", "1", "1", "1"],
+        ["serve"],
+        ["screenshot", "--out", "s.png"],
+        ["bench"],
+        ["scenario"],
+    ],
+    ids=lambda argv: argv[0],
+)
+def test_every_command_takes_a_scenario_file_and_a_preset(tmp_path, argv) -> None:
+    """Each command reads --scenario and --preset into the same case: the file's values on
+    the named preset's base."""
+    from samen_viz.cli import build_parser, case_from_args
+    from samen_viz.config import preset
+    from samen_viz.study.case import Case
+
+    source = _file(tmp_path, 'preset = "paper"\n[move]\neps = 0.3\n')
+    args = build_parser().parse_args([*argv, "--scenario", source, "--preset", "traverse"])
+    assert case_from_args(args) == Case(scenario=preset("traverse").replace(eps=0.3))
+
+
+def test_presets_lists_each_preset_in_one_line(capsys) -> None:
+    """`samen-viz presets`: one line per preset, its name and what it is."""
+    from samen_viz.config import PRESET_NOTES, PRESETS
+
+    assert main(["presets"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines == [f"{name}: {PRESET_NOTES[name]}" for name in PRESETS]
+
+
+def test_the_scenario_command_prints_the_file_of_the_flags(capsys) -> None:
+    """`samen-viz scenario` writes the case its flags make; it reads back to that case."""
+    from samen_viz.cli import build_parser, case_from_args
+    from samen_viz.scenario_file import load_case
+
+    argv = ["scenario", "--preset", "traverse", "--eps", "0.1", "--kp", "5000", "--ideal"]
+    assert main(argv) == 0
+    text = capsys.readouterr().out
+    assert text.startswith("# samen_viz scenario") and 'preset = "traverse"' in text
+    assert load_case(text) == case_from_args(build_parser().parse_args(argv))
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("[robot]\nmass = -1\n", "{path}: robot.mass must be above 0, got -1"),
+        ("[move]\nepsilon = 0.1\n", "{path}: unknown key move.epsilon; did you mean move.eps?"),
+        ("[move\n", "{path}: not valid TOML: "),
+        (None, "cannot read the scenario file '{path}': No such file or directory"),
+    ],
+)
+def test_a_bad_scenario_file_exits_2_before_any_plan(
+    tmp_path, capsys, monkeypatch, text, message
+) -> None:
+    """`error: <file>: <key> …` on one line, exit 2, nothing planned."""
+    import samen_viz.study.plan
+
+    def no_planning(*args, **kwargs):
+        raise AssertionError("planned before refusing the file")
+
+    monkeypatch.setattr(samen_viz.study.plan, "plan_case", no_planning)
+    path = tmp_path / "bad.toml"
+    if text is not None:
+        path.write_text(text, encoding="utf-8")
+    assert main(["plan", "--scenario", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: " + message.format(path=path)) and err.count("\n") == 1
+
+
+def test_serve_starts_the_app_on_the_files_case(tmp_path, monkeypatch) -> None:
+    """`serve --scenario FILE --eps …` hands that case to the app."""
+    import samen_viz.app.server as server
+    from samen_viz.config import preset
+    from samen_viz.study.case import Case
+
+    seen = []
+
+    class App:
+        def __init__(self, host, port, case=None, compile_nlp=False, atlas=None):
+            seen.append(case)
+            self.url = f"http://{host}:{port}"
+
+        def stop(self):
+            pass
+
+    def interrupt(seconds):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(server, "SamenApp", App)
+    monkeypatch.setattr(server.time, "sleep", interrupt)
+    source = _file(tmp_path, "[move]\ngoal = [6, 6, -0.3]\n")
+    assert run(["serve", "--port", "0", "--scenario", source, "--eps", "0.1"])[0] == 0
+    assert seen == [Case(scenario=preset().replace(goal=(6.0, 6.0, -0.3), eps=0.1))]
+
+
+def test_bench_measures_the_files_case(tmp_path, monkeypatch) -> None:
+    """`bench --scenario FILE` measures that case at its nodes (--nodes overrides them)."""
+    import samen_viz.bench
+
+    seen = []
+    monkeypatch.setattr(samen_viz.bench, "run_bench", lambda options: seen.append(options) or {})
+    source = _file(tmp_path, "[move]\nnodes = 30\n[tracking]\nrate_hz = 500\n")
+    assert run(["bench", "--scenario", source])[0] == 0
+    assert run(["bench", "--scenario", source, "--nodes", "40"])[0] == 0
+    assert [o.nodes for o in seen] == [30, 40]
+    assert seen[0].case.sim.rate_hz == 500.0 and seen[1].case.scenario.nodes == 40
+
+
+def test_run_app_takes_the_scenario_flags() -> None:
+    """`python run_app.py` is `samen-viz serve`: its help lists --scenario and --preset."""
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[1] / "run_app.py"
+    proc = subprocess.run(
+        [sys.executable, str(script), "--help"], capture_output=True, text=True, timeout=120
+    )
+    assert proc.returncode == 0 and "--scenario FILE" in proc.stdout and "--preset" in proc.stdout

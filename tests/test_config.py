@@ -68,3 +68,12 @@ def test_bad_robot_parameters_are_typed_errors(field: str, value: object, match:
     """Robot parameters out of range raise InvalidParameterError naming the value."""
     with pytest.raises(InvalidParameterError, match=match):
         RobotParams(**{field: value})
+
+
+def test_every_preset_says_what_it_is_in_one_line() -> None:
+    """`samen-viz presets` has a one-line description of each preset (add one with a preset)."""
+    from samen_viz.config import PRESET_NOTES
+
+    assert set(PRESET_NOTES) == set(PRESETS)
+    for note in PRESET_NOTES.values():
+        assert note and "\n" not in note and len(note) <= 100
