@@ -219,8 +219,8 @@ def _read_file(path: Path, label: str) -> Mapping[str, Any]:
         block = data["plan"].get("scenario")
     if block is None:
         raise ScenarioFileError(
-            f"{label}: no scenario block (a JSON file is read by its 'scenario' key, as "
-            "`samen-viz plan --json`, `track --json` and the app's Results write it)",
+            f"{label}: no scenario block (a JSON file is read by its 'scenario' key, which the "
+            "command line's plan and track JSON and the app's Results hold)",
             file=label,
         )
     if not isinstance(block, dict):
