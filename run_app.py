@@ -1,4 +1,6 @@
-"""Start the samen_viz app: a viser server at http://127.0.0.1:8080 (``--host``, ``--port``)."""
+"""Start the samen_viz app: a viser server at http://127.0.0.1:8080 (``--host``, ``--port``),
+on the case of ``--scenario FILE`` or ``--preset NAME`` and any scenario or tracking flag
+(``samen-viz serve --help``)."""
 
 from __future__ import annotations
 

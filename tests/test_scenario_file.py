@@ -343,3 +343,20 @@ def test_an_unknown_preset_argument_is_the_presets_error() -> None:
     """A base given by the caller (--preset) that is no preset: config's own error."""
     with pytest.raises(InvalidParameterError, match="unknown preset 'moon'; known presets"):
         load_case("", preset="moon")
+
+
+def test_the_readmes_example_is_a_scenario_file() -> None:
+    """The README's example reads as the case it describes."""
+    import re
+    from pathlib import Path
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    (block,) = re.findall(r"```toml\n(.*?)```", readme, flags=re.S)
+    base = preset("paper")
+    assert load_case(block) == Case(
+        scenario=base.replace(
+            robot=dataclasses.replace(base.robot, mass=2.5), goal=(5.2, 5.8, -0.8), eps=0.1
+        ),
+        pid=PID(kp=5000.0),
+        plant=PlantParams(wind=(0.0, 4.0, 0.0)),
+    )
