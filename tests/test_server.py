@@ -220,7 +220,8 @@ def test_screenshot_sizes_are_checked_on_the_server(app: SamenApp, notes) -> Non
 
 def test_exports_are_rate_limited_and_name_their_absolute_path(app: SamenApp, notes) -> None:
     """Two JSON exports in a row: the first is saved (its notification gives the absolute
-    path), the second refused until the interval has passed."""
+    path), the second refused until the interval has passed; the saved one reads back as the
+    case shown (a scenario file)."""
     sent = []
 
     class Client:
@@ -233,6 +234,10 @@ def test_exports_are_rate_limited_and_name_their_absolute_path(app: SamenApp, no
     assert len(saved) == 1 and sent == [saved[0].name]
     assert notes[0][1] == str(saved[0].resolve())
     assert notes[1][0] == "Export refused" and "one export every 2 s" in notes[1][1]
+    # the Results JSON alone reproduces its numbers: its scenario block is the whole case
+    from samen_viz.scenario_file import load_case
+
+    assert load_case(saved[0]) == app.snapshot.case
 
 
 def test_recording_is_a_self_contained_page_seen_from_the_given_camera(app: SamenApp) -> None:
