@@ -11,6 +11,7 @@ from samen_viz.errors import (
     InfeasibleError,
     InvalidParameterError,
     SamenVizError,
+    ScenarioFileError,
     SolverError,
     WorkspaceError,
 )
@@ -29,6 +30,7 @@ __all__ = [
     "RobotParams",
     "SamenVizError",
     "Scenario",
+    "ScenarioFileError",
     "SolverError",
     "TensionSolution",
     "Trajectory",

@@ -1,4 +1,7 @@
-"""The command line, ``samen-viz``: plan, track, report, atlas, serve, screenshot, bench.
+"""The command line, ``samen-viz``: plan, track, report, atlas, serve, screenshot, bench, and
+presets and scenario (what a case is made of). Every command takes ``--scenario FILE`` (a
+scenario file, :mod:`samen_viz.scenario_file`) and ``--preset NAME``; the flags given override
+the file's values.
 
 Every value is checked — the whole :class:`~samen_viz.study.case.Case` is built — before a
 planner is imported or anything is solved. Bad input prints ``error: …`` on stderr and exits
@@ -8,7 +11,7 @@ library parameter's name to its flag, for the flags and for the errors.
 
 The modules: ``errors`` (the flag table, ``error: …`` and the exit status), ``flags`` (flags →
 case), ``parser`` (the subcommands and their flags), and the commands: ``tables`` (plan,
-track, bench), ``report``, ``atlas``, ``app`` (serve, screenshot).
+track, bench, presets, scenario), ``report``, ``atlas``, ``app`` (serve, screenshot).
 """
 
 from __future__ import annotations
