@@ -60,7 +60,7 @@ SECTIONS = ("robot", "move", "tracking")
 TOP_KEYS = ("preset", *SECTIONS)
 """What the top level of a file may hold."""
 
-_TRACKING_PARTS: dict[str, type] = {
+TRACKING_PARTS: dict[str, type] = {
     "pid": PID,
     "smc": SlidingMode,
     "plant": PlantParams,
@@ -120,7 +120,8 @@ def _robot_keys() -> tuple[Key, ...]:
     out = []
     for f in dataclasses.fields(RobotParams):
         unit, doc = _ROBOT_WORDS.get(f.name, ("", ""))
-        kind = "anchors" if f.name == "anchors" else "number"
+        number = isinstance(f.default, numbers.Real) and not isinstance(f.default, bool)
+        kind = "anchors" if f.name == "anchors" else "number" if number else "value"
         out.append(Key("robot", f.name, "robot", kind, unit, doc))
     return tuple(out)
 
@@ -128,13 +129,13 @@ def _robot_keys() -> tuple[Key, ...]:
 def _param_keys(section: str, part: str, cls: type) -> tuple[Key, ...]:
     out = []
     for p in params_of(cls):
-        kind = "point" if p.vector else "integer" if p.integer else "number"
+        kind = "vector" if p.vector else "integer" if p.integer else "number"
         out.append(Key(section, p.name, part, kind, p.unit, p.doc, p.title))
     return tuple(out)
 
 
 def _move_keys() -> tuple[Key, ...]:
-    points = tuple(Key("move", n, "scenario", "point", "m", _POINT_WORDS[n]) for n in _POINT_WORDS)
+    points = tuple(Key("move", n, "scenario", "vector", "m", _POINT_WORDS[n]) for n in _POINT_WORDS)
     return points + _param_keys("move", "scenario", Scenario)
 
 
@@ -142,7 +143,7 @@ KEYS: dict[str, tuple[Key, ...]] = {
     "robot": _robot_keys(),
     "move": _move_keys(),
     "tracking": tuple(
-        k for part, cls in _TRACKING_PARTS.items() for k in _param_keys("tracking", part, cls)
+        k for part, cls in TRACKING_PARTS.items() for k in _param_keys("tracking", part, cls)
     ),
 }
 """Every key of a scenario file, by section, in the order a file is written."""
@@ -268,7 +269,7 @@ class _Reader:
                 raise self._unknown_top(str(key), data[key])
         base = self._base(data, base_name)
         values: dict[str, dict[str, Any]] = {"robot": {}, "scenario": {}}
-        values.update({part: {} for part in _TRACKING_PARTS})
+        values.update({part: {} for part in TRACKING_PARTS})
         for section in SECTIONS:
             table = data.get(section, {})
             if not isinstance(table, Mapping):
@@ -289,7 +290,7 @@ class _Reader:
         )
         parts = {
             part: self._build(cls(), values[part], "tracking")
-            for part, cls in _TRACKING_PARTS.items()
+            for part, cls in TRACKING_PARTS.items()
         }
         try:
             return Case(scenario=scenario, **parts)
@@ -361,8 +362,10 @@ class _Reader:
                 self._point(f"{key.dotted}[{i}]", row, "m", key.dotted)
                 for i, row in enumerate(rows)
             )
-        if key.kind == "point":
+        if key.kind == "vector":
             return self._point(key.dotted, value, key.unit, key.dotted)
+        if key.kind == "value":
+            return _tuples(value)
         if isinstance(value, bool) or not isinstance(value, numbers.Real):
             what = "an integer" if key.kind == "integer" else "a number"
             unit = f" in {key.unit}" if key.unit else ""
@@ -428,11 +431,23 @@ def _part_of(case: Case, part: str) -> Any:
     return case.scenario if part == "scenario" else getattr(case, part)
 
 
+def _tuples(value: Any) -> Any:
+    """Lists as tuples, at every depth (a frozen dataclass holds tuples)."""
+    return tuple(_tuples(x) for x in value) if isinstance(value, list | tuple) else value
+
+
+def _lists(value: Any) -> Any:
+    """Tuples as lists, at every depth (what JSON and TOML hold)."""
+    return [_lists(x) for x in value] if isinstance(value, list | tuple) else value
+
+
 def _plain(key: Key, value: Any) -> Any:
     """A value as JSON and TOML hold it: floats, an int, lists."""
+    if key.kind == "value":
+        return _lists(value)
     if key.kind == "anchors":
         return [[float(x) for x in row] for row in value]
-    if key.kind == "point":
+    if key.kind == "vector":
         return [float(x) for x in value]
     return int(value) if key.kind == "integer" else float(value)
 
@@ -445,7 +460,7 @@ def _check_expressible(case: Case) -> None:
             key="preset",
         )
     for part in ("pid", "smc"):
-        ctrl, default = getattr(case, part), _TRACKING_PARTS[part]()
+        ctrl, default = getattr(case, part), TRACKING_PARTS[part]()
         if ctrl.name != default.name:
             raise ScenarioFileError(
                 f"a scenario file cannot name a controller: {part} is always {default.name!r}, "
@@ -511,6 +526,7 @@ def case_to_toml(case: Case) -> str:
 __all__ = [
     "KEYS",
     "SECTIONS",
+    "TRACKING_PARTS",
     "Key",
     "case_from_dict",
     "case_to_dict",

@@ -46,9 +46,9 @@ FLAGS: dict[str, str] = {
     "height": "--height",
 }
 """Library parameter name → the flag that sets it: the one table of the command line's names.
-A tracking setting (a Param of the dataclasses in ``_TRACK_PARTS``) has a flag when its name
-is here; an error whose ``param`` is here is printed after its flag (:func:`error_text`): the
-library's own messages name parameters, never flags."""
+A tracking setting (a Param of the dataclasses in ``scenario_file.TRACKING_PARTS``) has a flag
+when its name is here; an error whose ``param`` is here is printed after its flag
+(:func:`error_text`): the library's own messages name parameters, never flags."""
 
 
 def error_text(exc: BaseException) -> str:

@@ -18,19 +18,10 @@ from typing import Any
 
 from samen_viz.cli.errors import FLAGS
 from samen_viz.config import PRESETS, Scenario, preset
-from samen_viz.control import PID, SlidingMode
 from samen_viz.params import Param, param, params_of
-from samen_viz.scenario_file import load_case
-from samen_viz.sim import PlantParams, SimSettings
+from samen_viz.scenario_file import TRACKING_PARTS, load_case
+from samen_viz.sim import PlantParams
 from samen_viz.study.case import Case
-
-_TRACK_PARTS: dict[str, type] = {
-    "pid": PID,
-    "smc": SlidingMode,
-    "plant": PlantParams,
-    "sim": SimSettings,
-}
-"""Case attribute → the settings dataclass whose Params give the tracking flags."""
 
 
 @dataclass(frozen=True)
@@ -59,7 +50,10 @@ class _Flag:
 
 
 TRACK_FLAGS = tuple(
-    _Flag(part, p) for part, cls in _TRACK_PARTS.items() for p in params_of(cls) if p.name in FLAGS
+    _Flag(part, p)
+    for part, cls in TRACKING_PARTS.items()
+    for p in params_of(cls)
+    if p.name in FLAGS
 )
 """The tracking flags, each bound to the Param it sets."""
 
@@ -124,7 +118,7 @@ def case_from_args(args: argparse.Namespace) -> Case:
         "nodes": getattr(args, "nodes", None),
     }
     scenario = base.scenario.replace(**{k: v for k, v in changes.items() if v is not None})
-    parts: dict[str, Any] = {part: getattr(base, part) for part in _TRACK_PARTS}
+    parts: dict[str, Any] = {part: getattr(base, part) for part in TRACKING_PARTS}
     by_part: dict[str, dict[str, Any]] = {}
     for f in TRACK_FLAGS:
         value = getattr(args, f.field, None)
