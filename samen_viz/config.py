@@ -23,16 +23,50 @@ GRAVITY = 9.81
 """Magnitude of the gravitational acceleration [m/s²]; the vector is (0, 0, −GRAVITY)."""
 
 
+ANCHOR_CLEARANCE = 1e-3
+"""How far below the lowest anchor a start or goal must lie [m]: the frame's box is
+[floor_z, top_z) in z, and the points that may be typed end this far below its top (for the
+paper preset z ≤ −0.001 m, as the app's fields always had it)."""
+
+
 def _check_finite(name: str, value: float) -> None:
     check_number(name, value, -math.inf, math.inf, param=name)
+
+
+def _fmt_anchors(a: NDArray[np.float64]) -> str:
+    return ", ".join("(" + ", ".join(f"{x:g}" for x in row) + ")" for row in a)
+
+
+def _check_anchor_geometry(a: NDArray[np.float64]) -> None:
+    """Refuse anchors all at one point or on one line (no frame spans a box over them)."""
+    span = float(np.max(np.ptp(a, axis=0)))
+    if span <= 1e-9 * (1.0 + float(np.max(np.abs(a)))):
+        raise InvalidParameterError(
+            f"anchors must not all be at one point, got {_fmt_anchors(a)} m", param="anchors"
+        )
+    d = a - a.mean(axis=0)
+    sv = np.linalg.svd(d, compute_uv=False)
+    if sv[1] <= 1e-9 * sv[0]:
+        raise InvalidParameterError(
+            f"anchors must not lie on one line, got {_fmt_anchors(a)} m", param="anchors"
+        )
+    a_min, a_max = a[:, :2].min(axis=0), a[:, :2].max(axis=0)
+    if np.any(a_max - a_min <= 1e-9 * (1.0 + float(np.max(np.abs(a))))):
+        raise InvalidParameterError(
+            f"anchors must span an area in x and y (the frame's footprint), got "
+            f"{_fmt_anchors(a)} m",
+            param="anchors",
+        )
 
 
 @dataclass(frozen=True)
 class RobotParams:
     """The cable robot: anchors, end-effector mass, drums and actuator bounds.
 
-    The anchors lie in the plane z = 0 at the top corners of the frame; the end effector works
-    below them (z < 0) and above the floor (z ≥ ``floor_z``).
+    The anchors are the tops of the frame's towers, at any heights (not in one line, not all
+    at one point); the end effector works in the frame's box: over the anchors' footprint in
+    x and y, from the floor (z ≥ ``floor_z``) up to below the lowest anchor (z < ``top_z``;
+    a start or goal at most ``z_max`` = ``top_z`` − :data:`ANCHOR_CLEARANCE`).
     """
 
     anchors: tuple[tuple[float, float, float], ...] = (
@@ -63,8 +97,7 @@ class RobotParams:
             )
         if not np.all(np.isfinite(a)):
             raise InvalidParameterError("anchors must be finite")
-        if not np.allclose(a[:, 2], 0.0):
-            raise InvalidParameterError("anchors must lie in the plane z = 0 (the frame's top)")
+        _check_anchor_geometry(a)
         for name in ("mass", "drum_radius", "torque_min", "torque_max", "v_max", "floor_z"):
             _check_finite(name, getattr(self, name))
         for name in ("mass", "drum_radius", "torque_min", "v_max"):
@@ -74,8 +107,13 @@ class RobotParams:
                 f"torque_max ({self.torque_max!r} N·m) must exceed torque_min "
                 f"({self.torque_min!r} N·m)"
             )
-        if self.floor_z >= 0.0:
-            raise InvalidParameterError(f"floor_z must be < 0, got {self.floor_z!r} m")
+        top = float(a[:, 2].min())
+        if self.floor_z >= top - ANCHOR_CLEARANCE:
+            raise InvalidParameterError(
+                f"floor_z must be below the lowest anchor (z = {top:g} m) by more than "
+                f"{ANCHOR_CLEARANCE:g} m, got {self.floor_z!r} m",
+                param="floor_z",
+            )
 
     @cached_property
     def anchors_world(self) -> NDArray[np.float64]:
@@ -100,6 +138,16 @@ class RobotParams:
         return self.torque_max / self.drum_radius
 
     @property
+    def top_z(self) -> float:
+        """Height of the lowest anchor, the top of the frame's box (excluded) [m]."""
+        return float(self.anchors_world[:, 2].min())
+
+    @property
+    def z_max(self) -> float:
+        """Highest start or goal: ``ANCHOR_CLEARANCE`` below the lowest anchor [m]."""
+        return self.top_z - ANCHOR_CLEARANCE
+
+    @property
     def box_min(self) -> NDArray[np.float64]:
         """Lower corner of the frame's box (x, y from the anchors, z the floor) [m]."""
         a = self.anchors_world
@@ -107,9 +155,10 @@ class RobotParams:
 
     @property
     def box_max(self) -> NDArray[np.float64]:
-        """Upper corner of the frame's box; z = 0 is the anchor plane, excluded [m]."""
+        """Upper corner of the frame's box: x, y from the anchors, z the lowest anchor's
+        height ``top_z``, itself excluded (the paper's anchor plane z = 0) [m]."""
         a = self.anchors_world
-        return np.array([a[:, 0].max(), a[:, 1].max(), 0.0])
+        return np.array([a[:, 0].max(), a[:, 1].max(), self.top_z])
 
     @property
     def gravity_world(self) -> NDArray[np.float64]:
@@ -172,12 +221,53 @@ class Scenario:
         return dataclasses.replace(self, **changes)  # type: ignore[arg-type]
 
 
+LAB_BENCH = RobotParams(
+    anchors=((0.0, 0.0, 0.0), (1.0, 0.0, 0.0), (1.0, 1.0, 0.0), (0.0, 1.0, 0.0)),
+    mass=0.3,
+    drum_radius=0.01,
+    torque_min=0.001,
+    torque_max=0.2,
+    v_max=1.0,
+    floor_z=-1.0,
+)
+"""A desktop rig: a 1 m cube, a 300 g payload, 10 mm drums on small motors (0.2 N·m), 1 m/s."""
+
+STADIUM = RobotParams(
+    anchors=((0.0, 0.0, 0.0), (100.0, 0.0, 10.0), (100.0, 70.0, 15.0), (0.0, 70.0, 5.0)),
+    mass=20.0,
+    drum_radius=0.15,
+    torque_min=3.0,
+    torque_max=1500.0,
+    v_max=10.0,
+    floor_z=-30.0,
+)
+"""A stadium camera (a Skycam): towers 30, 40, 45 and 35 m tall over a 100 m × 70 m pitch,
+a 20 kg camera, 0.15 m drums with 1.5 kN·m winches (20 N … 10 kN), 10 m/s."""
+
 PRESETS: dict[str, Scenario] = {
     "paper": Scenario(),
     # A longer sideways move, deeper in the frame: the cycloid dips below the goal.
     "traverse": Scenario(start=(3.0, 4.0, -0.5), goal=(6.0, 7.0, -1.0), preset="traverse"),
+    "lab": Scenario(
+        robot=LAB_BENCH, start=(0.5, 0.5, -0.05), goal=(0.6, 0.4, -0.3), eps=0.5, preset="lab"
+    ),
+    "stadium": Scenario(
+        robot=STADIUM,
+        start=(50.0, 35.0, -2.0),
+        goal=(56.0, 30.0, -14.0),
+        eps=0.005,
+        preset="stadium",
+    ),
 }
 """Named scenarios. ``paper`` is the default everywhere; none may change its numbers."""
+
+PRESET_DESCRIPTIONS: dict[str, str] = {
+    "paper": "the paper's Samen robot: a 10 m × 12 m frame 3 m tall, a 2 kg camera",
+    "traverse": "the paper's robot, a 4.3 m sideways move deeper in the frame",
+    "lab": "a lab bench: a 1 m cube, a 300 g payload on 10 mm drums, 1 m/s",
+    "stadium": "a stadium: 100 m × 70 m, towers 30–45 m, a 20 kg camera, 10 m/s",
+}
+"""One line on each preset, for the command line's help and the docs."""
 
 
 def preset(name: str = "paper") -> Scenario:

@@ -109,10 +109,12 @@ def is_statically_feasible(robot: RobotParams, p: ArrayLike) -> NDArray[np.bool_
 
 
 def in_box(robot: RobotParams, p: ArrayLike) -> NDArray[np.bool_]:
-    """Whether ``p`` lies in the frame's box [x] × [y] × [floor, 0). Shape (...)."""
+    """Whether ``p`` lies in the frame's box [x] × [y] × [floor, lowest anchor). Shape (...)."""
     p = np.asarray(p, dtype=float)
     lo, hi = robot.box_min, robot.box_max
-    return np.all(p >= lo, axis=-1) & np.all(p[..., :2] <= hi[:2], axis=-1) & (p[..., 2] < 0.0)
+    return (
+        np.all(p >= lo, axis=-1) & np.all(p[..., :2] <= hi[:2], axis=-1) & (p[..., 2] < robot.top_z)
+    )
 
 
 def validate_point(robot: RobotParams, p: Sequence[float] | ArrayLike, name: str) -> FloatArray:
@@ -120,7 +122,7 @@ def validate_point(robot: RobotParams, p: Sequence[float] | ArrayLike, name: str
 
     Raises:
         WorkspaceError: if ``p`` is not three finite numbers, lies outside the frame's box, at
-            or above the anchor plane, below the floor, or where the robot cannot hang at rest
+            or above the lowest anchor, below the floor, or where the robot cannot hang at rest
             within its tension bounds. The message names the value and the limit.
     """
     arr = np.asarray(p, dtype=float)
@@ -143,10 +145,11 @@ def validate_point(robot: RobotParams, p: Sequence[float] | ArrayLike, name: str
                 param=name,
                 code=Code.OUTSIDE_FRAME,
             )
-    if arr[2] >= 0.0:
+    top = robot.top_z
+    if arr[2] >= top:
         raise WorkspaceError(
-            f"{name} z = {arr[2]:g} m is at or above the anchor plane z = 0 m; "
-            "the end effector hangs below it (z < 0)",
+            f"{name} z = {arr[2]:g} m is at or above {_anchor_level(robot)}; "
+            f"the end effector hangs below it (z < {top:g})",
             param=name,
             code=Code.ABOVE_ANCHORS,
         )
@@ -158,9 +161,9 @@ def validate_point(robot: RobotParams, p: Sequence[float] | ArrayLike, name: str
         )
     try:
         sol = static_tensions(robot, arr)
-    except InvalidParameterError:  # z within rounding of 0: the cables lie in one plane
+    except InvalidParameterError:  # the cables lie in one plane (z within rounding of 0)
         raise WorkspaceError(
-            f"{name} z = {arr[2]:g} m is too close to the anchor plane z = 0 m: the cables are "
+            f"{name} z = {arr[2]:g} m is too close to {_anchor_level(robot)}: the cables are "
             f"flat there and cannot hold the weight within [{robot.tension_min:g}, "
             f"{robot.tension_max:g}] N",
             param=name,
@@ -186,7 +189,7 @@ def bound_excess(robot: RobotParams, traj: Trajectory) -> dict[str, float]:
     """How far a trajectory's samples leave the robot's bounds, relative; ≤ 0 when inside.
 
     ``speed``: the largest |v_i| over v_max, minus 1; ``box``: the largest distance outside
-    the frame's box (or above the anchor plane) over the box's largest side; ``tension``: the
+    the frame's box (or above the lowest anchor) over the box's largest side; ``tension``: the
     largest excess below T_min over T_min, or above T_max over T_max.
     """
     lo, hi = robot.box_min, robot.box_max
@@ -199,6 +202,15 @@ def bound_excess(robot: RobotParams, traj: Trajectory) -> dict[str, float]:
             float(np.max(traj.tensions - robot.tension_max)) / robot.tension_max,
         ),
     }
+
+
+def _anchor_level(robot: RobotParams) -> str:
+    """The top of the box in words: "the anchor plane z = 0 m" when the anchors are level,
+    else "the lowest anchor (z = 30 m)"."""
+    a = robot.anchors_world
+    if np.ptp(a[:, 2]) == 0.0:
+        return f"the anchor plane z = {robot.top_z:g} m"
+    return f"the lowest anchor (z = {robot.top_z:g} m)"
 
 
 def _fmt(p: NDArray[np.float64]) -> str:

@@ -38,7 +38,7 @@ from samen_viz.config import RobotParams
 from samen_viz.outcome import Code, Outcome
 from samen_viz.planning.paths import GeometricPath
 from samen_viz.robot import hold_tensions, required_cable_force, wrench_matrix
-from samen_viz.tension import null_vector, pseudo_inverse
+from samen_viz.tension import distribute_tensions, null_vector, pseudo_inverse
 from samen_viz.trajectory import Trajectory, uniform_times
 from samen_viz.validate import check_number
 
@@ -46,6 +46,10 @@ FloatArray = NDArray[np.float64]
 
 DEFAULT_GRID = 400
 """Default number of intervals of the s grid (cosine-spaced)."""
+
+EFFORT_NODES = 4
+"""Gauss–Legendre nodes per s-grid segment of :func:`tension_effort` (the tensions are
+smooth within a segment, but for the kink where the least-norm λ meets a bound)."""
 
 
 @dataclass(frozen=True)
@@ -73,6 +77,16 @@ class RetimeResult(Outcome):
     """Largest miss of the held tensions against the force the sampled motion needs [N]:
     nonzero only where a sample interval's mean force falls outside what the bounded cables
     can make (rounding level in practice)."""
+    effort: float | None = None
+    """∫ Σ_i T_i² dt of the timed motion itself [N²·s]: the least-norm tensions of its
+    piecewise constant s̈, integrated segment by segment of the s grid (Gauss–Legendre in
+    time, :func:`tension_effort`), not on the 1 ms samples."""
+
+    def cost(self, eps: float, drum_radius: float) -> float | None:
+        """J = t_f + ε² ∫ Σ (r_d T_i)² dt, Eq. (2.20), of the timed motion [s]."""
+        if self.time is None or self.effort is None:
+            return None
+        return self.time + eps**2 * drum_radius**2 * self.effort
 
 
 def path_grid(length: float, n_grid: int) -> FloatArray:
@@ -281,6 +295,7 @@ def retime(
     dt_k = 2.0 * ds / (sqrt_b[:-1] + sqrt_b[1:])
     t_grid = np.concatenate([[0.0], np.cumsum(dt_k)])
     traj, force_err = _sample(robot, path, s, sqrt_b, acc, t_grid, dt, f_d, name)
+    effort = tension_effort(robot, path, s, sqrt_b, acc, t_grid, f_d)
     return RetimeResult(
         code=Code.OK,
         reason=None,
@@ -291,7 +306,39 @@ def retime(
         acc=acc,
         t_grid=t_grid,
         max_force_error=force_err,
+        effort=effort,
     )
+
+
+def tension_effort(
+    robot: RobotParams,
+    path: GeometricPath,
+    s_grid: FloatArray,
+    sqrt_b: FloatArray,
+    acc: FloatArray,
+    t_grid: FloatArray,
+    f_d: FloatArray,
+) -> float:
+    """∫ Σ_i T_i² dt of a piecewise-constant-s̈ timing, segment by segment [N²·s].
+
+    Each segment k of the s grid lasts Δt_k with s(τ) = s_k + ṡ_k τ + a_k τ²/2; its
+    least-norm tensions (those the exported samples hold, before their averaging) are
+    integrated by Gauss–Legendre in τ on [0, Δt_k]. The nodes sit at fixed fractions of each
+    segment, so a robot scaled in length and speed gives the same tensions at the same
+    fractions: J scales exactly (the 1 ms samples of :func:`_sample` would not).
+    """
+    x, w = np.polynomial.legendre.leggauss(EFFORT_NODES)
+    dt_k = np.diff(t_grid)
+    tau = 0.5 * dt_k[:, None] * (x[None, :] + 1.0)  # (N, Q)
+    sd = np.maximum(sqrt_b[:-1, None] + acc[:, None] * tau, 0.0)
+    s = np.minimum(s_grid[:-1, None] + sqrt_b[:-1, None] * tau + 0.5 * acc[:, None] * tau**2,
+                   s_grid[-1])  # fmt: skip
+    ps = path.evaluate(s.ravel())
+    a = ps.dp * np.repeat(acc, len(x))[:, None] + ps.ddp * (sd.ravel() ** 2)[:, None]
+    f = required_cable_force(robot, a, f_d)
+    sol = distribute_tensions(wrench_matrix(robot, ps.p), f, robot.tension_min, robot.tension_max)
+    sq = np.sum(sol.tensions**2, axis=-1).reshape(tau.shape)
+    return float(np.sum(0.5 * dt_k * (sq @ w)))
 
 
 def _sample(

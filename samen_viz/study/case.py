@@ -78,4 +78,46 @@ class Case:
         return replace(self, **changes)  # type: ignore[arg-type]
 
 
-__all__ = ["MIN_SEPARATION", "Case", "validate_scenario"]
+REFERENCE_MASS = 2.0
+"""The mass the default gains and disturbance were made for: the paper's camera [kg]."""
+
+
+def scaled_to_mass(mass: float) -> tuple[PID, SlidingMode, PlantParams, SimSettings]:
+    """The default gains, disturbance and saturation tolerance, scaled to another payload.
+
+    Every default is a force or a force per unit of error made for the 2 kg camera; scaled by
+    m / 2 kg they give the same closed loop (the PID's three poles stay at −40 rad/s, the
+    sliding mode's error bound φ/Λ stays 1 mm) against the same accelerations of wind and
+    gust. For the 2 kg camera they are the defaults themselves, bit for bit.
+    """
+    pid, smc, plant, sim = PID(), SlidingMode(), PlantParams(), SimSettings()
+    f = mass / REFERENCE_MASS
+    if f == 1.0:
+        return pid, smc, plant, sim
+    return (
+        replace(pid, kp=pid.kp * f, ki=pid.ki * f, kd=pid.kd * f, i_limit=pid.i_limit * f),
+        replace(smc, k=smc.k * f),
+        replace(
+            plant,
+            wind=tuple(f * w for w in plant.wind),
+            gust=tuple(f * g for g in plant.gust),
+        ),
+        replace(sim, saturation_tol=sim.saturation_tol * f),
+    )
+
+
+def case_for(scenario: Scenario) -> Case:
+    """The case of a scenario with the defaults scaled to its payload
+    (:func:`scaled_to_mass`): what a preset's tracking should use."""
+    pid, smc, plant, sim = scaled_to_mass(scenario.robot.mass)
+    return Case(scenario, pid, smc, plant, sim)
+
+
+__all__ = [
+    "MIN_SEPARATION",
+    "REFERENCE_MASS",
+    "Case",
+    "case_for",
+    "scaled_to_mass",
+    "validate_scenario",
+]

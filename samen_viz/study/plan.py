@@ -19,7 +19,7 @@ from samen_viz.config import PATH_NAMES, RobotParams, Scenario
 from samen_viz.outcome import Code, Outcome
 from samen_viz.planning.brachistochrone import Cycloid, solve_cycloid
 from samen_viz.planning.linear import line_bead_time
-from samen_viz.planning.optimal import OptimalPlan, OptimalPlanner, trajectory_cost
+from samen_viz.planning.optimal import OptimalPlan, OptimalPlanner
 from samen_viz.planning.paths import LinePath
 from samen_viz.planning.retime import DEFAULT_GRID, retime
 from samen_viz.study.case import Case
@@ -47,7 +47,8 @@ class PathResult(Outcome):
     """Rest-to-rest time within the robot's bounds [s]: the robot-feasible time of a classic
     path, the final time t_f of the optimal one."""
     cost: float | None
-    """J = t_f + ε² ∫ Σ τ_i² dt, Eq. (2.20), of the exported trajectory [s]."""
+    """J = t_f + ε² ∫ Σ τ_i² dt, Eq. (2.20) [s]: of the optimal path's exported trajectory;
+    of a classic path's timed motion itself (``effort``), exact for its piecewise motion."""
     trajectory: Trajectory | None
     """The timed motion on a uniform 1 ms grid, with its held tensions."""
     cycloid: Cycloid | None = None
@@ -57,6 +58,10 @@ class PathResult(Outcome):
     max_force_error: float | None = None
     """Largest miss of the held tensions against the force the sampled motion needs [N], for
     a classic path."""
+    effort: float | None = None
+    """∫ Σ_i T_i² dt of a classic path's timed motion, integrated over its timing's own
+    segments (:func:`~samen_viz.planning.retime.tension_effort`) [N²·s]: its J is
+    t_f + ε² r_d² times this, exact for the piecewise motion, not the 1 ms samples' sum."""
 
     def to_dict(self) -> dict[str, Any]:
         """This path's object in ``samen-viz plan --json`` (``paths.<name>`` for a classic
@@ -214,6 +219,7 @@ def plan_classic(scenario: Scenario, n_grid: int = DEFAULT_GRID) -> ClassicPlan:
             timed.trajectory,
             cycloid=cyc,
             max_force_error=timed.max_force_error,
+            effort=timed.effort,
         )
     else:
         brachistochrone = PathResult(
@@ -229,6 +235,7 @@ def plan_classic(scenario: Scenario, n_grid: int = DEFAULT_GRID) -> ClassicPlan:
         None,
         timed.trajectory,
         max_force_error=timed.max_force_error,
+        effort=timed.effort,
     )
     paths = {"brachistochrone": brachistochrone, "linear": linear}
     return ClassicPlan(
@@ -268,8 +275,8 @@ def plan_case(
         classic = plan_classic(sc, n_grid)
     r_d = sc.robot.drum_radius
     paths = {
-        name: replace(p, cost=trajectory_cost(p.trajectory, sc.eps, r_d))
-        if p.trajectory is not None
+        name: replace(p, cost=p.time + sc.eps**2 * r_d**2 * p.effort)
+        if p.trajectory is not None and p.time is not None and p.effort is not None
         else p
         for name, p in classic.paths.items()
     }
