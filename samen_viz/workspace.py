@@ -8,8 +8,8 @@ cracks). The grid is padded with an outside layer, so the surface is closed: whe
 feasible set reaches the box (the floor), it is closed on the box's face. Triangles face
 outwards, from positive margin to negative. trimesh merges the shared vertices.
 
-The margin falls steeply where the cables become coplanar (by the anchor plane and the
-frame's sides): there the linear interpolation puts the surface up to half a cell inside
+The margin falls steeply where the cables become coplanar (below the lowest anchor and by
+the frame's sides): there the linear interpolation puts the surface up to half a cell inside
 the true boundary (a few centimetres at the default grid).
 """
 
@@ -27,7 +27,8 @@ from samen_viz.wrench import capacity_margin
 FloatArray = NDArray[np.float64]
 
 TOP_GAP = 1e-3
-"""How far below the anchor plane the grid's top layer lies [m] (z = 0 is not workspace)."""
+"""How far below the lowest anchor the grid's top layer lies [m] (the box's top, the lowest
+anchor's height, is not workspace)."""
 
 # Kuhn's six tetrahedra of a cube whose corners are numbered x + 2y + 4z
 _TETS = np.array(
@@ -62,7 +63,7 @@ def feasible_workspace(robot: RobotParams, shape: tuple[int, int, int] = (41, 49
             y and 0.125 m in z over the paper's frame (a quarter of a second).
     """
     lo, hi = robot.box_min, robot.box_max.copy()
-    hi[2] = -TOP_GAP
+    hi[2] = robot.top_z - TOP_GAP
     axes = tuple(np.linspace(lo[i], hi[i], n) for i, n in enumerate(shape))
     grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
     margin = capacity_margin(robot, grid)

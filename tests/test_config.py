@@ -59,8 +59,12 @@ def test_unknown_preset_is_a_typed_error() -> None:
         ("mass", 0.0, "mass must be above 0, got 0"),
         ("mass", float("nan"), "mass must be a finite"),
         ("torque_max", 0.01, "torque_max .* must exceed torque_min"),
-        ("floor_z", 1.0, "floor_z must be < 0"),
-        ("anchors", ((0, 0, 1), (1, 0, 0), (1, 1, 0), (0, 1, 0)), "plane z = 0"),
+        ("floor_z", 1.0, r"floor_z must be below the lowest anchor \(z = 0 m\)"),
+        ("floor_z", 0.0, r"floor_z must be below the lowest anchor \(z = 0 m\)"),
+        ("anchors", ((1, 1, 0),) * 4, r"not all be at one point, got \(1, 1, 0\)"),
+        ("anchors", ((0, 0, 0), (1, 0, 0), (2, 0, 0), (5, 0, 0)), r"one line, got \(0, 0, 0\)"),
+        ("anchors", ((0, 0, 0), (0, 0, 1), (0, 0, 2), (0, 0, 3)), "one line"),
+        ("anchors", ((0, 0, 0), (1, 0, 1), (2, 0, 0), (3, 0, 1)), "footprint"),
         ("anchors", ((0, 0, 0), (1, 0, 0), (1, 1, 0)), "four cables"),
     ],
 )
@@ -68,3 +72,37 @@ def test_bad_robot_parameters_are_typed_errors(field: str, value: object, match:
     """Robot parameters out of range raise InvalidParameterError naming the value."""
     with pytest.raises(InvalidParameterError, match=match):
         RobotParams(**{field: value})
+
+
+def test_the_box_is_the_footprint_from_the_floor_to_below_the_lowest_anchor() -> None:
+    """x, y span the anchors; z runs from the floor to the lowest anchor (excluded), and the
+    highest start or goal is ANCHOR_CLEARANCE below it — for the paper, the box it always had
+    ([0, 10] × [0, 12] × [−3, 0)) and the fields' z ≤ −0.001 m."""
+    from samen_viz.config import ANCHOR_CLEARANCE
+
+    paper = RobotParams()
+    assert paper.box_min.tolist() == [0.0, 0.0, -3.0]
+    assert paper.box_max.tolist() == [10.0, 12.0, 0.0]
+    assert paper.top_z == 0.0 and paper.z_max == -0.001
+    towers = RobotParams(anchors=((0, 0, 2), (10, 0, 4), (10, 12, 1.5), (0, 12, 3)), floor_z=-1.0)
+    assert towers.box_min.tolist() == [0.0, 0.0, -1.0]
+    assert towers.box_max.tolist() == [10.0, 12.0, 1.5]
+    assert towers.z_max == 1.5 - ANCHOR_CLEARANCE
+
+
+def test_a_floor_just_under_the_lowest_anchor_is_refused() -> None:
+    """The floor must leave room under the lowest anchor (not the anchor plane z = 0)."""
+    anchors = ((0, 0, 5), (10, 0, 8), (10, 12, 6), (0, 12, 7))
+    assert RobotParams(anchors=anchors, floor_z=4.0).top_z == 5.0
+    with pytest.raises(InvalidParameterError, match=r"lowest anchor \(z = 5 m\)"):
+        RobotParams(anchors=anchors, floor_z=5.0)
+
+
+@pytest.mark.parametrize("name", ["lab", "stadium"])
+def test_every_preset_has_a_one_line_description(name: str) -> None:
+    """Each preset is described in one line, and its robot is checked like any other."""
+    from samen_viz.config import PRESET_DESCRIPTIONS, PRESETS
+
+    assert set(PRESET_DESCRIPTIONS) == set(PRESETS)
+    assert "\n" not in PRESET_DESCRIPTIONS[name]
+    assert PRESETS[name].preset == name

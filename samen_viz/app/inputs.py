@@ -87,10 +87,11 @@ def format_point(p: tuple[float, ...]) -> str:
 
 
 def scenario_fields(robot: RobotParams) -> dict[str, Field]:
-    """The fields that move the scenario: start, goal (1 mm steps, inside the frame) and ε."""
+    """The fields that move the scenario: start, goal (1 mm steps, inside the frame's box, up
+    to ``robot.z_max``, 1 mm below the lowest anchor) and ε."""
     lo, hi = robot.box_min, robot.box_max
     point_lo = (float(lo[0]), float(lo[1]), float(lo[2]))
-    point_hi = (float(hi[0]), float(hi[1]), -0.001)
+    point_hi = (float(hi[0]), float(hi[1]), robot.z_max)
     return {
         "start": Field("start", "start x, y, z [m]", point_lo, point_hi, 0.001, "m"),
         "goal": Field("goal", "goal x, y, z [m]", point_lo, point_hi, 0.001, "m"),

@@ -51,20 +51,30 @@ def load_camera() -> trimesh.Trimesh:
 
 
 def frame_mesh(robot: RobotParams, post: float = 0.12, beam: float = 0.08) -> trimesh.Trimesh:
-    """The frame: a pillar under each anchor down to the floor and beams joining their tops."""
+    """The frame as it is: a post under each anchor from the floor up to that anchor's own
+    height, and a beam along each top edge, from anchor to anchor (sloping where the towers
+    differ in height), resting on the posts' tops. Post and beam sizes [m] are those of the
+    paper's 12 m frame, in proportion to the frame's longer side."""
     a = robot.anchors_world
-    height = -robot.floor_z
+    scale = float(np.max(np.ptp(a[:, :2], axis=0))) / 12.0
+    post, beam = post * scale, beam * scale
     parts = []
-    for x, y, _ in a:
+    for x, y, z in a:
+        height = float(z - robot.floor_z)
         pillar = trimesh.creation.box(extents=(post, post, height))
-        pillar.apply_translation((x, y, robot.floor_z / 2.0))
+        pillar.apply_translation((x, y, robot.floor_z + height / 2.0))
         parts.append(pillar)
     for i in range(len(a)):
         p, q = a[i], a[(i + 1) % len(a)]
-        length = float(np.linalg.norm(q - p))
+        d = q - p
+        length = float(np.linalg.norm(d))
         bar = trimesh.creation.box(extents=(length, beam, beam))
-        angle = float(np.arctan2(q[1] - p[1], q[0] - p[0]))
-        bar.apply_transform(trimesh.transformations.rotation_matrix(angle, (0.0, 0.0, 1.0)))
+        horizontal = float(np.hypot(d[0], d[1]))
+        yaw = float(np.arctan2(d[1], d[0]))
+        pitch = float(np.arctan2(d[2], horizontal))
+        if pitch != 0.0:  # tilt about y first (x towards +z), then turn about z
+            bar.apply_transform(trimesh.transformations.rotation_matrix(-pitch, (0.0, 1.0, 0.0)))
+        bar.apply_transform(trimesh.transformations.rotation_matrix(yaw, (0.0, 0.0, 1.0)))
         bar.apply_translation((p + q) / 2.0 + np.array([0.0, 0.0, beam / 2.0]))
         parts.append(bar)
     mesh = trimesh.util.concatenate(parts)

@@ -27,6 +27,13 @@ CURVE_POINTS = 200
 REFERENCE_MOVE = 0.574
 """Length of the move the markers are sized for (the paper preset's chord) [m]."""
 
+
+def frame_size(robot: RobotParams) -> float:
+    """The frame's longer side over the paper's 12 m: how much larger the floor's grid cells
+    and the anchors' labels are drawn (1 for the paper's frame)."""
+    return float(np.max(np.ptp(robot.anchors_world[:, :2], axis=0))) / 12.0
+
+
 GIZMO_SCALE = 0.05
 """Size of the endpoint gizmo at the paper preset's move (viser's transform-controls scale)."""
 
@@ -79,17 +86,18 @@ class SceneView:
         scene.add_light_directional("/lights/sun", intensity=2.2, position=(3.0, -4.0, 6.0))
         scene.add_mesh_trimesh("/frame", frame_mesh(robot))
         lo, hi = robot.box_min, robot.box_max
+        size = frame_size(robot)  # the paper's 12 m frame: 1
         scene.add_grid(
             "/floor",
             width=float(hi[0] - lo[0]),
             height=float(hi[1] - lo[1]),
-            cell_size=0.5,
-            section_size=1.0,
+            cell_size=0.5 * size,
+            section_size=1.0 * size,
             position=((lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, robot.floor_z),
         )
         for i, a in enumerate(robot.anchors_world):  # short labels, above the corners
             scene.add_label(
-                f"/anchors/{i}", f"A{i}", position=tuple(a + np.array([0.0, 0.0, 0.25]))
+                f"/anchors/{i}", f"A{i}", position=tuple(a + np.array([0.0, 0.0, 0.25 * size]))
             )
 
         self.cables = scene.add_line_segments(
@@ -133,7 +141,8 @@ class SceneView:
             name: scene.add_label(f"/markers/{name}_label", name, anchor="center-center")
             for name in self.markers
         }
-        box = ((lo[0], hi[0]), (lo[1], hi[1]), (robot.floor_z, -0.005))
+        # the gizmo stops 5 mm under the lowest anchor (the fields accept 1 mm under it)
+        box = ((lo[0], hi[0]), (lo[1], hi[1]), (robot.floor_z, robot.top_z - 0.005))
         self.gizmos = {
             name: scene.add_transform_controls(
                 f"/gizmos/{name}",

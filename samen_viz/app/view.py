@@ -118,7 +118,8 @@ def _fitted(
     for _ in range(4):
         o = points - centre
         x, y, w = o @ right, o @ up, o @ direction
-        lo, hi = float(np.max(w)) + 1e-3, 1e3
+        # far enough for a stadium's frame (1 km at the paper's, as it always was)
+        lo, hi = float(np.max(w)) + 1e-3, max(1e3, 100.0 * float(np.max(np.ptp(points, axis=0))))
         for _ in range(50):
             d = math.sqrt(lo * hi)
             u, v = f * x / (d - w), f * y / (d - w)
@@ -180,8 +181,9 @@ def frame_motion(
 
 
 def whole_robot(robot: RobotParams, width: int = 1280, height: int = 720) -> View:
-    """The whole frame, from a corner and above."""
-    lo, hi = robot.box_min, robot.box_max
+    """The whole frame, from a corner and above: its box up to the highest anchor."""
+    lo, hi = robot.box_min, robot.box_max.copy()
+    hi[2] = float(robot.anchors_world[:, 2].max())
     corners = np.array(
         [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
     )

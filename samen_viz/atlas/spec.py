@@ -46,8 +46,9 @@ PAIR_COLUMNS = ("start_x", "start_y", "start_z", "goal_x", "goal_y", "goal_z")
 def grid_goals(robot: RobotParams, shape: tuple[int, int, int]) -> FloatArray:
     """Goals at the centres of an NX × NY × NZ grid of cells over the workspace box [m].
 
-    Cell centres keep every goal off the box's faces (the anchor plane z = 0 is not part of
-    the workspace). Order: x slowest, z fastest (C order of ``(NX, NY, NZ)``).
+    Cell centres keep every goal off the box's faces (its top, the lowest anchor's height —
+    the paper's anchor plane z = 0 — is not part of the workspace). Order: x slowest, z
+    fastest (C order of ``(NX, NY, NZ)``).
 
     Returns:
         Goals. Shape (NX·NY·NZ, 3).

@@ -36,7 +36,7 @@ def atlas_figures(
     robot = inputs["case"]["scenario"]["robot"]
     anchors = np.asarray(robot["anchors"], dtype=float)
     lo = np.array([anchors[:, 0].min(), anchors[:, 1].min(), robot["floor_z"]])
-    hi = np.array([anchors[:, 0].max(), anchors[:, 1].max(), 0.0])
+    hi = np.array([anchors[:, 0].max(), anchors[:, 1].max(), anchors[:, 2].min()])
     edges = [np.linspace(lo[d], hi[d], n + 1) for d, n in enumerate(grid)]
     centre = [0.5 * (e[:-1] + e[1:]) for e in edges]
     start = np.asarray(inputs["starts_m"][0], dtype=float)
