@@ -128,3 +128,16 @@ def test_values_and_case_round_trip_through_the_fields() -> None:
     changed = case_with(case, {**values_of(case), "noise": 0.001, "wind": 4.0, "lam": 12.0})
     assert changed.plant.noise_std == 0.001 and changed.plant.wind == (4.0, 0.0, 0.0)
     assert changed.smc.lam == 12.0 and changed.pid == case.pid
+
+
+def test_the_point_fields_end_a_millimetre_below_the_lowest_anchor() -> None:
+    """The start and goal fields span the frame's footprint and reach up to robot.z_max:
+    −0.001 m for the paper, as always; 1 mm below the lowest tower for the stadium."""
+    from samen_viz.app.inputs import scenario_fields
+    from samen_viz.config import preset
+
+    paper = scenario_fields(preset("paper").robot)["goal"]
+    assert paper.lo == (0.0, 0.0, -3.0) and paper.hi == (10.0, 12.0, -0.001)
+    stadium = preset("stadium").robot
+    goal = scenario_fields(stadium)["goal"]
+    assert goal.lo == (0.0, 0.0, -30.0) and goal.hi == (100.0, 70.0, stadium.top_z - 0.001)

@@ -22,3 +22,15 @@ def test_the_frame_stands_on_the_floor_under_the_anchors() -> None:
     lo, hi = frame_mesh(robot).bounds
     assert lo[2] == robot.floor_z and hi[2] > 0.0
     assert lo[0] < 0.0 < 10.0 < hi[0] and lo[1] < 0.0 < 12.0 < hi[1]
+
+
+def test_each_post_reaches_its_own_anchor() -> None:
+    """Towers of different heights: the frame reaches from the floor to the highest anchor,
+    and every anchor sits on its post's top (the mesh has vertices at each anchor's height)."""
+    robot = preset("stadium").robot
+    mesh = frame_mesh(robot)
+    lo, hi = mesh.bounds
+    assert lo[2] == robot.floor_z and hi[2] >= robot.anchors_world[:, 2].max()
+    for x, y, z in robot.anchors_world:
+        near = np.linalg.norm(mesh.vertices[:, :2] - (x, y), axis=1) < 1.0
+        assert np.any(np.isclose(mesh.vertices[near, 2], z))

@@ -199,3 +199,16 @@ def test_one_cold_solve_is_the_plans_first_attempt_from_that_seed(seeds) -> None
     assert sol.cost == pytest.approx(first.cost, rel=1e-12)
     with pytest.raises(InvalidParameterError, match="eps"):
         planner.solve_from(sc.start, sc.goal, -1.0, seeds["linear"])
+
+
+def test_stadium_plan_resimulates_to_rest_at_the_goal() -> None:
+    """Towers of different heights (the stadium preset): the optimal plan replayed with its
+    own held tensions follows it to rest at the goal, within the paper preset's tolerances."""
+    sc = preset("stadium")
+    robot = sc.robot
+    traj = plan_case(Case(sc), theorem2=False).paths["optimal"].trajectory
+    p, v = replay(robot, traj)
+    assert np.max(np.linalg.norm(p - traj.p, axis=1)) < 1e-4
+    assert np.linalg.norm(p[-1] - np.array(sc.goal)) < 1e-4
+    assert np.linalg.norm(v[-1]) < 1e-3
+    assert max(bound_excess(robot, traj).values()) <= 1e-9

@@ -40,16 +40,24 @@ def test_vertical_drop_plans_with_infinite_radius(scenario: Scenario) -> None:
 
 
 def test_every_path_has_one_shape_in_one_order(scenario: Scenario) -> None:
-    """optimal, brachistochrone, linear — each a PathResult whose cost is J of its own
-    exported arrays at the case's ε, and whose time is its trajectory's duration."""
+    """optimal, brachistochrone, linear — each a PathResult whose time is its trajectory's
+    duration; the optimal path's cost is J of its exported arrays at the case's ε, a classic
+    path's J of its timed motion itself (its effort integrated over the timing's segments),
+    which the held 1 ms samples average down a little (convexity)."""
     from samen_viz.planning.optimal import trajectory_cost
 
     plan = plan_case(Case(scenario))
     assert tuple(plan.paths) == PATH_NAMES
+    eps, r_d = scenario.eps, scenario.robot.drum_radius
     for name, p in plan.paths.items():
         assert isinstance(p, PathResult) and p.name == name and p.ok
         assert p.time == pytest.approx(p.trajectory.duration, rel=1e-12)
-        assert p.cost == trajectory_cost(p.trajectory, scenario.eps, scenario.robot.drum_radius)
+        sampled = trajectory_cost(p.trajectory, eps, r_d)
+        if name == "optimal":
+            assert p.cost == sampled
+        else:
+            assert p.cost == p.time + eps**2 * r_d**2 * p.effort
+            assert sampled <= p.cost <= sampled * (1 + 0.02)
     assert plan.optimal is plan.paths["optimal"].optimal and plan.paths["optimal"].bead_time is None
 
 

@@ -175,3 +175,28 @@ def test_every_sample_of_a_curved_path_keeps_the_speed_bound(start, goal) -> Non
     vmax = np.abs(res.trajectory.v).max()
     assert vmax <= ROBOT.v_max * (1 + 1e-12)
     assert vmax == pytest.approx(ROBOT.v_max, rel=1e-3)
+
+
+@pytest.fixture(scope="module")
+def stadium_classic():
+    from samen_viz.config import preset
+    from samen_viz.study.plan import plan_classic
+
+    sc = preset("stadium")
+    return sc, plan_classic(sc)
+
+
+@pytest.mark.parametrize("name", ["brachistochrone", "linear"])
+def test_stadium_paths_resimulate_to_rest_at_the_goal(stadium_classic, name) -> None:
+    """Towers of different heights: open-loop integration with a timed path's own tensions
+    follows it and stops at the goal within the paper preset's tolerances, every sample
+    within its bounds."""
+    from samen_viz.robot import BOUND_TOL, bound_excess
+
+    sc, classic = stadium_classic
+    robot, traj = sc.robot, classic.paths[name].trajectory
+    p, v = replay(robot, traj)
+    assert np.max(np.linalg.norm(p - traj.p, axis=1)) < 1e-4
+    assert np.linalg.norm(p[-1] - np.array(sc.goal)) < 1e-4
+    assert np.linalg.norm(v[-1]) < 1e-3
+    assert max(bound_excess(robot, traj).values()) <= BOUND_TOL

@@ -120,3 +120,32 @@ def test_hold_tensions_reproduce_constant_acceleration(robot: RobotParams) -> No
     achieved = acceleration(robot, mid, sol.tensions[:-1])
     np.testing.assert_allclose(achieved, np.broadcast_to(acc, achieved.shape), atol=1e-9)
     np.testing.assert_allclose(acceleration(robot, p[-1], sol.tensions[-1]), 0.0, atol=1e-9)
+
+
+def test_a_stadium_plan_hangs_at_rest_at_every_sample() -> None:
+    """Anchors at four heights: at every sample of each of the stadium preset's timed paths
+    the robot can hang at rest, with tensions in bounds and W T = −m g."""
+    from samen_viz.config import preset
+    from samen_viz.study.plan import plan_classic
+
+    sc = preset("stadium")
+    robot = sc.robot
+    for path in plan_classic(sc).paths.values():
+        p = path.trajectory.p
+        sol = static_tensions(robot, p)
+        assert np.all(sol.feasible)
+        assert sol.tensions.min() >= robot.tension_min
+        assert sol.tensions.max() <= robot.tension_max
+        force = np.einsum("kij,kj->ki", wrench_matrix(robot, p), sol.tensions)
+        np.testing.assert_allclose(force, -robot.mass * robot.gravity_world, atol=1e-9 * 196.2)
+
+
+def test_points_above_the_lowest_anchor_are_refused_with_its_height() -> None:
+    """With towers of different heights the box ends below the lowest anchor, and the
+    message says so."""
+    from samen_viz.config import preset
+
+    robot = preset("stadium").robot
+    validate_point(robot, (50.0, 35.0, -0.5), "goal")
+    with pytest.raises(WorkspaceError, match=r"at or above the lowest anchor \(z = 0 m\)"):
+        validate_point(robot, (50.0, 35.0, 2.0), "goal")

@@ -46,3 +46,26 @@ def test_unknown_and_missing_paths(plan) -> None:
     report = track_case(up, plan_case(up), ("brachistochrone", "linear"))
     assert "above the start" in report.skipped["brachistochrone"]
     assert {r.path for r in report.results} == {"linear"}
+
+
+@pytest.mark.parametrize("name", ["lab", "stadium"])
+def test_each_preset_tracks_with_gains_scaled_to_its_payload(name: str) -> None:
+    """The default gains and disturbance are made for the 2 kg camera; scaled to the
+    preset's payload (case_for) both controllers track every path of the 300 g bench and of
+    the 20 kg stadium camera, to the end at rest within millimetres."""
+    from samen_viz.config import preset
+    from samen_viz.study.case import case_for
+
+    case = case_for(preset(name))
+    report = track_case(case, plan_case(case, theorem2=False))
+    assert len(report.results) == 6
+    for r in report.results:
+        assert r.metrics.final_error < 5e-3, (r.path, r.controller)
+        assert r.metrics.saturated_fraction < 0.5
+
+
+def test_the_paper_case_is_its_own_scaled_case() -> None:
+    """At the 2 kg camera case_for gives the defaults themselves."""
+    from samen_viz.study.case import case_for
+
+    assert case_for(Case().scenario) == Case()

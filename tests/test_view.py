@@ -99,3 +99,28 @@ def test_the_whole_robot_fits_the_picture() -> None:
     )
     px = project(corners, view, W, H)
     assert np.all((px >= 0) & (px <= [W, H]))
+
+
+@pytest.mark.parametrize("name", ["lab", "stadium"])
+def test_each_presets_move_draws_the_three_paths_apart(name: str) -> None:
+    """Every preset's move has all three paths (its goal is below its start), and the
+    default view draws the optimal path at least MIN_SEPARATION_PX from each of the others
+    in a 1280 × 720 picture — the app's own criterion — from a 1 m bench to a stadium."""
+    from samen_viz.study.case import Case
+    from samen_viz.study.plan import plan_case
+
+    sc = preset(name)
+    plan = plan_case(Case(sc), theorem2=False)
+    assert all(p.ok for p in plan.paths.values())
+    paths = {n: p.trajectory.p for n, p in plan.paths.items()}
+    view = frame_motion(paths, sc.start, sc.goal, sc.robot, W, H)
+    drawn = {n: project(p, view, W, H) for n, p in paths.items()}
+    for other in ("brachistochrone", "linear"):
+        assert separation(drawn["optimal"], drawn[other]) >= MIN_SEPARATION_PX
+
+
+def test_the_whole_robot_view_reaches_the_highest_anchor() -> None:
+    """The stadium's towers differ in height: the whole-robot view shows every anchor."""
+    robot = preset("stadium").robot
+    px = project(robot.anchors_world, whole_robot(robot, W, H), W, H)
+    assert np.all((px >= 0) & (px <= (W, H)))
