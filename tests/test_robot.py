@@ -137,7 +137,8 @@ def test_a_stadium_plan_hangs_at_rest_at_every_sample() -> None:
         assert sol.tensions.min() >= robot.tension_min
         assert sol.tensions.max() <= robot.tension_max
         force = np.einsum("kij,kj->ki", wrench_matrix(robot, p), sol.tensions)
-        np.testing.assert_allclose(force, -robot.mass * robot.gravity_world, atol=1e-9 * 196.2)
+        weight = np.broadcast_to(-robot.mass * robot.gravity_world, force.shape)
+        np.testing.assert_allclose(force, weight, rtol=0.0, atol=1e-9 * 196.2)
 
 
 def test_points_above_the_lowest_anchor_are_refused_with_its_height() -> None:
