@@ -97,8 +97,9 @@ def tension_interval(W: ArrayLike, f: ArrayLike, t_min: float, t_max: float) -> 
     f = np.asarray(f, dtype=float)
     n = null_vector(W)
     tp = np.einsum("...ij,...j->...i", pseudo_inverse(W), f)
-    # Rank 3 with four cables: every 3-subset spans space, so no n_i is zero (the anchors
-    # are coplanar and the end effector is below them). Guard anyway.
+    # Rank 3 with four cables: with the end effector below every anchor, no three cables lie
+    # in one plane, so every 3-subset spans space and no n_i is zero (at any anchor heights).
+    # Guard anyway.
     safe = np.where(np.abs(n) < 1e-15, 1e-15, n)
     b1 = (t_min - tp) / safe
     b2 = (t_max - tp) / safe

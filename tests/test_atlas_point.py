@@ -102,3 +102,17 @@ def test_a_goal_above_the_start_has_no_brachistochrone_and_no_verdict() -> None:
     assert row["saved_vs_brachistochrone_s"] is None
     assert row["theorem2_holds"] is None and row["theorem2_reason"]
     assert row["linear_pid_mae_m"] > 0.0 and row["brachistochrone_pid_mae_m"] is None
+
+
+def test_a_stadium_row_plans_below_the_lowest_anchor_and_refuses_above_it() -> None:
+    """Towers of different heights: a goal under the lowest anchor is planned and tracked;
+    one above it (below the higher towers) is a row with the code above_anchors."""
+    from samen_viz.config import preset
+    from samen_viz.study.case import case_for
+
+    sc = preset("stadium").replace(nodes=20)
+    case = case_for(sc)
+    row = atlas_point(case, 0, sc.start, (70.0, 20.0, -20.0))
+    assert row["ok"] and row["goal_static_feasible"] and row["goal_margin_N"] > 0
+    row = atlas_point(case, 1, sc.start, (50.0, 35.0, 3.0))
+    assert not row["ok"] and row["code"] == "above_anchors" and "lowest anchor" in row["reason"]

@@ -62,3 +62,16 @@ def test_a_ball_gives_its_sphere() -> None:
     assert mesh.is_watertight and mesh.is_winding_consistent
     assert mesh.volume == pytest.approx(4.0 * np.pi / 3.0, rel=0.02)
     np.testing.assert_allclose(np.linalg.norm(mesh.vertices, axis=1), 1.0, atol=0.02)
+
+
+def test_the_stadium_workspace_ends_under_its_lowest_anchor() -> None:
+    """Anchors at four heights: the surface is closed, spans the floor and reaches up to
+    TOP_GAP under the lowest anchor, never above it."""
+    from samen_viz.config import preset
+    from samen_viz.workspace import TOP_GAP, feasible_workspace
+
+    robot = preset("stadium").robot
+    ws = feasible_workspace(robot, (21, 17, 13))
+    lo, hi = ws.mesh.bounds
+    assert ws.mesh.is_watertight
+    assert lo[2] == robot.floor_z and hi[2] == pytest.approx(robot.top_z - TOP_GAP)
