@@ -141,3 +141,20 @@ def test_the_point_fields_end_a_millimetre_below_the_lowest_anchor() -> None:
     stadium = preset("stadium").robot
     goal = scenario_fields(stadium)["goal"]
     assert goal.lo == (0.0, 0.0, -30.0) and goal.hi == (100.0, 70.0, stadium.top_z - 0.001)
+
+
+def test_the_tracking_sliders_hold_a_payloads_scaled_defaults() -> None:
+    """For the 2 kg camera the tracking fields are TRACKING_FIELDS; for the stadium's 20 kg
+    and the bench's 300 g the force and gain sliders scale with the payload, so the case
+    case_for gives sits inside every one of them."""
+    from samen_viz.app.inputs import tracking_fields, values_of
+    from samen_viz.config import preset
+    from samen_viz.study.case import case_for
+
+    assert tracking_fields(preset("paper").robot) == TRACKING_FIELDS
+    for name in ("lab", "stadium"):
+        sc = preset(name)
+        fields = tracking_fields(sc.robot)
+        values = values_of(case_for(sc))
+        for key, field in fields.items():
+            assert field.check(values[key]) == values[key]

@@ -21,7 +21,7 @@ from samen_viz.control import PID, SlidingMode
 from samen_viz.errors import InvalidParameterError, SamenVizError
 from samen_viz.params import Param, param
 from samen_viz.sim import PlantParams
-from samen_viz.study.case import Case
+from samen_viz.study.case import REFERENCE_MASS, Case
 from samen_viz.validate import check_number, shown
 
 Value = Any
@@ -131,6 +131,24 @@ def field_of(key: str, p: Param) -> Field:
 TRACKING_FIELDS: dict[str, Field] = {t.key: field_of(t.key, t.param) for t in _TRACKED}
 """The fields that move the tracking: gains and disturbance, with their sliders' ranges
 (derived from the dataclasses' Params)."""
+
+
+_PER_MASS = frozenset({"kp", "ki", "kd", "k", "wind", "gust"})
+"""The tracking fields that are forces, or forces per unit of error: their sliders grow with
+the payload, as :func:`~samen_viz.study.case.scaled_to_mass` scales their defaults."""
+
+
+def tracking_fields(robot: RobotParams) -> dict[str, Field]:
+    """The tracking fields for a robot: :data:`TRACKING_FIELDS`, with the sliders of the
+    forces and gains scaled by m / 2 kg (and their steps with them), so a payload's scaled
+    defaults sit inside them. For the 2 kg camera the fields themselves."""
+    f = robot.mass / REFERENCE_MASS
+    if f == 1.0:
+        return dict(TRACKING_FIELDS)
+    return {
+        key: replace(fld, hi=fld.hi * f, step=fld.step * f) if key in _PER_MASS else fld  # type: ignore[operator]
+        for key, fld in TRACKING_FIELDS.items()
+    }
 
 
 def values_of(case: Case) -> dict[str, Value]:
@@ -250,5 +268,6 @@ __all__ = [
     "parse_point",
     "scenario_fields",
     "shown",
+    "tracking_fields",
     "values_of",
 ]

@@ -44,7 +44,7 @@ from samen_viz.app.engine import Engine, Snapshot
 from samen_viz.app.export import EXPORTS
 from samen_viz.app.exporter import Exporter
 from samen_viz.app.fields import QUIET_S
-from samen_viz.app.inputs import TRACKING_FIELDS, Form, format_point, scenario_fields
+from samen_viz.app.inputs import Form, format_point, scenario_fields, tracking_fields
 from samen_viz.app.origin import is_loopback, origin_check
 from samen_viz.app.panel import Panel
 from samen_viz.app.probe import Probe
@@ -110,7 +110,7 @@ class SamenApp:
         self.published = Published()
 
         robot = self.base.scenario.robot
-        fields = {**scenario_fields(robot), **TRACKING_FIELDS}
+        fields = {**scenario_fields(robot), **tracking_fields(robot)}
         self.form = Form(fields, self.base)
         # the scene's and the panel's callbacks reach the desk, made once both exist
         self.scene = SceneView(self.server, robot, lambda *a: self.fields.on_marker(*a))
