@@ -118,8 +118,8 @@ def _fitted(
     for _ in range(4):
         o = points - centre
         x, y, w = o @ right, o @ up, o @ direction
-        # far enough for a stadium's frame (1 km at the paper's, as it always was)
-        lo, hi = float(np.max(w)) + 1e-3, max(1e3, 100.0 * float(np.max(np.ptp(points, axis=0))))
+        # 1 km, as it always was, unless the points span over 50 m (the paper: 12 m at most)
+        lo, hi = float(np.max(w)) + 1e-3, max(1e3, 20.0 * float(np.max(np.ptp(points, axis=0))))
         for _ in range(50):
             d = math.sqrt(lo * hi)
             u, v = f * x / (d - w), f * y / (d - w)
