@@ -283,7 +283,8 @@ def test_screenshot_without_chromium_is_a_clear_error(
 def test_no_command_line_crashes_or_breaks_a_promise(argv: list[str]) -> None:
     """Random flags — in and out of the frame, edges, nan/inf, strings, extreme gains and
     node counts: exit 0 or 2 only, never a traceback; every exit-0 output keeps the bounds,
-    the cost quadrature and the cross-checks' honesty."""
+    J (the optimal path's of its arrays, a classic path's of its own timing) and the
+    cross-checks' honesty."""
     code, out, err = run(argv)
     assert code in (0, 2), (argv, err)
     assert "Traceback" not in err and "internal failure" not in err, (argv, err)
