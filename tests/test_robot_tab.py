@@ -29,22 +29,22 @@ except ImportError:
     HAS_SCENARIO_FILES = False
 
 
-def scaled_case(k: float, floor_z: float, start, goal, name: str) -> Case:
+def scaled_case(k: float, floor_z: float, start, goal) -> Case:
     """The paper preset on a frame ``k`` times as large (anchors at z = 0), floor at
-    ``floor_z``, with its own move."""
+    ``floor_z``, with its own move (still named "paper": a scenario file names a preset)."""
     anchors = tuple(tuple(float(x) for x in a) for a in np.asarray(RobotParams().anchors) * k)
     robot = dataclasses.replace(RobotParams(), anchors=anchors, floor_z=floor_z)
-    return Case(preset("paper").replace(robot=robot, start=start, goal=goal, preset=name))
+    return Case(preset("paper").replace(robot=robot, start=start, goal=goal))
 
 
 def small_case() -> Case:
     """A 5 m × 6 m frame, 2 m tall."""
-    return scaled_case(0.5, -2.0, (2.5, 3.0, -0.3), (2.7, 2.8, -0.8), "small")
+    return scaled_case(0.5, -2.0, (2.5, 3.0, -0.3), (2.7, 2.8, -0.8))
 
 
 def big_case() -> Case:
     """A 15 m × 18 m frame, 4 m tall."""
-    return scaled_case(1.5, -4.0, (7.5, 9.0, -0.5), (7.7, 8.8, -1.0), "big")
+    return scaled_case(1.5, -4.0, (7.5, 9.0, -0.5), (7.7, 8.8, -1.0))
 
 
 @pytest.fixture(scope="module")
@@ -101,7 +101,8 @@ def test_switching_to_a_preset_and_back_replans_that_case(app: SamenApp) -> None
 
 
 def test_another_robot_is_drawn_with_its_first_snapshot(app: SamenApp, monkeypatch) -> None:
-    """A 5 m × 6 m robot: the floor's grid, the anchor labels, the gizmos' box, the point
+    """A 5 m × 6 m robot: the floor's grid, the anchor labels (at half the paper frame's
+    height above the anchors: the frame is half as large), the gizmos' box, the point
     fields' hints and "Show the whole robot" are its own — and no table of its numbers is
     shown while the old robot's frame is drawn, nor the reverse."""
     case = small_case()
@@ -119,7 +120,7 @@ def test_another_robot_is_drawn_with_its_first_snapshot(app: SamenApp, monkeypat
     assert app.scene.robot == robot
     np.testing.assert_allclose(app.scene.floor.position, (2.5, 3.0, -2.0))
     for label, a in zip(app.scene.anchor_labels, robot.anchors_world, strict=True):
-        np.testing.assert_allclose(label.position, a + np.array([0.0, 0.0, 0.25]))
+        np.testing.assert_allclose(label.position, a + np.array([0.0, 0.0, 0.25 * 0.5]))
     for gizmo in app.scene.gizmos.values():
         np.testing.assert_allclose(gizmo.translation_limits, gizmo_box(robot))
     assert app.panel.goal.hint == point_hint(scenario_fields(robot)["goal"])
@@ -150,10 +151,11 @@ def test_the_fields_ranges_follow_the_robot(app: SamenApp) -> None:
     [
         ("mass", -1.0, "mass must be from 0 to 10000 kg, got -1 kg"),
         ("mass", 0.0, "mass must be above 0, got 0"),
-        ("floor_z", 0.5, "floor_z must be < 0, got 0.5 m"),
+        ("floor_z", 0.5, "floor_z must be below the lowest anchor (z = 0 m)"),
         ("floor_z", -0.3, "goal"),  # the floor above the goal: the goal's own words
         ("torque_max", 0.01, "torque_max (0.01 N·m) must exceed torque_min"),
-        ("anchor1", "10, 0, 1", "anchors must lie in the plane z = 0"),
+        ("anchor1", "1e4, 0, 0", "anchor1 x must be from -1000 to 1000 m, got 10000 m"),
+        ("anchor0", "0, 0, -1", "start z = -0.05 m is at or above the lowest anchor (z = -1 m)"),
     ],
 )
 def test_a_refused_robot_value_keeps_the_robot_and_says_why(
@@ -246,3 +248,19 @@ def test_without_scenario_files_the_buttons_say_so(app: SamenApp, monkeypatch) -
     app.robot_tab.download_scenario(None)
     assert not app.robot_tab._on_upload(b"preset = 'paper'\n")
     assert [t for t, _ in said] == ["No scenario files yet"] * 2
+
+
+@pytest.mark.parametrize("name", ["lab", "stadium"])
+def test_the_presets_of_other_robots_switch_whole(app: SamenApp, name: str) -> None:
+    """The lab bench and the stadium (towers of different heights): the menu switches to the
+    preset's case with its payload's gains, its robot is drawn and Table 1 is its plan."""
+    from samen_viz.study.case import case_for
+
+    case = case_for(preset(name))
+    app.robot_tab.preset.value = name
+    assert app.wait_until(lambda: app.snapshot.case == case, 120), app.errors[-3:]
+    assert app.settle(120)
+    assert app.scene.robot == case.scenario.robot and app.base == case
+    _table1_numbers(app, case)
+    assert app.panel.kp.max == pytest.approx(app.form.fields["kp"].hi)
+    np.testing.assert_allclose(app.scene.cables.points[:, 0], case.scenario.robot.anchors_world)

@@ -21,7 +21,7 @@ from samen_viz.control import PID, SlidingMode
 from samen_viz.errors import InvalidParameterError, SamenVizError
 from samen_viz.params import Param, param
 from samen_viz.sim import PlantParams
-from samen_viz.study.case import Case
+from samen_viz.study.case import REFERENCE_MASS, Case
 from samen_viz.validate import check_number, shown
 
 Value = Any
@@ -87,10 +87,11 @@ def format_point(p: tuple[float, ...]) -> str:
 
 
 def scenario_fields(robot: RobotParams) -> dict[str, Field]:
-    """The fields that move the scenario: start, goal (1 mm steps, inside the frame) and ε."""
+    """The fields that move the scenario: start, goal (1 mm steps, inside the frame's box, up
+    to ``robot.z_max``, 1 mm below the lowest anchor) and ε."""
     lo, hi = robot.box_min, robot.box_max
     point_lo = (float(lo[0]), float(lo[1]), float(lo[2]))
-    point_hi = (float(hi[0]), float(hi[1]), -0.001)
+    point_hi = (float(hi[0]), float(hi[1]), robot.z_max)
     return {
         "start": Field("start", "start x, y, z [m]", point_lo, point_hi, 0.001, "m"),
         "goal": Field("goal", "goal x, y, z [m]", point_lo, point_hi, 0.001, "m"),
@@ -132,6 +133,24 @@ TRACKING_FIELDS: dict[str, Field] = {t.key: field_of(t.key, t.param) for t in _T
 (derived from the dataclasses' Params)."""
 
 
+_PER_MASS = frozenset({"kp", "ki", "kd", "k", "wind", "gust"})
+"""The tracking fields that are forces, or forces per unit of error: their sliders grow with
+the payload, as :func:`~samen_viz.study.case.scaled_to_mass` scales their defaults."""
+
+
+def tracking_fields(robot: RobotParams) -> dict[str, Field]:
+    """The tracking fields for a robot: :data:`TRACKING_FIELDS`, with the sliders of the
+    forces and gains scaled by m / 2 kg (and their steps with them), so a payload's scaled
+    defaults sit inside them. For the 2 kg camera the fields themselves."""
+    f = robot.mass / REFERENCE_MASS
+    if f == 1.0:
+        return dict(TRACKING_FIELDS)
+    return {
+        key: replace(fld, hi=fld.hi * f, step=fld.step * f) if key in _PER_MASS else fld  # type: ignore[operator]
+        for key, fld in TRACKING_FIELDS.items()
+    }
+
+
 ANCHOR_LIMIT_M = 1000.0
 """Largest anchor coordinate the Robot tab takes, each axis [m] (a stadium is ~100 m)."""
 
@@ -165,6 +184,12 @@ ROBOT_FIELDS: dict[str, Field] = {
 }
 """The fields of the robot's values (the Robot tab): each number of ``RobotParams`` and the
 four anchors as points; a change builds a new robot with ``dataclasses.replace``."""
+
+
+def ranged_fields(robot: RobotParams) -> dict[str, Field]:
+    """The fields whose ranges follow the robot: the scenario's (its box) and the tracking's
+    (its payload), in the panel's order."""
+    return {**scenario_fields(robot), **tracking_fields(robot)}
 
 
 def values_of(case: Case) -> dict[str, Value]:
@@ -354,8 +379,10 @@ __all__ = [
     "field_of",
     "format_point",
     "parse_point",
+    "ranged_fields",
     "robot_with",
     "scenario_fields",
     "shown",
+    "tracking_fields",
     "values_of",
 ]

@@ -205,10 +205,16 @@ class Panel:
         return handle
 
     def show_ranges(self, fields: dict[str, Field]) -> None:
-        """The point fields' hints say ``fields``' ranges (another robot's box)."""
+        """The inputs take ``fields``' ranges (another robot's): a point's hint says its box,
+        a slider's ends and step are its field's."""
         for name, f in fields.items():
-            if f.is_point and name in self.fields:
-                self.fields[name].hint = point_hint(f)
+            handle = self.fields.get(name)
+            if handle is None:
+                continue
+            if f.is_point:
+                handle.hint = point_hint(f)
+            elif isinstance(handle, viser.GuiSliderHandle):
+                handle.min, handle.max, handle.step = f.lo, f.hi, f.step
 
     @property
     def followed(self) -> tuple[str, str]:

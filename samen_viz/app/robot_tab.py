@@ -2,8 +2,9 @@
 
 The tab owns its controls, as :mod:`~samen_viz.app.atlas_view` owns the Atlas tab's:
 
-* **preset** — the names of :data:`samen_viz.config.PRESETS` (each with its one-line note
-  when the config has them): choosing one switches the whole case to ``Case(preset(name))``;
+* **preset** — the names of :data:`samen_viz.config.PRESETS` with their one-line notes
+  (``config.PRESET_NOTES``): choosing one switches the whole case to
+  ``case_for(preset(name))`` (its tracking defaults scaled to its payload);
 * **the robot's values** — mass, drum radius, torque bounds, v_max, floor and the four anchors
   ("x, y, z", like the start and goal): they are fields of the form like every other
   (``app.inputs.ROBOT_FIELDS``), so the field desk's rule holds for them — a refused value
@@ -32,7 +33,7 @@ from samen_viz.app.export import write_bytes
 from samen_viz.app.inputs import ANCHOR_FIELDS, ROBOT_FIELDS
 from samen_viz.app.panel import Panel
 from samen_viz.errors import SamenVizError
-from samen_viz.study.case import Case
+from samen_viz.study.case import Case, case_for
 
 log = logging.getLogger(__name__)
 
@@ -44,9 +45,8 @@ SCENARIO_MODULE = "samen_viz.scenario_file"
 
 
 def preset_notes() -> dict[str, str]:
-    """Each preset's one-line note (``config.PRESET_NOTES`` where the config has it)."""
-    notes = getattr(config, "PRESET_NOTES", {})
-    return {name: str(notes.get(name, "")) for name in config.PRESETS}
+    """Each preset's one-line note (``config.PRESET_NOTES``; empty for a preset without)."""
+    return {name: config.PRESET_NOTES.get(name, "") for name in config.PRESETS}
 
 
 def preset_words(name: str) -> str:
@@ -130,7 +130,7 @@ class RobotTab:
         if name not in config.PRESETS:  # a browser can send anything
             return
         self.preset_note.content = preset_words(name)
-        self._set_case(Case(config.preset(name)), event.client)
+        self._set_case(case_for(config.preset(name)), event.client)
 
     def _scenario_text(self) -> str:
         """The accepted case as a scenario file (``scenario_file.case_to_toml``)."""

@@ -46,13 +46,7 @@ from samen_viz.app.engine import Engine, Snapshot
 from samen_viz.app.export import EXPORTS
 from samen_viz.app.exporter import Exporter
 from samen_viz.app.fields import QUIET_S
-from samen_viz.app.inputs import (
-    ROBOT_FIELDS,
-    TRACKING_FIELDS,
-    Form,
-    format_point,
-    scenario_fields,
-)
+from samen_viz.app.inputs import ROBOT_FIELDS, Form, format_point, ranged_fields
 from samen_viz.app.origin import is_loopback, origin_check
 from samen_viz.app.panel import Panel
 from samen_viz.app.probe import Probe
@@ -119,8 +113,8 @@ class SamenApp:
         self.published = Published()
 
         robot = base.scenario.robot
-        fields = {**scenario_fields(robot), **ROBOT_FIELDS, **TRACKING_FIELDS}
-        self.form = Form(fields, base, fields_of=scenario_fields)
+        fields = {**ROBOT_FIELDS, **ranged_fields(robot)}
+        self.form = Form(fields, base, fields_of=ranged_fields)
         # the scene's and the panel's callbacks reach the desk, made once both exist
         self.scene = SceneView(self.server, robot, lambda *a: self.fields.on_marker(*a))
         self.panel = Panel(self.server, base, fields, lambda *a: self.fields.on_field(*a))
@@ -382,7 +376,7 @@ class SamenApp:
         rooms that show a robot show this one."""
         robot = case.scenario.robot
         self.scene.set_robot_model(robot)
-        self.panel.show_ranges(scenario_fields(robot))
+        self.panel.show_ranges(ranged_fields(robot))
         self.cameras.set_robot(robot)
         self.atlas.set_robot(robot)
         self.robot_tab.show_case(case)
@@ -438,9 +432,11 @@ def serve(
     port: int = 8080,
     on_ready: Callable[[SamenApp], None] | None = None,
     atlas: Path | None = None,
+    case: Case | None = None,
 ) -> None:
-    """Run the app until interrupted (Ctrl-C); ``atlas``: a folder to show in the Atlas tab."""
-    app = SamenApp(host=host, port=port, compile_nlp=True, atlas=atlas)
+    """Run the app until interrupted (Ctrl-C); ``atlas``: a folder to show in the Atlas tab;
+    ``case``: the case it starts on (default: the paper preset, default gains)."""
+    app = SamenApp(host=host, port=port, case=case, compile_nlp=True, atlas=atlas)
     if not is_loopback(host):
         print(
             f"warning: serving on {host}, not only this machine: there is no authentication, "
