@@ -322,3 +322,34 @@ def test_client_view_reads_the_browsers_camera() -> None:
     client.camera.position, client.camera.look_at = np.array([4.0, 5.0, 6.0]), np.zeros(3)
     client.camera.fov, client.camera.up_direction = 0.7, np.array([0.0, 1.0, 0.0])
     assert client_view(client) == View((4.0, 5.0, 6.0), (0.0, 0.0, 0.0), 0.7, (0.0, 1.0, 0.0))
+
+
+def test_another_robot_reframes_every_browser_and_shows_itself_whole(
+    cams, snap, notes, monkeypatch
+) -> None:
+    """A snapshot of another robot: even a browser whose user moved the camera is framed on
+    its move (the view it had looked at a frame that is gone), and "Show the whole robot"
+    shows the new robot."""
+    import dataclasses
+
+    from samen_viz.config import RobotParams
+
+    client = FakeClient(1, 1200, 900)
+    _connected(cams, client)
+    patch_clients(monkeypatch, cams.server, client)
+    cams.show_robot(client)
+    assert cams.moved(1)
+    heavier = dataclasses.replace(RobotParams(), mass=3.0)
+    other = dataclasses.replace(
+        snap, case=snap.case.replace(scenario=snap.case.scenario.replace(robot=heavier))
+    )
+    cams.new_robot(other)
+    assert cams.wait_idle(WAIT_S)
+    assert _close(cams.view_of(1), cams.motion_view(other, 1200, 900)) and not cams.moved(1)
+    assert notes == []
+    wide = dataclasses.replace(
+        RobotParams(), anchors=((0, 0, 0), (20, 0, 0), (20, 24, 0), (0, 24, 0)), floor_z=-6.0
+    )
+    cams.set_robot(wide)
+    cams.show_robot(client)
+    assert _close(cams.view_of(1), whole_robot(wide, 1200, 900))

@@ -210,3 +210,45 @@ def test_an_atlas_pair_is_accepted_whole_or_not_at_all(desk) -> None:
     with pytest.raises(SamenVizError):
         d.propose_many({"start": (4.0, 5.0, -0.1), "goal": (4.0, 5.0, -0.1)})
     assert d.form.value("goal") == (6.0, 7.0, -1.0)
+
+
+def test_a_switch_writes_every_field_and_clears_every_refusal(desk) -> None:
+    """set_case: the whole case is taken (the base Reset goes back to), every field written
+    with its value, the refusal beside the goal cleared, and the case planned."""
+    from samen_viz.config import preset
+
+    d, clock, out = desk
+    d.change("goal", "5, 6, 0.5", client="A")
+    _rest(d, clock, 2.0)
+    assert d.refusal("goal") is not None
+    traverse = Case(preset("traverse"))
+    d.set_case(traverse)
+    assert d.refusal("goal") is None and out.notes["goal"] is None
+    assert out.submitted[-1] == traverse and d.form.case == traverse and d.base == traverse
+    written = dict(out.writes)
+    assert set(written) >= set(d.form.fields) and written["goal"] == "6.0, 7.0, -1.0"
+
+
+def test_a_switch_outside_the_fields_ranges_changes_nothing(desk) -> None:
+    """A case with a value no field holds (ε beyond its slider) is refused whole."""
+    from samen_viz.config import preset
+    from samen_viz.errors import SamenVizError
+
+    d, _clock, out = desk
+    with pytest.raises(SamenVizError, match=r"eps must be from 0 to 0\.5"):
+        d.set_case(Case(preset("paper").replace(eps=1.0)))
+    assert d.form.case == Case() and d.base == Case() and out.submitted == []
+
+
+def test_a_switch_not_planned_puts_the_last_good_case_back_whole(desk) -> None:
+    """The worker could not plan a switch: the form and the base are the good case again,
+    every field shows it."""
+    from samen_viz.config import preset
+
+    d, _clock, out = desk
+    traverse = Case(preset("traverse"))
+    d.set_case(traverse)
+    out.writes.clear()
+    d.plan_refused(traverse, Case(), "the solver failed")
+    assert d.form.case == Case() and d.base == Case()
+    assert dict(out.writes)["goal"] == "5.2, 5.8, -0.55"

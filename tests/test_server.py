@@ -15,6 +15,8 @@ import samen_viz.app.notices as notices
 import samen_viz.app.warmup as warmup
 from samen_viz.app.export import ExportBudget
 from samen_viz.app.server import SamenApp
+from samen_viz.config import preset
+from samen_viz.study.case import Case
 
 QUIET = 0.2
 """The tests' quiet time before an invalid value is refused [s] (1 s for people)."""
@@ -32,6 +34,8 @@ def running():
 def app(running: SamenApp, tmp_path):
     """The module's app as a fresh one is: reset to its first case, no refusals remembered,
     an export folder and budget of the test's own (starting an app per test costs a second)."""
+    if running.base != Case():  # a test switched the case: back to the first
+        assert running.set_case(Case())
     running.reset()
     assert running.settle(120)
     running.errors.clear()
@@ -669,3 +673,33 @@ def test_the_atlas_tab_computes_a_coarse_atlas_and_shows_it(app: SamenApp, monke
         assert eps == app.form.case.scenario.eps
     finally:
         view.show(None)
+
+
+def test_a_switch_is_ordered_with_the_field_changes(app: SamenApp) -> None:
+    """A field change queued before a switch of the whole case is applied before it (the
+    switch writes every field: ε is the preset's); one queued after it applies to the new
+    case."""
+    traverse = Case(preset("traverse"))
+    app.panel.eps.value = 0.2
+    assert app.set_case(traverse)
+    _settle(app)
+    assert app.form.case == traverse and app.snapshot.case == traverse
+    assert app.panel.eps.value == traverse.scenario.eps
+    assert app.set_case(Case())
+    app.panel.eps.value = 0.2
+    _settle(app)
+    assert app.snapshot.case.scenario.eps == 0.2 and app.snapshot.case.scenario.goal == (
+        5.2,
+        5.8,
+        -0.55,
+    )
+
+
+def test_a_switch_clears_every_refusal(app: SamenApp) -> None:
+    """A refused goal's note goes with a switch (every field shows the new case's value)."""
+    app.panel.goal.value = "5, 6, 0.5"
+    _settle(app)
+    assert app.panel.notes["goal"].visible
+    assert app.set_case(Case(preset("traverse")))
+    _settle(app)
+    assert not app.panel.notes["goal"].visible and app.panel.goal.value == "6.0, 7.0, -1.0"
