@@ -115,6 +115,8 @@ def test_another_robot_is_drawn_with_its_first_snapshot(app: SamenApp, monkeypat
         show_plan(c, plan)
 
     monkeypatch.setattr(app.panel, "show_plan", recorded)
+    assert app.set_case(case)
+    assert "Switching to the paper robot (5 × 6 × 2 m, 2 kg)" in app.panel.status.content
     _switch(app, case)
     assert pairs and all(pairs)
     assert app.scene.robot == robot
