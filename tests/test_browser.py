@@ -451,3 +451,27 @@ def test_clicking_an_atlas_point_in_the_page_plans_its_move(page, app, tiny_atla
     finally:
         app.atlas.show(None)
         _tab(page, "Move")
+
+
+def test_the_robot_tab_switches_the_robot_in_the_page(page, app) -> None:
+    """Choosing the lab preset in the Robot tab: the page's Table 1 shows the lab's plan and
+    the robot's fields its values, and the page keeps drawing (the frame replaced)."""
+    from samen_viz.config import preset
+    from samen_viz.study.case import Case, case_for
+
+    lab = case_for(preset("lab"))
+    try:
+        _tab(page, "Robot")
+        page.get_by_role("combobox", name="preset").click()
+        page.get_by_role("option", name="lab", exact=True).click()
+        assert app.wait_until(lambda: app.snapshot.case == lab, 60), app.errors[-3:]
+        assert app.settle(60)
+        t_opt = app.snapshot.plan.paths["optimal"].time
+        page.get_by_text(f"{t_opt:.4f}").first.wait_for(timeout=30_000)
+        page.get_by_text("a lab bench").first.wait_for(timeout=10_000)
+        cid, client = _client(app)
+        assert app.wait_until(lambda: _shows(app, cid, client), 30), "not framed on the lab"
+    finally:
+        assert app.set_case(Case())
+        assert app.wait_until(lambda: app.snapshot.case == Case(), 60)
+        _tab(page, "Move")
