@@ -59,9 +59,13 @@ class CamerasRecorder:
 
     def __init__(self) -> None:
         self.moves: list[object] = []
+        self.robots: list[object] = []
 
     def new_move(self, snap) -> None:
         self.moves.append(snap)
+
+    def new_robot(self, snap) -> None:
+        self.robots.append(snap)
 
 
 @dataclasses.dataclass
@@ -456,3 +460,48 @@ def test_a_refusal_after_a_superseded_plan_stage_puts_the_good_paths_back(rooms,
     assert "ε = 0.05" in page.panel.table1.content  # the good Table 1 is back
     for name, traj in snap.trajectories.items():
         np.testing.assert_allclose(_path_ends(page, name), traj.p[[0, -1]], atol=1e-6)
+
+
+# --- another robot ---------------------------------------------------------------------------
+
+
+def _on_robot(snap, **changes):
+    """``snap`` as if computed for the same move on a robot with ``changes``."""
+    from samen_viz.config import RobotParams
+
+    robot = dataclasses.replace(RobotParams(), **changes)
+    case = snap.case.replace(scenario=snap.case.scenario.replace(robot=robot))
+    return dataclasses.replace(snap, case=case, generation=snap.generation + 1)
+
+
+def test_another_robots_plan_stage_keeps_the_old_robots_table(rooms, snap) -> None:
+    """The plan of another robot is not shown beside the old robot's frame: Table 1 stays,
+    the status says "Switching to …"."""
+    publisher, page = rooms.publisher, rooms.page
+    publisher.snapshot(snap.case, snap, time.perf_counter())
+    other = _on_robot(snap, mass=3.0)
+    publisher.announce_switch(other.case)
+    assert "Switching to the paper robot (10 × 12 × 3 m, 3 kg)" in page.panel.status.content
+    publisher.busy(True)
+    assert "Switching to" in page.panel.status.content
+    table = page.panel.table1.content
+    publisher.plan(other.case, other.plan, {"optimal": 50.0})
+    assert page.panel.table1.content == table and "Switching to" in page.panel.status.content
+    assert page.scene.robot == snap.case.scenario.robot
+
+
+def test_another_robots_snapshot_draws_its_frame_with_its_tables(rooms, snap) -> None:
+    """Its first snapshot swaps the scene's robot and shows its tables; a robot of the same
+    frame is not reframed, one of another floor is reframed in every browser."""
+    publisher, page = rooms.publisher, rooms.page
+    publisher.snapshot(snap.case, snap, time.perf_counter())
+    heavier = _on_robot(snap, mass=3.0)
+    publisher.snapshot(heavier.case, heavier, time.perf_counter())
+    assert page.scene.robot == heavier.case.scenario.robot
+    assert rooms.cameras.robots == [] and rooms.cameras.moves == [snap]
+    deeper = _on_robot(snap, floor_z=-4.0)
+    publisher.snapshot(deeper.case, deeper, time.perf_counter())
+    assert page.scene.robot.floor_z == -4.0
+    np.testing.assert_allclose(page.scene.floor.position, (5.0, 6.0, -4.0))
+    assert rooms.cameras.robots == [deeper]
+    assert not page.panel.status.content.startswith("**Switching")

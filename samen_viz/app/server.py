@@ -308,6 +308,7 @@ class SamenApp:
             self._notify_one(client, "Cannot switch the robot", message, "red")
             return False
         self.publisher.announce_switch(case)
+        self.robot_tab.show_case(case)
         self.fields.set_case(case)
         return True
 
@@ -379,7 +380,6 @@ class SamenApp:
         self.panel.show_ranges(ranged_fields(robot))
         self.cameras.set_robot(robot)
         self.atlas.set_robot(robot)
-        self.robot_tab.show_case(case)
 
     def _notify_one(
         self, client: viser.ClientHandle | None, title: str, body: str, color: str | None
