@@ -262,10 +262,8 @@ PRESETS: dict[str, Scenario] = {
 """Named scenarios. ``paper`` is the default everywhere; none may change its numbers."""
 
 PRESET_NOTES: dict[str, str] = {
-    "paper": "the paper's Samen robot (a 10 m × 12 m frame 3 m tall, a 2 kg camera): 0.2 m "
-    "aside and 0.5 m down from just below the anchor plane, ε = 0.05",
-    "traverse": "the paper's robot, a longer sideways move (4.3 m) deeper in the frame: the "
-    "cycloid dips below the goal",
+    "paper": "the paper's robot (10 m × 12 m, 3 m tall, a 2 kg camera), 0.5 m down, ε = 0.05",
+    "traverse": "the paper's robot, a 4.3 m sideways move deeper in the frame",
     "lab": "a lab bench: a 1 m cube, a 300 g payload on 10 mm drums, 1 m/s",
     "stadium": "a stadium: 100 m × 70 m, towers 30–45 m, a 20 kg camera, 10 m/s",
 }

@@ -1,7 +1,8 @@
 """Scenario files: one TOML file that describes a whole case, and reproduces its result.
 
 The keys are the dataclasses' fields, in SI units; every key and section may be left out, and
-then takes the value of the preset the file names (``paper`` when it names none)::
+then takes the value of the preset the file names (``paper`` when it names none), a tracking
+key the default scaled to the file's payload (:func:`~samen_viz.study.case.scaled_to_mass`)::
 
     preset = "paper"          # the base of every key left out
     [robot]                   # RobotParams
@@ -51,7 +52,7 @@ from samen_viz.errors import InvalidParameterError, ScenarioFileError
 from samen_viz.params import params_of
 from samen_viz.sim.plant import PlantParams
 from samen_viz.sim.run import SimSettings
-from samen_viz.study.case import Case
+from samen_viz.study.case import Case, scaled_to_mass
 from samen_viz.validate import shown
 
 SECTIONS = ("robot", "move", "tracking")
@@ -288,9 +289,11 @@ class _Reader:
         scenario = self._build(
             base, {**values["scenario"], "robot": robot, "preset": base.preset}, "move"
         )
+        # a key the file leaves out takes the default scaled to the file's payload
+        # (study.case.scaled_to_mass: the defaults themselves for the 2 kg camera)
+        defaults = dict(zip(TRACKING_PARTS, scaled_to_mass(robot.mass), strict=True))
         parts = {
-            part: self._build(cls(), values[part], "tracking")
-            for part, cls in TRACKING_PARTS.items()
+            part: self._build(defaults[part], values[part], "tracking") for part in TRACKING_PARTS
         }
         try:
             return Case(scenario=scenario, **parts)
@@ -507,7 +510,7 @@ def case_to_toml(case: Case) -> str:
     data = case_to_dict(case)
     lines = [
         "# samen_viz scenario: keys are the dataclasses' fields, in SI units; a key or section",
-        "# left out takes the preset's value (a tracking key its default).",
+        "# left out takes the preset's value (a tracking key its default, scaled to the mass).",
         f"preset = {json.dumps(data['preset'])}",
     ]
     for section in SECTIONS:

@@ -159,10 +159,14 @@ def test_a_number_is_written_as_its_repr() -> None:
 
 @pytest.mark.parametrize("name", list(PRESETS))
 def test_a_file_with_only_a_goal_is_the_preset_with_that_goal(name: str) -> None:
-    """`[move] goal = …` alone: every other value is the preset's (its tracking the
-    defaults)."""
-    text = f'preset = "{name}"\n[move]\ngoal = [5.5, 6, -1]\n'
-    assert load_case(text) == Case(scenario=preset(name).replace(goal=(5.5, 6.0, -1.0)))
+    """`[move] goal = …` alone: every other value is the preset's (its tracking the defaults
+    scaled to its payload, as the command line's preset is: ``case_for``)."""
+    from samen_viz.study.case import case_for
+
+    sc = preset(name)
+    goal = tuple(float(0.5 * (s + g)) for s, g in zip(sc.start, sc.goal, strict=True))
+    text = f'preset = "{name}"\n[move]\ngoal = [{", ".join(map(repr, goal))}]\n'
+    assert load_case(text) == case_for(sc.replace(goal=goal))
 
 
 def test_an_empty_file_is_the_paper_preset() -> None:
@@ -244,8 +248,9 @@ NARROW = "[robot]\nanchors = [[0, 0, 0], [4, 0, 0], [4, 12, 0], [0, 12, 0]]\n"
         ("[robots]\nmass = 2\n", "unknown section [robots]; did you mean [robot]?", "robots"),
         ("robot = 3\n", "robot must be a section ([robot]) of keys, got 3", "robot"),
         ('preset = "papr"\n', "preset 'papr' is not a preset; did you mean 'paper'? (known: "
-         "paper, traverse)", "preset"),
-        ("preset = 3\n", "preset must be a preset's name (paper, traverse), got 3", "preset"),
+         "paper, traverse, lab, stadium)", "preset"),
+        ("preset = 3\n", "preset must be a preset's name (paper, traverse, lab, stadium), "
+         "got 3", "preset"),
         # shapes
         ("[robot]\nanchors = [[0, 0, 0], [10, 0, 0], [10, 12, 0]]\n",
          "robot.anchors must be four points [x, y, z] in m, one per cable, got [[0, 0, 0], [10, "
@@ -269,7 +274,9 @@ NARROW = "[robot]\nanchors = [[0, 0, 0], [4, 0, 0], [4, 12, 0], [0, 12, 0]]\n"
         ("[robot]\nmass = -1\n", "s.toml: robot.mass must be above 0, got -1", "robot.mass"),
         ("[robot]\ntorque_max = 0.01\n",
          "robot.torque_max (0.01 N·m) must exceed torque_min (0.05 N·m)", "robot.torque_max"),
-        ("[robot]\nfloor_z = 1\n", "robot.floor_z must be < 0, got 1.0 m", "robot.floor_z"),
+        ("[robot]\nfloor_z = 1\n",
+         "robot.floor_z must be below the lowest anchor (z = 0 m) by more than 0.001 m, got 1.0 m",
+         "robot.floor_z"),
         ("[move]\neps = 1e9\n", "move.eps must be from 0 to 100 1/(N·m), got 1e+09 1/(N·m)",
          "move.eps"),
         ("[move]\nnodes = 5\n", "move.nodes must be from 10 to 240, got 5", "move.nodes"),
@@ -352,11 +359,16 @@ def test_the_readmes_example_is_a_scenario_file() -> None:
 
     readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
     (block,) = re.findall(r"```toml\n(.*?)```", readme, flags=re.S)
+    from samen_viz.study.case import scaled_to_mass
+
     base = preset("paper")
+    pid, smc, plant, sim = scaled_to_mass(2.5)  # the keys it leaves out: scaled to 2.5 kg
     assert load_case(block) == Case(
         scenario=base.replace(
             robot=dataclasses.replace(base.robot, mass=2.5), goal=(5.2, 5.8, -0.8), eps=0.1
         ),
-        pid=PID(kp=5000.0),
-        plant=PlantParams(wind=(0.0, 4.0, 0.0)),
+        pid=dataclasses.replace(pid, kp=5000.0),
+        smc=smc,
+        plant=dataclasses.replace(plant, wind=(0.0, 4.0, 0.0)),
+        sim=sim,
     )

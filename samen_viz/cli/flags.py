@@ -21,7 +21,7 @@ from samen_viz.config import PRESETS, Scenario, preset
 from samen_viz.params import Param, param, params_of
 from samen_viz.scenario_file import TRACKING_PARTS, load_case
 from samen_viz.sim import PlantParams
-from samen_viz.study.case import Case
+from samen_viz.study.case import Case, case_for
 
 
 @dataclass(frozen=True)
@@ -100,7 +100,7 @@ def base_case(args: argparse.Namespace) -> Case:
     name, source = getattr(args, "preset", None), getattr(args, "scenario", None)
     if source is not None:
         return load_case(Path(source), preset=name)
-    return Case(scenario=preset(name or "paper"))
+    return case_for(preset(name or "paper"))  # the defaults scaled to the preset's payload
 
 
 def case_from_args(args: argparse.Namespace) -> Case:
