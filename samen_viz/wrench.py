@@ -32,11 +32,13 @@ margin is NaN: there is no number to give.
 from __future__ import annotations
 
 import itertools
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from samen_viz.config import RobotParams
+from samen_viz.errors import InvalidParameterError
 from samen_viz.robot import cable_lengths, required_cable_force, wrench_matrix
 
 FloatArray = NDArray[np.float64]
@@ -119,4 +121,47 @@ def capacity_margin(
     return np.where(np.all(np.isfinite(lengths), axis=-1), margin, np.nan)
 
 
-__all__ = ["capacity_margin", "facet_normals", "force_margin"]
+HANG_GRID = 9
+"""Cells a side of the grid on which :func:`check_can_hang` looks for a place to hang."""
+
+
+@lru_cache(maxsize=64)
+def best_hanging_point(robot: RobotParams) -> tuple[tuple[float, float, float], float]:
+    """The cell centre of a ``HANG_GRID``³ grid over the frame's box (up to the highest point
+    a start or goal may have) where the capacity margin is largest, and that margin [m, N]."""
+    lo = robot.box_min
+    hi = np.array([robot.box_max[0], robot.box_max[1], robot.z_max])
+    axes = [lo[i] + (np.arange(HANG_GRID) + 0.5) * (hi[i] - lo[i]) / HANG_GRID for i in range(3)]
+    points = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+    margin = capacity_margin(robot, points)
+    k = int(np.nanargmax(margin))
+    return tuple(float(x) for x in points[k]), float(margin[k])
+
+
+def check_can_hang(robot: RobotParams) -> None:
+    """Refuse a robot that cannot hang its camera at rest anywhere in its frame.
+
+    Raises:
+        InvalidParameterError: naming torque_max (its tension T_max = τ_max / r_d), the mass
+            and the best place found, with how far the cables fall short there.
+    """
+    where, margin = best_hanging_point(robot)
+    if margin >= 0.0:
+        return
+    raise InvalidParameterError(
+        f"torque_max = {robot.torque_max:g} N·m (a cable tension of at most "
+        f"{robot.tension_max:g} N) cannot hold the {robot.mass:g} kg camera at rest anywhere "
+        f"in the frame: at the best place found, ({', '.join(f'{x:.3g}' for x in where)}) m, "
+        f"the cables fall {-margin:.3g} N short",
+        param="torque_max",
+    )
+
+
+__all__ = [
+    "HANG_GRID",
+    "best_hanging_point",
+    "capacity_margin",
+    "check_can_hang",
+    "facet_normals",
+    "force_margin",
+]

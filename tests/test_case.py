@@ -41,3 +41,25 @@ def test_a_case_is_checked_when_built(scenario: Scenario) -> None:
         case.replace(scenario=scenario.replace(goal=(5.0, 6.0, 0.5)))
     with pytest.raises(InvalidParameterError, match="PID kp must be"):
         case.replace(pid=PID(kp=-1.0))
+
+
+def test_a_robot_that_can_hang_nowhere_is_refused_by_its_torque() -> None:
+    """A torque_max too small to hold the camera anywhere in the frame: the case is refused
+    naming torque_max and its tension, not "the start is out of reach"; one that holds it
+    somewhere is judged by its points as before."""
+    import dataclasses
+
+    from samen_viz.config import RobotParams, preset
+    from samen_viz.errors import InvalidParameterError, WorkspaceError
+    from samen_viz.wrench import best_hanging_point, capacity_margin
+
+    sc = preset("paper")
+    weak = dataclasses.replace(RobotParams(), torque_max=0.06)  # at most 1.2 N a cable
+    where, margin = best_hanging_point(weak)
+    assert margin < 0 and capacity_margin(weak, where) == pytest.approx(margin)
+    with pytest.raises(InvalidParameterError, match=r"torque_max = 0\.06 N·m .* at most 1\.2 N"):
+        Case(sc.replace(robot=weak))
+    enough = dataclasses.replace(RobotParams(), torque_max=2.0)  # 40 N: deep down only
+    assert best_hanging_point(enough)[1] >= 0
+    with pytest.raises(WorkspaceError, match="start"):
+        Case(sc.replace(robot=enough))  # just below the anchor plane: out of reach

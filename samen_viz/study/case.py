@@ -15,11 +15,12 @@ import numpy as np
 
 from samen_viz.config import Scenario, preset
 from samen_viz.control import PID, Controller, SlidingMode
-from samen_viz.errors import InvalidParameterError
+from samen_viz.errors import InvalidParameterError, WorkspaceError
 from samen_viz.outcome import Code
 from samen_viz.robot import validate_point
 from samen_viz.sim.plant import PlantParams
 from samen_viz.sim.run import SimSettings
+from samen_viz.wrench import check_can_hang
 
 MIN_SEPARATION = 1e-3
 """Shortest move planned [m]: below a millimetre the 1 ms output grid cannot resolve it."""
@@ -29,12 +30,17 @@ def validate_scenario(scenario: Scenario) -> Scenario:
     """Check the start and goal of ``scenario``; return it unchanged if both are valid.
 
     Raises:
+        InvalidParameterError: for a robot that can hang its camera nowhere in its frame.
         WorkspaceError: for a start or goal outside the workspace.
         InvalidParameterError: for endpoints closer than ``MIN_SEPARATION``.
     """
     robot = scenario.robot
-    start = validate_point(robot, scenario.start, "start")
-    goal = validate_point(robot, scenario.goal, "goal")
+    try:
+        start = validate_point(robot, scenario.start, "start")
+        goal = validate_point(robot, scenario.goal, "goal")
+    except WorkspaceError:
+        check_can_hang(robot)  # a robot that can hang nowhere: say that, not "out of reach"
+        raise
     gap = float(np.linalg.norm(goal - start))
     if gap < MIN_SEPARATION:
         raise InvalidParameterError(
