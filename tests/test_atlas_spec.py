@@ -138,3 +138,18 @@ def test_spaces_after_the_commas_are_read(tmp_path: Path) -> None:
     starts, goals = read_pairs(_write(tmp_path, text))
     np.testing.assert_array_equal(starts, [[5, 6, -0.05]])
     np.testing.assert_array_equal(goals, [[6, 7, -1]])
+
+
+def test_an_atlas_of_another_robot_says_the_robot_first() -> None:
+    """An atlas records its robot: a resume with a heavier camera (whose payload-scaled gains
+    differ too) names the robot's mass first, then the rest, counted."""
+    import dataclasses
+
+    from samen_viz.study.case import case_for
+
+    case = Case()
+    a = AtlasSpec.from_grid(case, (2, 2, 2))
+    heavy = case.scenario.replace(robot=dataclasses.replace(case.scenario.robot, mass=2.5))
+    words = AtlasSpec.from_grid(case_for(heavy), (2, 2, 2)).difference(a.inputs())
+    assert words.startswith("scenario.robot.mass: 2.5, the atlas has 2.0; ")
+    assert words.endswith("more)") and "pid.kp: 12000.0, the atlas has 9600.0" not in words[:40]

@@ -233,21 +233,30 @@ class AtlasSpec:
         if mine.get("chunk") != other.get("chunk"):
             return f"chunk: {mine.get('chunk')}, the atlas has {other.get('chunk')}"
 
-        def walk(a: Any, b: Any, path: str) -> str | None:
+        def walk(a: Any, b: Any, path: str) -> list[str]:
             if isinstance(a, dict) and isinstance(b, dict):
+                found: list[str] = []
                 for k in sorted(set(a) | set(b)):
-                    found = walk(a.get(k), b.get(k), f"{path}.{k}" if path else k)
-                    if found:
-                        return found
-                return None
-            return None if a == b else f"{path}: {a!r}, the atlas has {b!r}"
+                    found += walk(a.get(k), b.get(k), f"{path}.{k}" if path else k)
+                return found
+            return [] if a == b else [f"{path}: {a!r}, the atlas has {b!r}"]
 
-        return walk(mine.get("case"), other.get("case"), "") or "the inputs"
+        # the robot first: a robot's change moves its payload-scaled gains too
+        found = sorted(walk(mine.get("case"), other.get("case"), ""), key=_robot_first)
+        if not found:
+            return "the inputs"
+        more = f" (and {len(found) - 3} more)" if len(found) > 3 else ""
+        return "; ".join(found[:3]) + more
 
     def fingerprint(self) -> str:
         """SHA-256 of :meth:`inputs`: a resumed run must have the same."""
         blob = json.dumps(self.inputs(), sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(blob.encode()).hexdigest()
+
+
+def _robot_first(difference: str) -> int:
+    """Sort key: the robot's differences before the rest."""
+    return 0 if ".robot." in difference or difference.startswith("robot.") else 1
 
 
 __all__ = [
