@@ -256,7 +256,7 @@ def test_results_are_the_snapshots_numbers_as_json(exporter, snap) -> None:
     data = path.read_bytes()
     assert client.downloads == [(path.name, data)]
     doc = json.loads(data)
-    assert _same(doc["plan"], snap.plan.to_dict())
+    assert _same(doc["plan"], snap.plan.to_dict(snap.case))  # its scenario block: the case's file
     assert _same(doc["track"], snap.track.to_dict())
     optimal = snap.trajectories["optimal"]  # and against the trajectory itself
     np.testing.assert_array_equal(np.asarray(doc["plan"]["optimal"]["p_m"]), optimal.p)
