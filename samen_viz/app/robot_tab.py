@@ -20,6 +20,7 @@ from __future__ import annotations
 import logging
 import sys
 from collections.abc import Callable
+from pathlib import Path
 
 import viser
 
@@ -65,7 +66,7 @@ class RobotTab:
         case: Case,
         set_case: Callable[[Case, viser.ClientHandle | None], bool],
         case_of: Callable[[], Case],
-        exports: Callable[[], object],
+        exports: Callable[[], Path],
         notify: Callable[[viser.ClientHandle | None, str, str, str | None], None],
     ) -> None:
         """Build the tab in the panel's tab group.
@@ -150,7 +151,7 @@ class RobotTab:
         except SamenVizError as exc:
             self._notify(client, "Cannot write this scenario", str(exc), "red")
             return
-        path = write_bytes("scenario", "toml", data, self._exports()).resolve()  # type: ignore[arg-type]
+        path = write_bytes("scenario", "toml", data, self._exports()).resolve()
         if client is not None:
             client.send_file_download(path.name, data, save_immediately=True)
         self._notify(client, f"Saved {path.name}", str(path), None)
