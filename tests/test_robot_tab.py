@@ -21,13 +21,6 @@ from samen_viz.study.case import Case
 QUIET = 0.2
 """The tests' quiet time before a refusal shows beside its field [s]."""
 
-try:
-    import samen_viz.scenario_file  # noqa: F401  (the lead merges it; the tab imports it late)
-
-    HAS_SCENARIO_FILES = True
-except ImportError:
-    HAS_SCENARIO_FILES = False
-
 
 def scaled_case(k: float, floor_z: float, start, goal) -> Case:
     """The paper preset on a frame ``k`` times as large (anchors at z = 0), floor at
@@ -221,7 +214,6 @@ def test_an_atlas_of_another_robot_is_hidden(app: SamenApp, tiny_atlas) -> None:
     assert app.atlas.atlas is None and "another robot" in app.atlas.status.content
 
 
-@pytest.mark.skipif(not HAS_SCENARIO_FILES, reason="samen_viz.scenario_file is not here yet")
 def test_a_scenario_file_downloads_and_uploads(app: SamenApp, tmp_path, monkeypatch) -> None:
     """The case downloads as TOML (saved under exports/); uploading it back switches to it;
     a file that is not TOML is refused, naming why."""
@@ -242,16 +234,6 @@ def test_a_scenario_file_downloads_and_uploads(app: SamenApp, tmp_path, monkeypa
     assert said[-1][0] == "Cannot read this scenario" and "not TOML" in said[-1][1]
 
 
-@pytest.mark.skipif(HAS_SCENARIO_FILES, reason="samen_viz.scenario_file is here")
-def test_without_scenario_files_the_buttons_say_so(app: SamenApp, monkeypatch) -> None:
-    """Before samen_viz.scenario_file arrives, download and upload say it is missing."""
-    said: list[tuple[str, str]] = []
-    monkeypatch.setattr(app.robot_tab, "_notify", lambda c, t, b, color: said.append((t, b)))
-    app.robot_tab.download_scenario(None)
-    assert not app.robot_tab._on_upload(b"preset = 'paper'\n")
-    assert [t for t, _ in said] == ["No scenario files yet"] * 2
-
-
 @pytest.mark.parametrize("name", ["lab", "stadium"])
 def test_the_presets_of_other_robots_switch_whole(app: SamenApp, name: str) -> None:
     """The lab bench and the stadium (towers of different heights): the menu switches to the
@@ -266,3 +248,33 @@ def test_the_presets_of_other_robots_switch_whole(app: SamenApp, name: str) -> N
     _table1_numbers(app, case)
     assert app.panel.kp.max == pytest.approx(app.form.fields["kp"].hi)
     np.testing.assert_allclose(app.scene.cables.points[:, 0], case.scenario.robot.anchors_world)
+
+
+def test_a_scenario_file_round_trips_through_the_app_to_the_command_line(
+    app: SamenApp, tmp_path, monkeypatch, capsys
+) -> None:
+    """Scenario file → the app (uploaded) → the scenario downloaded → `samen-viz plan
+    --scenario`: the same Table 1 as the first file gives, to every digit, and the classic
+    paths' times the app shows are in it (the app's optimal path is solved warm)."""
+    from samen_viz.cli import main
+
+    monkeypatch.setattr(app.exporter, "exports", tmp_path)
+    monkeypatch.setattr(app.robot_tab, "_notify", lambda c, t, b, color: None)
+    first = tmp_path / "mine.toml"
+    first.write_text(
+        'preset = "paper"\n[robot]\nmass = 2.5\nanchors = [[0, 0, 0], [9, 0, 0], [9, 11, 0], '
+        "[0, 11, 0]]\n[move]\nstart = [4.5, 5.5, -0.1]\ngoal = [4.8, 5.2, -0.7]\neps = 0.08\n"
+    )
+    assert app.robot_tab._on_upload(first.read_bytes())
+    assert app.wait_until(lambda: app.snapshot.case.scenario.eps == 0.08, 120)
+    assert app.settle(120)
+    app.robot_tab.download_scenario(None)
+    (saved,) = tmp_path.glob("scenario-*.toml")
+    tables = []
+    for source in (first, saved):
+        assert main(["plan", "--scenario", str(source)]) == 0
+        tables.append(capsys.readouterr().out)
+    assert tables[0] == tables[1]
+    for name in ("brachistochrone", "linear"):  # timed, not solved: the app's digits exactly
+        shown = f"{app.snapshot.plan.paths[name].time:.4f}"
+        assert shown in tables[0] and shown in app.panel.table1.content, name

@@ -41,9 +41,6 @@ log = logging.getLogger(__name__)
 MAX_UPLOAD = 256 * 1024
 """Largest scenario file the tab takes [bytes] (a whole case is about 2 kB)."""
 
-SCENARIO_MODULE = "samen_viz.scenario_file"
-"""Where scenario files are read and written."""
-
 
 def preset_notes() -> dict[str, str]:
     """Each preset's one-line note (``config.PRESET_NOTES``; empty for a preset without)."""
@@ -143,11 +140,6 @@ class RobotTab:
         """Send the accepted case as a TOML file (and save it under exports/)."""
         try:
             data = self._scenario_text().encode("utf-8")
-        except ImportError:
-            self._notify(
-                client, "No scenario files yet", f"{SCENARIO_MODULE} is not installed", "red"
-            )
-            return
         except SamenVizError as exc:
             self._notify(client, "Cannot write this scenario", str(exc), "red")
             return
@@ -162,11 +154,6 @@ class RobotTab:
         taken for a path."""
         try:
             case = case_of_upload(data)
-        except ImportError:
-            self._notify(
-                client, "No scenario files yet", f"{SCENARIO_MODULE} is not installed", "red"
-            )
-            return False
         except SamenVizError as exc:
             self._notify(client, "Cannot read this scenario", str(exc), "red")
             return False
@@ -179,7 +166,6 @@ def case_of_upload(data: bytes) -> Case:
     Raises:
         SamenVizError: for a file too large, not UTF-8, not TOML, or whose values are refused
             (``scenario_file.load_case``'s words).
-        ImportError: without :mod:`samen_viz.scenario_file`.
     """
     from samen_viz.errors import InvalidParameterError
     from samen_viz.scenario_file import load_case
