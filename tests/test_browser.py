@@ -475,3 +475,16 @@ def test_the_robot_tab_switches_the_robot_in_the_page(page, app) -> None:
         assert app.set_case(Case())
         assert app.wait_until(lambda: app.snapshot.case == Case(), 60)
         _tab(page, "Move")
+
+
+def test_the_command_lines_screenshot_renders_the_default_view(tmp_path) -> None:
+    """`samen-viz screenshot` (``app.browser.screenshot``) starts its own app and Chromium
+    and writes a PNG of the size asked for, with the three paths drawn in their colours."""
+    from samen_viz.app.browser import screenshot
+
+    out = screenshot(tmp_path / "shot.png", 640, 360)
+    img = _png_pixels(out.read_bytes())
+    assert img.shape[:2] == (360, 640)
+    for name, style in PATH_STYLES.items():
+        near = np.linalg.norm(img[..., :3].astype(float) - style.rgb, axis=-1) < 40
+        assert near.sum() > 50, name  # the path's colour is drawn, not a blank canvas

@@ -136,7 +136,7 @@ def screenshot(out: Path, width: int, height: int, case=None, timeout: float = 1
         snap = app.wait_for(1, timeout)
         if snap is None:
             raise BrowserError(f"the app produced no result: {'; '.join(app.errors)}")
-        app.draw(snap, 0.55 * max(t.duration for t in snap.trajectories.values() if t))
+        app.race.draw(snap, 0.55 * max(t.duration for t in snap.trajectories.values() if t))
         # the window no smaller than 640 × 480 (Chromium does not connect from a tiny one);
         # the render has the size asked for
         with HeadlessChromium(app.url, max(width, 640), max(height, 480)) as browser:
@@ -146,8 +146,8 @@ def screenshot(out: Path, width: int, height: int, case=None, timeout: float = 1
                     f"(exit code {browser.process.poll()})"
                 )
             client = next(iter(app.server.get_clients().values()))
-            view = app.motion_view(snap, width, height)  # the default view, at this size
-            app.apply_view(client, view)
+            view = app.cameras.motion_view(snap, width, height)  # the default view, at this size
+            app.cameras.apply_view(client, view)
             deadline = time.monotonic() + timeout
             img = None
             while time.monotonic() < deadline:
