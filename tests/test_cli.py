@@ -296,7 +296,7 @@ def test_no_command_line_crashes_or_breaks_a_promise(argv: list[str]) -> None:
 
 def test_serving_beyond_loopback_warns(capsys, monkeypatch) -> None:
     """`serve --host 0.0.0.0` says that anyone on the network can use it; loopback does not."""
-    import samen_viz.app.server as server
+    import samen_viz.app.serving as serving
 
     class App:
         def __init__(self, host, port, case=None, compile_nlp=False, atlas=None):
@@ -308,8 +308,8 @@ def test_serving_beyond_loopback_warns(capsys, monkeypatch) -> None:
     def interrupt(seconds):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(server, "SamenApp", App)
-    monkeypatch.setattr(server.time, "sleep", interrupt)
+    monkeypatch.setattr(serving, "SamenApp", App)
+    monkeypatch.setattr(serving.time, "sleep", interrupt)
     main(["serve", "--host", "0.0.0.0", "--port", "0"])
     err = capsys.readouterr().err
     assert "warning: serving on 0.0.0.0" in err and "no authentication" in err
@@ -512,7 +512,7 @@ def test_a_bad_scenario_file_exits_2_before_any_plan(
 
 def test_serve_starts_the_app_on_the_files_case(tmp_path, monkeypatch) -> None:
     """`serve --scenario FILE --eps …` hands that case to the app."""
-    import samen_viz.app.server as server
+    import samen_viz.app.serving as serving
     from samen_viz.config import preset
     from samen_viz.study.case import Case
 
@@ -529,8 +529,8 @@ def test_serve_starts_the_app_on_the_files_case(tmp_path, monkeypatch) -> None:
     def interrupt(seconds):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(server, "SamenApp", App)
-    monkeypatch.setattr(server.time, "sleep", interrupt)
+    monkeypatch.setattr(serving, "SamenApp", App)
+    monkeypatch.setattr(serving.time, "sleep", interrupt)
     source = _file(tmp_path, "[move]\ngoal = [6, 6, -0.3]\n")
     assert run(["serve", "--port", "0", "--scenario", source, "--eps", "0.1"])[0] == 0
     assert seen == [Case(scenario=preset().replace(goal=(6.0, 6.0, -0.3), eps=0.1))]

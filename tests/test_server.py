@@ -643,13 +643,14 @@ def test_the_atlas_tab_computes_a_coarse_atlas_and_shows_it(app: SamenApp, monke
     """Compute: a Dask worker of its own computes the grid with the app's case into
     exports/atlases/ under a name the app makes, the progress moves to the end, and the tab
     shows the new atlas (two goals here; the tab offers 48 and more)."""
+    import samen_viz.app.atlas_coarse as atlas_coarse
     import samen_viz.app.atlas_view as atlas_view
 
-    monkeypatch.setattr(atlas_view, "COARSE_GRIDS", {"1 × 1 × 2": (1, 1, 2)})
-    view = app.atlas
+    monkeypatch.setattr(atlas_coarse, "COARSE_GRIDS", {"1 × 1 × 2": (1, 1, 2)})
+    view, coarse = app.atlas, app.atlas.coarse
     monkeypatch.setattr(view, "_root", app.exports / atlas_view.ATLAS_DIR)
     seen: list[float] = []
-    real = view.progress
+    real = coarse.progress
 
     class Spy:
         def __setattr__(self, name, value):
@@ -657,13 +658,13 @@ def test_the_atlas_tab_computes_a_coarse_atlas_and_shows_it(app: SamenApp, monke
                 seen.append(value)
             setattr(real, name, value)
 
-    monkeypatch.setattr(view, "progress", Spy())
-    view.grid.value = "1 × 1 × 2"
-    view._on_compute(type("Event", (), {"client": None})())
+    monkeypatch.setattr(coarse, "progress", Spy())
+    coarse.grid.value = "1 × 1 × 2"
+    coarse._on_compute(type("Event", (), {"client": None})())
     try:
-        view._computing.join(timeout=120)
-        assert not view._computing.is_alive()
-        out = view.computed
+        coarse._computing.join(timeout=120)
+        assert not coarse._computing.is_alive()
+        out = coarse.computed
         assert out is not None and out.parent == app.exports / atlas_view.ATLAS_DIR
         assert out.name.startswith("coarse-1x1x2-")
         assert seen[0] == 0.0 and seen[-1] == 100.0

@@ -17,7 +17,7 @@ def serve(
 ) -> None:
     """Run the app at http://host:port until interrupted (``atlas``: a folder to show;
     ``case``: the case it starts on, the paper preset by default)."""
-    from samen_viz.app.server import serve as _serve
+    from samen_viz.app.serving import serve as _serve
 
     _serve(host=host, port=port, atlas=atlas, case=case)
 

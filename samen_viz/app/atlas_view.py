@@ -6,15 +6,13 @@ Atlases are found under ``exports/atlases/`` (where ``samen-viz atlas --out`` ca
 where the tab's own coarse atlases go, under names the app makes) and at the folder given to
 ``samen-viz serve --atlas``; nothing a browser sends becomes a path. A coarse atlas is computed
 on a Dask cluster of one worker process in the background, so the app keeps a core, with its
-progress in the tab.
+progress in the tab (:mod:`~samen_viz.app.atlas_coarse`).
 """
 
 from __future__ import annotations
 
 import dataclasses
-import datetime as _dt
 import json
-import logging
 import threading
 from collections.abc import Callable
 from pathlib import Path
@@ -25,17 +23,15 @@ import trimesh
 import viser
 from numpy.typing import NDArray
 
+from samen_viz.app.atlas_coarse import CoarseAtlas
 from samen_viz.app.atlas_pick import POINT_SIZE, pick, point_radius
 from samen_viz.app.colormap import colorbar_html, colors_for
 from samen_viz.config import RobotParams
-from samen_viz.errors import SamenVizError
 from samen_viz.present import ATLAS_METRICS, atlas_summary_lines, limits
 from samen_viz.study.case import Case
 
 if TYPE_CHECKING:  # pyarrow takes a quarter of a second to import: not before an atlas is
     from samen_viz.atlas.store import LoadedAtlas  # shown
-
-log = logging.getLogger(__name__)
 
 FloatArray = NDArray[np.float64]
 
@@ -44,16 +40,6 @@ ATLAS_DIR = "atlases"
 
 NONE = "(none)"
 """The menu entry that shows no atlas."""
-
-COARSE_GRIDS: dict[str, tuple[int, int, int]] = {
-    "4 × 4 × 3 (48 points)": (4, 4, 3),
-    "6 × 6 × 4 (144 points)": (6, 6, 4),
-    "8 × 8 × 5 (320 points)": (8, 8, 5),
-}
-"""The grids the tab offers to compute (about 0.7 s a point on one worker)."""
-
-COARSE_CHUNK = 2
-"""Points per task of a coarse atlas (the tab's progress moves every two points)."""
 
 
 def find_atlases(root: Path, extra: Path | None = None) -> dict[str, Path]:
@@ -112,7 +98,6 @@ class AtlasView:
         self._robot = robot
         self._root = exports / ATLAS_DIR
         self._extra = preload
-        self._case_of = case_of
         self._on_pick = on_pick
         self._on_shown = on_shown
         self._notify = notify
@@ -126,10 +111,6 @@ class AtlasView:
         self._points: viser.BatchedMeshHandle | None = None  # invisible: they take the clicks
         self._colors: viser.PointCloudHandle | None = None  # what is seen
         self._surface: viser.MeshHandle | None = None
-        self._stop = threading.Event()
-        self._computing: threading.Thread | None = None
-        self.computed: Path | None = None
-        """The folder of the last coarse atlas the tab computed."""
         gui = server.gui
         labels = tuple(m.label for m in ATLAS_METRICS.values())
         with tabs.add_tab("Atlas"):
@@ -146,21 +127,15 @@ class AtlasView:
             )
             self.colorbar = gui.add_html("")
             self.summary = gui.add_markdown("")
-            with gui.add_folder("Compute a coarse atlas", expand_by_default=False):
-                self.grid = gui.add_dropdown(
-                    "grid", options=tuple(COARSE_GRIDS), initial_value=next(iter(COARSE_GRIDS))
-                )
-                self.compute = gui.add_button(
-                    "Compute", hint="with the Move and Tracking tabs' settings, in the background"
-                )
-                self.progress = gui.add_progress_bar(0.0, visible=False)
-                self.progress_text = gui.add_markdown("")
+            self.coarse = CoarseAtlas(
+                gui, lambda: self._root, case_of, notify, on_done=self._on_computed
+            )
+            """The coarse atlas: its grid, button, progress and thread."""
         self.choice.on_update(lambda _e: self._on_choice())
         self.look.on_click(lambda _e: self.refresh())
         self.metric.on_update(lambda _e: self._recolor())
         self.show_points.on_update(lambda _e: self._set_visible())
         self.show_surface.on_update(lambda _e: self._on_surface())
-        self.compute.on_click(self._on_compute)
         self.refresh(select=preload is not None)
 
     # --- loading ----------------------------------------------------------------------------
@@ -359,69 +334,20 @@ class AtlasView:
             start, goal = self._starts[i], self._goals[i]
         self._on_pick(start, goal, i)
 
-    # --- computing a coarse atlas -----------------------------------------------------------
+    # --- a coarse atlas, computed -----------------------------------------------------------
 
-    def _on_compute(self, event: viser.GuiEvent) -> None:
-        shape = COARSE_GRIDS.get(self.grid.value)
-        if shape is None:
-            return
-        if self._computing is not None and self._computing.is_alive():
-            self._notify(event.client, "An atlas is being computed", "wait for it", "yellow")
-            return
-        case = self._case_of()
-        stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
-        out = self._root / f"coarse-{'x'.join(map(str, shape))}-{stamp}"
-        self._computing = threading.Thread(
-            target=self._compute, args=(case, shape, out), name="samen-atlas", daemon=True
-        )
-        self._computing.start()
+    @property
+    def computed(self) -> Path | None:
+        """The folder of the last coarse atlas the tab computed."""
+        return self.coarse.computed
 
-    def _compute(self, case: Case, shape: tuple[int, int, int], out: Path) -> None:
-        from samen_viz.atlas.compute import AtlasStopped, run_atlas
-        from samen_viz.atlas.spec import AtlasSpec
-
-        self.progress.visible = True
-        self.progress.value = 0.0
-        self.progress_text.content = "Starting a worker…"
-
-        def moved(done: int, total: int) -> None:
-            self.progress.value = 100.0 * done / total
-            self.progress_text.content = f"{done} of {total} points"
-
-        try:
-            spec = AtlasSpec.from_grid(case, shape, chunk=COARSE_CHUNK)
-            run = run_atlas(
-                spec,
-                out,
-                workers=1,
-                progress=False,
-                on_progress=moved,
-                should_stop=self._stop.is_set,
-            )
-        except AtlasStopped:
-            return
-        except (SamenVizError, OSError) as exc:
-            self.progress_text.content = f"Failed: {exc}"
-            self._notify(None, "The atlas failed", str(exc), "red")
-            return
-        except Exception as exc:  # a bug: say so, keep serving
-            log.exception("a coarse atlas failed")
-            self.progress_text.content = f"Failed: {type(exc).__name__}: {exc}"
-            return
-        finally:
-            self.progress.visible = False
-        self.computed = out
-        self.progress_text.content = (
-            f"Done: {run.computed} points in {run.elapsed_s:.0f} s ({out.name})."
-        )
+    def _on_computed(self, out: Path) -> None:
         self.refresh()
         self.choice.value = out.name  # runs _on_choice
 
     def stop(self) -> None:
         """Stop a coarse atlas being computed (its chunks written are kept)."""
-        self._stop.set()
-        if self._computing is not None:
-            self._computing.join(timeout=30.0)
+        self.coarse.stop()
 
 
-__all__ = ["ATLAS_DIR", "COARSE_GRIDS", "AtlasView", "find_atlases", "of_robot"]
+__all__ = ["ATLAS_DIR", "AtlasView", "find_atlases", "of_robot"]

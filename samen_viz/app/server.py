@@ -14,6 +14,9 @@ The rooms, each a small class with its own module:
 * :mod:`~samen_viz.app.warmup` — the planner's derivatives compiled after the first result;
 * :mod:`~samen_viz.app.internals` — every use of viser's internals.
 
+Serving the app to people (the loopback warning, Ctrl-C and SIGTERM) is
+:mod:`~samen_viz.app.serving`'s; the address is checked first (:mod:`~samen_viz.app.listen`).
+
 Threads. viser runs GUI callbacks on its thread pool or event loop; they only queue the
 change for the desk's thread, which applies changes one by one in arrival order and hands
 accepted cases to the worker. Bad input never reaches the worker's result: the browser gets
@@ -23,12 +26,8 @@ the reason beside the field, and the last good snapshot stays on screen.
 from __future__ import annotations
 
 import contextlib
-import errno
 import io
 import logging
-import signal
-import socket
-import sys
 import threading
 import time
 from collections.abc import Callable
@@ -47,7 +46,8 @@ from samen_viz.app.export import EXPORTS
 from samen_viz.app.exporter import Exporter
 from samen_viz.app.fields import QUIET_S
 from samen_viz.app.inputs import ROBOT_FIELDS, Form, format_point, ranged_fields
-from samen_viz.app.origin import is_loopback, origin_check
+from samen_viz.app.listen import check_listen
+from samen_viz.app.origin import origin_check
 from samen_viz.app.panel import Panel
 from samen_viz.app.probe import Probe
 from samen_viz.app.publisher import Published, Publisher
@@ -56,7 +56,7 @@ from samen_viz.app.robot_tab import RobotTab
 from samen_viz.app.scene import SceneView
 from samen_viz.app.warmup import Warmup
 from samen_viz.app.worker import LatestWorker
-from samen_viz.errors import InvalidParameterError, SamenVizError
+from samen_viz.errors import SamenVizError
 from samen_viz.study.case import Case
 
 log = logging.getLogger(__name__)
@@ -68,7 +68,7 @@ MAX_ERRORS = 100
 
 
 class SamenApp:
-    """The app; ``SamenApp(port=0)`` in tests, :func:`serve` for people."""
+    """The app; ``SamenApp(port=0)`` in tests, :func:`~samen_viz.app.serving.serve` for people."""
 
     def __init__(
         self,
@@ -397,63 +397,3 @@ class SamenApp:
 
 def _gizmo(choice: object) -> str | None:
     return choice if choice in ("start", "goal") else None
-
-
-def check_listen(host: str, port: int) -> None:
-    """Refuse, before viser tries, an address this machine cannot listen on.
-
-    Raises:
-        InvalidParameterError: for a host that is not an address of this machine, or a port
-            in use — naming them (viser itself would wait forever on the first and silently
-            take the next port on the second).
-    """
-    try:
-        infos = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM)
-    except (socket.gaierror, UnicodeError) as exc:
-        raise InvalidParameterError(f"cannot serve on host {host!r}: {exc}") from None
-    family, kind, proto, _, address = infos[0]
-    with socket.socket(family, kind, proto) as probe:
-        probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # as the server will
-        try:
-            probe.bind(address)
-        except OSError as exc:
-            what = "is in use: choose another with --port" if exc.errno == errno.EADDRINUSE else ""
-            raise InvalidParameterError(
-                f"cannot serve on {host}:{port}: {what or exc.strerror or exc}"
-            ) from None
-
-
-def _interrupt(signum: int, frame: object) -> None:
-    raise KeyboardInterrupt
-
-
-def serve(
-    host: str = "127.0.0.1",
-    port: int = 8080,
-    on_ready: Callable[[SamenApp], None] | None = None,
-    atlas: Path | None = None,
-    case: Case | None = None,
-) -> None:
-    """Run the app until interrupted (Ctrl-C); ``atlas``: a folder to show in the Atlas tab;
-    ``case``: the case it starts on (default: the paper preset, default gains)."""
-    app = SamenApp(host=host, port=port, case=case, compile_nlp=True, atlas=atlas)
-    if not is_loopback(host):
-        print(
-            f"warning: serving on {host}, not only this machine: there is no authentication, "
-            "so anyone who can reach this port can move the robot's plan and write exports "
-            "on this machine",
-            file=sys.stderr,
-            flush=True,
-        )
-    print(f"samen_viz is running at {app.url} (Ctrl-C to stop)", flush=True)
-    if on_ready is not None:
-        on_ready(app)
-    with contextlib.suppress(ValueError):  # a terminate ends it like Ctrl-C (main thread only)
-        signal.signal(signal.SIGTERM, _interrupt)
-    try:
-        while True:
-            time.sleep(1.0)
-    except KeyboardInterrupt:
-        pass
-    finally:
-        app.stop()

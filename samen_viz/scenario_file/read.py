@@ -1,32 +1,5 @@
-"""Scenario files: one TOML file that describes a whole case, and reproduces its result.
-
-The keys are the dataclasses' fields, in SI units; every key and section may be left out, and
-then takes the value of the preset the file names (``paper`` when it names none), a tracking
-key the default scaled to the file's payload (:func:`~samen_viz.study.case.scaled_to_mass`)::
-
-    preset = "paper"          # the base of every key left out
-    [robot]                   # RobotParams
-    anchors = [[0.0, 0.0, 0.0], [10.0, 0.0, 0.0], [10.0, 12.0, 0.0], [0.0, 12.0, 0.0]]
-    mass = 2.0                # kg
-    [move]                    # Scenario: start, goal, eps, nodes
-    goal = [5.2, 5.8, -0.55]  # m
-    [tracking]                # the Params of PID, SlidingMode, PlantParams and SimSettings
-    kp = 9600.0               # N/m
-
-The presets hold no tracking settings: a tracking key left out takes its dataclass's default.
-The same content as a dict (:func:`case_to_dict`) is the ``scenario`` block of every JSON the
-package writes (``samen-viz plan --json``, ``track --json``, the app's Results), so that JSON
-reads back as a scenario too (:func:`load_case` reads a ``.json`` file by its ``scenario``
-key). :func:`case_to_toml` writes every key, numbers as ``repr(float)``: a file reads back to
-an equal :class:`~samen_viz.study.case.Case`, bit for bit.
-
-What a file cannot say: the controllers' names (always ``pid`` and ``smc``), and a base that
-is not one of :data:`~samen_viz.config.PRESETS`; the command line's ``--ideal`` is a flag, not a
-key (write the plant's values out instead).
-
-Every mistake raises :class:`~samen_viz.errors.ScenarioFileError` naming the file, the key
-(``robot.mass``) and the limit, in the dataclasses' own words.
-"""
+"""Reading a scenario file: a path, TOML text or a dict to a :class:`Case`, every mistake a
+:class:`~samen_viz.errors.ScenarioFileError` naming the file, the key and the limit."""
 
 from __future__ import annotations
 
@@ -37,7 +10,6 @@ import numbers
 import os
 import sys
 from collections.abc import Mapping
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -46,113 +18,11 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
-from samen_viz.config import PRESETS, RobotParams, Scenario, preset
-from samen_viz.control import PID, SlidingMode
+from samen_viz.config import PRESETS, Scenario, preset
 from samen_viz.errors import InvalidParameterError, ScenarioFileError
-from samen_viz.params import params_of
-from samen_viz.sim.plant import PlantParams
-from samen_viz.sim.run import SimSettings
+from samen_viz.scenario_file.keys import KEYS, SECTIONS, TOP_KEYS, TRACKING_PARTS, Key
 from samen_viz.study.case import Case, scaled_to_mass
 from samen_viz.validate import shown
-
-SECTIONS = ("robot", "move", "tracking")
-"""The file's sections, in the order it is written."""
-
-TOP_KEYS = ("preset", *SECTIONS)
-"""What the top level of a file may hold."""
-
-TRACKING_PARTS: dict[str, type] = {
-    "pid": PID,
-    "smc": SlidingMode,
-    "plant": PlantParams,
-    "sim": SimSettings,
-}
-"""Case attribute → the settings dataclass whose Params are the ``[tracking]`` keys."""
-
-_TRACKING_TITLES = {
-    "pid": "PID",
-    "smc": "sliding mode",
-    "plant": "the plant: how it differs from the model",
-    "sim": "the simulation's clocks",
-}
-"""The comment above each group of ``[tracking]`` keys in a written file."""
-
-_ROBOT_WORDS: dict[str, tuple[str, str]] = {
-    "anchors": ("m", "cable anchor points, in cable order (4 × 3)"),
-    "mass": ("kg", "end-effector (camera) mass"),
-    "drum_radius": ("m", "winch drum radius r_d; torque τ = r_d T"),
-    "torque_min": ("N·m", "least motor torque, keeping every cable taut"),
-    "torque_max": ("N·m", "greatest motor torque"),
-    "v_max": ("m/s", "velocity bound on each axis"),
-    "floor_z": ("m", "height of the floor"),
-}
-"""Unit and words of each RobotParams field (RobotParams declares no Params)."""
-
-_POINT_WORDS = {"start": "start point, at rest", "goal": "goal point, at rest"}
-
-
-@dataclass(frozen=True)
-class Key:
-    """One key of a scenario file: where it goes, what it holds, its unit."""
-
-    section: str
-    """The section it is written in (``robot``, ``move``, ``tracking``)."""
-    name: str
-    """The dataclass field it sets (the key's name)."""
-    part: str
-    """What it sets: ``robot`` (the scenario's robot), ``scenario``, or a Case attribute
-    (``pid``, ``smc``, ``plant``, ``sim``)."""
-    kind: str
-    """``number``, ``integer``, ``point`` (three numbers) or ``anchors`` (4 × 3 numbers)."""
-    unit: str
-    """SI unit; empty for a pure number."""
-    doc: str
-    """What it is, in a few words (the comment of a written file)."""
-    title: str = ""
-    """How the dataclass's messages call it (``PID kp``); the name when empty."""
-
-    @property
-    def dotted(self) -> str:
-        """``section.name``, as errors name it."""
-        return f"{self.section}.{self.name}"
-
-
-def _robot_keys() -> tuple[Key, ...]:
-    out = []
-    for f in dataclasses.fields(RobotParams):
-        unit, doc = _ROBOT_WORDS.get(f.name, ("", ""))
-        number = isinstance(f.default, numbers.Real) and not isinstance(f.default, bool)
-        kind = "anchors" if f.name == "anchors" else "number" if number else "value"
-        out.append(Key("robot", f.name, "robot", kind, unit, doc))
-    return tuple(out)
-
-
-def _param_keys(section: str, part: str, cls: type) -> tuple[Key, ...]:
-    out = []
-    for p in params_of(cls):
-        kind = "vector" if p.vector else "integer" if p.integer else "number"
-        out.append(Key(section, p.name, part, kind, p.unit, p.doc, p.title))
-    return tuple(out)
-
-
-def _move_keys() -> tuple[Key, ...]:
-    points = tuple(Key("move", n, "scenario", "vector", "m", _POINT_WORDS[n]) for n in _POINT_WORDS)
-    return points + _param_keys("move", "scenario", Scenario)
-
-
-KEYS: dict[str, tuple[Key, ...]] = {
-    "robot": _robot_keys(),
-    "move": _move_keys(),
-    "tracking": tuple(
-        k for part, cls in TRACKING_PARTS.items() for k in _param_keys("tracking", part, cls)
-    ),
-}
-"""Every key of a scenario file, by section, in the order a file is written."""
-
-
-# --------------------------------------------------------------------------------------------
-# reading
-# --------------------------------------------------------------------------------------------
 
 
 def load_case(
@@ -423,117 +293,9 @@ class _Reader:
         return self.fail(f"[{section}]: {text}", None, exc.code)
 
 
-# --------------------------------------------------------------------------------------------
-# writing
-# --------------------------------------------------------------------------------------------
-
-
-def _part_of(case: Case, part: str) -> Any:
-    if part == "robot":
-        return case.scenario.robot
-    return case.scenario if part == "scenario" else getattr(case, part)
-
-
 def _tuples(value: Any) -> Any:
     """Lists as tuples, at every depth (a frozen dataclass holds tuples)."""
     return tuple(_tuples(x) for x in value) if isinstance(value, list | tuple) else value
 
 
-def _lists(value: Any) -> Any:
-    """Tuples as lists, at every depth (what JSON and TOML hold)."""
-    return [_lists(x) for x in value] if isinstance(value, list | tuple) else value
-
-
-def _plain(key: Key, value: Any) -> Any:
-    """A value as JSON and TOML hold it: floats, an int, lists."""
-    if key.kind == "value":
-        return _lists(value)
-    if key.kind == "anchors":
-        return [[float(x) for x in row] for row in value]
-    if key.kind == "vector":
-        return [float(x) for x in value]
-    return int(value) if key.kind == "integer" else float(value)
-
-
-def _check_expressible(case: Case) -> None:
-    if case.scenario.preset not in PRESETS:
-        raise ScenarioFileError(
-            f"a scenario file's preset must be one of {', '.join(PRESETS)}; this case's is "
-            f"{case.scenario.preset!r}",
-            key="preset",
-        )
-    for part in ("pid", "smc"):
-        ctrl, default = getattr(case, part), TRACKING_PARTS[part]()
-        if ctrl.name != default.name:
-            raise ScenarioFileError(
-                f"a scenario file cannot name a controller: {part} is always {default.name!r}, "
-                f"this case's is {ctrl.name!r}"
-            )
-
-
-def scenario_to_dict(scenario: Scenario) -> dict[str, Any]:
-    """A scenario's part of a file: ``preset``, ``robot`` and ``move``, every key written (it
-    reads back with the default tracking settings)."""
-    return case_to_dict(Case(scenario=scenario), tracking=False)
-
-
-def case_to_dict(case: Case, *, tracking: bool = True) -> dict[str, Any]:
-    """Everything a scenario file holds of ``case``, every key, as plain JSON values: the
-    ``scenario`` block of the package's JSON. ``tracking=False`` leaves the section out.
-
-    Raises:
-        ScenarioFileError: for what a file cannot say (a base that is not a preset, a
-            controller renamed).
-    """
-    _check_expressible(case)
-    out: dict[str, Any] = {"preset": case.scenario.preset}
-    for section in SECTIONS if tracking else SECTIONS[:2]:
-        out[section] = {
-            k.name: _plain(k, getattr(_part_of(case, k.part), k.name)) for k in KEYS[section]
-        }
-    return out
-
-
-def _toml_value(value: Any) -> str:
-    if isinstance(value, list):
-        return "[" + ", ".join(_toml_value(x) for x in value) + "]"
-    return str(value) if isinstance(value, int) else repr(value)
-
-
-def case_to_toml(case: Case) -> str:
-    """The scenario file of ``case``: every key, numbers as ``repr(float)`` (they read back bit
-    for bit), each with its unit and meaning in a comment.
-
-    Raises:
-        ScenarioFileError: as :func:`case_to_dict`.
-    """
-    data = case_to_dict(case)
-    lines = [
-        "# samen_viz scenario: keys are the dataclasses' fields, in SI units; a key or section",
-        "# left out takes the preset's value (a tracking key its default, scaled to the mass).",
-        f"preset = {json.dumps(data['preset'])}",
-    ]
-    for section in SECTIONS:
-        lines += ["", f"[{section}]"]
-        part = None
-        for k in KEYS[section]:
-            if section == "tracking" and k.part != part:
-                part = k.part
-                lines.append(f"# {_TRACKING_TITLES[part]}")
-            note = ", ".join(x for x in (k.unit, k.doc) if x)
-            text = f"{k.name} = {_toml_value(data[section][k.name])}"
-            lines.append(f"{text}  # {note}" if note else text)
-    return "\n".join(lines) + "\n"
-
-
-__all__ = [
-    "KEYS",
-    "SECTIONS",
-    "TRACKING_PARTS",
-    "Key",
-    "case_from_dict",
-    "case_to_dict",
-    "case_to_toml",
-    "load_case",
-    "scenario_to_dict",
-]
+__all__ = ["case_from_dict", "load_case"]
