@@ -1,5 +1,6 @@
-"""The README's benchmark table: :func:`bench_markdown` of a ``samen-viz bench --json``
-object (the README's table is made from ``assets/bench.json``; a test checks that it is)."""
+"""The benchmark table of ``docs/bench.md``: :func:`bench_markdown` of a ``samen-viz bench
+--json`` object (that table is made from ``assets/bench.json``; a test checks that it is, and
+that each target it states is one ``samen-viz bench`` prints)."""
 
 from __future__ import annotations
 
@@ -21,7 +22,7 @@ _TABLE_ROWS = (
         "track_ms_median",
         "track_ms_p90",
         "ms",
-        "≤ 10 ms",
+        "≤ 30 ms",
     ),
     ("ε slider step, server: Table 1 sent", "ui_plan_ms_median", "ui_plan_ms_p90", "ms", "≤ 40 ms"),
     ("ε slider step, server: whole result", "ui_update_ms_median", "ui_update_ms_p90", "ms", "—"),
@@ -80,7 +81,7 @@ _TABLE_ROWS = (
 
 
 def bench_markdown(result: Figures) -> str:
-    """The bench figures as the README's Markdown table (rows the result has)."""
+    """The bench figures as docs/bench.md's Markdown table (rows the result has)."""
 
     def fmt(value: float, unit: str) -> str:
         if unit == "s":
