@@ -41,7 +41,9 @@ def _block_starting(page: str, *words: str) -> str:
     ]
     where = [path.relative_to(ROOT).as_posix() for path, _ in found]
     expected = "README.md" if page == "README.md" else f"docs/{page}"
-    assert where == [expected], f"the block whose header holds {words} is in {where}, not {expected}"
+    assert where == [expected], (
+        f"the block whose header holds {words} is in {where}, not {expected}"
+    )
     return found[0][1]
 
 
@@ -54,7 +56,9 @@ def test_the_plan_block_is_what_plan_prints(capsys: pytest.CaptureFixture[str]) 
     """README's `samen-viz plan` block equals the command's output after its title line."""
     out = _printed(capsys, ["plan"]).splitlines()
     expected = "\n".join(out[2:]) + "\n"  # the block leaves out the title and the blank line
-    assert _block_starting("README.md", "path", "bead time") == expected, f"replace the block with:\n{expected}"
+    assert _block_starting("README.md", "path", "bead time") == expected, (
+        f"replace the block with:\n{expected}"
+    )
 
 
 def test_the_track_block_is_what_track_prints(capsys: pytest.CaptureFixture[str]) -> None:
@@ -63,7 +67,9 @@ def test_the_track_block_is_what_track_prints(capsys: pytest.CaptureFixture[str]
     start = next(i for i, line in enumerate(out) if line.startswith("path"))
     table = out[start : out.index("", start)]
     expected = "\n".join(table) + "\n"
-    assert _block_starting("commands.md", "path", "controller") == expected, f"replace the block with:\n{expected}"
+    assert _block_starting("commands.md", "path", "controller") == expected, (
+        f"replace the block with:\n{expected}"
+    )
 
 
 def test_the_view_figures_are_the_apps_constants() -> None:
