@@ -10,7 +10,7 @@ import numpy as np
 from numpy.typing import NDArray
 from PIL import Image, ImageDraw, ImageFont
 
-from samen_viz.present import PATH_STYLES
+from samen_viz.present import PATH_STYLES, TRACKED_COLOR
 
 BACKGROUNDS = ("white", "transparent")
 """Backgrounds of a picture."""
@@ -30,10 +30,6 @@ def on_background(image: NDArray[np.uint8], background: str = "white") -> Image.
         return img
     white = Image.new("RGBA", img.size, (255, 255, 255, 255))
     return Image.alpha_composite(white, img).convert("RGB")
-
-
-TRACKED_COLOR = "#5a1478"
-"""Colour of the tracked path (the scene's)."""
 
 
 def caption_lines(plan, tracked: str | None = None) -> list[tuple[str | None, str]]:
@@ -120,6 +116,7 @@ def picture(
 
 __all__ = [
     "BACKGROUNDS",
+    "TRACKED_COLOR",
     "add_caption",
     "caption_corner",
     "caption_lines",

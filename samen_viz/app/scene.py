@@ -42,7 +42,7 @@ CAMERA_SCALE = 0.12
 move)."""
 
 TRACKED_RGB = tuple(int(TRACKED_COLOR[i : i + 2], 16) for i in (1, 3, 5))
-"""Colour of the tracked path (dark violet: apart from the three paths' colours)."""
+"""Colour of the tracked path (a neutral grey: apart from the three paths' colours)."""
 
 LINE_PX = {"cables": 4.5, "paths": 3.5, "tracked": 2.0}
 """Line widths on screen [px] (a picture with more pixels than the screen scales them)."""

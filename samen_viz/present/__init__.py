@@ -1,6 +1,7 @@
 """What samen_viz shows, decided once, split by what it presents:
 
-- :mod:`~samen_viz.present.styles`: the paths' and controllers' labels and colours;
+- :mod:`~samen_viz.present.styles`: the paths' and controllers' labels, colours and dashes;
+- :mod:`~samen_viz.present.vision`: colour-blindness simulation and ΔE (the palette's check);
 - :mod:`~samen_viz.present.table`: the one table model (:class:`Table`, :meth:`Table.select`);
 - :mod:`~samen_viz.present.tables`: the paper's Table 1 and Table 2;
 - :mod:`~samen_viz.present.theorem2`: the Theorem 2 verdict and the cycloid fit in words;
@@ -17,10 +18,15 @@ from typing import Any
 
 from samen_viz.present.styles import (
     CONTROLLER_COLORS,
+    CONTROLLER_DASHES,
     CONTROLLER_LABELS,
     CONTROLLER_SHORT,
     PATH_STYLES,
+    TRACKED_COLOR,
+    TRACKED_DASH,
     PathStyle,
+    css_dash_background,
+    mpl_linestyle,
 )
 from samen_viz.present.table import Cell, Column, Table, number, word
 from samen_viz.present.tables import start_words, table1, table2
@@ -48,18 +54,23 @@ def __getattr__(name: str) -> Any:
 __all__ = [
     "ATLAS_METRICS",
     "CONTROLLER_COLORS",
+    "CONTROLLER_DASHES",
     "CONTROLLER_LABELS",
     "CONTROLLER_SHORT",
     "LIMIT_PERCENTILES",
     "PATH_STYLES",
+    "TRACKED_COLOR",
+    "TRACKED_DASH",
     "AtlasMetric",
     "Cell",
     "Column",
     "PathStyle",
     "Table",
     "atlas_summary_lines",
+    "css_dash_background",
     "cycloid_fit_text",
     "limits",
+    "mpl_linestyle",
     "number",
     "start_words",
     "table1",
