@@ -361,8 +361,39 @@ def test_the_tracked_run_follows_the_chosen_path_and_magnification(rooms, snap) 
     pts = np.asarray(page.scene.tracked.points)
     np.testing.assert_allclose(pts[0, 0], run.p[0], atol=1e-6)
     np.testing.assert_allclose(pts[-1, 1], run.p[-1], atol=1e-6)
-    assert tracked_words(page.panel) == "tracked by PID, error × 1"
-    assert "tracked by PID, error × 1" in page.panel.legend.content
+    assert tracked_words(page.panel) == "straight line as tracked by PID, error × 1"
+    assert "straight line as tracked by PID, error × 1" in page.panel.legend.content
+
+
+def test_the_cables_colour_scale_spans_the_followed_run(rooms, snap) -> None:
+    """The legend's ticks are the followed run's least, middle and greatest tension, the
+    robot's limits are named apart in words, and the scene colours the cables on that run's
+    range: its least tension the map's first colour, its greatest the last."""
+    from samen_viz.app.scene import LIMIT_COLOR, SLACK_COLOR
+    from samen_viz.present.tension_scale import tension_scale
+
+    publisher, page = rooms.publisher, rooms.page
+    publisher.snapshot(snap.case, snap, time.perf_counter())
+    page.panel.path.value = "optimal"
+    run = snap.run("optimal", "pid")
+    robot = snap.case.scenario.robot
+    scale = page.scene.tensions
+    assert (scale.lo, scale.hi) == (run.tensions.min(), run.tensions.max())
+    assert scale == tension_scale(run.tensions, robot.tension_min, robot.tension_max)
+    legend = page.panel.legend.content
+    for tick in (run.tensions.min(), 0.5 * (run.tensions.min() + run.tensions.max())):
+        assert f"<span>{scale.text(tick)}</span>" in legend
+    assert f"<span>{scale.text(run.tensions.max())}</span>" in legend
+    assert f"T_min = {robot.tension_min:g} N" in legend
+    assert f"T_max = {robot.tension_max:g} N" in legend
+    k = int(np.argmin(run.tensions.min(axis=1)))  # the sample holding the least tension
+    j = int(np.argmax(run.tensions.max(axis=1)))
+    page.scene.set_robot(run.p[k], run.tensions[k])
+    colors = np.asarray(page.scene.cables.colors)[:, 0]
+    assert (colors == SLACK_COLOR.astype(np.uint8)).all(axis=1).any()
+    page.scene.set_robot(run.p[j], run.tensions[j])
+    colors = np.asarray(page.scene.cables.colors)[:, 0]
+    assert (colors == LIMIT_COLOR.astype(np.uint8)).all(axis=1).any()
 
 
 # --- refusals and work -----------------------------------------------------------------------

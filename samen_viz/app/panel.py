@@ -19,10 +19,10 @@ import viser
 
 from samen_viz.app.engine import Snapshot
 from samen_viz.app.inputs import Field, format_point, values_of
-from samen_viz.app.picture import TRACKED_COLOR
 from samen_viz.app.results import ResultsPanel, swatch
 from samen_viz.config import PATH_NAMES
-from samen_viz.present import CONTROLLER_LABELS, PATH_STYLES
+from samen_viz.present import CONTROLLER_LABELS, PATH_STYLES, TRACKED_COLOR, TRACKED_DASH
+from samen_viz.present.tension_scale import TENSION_MAP, TensionScale, tension_scale
 from samen_viz.study.case import Case
 from samen_viz.study.plan import Plan
 
@@ -34,26 +34,33 @@ ERROR_GAINS = ("1", "10", "100", "1000")
 
 
 def tracked_words(panel: Panel) -> str:
-    """What the violet line is: "tracked by PID, error × 100"."""
-    _, ctrl = panel.followed
-    return f"tracked by {CONTROLLER_LABELS[ctrl]}, error × {panel.magnification:g}"
+    """What the grey dotted line is: "optimal as tracked by PID, error × 100"."""
+    path, ctrl = panel.followed
+    return (
+        f"{PATH_STYLES[path].label} as tracked by {CONTROLLER_LABELS[ctrl]}, "
+        f"error × {panel.magnification:g}"
+    )
 
 
-def legend_html(robot_t_min: float, robot_t_max: float, tracked: str = "") -> str:
-    """The paths' colours, the tracked path's (``tracked``: what it shows, as
-    "tracked by PID, error × 100"), and the cables' tension scale."""
-    paths = "".join(swatch(s.color, s.label) for s in PATH_STYLES.values())
+def legend_html(scale: TensionScale, tracked: str = "") -> str:
+    """The paths' colours and dashes, the tracked path's (``tracked``: what it shows, as
+    "optimal as tracked by PID, error × 100"), and the cables' tension scale: the shown run's
+    least, middle and greatest tension under the map, then the robot's limits in words."""
+    paths = "".join(swatch(s.color, s.label, s.dash) for s in PATH_STYLES.values())
     if tracked:
-        paths += "<br>" + swatch(TRACKED_COLOR, tracked)
+        paths += "<br>" + swatch(TRACKED_COLOR, tracked, TRACKED_DASH, height_px=2.0)
+    ticks = "".join(f"<span>{scale.text(v)}</span>" for v in scale.ticks)
     bar = (
-        '<span style="display:inline-block;width:7em;height:0.7em;vertical-align:middle;'
-        "background:linear-gradient(to right, rgb(60,130,255), rgb(235,40,40));"
-        'margin:0 0.4em"></span>'
+        "<div style='margin:0.2em 0.6em 0 0.6em'>"
+        "<div style='height:0.7em;border-radius:2px;"
+        f"background:linear-gradient(to right, {', '.join(TENSION_MAP)})'></div>"
+        f"<div style='display:flex;justify-content:space-between'>{ticks}</div></div>"
     )
     return (
         f'<div style="font-size:0.8em;line-height:1.7">{paths}<br>'
-        f"<span style='margin-left:0.6em'>cables: {robot_t_min:g} N</span>{bar}"
-        f"{robot_t_max:g} N tension</div>"
+        "<span style='margin-left:0.6em'>cables by tension, over the shown run:</span>"
+        f"{bar}<div style='margin-left:0.6em;color:#555'>the robot's limits: "
+        f"T_min = {scale.t_min:g} N (least), T_max = {scale.t_max:g} N (greatest)</div></div>"
     )
 
 
@@ -104,7 +111,9 @@ class Panel:
         gui.main_panel.set_width(RIGHT_WIDTH)
         self.status = gui.add_markdown("Starting: building the planner…")
         self.progress = gui.add_progress_bar(100.0, animated=True, visible=True)
-        self.legend = gui.add_html(legend_html(robot.tension_min, robot.tension_max))
+        self.legend = gui.add_html(
+            legend_html(tension_scale(None, robot.tension_min, robot.tension_max))
+        )
         self.tabs = gui.add_tab_group()
         tabs = self.tabs
         with tabs.add_tab("Move"):

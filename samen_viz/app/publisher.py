@@ -26,6 +26,7 @@ from samen_viz.app.scene import SceneView
 from samen_viz.config import RobotParams
 from samen_viz.errors import SamenVizError
 from samen_viz.present import start_words
+from samen_viz.present.tension_scale import tension_scale
 from samen_viz.study.case import Case
 from samen_viz.study.plan import Plan
 from samen_viz.trajectory import Trajectory
@@ -226,18 +227,21 @@ class Publisher:
             self.show_tracked(snap)
 
     def show_tracked(self, snap: Snapshot) -> None:
-        """The followed run as tracked, its error magnified (labelled with the factor)."""
+        """The followed run as tracked, its error magnified (labelled with the factor), and
+        the cables' colour scale over its tensions."""
         path, ctrl = self.panel.followed
         run = snap.run(path, ctrl)
         robot = snap.case.scenario.robot
+        scale = tension_scale(
+            None if run is None else run.tensions, robot.tension_min, robot.tension_max
+        )
+        self.scene.set_tension_scale(scale)  # the cables span the run the race shows
         if run is None:
             self.scene.set_tracked(None, None, self.panel.magnification)
-            self.panel.legend.content = legend_html(robot.tension_min, robot.tension_max)
+            self.panel.legend.content = legend_html(scale)
         else:
             self.scene.set_tracked(run.p_ref, run.p, self.panel.magnification)
-            self.panel.legend.content = legend_html(
-                robot.tension_min, robot.tension_max, tracked_words(self.panel)
-            )
+            self.panel.legend.content = legend_html(scale, tracked_words(self.panel))
 
     def _show_move(self, case: Case, trajectories: dict[str, Trajectory | None]) -> None:
         """The endpoints and the paths of a case in the scene."""

@@ -20,8 +20,10 @@ from samen_viz.config import PATH_NAMES
 from samen_viz.figures import figure3, figure4
 from samen_viz.present import (
     CONTROLLER_COLORS,
+    CONTROLLER_DASHES,
     CONTROLLER_LABELS,
     PATH_STYLES,
+    css_dash_background,
     cycloid_fit_text,
     start_words,
     table1,
@@ -57,11 +59,12 @@ _SCALES = {
 }
 
 
-def swatch(color: str, label: str, dash: bool = False) -> str:
-    """A legend entry: a short line of ``color`` (dashed with ``dash``), then ``label``."""
-    style = "dashed" if dash else "solid"
+def swatch(color: str, label: str, dash: tuple[float, ...] = (), height_px: float = 3.0) -> str:
+    """A legend entry: a short line of ``color`` in its dash pattern [px] (solid for ()),
+    ``height_px`` thick, then ``label``."""
     return (
-        f'<span style="display:inline-block;width:1.6em;border-top:3px {style} {color};'
+        f'<span style="display:inline-block;width:2.2em;height:{height_px:g}px;'
+        f"background:{css_dash_background(color, dash)};"
         f'vertical-align:middle;margin:0 0.3em 0 0.6em"></span>{label}'
     )
 
@@ -71,17 +74,21 @@ def _chart(
     title: str,
     x_label: str,
     y_label: str,
-    lines: list[tuple[str, str]],
+    lines: list[tuple],
     markers: list[str] = (),  # type: ignore[assignment]
     dots: list[str] = (),  # type: ignore[assignment]
     aspect: float = 1.9,
 ) -> viser.GuiUplotHandle:
-    """A live chart: x, one series per (label, colour), then one vertical marker line per
-    ``markers`` colour on its own 0–1 scale and one dot per ``dots`` colour (markers, not
-    legend entries: the legend is ours). A dot series is invisible but for its points, is not
-    scanned for the y range, and is far off the chart but at the dot's sample (``_dot``)."""
+    """A live chart: x, one series per (label, colour[, dash pattern in px]), then one
+    vertical marker line per ``markers`` colour on its own 0–1 scale and one dot per ``dots``
+    colour (markers, not legend entries: the legend is ours). A dot series is invisible but
+    for its points, is not scanned for the y range, and is far off the chart but at the dot's
+    sample (``_dot``)."""
     series = [up.Series(label=x_label)]
-    series += [up.Series(label=label, stroke=color, width=2) for label, color in lines]
+    series += [
+        up.Series(label=label, stroke=color, width=2, dash=tuple(dash[0]) if dash else ())
+        for label, color, *dash in lines
+    ]
     series += [up.Series(label=_NOW, stroke=color, width=1, scale=_NOW) for color in markers]
     series += [
         up.Series(
@@ -108,10 +115,11 @@ def _chart(
     )
 
 
-def _key(items: list[tuple[str, str]]) -> str:
+def _key(items: list[tuple]) -> str:
+    """A chart's legend: one swatch per (label, colour[, dash])."""
     return (
         '<div style="font-size:0.78em">'
-        + "".join(swatch(color, label) for label, color in items)
+        + "".join(swatch(color, label, *dash) for label, color, *dash in items)
         + "</div>"
     )
 
@@ -131,7 +139,7 @@ class ResultsPanel:
             self.table2 = gui.add_html("")
         plots = gui.add_panel()
         with plots.add_tab("Plots"):
-            style = [(s.label, s.color) for s in PATH_STYLES.values()]
+            style = [(s.label, s.color, s.dash) for s in PATH_STYLES.values()]
             gui.add_html(_key(style))
             self.figure3 = _chart(
                 gui,
@@ -142,7 +150,10 @@ class ResultsPanel:
                 dots=[s.color for s in PATH_STYLES.values()],
                 aspect=1.5,
             )
-            controllers = [(CONTROLLER_LABELS[c], col) for c, col in CONTROLLER_COLORS.items()]
+            controllers = [
+                (CONTROLLER_LABELS[c], col, CONTROLLER_DASHES[c])
+                for c, col in CONTROLLER_COLORS.items()
+            ]
             gui.add_html(_key(controllers))
             self.error_plot = _chart(
                 gui,

@@ -1,4 +1,5 @@
-"""The 3-D scene: frame, floor, cables coloured by tension, the camera, the start and goal
+"""The 3-D scene: frame, floor, cables coloured by tension (over the shown run's range), the
+camera, the start and goal
 with one small gizmo, the three paths with their racing ghosts, and the followed run as
 tracked, its error magnified. Everything is added once; updates move handles or replace their
 points. Sizes follow the move: a half-metre move gets centimetre markers."""
@@ -12,9 +13,9 @@ import viser
 from numpy.typing import NDArray
 
 from samen_viz.app.meshes import frame_mesh, load_camera
-from samen_viz.app.picture import TRACKED_COLOR
 from samen_viz.config import RobotParams
-from samen_viz.present import PATH_STYLES
+from samen_viz.present import PATH_STYLES, TRACKED_COLOR, TRACKED_DASH
+from samen_viz.present.tension_scale import TensionScale, tension_map, tension_scale
 
 FloatArray = NDArray[np.float64]
 
@@ -23,6 +24,10 @@ _PATH_RGB = {name: style.rgb for name, style in PATH_STYLES.items()}
 
 CURVE_POINTS = 200
 """Points of every path polyline (fixed, so line-segment handles keep their size)."""
+
+CHORD_PX = 800.0
+"""How long a move's chord is drawn in the framed view, nominally [px]: a dash pattern's
+pixels become metres along a path at this scale (the view frames every move alike)."""
 
 REFERENCE_MOVE = 0.574
 """Length of the move the markers are sized for (the paper preset's chord) [m]."""
@@ -44,17 +49,20 @@ move)."""
 TRACKED_RGB = tuple(int(TRACKED_COLOR[i : i + 2], 16) for i in (1, 3, 5))
 """Colour of the tracked path (a neutral grey: apart from the three paths' colours)."""
 
-LINE_PX = {"cables": 4.5, "paths": 3.5, "tracked": 2.0}
+LINE_PX = {"cables": 4.5, "paths": 3.5, "tracked": 2.0}  # the tracked path thinner
 """Line widths on screen [px] (a picture with more pixels than the screen scales them)."""
 
-SLACK_COLOR = np.array([60, 130, 255], dtype=float)
-LIMIT_COLOR = np.array([235, 40, 40], dtype=float)
+SLACK_COLOR = tension_map(0.0)[0].astype(float)
+"""A cable's colour at the least tension of the scale (light grey)."""
+LIMIT_COLOR = tension_map(1.0)[0].astype(float)
+"""A cable's colour at the greatest tension of the scale (dark magenta)."""
 
 
-def tension_colors(tensions: FloatArray, t_min: float, t_max: float) -> NDArray[np.uint8]:
-    """Cable colours from slack blue (T_min) to limit red (T_max). Shape (4, 3)."""
-    frac = np.clip((np.asarray(tensions) - t_min) / (t_max - t_min), 0.0, 1.0) ** 0.5
-    return (SLACK_COLOR + frac[:, None] * (LIMIT_COLOR - SLACK_COLOR)).astype(np.uint8)
+def tension_colors(tensions: FloatArray, lo: float, hi: float) -> NDArray[np.uint8]:
+    """Cable colours on :data:`~samen_viz.present.tension_scale.TENSION_MAP`, ``lo`` its first
+    colour and ``hi`` its last (the shown run's least and greatest tension; beyond them, the
+    ends). Shape (4, 3)."""
+    return TensionScale(lo, hi, lo, hi).colors(tensions)
 
 
 def gizmo_box(robot: RobotParams) -> tuple[tuple[float, float], ...]:
@@ -83,6 +91,8 @@ class SceneView:
         """
         self.server = server
         self.robot = robot
+        self.tensions = tension_scale(None, robot.tension_min, robot.tension_max)
+        """What the cables' colours span (:meth:`set_tension_scale`)."""
         scene = server.scene
         scene.set_up_direction("+z")
         scene.configure_environment_map(hdri=None)  # software WebGL draws its first frame fast
@@ -155,6 +165,7 @@ class SceneView:
         replaces a node added again under its name), the gizmos stay in its box, and the
         cables are drawn from its anchors from now on."""
         self.robot = robot
+        self.tensions = tension_scale(None, robot.tension_min, robot.tension_max)
         self._draw_frame(robot)
         for gizmo in self.gizmos.values():
             gizmo.translation_limits = gizmo_box(robot)
@@ -243,14 +254,14 @@ class SceneView:
         self.size_for(start, goal)
 
     def set_path(self, name: str, points: FloatArray | None) -> None:
-        """Draw a path through ``points`` (resampled to CURVE_POINTS), or hide it."""
+        """Draw a path through ``points`` in its dash pattern (CURVE_POINTS − 1 segments,
+        always), or hide it."""
         handle = self.paths[name]
         if points is None or len(points) < 2:
             handle.visible = False
             self.ghosts[name].visible = False
             return
-        pts = resample_polyline(points, CURVE_POINTS)
-        handle.points = np.stack([pts[:-1], pts[1:]], axis=1)
+        handle.points = dashed_segments(points, PATH_STYLES[name].dash, CURVE_POINTS - 1)
         handle.visible = True
         self.ghosts[name].visible = True
 
@@ -259,8 +270,13 @@ class SceneView:
         self.ee.position = tuple(p)
         seg = np.stack([self.robot.anchors_world, np.tile(p, (4, 1))], axis=1)
         self.cables.points = seg
-        colors = tension_colors(tensions, self.robot.tension_min, self.robot.tension_max)
+        colors = self.tensions.colors(tensions)
         self.cables.colors = np.repeat(colors[:, None, :], 2, axis=1)
+
+    def set_tension_scale(self, scale: TensionScale) -> None:
+        """Colour the cables on ``scale`` from the next :meth:`set_robot` on (the shown run's
+        tensions; the legend shows the same scale)."""
+        self.tensions = scale
 
     def set_ghost(self, name: str, p: FloatArray) -> None:
         """Move a path's ghost."""
@@ -270,16 +286,73 @@ class SceneView:
         self, reference: FloatArray | None, actual: FloatArray | None, gain: float
     ) -> None:
         """Draw the run as tracked with its error from the reference magnified ``gain``
-        times, p_ref + gain (p − p_ref) (the legend in the panel says so); hide it without
-        a run."""
+        times, p_ref + gain (p − p_ref) (the legend in the panel says so), dotted, thin and
+        grey (no path's look); hide it without a run."""
         if reference is None or actual is None or len(actual) < 2:
             self.tracked.visible = False
             return
         shown = reference + gain * (actual - reference)
-        idx = np.linspace(0, len(shown) - 1, CURVE_POINTS).round().astype(int)
-        pts = shown[idx]
-        self.tracked.points = np.stack([pts[:-1], pts[1:]], axis=1)
+        self.tracked.points = dashed_segments(shown, TRACKED_DASH, CURVE_POINTS - 1)
         self.tracked.visible = True
+
+
+def _arc(points: FloatArray) -> FloatArray:
+    seg = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    return np.concatenate([[0.0], np.cumsum(seg)])
+
+
+def dash_intervals(points: FloatArray, dash: tuple[float, ...], most: int) -> FloatArray:
+    """The drawn ("on") stretches of a polyline in ``dash`` (on/off lengths [px], () solid),
+    as arc-length intervals [m] (K, 2), K ≤ ``most``: the pattern's pixels are metres at
+    :data:`CHORD_PX` over the polyline's chord, stretched so that the line starts and ends
+    drawn."""
+    pts = np.asarray(points, dtype=float)
+    s = _arc(pts)
+    total = float(s[-1])
+    if not dash or total <= 0.0:
+        return np.array([[0.0, total]])
+    chord = float(np.linalg.norm(pts[-1] - pts[0])) or total
+    period = float(sum(dash))
+    ons = len(dash[::2])
+    periods = max(1, min(round(total / (period * chord / CHORD_PX)), most // ons))
+    unit = total / (periods * period - dash[-1])  # [m / px]: the last gap dropped
+    starts = np.concatenate([[0.0], np.cumsum(dash)[:-1]])
+    on = [(k * period + a, k * period + a + d) for k in range(periods) for a, d in
+          zip(starts[::2], dash[::2], strict=True)]  # fmt: skip
+    return np.clip(np.array(on) * unit, 0.0, total)
+
+
+def dashed_segments(points: FloatArray, dash: tuple[float, ...], n: int) -> FloatArray:
+    """Exactly ``n`` line segments (n, 2, 3) that draw a polyline in ``dash`` (viser's lines
+    have no dash): each drawn stretch (:func:`dash_intervals`) split into short segments, in
+    proportion to its length, at least one each. Solid: the polyline resampled to n + 1
+    points evenly spaced in arc length."""
+    pts = np.asarray(points, dtype=float)
+    s = _arc(pts)
+    on = dash_intervals(pts, dash, n)
+    length = on[:, 1] - on[:, 0]
+    share = (n - len(on)) * length / max(float(length.sum()), 1e-300)
+    counts = 1 + np.floor(share).astype(int)
+    left = n - int(counts.sum())  # largest remainders first
+    counts[np.argsort(-(share - np.floor(share)), kind="stable")[:left]] += 1
+    j = np.repeat(np.arange(len(on)), counts)
+    k = np.concatenate([np.arange(c) for c in counts])
+    step = length[j] / counts[j]
+    a = on[j, 0] + k * step
+    ends = np.stack([a, a + step], axis=1)  # (n, 2) arc lengths
+    return np.stack([np.interp(ends, s, pts[:, i]) for i in range(3)], axis=-1)
+
+
+def on_dashes(points: FloatArray, dash: tuple[float, ...], n: int, margin: float = 0.25):
+    """Which points of a polyline lie on its drawn stretches when drawn with
+    :func:`dashed_segments` (n segments), at least ``margin`` of a stretch from its ends
+    (every point of a solid line)."""
+    pts = np.asarray(points, dtype=float)
+    s = _arc(pts)
+    on = dash_intervals(pts, dash, n)
+    pad = margin * (on[:, 1] - on[:, 0]) if dash else np.zeros(len(on))
+    lo, hi = on[:, 0] + pad, on[:, 1] - pad
+    return np.any((s[:, None] >= lo) & (s[:, None] <= hi), axis=1)
 
 
 def resample_polyline(points: FloatArray, n: int) -> FloatArray:

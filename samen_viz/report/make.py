@@ -78,7 +78,14 @@ def make_report(
     fig, ax = plt.subplots(figsize=(6, 4.5))
     for name, path in figure3(plan.trajectories(), scenario.start, scenario.goal).paths.items():
         style = PATH_STYLES[name]
-        ax.plot(path.along_m, path.height_m, color=style.color, label=style.label, lw=2)
+        ax.plot(
+            path.along_m,
+            path.height_m,
+            color=style.color,
+            ls=style.mpl_linestyle(2.0),
+            label=style.label,
+            lw=2,
+        )
     ax.set_xlabel("horizontal distance towards the goal [m]")
     ax.set_ylabel("height relative to the start [m]")
     ax.set_title("Figure 3 — the three paths")

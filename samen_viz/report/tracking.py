@@ -5,14 +5,24 @@ from __future__ import annotations
 
 from typing import Any
 
-from samen_viz.present import CONTROLLER_COLORS, CONTROLLER_LABELS
+from samen_viz.present import (
+    CONTROLLER_COLORS,
+    CONTROLLER_DASHES,
+    CONTROLLER_LABELS,
+    mpl_linestyle,
+)
 from samen_viz.study.case import Case
 
 _CONTROLLER_LINES = {
-    name: {"color": CONTROLLER_COLORS[name], "ls": ls, "lw": 1.4, "label": CONTROLLER_LABELS[name]}
-    for name, ls in (("pid", "-"), ("smc", "--"))
+    name: {
+        "color": CONTROLLER_COLORS[name],
+        "ls": mpl_linestyle(CONTROLLER_DASHES[name], 1.4),
+        "lw": 1.4,
+        "label": CONTROLLER_LABELS[name],
+    }
+    for name in ("pid", "smc")
 }
-"""How Figures 5 and 6 draw each controller (the app's colours and names)."""
+"""How Figures 5 and 6 draw each controller (the app's colours, dashes and names)."""
 
 
 def _mark_disturbance(ax, gust_start: float, gust_duration: float, optimal) -> None:
