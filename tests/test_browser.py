@@ -209,6 +209,14 @@ def _robot_box(at, view, w: int, h: int, margin: float = 4.0) -> np.ndarray:
     return np.array([px.min(axis=0) - margin, px.max(axis=0) + margin])
 
 
+def _drawn(points: np.ndarray, dash: tuple[float, ...]) -> np.ndarray:
+    """The points of a line the scene draws (its dashes' "on" stretches, the same layout as
+    ``app.scene.set_path``: the gaps have nothing to find)."""
+    from samen_viz.app.scene import CURVE_POINTS, on_dashes
+
+    return points[on_dashes(points, dash, CURVE_POINTS - 1)]
+
+
 def _unhidden(px: np.ndarray, box: np.ndarray) -> np.ndarray:
     """The projected points outside a box of pixels (:func:`_robot_box`)."""
     return px[~np.all((px >= box[0]) & (px <= box[1]), axis=1)]
@@ -228,8 +236,11 @@ def test_the_default_view_draws_the_three_paths_apart(page, app, capsys) -> None
     assert min(apart.values()) >= MIN_SEPARATION_PX, apart
     render = np.asarray(client.get_render(height=h, width=w, transport_format="png"))
     robot = _robot_box(snap.case.scenario.start_world, view, w, h)  # on its marks: in front
-    for name, px in drawn.items():
-        assert _drawn_share(render, _unhidden(px, robot), PATH_STYLES[name].rgb) > 0.75, name
+    for name in drawn:
+        style = PATH_STYLES[name]
+        p = snap.trajectories[name].p
+        px = project(_drawn(p, style.dash), view, w, h)  # its dashes, not their gaps
+        assert _drawn_share(render, _unhidden(px, robot), style.rgb) > 0.75, name
     with capsys.disabled():
         words = ", ".join(f"{k} {v:.1f} px" for k, v in apart.items())
         print(f"\n[browser] default view, 1280 × 720: optimal path apart from {words}")
@@ -291,9 +302,11 @@ def test_figure3_and_the_magnified_error_follow_a_replan(page, app) -> None:
     shown = project(magnified, view, w, h)
     assert separation(shown, plain) > 40.0  # the factor makes the error visible
     from samen_viz.app.scene import TRACKED_RGB
+    from samen_viz.present import TRACKED_DASH
 
     render = np.asarray(client.get_render(height=h, width=w, transport_format="png"))
-    assert _drawn_share(render, shown, TRACKED_RGB) > 0.6
+    dots = project(_drawn(magnified, TRACKED_DASH), view, w, h)  # its dots, not their gaps
+    assert _drawn_share(render, dots, TRACKED_RGB) > 0.6
 
 
 _CELL_GAPS = """() => {
@@ -392,8 +405,9 @@ def test_a_screenshot_is_framed_as_the_view_on_screen(page, app) -> None:
     w, h = CANVAS  # the paths are projected into the canvas as seen
     robot = _robot_box(app.snapshot.case.scenario.start_world, view, w, h)
     for name, traj in app.snapshot.trajectories.items():
-        px = _unhidden(project(traj.p, view, w, h), robot)  # where the camera puts the path
-        rgb = PATH_STYLES[name].rgb
+        style = PATH_STYLES[name]  # where the camera puts the path's dashes
+        px = _unhidden(project(_drawn(traj.p, style.dash), view, w, h), robot)
+        rgb = style.rgb
         assert _drawn_share(on_screen, px, rgb) > 0.75, name
         assert _drawn_share(small, px, rgb) > 0.75, name
 
