@@ -11,6 +11,7 @@ from numpy.typing import NDArray
 from PIL import Image, ImageDraw, ImageFont
 
 from samen_viz.present import PATH_STYLES, TRACKED_COLOR
+from samen_viz.present.styles import dash_of
 
 BACKGROUNDS = ("white", "transparent")
 """Backgrounds of a picture."""
@@ -76,6 +77,20 @@ def caption_corner(img: Image.Image, width: int, height: int) -> tuple[int, int]
     return corners[int(np.argmin(hidden))]
 
 
+def _dash_spans(dash: tuple[float, ...], length: float, scale: float) -> list[tuple[float, float]]:
+    """The drawn stretches (start, end) [px] of a swatch ``length`` long in ``dash`` (on/off
+    lengths [px] at ``scale`` times; one stretch when solid)."""
+    if not dash:
+        return [(0.0, length)]
+    spans, x, i = [], 0.0, 0
+    while x < length:
+        d = dash[i % len(dash)] * scale
+        if i % 2 == 0:
+            spans.append((x, min(length, x + d)))
+        x, i = x + d, i + 1
+    return spans
+
+
 def add_caption(img: Image.Image, lines: list[tuple[str | None, str]]) -> Image.Image:
     """Draw the caption on a light box, in the corner where it hides the least of the
     picture (the paths, the markers): at some views the start sits in the top-left."""
@@ -94,7 +109,8 @@ def add_caption(img: Image.Image, lines: list[tuple[str | None, str]]) -> Image.
         x = x0 + pad
         if color is not None:
             mid = y + step // 2 - 1
-            draw.line((x, mid, x + swatch - pad, mid), fill=color, width=max(2, size // 4))
+            for a, b in _dash_spans(dash_of(color), swatch - pad, size / 12.0):
+                draw.line((x + a, mid, x + b, mid), fill=color, width=max(2, size // 4))
         draw.text((x + swatch, y), text, fill=(20, 20, 20, 255), font=font)
         y += step
     return out

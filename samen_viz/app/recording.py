@@ -12,6 +12,7 @@ import html
 
 from samen_viz.app.internals import insert_initial_camera
 from samen_viz.app.view import View
+from samen_viz.present.styles import css_dash_background, dash_of
 
 
 def record_camera(serializer, view: View) -> None:
@@ -25,7 +26,8 @@ def with_legend(page: str, lines: list[tuple[str | None, str]]) -> str:
     rows = []
     for color, text in lines:
         swatch = (
-            f'<span style="display:inline-block;width:1.6em;border-top:3px solid {color};'
+            '<span style="display:inline-block;width:2.2em;height:3px;'
+            f"background:{css_dash_background(color, dash_of(color))};"
             'vertical-align:middle;margin-right:0.5em"></span>'
             if color
             else ""

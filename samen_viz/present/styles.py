@@ -77,6 +77,18 @@ TRACKED_COLOR = "#666666"
 TRACKED_DASH = (2.0, 4.0)
 """The tracked path's dash pattern [px]: dotted, unlike every path's."""
 
+
+def dash_of(color: str | None) -> tuple[float, ...]:
+    """The dash pattern of the line drawn in ``color`` (a path's, the tracked path's; solid
+    for any other): what a caption or a legend that lists colours draws beside each."""
+    if color == TRACKED_COLOR:
+        return TRACKED_DASH
+    for s in PATH_STYLES.values():
+        if s.color == color:
+            return s.dash
+    return ()
+
+
 MIN_DELTA_E = 40.0
 """Least CIE76 ΔE between two path colours, or the two controllers', in every vision."""
 
@@ -110,5 +122,6 @@ __all__ = [
     "TRACKED_DASH",
     "PathStyle",
     "css_dash_background",
+    "dash_of",
     "mpl_linestyle",
 ]
