@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-TENSION_MAP = ("#c4c4c4", "#c59cc0", "#b8679f", "#952f7d", "#6a0a5a")
+TENSION_MAP = ("#b4b4b4", "#c59cc0", "#b8679f", "#952f7d", "#6a0a5a")
 """Light grey → dark magenta, at five evenly spaced stops (the least tension first)."""
 
 
