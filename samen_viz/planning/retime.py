@@ -330,15 +330,24 @@ def tension_effort(
     x, w = np.polynomial.legendre.leggauss(EFFORT_NODES)
     dt_k = np.diff(t_grid)
     tau = 0.5 * dt_k[:, None] * (x[None, :] + 1.0)  # (N, Q)
-    sd = np.maximum(sqrt_b[:-1, None] + acc[:, None] * tau, 0.0)
-    s = np.minimum(s_grid[:-1, None] + sqrt_b[:-1, None] * tau + 0.5 * acc[:, None] * tau**2,
-                   s_grid[-1])  # fmt: skip
-    ps = path.evaluate(s.ravel())
-    a = ps.dp * np.repeat(acc, len(x))[:, None] + ps.ddp * (sd.ravel() ** 2)[:, None]
+    k = np.repeat(np.arange(len(acc)), len(x))
+    s, sd = _in_segment(s_grid, sqrt_b, acc, k, tau.ravel())
+    ps = path.evaluate(s)
+    a = ps.dp * acc[k][:, None] + ps.ddp * (sd**2)[:, None]
     f = required_cable_force(robot, a, f_d)
     sol = distribute_tensions(wrench_matrix(robot, ps.p), f, robot.tension_min, robot.tension_max)
     sq = np.sum(sol.tensions**2, axis=-1).reshape(tau.shape)
     return float(np.sum(0.5 * dt_k * (sq @ w)))
+
+
+def _in_segment(
+    s_grid: FloatArray, sqrt_b: FloatArray, acc: FloatArray, k: NDArray[np.int_], tau: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """Arc length and path speed τ into segment k of a piecewise-constant-s̈ timing:
+    s = s_k + ṡ_k τ + a_k τ²/2 (at most the path's end) and ṡ = ṡ_k + a_k τ (at least 0)."""
+    sd = np.maximum(sqrt_b[k] + acc[k] * tau, 0.0)
+    s = np.minimum(s_grid[k] + sqrt_b[k] * tau + 0.5 * acc[k] * tau**2, s_grid[-1])
+    return s, sd
 
 
 def _sample(
@@ -355,9 +364,7 @@ def _sample(
     """The exact motion of the piecewise-constant-s̈ timing at uniform times, with tensions."""
     t = uniform_times(float(t_grid[-1]), dt)
     k = np.clip(np.searchsorted(t_grid, t, side="right") - 1, 0, len(acc) - 1)
-    tau = t - t_grid[k]
-    sd = np.maximum(sqrt_b[k] + acc[k] * tau, 0.0)
-    s = np.minimum(s_grid[k] + sqrt_b[k] * tau + 0.5 * acc[k] * tau**2, s_grid[-1])
+    s, sd = _in_segment(s_grid, sqrt_b, acc, k, t - t_grid[k])
     s[-1], sd[-1] = s_grid[-1], 0.0
     ps = path.evaluate(s)
     v = ps.dp * sd[:, None]
