@@ -79,3 +79,19 @@ def dask_scheduler():
 
     with local_cluster(2, dashboard=False) as cluster:
         yield cluster.scheduler_address
+
+
+APP_QUIET_S = 0.2
+"""The app tests' quiet time before a refusal shows beside its field [s] (1 s for people)."""
+
+
+@pytest.fixture(scope="module")
+def running():
+    """One app per test module that drives it (starting one costs a second): a server on
+    port 0, no animation, its first case planned."""
+    from samen_viz.app.server import SamenApp
+
+    app = SamenApp(port=0, animate=False, quiet_s=APP_QUIET_S)
+    assert app.wait_for(1, 120) is not None, app.errors
+    yield app
+    app.stop()

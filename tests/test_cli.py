@@ -294,12 +294,16 @@ def test_no_command_line_crashes_or_breaks_a_promise(argv: list[str]) -> None:
         assert violations(argv, out) == [], argv
 
 
-def test_serving_beyond_loopback_warns(capsys, monkeypatch) -> None:
-    """`serve --host 0.0.0.0` says that anyone on the network can use it; loopback does not."""
+def _fake_serving(monkeypatch) -> list:
+    """`serve` with a stand-in for the app, interrupted at its first sleep; returns the list
+    of the cases it was started on."""
     import samen_viz.app.serving as serving
+
+    seen: list = []
 
     class App:
         def __init__(self, host, port, case=None, compile_nlp=False, atlas=None):
+            seen.append(case)
             self.url = f"http://{host}:{port}"
 
         def stop(self):
@@ -310,6 +314,13 @@ def test_serving_beyond_loopback_warns(capsys, monkeypatch) -> None:
 
     monkeypatch.setattr(serving, "SamenApp", App)
     monkeypatch.setattr(serving.time, "sleep", interrupt)
+    return seen
+
+
+def test_serving_beyond_loopback_warns(capsys, monkeypatch) -> None:
+    """`serve --host 0.0.0.0` says that anyone on the network can use it; loopback does not."""
+
+    _fake_serving(monkeypatch)
     main(["serve", "--host", "0.0.0.0", "--port", "0"])
     err = capsys.readouterr().err
     assert "warning: serving on 0.0.0.0" in err and "no authentication" in err
@@ -512,25 +523,10 @@ def test_a_bad_scenario_file_exits_2_before_any_plan(
 
 def test_serve_starts_the_app_on_the_files_case(tmp_path, monkeypatch) -> None:
     """`serve --scenario FILE --eps …` hands that case to the app."""
-    import samen_viz.app.serving as serving
     from samen_viz.config import preset
     from samen_viz.study.case import Case
 
-    seen = []
-
-    class App:
-        def __init__(self, host, port, case=None, compile_nlp=False, atlas=None):
-            seen.append(case)
-            self.url = f"http://{host}:{port}"
-
-        def stop(self):
-            pass
-
-    def interrupt(seconds):
-        raise KeyboardInterrupt
-
-    monkeypatch.setattr(serving, "SamenApp", App)
-    monkeypatch.setattr(serving.time, "sleep", interrupt)
+    seen = _fake_serving(monkeypatch)
     source = _file(tmp_path, "[move]\ngoal = [6, 6, -0.3]\n")
     assert run(["serve", "--port", "0", "--scenario", source, "--eps", "0.1"])[0] == 0
     assert seen == [Case(scenario=preset().replace(goal=(6.0, 6.0, -0.3), eps=0.1))]

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import threading
 import time
-from collections.abc import Callable
 
 import numpy as np
 import pytest
@@ -18,6 +17,7 @@ from samen_viz.app.desk import MAX_TEXT_SENT, PageDesk
 from samen_viz.app.fields import MAX_TEXT
 from samen_viz.app.inputs import TRACKING_FIELDS, Form, scenario_fields
 from samen_viz.app.internals import input_uuid
+from samen_viz.app.publisher import Published
 from samen_viz.errors import SamenVizError
 from samen_viz.study.case import Case
 
@@ -26,28 +26,6 @@ QUIET = 0.05
 
 WAIT_S = 20.0
 """Longest wait for the desk's thread (it only bounds a hang) [s]."""
-
-
-class News:
-    """The app's waiters: woken by the desk after every change it applies."""
-
-    def __init__(self) -> None:
-        self._cond = threading.Condition()
-
-    def __call__(self) -> None:
-        with self._cond:
-            self._cond.notify_all()
-
-    def wait(self, predicate: Callable[[], bool], timeout: float = WAIT_S) -> bool:
-        """Block until ``predicate()`` holds, checked at every news (and every 0.1 s)."""
-        deadline = time.monotonic() + timeout
-        with self._cond:
-            while not predicate():
-                left = deadline - time.monotonic()
-                if left <= 0:
-                    return False
-                self._cond.wait(min(left, 0.1))
-        return True
 
 
 class Desk:
@@ -60,7 +38,7 @@ class Desk:
         self.panel, self.server = self.page.panel, server
         self.submitted: list[Case] = []
         self.gate: threading.Event | None = None  # set: submit waits on it
-        self.news = News()
+        self.news = Published()  # the app's waiters: woken after every change
         self.errors: list[str] = []
         fields = {**scenario_fields(case.scenario.robot), **TRACKING_FIELDS}
         self.desk = PageDesk(
@@ -69,7 +47,7 @@ class Desk:
             self.page.scene,
             Form(fields, case),
             self._submit,
-            self.news,
+            self.news.news,
             time.monotonic,
             QUIET,
             self.errors,
@@ -83,7 +61,7 @@ class Desk:
         self.submitted.append(case)
 
     def settle(self) -> None:
-        assert self.news.wait(self.desk.idle), "the desk did not become idle"
+        assert self.news.wait_until(self.desk.idle, WAIT_S), "the desk did not become idle"
 
 
 @pytest.fixture
@@ -190,7 +168,7 @@ def test_a_refused_text_is_shown_beside_its_field_after_it_rests(d) -> None:
     """A goal above the anchors stays in its field; once the field has rested the reason
     shows beside it with the put-back button, and the put-back writes the accepted goal."""
     d.panel.goal.value = "5, 6, 0.5"
-    assert d.news.wait(lambda: d.panel.notes["goal"].visible)
+    assert d.news.wait_until(lambda: d.panel.notes["goal"].visible, WAIT_S)
     assert "goal z must be from -3 to -0.001 m, got 0.5 m" in d.panel.notes["goal"].content
     assert d.panel.put_back["goal"].visible and d.panel.goal.value == "5, 6, 0.5"
     assert d.submitted == [] and any("goal z" in e for e in d.errors)
@@ -205,7 +183,7 @@ def test_a_failed_plan_is_shown_beside_the_field(d) -> None:
     d.panel.goal.value = "5.3, 5.7, -0.6"
     d.settle()
     d.desk.plan_refused(d.submitted[-1], d.base, "the solver failed")
-    assert d.news.wait(lambda: d.panel.notes["goal"].visible)
+    assert d.news.wait_until(lambda: d.panel.notes["goal"].visible, WAIT_S)
     assert "not planned: the solver failed" in d.panel.notes["goal"].content
     assert d.panel.goal.value == "5.3, 5.7, -0.6"
 

@@ -18,9 +18,6 @@ from samen_viz.config import RobotParams, preset
 from samen_viz.study import plan as study_plan
 from samen_viz.study.case import Case
 
-QUIET = 0.2
-"""The tests' quiet time before a refusal shows beside its field [s]."""
-
 
 def scaled_case(k: float, floor_z: float, start, goal) -> Case:
     """The paper preset on a frame ``k`` times as large (anchors at z = 0), floor at
@@ -38,14 +35,6 @@ def small_case() -> Case:
 def big_case() -> Case:
     """A 15 m × 18 m frame, 4 m tall."""
     return scaled_case(1.5, -4.0, (7.5, 9.0, -0.5), (7.7, 8.8, -1.0))
-
-
-@pytest.fixture(scope="module")
-def running():
-    a = SamenApp(port=0, animate=False, quiet_s=QUIET)
-    assert a.wait_for(1, 120) is not None, a.errors
-    yield a
-    a.stop()
 
 
 @pytest.fixture

@@ -18,17 +18,6 @@ from samen_viz.app.server import SamenApp
 from samen_viz.config import preset
 from samen_viz.study.case import Case
 
-QUIET = 0.2
-"""The tests' quiet time before an invalid value is refused [s] (1 s for people)."""
-
-
-@pytest.fixture(scope="module")
-def running():
-    a = SamenApp(port=0, animate=False, quiet_s=QUIET)
-    assert a.wait_for(1, 120) is not None, a.errors
-    yield a
-    a.stop()
-
 
 @pytest.fixture
 def app(running: SamenApp, tmp_path):
