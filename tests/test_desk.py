@@ -39,7 +39,6 @@ class Desk:
         self.submitted: list[Case] = []
         self.gate: threading.Event | None = None  # set: submit waits on it
         self.news = Published()  # the app's waiters: woken after every change
-        self.errors: list[str] = []
         fields = {**scenario_fields(case.scenario.robot), **TRACKING_FIELDS}
         self.desk = PageDesk(
             server,
@@ -50,7 +49,6 @@ class Desk:
             self.news.news,
             time.monotonic,
             QUIET,
-            self.errors,
         )
         self.page.route["field"] = self.desk.on_field
         self.page.route["marker"] = self.desk.on_marker
@@ -171,7 +169,7 @@ def test_a_refused_text_is_shown_beside_its_field_after_it_rests(d) -> None:
     assert d.news.wait_until(lambda: d.panel.notes["goal"].visible, WAIT_S)
     assert "goal z must be from -3 to -0.001 m, got 0.5 m" in d.panel.notes["goal"].content
     assert d.panel.put_back["goal"].visible and d.panel.goal.value == "5, 6, 0.5"
-    assert d.submitted == [] and any("goal z" in e for e in d.errors)
+    assert d.submitted == [] and any("goal z" in e for e in d.desk.desk.errors)
     d.desk.put_back("goal")
     d.settle()
     assert d.panel.goal.value == "5.2, 5.8, -0.55" and not d.panel.notes["goal"].visible

@@ -51,7 +51,6 @@ class PageDesk:
         news: Callable[[], None],
         clock: Callable[[], float],
         quiet_s: float,
-        errors: list[str],
     ) -> None:
         """Start the desk's thread; ``submit`` plans a case, ``news`` wakes the app's waiters
         after each change, ``clock`` and ``quiet_s`` are the desk's (``app.fields``)."""
@@ -61,7 +60,8 @@ class PageDesk:
         """Whether a gizmo is being dragged (its gizmo is then not moved under the mouse)."""
         self._writing = threading.local()  # set while the desk writes a field
         self._queue: queue.Queue = queue.Queue()
-        self.desk = FieldDesk(form, _PageOutlet(self), clock, quiet_s, errors=errors)
+        self._outlet = _PageOutlet(self)
+        self.desk = FieldDesk(form, self._outlet, clock, quiet_s)
         self._uuids = {input_uuid(h): name for name, h in panel.fields.items()}
         self.vetted = guard_gui_updates(server, self._vet)
         """Whether browser values are vetted before viser applies them."""
@@ -178,8 +178,8 @@ class PageDesk:
         try:
             self.desk.set_case(case)
         except SamenVizError as exc:  # checked when queued; a change since may refuse it
-            self.desk.errors.append(str(exc))
-            _PageOutlet(self).refused(str(exc), None)
+            self.desk.remember(str(exc))
+            self._outlet.refused(str(exc), None)
 
 
 class _PageOutlet:

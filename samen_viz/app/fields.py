@@ -40,6 +40,9 @@ from samen_viz.study.case import Case
 QUIET_S = 1.0
 """How long a field must rest before its refusal is shown beside it [s]."""
 
+MAX_ERRORS = 100
+"""Refusal messages kept (``FieldDesk.errors``)."""
+
 MAX_TEXT = 100
 """Longest text a point's field takes [characters] ("5.2, 5.8, -0.55" is 15)."""
 
@@ -69,8 +72,6 @@ class _FieldState:
 
     refusal: str | None = None
     """Why the field shows a value that is not the accepted one (None: it shows that)."""
-    value: object = None
-    """The refused value (for the words beside the field)."""
     changed_at: float = -math.inf
     """When a change last came to this field (the desk's clock) [s]."""
     client: object | None = None
@@ -90,10 +91,8 @@ class FieldDesk:
         outlet: Outlet,
         clock: Callable[[], float] = time.monotonic,
         quiet_s: float = QUIET_S,
-        errors: list[str] | None = None,
     ) -> None:
-        """Start with no refusal; ``clock`` gives seconds (monotonic); ``quiet_s`` [s];
-        ``errors``: the list refusal messages are appended to (a new one by default)."""
+        """Start with no refusal; ``clock`` gives seconds (monotonic); ``quiet_s`` [s];"""
         self.form = form
         self.base = form.case
         """The case Reset goes back to: the first, or the last one switched to whole."""
@@ -104,8 +103,8 @@ class FieldDesk:
         self._lock = threading.RLock()
         self.changes = 0
         """How many changes have come to the desk (browsers, gizmos, code)."""
-        self.errors: list[str] = [] if errors is None else errors
-        """Refusal messages shown, newest last (the last 100)."""
+        self.errors: list[str] = []
+        """Refusal messages, newest last (the last :data:`MAX_ERRORS`): the app's one log."""
 
     # --- changes --------------------------------------------------------------------------
 
@@ -134,7 +133,7 @@ class FieldDesk:
             try:
                 case = self.form.propose(name, value)
             except SamenVizError as exc:
-                self._refuse(name, value, str(exc), client)
+                self._refuse(name, str(exc), client)
                 return
             self._accepted(name)
             if case is not None:
@@ -156,7 +155,7 @@ class FieldDesk:
             try:
                 case = self.form.propose(name, point)
             except SamenVizError as exc:
-                self._refuse(name, point, str(exc), None, show_now=True)
+                self._refuse(name, str(exc), None, show_now=True)
                 self._endpoints()  # the marker back where the accepted point is
                 return False
             self._write(name)
@@ -231,12 +230,12 @@ class FieldDesk:
                 for name in self.form.fields:
                     self._write(name)
                     self._accepted(name)
-                self._log(f"not switched: {message}")  # the worker's refusal has told them
+                self.remember(f"not switched: {message}")  # the worker's refusal has told them
                 return
             bad, ok = values_of(refused), values_of(good)
             for name in ok:
                 if bad[name] != ok[name] and self.form.revert(name, bad[name], ok[name]):
-                    self._refuse(name, bad[name], f"not planned: {message}", None, tell=False)
+                    self._refuse(name, f"not planned: {message}", None, tell=False)
             self._endpoints()
 
     # --- time -------------------------------------------------------------------------------
@@ -278,7 +277,6 @@ class FieldDesk:
     def _refuse(
         self,
         name: str,
-        value: object,
         message: str,
         client: object | None,
         *,
@@ -286,7 +284,7 @@ class FieldDesk:
         tell: bool = True,
     ) -> None:
         state = self._state[name]
-        state.refusal, state.value, state.client = message, value, client
+        state.refusal, state.client = message, client
         state.shown_at, state.tell = None, tell
         if show_now:
             self._show(name, state)
@@ -294,7 +292,7 @@ class FieldDesk:
     def _show(self, name: str, state: _FieldState) -> None:
         assert state.refusal is not None
         state.shown_at = self._clock()
-        self._log(state.refusal)
+        self.remember(state.refusal)
         good = self.form.value(name)
         kept = format_point(good) if self.form.fields[name].is_point else f"{good:g}"
         self._out.note(name, f"{state.refusal} — the plan keeps {kept}")
@@ -304,17 +302,18 @@ class FieldDesk:
     def _put_back_now(self, name: str, message: str, client: object | None) -> None:
         self._write(name)
         self._accepted(name)
-        self._log(message)
+        self.remember(message)
         self._out.refused(message, client)
 
-    def _log(self, message: str) -> None:
+    def remember(self, message: str) -> None:
+        """Log a refusal (the desk's, or the worker's: ``SamenApp`` logs here too)."""
         self.errors.append(message)
-        del self.errors[:-100]
+        del self.errors[:-MAX_ERRORS]
 
     def _accepted(self, name: str) -> None:
         state = self._state[name]
         was_shown = state.shown_at is not None
-        state.refusal, state.value, state.client, state.shown_at = None, None, None, None
+        state.refusal, state.client, state.shown_at = None, None, None
         if was_shown:
             self._out.note(name, None)
 
@@ -337,4 +336,4 @@ def _is_number(value: object) -> bool:
     )
 
 
-__all__ = ["MAX_TEXT", "QUIET_S", "FieldDesk", "Outlet"]
+__all__ = ["MAX_ERRORS", "MAX_TEXT", "QUIET_S", "FieldDesk", "Outlet"]

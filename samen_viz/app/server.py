@@ -63,9 +63,6 @@ log = logging.getLogger(__name__)
 
 FloatArray = NDArray[np.float64]
 
-MAX_ERRORS = 100
-"""Refusal messages kept (``SamenApp.errors``)."""
-
 
 class SamenApp:
     """The app; ``SamenApp(port=0)`` in tests, :func:`~samen_viz.app.serving.serve` for people."""
@@ -108,8 +105,6 @@ class SamenApp:
         self.engine = Engine()
         self.probe = Probe()
         """What the app measures of itself, for the bench (``samen_viz.app.probe``)."""
-        self.errors: list[str] = []
-        """Messages of refused changes, newest last (the last ``MAX_ERRORS``)."""
         self.published = Published()
 
         robot = base.scenario.robot
@@ -136,7 +131,6 @@ class SamenApp:
             self.published.news,
             clock,
             quiet_s,
-            self.errors,
         )
         self.desk = self.fields.desk
         """The field desk's rule (``app.fields.FieldDesk``)."""
@@ -158,7 +152,7 @@ class SamenApp:
             pending=lambda: self.worker.pending(),
             started_from=lambda: self.worker.started_from,
             on_first=self.warmup.start,
-            remember=self._remember,
+            remember=self.desk.remember,
             dragging=lambda: self.fields.dragging,
             notify=lambda *args, **kwargs: self.notify(*args, **kwargs),
             plan_refused=self.fields.plan_refused,
@@ -225,6 +219,11 @@ class SamenApp:
     @exports.setter
     def exports(self, folder: Path) -> None:
         self.exporter.exports = folder
+
+    @property
+    def errors(self) -> list[str]:
+        """Messages of refused changes, newest last (``FieldDesk.errors``: one log)."""
+        return self.desk.errors
 
     @property
     def field_updates(self) -> int:
@@ -304,7 +303,7 @@ class SamenApp:
             self.form.check_case(case)
         except SamenVizError as exc:
             message = f"cannot switch to this case: {exc}"
-            self._remember(message)
+            self.desk.remember(message)
             self._notify_one(client, "Cannot switch the robot", message, "red")
             return False
         self.publisher.announce_switch(case)
@@ -322,7 +321,7 @@ class SamenApp:
         try:
             self.fields.propose_many({"start": start, "goal": goal})
         except SamenVizError as exc:
-            self._remember(str(exc))
+            self.desk.remember(str(exc))
             self.notify("Cannot plan this", str(exc), color="red")
             return False
         return True
@@ -389,10 +388,6 @@ class SamenApp:
             notices.notify(client, title, body, color=color)
         else:
             self.notify(title, body, color=color)
-
-    def _remember(self, message: str) -> None:
-        self.errors.append(message)
-        del self.errors[:-MAX_ERRORS]
 
 
 def _gizmo(choice: object) -> str | None:
