@@ -39,9 +39,13 @@ def big_case() -> Case:
 
 @pytest.fixture
 def app(running: SamenApp):
-    """The module's app on the paper preset, no refusals remembered; put back afterwards."""
+    """The module's app on the paper preset, no refusals remembered, an export budget of the
+    test's own; put back afterwards."""
+    from samen_viz.app.export import ExportBudget
+
     _switch(running, Case())
     running.errors.clear()
+    running.exporter.budget = ExportBudget()
     yield running
     _switch(running, Case())
 

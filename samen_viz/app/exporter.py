@@ -93,7 +93,7 @@ class Exporter:
             self._busy.release()
         buf = io.BytesIO()
         img.save(buf, format="PNG")
-        self._save(client, "screenshot", "png", buf.getvalue())
+        self.save(client, "screenshot", "png", buf.getvalue())
 
     def results(self, client: viser.ClientHandle | None) -> None:
         """Send every number of the shown result as JSON."""
@@ -101,7 +101,7 @@ class Exporter:
         if snap is None or client is None:
             return
         data = results_json(snap.plan.to_dict(snap.case), snap.track.to_dict())
-        self._save(client, "results", "json", data)
+        self.save(client, "results", "json", data)
 
     def cables(self, client: viser.ClientHandle | None) -> None:
         """Send the winch commands of the followed path, as planned, as CSV (one row per
@@ -116,7 +116,7 @@ class Exporter:
             notices.notify(client, "No cable commands", f"{name} has no motion: {why}", color="red")
             return
         commands = winch_commands(snap.plan.scenario.robot, path.trajectory, name)
-        self._save(client, "cables", "csv", commands.to_csv().encode())
+        self.save(client, "cables", "csv", commands.to_csv().encode())
 
     def recording(self, client: viser.ClientHandle | None) -> None:
         """Send one lap of the race, seen from the browser's camera, as an offline page."""
@@ -135,7 +135,7 @@ class Exporter:
         finally:
             self._busy.release()
         if html is not None:
-            self._save(client, "race", "html", html.encode())
+            self.save(client, "race", "html", html.encode())
 
     # --- what they make -----------------------------------------------------------------------
 
@@ -205,16 +205,26 @@ class Exporter:
             finally:
                 show_again()
 
-    def _save(self, client: viser.ClientHandle, kind: str, ext: str, data: bytes) -> None:
-        """Write an export under the exports folder (within the budget) and send it."""
+    def save(
+        self, client: viser.ClientHandle | None, kind: str, ext: str, data: bytes
+    ) -> Path | None:
+        """Write an export under the exports folder, named by the app (within the budget),
+        and send it to ``client`` with a notification of its path (None: only written).
+
+        Returns:
+            The file's absolute path; None when the budget refused it (the client is told).
+        """
         try:
             self.budget.charge(len(data))
         except SamenVizError as exc:
-            notices.notify(client, "Export refused", str(exc), color="red")
-            return
+            if client is not None:
+                notices.notify(client, "Export refused", str(exc), color="red")
+            return None
         path = write_bytes(kind, ext, data, self.exports).resolve()
-        client.send_file_download(path.name, data, save_immediately=True)
-        notices.notify(client, f"Saved {path.name}", str(path), auto_close=10.0)
+        if client is not None:
+            client.send_file_download(path.name, data, save_immediately=True)
+            notices.notify(client, f"Saved {path.name}", str(path), auto_close=10.0)
+        return path
 
 
 def _pixels(name: str, value: object) -> int:

@@ -30,7 +30,6 @@ else:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
 from samen_viz import config
-from samen_viz.app.export import write_bytes
 from samen_viz.app.inputs import ANCHOR_FIELDS, ROBOT_FIELDS
 from samen_viz.app.panel import Panel
 from samen_viz.errors import SamenVizError
@@ -63,7 +62,7 @@ class RobotTab:
         case: Case,
         set_case: Callable[[Case, viser.ClientHandle | None], bool],
         case_of: Callable[[], Case],
-        exports: Callable[[], Path],
+        save: Callable[[viser.ClientHandle | None, str, str, bytes], Path | None],
         notify: Callable[[viser.ClientHandle | None, str, str, str | None], None],
     ) -> None:
         """Build the tab in the panel's tab group.
@@ -75,13 +74,14 @@ class RobotTab:
             case: the first case.
             set_case: switches the whole case (False, having said why, when it is refused).
             case_of: the accepted case (what a download writes).
-            exports: the app's export folder (a downloaded scenario is saved there too).
+            save: writes an export and sends it (``Exporter.save``: the budget, the name,
+                the download and its notification).
             notify: shows a notification (client None: every browser).
         """
         self._server = server
         self._set_case = set_case
         self._case_of = case_of
-        self._exports = exports
+        self._save = save
         self._notify = notify
         self._writing = False  # the tab's own write of the preset menu
         gui = server.gui
@@ -143,10 +143,7 @@ class RobotTab:
         except SamenVizError as exc:
             self._notify(client, "Cannot write this scenario", str(exc), "red")
             return
-        path = write_bytes("scenario", "toml", data, self._exports()).resolve()
-        if client is not None:
-            client.send_file_download(path.name, data, save_immediately=True)
-        self._notify(client, f"Saved {path.name}", str(path), None)
+        self._save(client, "scenario", "toml", data)
 
     def _on_upload(self, data: bytes, client: viser.ClientHandle | None = None) -> bool:
         """Switch to the case of an uploaded scenario file; False, having said why, when it

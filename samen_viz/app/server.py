@@ -119,7 +119,7 @@ class SamenApp:
             base,
             self.set_case,
             lambda: self.form.case,
-            lambda: self.exports,
+            lambda *args: self.exporter.save(*args),  # the exporter is made after the desk
             self._notify_one,
         )
         self.fields = PageDesk(
