@@ -23,7 +23,6 @@ from samen_viz.app.probe import Probe
 from samen_viz.app.publisher import Published, Publisher, stage_words, status_words
 from samen_viz.errors import SamenVizError
 from samen_viz.outcome import Code
-from samen_viz.present import start_words
 
 WAIT_S = 30.0
 """Longest wait for another thread (it only bounds a hang) [s]."""
@@ -195,11 +194,9 @@ def test_status_words_for_the_first_result(snap) -> None:
     """The first result says "Ready in … s" and names every stage with its time."""
     ms = {"classic": 12.4, "optimal": 301.6, "theorem2": 40.0, "track": 155.5}
     first = dataclasses.replace(snap, compute_ms=ms)
-    solver = start_words(snap.plan.optimal.start_used)
     assert status_words(first, 2345.0, first=True) == (
-        "Ready in 2.3 s: timed the brachistochrone and the straight line (12 ms); "
-        f"re-planned the optimal path (302 ms; the solver {solver}); "
-        "checked Theorem 2 (40 ms); tracked the 6 runs (156 ms)."
+        "Ready in 2.3 s: classic paths 12 ms, optimal path 302 ms, Theorem 2 40 ms, "
+        "6 runs tracked 156 ms."
     )
 
 
@@ -208,7 +205,7 @@ def test_status_words_after_a_change_name_only_what_was_recomputed(snap) -> None
     that stage alone."""
     gains = dataclasses.replace(snap, compute_ms={"track": 12.3})
     assert (
-        status_words(gains, 250.0) == "Updated 250 ms after the change: tracked the 6 runs (12 ms)."
+        status_words(gains, 250.0) == "Updated 250 ms after the change: 6 runs tracked 12 ms."
     )
 
 
@@ -224,7 +221,7 @@ def test_status_words_leave_out_an_optimal_path_not_planned(snap) -> None:
     plan = dataclasses.replace(snap.plan, paths=paths)
     classic = dataclasses.replace(snap, plan=plan, compute_ms={"classic": 9.0, "optimal": 1.0})
     words = status_words(classic, 10.0)
-    assert "optimal" not in words and "straight line (9 ms)" in words
+    assert words == "Updated 10 ms after the change: classic paths 9 ms."
     assert stage_words(plan, {"classic": 9.0, "optimal": 1.0}) == "classic paths 9 ms"
 
 
@@ -254,7 +251,7 @@ def test_the_plan_stage_shows_table_1_first(rooms, snap) -> None:
     assert page.panel.status.content == (
         "**Planned** (classic paths 12 ms, optimal path 57 ms); fitting Theorem 2 and tracking…"
     )
-    assert page.panel.progress.visible
+    assert page.panel.busy
     assert len(probe.plan_latencies_ms) == 1 and probe.plan_latencies_ms[0] >= 0.0
     assert not np.asarray(page.scene.paths["optimal"].points).any()  # not drawn yet
 
@@ -298,7 +295,7 @@ def test_the_first_snapshot_is_published_everywhere(rooms, snap) -> None:
         rooms.page.scene.markers["goal"].position, snap.case.scenario.goal_world, atol=1e-6
     )
     assert rooms.page.panel.status.content.startswith("Ready in ")
-    assert not rooms.page.panel.progress.visible
+    assert not rooms.page.panel.busy
     assert len(rooms.probe.latencies_ms) == 1 and rooms.app.notified == []
 
 
@@ -451,7 +448,7 @@ def test_busy_holds_the_race_and_says_what_is_computed(rooms, snap) -> None:
     later ones are planning and simulating; the queue emptying changes nothing."""
     publisher, page, race = rooms.publisher, rooms.page, rooms.race
     publisher.busy(True)
-    assert race.calls == ["hold"] and page.panel.progress.visible
+    assert race.calls == ["hold"] and page.panel.busy
     assert page.panel.status.content.startswith("**Planning…** the first time")
     publisher.snapshot(snap.case, snap, time.perf_counter())
     publisher.busy(True)

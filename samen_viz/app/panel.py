@@ -1,13 +1,17 @@
-"""The panels: the controls on the right; the results and the live plots on the left.
+"""The panels: one column on the right, so that the 3-D view keeps the rest of the window
+(62 % of a 1280 px window, 75 % of a 1920 px one).
 
-Layout (viser 1.1 docked panels, the 3-D view between them):
+Layout (viser 1.1 docked panels; each can be minimised to a rail, and the splitter between
+them dragged):
 
-* right — the status line with a busy bar, the legend, and three tabs: *Move* (start, goal,
-  ε, which endpoint the gizmo drags, reset), *Tracking* (the followed run, playback, the
-  error magnification, the gains, the disturbance), *View & export*; each field with its
-  refusal note and put-back button;
-* left — *Results* and *Plots*, :class:`~samen_viz.app.results.ResultsPanel`'s (Table 1,
-  Theorem 2, Table 2; Figures 3, 6, 4 and the cable tensions, live), which the
+* top — the status line (a fixed height: its text never moves the controls below it) with a
+  busy bar, the legend, and the tabs: *Move* (start, goal, ε, which endpoint the gizmo drags,
+  reset), *Tracking* (the followed run, playback, the error magnification, the gains, the
+  disturbance), *View & export*, *Robot*, *Atlas*; each field with its refusal note and
+  put-back button;
+* below — *Results* and *Plots*, :class:`~samen_viz.app.results.ResultsPanel`'s (Table 1 and
+  Table 2 whole, their notes and the Theorem 2 verdict under them; Figures 3, 6, 4 and the
+  cable tensions, live, in a tab of their own so that they never squeeze the view), which the
   :class:`Panel` composes and fills with the followed run.
 """
 
@@ -26,8 +30,13 @@ from samen_viz.present.tension_scale import TENSION_MAP, TensionScale, tension_s
 from samen_viz.study.case import Case
 from samen_viz.study.plan import Plan
 
-RIGHT_WIDTH = 370
-"""Width of the control panel [px]."""
+RIGHT_WIDTH = 480
+"""Width of the right column, the controls and the results [px]: Table 2 whole at the
+panel's font, and 800 px of a 1280 px window left to the 3-D view."""
+
+STATUS_LINES = 2
+"""Lines the status line always takes: the longest status (a re-plan's four stages and
+their times) fits in two at :data:`RIGHT_WIDTH`; a shorter one leaves the rest blank."""
 
 ERROR_GAINS = ("1", "10", "100", "1000")
 """The choices of the tracked path's error magnification."""
@@ -51,16 +60,16 @@ def legend_html(scale: TensionScale, tracked: str = "") -> str:
         paths += "<br>" + swatch(TRACKED_COLOR, tracked, TRACKED_DASH, height_px=2.0)
     ticks = "".join(f"<span>{scale.text(v)}</span>" for v in scale.ticks)
     bar = (
-        "<div style='margin:0.2em 0.6em 0 0.6em'>"
-        "<div style='height:0.7em;border-radius:2px;"
+        "<div style='margin:0.1em 0.6em 0 0.6em'>"
+        "<div style='height:0.6em;border-radius:2px;"
         f"background:linear-gradient(to right, {', '.join(TENSION_MAP)})'></div>"
         f"<div style='display:flex;justify-content:space-between'>{ticks}</div></div>"
     )
     return (
-        f'<div style="font-size:0.8em;line-height:1.7">{paths}<br>'
-        "<span style='margin-left:0.6em'>cables by tension, over the shown run:</span>"
-        f"{bar}<div style='margin-left:0.6em;color:#555'>the robot's limits: "
-        f"T_min = {scale.t_min:g} N (least), T_max = {scale.t_max:g} N (greatest)</div></div>"
+        f'<div style="font-size:0.8em;line-height:1.5">{paths}<br>'
+        "<span style='margin-left:0.6em'>cables by tension over the shown run</span>"
+        f"<span style='color:#555'> (limits T_min = {scale.t_min:g} N, "
+        f"T_max = {scale.t_max:g} N)</span>{bar}</div>"
     )
 
 
@@ -69,6 +78,39 @@ def point_hint(f: Field) -> str:
     return (
         f"x from {f.lo[0]:g} to {f.hi[0]:g}, y from {f.lo[1]:g} to {f.hi[1]:g}, "  # type: ignore[index]
         f"z from {f.lo[2]:g} to {f.hi[2]:g} m"  # type: ignore[index]
+    )
+
+
+class StatusLine:
+    """The status line: a Markdown-ish text (``**bold**`` only) shown in a box of a fixed
+    height, :data:`STATUS_LINES` lines, whatever its length; ``content`` is the text as
+    set."""
+
+    def __init__(self, gui: viser.GuiApi, text: str) -> None:
+        self._html = gui.add_html("")
+        self._text = ""
+        self.content = text
+
+    @property
+    def content(self) -> str:
+        """The text shown."""
+        return self._text
+
+    @content.setter
+    def content(self, text: str) -> None:
+        self._text = text
+        self._html.content = status_html(text)
+
+
+def status_html(text: str) -> str:
+    """``text`` (escaped, its ``**bold**`` spans bold) in a box :data:`STATUS_LINES` lines
+    tall that scrolls if ever it overflows."""
+    escaped = text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+    parts = escaped.split("**")
+    body = "".join(f"<b>{p}</b>" if i % 2 else p for i, p in enumerate(parts))
+    return (
+        f'<div style="height:{1.35 * STATUS_LINES:.2f}em;line-height:1.35;overflow-y:auto;'
+        f'font-size:0.85em;padding:0 0.6em">{body}</div>'
     )
 
 
@@ -109,8 +151,10 @@ class Panel:
         # --- right: status, legend, controls ------------------------------------------------
         gui.main_panel.dock_right()
         gui.main_panel.set_width(RIGHT_WIDTH)
-        self.status = gui.add_markdown("Starting: building the planner…")
-        self.progress = gui.add_progress_bar(100.0, animated=True, visible=True)
+        self.status = StatusLine(gui, "Starting: building the planner…")
+        # always shown (a bar that came and went would move everything below it): full and
+        # moving while busy, empty when idle
+        self.progress = gui.add_progress_bar(100.0, animated=True)
         self.legend = gui.add_html(
             legend_html(tension_scale(None, robot.tension_min, robot.tension_max))
         )
@@ -169,7 +213,7 @@ class Panel:
             self.export_cables = gui.add_button("Cable commands (CSV)")
 
         # --- left: results, then plots ------------------------------------------------------
-        self.results = ResultsPanel(gui)
+        self.results = ResultsPanel(gui, below=gui.main_panel)
         """The results and plots column; its handles are the Panel's too (below)."""
         self.table1 = self.results.table1
         self.theorem2 = self.results.theorem2
@@ -261,11 +305,16 @@ class Panel:
         self.notes[name].visible = text is not None
         self.put_back[name].visible = text is not None
 
+    @property
+    def busy(self) -> bool:
+        """Whether the busy bar is running."""
+        return bool(self.progress.animated)
+
     def set_busy(self, busy: bool, text: str | None = None) -> None:
         """Show or hide the busy bar, with a status line."""
-        self.progress.visible = busy
+        self.progress.value, self.progress.animated = (100.0, True) if busy else (0.0, False)
         if text is not None:
             self.status.content = text
 
 
-__all__ = ["Panel", "legend_html", "point_hint", "tracked_words"]
+__all__ = ["Panel", "StatusLine", "legend_html", "point_hint", "status_html", "tracked_words"]

@@ -25,7 +25,6 @@ from samen_viz.app.race import Race
 from samen_viz.app.scene import SceneView
 from samen_viz.config import RobotParams
 from samen_viz.errors import SamenVizError
-from samen_viz.present import start_words
 from samen_viz.present.tension_scale import tension_scale
 from samen_viz.study.case import Case
 from samen_viz.study.plan import Plan
@@ -277,22 +276,15 @@ def stage_words(plan: Plan, ms: dict[str, float]) -> str:
 
 
 def status_words(snap: Snapshot, latency_ms: float, first: bool = False) -> str:
-    """What was recomputed and how long it took, in words a user reads."""
-    done = []
+    """What was recomputed and how long it took, in words a user reads (two lines of the
+    panel at most: how the solver started is Table 1's caption)."""
     ms = snap.compute_ms
-    if "classic" in ms:
-        done.append(f"timed the brachistochrone and the straight line ({ms['classic']:.0f} ms)")
-    if "optimal" in ms and snap.plan.optimal is not None:
-        opt = snap.plan.optimal
-        done.append(
-            f"re-planned the optimal path ({ms['optimal']:.0f} ms; the solver "
-            f"{start_words(opt.start_used)})"
-        )
+    done = [stage_words(snap.plan, ms)] if stage_words(snap.plan, ms) else []
     if "theorem2" in ms:
-        done.append(f"checked Theorem 2 ({ms['theorem2']:.0f} ms)")
+        done.append(f"Theorem 2 {ms['theorem2']:.0f} ms")
     if "track" in ms:
-        done.append(f"tracked the {len(snap.track.results)} runs ({ms['track']:.0f} ms)")
-    what = "; ".join(done) or "nothing to recompute"
+        done.append(f"{len(snap.track.results)} runs tracked {ms['track']:.0f} ms")
+    what = ", ".join(done) or "nothing to recompute"
     if first:
         return f"Ready in {latency_ms / 1e3:.1f} s: {what}."
     return f"Updated {latency_ms:.0f} ms after the change: {what}."

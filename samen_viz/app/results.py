@@ -1,14 +1,18 @@
-"""The left column: the results (Table 1, the Theorem 2 verdict, Table 2, as HTML tables with
-units in the headers, one padded column a value) and, below them, the four live uPlot charts —
-the paths in their vertical plane (the paper's Figure 3) with the race's positions, the
-tracking error (Figure 6), the distance to the brachistochrone (Figure 4) and the cable
-tensions, each with its axes titled and the race time marked.
+"""The results panel, under the controls: a *Results* tab (Table 1 and Table 2 as HTML
+tables with units in the headers, one padded column a value, shown whole; under them their
+notes — a path that could not be planned or tracked, what "saturated" means — and the
+Theorem 2 verdict) and a *Plots* tab with the four live uPlot charts — the paths in their
+vertical plane (the paper's Figure 3) with the race's positions, the tracking error
+(Figure 6), the distance to the brachistochrone (Figure 4) and the cable tensions, each with
+its axes titled and the race time marked.
 
 :class:`ResultsPanel` holds their handles and fills them; the app's :class:`~samen_viz.app.
 panel.Panel` composes it beside the controls and says which run is followed.
 """
 
 from __future__ import annotations
+
+import dataclasses
 
 import numpy as np
 import viser
@@ -36,8 +40,8 @@ from samen_viz.study.plan import Plan
 
 FloatArray = NDArray[np.float64]
 
-LEFT_WIDTH = 450
-"""Width of the results and plots column [px]."""
+SCROLLBAR_PX = 12
+"""Room kept right of the tables for the panel's scrollbar, so that it covers no digit."""
 
 ERROR_GAINS = ("1", "10", "100", "1000")
 """The choices of the tracked path's error magnification."""
@@ -127,18 +131,19 @@ def _key(items: list[tuple]) -> str:
 class ResultsPanel:
     """The results and plots column: its handles, and the code that reads and fills them."""
 
-    def __init__(self, gui: viser.GuiApi) -> None:
-        """Build the column, docked on the left: the results on top, the plots below."""
+    def __init__(self, gui: viser.GuiApi, below: viser.MainPanelHandle) -> None:
+        """Build the panel, docked under ``below`` (the controls), its two tabs."""
         self._plotted: tuple | None = None  # what the charts last showed: (snapshot, run, t)
         self.figure3_base: tuple | None = None
         """The Figure 3 chart's series of the snapshot shown (:func:`figure3_data`)."""
-        results = gui.add_panel()
-        with results.add_tab("Results"):
+        panel = gui.add_panel()
+        with panel.add_tab("Results"):
             self.table1 = gui.add_html("")
-            self.theorem2 = gui.add_markdown("")
             self.table2 = gui.add_html("")
-        plots = gui.add_panel()
-        with plots.add_tab("Plots"):
+            self.notes = gui.add_html("")
+            """Under the tables: what a path's missing row means, what "saturated" is."""
+            self.theorem2 = gui.add_markdown("")
+        with panel.add_tab("Plots"):
             style = [(s.label, s.color, s.dash) for s in PATH_STYLES.values()]
             gui.add_html(_key(style))
             self.figure3 = _chart(
@@ -180,23 +185,25 @@ class ResultsPanel:
                 [(f"T{i}", c) for i, c in enumerate(CABLE_COLORS)],
                 markers=["#555555"],
             )
-        results.dock_left()
-        results.set_width(LEFT_WIDTH)
-        plots.dock_below(results)
+        panel.dock_below(below)
+        self._missing = ""  # Table 1's notes, until Table 2's come to join them
 
     def show_plan(self, case: Case, plan: Plan) -> None:
         """Table 1 of a plan (shown before its Theorem 2 check and tracking are done)."""
         t1 = table1(plan).select("path", "bead_time_s", "robot_time_s", "cost")
-        missing = "".join(
-            f"<p style='font-size:0.8em;margin:0.3em 0'><i>{PATH_STYLES[n].label}</i>: "
-            f"{p.reason}</p>"
+        self._missing = "".join(
+            _note(f"<i>{PATH_STYLES[n].label}</i> not planned: {p.reason}")
             for n, p in plan.paths.items()
             if not p.ok
         )
         head = f"<b>Table 1</b> — ε = {case.scenario.eps:g}"
         if plan.optimal is not None:
             head += f"; the optimal solve {start_words(plan.optimal.start_used)}"
-        self.table1.content = f"<div style='font-size:0.85em'>{head}</div>{t1.html()}{missing}"
+        self.table1.content = (
+            f"<div style='padding-right:{SCROLLBAR_PX}px'><div style='font-size:0.85em'>"
+            f"{head}</div>{t1.html(narrow=True)}</div>"
+        )
+        self.notes.content = self._missing
 
     def show(self, snap: Snapshot) -> None:
         """The Theorem 2 verdict and Table 2 of a snapshot, and its Figure 3 series (Table 1
@@ -208,11 +215,21 @@ class ResultsPanel:
             "controller",
             *(METRIC[n].key for n in ("mae", "sse", "max_error", "saturated_fraction")),
         )
-        self.table2.content = (
-            "<div style='font-size:0.85em'><b>Table 2</b> — tracking, Eq. (3.1)</div>"
-            f"{t2.html(narrow=True)}<p style='font-size:0.75em;margin:0.3em 0'>SMC: sliding "
-            f"mode. {t2.notes[-1]}</p>"
+        # a path not tracked is a note under the table, not a row whose reason would widen
+        # the controller column and push every number out of the panel
+        tracked = dataclasses.replace(
+            t2, rows=tuple(r for r in t2.rows if r["controller"].value is not None)
         )
+        self.table2.content = (
+            f"<div style='padding-right:{SCROLLBAR_PX}px'><div style='font-size:0.85em;"
+            "margin-top:0.4em'><b>Table 2</b> — tracking, Eq. (3.1)</div>"
+            f"{tracked.html(narrow=True)}</div>"
+        )
+        skipped = "".join(
+            _note(f"<i>{PATH_STYLES[path].label}</i> not tracked: {reason}")
+            for path, reason in snap.track.skipped.items()
+        )
+        self.notes.content = self._missing + skipped + _note(f"SMC: sliding mode. {t2.notes[-1]}")
         self.figure3_base = figure3_data(snap)
 
     def refresh_plots(self, snap: Snapshot, t_now: float, followed: tuple[str, str]) -> None:
@@ -246,6 +263,11 @@ class ResultsPanel:
                 for (pt, px), h in zip(positions, heights, strict=True)
             ]
             self.figure3.data = (xi, *heights, *dots)
+
+
+def _note(html: str) -> str:
+    """A note under the tables."""
+    return f"<p style='font-size:0.75em;margin:0.25em 0'>{html}</p>"
 
 
 def figure3_data(snap: Snapshot):

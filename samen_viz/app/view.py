@@ -27,8 +27,10 @@ FOV = math.radians(20.0)
 half-metre move (at 30° it came within 0.3 m of the start and drew it three times the goal's
 size)."""
 
-FILL = 0.8
-"""Share of the frame's width or height the motion fills."""
+FILL = 0.7
+"""Share of the frame's width or height the motion fills: the rest is a margin of 15 % a
+side, which holds the endpoint gizmo's arrows (a tenth of the frame's height, as
+``scene.size_for`` scales it) clear of the canvas's edges and the panels beside them."""
 
 MIN_SEPARATION_PX = 20.0
 """How far apart (at their widest) the default view must draw the optimal path and each of

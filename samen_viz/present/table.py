@@ -80,8 +80,9 @@ class Table:
     def html(self, narrow: bool = False) -> str:
         """An HTML table: units in the headers, numbers right-aligned in their own padded
         columns, nothing wrapped (``data-key`` names each cell's column); ``narrow``: the
-        short headers and texts (a side panel)."""
-        pad = "padding:0.15em 0.45em;white-space:nowrap"
+        short headers and texts and tighter rows (a side panel, where both tables must show
+        whole)."""
+        pad = f"padding:{0.02 if narrow else 0.15}em 0.45em;white-space:nowrap"
 
         def cell(tag: str, col: Column, text: str) -> str:
             style = f"{pad};text-align:{'right' if col.numeric else 'left'}"
