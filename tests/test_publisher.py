@@ -204,9 +204,7 @@ def test_status_words_after_a_change_name_only_what_was_recomputed(snap) -> None
     """A gain change recomputes only the tracking: "Updated … ms after the change" names
     that stage alone."""
     gains = dataclasses.replace(snap, compute_ms={"track": 12.3})
-    assert (
-        status_words(gains, 250.0) == "Updated 250 ms after the change: 6 runs tracked 12 ms."
-    )
+    assert status_words(gains, 250.0) == "Updated 250 ms after the change: 6 runs tracked 12 ms."
 
 
 def test_status_words_with_nothing_recomputed(snap) -> None:
@@ -312,7 +310,8 @@ def test_a_later_snapshot_of_the_same_move_is_not_reframed(rooms, snap) -> None:
 
 def test_a_gizmo_being_dragged_is_not_moved_under_the_mouse(rooms, snap) -> None:
     """While a gizmo is dragged, publishing moves the markers to the case's points but
-    leaves the gizmos where the hand has them."""
+    leaves the gizmos where the hand has them, and the view where it is (a reframed view
+    would slide the gizmo away from the mouse); the move planned after the drag is framed."""
     publisher, page, app = rooms.publisher, rooms.page, rooms.app
     held = (1.0, 2.0, -0.5)
     page.scene.gizmos["goal"].position = held
@@ -322,6 +321,18 @@ def test_a_gizmo_being_dragged_is_not_moved_under_the_mouse(rooms, snap) -> None
     np.testing.assert_allclose(
         page.scene.markers["goal"].position, snap.case.scenario.goal_world, atol=1e-6
     )
+    assert rooms.cameras.moves == []
+    app.dragging = False
+    after = dataclasses.replace(
+        snap,
+        case=dataclasses.replace(
+            snap.case,
+            scenario=dataclasses.replace(snap.case.scenario, goal=(5.21, 5.8, -0.55)),
+        ),
+        generation=snap.generation + 1,
+    )
+    publisher.snapshot(after.case, after, time.perf_counter())
+    assert rooms.cameras.moves == [after]
 
 
 def test_a_path_that_cannot_be_planned_is_said(rooms, snap) -> None:

@@ -164,7 +164,9 @@ class Publisher:
             self._switch = None
         if reframe:
             self._cameras.new_robot(snap)
-        elif moved:
+        elif moved and not self._dragging():
+            # not under a dragging mouse: the view would slide away from the gizmo it holds
+            # (the drag's end plans once more, and that move is framed)
             self._cameras.new_move(snap)
         missing = [f"{name}: {p.reason}" for name, p in snap.plan.paths.items() if not p.available]
         if missing:  # the other paths are planned and shown; say what is not there
