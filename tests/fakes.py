@@ -145,8 +145,8 @@ def viser_server() -> Iterator[viser.ViserServer]:
 @dataclass
 class Page:
     """The app's real panel and scene on a server. Their callbacks go through ``route``
-    (``"field"``, ``"marker"``); by default they are recorded in ``fields_changed`` and
-    ``markers_moved``."""
+    (``"field"``, ``"marker"``, ``"axis"``); by default they are recorded in ``fields_changed``,
+    ``markers_moved`` and ``axes_moved``."""
 
     server: viser.ViserServer
     panel: Panel
@@ -154,6 +154,7 @@ class Page:
     route: dict[str, Callable[..., None]]
     fields_changed: list[tuple] = field(default_factory=list)
     markers_moved: list[tuple] = field(default_factory=list)
+    axes_moved: list[tuple] = field(default_factory=list)
 
 
 def build_page(server: viser.ViserServer, case: Case | None = None) -> Page:
@@ -163,10 +164,11 @@ def build_page(server: viser.ViserServer, case: Case | None = None) -> Page:
     fields = {**scenario_fields(robot), **TRACKING_FIELDS}
     route: dict[str, Callable[..., None]] = {}
     scene = SceneView(server, robot, lambda *a: route["marker"](*a))
-    panel = Panel(server, case, fields, lambda *a: route["field"](*a))
+    panel = Panel(server, case, fields, lambda *a: route["field"](*a), lambda *a: route["axis"](*a))
     page = Page(server, panel, scene, route)
     route["field"] = lambda *a: page.fields_changed.append(a)
     route["marker"] = lambda *a: page.markers_moved.append(a)
+    route["axis"] = lambda *a: page.axes_moved.append(a)
     return page
 
 

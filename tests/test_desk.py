@@ -15,7 +15,7 @@ from fakes import FakeClient, build_page, patch_clients, viser_server
 
 from samen_viz.app.desk import MAX_TEXT_SENT, PageDesk
 from samen_viz.app.fields import MAX_TEXT
-from samen_viz.app.inputs import TRACKING_FIELDS, Form, scenario_fields
+from samen_viz.app.inputs import TRACKING_FIELDS, Form, ranged_fields, scenario_fields
 from samen_viz.app.internals import input_uuid
 from samen_viz.app.publisher import Published
 from samen_viz.errors import SamenVizError
@@ -44,7 +44,7 @@ class Desk:
             server,
             self.panel,
             self.page.scene,
-            Form(fields, case),
+            Form(fields, case, fields_of=ranged_fields),  # ranges follow the robot, as the app's
             self._submit,
             self.news.news,
             time.monotonic,
@@ -52,6 +52,9 @@ class Desk:
         )
         self.page.route["field"] = self.desk.on_field
         self.page.route["marker"] = self.desk.on_marker
+        self.page.route["axis"] = self.desk.on_axis
+        sc = case.scenario  # the markers and gizmos on the first case, as the app puts them
+        self.page.scene.set_endpoints(sc.start_world, sc.goal_world)
 
     def _submit(self, case: Case) -> None:
         if self.gate is not None:
@@ -281,3 +284,119 @@ def test_vet_leaves_other_inputs_alone(d) -> None:
 def test_the_guard_is_installed(d) -> None:
     """On this viser, browser values are vetted before viser applies them."""
     assert d.desk.vetted
+
+
+# --- the point sliders -------------------------------------------------------------------------
+
+
+def _views(d: Desk, name: str) -> dict[str, tuple[float, ...]]:
+    """Where the three views of endpoint ``name`` put it: its typed field, the point sliders
+    (which must be showing it) and its gizmo; and its marker."""
+    assert d.panel.sliders_show == name
+    return {
+        "typed": tuple(float(x) for x in d.panel.fields[name].value.split(",")),
+        "sliders": tuple(h.value for h in d.panel.sliders),
+        "gizmo": tuple(float(x) for x in d.page.scene.gizmos[name].position),
+        "marker": tuple(float(x) for x in d.page.scene.markers[name].position),
+    }
+
+
+def _all_show(d: Desk, name: str, point: tuple[float, ...]) -> None:
+    """The accepted value of ``name`` is ``point``, and every view shows it."""
+    assert d.desk.desk.form.value(name) == point
+    for view, shown in _views(d, name).items():
+        np.testing.assert_allclose(shown, point, atol=1e-12, err_msg=view)
+
+
+def test_slider_typed_field_and_gizmo_show_the_same_accepted_goal(d) -> None:
+    """A goal-z slider move, then a typed goal, then a gizmo drop: after each, the typed
+    field, the x, y, z sliders and the gizmo all show the goal that was planned."""
+    _all_show(d, "goal", (5.2, 5.8, -0.55))
+    d.panel.sliders[2].value = -0.6
+    d.settle()
+    assert d.submitted[-1].scenario.goal == (5.2, 5.8, -0.6)
+    _all_show(d, "goal", (5.2, 5.8, -0.6))
+    d.panel.goal.value = "5.3, 5.7, -0.7"
+    d.settle()
+    _all_show(d, "goal", (5.3, 5.7, -0.7))
+    d.desk.on_marker("goal", np.array([5.1004, 5.9, -0.8]), True)
+    d.settle()
+    _all_show(d, "goal", (5.1, 5.9, -0.8))
+    assert [c.scenario.goal for c in d.submitted] == [
+        (5.2, 5.8, -0.6),
+        (5.3, 5.7, -0.7),
+        (5.1, 5.9, -0.8),
+    ]
+    assert d.desk.changes == 3  # the desk's own writes of the sliders were not changes
+
+
+def test_a_refused_slider_value_comes_back_with_the_reason_beside_the_field(d) -> None:
+    """The goal-z slider pushed to -0.001 m (out of reach): nothing is planned, the reason
+    shows beside the goal's field once it rests, and the slider is back at the planned z."""
+    d.panel.sliders[2].value = -0.001
+    assert d.news.wait_until(lambda: d.panel.notes["goal"].visible, WAIT_S)
+    d.settle()
+    assert "out of reach" in d.panel.notes["goal"].content and d.submitted == []
+    _all_show(d, "goal", (5.2, 5.8, -0.55))
+
+
+def test_a_browsers_slider_is_not_written_back_under_the_hand(d) -> None:
+    """A drag's value from a browser is planned and written into the typed field, but the
+    slider itself is not written (its later values may be on their way)."""
+    d.desk.on_axis(2, -0.6, FakeClient(5))
+    d.settle()
+    assert d.submitted[-1].scenario.goal == (5.2, 5.8, -0.6)
+    assert d.panel.goal.value == "5.2, 5.8, -0.6"
+    assert d.panel.sliders[2].value == -0.55  # as the browser left it: not the desk's
+
+
+def test_the_sliders_move_the_endpoint_the_gizmo_choice_names(d) -> None:
+    """Choosing "start" puts the start on the sliders (labels and values) and their moves
+    edit it; "off" keeps them on the start; "goal" brings the goal back."""
+    d.panel.gizmo.value = "start"
+    d.settle()
+    assert [h.label for h in d.panel.sliders] == ["start x [m]", "start y [m]", "start z [m]"]
+    _all_show(d, "start", (5.0, 6.0, -0.05))
+    d.panel.sliders[0].value = 4.9
+    d.settle()
+    assert d.submitted[-1].scenario.start == (4.9, 6.0, -0.05)
+    assert d.submitted[-1].scenario.goal == (5.2, 5.8, -0.55)
+    d.panel.gizmo.value = "off"
+    d.panel.sliders[1].value = 6.1
+    d.settle()
+    _all_show(d, "start", (4.9, 6.1, -0.05))
+    d.panel.gizmo.value = "goal"
+    d.settle()
+    assert d.panel.sliders[0].label == "goal x [m]"
+    _all_show(d, "goal", (5.2, 5.8, -0.55))
+
+
+def test_a_switch_of_robot_gives_the_sliders_its_box(d) -> None:
+    """Another robot (the stadium's 100 m × 70 m, floor 30 m down): the point sliders take
+    its box and its goal, range and value together; back on the paper robot, the paper's."""
+    from samen_viz.config import preset
+
+    stadium = Case(preset("stadium"))
+    d.desk.set_case(stadium)
+    d.settle()
+    box = [(h.min, h.max) for h in d.panel.sliders]
+    assert box == [(0.0, 100.0), (0.0, 70.0), (-30.0, -0.001)]
+    _all_show(d, "goal", (56.0, 30.0, -14.0))
+    d.desk.set_case(Case())
+    d.settle()
+    assert [(h.min, h.max) for h in d.panel.sliders] == [(0.0, 10.0), (0.0, 12.0), (-3.0, -0.001)]
+    _all_show(d, "goal", (5.2, 5.8, -0.55))
+
+
+@pytest.mark.parametrize("value", ["0.1", True, None])
+def test_vet_refuses_what_no_point_slider_sends(d, monkeypatch, value) -> None:
+    """A point slider sent a string, a bool or None: viser is not given it; the desk puts
+    the sliders back and tells that browser why."""
+    browser = FakeClient(5)
+    patch_clients(monkeypatch, d.server, browser)
+    uuid = input_uuid(d.panel.sliders[2])
+    assert d.desk._vet(5, uuid, value) == (False, value)
+    assert d.desk._vet(5, uuid, -0.6) == (True, -0.6)
+    d.settle()
+    assert d.submitted == [] and d.panel.sliders[2].value == -0.55
+    assert "goal z must be a finite number" in browser.notifications[0].body

@@ -32,6 +32,7 @@ class Outlet:
         self.notes: dict[str, str | None] = {}
         self.told: list[tuple[str, object]] = []
         self.markers: list[tuple] = []
+        self.held: list[tuple[str, int] | None] = []
 
     def submit(self, case: Case) -> None:
         self.submitted.append(case)
@@ -45,8 +46,9 @@ class Outlet:
     def refused(self, message: str, client: object | None) -> None:
         self.told.append((message, client))
 
-    def endpoints(self, start, goal) -> None:
+    def endpoints(self, start, goal, held=None) -> None:
         self.markers.append((start, goal))
+        self.held.append(held)
 
 
 @pytest.fixture
@@ -252,3 +254,79 @@ def test_a_switch_not_planned_puts_the_last_good_case_back_whole(desk) -> None:
     d.plan_refused(traverse, Case(), "the solver failed")
     assert d.form.case == Case() and d.base == Case()
     assert dict(out.writes)["goal"] == "5.2, 5.8, -0.55"
+
+
+# --- the point sliders (one coordinate of the endpoint being edited) --------------------------
+
+
+def test_a_slider_moves_one_coordinate_to_a_millimetre(desk) -> None:
+    """A browser's goal-z slider at -0.6004 m: the accepted goal with z = -0.6 is planned,
+    written into the goal's field and onto the markers, the moved slider left as it is."""
+    d, _, out = desk
+    d.change_axis("goal", 2, -0.6004, client="A")
+    assert out.submitted[-1].scenario.goal == (5.2, 5.8, -0.6)
+    assert out.writes == [("goal", "5.2, 5.8, -0.6")]
+    assert out.markers[-1] == ((5.0, 6.0, -0.05), (5.2, 5.8, -0.6))
+    assert out.held[-1] == ("goal", 2)
+
+
+def test_a_slider_set_by_code_is_written_back_whole(desk) -> None:
+    """The server's code moves the start's x slider: nothing is being dragged, so every
+    slider is written with the accepted start (no slider held)."""
+    d, _, out = desk
+    d.change_axis("start", 0, 4.5)
+    assert out.submitted[-1].scenario.start == (4.5, 6.0, -0.05)
+    assert out.held[-1] is None
+
+
+def test_a_refused_slider_value_is_noted_and_the_slider_comes_back(desk) -> None:
+    """A goal z the robot cannot hang at (-0.001 m, cables too flat): nothing is planned or
+    written into the field; once it rests the reason shows beside the goal's field and the
+    sliders are put back on the accepted goal."""
+    d, clock, out = desk
+    d.change_axis("goal", 2, -0.001, client="A")
+    assert out.submitted == [] and out.writes == [] and out.markers == []
+    _rest(d, clock, 2.0)
+    assert "out of reach" in out.notes["goal"]
+    assert "the plan keeps 5.2, 5.8, -0.55" in out.notes["goal"]
+    assert out.markers[-1][1] == (5.2, 5.8, -0.55) and out.held[-1] is None
+    assert out.told[-1][1] == "A"
+    d.change_axis("goal", 2, -0.6, client="A")  # dragged back inside: the words go
+    assert out.notes["goal"] is None and out.submitted[-1].scenario.goal == (5.2, 5.8, -0.6)
+
+
+@pytest.mark.parametrize("value", ["0.1", float("nan"), True, None])
+def test_a_value_no_point_slider_can_send_is_put_back_at_once(desk, value: object) -> None:
+    """A point slider given a string, NaN, a bool or None: the sliders go back at once,
+    the sender is told, the typed field is not written and nothing is planned."""
+    d, _, out = desk
+    d.change_axis("goal", 1, value, client="A")
+    assert out.markers == [((5.0, 6.0, -0.05), (5.2, 5.8, -0.55))]
+    assert out.writes == [] and out.submitted == []
+    assert "goal y must be a finite number" in out.told[-1][0] and out.told[-1][1] == "A"
+
+
+def test_a_sliders_refusal_does_not_overwrite_what_was_typed(desk) -> None:
+    """A refused goal typed into the field, then a refused goal-z slider: the field keeps
+    what was typed (only the sliders come back)."""
+    d, clock, out = desk
+    d.change("goal", "5, 6, 0.5", client="A")
+    d.change_axis("goal", 2, -0.001, client="A")
+    _rest(d, clock, 2.0)
+    assert out.writes == [] and "out of reach" in out.notes["goal"]
+
+
+def test_another_robot_moves_the_sliders_ranges(desk) -> None:
+    """A robot value changed (the floor): the endpoints are shown again, so the point
+    sliders take the new box."""
+    from samen_viz.app.inputs import ROBOT_FIELDS, ranged_fields
+
+    _, clock, _ = desk
+    case, out = Case(), Outlet()
+    form = Form({**ROBOT_FIELDS, **ranged_fields(case.scenario.robot)}, case, ranged_fields)
+    d = FieldDesk(form, out, clock, QUIET)
+    d.change("floor_z", -4.0)
+    assert out.markers and d.form.fields["goal"].lo[2] == -4.0
+    out.markers.clear()
+    d.change("kp", 5000.0)  # the same robot: nothing to show
+    assert out.markers == []

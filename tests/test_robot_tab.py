@@ -89,8 +89,8 @@ def test_switching_to_a_preset_and_back_replans_that_case(app: SamenApp) -> None
 def test_another_robot_is_drawn_with_its_first_snapshot(app: SamenApp, monkeypatch) -> None:
     """A 5 m × 6 m robot: the floor's grid, the anchor labels (at half the paper frame's
     height above the anchors: the frame is half as large), the gizmos' box, the point
-    fields' hints and "Show the whole robot" are its own — and no table of its numbers is
-    shown while the old robot's frame is drawn, nor the reverse."""
+    fields' hints, the point sliders' box and "Show the whole robot" are its own — and no
+    table of its numbers is shown while the old robot's frame is drawn, nor the reverse."""
     case = small_case()
     robot = case.scenario.robot
     pairs: list[bool] = []
@@ -113,6 +113,8 @@ def test_another_robot_is_drawn_with_its_first_snapshot(app: SamenApp, monkeypat
         np.testing.assert_allclose(gizmo.translation_limits, gizmo_box(robot))
     assert app.panel.goal.hint == point_hint(scenario_fields(robot)["goal"])
     assert "x from 0 to 5, y from 0 to 6, z from -2" in app.panel.goal.hint
+    assert [(h.min, h.max) for h in app.panel.sliders] == [(0.0, 5.0), (0.0, 6.0), (-2.0, -0.001)]
+    assert tuple(h.value for h in app.panel.sliders) == case.scenario.goal
     assert app.cameras._robot == robot
     np.testing.assert_allclose(app.scene.cables.points[:, 0], robot.anchors_world)
     assert app.panel.fields["anchor2"].value == "5.0, 6.0, 0.0"

@@ -6,6 +6,11 @@ order; they only queue the change here. The desk's thread applies changes one by
 with the value its message carried, and shows a refusal beside its field once the field has
 rested. A browser's value is vetted before viser applies it (``app.internals``): a text is
 stripped and capped, a slider takes only a number.
+
+The point sliders (x, y, z) move the endpoint being edited: the one the gizmo choice last
+named, goal first (``editing``). A choice is queued like a change, so a slider's move is
+applied to the endpoint chosen before it, in message order. Only the desk writes the
+sliders (:meth:`PageDesk.show_sliders`), their range with their value.
 """
 
 from __future__ import annotations
@@ -38,6 +43,10 @@ MAX_TEXT_SENT = 1000
 [characters]; the desk's own cap (``app.fields.MAX_TEXT``) is shorter and says so."""
 
 
+_SLIDERS = ("point sliders",)
+"""What the desk is writing while it writes the point sliders (no field has this name)."""
+
+
 class PageDesk:
     """The desk's thread, its outlet into the page, and the vetting of browser values."""
 
@@ -62,7 +71,13 @@ class PageDesk:
         self._queue: queue.Queue = queue.Queue()
         self._outlet = _PageOutlet(self)
         self.desk = FieldDesk(form, self._outlet, clock, quiet_s)
+        self.editing = "goal"
+        """The endpoint the point sliders move ("start" or "goal"; set on the desk's thread)."""
+        self._sliders = threading.Lock()  # the choice and the sliders' writes, together
         self._uuids = {input_uuid(h): name for name, h in panel.fields.items()}
+        self._axes = {input_uuid(h): axis for axis, h in enumerate(panel.sliders)}
+        panel.gizmo.on_click(self._choice_from_browser)
+        panel.gizmo.on_click(self._choice_from_code)
         self.vetted = guard_gui_updates(server, self._vet)
         """Whether browser values are vetted before viser applies them."""
         self._thread = threading.Thread(target=self._run, name="samen-desk", daemon=True)
@@ -75,6 +90,17 @@ class PageDesk:
         if getattr(self._writing, "name", None) == name:
             return  # the desk's own write
         self._queue.put(("change", name, value, client))
+
+    def on_axis(self, axis: int, value: object, client: viser.ClientHandle | None) -> None:
+        """A point slider moved (0, 1, 2: x, y, z) in a browser or by the server's code."""
+        if getattr(self._writing, "name", None) == _SLIDERS:
+            return  # the desk's own write
+        self._queue.put(("axis", axis, value, client))
+
+    def edit(self, choice: object) -> None:
+        """The point sliders move endpoint ``choice`` from now on ("start" or "goal"; any
+        other choice, as "off", keeps the one they move)."""
+        self._queue.put(("edit", choice))
 
     def on_marker(self, name: str, position: FloatArray, finished: bool) -> None:
         """A gizmo moved (on viser's event loop, in order): its point goes to the desk."""
@@ -131,6 +157,12 @@ class PageDesk:
     def _vet(self, client_id: int, uuid: str, value: object) -> tuple[bool, object]:
         """A browser's value before viser applies it: a text stripped and capped, a slider
         only a number; anything else goes to the desk as it came, which says why."""
+        axis = self._axes.get(uuid)
+        if axis is not None:
+            if _is_plain_number(value):
+                return True, value
+            self._queue.put(("axis", axis, value, self.server.get_clients().get(client_id)))
+            return False, value
         name = self._uuids.get(uuid)
         if name is None:
             return True, value
@@ -152,6 +184,10 @@ class PageDesk:
             "reset": self.desk.reset,
             "plan_refused": self.desk.plan_refused,
             "case": self._set_case,
+            "axis": lambda axis, value, client: self.desk.change_axis(
+                self.editing, axis, value, client
+            ),
+            "edit": self._edit,
         }
         while True:
             due = self.desk.next_due()
@@ -173,6 +209,37 @@ class PageDesk:
             finally:
                 self._queue.task_done()
                 self._news()
+
+    async def _choice_from_browser(self, event: viser.GuiEvent) -> None:
+        if event.client is not None:  # on the event loop: in order with the sliders' moves
+            self.edit(event.target.value)
+
+    def _choice_from_code(self, event: viser.GuiEvent) -> None:
+        if event.client is None:  # set by the server: synchronously, in its thread
+            self.edit(event.target.value)
+
+    def _edit(self, choice: object) -> None:
+        if choice in ("start", "goal") and choice != self.editing:
+            with self._sliders:
+                self.editing = str(choice)
+            self.show_sliders()
+
+    def show_sliders(self, held: tuple[str, int] | None = None) -> None:
+        """The point sliders show the accepted point being edited, with its field's range;
+        ``held`` (point, axis): a slider left as it is. On the desk's thread, or an atlas
+        pick's (``propose_many``): one writer at a time, each with the latest choice."""
+        form = self.desk.form
+        was = getattr(self._writing, "name", None)
+        with self._sliders:
+            name = self.editing
+            keep = held[1] if held is not None and held[0] == name else None
+            self._writing.name = _SLIDERS  # the desk's writes are not changes
+            try:
+                with self.server.atomic():  # range and value in one frame
+                    point, field = form.value(name), form.fields[name]
+                    self.panel.show_point_sliders(name, point, field, keep)
+            finally:
+                self._writing.name = was
 
     def _set_case(self, case: Case) -> None:
         try:
@@ -209,9 +276,15 @@ class _PageOutlet:
         for c in targets:
             notices.notify(c, "Cannot plan this", message, color="red")  # type: ignore[arg-type]
 
-    def endpoints(self, start: tuple[float, ...], goal: tuple[float, ...]) -> None:
+    def endpoints(
+        self,
+        start: tuple[float, ...],
+        goal: tuple[float, ...],
+        held: tuple[str, int] | None = None,
+    ) -> None:
         page = self._page
         page.scene.set_endpoints(np.asarray(start), np.asarray(goal), move_gizmos=not page.dragging)
+        page.show_sliders(held)
 
 
 def _is_plain_number(value: object) -> bool:

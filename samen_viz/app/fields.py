@@ -1,7 +1,8 @@
 """The field desk: every change to an input goes through here, by one rule. No viser here.
 
-A browser's change (a key typed into a point's field, a slider dragged), a gizmo's drag, an
-atlas click and Reset all end in :class:`FieldDesk`. It asks the :class:`~samen_viz.app.inputs.Form`
+A browser's change (a key typed into a point's field, a slider dragged, one coordinate of a
+point swept on its slider), a gizmo's drag, an atlas click and Reset all end in
+:class:`FieldDesk`. It asks the :class:`~samen_viz.app.inputs.Form`
 whether the value is accepted; an accepted value is planned at once (``Outlet.submit``).
 
 The rule for a refused value is the design, not a timer:
@@ -33,7 +34,7 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import ArrayLike
 
-from samen_viz.app.inputs import Form, format_point, shown, values_of
+from samen_viz.app.inputs import AXES, Form, format_point, shown, values_of
 from samen_viz.errors import SamenVizError
 from samen_viz.study.case import Case
 
@@ -62,8 +63,14 @@ class Outlet(Protocol):
     def refused(self, message: str, client: object | None) -> None:
         """Tell the browser that made a change (every browser for None) why it is refused."""
 
-    def endpoints(self, start: tuple[float, ...], goal: tuple[float, ...]) -> None:
-        """Move the start and goal markers to the accepted points."""
+    def endpoints(
+        self,
+        start: tuple[float, ...],
+        goal: tuple[float, ...],
+        held: tuple[str, int] | None = None,
+    ) -> None:
+        """Move the start and goal markers, and the point's sliders, to the accepted points;
+        ``held`` (point, axis): the slider whose own change this is, left as it is."""
 
 
 @dataclass
@@ -130,6 +137,7 @@ class FieldDesk:
                     name, f"{name} must be a finite number, got {shown(value)}", client
                 )
                 return
+            robot = self.form.case.scenario.robot
             try:
                 case = self.form.propose(name, value)
             except SamenVizError as exc:
@@ -138,8 +146,44 @@ class FieldDesk:
             self._accepted(name)
             if case is not None:
                 self._out.submit(case)
-            if field.is_point:
-                self._endpoints()
+            if field.is_point or self.form.case.scenario.robot != robot:
+                self._endpoints()  # another robot: the point sliders' ranges follow its box
+
+    def change_axis(
+        self, name: str, axis: int, value: object, client: object | None = None
+    ) -> None:
+        """One coordinate of point ``name`` ("start" or "goal") was moved on its slider to
+        ``value`` [m] (``axis`` 0, 1, 2: x, y, z), in a browser (``client``) or by the
+        server's code (None): the accepted point with that coordinate, taken to 1 mm.
+
+        Accepted: planned, and written into the point's field, its markers and its other
+        sliders; the moved slider is left as the browser has it (a drag's later values are
+        on their way: writing an older one would pull the thumb back under the hand).
+        Refused: as a typed refusal — beside the point's field once it has rested, when the
+        sliders go back to the accepted point. A value no slider can send is put back at once.
+        """
+        with self._lock:
+            self.changes += 1
+            state = self._state[name]
+            state.changed_at = self._clock()
+            if not _is_number(value):
+                message = f"{name} {AXES[axis]} must be a finite number, got {shown(value)}"
+                self._endpoints()  # the slider back; what is typed in the field stays
+                self.remember(message)
+                self._out.refused(message, client)
+                return
+            point = list(self.form.value(name))
+            point[axis] = round(float(value), 3)
+            try:
+                case = self.form.propose(name, tuple(point))
+            except SamenVizError as exc:
+                self._refuse(name, str(exc), client)
+                return
+            self._out.write(name, format_point(self.form.value(name)))
+            self._accepted(name)
+            if case is not None:
+                self._out.submit(case)
+            self._endpoints(held=(name, axis) if client is not None else None)
 
     def propose_point(self, name: str, position: ArrayLike) -> bool:
         """A gizmo dragged ``name`` ("start" or "goal") to ``position`` [m], taken to 1 mm:
@@ -296,6 +340,8 @@ class FieldDesk:
         good = self.form.value(name)
         kept = format_point(good) if self.form.fields[name].is_point else f"{good:g}"
         self._out.note(name, f"{state.refusal} — the plan keeps {kept}")
+        if self.form.fields[name].is_point:
+            self._endpoints()  # a slider that moved to the refused value comes back now
         if state.tell:
             self._out.refused(state.refusal, state.client)
 
@@ -323,8 +369,8 @@ class FieldDesk:
         if self.form.fields[name].is_point:
             self._endpoints()
 
-    def _endpoints(self) -> None:
-        self._out.endpoints(self.form.value("start"), self.form.value("goal"))
+    def _endpoints(self, held: tuple[str, int] | None = None) -> None:
+        self._out.endpoints(self.form.value("start"), self.form.value("goal"), held)
 
 
 def _is_number(value: object) -> bool:

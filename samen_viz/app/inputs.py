@@ -27,6 +27,9 @@ from samen_viz.validate import check_number, shown
 Value = Any
 """A field's value: a float, or a tuple of three floats."""
 
+AXES = ("x", "y", "z")
+"""A point's coordinates, in order (its sliders' names)."""
+
 
 @dataclass(frozen=True)
 class Field:
@@ -371,6 +374,7 @@ class Form:
 
 __all__ = [
     "ANCHOR_FIELDS",
+    "AXES",
     "ROBOT_FIELDS",
     "TRACKING_FIELDS",
     "Field",

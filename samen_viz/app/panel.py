@@ -18,7 +18,7 @@ from collections.abc import Callable
 import viser
 
 from samen_viz.app.engine import Snapshot
-from samen_viz.app.inputs import Field, format_point, values_of
+from samen_viz.app.inputs import AXES, Field, Value, format_point, values_of
 from samen_viz.app.results import ResultsPanel, swatch
 from samen_viz.config import PATH_NAMES
 from samen_viz.present import CONTROLLER_LABELS, PATH_STYLES, TRACKED_COLOR, TRACKED_DASH
@@ -72,6 +72,11 @@ def point_hint(f: Field) -> str:
     )
 
 
+def slider_label(name: str, axis: str) -> str:
+    """A point slider's label: "goal z [m]"."""
+    return f"{name} {axis} [m]"
+
+
 class Panel:
     """Every GUI handle of the app and the code that reads and fills them."""
 
@@ -81,6 +86,7 @@ class Panel:
         initial: Case,
         fields: dict[str, Field],
         on_field: Callable[[str, object, viser.ClientHandle | None], None],
+        on_axis: Callable[[int, object, viser.ClientHandle | None], None],
     ) -> None:
         """Build the panels.
 
@@ -91,6 +97,8 @@ class Panel:
             on_field: called with a field's name, its new value and the browser that sent it
                 (None for the server's own code) — for a browser's change on viser's event loop,
                 in the order the messages came, with the value the message carried.
+            on_axis: called the same way when a point slider moves, with its axis (0, 1, 2:
+                x, y, z) instead of a name (the point is the one being edited).
         """
         gui = server.gui
         gui.configure_theme(control_width="large", show_logo=False, show_share_button=False)
@@ -104,6 +112,7 @@ class Panel:
 
         self._gui, self._fields, self._values = gui, fields, values
         self._on_field = on_field
+        self._on_axis = on_axis
         add = self.add_field
 
         # --- right: status, legend, controls ------------------------------------------------
@@ -117,10 +126,14 @@ class Panel:
         self.tabs = gui.add_tab_group()
         tabs = self.tabs
         with tabs.add_tab("Move"):
-            self.start, self.goal, self.eps = add("start"), add("goal"), add("eps")
+            self.start, self.goal = add("start"), add("goal")
             self.gizmo = gui.add_button_group(
-                "drag with the gizmo", options=("goal", "start", "off")
+                "drag with the gizmo",
+                options=("goal", "start", "off"),
+                hint="the endpoint the gizmo drags and the x, y, z sliders move (off: no gizmo)",
             )
+            self.sliders = self.add_point_sliders("goal")
+            self.eps = add("eps")
             self.reset = gui.add_button("Reset to the preset", hint="every field back to its start")
         with tabs.add_tab("Tracking"):
             self.path = gui.add_dropdown("follow", options=PATH_NAMES, initial_value="optimal")
@@ -213,6 +226,50 @@ class Panel:
         )
         return handle
 
+    def add_point_sliders(self, name: str) -> tuple[viser.GuiSliderHandle, ...]:
+        """The x, y and z sliders of the endpoint being edited (at first point field
+        ``name``) where the GUI is being built: its field's range per axis (the frame's box)
+        and step (1 mm); a move goes to ``on_axis`` with the axis, the value and the browser."""
+        gui, f, point = self._gui, self._fields[name], self._values[name]
+        on_axis = self._on_axis
+        handles = []
+        for i, axis in enumerate(AXES):
+            handle = gui.add_slider(
+                slider_label(name, axis),
+                min=float(f.lo[i]),  # type: ignore[index]
+                max=float(f.hi[i]),  # type: ignore[index]
+                step=f.step,
+                initial_value=float(point[i]),
+                hint=f"{axis} of the endpoint being edited, in 1 mm steps over the frame's box",
+            )
+
+            async def from_browser(event: viser.GuiEvent, i: int = i) -> None:
+                if event.client is not None:  # on the event loop, in message order
+                    on_axis(i, event.target.value, event.client)
+
+            def from_code(event: viser.GuiEvent, i: int = i) -> None:
+                if event.client is None:  # set by the server: synchronously, in its thread
+                    on_axis(i, event.target.value, None)
+
+            handle.on_update(from_browser)
+            handle.on_update(from_code)
+            handles.append(handle)
+        self.sliders_show = name
+        """The endpoint the point sliders show and move ("start" or "goal")."""
+        return tuple(handles)
+
+    def show_point_sliders(
+        self, name: str, point: Value, field: Field, keep: int | None = None
+    ) -> None:
+        """The point sliders show endpoint ``name``: its label, ``field``'s range (its
+        robot's box) and ``point`` [m] — but for axis ``keep``, whose value stays as it is."""
+        self.sliders_show = name
+        for i, (axis, handle) in enumerate(zip(AXES, self.sliders, strict=True)):
+            handle.label = slider_label(name, axis)
+            handle.min, handle.max = float(field.lo[i]), float(field.hi[i])  # type: ignore[index]
+            if i != keep:
+                handle.value = float(point[i])
+
     def show_ranges(self, fields: dict[str, Field]) -> None:
         """The inputs take ``fields``' ranges (another robot's): a point's hint says its box,
         a slider's ends and step are its field's."""
@@ -268,4 +325,4 @@ class Panel:
             self.status.content = text
 
 
-__all__ = ["Panel", "legend_html", "point_hint", "tracked_words"]
+__all__ = ["Panel", "legend_html", "point_hint", "slider_label", "tracked_words"]

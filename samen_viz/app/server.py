@@ -112,7 +112,13 @@ class SamenApp:
         self.form = Form(fields, base, fields_of=ranged_fields)
         # the scene's and the panel's callbacks reach the desk, made once both exist
         self.scene = SceneView(self.server, robot, lambda *a: self.fields.on_marker(*a))
-        self.panel = Panel(self.server, base, fields, lambda *a: self.fields.on_field(*a))
+        self.panel = Panel(
+            self.server,
+            base,
+            fields,
+            lambda *a: self.fields.on_field(*a),
+            lambda *a: self.fields.on_axis(*a),
+        )
         self.robot_tab = RobotTab(  # before the desk: its fields are the panel's
             self.server,
             self.panel,
