@@ -369,8 +369,8 @@ def _download(page, button: str, timeout: float) -> bytes:
 
 
 def test_a_screenshot_is_framed_as_the_view_on_screen(page, app) -> None:
-    """The Screenshot button saves (and downloads) the view as on screen at twice its
-    pixels, on white: each path is drawn where the browser's camera projects it, in the
+    """The Screenshot button saves (and downloads) the view as on screen at twice the
+    canvas's pixels, on white: each path is drawn where the browser's camera projects it, in the
     picture (scaled to the canvas) as on the page's canvas."""
     app.panel.caption.value = False
     cid, client = _client(app)
@@ -395,9 +395,9 @@ def test_a_screenshot_is_framed_as_the_view_on_screen(page, app) -> None:
     assert saved and saved[-1].read_bytes() == data
     shot = _png_pixels(data)
     view, w, h = _browser_view(client)
-    # twice the canvas's pixels as the browser reports them: its CSS size, or less when viser
-    # lowers the resolution of slow frames (1120 × 630 for 1280 × 720) — the same shape
-    assert shot.shape[:2] == (2 * h, 2 * w)
+    # twice the canvas's own pixels, its CSS size here (the page's pixel ratio is 1), even
+    # when viser reports fewer while it lowers the resolution of slow frames (issue 19)
+    assert shot.shape[:2] == (2 * CANVAS[1], 2 * CANVAS[0])
     assert abs(w / h - CANVAS[0] / CANVAS[1]) < 0.01 and w <= CANVAS[0]
     assert (shot[..., 3] == 255).all() and (shot[0, 0, :3] >= 250).all()  # white, opaque
     assert on_screen.shape[:2] == (CANVAS[1], CANVAS[0])
@@ -491,14 +491,36 @@ def test_the_robot_tab_switches_the_robot_in_the_page(page, app) -> None:
         _tab(page, "Move")
 
 
+def _text_pixels(img: np.ndarray, at: np.ndarray, half: tuple[int, int] = (14, 5)) -> int:
+    """Dark grey pixels (a label's text, not a coloured line) in a box round ``at`` [px]."""
+    x, y = np.round(at).astype(int)
+    patch = img[y - half[1] : y + half[1] + 1, x - half[0] : x + half[0] + 1, :3].astype(int)
+    grey = patch.max(axis=-1) - patch.min(axis=-1) < 30
+    return int(np.sum(grey & (patch.max(axis=-1) < 140)))
+
+
 def test_the_command_lines_screenshot_renders_the_default_view(tmp_path) -> None:
     """`samen-viz screenshot` (``app.browser.screenshot``) starts its own app and Chromium
-    and writes a PNG of the size asked for, with the three paths drawn in their colours."""
+    and writes what the Screenshot button renders, at the size asked for: the three paths in
+    their colours, the start's and goal's labels where its camera puts them, no gizmo (the
+    only green the scene has: its y arrow and planes) (issue 19)."""
     from samen_viz.app.browser import screenshot
 
-    out = screenshot(tmp_path / "shot.png", 640, 360)
-    img = _png_pixels(out.read_bytes())
+    shot = screenshot(tmp_path / "shot.png", 640, 360)
+    img = _png_pixels(shot.path.read_bytes())
     assert img.shape[:2] == (360, 640)
     for name, style in PATH_STYLES.items():
         near = np.linalg.norm(img[..., :3].astype(float) - style.rgb, axis=-1) < 40
         assert near.sum() > 50, name  # the path's colour is drawn, not a blank canvas
+    labels = project(np.array(list(shot.labels.values())), shot.view, 640, 360)
+    inside = [
+        (name, at)
+        for name, at in zip(shot.labels, labels, strict=True)
+        if 20 <= at[0] < 620 and 10 <= at[1] < 350
+    ]  # the default view frames the points, not their labels: one may fall outside
+    assert inside
+    for name, at in inside:
+        assert _text_pixels(img, at) >= 8, (name, at)
+    rgb = img[..., :3].astype(int)
+    green = (rgb[..., 1] > rgb[..., 0] + 60) & (rgb[..., 1] > rgb[..., 2] + 30)
+    assert green.sum() == 0

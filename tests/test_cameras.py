@@ -13,7 +13,7 @@ from fakes import FakeClient, compute_snapshot, patch_clients, small_case, viser
 
 import samen_viz.app.cameras as cameras_mod
 import samen_viz.app.notices as notices
-from samen_viz.app.cameras import DEFAULT_SIZE, Cameras, canvas_size, client_view
+from samen_viz.app.cameras import DEFAULT_SIZE, Cameras, canvas_size, client_view, full_canvas
 from samen_viz.app.view import View, whole_robot
 
 WAIT_S = 30.0
@@ -211,6 +211,69 @@ def test_a_canvas_of_another_shape_is_framed_again(cams, latest, snap) -> None:
     _report_view(client, cams.view_of(1))
     assert _close(cams.view_of(1), cams.motion_view(snap, 700, 1100))
     assert not cams.moved(1)
+
+
+@pytest.mark.parametrize(
+    ("known", "reported", "expected"),
+    [
+        (None, (452, 720), (452, 720)),  # the first report is the canvas
+        ((452, 720), (339, 540), (452, 720)),  # drawn at 0.75 while frames are slow
+        ((1280, 720), (1120, 630), (1280, 720)),  # at 0.875
+        ((452, 720), (452, 720), (452, 720)),  # back at its own resolution
+        ((452, 720), (600, 720), (600, 720)),  # a resized window
+        ((452, 720), (226, 360), (226, 360)),  # the same shape at half: resized, not lowered
+        ((452, 720), (339, 600), (339, 600)),  # 0.75 wide only: another canvas
+    ],
+)
+def test_full_canvas_sees_through_a_lowered_resolution(known, reported, expected) -> None:
+    """A report at 0.75 or 0.875 of the known canvas (viser's slow-frame resolutions) is the
+    same canvas; any other report is the canvas now."""
+    assert full_canvas(known, reported) == expected
+
+
+def test_a_browser_drawing_at_fewer_pixels_keeps_its_canvas(cams, latest, snap) -> None:
+    """A browser that reports 452 × 720, then 339 × 540 as its frames slow down, has a
+    452 × 720 canvas; once its window is resized to 600 × 720, that."""
+    latest["snap"] = snap
+    client = FakeClient(1, 452, 720)
+    cams._on_connect(client)
+    _report_view(client, cams.view_of(1))
+    client.camera.image_width, client.camera.image_height = 339, 540
+    _report_view(client, cams.view_of(1))
+    assert canvas_size(client) == (339, 540) and cams.canvas_of(client) == (452, 720)
+    client.camera.image_width = 600
+    client.camera.image_height = 720
+    _report_view(client, cams.view_of(1))
+    assert cams.canvas_of(client) == (600, 720)
+
+
+def test_showing_and_framed_follow_what_the_browser_reports(cams, latest, snap) -> None:
+    """Once the browser reports the view the app framed for its canvas it shows it, framed;
+    with a canvas of another shape it still shows it, not framed for it; at a pose away from
+    it, neither."""
+    latest["snap"] = snap
+    client = FakeClient(1, 1280, 720)
+    cams._on_connect(client)  # a fake camera takes the pose the app sets at once
+    _report_view(client, cams.view_of(1))
+    assert cams.showing(client) and cams.framed(client)
+    client.camera.image_width, client.camera.image_height = 700, 1100
+    assert cams.showing(client) and not cams.framed(client)
+    client.camera.image_width, client.camera.image_height = 1280, 720
+    client.camera.position = np.asarray(_far_from(cams.view_of(1))[0])
+    assert not cams.showing(client) and not cams.framed(client)
+
+
+def test_a_held_view_is_kept_when_the_canvas_changes_shape(cams, latest, snap) -> None:
+    """``hold_view`` (the command line's screenshot: the view of the picture's canvas) is
+    kept as a user's view: a report of another canvas shape does not frame it again."""
+    latest["snap"] = snap
+    client = FakeClient(1, 0, 0)
+    cams._on_connect(client)
+    wide = cams.motion_view(snap, 1280, 720)
+    cams.hold_view(client, wide)
+    client.camera.image_width, client.camera.image_height = 452, 577
+    _report_view(client, wide)
+    assert _close(cams.view_of(1), wide) and cams.moved(1) and cams.showing(client)
 
 
 def test_new_move_reframes_unmoved_browsers_and_tells_moved_ones(

@@ -92,6 +92,25 @@ def test_as_on_screen_is_twice_the_canvas_within_the_largest(exporter, canvas, e
     assert exporter.shot_size(FakeClient(1, *canvas)) == expected
 
 
+def test_as_on_screen_is_twice_the_canvas_not_the_fewer_pixels_drawn(exporter) -> None:
+    """A 452 × 720 canvas that viser draws at 339 × 540 while frames are slow: "as on screen
+    ×2" is 904 × 1440, rendered at that size, and the notification says so (issue 19)."""
+    import asyncio
+
+    client = FakeClient(1, 452, 720)
+    exporter._cameras._on_connect(client)
+    client.camera.image_width, client.camera.image_height = 339, 540
+    for callback in client.camera.callbacks:
+        asyncio.run(callback(client.camera))
+    exporter.panel.shot_size.value = "as on screen ×2"
+    assert exporter.shot_size(client) == (904, 1440)
+    exporter.screenshot(client)
+    assert client.renders == [(1440, 904)]
+    (path,) = _files(exporter, "png")
+    assert png_size(path.read_bytes()) == (904, 1440)
+    assert client.notifications[-1].body == f"{path.resolve()} (904 × 1440 px)"
+
+
 @pytest.mark.parametrize("choice", sorted(SHOT_SIZES))
 def test_a_fixed_size_ignores_the_canvas(exporter, choice) -> None:
     """A fixed menu size is that size whatever the browser's canvas."""

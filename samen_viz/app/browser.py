@@ -10,10 +10,12 @@ import shutil
 import subprocess
 import tempfile
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from samen_viz.app.view import View
 from samen_viz.errors import SamenVizError
 from samen_viz.files import replace_with
 
@@ -120,9 +122,84 @@ def wait_until(predicate, timeout: float, interval: float = 0.1) -> bool:
     return bool(predicate())
 
 
-def screenshot(out: Path, width: int, height: int, case=None, timeout: float = 120.0) -> Path:
-    """Start the app and a headless Chromium, render the default view as the app's Screenshot
-    button does (white background, caption, gizmo hidden), write the PNG, stop both.
+RACE_AT = 0.55
+"""Where the command line's screenshot stops the race: this share of the longest motion."""
+
+SETTLED_INK = 1e-4
+"""Two renders in a row whose ink (:func:`ink_changed`) differs on at most this share of the
+pixels: the page has drawn everything it was sent (the labels come a frame or more after
+the first pixels)."""
+
+
+def ink_changed(a: np.ndarray, b: np.ndarray) -> float:
+    """The share of pixels that carry ink (a path, a marker, a label's text, the robot: see
+    ``app.picture``) in one picture and not in the other; 1 for pictures of other sizes."""
+    from samen_viz.app.picture import ink
+
+    if np.shape(a) != np.shape(b):
+        return 1.0
+    return float(np.mean(ink(a) != ink(b)))
+
+
+def settled_render(render, timeout: float, interval: float = 0.5, decode=np.asarray):
+    """Call ``render`` (a picture, or an exception while the page is not ready) until two in a
+    row show something and the same ink (:data:`SETTLED_INK`); returns the last. ``decode``
+    makes a picture's pixels (H, W, 3|4) of what ``render`` returns.
+
+    Raises:
+        BrowserError: when none settles within ``timeout`` seconds.
+    """
+    deadline = time.monotonic() + timeout
+    last = None
+    while time.monotonic() < deadline:
+        try:
+            shot = render()
+            pixels = decode(shot)
+        except Exception:  # the first frame can take seconds in software WebGL
+            pixels = None
+        if pixels is not None and not is_blank(pixels):
+            if last is not None and ink_changed(last, pixels) <= SETTLED_INK:
+                return shot
+            last = pixels
+        else:
+            last = None
+        time.sleep(interval)
+    raise BrowserError(f"Chromium drew nothing that settled within {timeout:g} s")
+
+
+def connected_client(app, timeout: float, process: subprocess.Popen | None = None):
+    """The app's first browser, once it has connected and shows the app's view framed for
+    its canvas (the page's start-up framing done).
+
+    Raises:
+        BrowserError: when it does not within ``timeout`` seconds.
+    """
+    if not wait_until(lambda: bool(app.server.get_clients()), timeout):
+        code = "" if process is None else f" (exit code {process.poll()})"
+        raise BrowserError(f"Chromium did not connect to {app.url} within {timeout:g} s{code}")
+    client = next(iter(app.server.get_clients().values()))
+    if not wait_until(lambda: app.cameras.framed(client), timeout):
+        raise BrowserError(f"the page did not take the app's view within {timeout:g} s")
+    return client
+
+
+@dataclass(frozen=True)
+class Shot:
+    """A screenshot the command line made."""
+
+    path: Path
+    """The PNG written."""
+    view: View
+    """The camera it was rendered from."""
+    labels: dict[str, tuple[float, float, float]]
+    """Where the start's and the goal's labels are, by name [m] (world frame)."""
+
+
+def screenshot(out: Path, width: int, height: int, case=None, timeout: float = 120.0) -> Shot:
+    """Start the app and a headless Chromium, press the app's Screenshot (its
+    ``Exporter.render_picture``: white or transparent as the panel says, the caption, the
+    labels, the gizmo hidden) on the default view of a ``width`` × ``height`` canvas, write
+    the PNG, stop both.
 
     Raises:
         BrowserError: without Chromium, or when it does not connect or draw within
@@ -136,32 +213,24 @@ def screenshot(out: Path, width: int, height: int, case=None, timeout: float = 1
         snap = app.wait_for(1, timeout)
         if snap is None:
             raise BrowserError(f"the app produced no result: {'; '.join(app.errors)}")
-        app.race.draw(snap, 0.55 * max(t.duration for t in snap.trajectories.values() if t))
+        app.race.draw(snap, RACE_AT * max(t.duration for t in snap.trajectories.values() if t))
         # the window no smaller than 640 × 480 (Chromium does not connect from a tiny one);
         # the render has the size asked for
         with HeadlessChromium(app.url, max(width, 640), max(height, 480)) as browser:
-            if not wait_until(lambda: bool(app.server.get_clients()), timeout):
-                raise BrowserError(
-                    f"Chromium did not connect to {app.url} within {timeout:g} s "
-                    f"(exit code {browser.process.poll()})"
-                )
-            client = next(iter(app.server.get_clients().values()))
-            view = app.cameras.motion_view(snap, width, height)  # the default view, at this size
-            app.cameras.apply_view(client, view)
-            deadline = time.monotonic() + timeout
-            img = None
-            while time.monotonic() < deadline:
-                try:
-                    img = app.render_picture(client, width, height, pixel_scale=1.0)
-                except Exception:  # the first frame can take seconds in software WebGL
-                    img = None
-                if img is not None and not is_blank(np.asarray(img)):
-                    break
-                time.sleep(1.0)
-            if img is None or is_blank(np.asarray(img)):
-                raise BrowserError(f"Chromium drew nothing within {timeout:g} s")
+            client = connected_client(app, timeout, browser.process)
+            # the view "Frame the motion" gives a width × height canvas, kept as a user's
+            view = app.cameras.motion_view(snap, width, height)
+            app.cameras.hold_view(client, view)
+            if not wait_until(lambda: app.cameras.showing(client), timeout):
+                raise BrowserError(f"the page did not take the view within {timeout:g} s")
+            # lines as wide as that canvas draws them: the picture is its size
+            img = settled_render(
+                lambda: app.render_picture(client, width, height, pixel_scale=1.0), timeout
+            )
         out = Path(out)
         out.parent.mkdir(parents=True, exist_ok=True)  # ok: the folder of the --out the user named
-        return replace_with(out, lambda fh: img.save(fh, format="PNG"))
+        replace_with(out, lambda fh: img.save(fh, format="PNG"))
+        labels = {n: tuple(map(float, h.position)) for n, h in app.scene.marker_labels.items()}
+        return Shot(out, view, labels)
     finally:
         app.stop()

@@ -39,6 +39,11 @@ sent before the view arrived [s]."""
 DEFAULT_SIZE = (1280, 720)
 """The canvas size assumed before a browser has said [px]."""
 
+LOWERED = (0.75, 0.875)
+"""The fractions of a canvas's pixels viser draws while frames are slow: its renderer's pixel
+ratio is the device's times 0.75 + 0.25 k, k stepping by 0.5 from 1 to 0 (viser 1.1.1's
+``AdaptiveDprMonitor``); the camera reports the drawn size (``canvas.width``)."""
+
 
 @dataclass
 class ClientCamera:
@@ -52,15 +57,39 @@ class ClientCamera:
     """Whether its user has moved the camera since the app last set it."""
     awaiting_until: float | None = None
     """Until when (monotonic) poses it reports may predate the app's view [s]."""
+    canvas: tuple[int, int] | None = None
+    """The canvas's own size (width, height) [px]: what it reports, but for viser's lowered
+    resolution of slow frames (:func:`full_canvas`); None before it has said."""
 
 
-def canvas_size(client: viser.ClientHandle) -> tuple[int, int]:
-    """A browser's canvas size (1280 × 720 before it has said) [px]."""
+def reported_size(client: viser.ClientHandle) -> tuple[int, int] | None:
+    """The canvas size a browser last reported (None before it has said) [px]."""
     try:
         w, h = int(client.camera.image_width), int(client.camera.image_height)
     except Exception:
-        w = h = 0
-    return (w, h) if w > 16 and h > 16 else DEFAULT_SIZE
+        return None
+    return (w, h) if w > 16 and h > 16 else None
+
+
+def canvas_size(client: viser.ClientHandle) -> tuple[int, int]:
+    """A browser's canvas size as it reports it (1280 × 720 before it has said) [px]."""
+    return reported_size(client) or DEFAULT_SIZE
+
+
+def full_canvas(known: tuple[int, int] | None, reported: tuple[int, int]) -> tuple[int, int]:
+    """A canvas's own size [px], from the one known before and the one it reports now.
+
+    While frames are slow viser draws the canvas at a fraction of its pixels (:data:`LOWERED`)
+    and reports that: a report of the known canvas's shape at one of those fractions (to a
+    pixel: the browser rounds down) is the same canvas, lowered; any other is the canvas now
+    (a resized window, or the resolution back up).
+    """
+    if known is not None:
+        w, h = known
+        for k in LOWERED:
+            if abs(reported[0] - w * k) <= 1.0 and abs(reported[1] - h * k) <= 1.0:
+                return known
+    return reported
 
 
 def client_view(client: viser.ClientHandle) -> View:
@@ -119,6 +148,39 @@ class Cameras:
             cam = self._clients.get(client_id)
             return cam is not None and cam.moved
 
+    def canvas_of(self, client: viser.ClientHandle) -> tuple[int, int]:
+        """A browser's canvas at its own resolution [px] (:func:`full_canvas`; for a browser
+        the room has not seen report, what it reports, 1280 × 720 before it has said)."""
+        with self._lock:
+            cam = self._clients.get(client.client_id)
+            known = None if cam is None else cam.canvas
+        now = reported_size(client)
+        if now is None:
+            return known or DEFAULT_SIZE
+        return full_canvas(known, now)
+
+    def showing(self, client: viser.ClientHandle) -> bool:
+        """Whether a browser reports the view the app last gave it (to a thousandth of the
+        viewing distance)."""
+        view = self.view_of(client.client_id)
+        try:
+            pose = (np.array(client.camera.position), np.array(client.camera.look_at))
+        except Exception:  # a browser closing
+            return False
+        return view is not None and _same_pose(pose, _pose(view))
+
+    def framed(self, client: viser.ClientHandle) -> bool:
+        """Whether a browser shows the view the app framed for the shape its canvas has (a new
+        page's start-up framing is done)."""
+        cam = self.state(client.client_id)
+        with self._lock:
+            framed_for = None if cam is None else cam.framed_for
+        return (
+            framed_for is not None
+            and not _aspect_changed(canvas_size(client), framed_for)
+            and self.showing(client)
+        )
+
     def motion_view(self, snap: Snapshot | None, width: int, height: int) -> View:
         """The default view of a snapshot's move for a canvas of ``width`` × ``height``."""
         if snap is None:
@@ -172,17 +234,22 @@ class Cameras:
             return
         self.apply_view(client, views[size])
 
+    def hold_view(self, client: viser.ClientHandle, view: View) -> None:
+        """Point a browser's camera at a view its user asked for: kept, as an orbit of theirs
+        is (neither a new move nor a canvas of another shape frames it again)."""
+        self.apply_view(client, view)
+        cam = self.state(client.client_id)
+        if cam is not None:
+            with self._lock:
+                cam.moved = True
+
     def show_robot(self, client: viser.ClientHandle | None) -> None:
         """Show a browser the whole frame (a view its user asked for: kept)."""
         if client is None:
             return
         with self._lock:
             robot = self._robot
-        self.apply_view(client, whole_robot(robot, *canvas_size(client)))
-        cam = self.state(client.client_id)
-        if cam is not None:
-            with self._lock:
-                cam.moved = True
+        self.hold_view(client, whole_robot(robot, *canvas_size(client)))
 
     def new_move(self, snap: Snapshot) -> None:
         """A new move was published: frame it (on the framing thread, newest move only)."""
@@ -237,7 +304,9 @@ class Cameras:
     def _on_connect(self, client: viser.ClientHandle) -> None:
         """Frame the motion for every new browser (and follow its camera from then on)."""
         with self._lock:
-            self._clients.setdefault(client.client_id, ClientCamera())
+            # viser counts a browser as connected after its first camera message: its canvas
+            cam = self._clients.setdefault(client.client_id, ClientCamera())
+            cam.canvas = reported_size(client)
         client.camera.on_update(self._on_camera)
         self.frame(client, asked=False)
 
@@ -256,9 +325,13 @@ class Cameras:
             cam = self._clients.get(cid)
         if cam is None or cam.view is None:
             return
+        size = canvas_size(camera.client)
+        now = reported_size(camera.client)
+        if now is not None:
+            with self._lock:
+                cam.canvas = full_canvas(cam.canvas, now)
         pose = (np.array(camera.position), np.array(camera.look_at))
         at_view = _same_pose(pose, _pose(cam.view))
-        size = canvas_size(camera.client)
         if (
             cam.framed_for is not None
             and _aspect_changed(size, cam.framed_for)
@@ -301,4 +374,13 @@ def _same_pose(a: tuple[FloatArray, FloatArray], b: tuple[FloatArray, FloatArray
     )
 
 
-__all__ = ["ECHO_WAIT", "Cameras", "ClientCamera", "canvas_size", "client_view"]
+__all__ = [
+    "ECHO_WAIT",
+    "LOWERED",
+    "Cameras",
+    "ClientCamera",
+    "canvas_size",
+    "client_view",
+    "full_canvas",
+    "reported_size",
+]

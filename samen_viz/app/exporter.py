@@ -18,7 +18,7 @@ import numpy as np
 import viser
 
 from samen_viz.app import notices
-from samen_viz.app.cameras import Cameras, canvas_size, client_view
+from samen_viz.app.cameras import Cameras, client_view
 from samen_viz.app.engine import Snapshot
 from samen_viz.app.export import EXPORTS, ExportBudget, results_json, write_bytes
 from samen_viz.app.panel import Panel, tracked_words
@@ -93,7 +93,7 @@ class Exporter:
             self._busy.release()
         buf = io.BytesIO()
         img.save(buf, format="PNG")
-        self.save(client, "screenshot", "png", buf.getvalue())
+        self.save(client, "screenshot", "png", buf.getvalue(), f"{img.width} × {img.height} px")
 
     def results(self, client: viser.ClientHandle | None) -> None:
         """Send every number of the shown result as JSON."""
@@ -153,7 +153,9 @@ class Exporter:
                 _pixels("width", self.panel.shot_width.value),
                 _pixels("height", self.panel.shot_height.value),
             )
-        w, h = canvas_size(client)  # as on screen, at twice the pixels, within the largest
+        # as on screen, at twice the canvas's own pixels (not the fewer viser draws while
+        # frames are slow), within the largest
+        w, h = self._cameras.canvas_of(client)
         k = min(2.0, SHOT_PX[1] / max(w, h))
         return _pixels("width", round(w * k)), _pixels("height", round(h * k))
 
@@ -162,13 +164,14 @@ class Exporter:
     ):
         """The browser's view at ``width`` × ``height`` [px], the gizmo hidden, as the picture
         to keep (background and caption as the panel says); lines ``pixel_scale`` times as
-        wide as on screen (by default the picture's height over the screen's).
+        wide as on screen (by default the picture's height over the canvas's). The Screenshot
+        button and ``samen-viz screenshot`` (``app.browser.screenshot``) both render here.
 
         Raises:
             Exception: what the render raises (no WebGL, a closed tab, a timeout).
         """
         if pixel_scale is None:
-            pixel_scale = height / canvas_size(client)[1]
+            pixel_scale = height / self._cameras.canvas_of(client)[1]
         show_again = self.scene.hide_for_export(pixel_scale)
         try:
             image = client.get_render(
@@ -206,10 +209,16 @@ class Exporter:
                 show_again()
 
     def save(
-        self, client: viser.ClientHandle | None, kind: str, ext: str, data: bytes
+        self,
+        client: viser.ClientHandle | None,
+        kind: str,
+        ext: str,
+        data: bytes,
+        detail: str | None = None,
     ) -> Path | None:
         """Write an export under the exports folder, named by the app (within the budget),
-        and send it to ``client`` with a notification of its path (None: only written).
+        and send it to ``client`` with a notification of its path and ``detail`` (what it
+        holds, e.g. its size; None: only written).
 
         Returns:
             The file's absolute path; None when the budget refused it (the client is told).
@@ -223,7 +232,8 @@ class Exporter:
         path = write_bytes(kind, ext, data, self.exports).resolve()
         if client is not None:
             client.send_file_download(path.name, data, save_immediately=True)
-            notices.notify(client, f"Saved {path.name}", str(path), auto_close=10.0)
+            body = str(path) if detail is None else f"{path} ({detail})"
+            notices.notify(client, f"Saved {path.name}", body, auto_close=10.0)
         return path
 
 

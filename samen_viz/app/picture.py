@@ -58,9 +58,11 @@ def _font(size: int) -> ImageFont.ImageFont:
     return ImageFont.load_default(size)
 
 
-def _ink(img: Image.Image) -> NDArray[np.bool_]:
-    """Pixels that carry the picture (a coloured path, a marker, the robot), not its white or
-    grey background and grid: saturated or dark."""
+def ink(img: Image.Image | NDArray[np.uint8]) -> NDArray[np.bool_]:
+    """Pixels that carry the picture (a coloured path, a marker, a label's text, the robot),
+    not its white or grey background and grid: saturated or dark. Shape (H, W)."""
+    if not isinstance(img, Image.Image):
+        img = Image.fromarray(np.ascontiguousarray(img, dtype=np.uint8))
     rgb = np.asarray(img.convert("RGB")).astype(np.int16)
     spread = rgb.max(axis=2) - rgb.min(axis=2)
     return (spread > 60) | (rgb.max(axis=2) < 90)
@@ -69,11 +71,11 @@ def _ink(img: Image.Image) -> NDArray[np.bool_]:
 def caption_corner(img: Image.Image, width: int, height: int) -> tuple[int, int]:
     """Top-left corner (x, y) of a ``width`` × ``height`` box in whichever corner of the
     picture hides the least of it (top-left on a tie)."""
-    ink = _ink(img)
-    h, w = ink.shape
+    drawn = ink(img)
+    h, w = drawn.shape
     corners = [(0, 0), (w - width, 0), (0, h - height), (w - width, h - height)]
     corners = [(max(0, x), max(0, y)) for x, y in corners]
-    hidden = [int(ink[y : y + height, x : x + width].sum()) for x, y in corners]
+    hidden = [int(drawn[y : y + height, x : x + width].sum()) for x, y in corners]
     return corners[int(np.argmin(hidden))]
 
 
@@ -136,6 +138,7 @@ __all__ = [
     "add_caption",
     "caption_corner",
     "caption_lines",
+    "ink",
     "on_background",
     "picture",
 ]

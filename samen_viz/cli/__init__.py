@@ -1,7 +1,7 @@
 """The command line, ``samen-viz``: plan, track, report, atlas, serve, screenshot, bench, and
-presets and scenario (what a case is made of). Every command takes ``--scenario FILE`` (a
-scenario file, :mod:`samen_viz.scenario_file`) and ``--preset NAME``; the flags given override
-the file's values.
+presets and scenario (what a case is made of), and pictures (the README's). Every command but
+pictures takes ``--scenario FILE`` (a scenario file, :mod:`samen_viz.scenario_file`) and
+``--preset NAME``; the flags given override the file's values.
 
 Every value is checked — the whole :class:`~samen_viz.study.case.Case` is built — before a
 planner is imported or anything is solved. Bad input prints ``error: …`` on stderr and exits
@@ -11,8 +11,8 @@ library parameter's name to its flag, for the flags and for the errors.
 
 The modules: ``errors`` (the flag table, ``error: …`` and the exit status), ``flags`` (flags →
 case), ``parser`` (the subcommands and their flags), and the commands: ``tables`` (plan,
-track, bench, presets, scenario), ``report``, ``atlas``, ``app`` (serve, screenshot); ``cables``
-(the files of ``--cables``).
+track, bench, presets, scenario), ``report``, ``atlas``, ``app`` (serve, screenshot,
+pictures); ``cables`` (the files of ``--cables``).
 """
 
 from __future__ import annotations

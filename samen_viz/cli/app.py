@@ -1,10 +1,11 @@
-"""The app's commands: ``serve`` (viser, in the browser) and ``screenshot`` (its 3-D view
-rendered to a PNG in headless Chromium). Every value is checked before viser or a browser
-loads."""
+"""The app's commands: ``serve`` (viser, in the browser), ``screenshot`` (its 3-D view
+rendered to a PNG in headless Chromium, as its Screenshot button renders it) and ``pictures``
+(the README's pictures). Every value is checked before viser or a browser loads."""
 
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from samen_viz.cli.flags import case_from_args
@@ -34,6 +35,17 @@ def cmd_screenshot(args: argparse.Namespace) -> int:
     case = case_from_args(args)  # before a browser starts
     from samen_viz.app.browser import screenshot
 
-    path = screenshot(Path(args.out), args.width, args.height, case)
-    print(f"wrote {path} ({args.width}×{args.height})")
+    shot = screenshot(Path(args.out), args.width, args.height, case)
+    print(f"wrote {shot.path} ({args.width}×{args.height})")
+    return 0
+
+
+def cmd_pictures(args: argparse.Namespace) -> int:
+    from samen_viz.app.gallery import make_pictures
+
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise InvalidParameterError(f"--out must name a folder, got the file {args.out!r}")
+    for path in make_pictures(out, progress=lambda step: print(f"{step} …", file=sys.stderr)):
+        print(f"wrote {path}")
     return 0

@@ -8,7 +8,7 @@ import sys
 from typing import NoReturn
 
 from samen_viz.atlas.spec import DEFAULT_CHUNK, MAX_CHUNK, MAX_GRID, PAIR_COLUMNS
-from samen_viz.cli.app import cmd_screenshot, cmd_serve
+from samen_viz.cli.app import cmd_pictures, cmd_screenshot, cmd_serve
 from samen_viz.cli.atlas import cmd_atlas
 from samen_viz.cli.errors import EXIT_USAGE
 from samen_viz.cli.flags import add_case_flags, add_scenario_flags, add_track_flags
@@ -126,13 +126,25 @@ def build_parser() -> argparse.ArgumentParser:
     serve.add_argument("--atlas", help="an atlas folder to show in the Atlas tab")
     serve.set_defaults(func=cmd_serve)
 
-    shot = sub.add_parser("screenshot", help="render the app's 3-D view to a PNG, headless")
+    shot = sub.add_parser(
+        "screenshot", help="render the app's 3-D view to a PNG, headless, as its Screenshot does"
+    )
     add_scenario_flags(shot)
     add_track_flags(shot)
     shot.add_argument("--out", required=True, help="the PNG file to write")
     shot.add_argument("--width", type=int, default=1280, help="pixels (default 1280)")
     shot.add_argument("--height", type=int, default=720, help="pixels (default 720)")
     shot.set_defaults(func=cmd_screenshot)
+
+    pictures = sub.add_parser(
+        "pictures",
+        help="make the README's pictures again: app.png, the page at 1280 × 720 with its "
+        'panels (needs Chromium and Playwright: pip install -e ".[bench]")',
+    )
+    pictures.add_argument(
+        "--out", default="assets", help="the folder to write them in (default assets)"
+    )
+    pictures.set_defaults(func=cmd_pictures)
 
     bench = sub.add_parser("bench", help="measure planner, tracking and app speed (medians)")
     add_case_flags(bench)
