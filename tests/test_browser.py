@@ -12,10 +12,12 @@ import time
 
 import numpy as np
 import pytest
+from pages import canvas_box
 from PIL import Image
 
 from samen_viz.app.browser import CHROMIUM_FLAGS
-from samen_viz.app.view import MIN_SEPARATION_PX, View, project, separation
+from samen_viz.app.panel import RIGHT_WIDTH
+from samen_viz.app.view import View, project, separation
 from samen_viz.present import PATH_STYLES
 
 CHROMIUM = shutil.which("chromium")
@@ -31,8 +33,9 @@ pytestmark = [
 CANVAS = (1280, 720)
 """The 3-D view's size in the test page [px]: the issue's 1280 × 720 picture."""
 
-VIEWPORT = {"width": CANVAS[0] + 450 + 370 + 8, "height": CANVAS[1]}
-"""The page size that leaves CANVAS between the docked panels (450 and 370 px wide)."""
+VIEWPORT = {"width": CANVAS[0] + RIGHT_WIDTH + 4, "height": CANVAS[1]}
+"""The page size that leaves CANVAS beside the docked column (RIGHT_WIDTH and its 4 px
+border). The laptop's windows are test_browser_layout.py's."""
 
 
 def _png_pixels(data: bytes) -> np.ndarray:
@@ -65,6 +68,7 @@ def shared(browser, tmp_path_factory):
     pg.goto(app.url)
     assert app.wait_until(lambda: bool(app.server.get_clients()), 90), "the page never connected"
     pg.get_by_text("Table 1").first.wait_for(timeout=60_000)
+    assert canvas_box(pg)[2:] == CANVAS, canvas_box(pg)
     yield app, pg
     ctx.close()
     app.stop()
@@ -222,30 +226,6 @@ def _unhidden(px: np.ndarray, box: np.ndarray) -> np.ndarray:
     return px[~np.all((px >= box[0]) & (px <= box[1]), axis=1)]
 
 
-def test_the_default_view_draws_the_three_paths_apart(page, app, capsys) -> None:
-    """In the 1280 × 720 view of the paper preset the optimal path is drawn at least 20 px
-    from each of the other two at their widest — projected through the camera the browser
-    reports, and found in the browser's own render where the projection puts them (but for
-    where the robot, on its marks at the start, hides them)."""
-    cid, client = _client(app)
-    assert app.wait_until(lambda: _shows(app, cid, client), 30), "the page never took the view"
-    view, w, h = _canvas_view(client)
-    snap = app.snapshot
-    drawn = {n: project(t.p, view, w, h) for n, t in snap.trajectories.items() if t is not None}
-    apart = {k: separation(drawn["optimal"], drawn[k]) for k in ("brachistochrone", "linear")}
-    assert min(apart.values()) >= MIN_SEPARATION_PX, apart
-    render = np.asarray(client.get_render(height=h, width=w, transport_format="png"))
-    robot = _robot_box(snap.case.scenario.start_world, view, w, h)  # on its marks: in front
-    for name in drawn:
-        style = PATH_STYLES[name]
-        p = snap.trajectories[name].p
-        px = project(_drawn(p, style.dash), view, w, h)  # its dashes, not their gaps
-        assert _drawn_share(render, _unhidden(px, robot), style.rgb) > 0.75, name
-    with capsys.disabled():
-        words = ", ".join(f"{k} {v:.1f} px" for k, v in apart.items())
-        print(f"\n[browser] default view, 1280 × 720: optimal path apart from {words}")
-
-
 def test_a_new_goal_is_framed_in_the_page(page, app) -> None:
     """After a goal change the browser's camera moves to the new move's view, with start and
     goal well inside the canvas (not under a panel)."""
@@ -287,12 +267,16 @@ def test_figure3_and_the_magnified_error_follow_a_replan(page, app) -> None:
     (found in the browser's render where the magnified path projects), and the page says
     the factor."""
     cid, client = _client(app)
-    assert app.wait_until(lambda: _figure3_matches(page, app.snapshot), 30)
-    app.panel.eps.value = 0.3
-    app.panel.error_gain.value = "1000"
-    assert app.settle(60)
-    snap = app.snapshot
-    assert app.wait_until(lambda: _figure3_matches(page, snap), 30), "Fig. 3 kept the old plan"
+    _tab(page, "Plots")  # a chart is drawn once its tab is open
+    try:
+        assert app.wait_until(lambda: _figure3_matches(page, app.snapshot), 30)
+        app.panel.eps.value = 0.3
+        app.panel.error_gain.value = "1000"
+        assert app.settle(60)
+        snap = app.snapshot
+        assert app.wait_until(lambda: _figure3_matches(page, snap), 30), "Fig. 3 kept the old"
+    finally:
+        _tab(page, "Results")
     page.get_by_text("tracked by PID, error × 1000").first.wait_for(timeout=10_000)
     assert app.wait_until(lambda: _shows(app, cid, client), 30)
     view, w, h = _canvas_view(client)

@@ -89,6 +89,23 @@ def test_pauses_mid_typing_never_overwrite_the_field(desk, pause: float) -> None
     assert len(out.told) == (4 if pause >= QUIET else 0)  # "", "-", "-0", "-0." refused
 
 
+def test_a_note_goes_when_the_typing_goes_on_and_ends_valid(desk) -> None:
+    """A busy page: the keys of "-0.3" arrive with a long gap after "-" and none after it.
+    The note of "-" shows after the gap; the next key takes it away (it no longer says what
+    the field holds), and the valid value at the end leaves no note beside the field."""
+    d, clock, out = desk
+    d.change("goal", "5.2, 5.8, -", client="A")
+    _rest(d, clock, 2 * QUIET)
+    assert "got '5.2, 5.8, -'" in out.notes["goal"]
+    d.change("goal", "5.2, 5.8, -0", client="A")
+    assert out.notes["goal"] is None and d.refusal("goal") is None
+    d.change("goal", "5.2, 5.8, -0.", client="A")
+    d.change("goal", "5.2, 5.8, -0.3", client="A")
+    _rest(d, clock, 2 * QUIET)
+    assert out.notes["goal"] is None and d.refusal("goal") is None
+    assert out.submitted[-1].scenario.goal == (5.2, 5.8, -0.3)
+
+
 def test_two_browsers_typing_at_once_keep_what_each_typed(desk) -> None:
     """A types the goal and B the start, key by key and interleaved: nothing is written into
     either field and both typed points are planned."""

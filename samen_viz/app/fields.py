@@ -328,6 +328,8 @@ class FieldDesk:
         tell: bool = True,
     ) -> None:
         state = self._state[name]
+        if state.shown_at is not None:  # an older refusal's note: it no longer says what is
+            self._out.note(name, None)  # in the field (the new one shows once it rests)
         state.refusal, state.client = message, client
         state.shown_at, state.tell = None, tell
         if show_now:
