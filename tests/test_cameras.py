@@ -187,6 +187,27 @@ def test_a_pose_away_from_the_view_after_the_echo_window_is_a_move(
     assert cams.moved(1)
 
 
+def test_a_late_echo_of_a_pose_the_app_gave_is_not_a_move(cams, latest, snap, monkeypatch) -> None:
+    """A busy machine delivers the page's start-up camera, or a view the app gave before the
+    last, long after the echo window: neither is the user's move (the canvas of another
+    shape is framed again, as for any echo); a pose the app never gave is."""
+    monkeypatch.setattr(cameras_mod, "ECHO_WAIT", -1.0)
+    latest["snap"] = snap
+    client = FakeClient(1)
+    start_up = (
+        tuple(cams.server.initial_camera.position),
+        tuple(cams.server.initial_camera.look_at),
+    )
+    cams._on_connect(client)
+    first = cams.view_of(1)
+    cams.apply_view(client, cams.motion_view(snap, 900, 700))
+    _report(client, *start_up)
+    _report_view(client, first)
+    assert not cams.moved(1)
+    _report(client, *_far_from(first))
+    assert cams.moved(1)
+
+
 def test_a_pose_within_a_thousandth_of_the_view_is_not_a_move(cams, latest, snap) -> None:
     """After the echo, a pose off the view by less than a thousandth of the viewing distance
     (float noise of the page's round trip) is still the app's view."""

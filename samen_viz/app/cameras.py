@@ -14,7 +14,7 @@ import logging
 import threading
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import partial
 
 import numpy as np
@@ -39,6 +39,9 @@ sent before the view arrived [s]."""
 DEFAULT_SIZE = (1280, 720)
 """The canvas size assumed before a browser has said [px]."""
 
+ECHOES = 4
+"""How many of the poses the app gave a browser are known as its echoes."""
+
 LOWERED = (0.75, 0.875)
 """The fractions of a canvas's pixels viser draws while frames are slow: its renderer's pixel
 ratio is the device's times 0.75 + 0.25 k, k stepping by 0.5 from 1 to 0 (viser 1.1.1's
@@ -60,6 +63,9 @@ class ClientCamera:
     canvas: tuple[int, int] | None = None
     """The canvas's own size (width, height) [px]: what it reports, but for viser's lowered
     resolution of slow frames (:func:`full_canvas`); None before it has said."""
+    echoes: list[tuple[FloatArray, FloatArray]] = field(default_factory=list)
+    """Poses (eye, target) the page was put at — its start-up camera and the app's last
+    views (:data:`ECHOES`): one of them reported, however late, is an echo, not its user."""
 
 
 def reported_size(client: viser.ClientHandle) -> tuple[int, int] | None:
@@ -200,6 +206,7 @@ class Cameras:
         with self._lock:
             cam.view, cam.moved = view, False
             cam.awaiting_until = time.monotonic() + ECHO_WAIT
+            cam.echoes = [*cam.echoes, _pose(view)][-ECHOES:]
         try:
             with client.atomic():
                 client.camera.up_direction = view.up
@@ -307,6 +314,8 @@ class Cameras:
             # viser counts a browser as connected after its first camera message: its canvas
             cam = self._clients.setdefault(client.client_id, ClientCamera())
             cam.canvas = reported_size(client)
+            initial = self.server.initial_camera
+            cam.echoes = [(np.array(initial.position), np.array(initial.look_at))]
         client.camera.on_update(self._on_camera)
         self.frame(client, asked=False)
 
@@ -332,11 +341,14 @@ class Cameras:
                 cam.canvas = full_canvas(cam.canvas, now)
         pose = (np.array(camera.position), np.array(camera.look_at))
         at_view = _same_pose(pose, _pose(cam.view))
+        # a pose the app put the page at before (its start-up camera, an earlier view) is the
+        # page catching up, however late a busy machine delivers it: never its user's move
+        echo = not at_view and any(_same_pose(pose, e) for e in cam.echoes)
         if (
             cam.framed_for is not None
             and _aspect_changed(size, cam.framed_for)
             and not cam.moved
-            and (at_view or cam.awaiting_until is not None)
+            and (at_view or echo or cam.awaiting_until is not None)
         ):
             # the canvas is not the shape the view was framed for (the page's first report, or
             # a resized window) and still shows the app's view, not a drag: frame it again,
@@ -346,6 +358,8 @@ class Cameras:
             await asyncio.get_running_loop().run_in_executor(
                 None, partial(self.frame, camera.client, asked=False)
             )
+            return
+        if echo:
             return
         due = cam.awaiting_until
         if due is not None:
