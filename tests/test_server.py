@@ -596,13 +596,16 @@ def test_an_atlas_point_picked_becomes_the_move_planned(app: SamenApp, tiny_atla
     atlas = load_atlas(tiny_atlas)
     app.atlas.show(atlas)
     try:
-        balls, dots = app.atlas._points, app.atlas._colors
+        balls, dots, faded = app.atlas._points, app.atlas._vivid, app.atlas._faded
         assert balls is not None and len(balls.batched_positions) == 6
-        assert dots is not None and len(dots.points) == 6
-        assert "capacity margin" not in app.atlas.colorbar.content
+        assert dots is not None and faded is not None
+        assert len(dots.points) == 6 and len(faded.points) == 0  # far from the move
+        pid = ATLAS_METRICS["pid_mae"]
+        assert pid.label not in app.atlas.colorbar.content
         before = np.array(dots.colors)
-        app.atlas.metric.value = ATLAS_METRICS["margin"].label
-        assert "capacity margin at the goal" in app.atlas.colorbar.content
+        app.atlas.metric.value = pid.label  # unlike the saving, not two values only here
+        assert pid.label in app.atlas.colorbar.content
+        dots = app.atlas._vivid  # made again
         assert not np.array_equal(np.array(dots.colors), before)
         goal = tuple(float(atlas.column(f"goal_{a}_m")[2]) for a in "xyz")
         app.atlas.pick_index(2)
@@ -616,7 +619,7 @@ def test_an_atlas_point_picked_becomes_the_move_planned(app: SamenApp, tiny_atla
     finally:
         app.atlas.metric.value = next(iter(ATLAS_METRICS.values())).label
         app.atlas.show(None)
-    assert app.atlas._points is None and app.atlas._colors is None
+    assert app.atlas._points is None and app.atlas._vivid is None
 
 
 def test_an_atlas_move_the_app_cannot_plan_is_refused_whole(app: SamenApp) -> None:

@@ -1,6 +1,7 @@
-"""The app's Atlas tab: an atlas's points in the frame, coloured by a chosen column, the
-statically feasible workspace as a translucent surface, and a click that makes a point the
-move to plan.
+"""The app's Atlas tab: an atlas's points in the frame, coloured by a chosen column (its
+map, ends and ticks: :func:`~samen_viz.atlas.colors.color_scale`), small and faded near the
+planned move (:mod:`~samen_viz.app.atlas_fade`), the statically feasible workspace as a
+translucent surface, and a click that makes a point the move to plan (and frames it).
 
 Atlases are found under ``exports/atlases/`` (where ``samen-viz atlas --out`` can put them, and
 where the tab's own coarse atlases go, under names the app makes) and at the folder given to
@@ -24,10 +25,18 @@ import viser
 from numpy.typing import NDArray
 
 from samen_viz.app.atlas_coarse import CoarseAtlas
-from samen_viz.app.atlas_pick import POINT_SIZE, pick, point_radius
+from samen_viz.app.atlas_fade import FADED_SIZE, Fade, fade_near, faded_colors
+from samen_viz.app.atlas_pick import (
+    SIZED_FOR,
+    click_radius,
+    metres_per_px,
+    pick,
+    point_radius,
+)
 from samen_viz.app.colormap import colorbar_html, colors_for
+from samen_viz.app.view import whole_robot
 from samen_viz.config import RobotParams
-from samen_viz.present import ATLAS_METRICS, atlas_summary_lines, limits
+from samen_viz.present import ATLAS_METRICS, atlas_summary_lines, color_scale
 from samen_viz.study.case import Case
 
 if TYPE_CHECKING:  # pyarrow takes a quarter of a second to import: not before an atlas is
@@ -40,6 +49,17 @@ ATLAS_DIR = "atlases"
 
 NONE = "(none)"
 """The menu entry that shows no atlas."""
+
+WHOLE_FRAME_CANVASES = ((1280, 720), SIZED_FOR, (640, 720), (450, 720))
+"""The canvases [px] whose whole-frame view's camera the fade's lines of sight go to (the
+view the atlas is shown in; its distance depends on the canvas's shape)."""
+
+WORKSPACE_RGB = (70, 110, 150)
+"""The feasible workspace's colour: a slate blue, greyer than the brachistochrone's and darker
+than the scene's grey grid (over white at :data:`WORKSPACE_OPACITY`: a pale blue-grey)."""
+
+WORKSPACE_OPACITY = 0.25
+"""The feasible workspace's opacity: seen at once, the paths inside still plain through it."""
 
 
 def find_atlases(root: Path, extra: Path | None = None) -> dict[str, Path]:
@@ -75,7 +95,7 @@ class AtlasView:
         robot: RobotParams,
         exports: Path,
         case_of: Callable[[], Case],
-        on_pick: Callable[[FloatArray, FloatArray, int], None],
+        on_pick: Callable[[FloatArray, FloatArray, int, viser.ClientHandle | None], None],
         notify: Callable[[viser.ClientHandle | None, str, str, str | None], None],
         preload: Path | None = None,
         on_shown: Callable[[], None] | None = None,
@@ -88,7 +108,8 @@ class AtlasView:
             robot: the robot (its feasible workspace is drawn).
             exports: the app's export folder; atlases live in its ``atlases/``.
             case_of: the app's current case (the settings of a coarse atlas).
-            on_pick: called with a point's start, goal and row index when it is clicked.
+            on_pick: called with a point's start, goal, row index and the browser that
+                clicked it (None: not a browser) when it is clicked.
             notify: shows a notification (client None: every browser).
             preload: an atlas folder to offer and show first (``serve --atlas``).
             on_shown: called after an atlas is drawn (the app shows the whole frame: an atlas
@@ -107,9 +128,13 @@ class AtlasView:
         """The atlas shown (None: none)."""
         self._goals = np.zeros((0, 3))
         self._starts = np.zeros((0, 3))
-        self._radius = POINT_SIZE[2]
+        self._radius = self._click = 0.1
+        self._paths: list[FloatArray] = []  # the planned move's, which the points fade near
+        self.fade = Fade.none(0)
+        """How faded each point of the atlas shown is (near the planned move)."""
         self._points: viser.BatchedMeshHandle | None = None  # invisible: they take the clicks
-        self._colors: viser.PointCloudHandle | None = None  # what is seen
+        self._vivid: viser.PointCloudHandle | None = None  # what is seen: the points as they
+        self._faded: viser.PointCloudHandle | None = None  # are, and those near the move
         self._surface: viser.MeshHandle | None = None
         gui = server.gui
         labels = tuple(m.label for m in ATLAS_METRICS.values())
@@ -202,6 +227,7 @@ class AtlasView:
             self.atlas = atlas
             if atlas is None:
                 self._goals = self._starts = np.zeros((0, 3))
+                self.fade = Fade.none(0)
                 self._remove_points()
                 self.colorbar.content = ""
                 self.summary.content = ""
@@ -209,7 +235,10 @@ class AtlasView:
                 return
             self._goals = np.stack([atlas.column(f"goal_{a}_m") for a in "xyz"], axis=1)
             self._starts = np.stack([atlas.column(f"start_{a}_m") for a in "xyz"], axis=1)
-            self._radius = point_radius(self._goals)
+            view = whole_robot(self._robot, *SIZED_FOR)
+            self._radius = point_radius(self._goals, metres_per_px(view, SIZED_FOR[1]))
+            self._click = click_radius(self._goals, self._radius)
+            self.fade = self._fade()
             self._remove_points()  # a new atlas: new points
             inputs = atlas.record["inputs"]
             sc = inputs["case"]["scenario"]
@@ -229,34 +258,67 @@ class AtlasView:
         label = self.metric.value
         return next((m for m in ATLAS_METRICS.values() if m.label == label), None)
 
+    @property
+    def radius(self) -> float:
+        """The drawn radius of the points as they are [m] (faded ones: half of it)."""
+        return self._radius
+
+    def set_move(self, paths: list[FloatArray]) -> None:
+        """The planned move's paths (each (K, 3) [m]): the points fade near them."""
+        with self._lock:
+            self._paths = [np.asarray(p, dtype=float) for p in paths]
+            if self.atlas is None:
+                return
+            self.fade = self._fade()
+            self._draw_points()
+
+    def _fade(self) -> Fade:
+        eyes = [whole_robot(self._robot, *size).eye for size in WHOLE_FRAME_CANVASES]
+        return fade_near(self._goals, self._paths, self._radius, eyes)
+
     def _draw_points(self) -> None:
         atlas, metric = self.atlas, self._metric()
         if atlas is None or metric is None:
             return
         values = atlas.column(metric.column) * metric.scale
-        lo, hi = limits(values, metric.diverging)
-        colors = colors_for(values, lo, hi, metric.diverging)
-        self.colorbar.content = colorbar_html(metric, lo, hi, int(np.sum(~np.isfinite(values))))
-        if self._points is not None and len(self._points.batched_positions) == len(colors):
-            self._colors.colors = colors
-            return
-        self._remove_points()
-        n = len(self._goals)
+        scale = color_scale(values, metric)
+        colors = colors_for(values, scale)
+        self.colorbar.content = colorbar_html(metric, scale, int(np.sum(~np.isfinite(values))))
         shown = bool(self.show_points.value)
-        # The colours as a point cloud, unlit, so that they are the colour bar's exactly (lit
-        # balls came out lighter and shifted in hue); invisible balls over them take the clicks
-        # (a point cloud cannot be clicked in viser 1.1).
-        self._colors = self._server.scene.add_point_cloud(
+        fade, scene = self.fade, self._server.scene
+        for handle in (self._vivid, self._faded):
+            if handle is not None:
+                handle.remove()
+        # The colours as point clouds, unlit and flat, so that they are the colour bar's
+        # exactly (lit balls came out lighter and shifted in hue); made again when the move
+        # changes which points are faded (a handle keeps its number of points)
+        self._vivid = scene.add_point_cloud(
             "/atlas/colours",
-            points=self._goals.astype(np.float32),
-            colors=colors,
-            point_size=self._radius,  # viser draws a point about twice its size
+            points=self._goals[fade.vivid].astype(np.float32).reshape(-1, 3),
+            colors=colors[fade.vivid].reshape(-1, 3),
+            point_size=self._radius,  # viser draws a point's radius at its size, in metres
             point_shape="circle",
+            point_shading="flat",
             precision="float32",
             visible=shown,
         )
-        ball = trimesh.creation.icosphere(subdivisions=1, radius=self._radius)
-        self._points = self._server.scene.add_batched_meshes_simple(
+        self._faded = scene.add_point_cloud(
+            "/atlas/faded",
+            points=self._goals[fade.faded].astype(np.float32).reshape(-1, 3),
+            colors=faded_colors(colors[fade.faded], fade.amount[fade.faded]).reshape(-1, 3),
+            point_size=FADED_SIZE * self._radius,
+            point_shape="circle",
+            point_shading="flat",
+            precision="float32",
+            visible=shown,
+        )
+        if self._points is not None:
+            return
+        # invisible balls over them take the clicks (a point cloud cannot be clicked in
+        # viser 1.1), larger than the dots so that a dot is easy to hit
+        n = len(self._goals)
+        ball = trimesh.creation.icosphere(subdivisions=1, radius=self._click)
+        self._points = scene.add_batched_meshes_simple(
             "/atlas/points",
             np.asarray(ball.vertices, dtype=np.float32),
             np.asarray(ball.faces, dtype=np.uint32),
@@ -271,17 +333,17 @@ class AtlasView:
         self._points.on_click(self._on_click)
 
     def _remove_points(self) -> None:
-        for handle in (self._points, self._colors):
+        for handle in (self._points, self._vivid, self._faded):
             if handle is not None:
                 handle.remove()
-        self._points = self._colors = None
+        self._points = self._vivid = self._faded = None
 
     def _recolor(self) -> None:
         with self._lock:
             self._draw_points()
 
     def _set_visible(self) -> None:
-        for handle in (self._points, self._colors):
+        for handle in (self._points, self._vivid, self._faded):
             if handle is not None:
                 handle.visible = bool(self.show_points.value)
 
@@ -305,8 +367,8 @@ class AtlasView:
                 "/atlas/workspace",
                 np.asarray(mesh.vertices, dtype=np.float32),
                 np.asarray(mesh.faces, dtype=np.uint32),
-                color=(120, 160, 200),
-                opacity=0.08,
+                color=WORKSPACE_RGB,
+                opacity=WORKSPACE_OPACITY,
                 side="double",
                 flat_shading=False,
                 cast_shadow=False,
@@ -318,21 +380,23 @@ class AtlasView:
 
     def _on_click(self, event: viser.SceneNodePointerEvent) -> None:
         with self._lock:
-            goals, radius = self._goals, self._radius
+            goals, radius, shown = self._goals, self._click, ~self.fade.hidden
         i = event.instance_index
-        if i is None or not 0 <= i < len(goals):
-            i = pick(goals, np.array(event.ray_origin), np.array(event.ray_direction), radius)
+        if i is None or not 0 <= i < len(goals) or not shown[i]:  # a hidden point: not it
+            origin, direction = np.array(event.ray_origin), np.array(event.ray_direction)
+            i = pick(goals, origin, direction, radius, allowed=shown)
         if i is None:
             return
         self.pick_index(i, event.client)
 
     def pick_index(self, i: int, client: viser.ClientHandle | None = None) -> None:
-        """Make point ``i`` of the atlas shown the move to plan."""
+        """Make point ``i`` of the atlas shown the move to plan (``client``: the browser that
+        clicked it, whose view then frames the move)."""
         with self._lock:
             if not 0 <= i < len(self._goals):
                 return
             start, goal = self._starts[i], self._goals[i]
-        self._on_pick(start, goal, i)
+        self._on_pick(start, goal, i, client)
 
     # --- a coarse atlas, computed -----------------------------------------------------------
 

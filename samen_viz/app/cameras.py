@@ -184,6 +184,15 @@ class Cameras:
             with self._lock:
                 cam.moved = True
 
+    def follow_next_move(self, client: viser.ClientHandle) -> None:
+        """Frame the next move published for this browser, even if its user had moved the
+        camera (an atlas point clicked in the whole-frame view: its move is what they want to
+        see next)."""
+        cam = self.state(client.client_id)
+        if cam is not None:
+            with self._lock:
+                cam.moved = False
+
     def new_move(self, snap: Snapshot) -> None:
         """A new move was published: frame it (on the framing thread, newest move only)."""
         self._framer.submit(snap)

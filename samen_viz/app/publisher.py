@@ -91,6 +91,7 @@ class Publisher:
         notify: Callable[..., None],
         plan_refused: Callable[[Case, Case, str], None],
         on_robot: Callable[[Case], None] | None = None,
+        on_move: Callable[[Snapshot], None] | None = None,
     ) -> None:
         """Publish through these rooms; ``pending`` says whether a newer change waits,
         ``started_from`` when the change being computed was made (``perf_counter``),
@@ -99,7 +100,8 @@ class Publisher:
         body, color=)`` tells every browser, ``plan_refused(refused, good, message)`` hands a
         failed plan's fields to the field desk (``FieldDesk.plan_refused``), ``on_robot(case)``
         draws another case's robot in the rooms that show one (called inside the ``atomic()`` that
-        publishes that robot's first snapshot)."""
+        publishes that robot's first snapshot), ``on_move(snap)`` shows a new move's paths in the
+        rooms that draw near them (the atlas's points), in the ``atomic()`` that draws them."""
         self.server, self.panel, self.scene = server, panel, scene
         self._race, self._cameras = race, cameras
         self._published, self._probe = published, probe
@@ -107,6 +109,7 @@ class Publisher:
         self._on_first, self._remember, self._dragging = on_first, remember, dragging
         self._notify, self._plan_refused = notify, plan_refused
         self._on_robot = on_robot
+        self._on_move = on_move
         self._switch: str | None = None  # the robot being switched to, in words
         for handle in (panel.path, panel.controller, panel.error_gain):
             handle.on_update(lambda _event: self.on_view())
@@ -153,6 +156,8 @@ class Publisher:
                     self.scene.set_robot_model(sc.robot)
                 self.panel.show(snap)
             self._show_move(case, snap.trajectories)
+            if self._on_move is not None and (moved or switching):
+                self._on_move(snap)
             self.show_tracked(snap)
             self._race.on_marks(snap)  # the race on its marks, until it restarts
         first = self._published.set(snap)

@@ -157,6 +157,9 @@ class SamenApp:
             notify=lambda *args, **kwargs: self.notify(*args, **kwargs),
             plan_refused=self.fields.plan_refused,
             on_robot=self._show_robot,
+            on_move=lambda snap: self.atlas.set_move(
+                [t.p for t in snap.trajectories.values() if t is not None]
+            ),
         )
         self._wire_panel()
         self.atlas = AtlasView(
@@ -363,8 +366,27 @@ class SamenApp:
         """One lap of the race as an offline page (``Exporter.record_html``)."""
         return self.exporter.record_html(fps, view)
 
-    def _on_atlas_pick(self, start: FloatArray, goal: FloatArray, index: int) -> None:
+    def _on_atlas_pick(
+        self,
+        start: FloatArray,
+        goal: FloatArray,
+        index: int,
+        client: viser.ClientHandle | None,
+    ) -> None:
+        """An atlas point was clicked: its move is planned, and framed for the browser that
+        clicked it (every browser when none did) once it is published; at once when the move
+        is the one shown already."""
+        clients = list(self.server.get_clients().values()) if client is None else [client]
+        for c in clients:
+            self.cameras.follow_next_move(c)
         if self.set_move(start, goal):
+            snap, sc = self.snapshot, self.form.case.scenario
+            if snap is not None and (snap.case.scenario.start, snap.case.scenario.goal) == (
+                sc.start,
+                sc.goal,
+            ):
+                for c in clients:
+                    self.cameras.frame(c)
             self.notify(
                 "A move from the atlas",
                 f"point {index}: from {format_point(np.round(start, 3))} to "

@@ -5,7 +5,7 @@
 - :mod:`~samen_viz.present.table`: the one table model (:class:`Table`, :meth:`Table.select`);
 - :mod:`~samen_viz.present.tables`: the paper's Table 1 and Table 2;
 - :mod:`~samen_viz.present.theorem2`: the Theorem 2 verdict and the cycloid fit in words;
-- the atlas's colourings and colour limits (:mod:`samen_viz.atlas.colors`) and its summary in
+- the atlas's colourings and colour scales (:mod:`samen_viz.atlas.colors`) and its summary in
   words (:mod:`samen_viz.atlas.words`) live next to the atlas, re-exported here.
 
 The command line, the app's panel and the report only lay these out in their medium; the
@@ -36,7 +36,8 @@ _ATLAS = {
     "ATLAS_METRICS": "colors",
     "LIMIT_PERCENTILES": "colors",
     "AtlasMetric": "colors",
-    "limits": "colors",
+    "ColorScale": "colors",
+    "color_scale": "colors",
     "atlas_summary_lines": "words",
 }
 """Names re-exported from ``samen_viz.atlas.colors`` and ``.words``, looked up when first
@@ -63,13 +64,14 @@ __all__ = [
     "TRACKED_DASH",
     "AtlasMetric",
     "Cell",
+    "ColorScale",
     "Column",
     "PathStyle",
     "Table",
     "atlas_summary_lines",
+    "color_scale",
     "css_dash_background",
     "cycloid_fit_text",
-    "limits",
     "mpl_linestyle",
     "number",
     "start_words",

@@ -1,6 +1,6 @@
 """The cables' tension colours: a sequential map from light grey (the least tension of the
 motion shown) to dark magenta (its greatest), and the scale's ticks. The map is used for
-nothing else (the atlas colours points with viridis and a blue–white–red diverging map), and
+nothing else (the atlas colours points with viridis and a brown–white–teal diverging map), and
 its lightness falls monotonically, so it reads in grey and in every colour vision."""
 
 from __future__ import annotations

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from samen_viz.files import replace_with
-from samen_viz.present import ATLAS_METRICS, limits
+from samen_viz.present import ATLAS_METRICS, color_scale
 from samen_viz.report.output import ReportError, pyplot
 
 MAX_SLICES = 6
@@ -26,6 +26,8 @@ def atlas_figures(
         ReportError: for an atlas of pairs (it has no slices), or without matplotlib.
     """
     plt = pyplot()
+    from matplotlib import colors
+
     inputs = atlas.record["inputs"]
     grid = inputs["grid"]
     if grid is None:
@@ -45,11 +47,15 @@ def atlas_figures(
     for key in metrics:
         metric = ATLAS_METRICS[key]
         v = (atlas.column(metric.column) * metric.scale).reshape(nx, ny, nz)
-        vmin, vmax = limits(v, metric.diverging)
-        cmap = plt.get_cmap("RdBu_r" if metric.diverging else "viridis").with_extremes(
-            bad="#404040"
+        scale = color_scale(v, metric)  # the app's map, ends and ticks
+        cmap = colors.LinearSegmentedColormap.from_list(metric.key, scale.stops)
+        cmap = cmap.with_extremes(bad="#404040")
+        norm = (
+            colors.TwoSlopeNorm(0.0, scale.lo, scale.hi)
+            if scale.diverging
+            else colors.Normalize(scale.lo, scale.hi)
         )
-        style = {"cmap": cmap, "vmin": vmin, "vmax": vmax, "shading": "flat"}
+        style = {"cmap": cmap, "norm": norm, "shading": "flat"}
         label = f"{metric.label} [{metric.unit}]"
         fig = plt.figure(figsize=(max(9.0, 2.6 * len(levels)), 6.6), layout="constrained")
         top, bottom = fig.subfigures(2, 1, height_ratios=(1.25, 1.0))
@@ -73,7 +79,8 @@ def atlas_figures(
         for ax in (ax_x, ax_y):
             ax.set_ylabel("z [m]")
         for sub, axs in ((top, list(axes)), (bottom, [ax_x, ax_y])):
-            bar = sub.colorbar(mesh, ax=axs, shrink=0.9)
+            bar = sub.colorbar(mesh, ax=axs, shrink=0.9, ticks=scale.ticks)
+            bar.ax.set_yticklabels([scale.text(t) for t in scale.ticks])
             bar.set_label(f"[{metric.unit}]")
         sc = inputs["case"]["scenario"]
         fig.suptitle(
