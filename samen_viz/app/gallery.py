@@ -72,9 +72,10 @@ def page_picture(
     case=None,
     timeout: float = 120.0,
     progress: Callable[[str], None] = lambda _: None,
+    size: tuple[int, int] = PAGE_SIZE,
 ) -> PagePicture:
-    """Start the app and a 1280 × 720 headless page on it, wait until the page has drawn
-    everything, and write the window, panels and all, to ``out`` as a PNG.
+    """Start the app and a headless page of ``size`` (width, height) [px] on it, wait until
+    the page has drawn everything, and write the window, panels and all, to ``out`` as a PNG.
 
     Raises:
         BrowserError: without Chromium or Playwright, or when the page does not connect or
@@ -91,14 +92,14 @@ def page_picture(
         if snap is None:
             raise BrowserError(f"the app produced no result: {'; '.join(app.errors)}")
         app.race.draw(snap, RACE_AT * max(t.duration for t in snap.trajectories.values() if t))
-        progress(f"opening the page at {PAGE_SIZE[0]} × {PAGE_SIZE[1]} in headless Chromium")
+        progress(f"opening the page at {size[0]} × {size[1]} in headless Chromium")
         with sync_api.sync_playwright() as pw:
             browser = pw.chromium.launch(
                 executable_path=exe,
                 args=[f for f in CHROMIUM_FLAGS if not f.startswith("--headless")],
             )
             try:
-                width, height = PAGE_SIZE
+                width, height = size
                 page = browser.new_page(viewport={"width": width, "height": height})
                 page.goto(app.url)
                 connected_client(app, timeout)

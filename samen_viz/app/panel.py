@@ -66,7 +66,7 @@ def legend_html(scale: TensionScale, tracked: str = "") -> str:
         f"<div style='display:flex;justify-content:space-between'>{ticks}</div></div>"
     )
     return (
-        f'<div style="font-size:0.8em;line-height:1.5">{paths}<br>'
+        f'<div style="font-size:0.78em;line-height:1.4">{paths}<br>'
         "<span style='margin-left:0.6em'>cables by tension over the shown run</span>"
         f"<span style='color:#555'> (limits T_min = {scale.t_min:g} N, "
         f"T_max = {scale.t_max:g} N)</span>{bar}</div>"
@@ -170,14 +170,15 @@ class Panel:
         self.tabs = gui.add_tab_group()
         tabs = self.tabs
         with tabs.add_tab("Move"):
-            self.start, self.goal = add("start"), add("goal")
+            # ε first after the points: at a 1280 × 720 window the panel shows down to the
+            # x slider without scrolling
+            self.start, self.goal, self.eps = add("start"), add("goal"), add("eps")
             self.gizmo = gui.add_button_group(
                 "drag with the gizmo",
                 options=("goal", "start", "off"),
                 hint="the endpoint the gizmo drags and the x, y, z sliders move (off: no gizmo)",
             )
             self.sliders = self.add_point_sliders("goal")
-            self.eps = add("eps")
             self.reset = gui.add_button("Reset to the preset", hint="every field back to its start")
         with tabs.add_tab("Tracking"):
             self.path = gui.add_dropdown("follow", options=PATH_NAMES, initial_value="optimal")
