@@ -1,7 +1,7 @@
-"""The Atlas tab in a real browser window of 1280 × 720 (headless Chromium, Playwright), with
-the paper preset's atlas (``assets/atlas-paper``, 720 goals): its points do not cover the
-planned move in the whole-frame view it is shown in, a click frames the clicked move, and the
-feasible workspace is seen.
+"""The Atlas tab in real browser windows of 1280 × 720 and 1920 × 1080 (headless Chromium,
+Playwright), with the paper preset's atlas (``assets/atlas-paper``, 720 goals): its points
+do not cover the planned move in the whole-frame view it is shown in, a click frames the
+clicked move, and the feasible workspace is seen.
 
 The 3-D canvas is measured in the page (its ``<canvas>``'s box), not assumed: the panels
 beside it may take any share of the window. Skipped, with the reason, where Chromium or the
@@ -29,8 +29,8 @@ pytestmark = [
     ),
 ]
 
-WINDOW = {"width": 1280, "height": 720}
-"""The browser window: the issue's 1280 × 720 [px]."""
+WINDOWS = ((1280, 720), (1920, 1080))
+"""The browser windows tried: a laptop's and a desktop's [px] (issue 19)."""
 
 ATLAS = Path(__file__).resolve().parents[1] / "assets" / "atlas-paper"
 """The paper preset's atlas, the one the issue's picture shows."""
@@ -51,15 +51,15 @@ def browser():
         b.close()
 
 
-@pytest.fixture(scope="module")
-def shared(browser, tmp_path_factory):
-    """One app and one 1280 × 720 page for the module (a page takes seconds to load in
+@pytest.fixture(scope="module", params=WINDOWS, ids=lambda w: f"{w[0]}x{w[1]}")
+def shared(browser, tmp_path_factory, request):
+    """One app and one page for each window (a page takes seconds to load in
     software WebGL)."""
     from samen_viz.app.server import SamenApp
 
     app = SamenApp(port=0, exports=tmp_path_factory.mktemp("exports"), animate=False)
     assert app.wait_for(1, 120) is not None, app.errors
-    ctx = browser.new_context(viewport=WINDOW)
+    ctx = browser.new_context(viewport=dict(zip(("width", "height"), request.param, strict=True)))
     pg = ctx.new_page()
     pg.goto(app.url)
     assert app.wait_until(lambda: bool(app.server.get_clients()), 90), "the page never connected"

@@ -1,5 +1,5 @@
 """The endpoint sliders in a real browser: headless Chromium (Debian's package) driven by
-Playwright, on a 1280 × 720 page.
+Playwright, on pages of 1280 × 720 and 1920 × 1080.
 
 Skipped, with the reason, where Chromium or the playwright package is missing.
 """
@@ -23,8 +23,8 @@ pytestmark = [
     ),
 ]
 
-VIEWPORT = {"width": 1280, "height": 720}
-"""The page's size [px]."""
+WINDOWS = ((1280, 720), (1920, 1080))
+"""The browser windows tried: a laptop's and a desktop's [px] (issue 19)."""
 
 GOAL = (5.2, 5.8, -0.55)
 """The paper preset's goal [m]."""
@@ -42,15 +42,15 @@ def browser():
         b.close()
 
 
-@pytest.fixture(scope="module")
-def shared(browser, tmp_path_factory):
+@pytest.fixture(scope="module", params=WINDOWS, ids=lambda w: f"{w[0]}x{w[1]}")
+def shared(browser, tmp_path_factory, request):
     """One app (the refusal's quiet time short) and one page for the module; every test
     starts from the app's reset."""
     from samen_viz.app.server import SamenApp
 
     app = SamenApp(port=0, exports=tmp_path_factory.mktemp("exports"), animate=False, quiet_s=0.2)
     assert app.wait_for(1, 120) is not None, app.errors
-    ctx = browser.new_context(viewport=VIEWPORT)
+    ctx = browser.new_context(viewport=dict(zip(("width", "height"), request.param, strict=True)))
     pg = ctx.new_page()
     pg.goto(app.url)
     assert app.wait_until(lambda: bool(app.server.get_clients()), 90), "the page never connected"
