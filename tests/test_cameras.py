@@ -125,6 +125,27 @@ def test_a_new_browser_gets_the_motions_view_for_its_own_canvas(cams, latest, sn
     assert not _close(cams.view_of(1), cams.view_of(2))  # the shape mattered
 
 
+def test_a_canvas_that_changes_shape_while_its_view_is_made_is_framed_again(
+    cams, latest, snap, monkeypatch
+) -> None:
+    """A new page docks its panels while the app makes its first view (a busy machine): the
+    narrower canvas, reported before there was a view to compare it with, gets the view
+    framed for it, not the one made for the window's first shape."""
+    latest["snap"] = snap
+    client = FakeClient(1, 1280, 720)
+    made = cams.motion_view
+
+    def docking(s, w, h):
+        view = made(s, w, h)
+        client.camera.image_width = 796  # the panels docked meanwhile
+        return view
+
+    monkeypatch.setattr(cams, "motion_view", docking)
+    cams._on_connect(client)
+    assert cams.framed(client)
+    assert _close(cams.view_of(1), made(snap, 796, 720))
+
+
 def _connected(cams, client) -> None:
     """``client`` connects (and is framed, as a browser is); what it was sent is forgotten."""
     cams._on_connect(client)

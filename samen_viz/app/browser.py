@@ -178,7 +178,17 @@ def connected_client(app, timeout: float, process: subprocess.Popen | None = Non
         code = "" if process is None else f" (exit code {process.poll()})"
         raise BrowserError(f"Chromium did not connect to {app.url} within {timeout:g} s{code}")
     client = next(iter(app.server.get_clients().values()))
-    if not wait_until(lambda: app.cameras.framed(client), timeout):
+
+    def framed() -> bool:
+        if app.cameras.framed(client):
+            return True
+        if app.cameras.moved(client.client_id):
+            # nobody drives this page: a pose it reported that the app took for a user's
+            # orbit (a busy machine's late start-up poses) is not one — frame it again
+            app.cameras.frame(client)
+        return False
+
+    if not wait_until(framed, timeout):
         raise BrowserError(f"the page did not take the app's view within {timeout:g} s")
     return client
 

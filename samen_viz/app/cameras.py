@@ -39,6 +39,9 @@ sent before the view arrived [s]."""
 DEFAULT_SIZE = (1280, 720)
 """The canvas size assumed before a browser has said [px]."""
 
+RESHAPES = 3
+"""How many times :meth:`Cameras.frame` frames a canvas again that changed shape meanwhile."""
+
 ECHOES = 4
 """How many of the poses the app gave a browser are known as its echoes."""
 
@@ -231,15 +234,20 @@ class Cameras:
         cam = None if client is None else self.state(client.client_id)
         if client is None or cam is None:  # no browser, or one that has left
             return
-        size = canvas_size(client)
-        with self._lock:
-            cam.framed_for = size
         views = {} if views is None else views
-        if size not in views:
-            views[size] = self.motion_view(snap or self._latest(), *size)
-        if not asked and cam.moved:
-            return
-        self.apply_view(client, views[size])
+        for _ in range(RESHAPES):
+            size = canvas_size(client)
+            with self._lock:
+                cam.framed_for = size
+            if size not in views:
+                views[size] = self.motion_view(snap or self._latest(), *size)
+            if not asked and cam.moved:
+                return
+            self.apply_view(client, views[size])
+            # a canvas that changed shape while the view was being made (a new page docking
+            # its panels) reported it before there was a view to compare it with: again
+            if not _aspect_changed(canvas_size(client), size):
+                return
 
     def hold_view(self, client: viser.ClientHandle, view: View) -> None:
         """Point a browser's camera at a view its user asked for: kept, as an orbit of theirs
