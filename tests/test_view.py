@@ -124,3 +124,36 @@ def test_the_whole_robot_view_reaches_the_highest_anchor() -> None:
     robot = preset("stadium").robot
     px = project(robot.anchors_world, whole_robot(robot, W, H), W, H)
     assert np.all((px >= 0) & (px <= (W, H)))
+
+
+def _marker_px(paths, start, goal, robot) -> float:
+    """How big the default view draws a marker at the goal [px]: a 5 cm sphere at the
+    paper's move, in proportion to ``scene.marker_scale``."""
+    from samen_viz.app.scene import marker_scale
+
+    view = frame_motion(paths, start, goal, robot, 1280, 720)
+    eye, target = np.asarray(view.eye), np.asarray(view.target)
+    depth = float((np.asarray(goal, float) - eye) @ (target - eye) / np.linalg.norm(target - eye))
+    f = 0.5 * 720 / math.tan(0.5 * view.fov)  # a pinhole: a sphere's radius in pixels
+    return f * 0.05 * marker_scale(start, goal) / depth
+
+
+def test_a_tiny_move_is_framed_as_a_short_one_with_its_markers_to_match(
+    paper_trajectories,
+) -> None:
+    """A goal 3 cm above the start is framed as MIN_EXTENT (not blown up to fill the view)
+    and its markers are drawn the size the paper's move draws its own (within a factor of
+    two, the views' directions differ): they do not fill the picture."""
+    from samen_viz.app.view import MIN_EXTENT
+
+    sc = preset("paper")
+    paper = {n: t.p for n, t in paper_trajectories.items() if t is not None}
+    ref = _marker_px(paper, sc.start, sc.goal, sc.robot)
+    start, goal = np.array(sc.start), np.array(sc.start) + [0.0, 0.0, 0.03]
+    line = {"optimal": np.linspace(start, goal, 50)}
+    tiny = _marker_px(line, start, goal, sc.robot)
+    assert 0.5 * ref <= tiny <= 2.0 * ref, (tiny, ref)
+    view = frame_motion(line, start, goal, sc.robot, 1280, 720)
+    ends = project(np.array([start, goal]), view, 1280, 720)
+    span = float(np.linalg.norm(ends[1] - ends[0]))
+    assert span <= 0.7 * 720 * 0.03 / MIN_EXTENT * 1.5  # the 3 cm drawn as 3 cm of 15 cm

@@ -217,9 +217,9 @@ class ResultsPanel:
         )
         # a path not tracked is a note under the table, not a row whose reason would widen
         # the controller column and push every number out of the panel
-        tracked = dataclasses.replace(
-            t2, rows=tuple(r for r in t2.rows if r["controller"].value is not None)
-        )
+        mae = METRIC["mae"].key  # a row without one is a path not tracked
+        rows = tuple(r for r in t2.rows if r[mae].value is not None)
+        tracked = dataclasses.replace(t2, rows=rows)
         self.table2.content = (
             f"<div style='padding-right:{SCROLLBAR_PX}px'><div style='font-size:0.85em;"
             "margin-top:0.4em'><b>Table 2</b> — tracking, Eq. (3.1)</div>"

@@ -13,6 +13,7 @@ import viser
 from numpy.typing import NDArray
 
 from samen_viz.app.meshes import frame_mesh, load_camera
+from samen_viz.app.view import MIN_EXTENT
 from samen_viz.config import RobotParams
 from samen_viz.present import PATH_STYLES, TRACKED_COLOR, TRACKED_DASH
 from samen_viz.present.tension_scale import TensionScale, tension_map, tension_scale
@@ -70,6 +71,14 @@ def gizmo_box(robot: RobotParams) -> tuple[tuple[float, float], ...]:
     (the fields accept 1 mm under it) [m]."""
     lo, hi = robot.box_min, robot.box_max
     return ((lo[0], hi[0]), (lo[1], hi[1]), (robot.floor_z, robot.top_z - 0.005))
+
+
+def marker_scale(start: FloatArray, goal: FloatArray) -> float:
+    """How big the markers, ghosts, gizmo and camera are drawn: 1 at the paper's move, in
+    proportion to the move's length, so that they look the same in every move's framed view
+    — a move shorter than the view frames (``view.MIN_EXTENT``) as that long."""
+    length = float(np.linalg.norm(np.subtract(goal, start)))
+    return max(length, MIN_EXTENT) / REFERENCE_MOVE
 
 
 class SceneView:
@@ -222,8 +231,8 @@ class SceneView:
         return restore
 
     def size_for(self, start: FloatArray, goal: FloatArray) -> None:
-        """Scale the markers, ghosts, gizmos and camera to the move (never below the paper's)."""
-        k = max(1.0, float(np.linalg.norm(np.subtract(goal, start))) / REFERENCE_MOVE)
+        """Scale the markers, ghosts, gizmos and camera to the move (:func:`marker_scale`)."""
+        k = marker_scale(start, goal)
         for handle in (*self.ghosts.values(), *self.markers.values()):
             handle.scale = k
         for gizmo in self.gizmos.values():
@@ -245,7 +254,7 @@ class SceneView:
         start, goal = np.asarray(start, float), np.asarray(goal, float)
         away = goal - start
         away = away / max(float(np.linalg.norm(away)), 1e-9)
-        gap = 0.025 * max(1.0, float(np.linalg.norm(goal - start)) / REFERENCE_MOVE)
+        gap = 0.025 * marker_scale(start, goal)
         for name, p, sign in (("start", start, -1.0), ("goal", goal, 1.0)):
             self.markers[name].position = tuple(p)
             self.marker_labels[name].position = tuple(p + sign * gap * away)

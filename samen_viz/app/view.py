@@ -32,6 +32,11 @@ FILL = 0.7
 side, which holds the endpoint gizmo's arrows (a tenth of the frame's height, as
 ``scene.size_for`` scales it) clear of the canvas's edges and the panels beside them."""
 
+MIN_EXTENT = 0.15
+"""The least size the view frames round a move [m]: a shorter move (a goal 3 cm above the
+start) is framed as if it spanned this much, so that its markers, sized to match
+(``scene.marker_scale``), do not fill the view."""
+
 MIN_SEPARATION_PX = 20.0
 """How far apart (at their widest) the default view must draw the optimal path and each of
 the other two, in a 1280 × 720 picture [px]."""
@@ -159,6 +164,9 @@ def frame_motion(
     decimated = {k: p[:: max(1, len(p) // 100)] for k, p in paths.items()}
     pts = np.vstack([start_w, goal_w, *decimated.values()])
     target = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
+    if float(np.linalg.norm(np.ptp(pts, axis=0))) < MIN_EXTENT:  # tiny: framed as MIN_EXTENT
+        corners = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)])
+        pts = np.vstack([pts, target + 0.5 * MIN_EXTENT / math.sqrt(3.0) * corners])
     e_h, normal = _plane_axes(start_w, goal_w)
     centre = 0.5 * (robot.box_min + robot.box_max)
     if np.dot(centre - target, normal) > 0:  # look towards the frame's centre
