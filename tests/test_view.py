@@ -149,7 +149,8 @@ def test_a_tiny_move_is_framed_as_a_short_one_with_its_markers_to_match(
     sc = preset("paper")
     paper = {n: t.p for n, t in paper_trajectories.items() if t is not None}
     ref = _marker_px(paper, sc.start, sc.goal, sc.robot)
-    start, goal = np.array(sc.start), np.array(sc.start) + [0.0, 0.0, 0.03]
+    start = np.array(sc.start)
+    goal = start + np.array([0.0, 0.0, 0.03])
     line = {"optimal": np.linspace(start, goal, 50)}
     tiny = _marker_px(line, start, goal, sc.robot)
     assert 0.5 * ref <= tiny <= 2.0 * ref, (tiny, ref)
