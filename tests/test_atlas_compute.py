@@ -207,10 +207,15 @@ def test_a_folder_that_is_not_an_atlas_is_refused(tmp_path: Path) -> None:
     assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.txt"]
 
 
-def test_a_listener_that_is_no_dask_scheduler_is_exit_2(tmp_path, capsys) -> None:
+def test_a_listener_that_is_no_dask_scheduler_is_exit_2(tmp_path, capsys, monkeypatch) -> None:
     """Something that answers like a web server where the scheduler should be: Dask would read
-    its reply as a message length; the command line says what it is, exit 2."""
+    its reply as a message length; the command line says what it is, exit 2 (given up on
+    after a short handshake here: it never answers as Dask, however long it is given)."""
     import threading
+
+    from samen_viz.atlas import cluster
+
+    monkeypatch.setattr(cluster, "HANDSHAKE_S", 3.0)
 
     with socket.socket() as srv:
         srv.bind(("127.0.0.1", 0))

@@ -29,6 +29,10 @@ if TYPE_CHECKING:
 CONNECT_TIMEOUT_S = 5.0
 """How long to try to reach a scheduler before giving up [s]."""
 
+HANDSHAKE_S = 30.0
+"""How long a scheduler that listens may take to answer Dask's handshake before it is taken
+for something that is not one [s] (a busy machine's real scheduler took over 7 s)."""
+
 WORKER_WAIT_S = 20.0
 """How long to wait for a scheduler that has no worker yet [s]."""
 
@@ -202,7 +206,7 @@ def _sigint_held() -> Iterator[list[int]]:
 
 def _client_of(address: str) -> Client:
     """A client of the scheduler at ``address``, or a :class:`SchedulerError` within
-    ``CONNECT_TIMEOUT_S`` + 2 s: something that listens there but is not a Dask scheduler
+    ``HANDSHAKE_S``: something that listens there but is not a Dask scheduler
     can make Dask's handshake wait forever or read nonsense (a web server's reply as a
     message length), so the client is made on a thread of its own and given up on."""
     import threading
@@ -219,14 +223,14 @@ def _client_of(address: str) -> Client:
 
     thread = threading.Thread(target=make, name="samen-dask-connect", daemon=True)
     thread.start()
-    thread.join(CONNECT_TIMEOUT_S + 2.0)
+    thread.join(HANDSHAKE_S)
     if "client" in made:
         return made["client"]
     why = made.get("error")
     reason = (
         f"{type(why).__name__}: {why}"
         if why is not None
-        else f"no Dask answer within {CONNECT_TIMEOUT_S + 2.0:g} s"
+        else f"no Dask answer within {HANDSHAKE_S:g} s"
     )
     raise SchedulerError(
         f"cannot reach the Dask scheduler at {address!r}: something listens there, but it "
@@ -262,6 +266,7 @@ def _check_workers(client: Client, address: str) -> None:
 
 __all__ = [
     "CONNECT_TIMEOUT_S",
+    "HANDSHAKE_S",
     "MAX_WORKERS",
     "WORKER_WAIT_S",
     "SchedulerError",
