@@ -123,7 +123,9 @@ def test_a_goal_z_slider_swept_with_the_keyboard_plans_each_step_it_rests_on(
         snap = app.snapshot
         assert snap.plan.scenario.goal == goal == (GOAL[0], GOAL[1], _value_now(thumb))
         np.testing.assert_allclose(snap.trajectories["optimal"].p[-1], goal, atol=1e-6)
-        assert _goal_field(page).input_value() == f"5.2, 5.8, {z!r}"
+        assert app.panel.goal.value == f"5.2, 5.8, {z!r}"
+        # the page shows it once the field's update has come (waited for, not assumed)
+        sync_api.expect(_goal_field(page)).to_have_value(f"5.2, 5.8, {z!r}", timeout=30_000)
         np.testing.assert_allclose(app.scene.gizmos["goal"].position, goal)
     assert app.errors[errors:] == []
     with capsys.disabled():

@@ -170,6 +170,18 @@ def build_parser() -> argparse.ArgumentParser:
         help="also time an atlas on Dask: 1 and 2 workers, cost per point and task, and a "
         "separately started cluster",
     )
+    bench.add_argument(
+        "--against",
+        metavar="DIR",
+        help="run another checkout's bench (its own environment in DIR/.venv) and this one's "
+        "alternately, and print both sides with their ratios (docs/bench.md)",
+    )
+    bench.add_argument(
+        "--rounds",
+        type=int,
+        default=2,
+        help="with --against: runs of each side, alternating (default 2)",
+    )
     bench.set_defaults(func=cmd_bench)
 
     presets = sub.add_parser("presets", help="list the named presets, one line each")

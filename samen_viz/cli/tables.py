@@ -110,6 +110,8 @@ def cmd_track(args: argparse.Namespace) -> int:
 
 def cmd_bench(args: argparse.Namespace) -> int:
     case = case_from_args(args)  # --nodes checked here, as the scenario's
+    if args.against is not None:
+        return _bench_against(args)
     from samen_viz.bench import BenchOptions, format_bench, run_bench
 
     options = BenchOptions(
@@ -124,6 +126,35 @@ def cmd_bench(args: argparse.Namespace) -> int:
         _print_json(result)
     else:
         print(format_bench(result))
+    return 0
+
+
+def _bench_against(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from tqdm import tqdm
+
+    from samen_viz.bench.against import (
+        AgainstError,
+        environment_python,
+        format_against,
+        run_against,
+    )
+
+    if args.rounds < 1:  # both before a bar is drawn
+        raise AgainstError(f"--rounds must be at least 1, got {args.rounds}")
+    environment_python(Path(args.against))
+    with tqdm(total=2 * max(args.rounds, 0), desc="bench --against", file=sys.stderr) as bar:
+
+        def advance(what: str) -> None:
+            bar.set_postfix_str(what, refresh=False)
+            bar.update()
+
+        result = run_against(Path(args.against), args.nodes, args.rounds, advance=advance)
+    if args.json:
+        _print_json(result)
+    else:
+        print(format_against(result))
     return 0
 
 
