@@ -200,3 +200,51 @@ def test_stadium_paths_resimulate_to_rest_at_the_goal(stadium_classic, name) -> 
     assert np.linalg.norm(p[-1] - np.array(sc.goal)) < 1e-4
     assert np.linalg.norm(v[-1]) < 1e-3
     assert max(bound_excess(robot, traj).values()) <= BOUND_TOL
+
+
+@pytest.mark.parametrize("which", ["linear", "brachistochrone"])
+def test_the_passes_are_the_exact_projections_an_lp_finds(which) -> None:
+    """Cross-check of the two sequential passes with scipy's LP, stage by stage, on the
+    paper move (40 intervals): hi_k and lo_k are the greatest and least b of stage k's set
+    {G_k [a, b] ≤ h_k, 0 ≤ b ≤ b_max,k, lo_{k+1} ≤ b + 2 Δs_k a ≤ hi_{k+1}} (the backward
+    pass); a_k is the greatest a with G_k [a, b_k] ≤ h_k and b_k + 2 Δs_k a in
+    [lo_{k+1}, hi_{k+1}] (the forward pass)."""
+    from scipy.optimize import linprog
+
+    from samen_viz.config import preset
+    from samen_viz.planning.brachistochrone import solve_cycloid
+    from samen_viz.planning.paths import LinePath
+    from samen_viz.planning.retime import (
+        _backward_pass,
+        _forward_pass,
+        interval_constraints,
+        path_grid,
+    )
+
+    sc = preset("paper")
+    path = (
+        LinePath(sc.start, sc.goal)
+        if which == "linear"
+        else solve_cycloid(sc.start, sc.goal, sc.robot).path
+    )
+    s = path_grid(path.length, 40)
+    ds = np.diff(s)
+    G, h, b_max, _, _ = interval_constraints(sc.robot, path, s, np.zeros(3))
+    lo, hi, failed = _backward_pass(G, h, b_max, ds)
+    assert failed == -1
+    for k in range(len(ds)):
+        A = np.vstack([G[k], [[2 * ds[k], 1.0], [-2 * ds[k], -1.0]]])
+        ub = np.concatenate([h[k], [hi[k + 1], -lo[k + 1]]])
+        bounds = [(None, None), (0.0, b_max[k] if np.isfinite(b_max[k]) else None)]
+        top = linprog([0.0, -1.0], A_ub=A, b_ub=ub, bounds=bounds, method="highs")
+        bottom = linprog([0.0, 1.0], A_ub=A, b_ub=ub, bounds=bounds, method="highs")
+        assert top.status == 0 and bottom.status == 0, k
+        assert hi[k] == pytest.approx(top.x[1], rel=1e-7, abs=1e-9), k
+        assert lo[k] == pytest.approx(bottom.x[1], rel=1e-7, abs=1e-9), k
+    b, acc = _forward_pass(G, h, lo, hi, ds)
+    for k in range(len(ds) - 1):  # the last interval is the stop at the goal
+        A = np.vstack([G[k][:, :1], [[2 * ds[k]], [-2 * ds[k]]]])
+        ub = np.concatenate([h[k] - G[k][:, 1] * b[k], [hi[k + 1] - b[k], -(lo[k + 1] - b[k])]])
+        best = linprog([-1.0], A_ub=A, b_ub=ub, bounds=[(None, None)], method="highs")
+        assert best.status == 0, k
+        assert acc[k] == pytest.approx(best.x[0], rel=1e-6, abs=1e-8), k

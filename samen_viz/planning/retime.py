@@ -127,6 +127,34 @@ def _stage_constraints(
     return G, h, ps.p
 
 
+def interval_constraints(
+    robot: RobotParams, path: GeometricPath, s: FloatArray, f_disturbance: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+    """The constraints of every interval of the grid ``s``: G (N, 24, 2) and h (N, 24) of
+    G_k [a_k, b_k] ≤ h_k, the bound b_max (N+1,) of b = ṡ², and the tension rows h at the
+    grid points (N+1, 12) and the points (N+1, 3).
+
+    Interval k keeps s̈ = a_k: the tension bounds hold at both of its ends, at (a_k, b_k) and
+    at (a_k, b_k + 2 Δs_k a_k) — TOPP-RA's first-order interpolation scheme, which leaves the
+    sampled tensions inside their bounds between grid points too. The velocity bound holds
+    between grid points too: along interval k, ṡ² is linear in s and ṡ peaks at an end;
+    |v_i| = |p'_i| ṡ ≤ max over the arc of |p'_i| times that peak, so b is bounded at both
+    ends of every interval by v_max² / (max |p'_i|)² over the interval.
+    """
+    ds = np.diff(s)
+    G_pt, h_pt, points = _stage_constraints(
+        robot, path, s, f_disturbance, robot.tension_min, robot.tension_max
+    )
+    with np.errstate(divide="ignore"):
+        b_arc = robot.v_max**2 / np.max(path.max_abs_tangent(s[:-1], s[1:]) ** 2, axis=-1)
+    b_max = np.minimum(np.append(b_arc, np.inf), np.insert(b_arc, 0, np.inf))
+    G_end = G_pt[1:].copy()
+    G_end[..., 0] += 2.0 * ds[:, None] * G_end[..., 1]
+    G = np.concatenate([G_pt[:-1], G_end], axis=1)  # (N, 24, 2) for intervals 0 … N−1
+    h = np.concatenate([h_pt[:-1], h_pt[1:]], axis=1)
+    return G, h, b_max, h_pt, points
+
+
 def _backward_pass(
     G: FloatArray, h: FloatArray, b_max: FloatArray, ds: FloatArray
 ) -> tuple[FloatArray, FloatArray, int]:
@@ -181,27 +209,89 @@ def _backward_pass(
     c_hi_safe = np.where(pos_hi | neg_hi, c_hi, 1.0)
     c_lo_safe = np.where(pos_lo | neg_lo, c_lo, 1.0)
 
-    lo = np.zeros(n + 1)
-    hi = np.zeros(n + 1)
+    # The sequential pass in Python floats: a stage's few rows are cheaper as a list than as
+    # numpy calls (each ~µs), and every value is the same expression on the same doubles, so
+    # the answer is the vectorized pass's to the bit. A row a bound does not use is neutral:
+    # (x − (∓inf)) / 1 = ±inf never wins its min or max.
+    def rows(mask, a, c, neutral):
+        return np.where(mask, a, neutral).tolist(), np.where(mask, c, 1.0).tolist()
+
+    top_hi = rows(pos_hi, a_hi, c_hi_safe, -np.inf)  # (hi·inv − a)/c, min
+    bot_hi = rows(neg_hi, a_hi, c_hi_safe, np.inf)  # the same, max
+    top_lo = rows(pos_lo, a_lo, c_lo_safe, np.inf)  # (a − lo·inv)/c, min
+    bot_lo = rows(neg_lo, a_lo, c_lo_safe, -np.inf)  # the same, max
+    inv_l, hi_loc_l, lo_loc_l = inv.tolist(), hi_loc.tolist(), lo_loc.tolist()
+    dead_l = dead.tolist()
+    lo_l = [0.0] * (n + 1)
+    hi_l = [0.0] * (n + 1)
     for k in range(n - 1, -1, -1):
-        if dead[k]:
-            return lo, hi, k
-        v_hi = (hi[k + 1] * inv[k] - a_hi[k]) / c_hi_safe[k]
-        v_lo = (a_lo[k] - lo[k + 1] * inv[k]) / c_lo_safe[k]
-        top = min(
-            hi_loc[k],
-            np.min(v_hi, where=pos_hi[k], initial=np.inf),
-            np.min(v_lo, where=pos_lo[k], initial=np.inf),
-        )
-        bottom = max(
-            lo_loc[k],
-            np.max(v_hi, where=neg_hi[k], initial=-np.inf),
-            np.max(v_lo, where=neg_lo[k], initial=-np.inf),
-        )
+        if dead_l[k]:
+            return np.array(lo_l), np.array(hi_l), k
+        x_hi, x_lo = hi_l[k + 1] * inv_l[k], lo_l[k + 1] * inv_l[k]
+        top, bottom = hi_loc_l[k], lo_loc_l[k]
+        for a, c in zip(top_hi[0][k], top_hi[1][k], strict=True):
+            v = (x_hi - a) / c
+            if v < top:
+                top = v
+        for a, c in zip(top_lo[0][k], top_lo[1][k], strict=True):
+            v = (a - x_lo) / c
+            if v < top:
+                top = v
+        for a, c in zip(bot_hi[0][k], bot_hi[1][k], strict=True):
+            v = (x_hi - a) / c
+            if v > bottom:
+                bottom = v
+        for a, c in zip(bot_lo[0][k], bot_lo[1][k], strict=True):
+            v = (a - x_lo) / c
+            if v > bottom:
+                bottom = v
         if bottom > top + 1e-12 * (1.0 + abs(top)):
-            return lo, hi, k
-        lo[k], hi[k] = max(bottom, 0.0), max(top, bottom)
+            return np.array(lo_l), np.array(hi_l), k
+        lo_l[k], hi_l[k] = max(bottom, 0.0), max(top, bottom)
+    lo, hi = np.array(lo_l), np.array(hi_l)
     return lo, hi, -1
+
+
+def _forward_pass(
+    G: FloatArray, h: FloatArray, lo: FloatArray, hi: FloatArray, ds: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """The greatest admissible s̈ of each interval that stays controllable, from rest at the
+    start: b (N+1,) and a (N,). In Python floats over each stage's rows, as the backward pass
+    (a row that does not bound a side is neutral there: (±inf − 0·b) / 1)."""
+    n = len(ds)
+    ga, gb = G[..., 0], G[..., 1]
+    up, dn = ga > 0.0, ga < 0.0
+    upper_rows = (
+        np.where(up, h, np.inf).tolist(),
+        np.where(up, gb, 0.0).tolist(),
+        np.where(up, ga, 1.0).tolist(),
+    )
+    lower_rows = (
+        np.where(dn, h, -np.inf).tolist(),
+        np.where(dn, gb, 0.0).tolist(),
+        np.where(dn, ga, 1.0).tolist(),
+    )
+    ds_l, lo_l, hi_l = ds.tolist(), lo.tolist(), hi.tolist()
+    b = [0.0] * (n + 1)
+    acc = [0.0] * n
+    for k in range(n):
+        bk, two_ds = b[k], 2.0 * ds_l[k]
+        upper = (hi_l[k + 1] - bk) / two_ds
+        for hr, gbr, gar in zip(upper_rows[0][k], upper_rows[1][k], upper_rows[2][k], strict=True):
+            v = (hr - gbr * bk) / gar
+            if v < upper:
+                upper = v
+        lower = (lo_l[k + 1] - bk) / two_ds
+        for hr, gbr, gar in zip(lower_rows[0][k], lower_rows[1][k], lower_rows[2][k], strict=True):
+            v = (hr - gbr * bk) / gar
+            if v > lower:
+                lower = v
+        a_k = upper if upper >= lower else lower  # lower > upper only by rounding
+        b[k + 1] = min(max(bk + two_ds * a_k, lo_l[k + 1]), hi_l[k + 1])
+        acc[k] = (b[k + 1] - bk) / two_ds
+    b[-1] = 0.0
+    acc[-1] = -b[-2] / (2.0 * ds_l[-1])
+    return np.array(b), np.array(acc)
 
 
 def retime(
@@ -233,21 +323,7 @@ def retime(
     s = path_grid(length, n_grid)
     ds = np.diff(s)
     t_min, t_max = robot.tension_min, robot.tension_max
-    G_pt, h_pt, points = _stage_constraints(robot, path, s, f_d, t_min, t_max)
-    # The velocity bound between grid points too: along interval k, s̈ is constant, so ṡ² is
-    # linear in s and ṡ peaks at an end; |v_i| = |p'_i| ṡ ≤ max over the arc of |p'_i| times
-    # that peak. Bounding b at both ends of every interval by v_max² / (max |p'_i|)² over the
-    # interval keeps every sample of the timed motion within the bound.
-    with np.errstate(divide="ignore"):
-        b_arc = robot.v_max**2 / np.max(path.max_abs_tangent(s[:-1], s[1:]) ** 2, axis=-1)
-    b_max = np.minimum(np.append(b_arc, np.inf), np.insert(b_arc, 0, np.inf))
-    # Interval k keeps s̈ = a_k: impose the bounds at both of its ends, at (a_k, b_k) and at
-    # (a_k, b_k + 2 Δs_k a_k) — TOPP-RA's first-order interpolation scheme, which leaves the
-    # sampled tensions inside their bounds between grid points too.
-    G_end = G_pt[1:].copy()
-    G_end[..., 0] += 2.0 * ds[:, None] * G_end[..., 1]
-    G = np.concatenate([G_pt[:-1], G_end], axis=1)  # (N, 24, 2) for intervals 0 … N−1
-    h = np.concatenate([h_pt[:-1], h_pt[1:]], axis=1)
+    G, h, b_max, h_pt, points = interval_constraints(robot, path, s, f_d)
 
     def unavailable(code: Code, reason: str) -> RetimeResult:
         return RetimeResult(code, reason, None, None, s, None, None, None)
@@ -276,20 +352,7 @@ def retime(
         )
 
     # Forward pass: greatest admissible acceleration that stays controllable.
-    b = np.zeros(n_grid + 1)
-    acc = np.zeros(n_grid)
-    for k in range(n_grid):
-        ga, gb = G[k, :, 0], G[k, :, 1]
-        rhs = h[k] - gb * b[k]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            bound = rhs / ga
-        upper = min(np.min(bound[ga > 0.0], initial=np.inf), (hi[k + 1] - b[k]) / (2.0 * ds[k]))
-        lower = max(np.max(bound[ga < 0.0], initial=-np.inf), (lo[k + 1] - b[k]) / (2.0 * ds[k]))
-        a_k = upper if upper >= lower else lower  # lower > upper only by rounding
-        b[k + 1] = min(max(b[k] + 2.0 * ds[k] * a_k, lo[k + 1]), hi[k + 1])
-        acc[k] = (b[k + 1] - b[k]) / (2.0 * ds[k])
-    b[-1] = 0.0
-    acc[-1] = -b[-2] / (2.0 * ds[-1])
+    b, acc = _forward_pass(G, h, lo, hi, ds)
 
     sqrt_b = np.sqrt(b)
     dt_k = 2.0 * ds / (sqrt_b[:-1] + sqrt_b[1:])
