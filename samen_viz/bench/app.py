@@ -19,7 +19,9 @@ SETTLE_S = 2.0
 
 
 def bench_app(updates: int, advance: Callable[[str], None] = lambda what: None) -> Figures:
-    """An ε slider dragged a step at a time, then the goal moved 1 cm at a time.
+    """An ε slider dragged a step at a time, then the goal moved 1 cm at a time, in the app
+    as ``samen-viz serve`` runs it (its planner's derivatives compiled once the first result is
+    out; ``ui_derivatives`` says how that went).
 
     Returns:
         Medians and 90th percentiles of both latencies and of the animation's frame time [ms].
@@ -27,9 +29,12 @@ def bench_app(updates: int, advance: Callable[[str], None] = lambda what: None) 
     from samen_viz.app.inputs import format_point
     from samen_viz.app.server import SamenApp
 
-    app = SamenApp(port=0)
+    app = SamenApp(port=0, compile_nlp=True)  # as `samen-viz serve` runs it
     try:
         app.wait_for(1, 120)
+        # the served app compiles the planner's derivatives (or loads them from the private
+        # cache) a few seconds after its first result: time the app a user then has
+        app.warmup.done.wait(300)
         eps_ms, goal_ms, eps_plan_ms, goal_plan_ms = [], [], [], []
         for i in range(updates):
             gen = app.snapshot.generation
@@ -52,7 +57,7 @@ def bench_app(updates: int, advance: Callable[[str], None] = lambda what: None) 
         frames = list(app.probe.frame_ms)[5:]
     finally:
         app.stop()
-    return (
+    return {"ui_derivatives": app.warmup.note} | (
         spread("animation_frame_ms", frames)
         | spread("ui_update_ms", eps_ms)
         | spread("ui_update_goal_ms", goal_ms)
