@@ -155,6 +155,14 @@ def interval_constraints(
     return G, h, b_max, h_pt, points
 
 
+def _stage_rows(mask: FloatArray, *columns: FloatArray) -> tuple[list[float], ...]:
+    """The rows of each stage that ``mask`` (N, R) keeps, for a loop over them in Python:
+    each column's kept values stage after stage as one list, then where each stage starts
+    (N+1 offsets: stage k is ``[start[k], start[k + 1])``)."""
+    start = np.concatenate([[0], np.cumsum(mask.sum(axis=1))]).tolist()
+    return (*(col[mask].tolist() for col in columns), start)
+
+
 def _backward_pass(
     G: FloatArray, h: FloatArray, b_max: FloatArray, ds: FloatArray
 ) -> tuple[FloatArray, FloatArray, int]:
@@ -209,17 +217,11 @@ def _backward_pass(
     c_hi_safe = np.where(pos_hi | neg_hi, c_hi, 1.0)
     c_lo_safe = np.where(pos_lo | neg_lo, c_lo, 1.0)
 
-    # The sequential pass in Python floats: a stage's few rows are cheaper as a list than as
-    # numpy calls (each ~µs), and every value is the same expression on the same doubles, so
-    # the answer is the vectorized pass's to the bit. A row a bound does not use is neutral:
-    # (x − (∓inf)) / 1 = ±inf never wins its min or max.
-    def rows(mask, a, c, neutral):
-        return np.where(mask, a, neutral).tolist(), np.where(mask, c, 1.0).tolist()
-
-    top_hi = rows(pos_hi, a_hi, c_hi_safe, -np.inf)  # (hi·inv − a)/c, min
-    bot_hi = rows(neg_hi, a_hi, c_hi_safe, np.inf)  # the same, max
-    top_lo = rows(pos_lo, a_lo, c_lo_safe, np.inf)  # (a − lo·inv)/c, min
-    bot_lo = rows(neg_lo, a_lo, c_lo_safe, -np.inf)  # the same, max
+    # The sequential pass in Python floats over each stage's own rows (a few numpy calls a
+    # stage cost more than the arithmetic): the same expressions on the same doubles, so the
+    # answer is a vectorized pass's to the bit (min and max are exact).
+    top_hi, top_lo = _stage_rows(pos_hi, a_hi, c_hi_safe), _stage_rows(pos_lo, a_lo, c_lo_safe)
+    bot_hi, bot_lo = _stage_rows(neg_hi, a_hi, c_hi_safe), _stage_rows(neg_lo, a_lo, c_lo_safe)
     inv_l, hi_loc_l, lo_loc_l = inv.tolist(), hi_loc.tolist(), lo_loc.tolist()
     dead_l = dead.tolist()
     lo_l = [0.0] * (n + 1)
@@ -229,61 +231,55 @@ def _backward_pass(
             return np.array(lo_l), np.array(hi_l), k
         x_hi, x_lo = hi_l[k + 1] * inv_l[k], lo_l[k + 1] * inv_l[k]
         top, bottom = hi_loc_l[k], lo_loc_l[k]
-        for a, c in zip(top_hi[0][k], top_hi[1][k], strict=True):
-            v = (x_hi - a) / c
+        a, c, start = top_hi
+        for j in range(start[k], start[k + 1]):
+            v = (x_hi - a[j]) / c[j]
             if v < top:
                 top = v
-        for a, c in zip(top_lo[0][k], top_lo[1][k], strict=True):
-            v = (a - x_lo) / c
+        a, c, start = top_lo
+        for j in range(start[k], start[k + 1]):
+            v = (a[j] - x_lo) / c[j]
             if v < top:
                 top = v
-        for a, c in zip(bot_hi[0][k], bot_hi[1][k], strict=True):
-            v = (x_hi - a) / c
+        a, c, start = bot_hi
+        for j in range(start[k], start[k + 1]):
+            v = (x_hi - a[j]) / c[j]
             if v > bottom:
                 bottom = v
-        for a, c in zip(bot_lo[0][k], bot_lo[1][k], strict=True):
-            v = (a - x_lo) / c
+        a, c, start = bot_lo
+        for j in range(start[k], start[k + 1]):
+            v = (a[j] - x_lo) / c[j]
             if v > bottom:
                 bottom = v
         if bottom > top + 1e-12 * (1.0 + abs(top)):
             return np.array(lo_l), np.array(hi_l), k
         lo_l[k], hi_l[k] = max(bottom, 0.0), max(top, bottom)
-    lo, hi = np.array(lo_l), np.array(hi_l)
-    return lo, hi, -1
+    return np.array(lo_l), np.array(hi_l), -1
 
 
 def _forward_pass(
     G: FloatArray, h: FloatArray, lo: FloatArray, hi: FloatArray, ds: FloatArray
 ) -> tuple[FloatArray, FloatArray]:
     """The greatest admissible s̈ of each interval that stays controllable, from rest at the
-    start: b (N+1,) and a (N,). In Python floats over each stage's rows, as the backward pass
-    (a row that does not bound a side is neutral there: (±inf − 0·b) / 1)."""
+    start: b (N+1,) and a (N,). In Python floats over each stage's own rows, as the backward
+    pass."""
     n = len(ds)
     ga, gb = G[..., 0], G[..., 1]
-    up, dn = ga > 0.0, ga < 0.0
-    upper_rows = (
-        np.where(up, h, np.inf).tolist(),
-        np.where(up, gb, 0.0).tolist(),
-        np.where(up, ga, 1.0).tolist(),
-    )
-    lower_rows = (
-        np.where(dn, h, -np.inf).tolist(),
-        np.where(dn, gb, 0.0).tolist(),
-        np.where(dn, ga, 1.0).tolist(),
-    )
+    up_h, up_gb, up_ga, up_start = _stage_rows(ga > 0.0, h, gb, ga)
+    dn_h, dn_gb, dn_ga, dn_start = _stage_rows(ga < 0.0, h, gb, ga)
     ds_l, lo_l, hi_l = ds.tolist(), lo.tolist(), hi.tolist()
     b = [0.0] * (n + 1)
     acc = [0.0] * n
     for k in range(n):
         bk, two_ds = b[k], 2.0 * ds_l[k]
         upper = (hi_l[k + 1] - bk) / two_ds
-        for hr, gbr, gar in zip(upper_rows[0][k], upper_rows[1][k], upper_rows[2][k], strict=True):
-            v = (hr - gbr * bk) / gar
+        for j in range(up_start[k], up_start[k + 1]):
+            v = (up_h[j] - up_gb[j] * bk) / up_ga[j]
             if v < upper:
                 upper = v
         lower = (lo_l[k + 1] - bk) / two_ds
-        for hr, gbr, gar in zip(lower_rows[0][k], lower_rows[1][k], lower_rows[2][k], strict=True):
-            v = (hr - gbr * bk) / gar
+        for j in range(dn_start[k], dn_start[k + 1]):
+            v = (dn_h[j] - dn_gb[j] * bk) / dn_ga[j]
             if v > lower:
                 lower = v
         a_k = upper if upper >= lower else lower  # lower > upper only by rounding
