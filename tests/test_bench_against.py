@@ -36,7 +36,7 @@ def _checkout(tmp_path: Path) -> Path:
 
 
 def test_a_folder_without_an_environment_is_refused_by_name(tmp_path) -> None:
-    with pytest.raises(AgainstError, match="must be a checkout folder"):
+    with pytest.raises(AgainstError, match="the other checkout must be a folder"):
         environment_python(tmp_path / "nowhere")
     with pytest.raises(AgainstError, match=r"no environment at .*\.venv/bin/python"):
         environment_python(tmp_path)

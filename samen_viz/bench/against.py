@@ -79,11 +79,11 @@ def environment_python(checkout: Path) -> Path:
     """
     checkout = Path(checkout)
     if not checkout.is_dir():
-        raise AgainstError(f"--against must be a checkout folder, got {str(checkout)!r}")
+        raise AgainstError(f"the other checkout must be a folder, got {str(checkout)!r}")
     python = checkout / ".venv" / "bin" / "python"
     if not python.exists():
         raise AgainstError(
-            f"--against {str(checkout)!r} has no environment at {str(python)!r}: make one "
+            f"the other checkout {str(checkout)!r} has no environment at {str(python)!r}: make one "
             "with python -m venv .venv and pip install -e . inside it (docs/bench.md)"
         )
     for path in (checkout, checkout / ".venv", python.resolve()):
@@ -187,7 +187,7 @@ def run_against(
         compared figures.
     """
     if rounds < 1:
-        raise AgainstError(f"--rounds must be at least 1, got {rounds}")
+        raise AgainstError(f"rounds must be at least 1, got {rounds}")
     python = environment_python(checkout)
     here = Path(here) if here is not None else Path(__file__).resolve().parents[2]
     theirs, ours = [], []
