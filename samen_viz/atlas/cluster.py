@@ -30,8 +30,9 @@ CONNECT_TIMEOUT_S = 5.0
 """How long to try to reach a scheduler before giving up [s]."""
 
 HANDSHAKE_S = 30.0
-"""How long a scheduler that listens may take to answer Dask's handshake before it is taken
-for something that is not one [s] (a busy machine's real scheduler took over 7 s)."""
+"""How long a scheduler that listens may take to answer Dask's handshake (the client's
+connect timeout; 2 s more and it is taken for something that is not one) [s]: a busy
+machine's real scheduler took over 7 s, and Dask gave up on a 5 s connect mid-handshake."""
 
 WORKER_WAIT_S = 20.0
 """How long to wait for a scheduler that has no worker yet [s]."""
@@ -217,20 +218,20 @@ def _client_of(address: str) -> Client:
 
     def make() -> None:
         try:
-            made["client"] = Client(address, timeout=CONNECT_TIMEOUT_S)
+            made["client"] = Client(address, timeout=HANDSHAKE_S)
         except BaseException as exc:  # whatever the other end made Dask raise
             made["error"] = exc
 
     thread = threading.Thread(target=make, name="samen-dask-connect", daemon=True)
     thread.start()
-    thread.join(HANDSHAKE_S)
+    thread.join(HANDSHAKE_S + 2.0)
     if "client" in made:
         return made["client"]
     why = made.get("error")
     reason = (
         f"{type(why).__name__}: {why}"
         if why is not None
-        else f"no Dask answer within {HANDSHAKE_S:g} s"
+        else f"no Dask answer within {HANDSHAKE_S + 2.0:g} s"
     )
     raise SchedulerError(
         f"cannot reach the Dask scheduler at {address!r}: something listens there, but it "
