@@ -134,6 +134,7 @@ def test_typing_a_goal_key_by_key_plans_what_was_typed(page, app) -> None:
     was typed and no refusal stays beside it."""
     field = page.locator("xpath=//*[text()='goal x, y, z [m]']/following::input[1]")
     assert field.input_value() == "5.2, 5.8, -0.55"
+    logged = len(app.errors)
     field.click()
     field.press("End")
     for _ in range(len("-0.55")):
@@ -143,6 +144,12 @@ def test_typing_a_goal_key_by_key_plans_what_was_typed(page, app) -> None:
     assert app.settle(30)
     assert field.input_value() == "5.2, 5.8, -0.3"
     assert app.panel.goal.value == "5.2, 5.8, -0.3" and not app.panel.notes["goal"].visible
+    # a busy page can deliver a key a second late: the prefix then resting is refused beside
+    # the field, as the rule says (and logged) — only a prefix of what was typed, never more
+    on_the_way = [f"got '5.2, 5.8, {t}'" for t in ("", "-", "-0", "-0.")]
+    on_the_way += ["got -0 m"]  # "-0": z = 0 is out of the robot's box
+    assert all(any(w in e for w in on_the_way) for e in app.errors[logged:]), app.errors[logged:]
+    del app.errors[logged:]  # seen and checked: not left behind for the next test
 
 
 # --- the view, the plots, the tables, the exports (issue 11) ---------------------------------
