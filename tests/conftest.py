@@ -95,3 +95,26 @@ def running():
     assert app.wait_for(1, 120) is not None, app.errors
     yield app
     app.stop()
+
+
+@pytest.fixture(scope="module")
+def browser():
+    """One headless Chromium (Debian's, driven by Playwright) for a browser test module; each
+    module opens its own pages (``pages.open_page``). Skipped without either."""
+    import shutil
+
+    from samen_viz.app.browser import CHROMIUM_FLAGS
+
+    sync_api = pytest.importorskip(
+        "playwright.sync_api", reason="the playwright package is missing"
+    )
+    exe = shutil.which("chromium")
+    if exe is None:
+        pytest.skip("no chromium on the PATH (apt-get install -y chromium)")
+    with sync_api.sync_playwright() as pw:
+        b = pw.chromium.launch(
+            executable_path=exe,
+            args=[f for f in CHROMIUM_FLAGS if not f.startswith("--headless")],
+        )
+        yield b
+        b.close()

@@ -6,17 +6,43 @@ Not a test module: ``tests/test_browser*.py`` import it.
 from __future__ import annotations
 
 import io
+import shutil
 
 import numpy as np
+import pytest
 from PIL import Image
 
 from samen_viz.app.view import View, project
+
+BROWSER_MARKS = [
+    pytest.mark.slow,
+    pytest.mark.skipif(
+        shutil.which("chromium") is None,
+        reason="no chromium on the PATH (apt-get install -y chromium)",
+    ),
+]
+"""A browser test module's marks (``pytestmark``): slow, and skipped, saying why, without
+Chromium (the ``browser`` fixture of conftest.py skips without Playwright)."""
+
+WINDOWS = ((1280, 720), (1920, 1080))
+"""The browser windows the page is tried in: a laptop's and a desktop's [px] (issue 19)."""
 
 CANVAS_BOX = """() => {
   const r = document.querySelector("canvas").getBoundingClientRect();
   return [r.left, r.top, r.width, r.height];
 }"""
 """The 3-D canvas's box in the page [CSS px]: left, top, width, height."""
+
+
+def open_page(browser, app, size: tuple[int, int], text: str = "Table 1", **context):
+    """A browser context and a page of ``size`` (width, height) on ``app``, once the page has
+    connected and shows ``text``; ``context``: more of Playwright's context options."""
+    ctx = browser.new_context(viewport={"width": size[0], "height": size[1]}, **context)
+    page = ctx.new_page()
+    page.goto(app.url)
+    assert app.wait_until(lambda: bool(app.server.get_clients()), 90), "the page never connected"
+    page.get_by_text(text).first.wait_for(timeout=60_000)
+    return ctx, page
 
 
 def png_pixels(data: bytes) -> np.ndarray:

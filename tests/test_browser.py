@@ -5,54 +5,40 @@ Skipped, with the reason, where Chromium or the playwright package is missing.
 
 from __future__ import annotations
 
-import io
 import re
-import shutil
 import time
 
 import numpy as np
 import pytest
-from pages import canvas_box
+from pages import (
+    BROWSER_MARKS,
+    browser_view,
+    canvas_box,
+    canvas_view,
+    drawn,
+    drawn_share,
+    only_client,
+    open_page,
+    png_pixels,
+    robot_box,
+    shows,
+    unhidden,
+)
 from PIL import Image
 
-from samen_viz.app.browser import CHROMIUM_FLAGS
 from samen_viz.app.panel import RIGHT_WIDTH
-from samen_viz.app.view import View, project, separation
+from samen_viz.app.view import project, separation
 from samen_viz.present import PATH_STYLES
 
-CHROMIUM = shutil.which("chromium")
-sync_api = pytest.importorskip("playwright.sync_api", reason="the playwright package is missing")
-pytestmark = [
-    pytest.mark.slow,
-    pytest.mark.skipif(
-        CHROMIUM is None, reason="no chromium on the PATH (apt-get install -y chromium)"
-    ),
-]
+pytestmark = BROWSER_MARKS
 
 
 CANVAS = (1280, 720)
 """The 3-D view's size in the test page [px]: the issue's 1280 × 720 picture."""
 
-VIEWPORT = {"width": CANVAS[0] + RIGHT_WIDTH + 4, "height": CANVAS[1]}
+WINDOW = (CANVAS[0] + RIGHT_WIDTH + 4, CANVAS[1])
 """The page size that leaves CANVAS beside the docked column (RIGHT_WIDTH and its 4 px
 border). The laptop's windows are test_browser_layout.py's."""
-
-
-def _png_pixels(data: bytes) -> np.ndarray:
-    """Decode a PNG (Pillow, a test dependency)."""
-    return np.asarray(Image.open(io.BytesIO(data)).convert("RGBA"))
-
-
-@pytest.fixture(scope="module")
-def browser():
-    """One headless Chromium for the module; every test opens its own page on its own app."""
-    with sync_api.sync_playwright() as pw:
-        b = pw.chromium.launch(
-            executable_path=CHROMIUM,
-            args=[f for f in CHROMIUM_FLAGS if not f.startswith("--headless")],
-        )
-        yield b
-        b.close()
 
 
 @pytest.fixture(scope="module")
@@ -63,11 +49,7 @@ def shared(browser, tmp_path_factory):
 
     app = SamenApp(port=0, exports=tmp_path_factory.mktemp("exports"), animate=False)
     assert app.wait_for(1, 120) is not None, app.errors
-    ctx = browser.new_context(viewport=VIEWPORT, accept_downloads=True)
-    pg = ctx.new_page()
-    pg.goto(app.url)
-    assert app.wait_until(lambda: bool(app.server.get_clients()), 90), "the page never connected"
-    pg.get_by_text("Table 1").first.wait_for(timeout=60_000)
+    ctx, pg = open_page(browser, app, WINDOW, accept_downloads=True)
     assert canvas_box(pg)[2:] == CANVAS, canvas_box(pg)
     yield app, pg
     ctx.close()
@@ -88,9 +70,9 @@ def app(shared):
 def page(shared, app):
     """The module's page, showing the app's view (a test before may have moved the camera:
     the arrow keys that step a slider also turn viser's camera)."""
-    cid, client = _client(app)
+    cid, client = only_client(app)
     app.cameras.frame(client)
-    assert app.wait_until(lambda: _shows(app, cid, client), 30), "the page never took the view"
+    assert app.wait_until(lambda: shows(app, cid, client), 30), "the page never took the view"
     return shared[1]
 
 
@@ -99,7 +81,7 @@ def test_page_loads_and_the_canvas_draws(page) -> None:
     canvas = page.locator("canvas").first
     spread = 0.0
     for _ in range(60):  # software WebGL: wait for pixels, a screenshot a second at most
-        spread = float(np.std(_png_pixels(canvas.screenshot())[..., :3].astype(float)))
+        spread = float(np.std(png_pixels(canvas.screenshot())[..., :3].astype(float)))
         if spread > 5.0:
             break
         page.wait_for_timeout(1000)
@@ -155,95 +137,17 @@ def test_typing_a_goal_key_by_key_plans_what_was_typed(page, app) -> None:
 # --- the view, the plots, the tables, the exports (issue 11) ---------------------------------
 
 
-def _client(app):
-    """The page's client handle (the module's only browser)."""
-    (cid, client), *_ = app.server.get_clients().items()
-    return cid, client
-
-
-def _browser_view(client) -> tuple[View, int, int]:
-    """The camera the browser reports: pose, field of view, canvas size."""
-    cam = client.camera
-    view = View(
-        tuple(map(float, cam.position)),
-        tuple(map(float, cam.look_at)),
-        float(cam.fov),
-        tuple(map(float, cam.up_direction)),
-    )
-    return view, int(cam.image_width), int(cam.image_height)
-
-
-def _canvas_view(client) -> tuple[View, int, int]:
-    """The browser's camera, with the canvas's CSS size (CANVAS) to project into: viser
-    reports fewer pixels when it lowers the resolution of slow frames, never another shape."""
-    view, w, h = _browser_view(client)
-    assert abs(w / h - CANVAS[0] / CANVAS[1]) < 0.01 and w <= CANVAS[0], (w, h)
-    return view, *CANVAS
-
-
-def _shows(app, cid, client) -> bool:
-    """Whether the browser reports the view the app gave it."""
-    given = app.view_of(cid)
-    if given is None:
-        return False
-    return bool(
-        np.allclose(client.camera.position, given.eye, atol=1e-4)
-        and np.allclose(client.camera.look_at, given.target, atol=1e-4)
-    )
-
-
-def _drawn_share(img: np.ndarray, px: np.ndarray, rgb, radius: int = 2, tol: float = 60.0):
-    """Share of the projected points inside the picture with a pixel of colour ``rgb``
-    within ``radius`` px (other lines and markers cover the rest)."""
-    h, w = img.shape[:2]
-    hits = n = 0
-    for x, y in px[:: max(1, len(px) // 80)]:
-        if not (radius <= x < w - radius and radius <= y < h - radius):
-            continue
-        n += 1
-        patch = img[int(y) - radius : int(y) + radius + 1, int(x) - radius : int(x) + radius + 1]
-        hits += np.min(np.linalg.norm(patch[..., :3].astype(float) - rgb, axis=-1)) < tol
-    return hits / max(n, 1)
-
-
-def _robot_box(at, view, w: int, h: int, margin: float = 4.0) -> np.ndarray:
-    """The pixels the camera mesh covers when it hangs at ``at``: the box round its
-    projected bounding box [[x0, y0], [x1, y1]]."""
-    from samen_viz.app.meshes import load_camera
-    from samen_viz.app.scene import CAMERA_SCALE
-
-    lo, hi = load_camera().bounds * CAMERA_SCALE
-    corners = np.array(
-        [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
-    )
-    px = project(corners + np.asarray(at, float), view, w, h)
-    return np.array([px.min(axis=0) - margin, px.max(axis=0) + margin])
-
-
-def _drawn(points: np.ndarray, dash: tuple[float, ...]) -> np.ndarray:
-    """The points of a line the scene draws (its dashes' "on" stretches, the same layout as
-    ``app.scene.set_path``: the gaps have nothing to find)."""
-    from samen_viz.app.scene import CURVE_POINTS, on_dashes
-
-    return points[on_dashes(points, dash, CURVE_POINTS - 1)]
-
-
-def _unhidden(px: np.ndarray, box: np.ndarray) -> np.ndarray:
-    """The projected points outside a box of pixels (:func:`_robot_box`)."""
-    return px[~np.all((px >= box[0]) & (px <= box[1]), axis=1)]
-
-
 def test_a_new_goal_is_framed_in_the_page(page, app) -> None:
     """After a goal change the browser's camera moves to the new move's view, with start and
     goal well inside the canvas (not under a panel)."""
-    cid, client = _client(app)
-    assert app.wait_until(lambda: _shows(app, cid, client), 30)
+    cid, client = only_client(app)
+    assert app.wait_until(lambda: shows(app, cid, client), 30)
     before = app.view_of(cid)
     app.panel.goal.value = "6.1, 6.9, -1.4"
     assert app.settle(60)
     assert app.view_of(cid) != before
-    assert app.wait_until(lambda: _shows(app, cid, client), 30), "the page kept the old view"
-    view, w, h = _canvas_view(client)
+    assert app.wait_until(lambda: shows(app, cid, client), 30), "the page kept the old view"
+    view, w, h = canvas_view(client, page)
     sc = app.snapshot.case.scenario
     ends = project(np.array([sc.start, sc.goal], float), view, w, h)
     assert np.all((ends > 0.05 * np.array([w, h])) & (ends < 0.95 * np.array([w, h]))), ends
@@ -273,7 +177,7 @@ def test_figure3_and_the_magnified_error_follow_a_replan(page, app) -> None:
     again after a re-plan; the tracked path is drawn with its error × the chosen factor
     (found in the browser's render where the magnified path projects), and the page says
     the factor."""
-    cid, client = _client(app)
+    cid, client = only_client(app)
     _tab(page, "Plots")  # a chart is drawn once its tab is open
     try:
         assert app.wait_until(lambda: _figure3_matches(page, app.snapshot), 30)
@@ -285,8 +189,8 @@ def test_figure3_and_the_magnified_error_follow_a_replan(page, app) -> None:
     finally:
         _tab(page, "Results")
     page.get_by_text("tracked by PID, error × 1000").first.wait_for(timeout=10_000)
-    assert app.wait_until(lambda: _shows(app, cid, client), 30)
-    view, w, h = _canvas_view(client)
+    assert app.wait_until(lambda: shows(app, cid, client), 30)
+    view, w, h = canvas_view(client, page)
     run = snap.run("optimal", "pid")
     magnified = run.p_ref + 1000.0 * (run.p - run.p_ref)
     plain = project(run.p, view, w, h)
@@ -296,8 +200,8 @@ def test_figure3_and_the_magnified_error_follow_a_replan(page, app) -> None:
     from samen_viz.present import TRACKED_DASH
 
     render = np.asarray(client.get_render(height=h, width=w, transport_format="png"))
-    dots = project(_drawn(magnified, TRACKED_DASH), view, w, h)  # its dots, not their gaps
-    assert _drawn_share(render, dots, TRACKED_RGB) > 0.6
+    dots = project(drawn(magnified, TRACKED_DASH), view, w, h)  # its dots, not their gaps
+    assert drawn_share(render, dots, TRACKED_RGB) > 0.6
 
 
 _CELL_GAPS = """() => {
@@ -364,8 +268,8 @@ def test_a_screenshot_is_framed_as_the_view_on_screen(page, app) -> None:
     canvas's pixels, on white: each path is drawn where the browser's camera projects it, in the
     picture (scaled to the canvas) as on the page's canvas."""
     app.panel.caption.value = False
-    cid, client = _client(app)
-    assert app.wait_until(lambda: _shows(app, cid, client), 30)
+    cid, client = only_client(app)
+    assert app.wait_until(lambda: shows(app, cid, client), 30)
     app.panel.time.value = 0.0  # the race paused on its marks: the camera mesh at the start
     # the tracked path at its true error (× 1) rides inside the followed path's line instead
     # of crossing the paths (× 100): what is measured is where the paths are drawn
@@ -375,7 +279,7 @@ def test_a_screenshot_is_framed_as_the_view_on_screen(page, app) -> None:
         # the render's round trip comes after the race's positions on the same websocket, so
         # the canvas shows them by then, however slow the machine
         data = _download(page, "Screenshot", 60.0)
-        on_screen = _png_pixels(  # the canvas as seen, without the notifications over it
+        on_screen = png_pixels(  # the canvas as seen, without the notifications over it
             page.locator("canvas").first.screenshot(style=_NO_NOTIFICATIONS)
         )
     finally:
@@ -384,8 +288,8 @@ def test_a_screenshot_is_framed_as_the_view_on_screen(page, app) -> None:
         app.race.toggle_play()
     saved = list(app.exports.glob("screenshot-*.png"))
     assert saved and saved[-1].read_bytes() == data
-    shot = _png_pixels(data)
-    view, w, h = _browser_view(client)
+    shot = png_pixels(data)
+    view, w, h = browser_view(client)
     # twice the canvas's own pixels, its CSS size here (the page's pixel ratio is 1), even
     # when viser reports fewer while it lowers the resolution of slow frames (issue 19)
     assert shot.shape[:2] == (2 * CANVAS[1], 2 * CANVAS[0])
@@ -394,13 +298,13 @@ def test_a_screenshot_is_framed_as_the_view_on_screen(page, app) -> None:
     assert on_screen.shape[:2] == (CANVAS[1], CANVAS[0])
     small = np.asarray(Image.fromarray(shot).resize(CANVAS, Image.BILINEAR))
     w, h = CANVAS  # the paths are projected into the canvas as seen
-    robot = _robot_box(app.snapshot.case.scenario.start_world, view, w, h)
+    robot = robot_box(app.snapshot.case.scenario.start_world, view, w, h)
     for name, traj in app.snapshot.trajectories.items():
         style = PATH_STYLES[name]  # where the camera puts the path's dashes
-        px = _unhidden(project(_drawn(traj.p, style.dash), view, w, h), robot)
+        px = unhidden(project(drawn(traj.p, style.dash), view, w, h), robot)
         rgb = style.rgb
-        assert _drawn_share(on_screen, px, rgb) > 0.75, name
-        assert _drawn_share(small, px, rgb) > 0.75, name
+        assert drawn_share(on_screen, px, rgb) > 0.75, name
+        assert drawn_share(small, px, rgb) > 0.75, name
 
 
 def test_a_recording_starts_from_the_camera_the_user_left(page, app) -> None:
@@ -408,8 +312,8 @@ def test_a_recording_starts_from_the_camera_the_user_left(page, app) -> None:
     from the camera the browser had, not the default one, and carries the legend."""
     from embedded import starting_camera
 
-    cid, client = _client(app)
-    assert app.wait_until(lambda: _shows(app, cid, client), 30)
+    cid, client = only_client(app)
+    assert app.wait_until(lambda: shows(app, cid, client), 30)
     box = page.locator("canvas").first.bounding_box()
     x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
     page.mouse.move(x, y)
@@ -418,7 +322,7 @@ def test_a_recording_starts_from_the_camera_the_user_left(page, app) -> None:
     page.mouse.up()
     assert app.wait_until(lambda: app.camera_moved(cid), 10), "the drag did not move the camera"
     page.wait_for_timeout(500)  # the camera comes to rest
-    view, _, _ = _browser_view(client)
+    view, _, _ = browser_view(client)
     html = _download(page, "Recording (HTML)", 90.0).decode("utf-8")
     cam = starting_camera(html)
     assert np.allclose(cam["eye"], view.eye, atol=1e-3)
@@ -434,14 +338,14 @@ def test_clicking_an_atlas_point_in_the_page_plans_its_move(page, app, tiny_atla
 
     atlas = load_atlas(tiny_atlas)
     app.atlas.show(atlas)
-    cid, client = _client(app)
+    cid, client = only_client(app)
     try:
         _tab(page, "View & export")
         page.get_by_role("button", name="Show the whole robot").click()
-        assert app.wait_until(lambda: _shows(app, cid, client), 30)
+        assert app.wait_until(lambda: shows(app, cid, client), 30)
         _tab(page, "Atlas")
         page.get_by_text(f"{tiny_atlas.name}: 6 points").wait_for(timeout=30_000)
-        view, w, h = _canvas_view(client)
+        view, w, h = canvas_view(client, page)
         goals = app.atlas._goals
         px = project(goals, view, w, h)
         start_px = project(np.array([app.form.case.scenario.start_world]), view, w, h)[0]
@@ -474,8 +378,8 @@ def test_the_robot_tab_switches_the_robot_in_the_page(page, app) -> None:
         t_opt = app.snapshot.plan.paths["optimal"].time
         page.get_by_text(f"{t_opt:.4f}").first.wait_for(timeout=30_000)
         page.get_by_text("a lab bench").first.wait_for(timeout=10_000)
-        cid, client = _client(app)
-        assert app.wait_until(lambda: _shows(app, cid, client), 30), "not framed on the lab"
+        cid, client = only_client(app)
+        assert app.wait_until(lambda: shows(app, cid, client), 30), "not framed on the lab"
     finally:
         assert app.set_case(Case())
         assert app.wait_until(lambda: app.snapshot.case == Case(), 60)
@@ -498,7 +402,7 @@ def test_the_command_lines_screenshot_renders_the_default_view(tmp_path) -> None
     from samen_viz.app.browser import screenshot
 
     shot = screenshot(tmp_path / "shot.png", 640, 360)
-    img = _png_pixels(shot.path.read_bytes())
+    img = png_pixels(shot.path.read_bytes())
     assert img.shape[:2] == (360, 640)
     for name, style in PATH_STYLES.items():
         near = np.linalg.norm(img[..., :3].astype(float) - style.rgb, axis=-1) < 40

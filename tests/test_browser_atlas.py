@@ -11,44 +11,21 @@ playwright package is missing.
 from __future__ import annotations
 
 import math
-import shutil
 from pathlib import Path
 
 import numpy as np
 import pytest
+from pages import BROWSER_MARKS, WINDOWS, canvas_box, canvas_view, only_client, open_page, shows
 
-from samen_viz.app.browser import CHROMIUM_FLAGS
 from samen_viz.app.view import View, project
 
-CHROMIUM = shutil.which("chromium")
-sync_api = pytest.importorskip("playwright.sync_api", reason="the playwright package is missing")
-pytestmark = [
-    pytest.mark.slow,
-    pytest.mark.skipif(
-        CHROMIUM is None, reason="no chromium on the PATH (apt-get install -y chromium)"
-    ),
-]
-
-WINDOWS = ((1280, 720), (1920, 1080))
-"""The browser windows tried: a laptop's and a desktop's [px] (issue 19)."""
+pytestmark = BROWSER_MARKS
 
 ATLAS = Path(__file__).resolve().parents[1] / "assets" / "atlas-paper"
 """The paper preset's atlas, the one the issue's picture shows."""
 
 LINE_HALF_PX = 1.75
 """Half the width of a path's line [px] (3.5 px: ``app/scene.py``)."""
-
-
-@pytest.fixture(scope="module")
-def browser():
-    """One headless Chromium for the module."""
-    with sync_api.sync_playwright() as pw:
-        b = pw.chromium.launch(
-            executable_path=CHROMIUM,
-            args=[f for f in CHROMIUM_FLAGS if not f.startswith("--headless")],
-        )
-        yield b
-        b.close()
 
 
 @pytest.fixture(scope="module", params=WINDOWS, ids=lambda w: f"{w[0]}x{w[1]}")
@@ -59,11 +36,7 @@ def shared(browser, tmp_path_factory, request):
 
     app = SamenApp(port=0, exports=tmp_path_factory.mktemp("exports"), animate=False)
     assert app.wait_for(1, 120) is not None, app.errors
-    ctx = browser.new_context(viewport=dict(zip(("width", "height"), request.param, strict=True)))
-    pg = ctx.new_page()
-    pg.goto(app.url)
-    assert app.wait_until(lambda: bool(app.server.get_clients()), 90), "the page never connected"
-    pg.get_by_text("Table 1").first.wait_for(timeout=60_000)
+    ctx, pg = open_page(browser, app, request.param)
     yield app, pg
     ctx.close()
     app.stop()
@@ -92,40 +65,6 @@ def app(shared):
 @pytest.fixture
 def page(shared, app):
     return shared[1]
-
-
-def _client(app):
-    (cid, client), *_ = app.server.get_clients().items()
-    return cid, client
-
-
-def _shows(app, cid, client) -> bool:
-    """Whether the browser reports the view the app gave it."""
-    given = app.view_of(cid)
-    return given is not None and bool(
-        np.allclose(client.camera.position, given.eye, atol=1e-4)
-        and np.allclose(client.camera.look_at, given.target, atol=1e-4)
-    )
-
-
-def _canvas(page) -> dict:
-    """The 3-D canvas's box in the page [CSS px]."""
-    return page.locator("canvas").first.bounding_box()
-
-
-def _view(client, box: dict) -> tuple[View, int, int]:
-    """The browser's camera, with the canvas's CSS size to project into (viser reports fewer
-    pixels when it lowers the resolution of slow frames, never another shape)."""
-    cam = client.camera
-    w, h = round(box["width"]), round(box["height"])
-    assert abs(cam.image_width / cam.image_height - w / h) < 0.01 * w / h, (cam.image_width, w)
-    view = View(
-        tuple(map(float, cam.position)),
-        tuple(map(float, cam.look_at)),
-        float(cam.fov),
-        tuple(map(float, cam.up_direction)),
-    )
-    return view, w, h
 
 
 def _depth(points: np.ndarray, view: View) -> np.ndarray:
@@ -157,10 +96,9 @@ def test_the_atlas_points_do_not_cover_the_move_in_the_whole_frame_view(page, ap
     sample of the planned paths' lines in front of it (projected through the camera the
     browser reports, into the canvas measured in the page); and the points are where and as
     big as that projection says: in the browser's render, their colour at their centres."""
-    cid, client = _client(app)
-    assert app.wait_until(lambda: _shows(app, cid, client), 30), "not the whole frame"
-    box = _canvas(page)
-    view, w, h = _view(client, box)
+    cid, client = only_client(app)
+    assert app.wait_until(lambda: shows(app, cid, client), 30), "not the whole frame"
+    view, w, h = canvas_view(client, page)
     _, centres, radii, depths, colors = _drawn_points(app, view, w, h)
     assert len(centres) + int(app.atlas.fade.hidden.sum()) == 720
     covered = []
@@ -186,7 +124,7 @@ def test_the_atlas_points_do_not_cover_the_move_in_the_whole_frame_view(page, ap
     assert len(seen) > 200 and np.mean(seen) > 0.8, (len(seen), np.mean(seen))
     with capsys.disabled():
         print(
-            f"\n[browser] canvas {w} × {h} of a 1280 × 720 window: points {radii.min():.1f}–"
+            f"\n[browser] canvas {w} × {h}: points {radii.min():.1f}–"
             f"{radii.max():.1f} px, {int(app.atlas.fade.hidden.sum())} hidden and "
             f"{int(app.atlas.fade.faded.sum())} faded near the move, none over it"
         )
@@ -198,11 +136,11 @@ def test_clicking_a_point_frames_its_move(page, app) -> None:
     for this canvas), its start and goal well apart inside the canvas."""
     from samen_viz.app.cameras import canvas_size
 
-    cid, client = _client(app)
-    assert app.wait_until(lambda: _shows(app, cid, client), 30), "not the whole frame"
+    cid, client = only_client(app)
+    assert app.wait_until(lambda: shows(app, cid, client), 30), "not the whole frame"
     whole = app.view_of(cid)
-    box = _canvas(page)
-    view, w, h = _view(client, box)
+    view, w, h = canvas_view(client, page)
+    left, top, _, _ = canvas_box(page)
     goals, centres, radii, _, _ = _drawn_points(app, view, w, h)
     # a point no other disc comes near on the screen, in the canvas's lower middle (away from
     # the start's label, the software-WebGL notice at the top left and the frame's corners)
@@ -215,15 +153,15 @@ def test_clicking_a_point_frames_its_move(page, app) -> None:
     assert len(choice), "no clear point to click"
     i = int(choice[np.argmax(radii[choice])])
     goal = tuple(float(v) for v in goals[i])
-    page.mouse.click(box["x"] + centres[i, 0], box["y"] + centres[i, 1])
+    page.mouse.click(left + centres[i, 0], top + centres[i, 1])
     assert app.wait_until(lambda: app.form.value("goal") == goal, 30), (i, centres[i])
     assert app.settle(60) and app.snapshot.case.scenario.goal == goal
-    assert app.wait_until(lambda: app.view_of(cid) != whole and _shows(app, cid, client), 30)
+    assert app.wait_until(lambda: app.view_of(cid) != whole and shows(app, cid, client), 30)
     framed = app.cameras.motion_view(app.snapshot, *canvas_size(client))
     given = app.view_of(cid)
     assert np.allclose(given.eye, framed.eye) and np.allclose(given.target, framed.target)
     assert not app.camera_moved(cid)
-    view, w, h = _view(client, _canvas(page))
+    view, w, h = canvas_view(client, page)
     sc = app.snapshot.case.scenario
     ends = project(np.array([sc.start_world, sc.goal_world]), view, w, h)
     assert np.all((ends > 0.05 * np.array([w, h])) & (ends < 0.95 * np.array([w, h]))), ends
@@ -240,9 +178,9 @@ def test_the_feasible_workspace_is_seen(page, app) -> None:
     """Showing the feasible workspace changes a tenth of the whole-frame view or more, and
     where it is drawn by a visible amount (ΔRGB over 30 at the median: no faint veil);
     hiding it gives the view back."""
-    cid, client = _client(app)
-    assert app.wait_until(lambda: _shows(app, cid, client), 30), "not the whole frame"
-    _, w, h = _view(client, _canvas(page))
+    cid, client = only_client(app)
+    assert app.wait_until(lambda: shows(app, cid, client), 30), "not the whole frame"
+    _, w, h = canvas_view(client, page)
     before = _on_white(np.asarray(client.get_render(height=h, width=w, transport_format="png")))
     app.atlas.show_surface.value = True  # the render below is asked after the surface
     after = _on_white(np.asarray(client.get_render(height=h, width=w, transport_format="png")))

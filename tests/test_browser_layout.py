@@ -5,36 +5,26 @@ goal by the distance dragged. Headless Chromium driven by Playwright, as test_br
 
 from __future__ import annotations
 
-import shutil
-
 import numpy as np
 import pytest
 from pages import (
+    BROWSER_MARKS,
+    WINDOWS,
     canvas_box,
     canvas_view,
     drawn,
     drawn_share,
     only_client,
+    open_page,
     robot_box,
     shows,
     unhidden,
 )
 
-from samen_viz.app.browser import CHROMIUM_FLAGS
 from samen_viz.app.view import MIN_SEPARATION_PX, project, separation
 from samen_viz.present import PATH_STYLES
 
-CHROMIUM = shutil.which("chromium")
-sync_api = pytest.importorskip("playwright.sync_api", reason="the playwright package is missing")
-pytestmark = [
-    pytest.mark.slow,
-    pytest.mark.skipif(
-        CHROMIUM is None, reason="no chromium on the PATH (apt-get install -y chromium)"
-    ),
-]
-
-WINDOWS = ((1280, 720), (1920, 1080))
-"""The browser windows the page is tried in [px]."""
+pytestmark = BROWSER_MARKS
 
 CANVAS_SHARE = 0.6
 """Least share of the window's width the 3-D canvas gets."""
@@ -62,28 +52,14 @@ def app(tmp_path_factory):
     app.stop()
 
 
-@pytest.fixture(scope="module")
-def browser():
-    with sync_api.sync_playwright() as pw:
-        b = pw.chromium.launch(
-            executable_path=CHROMIUM,
-            args=[f for f in CHROMIUM_FLAGS if not f.startswith("--headless")],
-        )
-        yield b
-        b.close()
-
-
 @pytest.fixture(scope="module", params=WINDOWS, ids=lambda w: f"{w[0]}x{w[1]}")
 def window(request, browser, app):
     """A page of the window's size, the only one connected, showing the app's view."""
     w, h = request.param
     app.reset()
     assert app.settle(60)
-    ctx = browser.new_context(viewport={"width": w, "height": h})
-    page = ctx.new_page()
-    page.goto(app.url)
-    assert app.wait_until(lambda: len(app.server.get_clients()) == 1, 90), "never connected"
-    page.get_by_text("Table 2").first.wait_for(timeout=60_000)
+    ctx, page = open_page(browser, app, (w, h), text="Table 2")
+    assert len(app.server.get_clients()) == 1
     cid, client = only_client(app)
     assert app.wait_until(lambda: shows(app, cid, client), 30), "the page never took the view"
     yield page, (w, h)

@@ -6,40 +6,17 @@ Skipped, with the reason, where Chromium or the playwright package is missing.
 
 from __future__ import annotations
 
-import shutil
 import time
 
 import numpy as np
 import pytest
+from pages import BROWSER_MARKS, WINDOWS, open_page
 
-from samen_viz.app.browser import CHROMIUM_FLAGS
-
-CHROMIUM = shutil.which("chromium")
 sync_api = pytest.importorskip("playwright.sync_api", reason="the playwright package is missing")
-pytestmark = [
-    pytest.mark.slow,
-    pytest.mark.skipif(
-        CHROMIUM is None, reason="no chromium on the PATH (apt-get install -y chromium)"
-    ),
-]
-
-WINDOWS = ((1280, 720), (1920, 1080))
-"""The browser windows tried: a laptop's and a desktop's [px] (issue 19)."""
+pytestmark = BROWSER_MARKS
 
 GOAL = (5.2, 5.8, -0.55)
 """The paper preset's goal [m]."""
-
-
-@pytest.fixture(scope="module")
-def browser():
-    """One headless Chromium for the module."""
-    with sync_api.sync_playwright() as pw:
-        b = pw.chromium.launch(
-            executable_path=CHROMIUM,
-            args=[f for f in CHROMIUM_FLAGS if not f.startswith("--headless")],
-        )
-        yield b
-        b.close()
 
 
 @pytest.fixture(scope="module", params=WINDOWS, ids=lambda w: f"{w[0]}x{w[1]}")
@@ -50,11 +27,7 @@ def shared(browser, tmp_path_factory, request):
 
     app = SamenApp(port=0, exports=tmp_path_factory.mktemp("exports"), animate=False, quiet_s=0.2)
     assert app.wait_for(1, 120) is not None, app.errors
-    ctx = browser.new_context(viewport=dict(zip(("width", "height"), request.param, strict=True)))
-    pg = ctx.new_page()
-    pg.goto(app.url)
-    assert app.wait_until(lambda: bool(app.server.get_clients()), 90), "the page never connected"
-    pg.get_by_text("Table 1").first.wait_for(timeout=60_000)
+    ctx, pg = open_page(browser, app, request.param)
     yield app, pg
     ctx.close()
     app.stop()

@@ -6,10 +6,12 @@ SwiftShader on these machines; viser then renders through it (``client.get_rende
 
 from __future__ import annotations
 
+import contextlib
 import shutil
 import subprocess
 import tempfile
 import time
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -167,6 +169,28 @@ def settled_render(render, timeout: float, interval: float = 0.5, decode=np.asar
     raise BrowserError(f"Chromium drew nothing that settled within {timeout:g} s")
 
 
+@contextlib.contextmanager
+def app_on_its_marks(case=None, timeout: float = 120.0) -> Iterator[tuple]:
+    """An app of ``case`` (default: the paper preset's) with its first result and its race
+    stopped at ``RACE_AT`` of the lap, as the pictures show it; yields (app, snapshot) and
+    stops the app on leaving.
+
+    Raises:
+        BrowserError: when the app produces no result within ``timeout`` seconds.
+    """
+    from samen_viz.app.server import SamenApp
+
+    app = SamenApp(port=0, case=case, animate=False)
+    try:
+        snap = app.wait_for(1, timeout)
+        if snap is None:
+            raise BrowserError(f"the app produced no result: {'; '.join(app.errors)}")
+        app.race.draw(snap, RACE_AT * max(t.duration for t in snap.trajectories.values() if t))
+        yield app, snap
+    finally:
+        app.stop()
+
+
 def connected_client(app, timeout: float, process: subprocess.Popen | None = None):
     """The app's first browser, once it has connected and shows the app's view framed for
     its canvas (the page's start-up framing done).
@@ -215,15 +239,8 @@ def screenshot(out: Path, width: int, height: int, case=None, timeout: float = 1
         BrowserError: without Chromium, or when it does not connect or draw within
             ``timeout`` seconds.
     """
-    from samen_viz.app.server import SamenApp
-
     require_chromium()  # before starting a server for nothing
-    app = SamenApp(port=0, case=case, animate=False)
-    try:
-        snap = app.wait_for(1, timeout)
-        if snap is None:
-            raise BrowserError(f"the app produced no result: {'; '.join(app.errors)}")
-        app.race.draw(snap, RACE_AT * max(t.duration for t in snap.trajectories.values() if t))
+    with app_on_its_marks(case, timeout) as (app, snap):
         # the window no smaller than 640 × 480 (Chromium does not connect from a tiny one);
         # the render has the size asked for
         with HeadlessChromium(app.url, max(width, 640), max(height, 480)) as browser:
@@ -242,5 +259,3 @@ def screenshot(out: Path, width: int, height: int, case=None, timeout: float = 1
         replace_with(out, lambda fh: img.save(fh, format="PNG"))
         labels = {n: tuple(map(float, h.position)) for n, h in app.scene.marker_labels.items()}
         return Shot(out, view, labels)
-    finally:
-        app.stop()

@@ -19,8 +19,8 @@ from PIL import Image
 
 from samen_viz.app.browser import (
     CHROMIUM_FLAGS,
-    RACE_AT,
     BrowserError,
+    app_on_its_marks,
     connected_client,
     require_chromium,
     settled_render,
@@ -81,17 +81,10 @@ def page_picture(
         BrowserError: without Chromium or Playwright, or when the page does not connect or
             settle within ``timeout`` seconds.
     """
-    from samen_viz.app.server import SamenApp
-
     exe = require_chromium()  # both before starting a server for nothing
     sync_api = require_playwright()
     progress("planning the paper preset")
-    app = SamenApp(port=0, case=case, animate=False)
-    try:
-        snap = app.wait_for(1, timeout)
-        if snap is None:
-            raise BrowserError(f"the app produced no result: {'; '.join(app.errors)}")
-        app.race.draw(snap, RACE_AT * max(t.duration for t in snap.trajectories.values() if t))
+    with app_on_its_marks(case, timeout) as (app, _):
         progress(f"opening the page at {size[0]} × {size[1]} in headless Chromium")
         with sync_api.sync_playwright() as pw:
             browser = pw.chromium.launch(
@@ -110,13 +103,11 @@ def page_picture(
                 box = page.locator("canvas").first.bounding_box()
             finally:
                 browser.close()
-        out = Path(out)
-        out.parent.mkdir(parents=True, exist_ok=True)  # ok: the folder the user named
-        replace_with(out, lambda fh: fh.write(data))
-        canvas = (box["x"], box["y"], box["width"], box["height"]) if box else (0, 0, 0, 0)
-        return PagePicture(out, Image.open(io.BytesIO(data)).size, canvas)
-    finally:
-        app.stop()
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)  # ok: the folder the user named
+    replace_with(out, lambda fh: fh.write(data))
+    canvas = (box["x"], box["y"], box["width"], box["height"]) if box else (0, 0, 0, 0)
+    return PagePicture(out, Image.open(io.BytesIO(data)).size, canvas)
 
 
 def _pixels(data: bytes) -> np.ndarray:

@@ -81,6 +81,25 @@ def point_hint(f: Field) -> str:
     )
 
 
+def _wire(
+    handle: viser.GuiInputHandle, send: Callable[[object, viser.ClientHandle | None], None]
+) -> None:
+    """Pass an input's changes to ``send(value, client)``: a browser's on viser's event loop,
+    at once and in message order, with the value its message carried; the server's own
+    (client None) synchronously, in the thread that set it."""
+
+    async def from_browser(event: viser.GuiEvent) -> None:
+        if event.client is not None:
+            send(event.target.value, event.client)
+
+    def from_code(event: viser.GuiEvent) -> None:
+        if event.client is None:
+            send(event.target.value, None)
+
+    handle.on_update(from_browser)
+    handle.on_update(from_code)
+
+
 class StatusLine:
     """The status line: a Markdown-ish text (``**bold**`` only) shown in a box of a fixed
     height, :data:`STATUS_LINES` lines, whatever its length; ``content`` is the text as
@@ -251,17 +270,7 @@ class Panel:
         else:
             handle = gui.add_slider(f.label, min=f.lo, max=f.hi, step=f.step, initial_value=value)
         on_field = self._on_field
-
-        async def from_browser(event: viser.GuiEvent, name: str = name) -> None:
-            if event.client is not None:  # on the event loop, at once: this message's value
-                on_field(name, event.target.value, event.client)
-
-        def from_code(event: viser.GuiEvent, name: str = name) -> None:
-            if event.client is None:  # set by the server: synchronously, in its thread
-                on_field(name, event.target.value, None)
-
-        handle.on_update(from_browser)
-        handle.on_update(from_code)
+        _wire(handle, lambda value, client: on_field(name, value, client))
         self.fields[name] = handle
         # a refusal is shown beside its field, with the button that puts the accepted
         # value back (app.fields): what a person typed is never written over
@@ -287,17 +296,7 @@ class Panel:
                 initial_value=float(point[i]),
                 hint=f"{axis} of the endpoint being edited, in 1 mm steps over the frame's box",
             )
-
-            async def from_browser(event: viser.GuiEvent, i: int = i) -> None:
-                if event.client is not None:  # on the event loop, in message order
-                    on_axis(i, event.target.value, event.client)
-
-            def from_code(event: viser.GuiEvent, i: int = i) -> None:
-                if event.client is None:  # set by the server: synchronously, in its thread
-                    on_axis(i, event.target.value, None)
-
-            handle.on_update(from_browser)
-            handle.on_update(from_code)
+            _wire(handle, lambda value, client, i=i: on_axis(i, value, client))
             handles.append(handle)
         self.sliders_show = name
         """The endpoint the point sliders show and move ("start" or "goal")."""

@@ -155,7 +155,7 @@ def interval_constraints(
     return G, h, b_max, h_pt, points
 
 
-def _stage_rows(mask: FloatArray, *columns: FloatArray) -> tuple[list[float], ...]:
+def _stage_rows(mask: NDArray[np.bool_], *columns: FloatArray) -> tuple[list[float], ...]:
     """The rows of each stage that ``mask`` (N, R) keeps, for a loop over them in Python:
     each column's kept values stage after stage as one list, then where each stage starts
     (N+1 offsets: stage k is ``[start[k], start[k + 1])``)."""
