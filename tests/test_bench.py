@@ -22,6 +22,8 @@ TINY = BenchOptions(
     repeats=1,
     track_repeats=2,
     ui_updates=0,  # the app in-process: the slow test below
+    drags=1,
+    switches=2,
     kernel_cache=False,  # two fresh processes: test_native checks the cache
     compile_nlp=False,  # a minute of compiling: test_optimal checks compiled re-plans
 )
@@ -101,8 +103,13 @@ def test_the_peer_and_app_suites_take_the_steps_they_declare() -> None:
     for key in ("peer_slsqp_status", "peer_slsqp_violation", "peer_ipopt_cost", "indirect_ms"):
         assert key in out
     assert "ui_update_ms_median" in out
+    # one drag of 100 goals: some planned while it lasted, its last goal's plan sent after it
+    assert out["drag_goals_median"] == 100 and out["drag_plans_median"] >= 1
+    assert out["drag_last_after_end_ms_median"] >= 0.0  # NaN (never sent) fails
+    assert out["switch_first_ms"] > 0 and out["switch_cached_ms_median"] > 0
     text = format_bench(out)
     assert "SLSQP" in text and "IPOPT" in text and "animation frame" in text
+    assert "scripted gizmo drag" in text and "robot switch" in text
     json.dumps(out)
 
 

@@ -21,6 +21,7 @@ from samen_viz.bench.against import (
     compare,
     environment_python,
     format_against,
+    own_figures,
     run_against,
     run_one,
 )
@@ -90,6 +91,32 @@ def test_the_ratio_is_this_sides_median_over_the_others_and_judged_by_its_target
         {"against": "first", "rounds": 3, "figures": [c.to_dict() for c in compare(theirs, ours)]}
     )
     assert "0.37" in text and "NOT met" in text and "(reported)" in text
+
+
+def test_this_sides_own_figures_are_judged_by_their_own_limits() -> None:
+    """The drag's rate against 15 a second, its last plan against 2 × this side's goal
+    change, a cached switch against one goal change; a drag whose last plan never came (NaN)
+    is not met, and a figure missing from the runs has no verdict."""
+    runs = [
+        {
+            "drag_plans_per_s_median": rate,
+            "drag_last_after_end_ms_median": last,
+            "ui_plan_goal_ms_median": 40.0,
+        }
+        for rate, last in ((14.0, 70.0), (16.0, 90.0), (18.0, float("nan")))
+    ]
+    rows = {r["figure"]: r for r in own_figures(runs)}
+    rate = rows["gizmo drag: plans sent per second"]
+    assert rate["this"] == 16.0 and rate["limit"] == 15.0 and rate["met"] is True
+    last = rows["drag's end → its last plan sent"]
+    assert last["limit"] == 80.0
+    assert last["this"] != last["this"] and last["met"] is False  # a run's NaN: not met
+    switch = rows["robot switch, to a robot shown"]
+    assert switch["this"] is None and switch["met"] is None
+    ok = own_figures([{**runs[0], "drag_last_after_end_ms_median": 60.0}])
+    assert {r["figure"]: r["met"] for r in ok}["drag's end → its last plan sent"] is True
+    text = format_against({"against": "x", "rounds": 1, "figures": [], "own": ok})
+    assert "this checkout alone" in text and "≥ 15.0 (NOT met)" in text
 
 
 def test_one_run_is_its_json_or_a_clear_error(tmp_path) -> None:

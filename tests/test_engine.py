@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from samen_viz.app.engine import Engine
+from samen_viz.app.engine import REMEMBER, Engine
 from samen_viz.app.worker import Superseded
+from samen_viz.config import preset
 from samen_viz.control import PID
 from samen_viz.study.case import Case
 
@@ -29,6 +30,26 @@ def test_each_change_recomputes_only_what_it_moves() -> None:
     )
     assert set(moved.compute_ms) == {"classic", "optimal", "theorem2", "track"}
     assert moved.generation == 4
+
+
+def test_going_back_to_a_recent_case_reuses_its_results() -> None:
+    """Another robot's case and back (a switch in the Robot tab and back): the first case's
+    classic paths, plan and tracking come back as they were, nothing recomputed; a case
+    pushed out by :data:`REMEMBER` newer ones is computed again."""
+    engine, case = Engine(), Case()
+    first = engine.compute(case)
+    other = engine.compute(Case(preset("lab")))
+    assert set(other.compute_ms) == {"classic", "optimal", "theorem2", "track"}
+    back = engine.compute(case)
+    assert back.compute_ms == {} and back.generation == 3
+    assert back.plan is first.plan and back.track is first.track
+    goal = case.scenario.goal
+    for i in range(REMEMBER):  # gains only would keep the plan: move the goal
+        moved = case.scenario.replace(goal=(goal[0] + 0.01 * (i + 1), *goal[1:]))
+        engine.compute(case.replace(scenario=moved))
+    again = engine.compute(case)
+    assert set(again.compute_ms) == {"classic", "optimal", "theorem2", "track"}
+    assert again.plan.optimal.time == pytest.approx(first.plan.optimal.time, rel=1e-6)
 
 
 def test_a_snapshot_knows_its_race() -> None:

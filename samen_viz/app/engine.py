@@ -11,14 +11,20 @@ paths) before the slower checks are done: the plan, handed to ``on_plan`` as soo
 solved, then the Theorem 2 fit and the tracking runs. A caller whose user has already asked
 for something newer (``superseded``) stops after the first stage: the snapshot of a case
 nobody looks at any more is never finished.
+
+The engine remembers the last :data:`REMEMBER` results of each stage by what they depend on,
+so that going back to a case shown a moment ago — another robot and back, Reset, an undone
+drag — costs a look-up, not a solve.
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections import OrderedDict
+from collections.abc import Callable, Hashable
 from dataclasses import dataclass
 from functools import cached_property
+from typing import Generic, TypeVar
 
 from samen_viz.app.worker import Superseded
 from samen_viz.sim import SimResult
@@ -34,6 +40,33 @@ from samen_viz.study.plan import (
 )
 from samen_viz.study.track import TrackReport, track_case
 from samen_viz.trajectory import Trajectory
+
+REMEMBER = 8
+"""How many results of each stage (classic paths, plans, tracking) the engine keeps."""
+
+
+K = TypeVar("K", bound=Hashable)
+V = TypeVar("V")
+
+
+class _Recent(Generic[K, V]):
+    """The last few values by key, the least recently used dropped first."""
+
+    def __init__(self, size: int = REMEMBER) -> None:
+        self._items: OrderedDict[K, V] = OrderedDict()
+        self._size = size
+
+    def get(self, key: K) -> V | None:
+        value = self._items.get(key)
+        if value is not None:
+            self._items.move_to_end(key)
+        return value
+
+    def put(self, key: K, value: V) -> None:
+        self._items[key] = value
+        self._items.move_to_end(key)
+        while len(self._items) > self._size:
+            self._items.popitem(last=False)
 
 
 @dataclass(frozen=True)
@@ -72,8 +105,9 @@ class Engine:
     """Turns cases into snapshots, reusing whatever the change left valid."""
 
     def __init__(self) -> None:
-        self._classic: tuple[tuple, ClassicPlan] | None = None
-        self._plan: tuple[tuple, Plan] | None = None
+        self._classic: _Recent[tuple, ClassicPlan] = _Recent()
+        self._plans: _Recent[tuple, Plan] = _Recent()
+        self._tracks: _Recent[Case, TrackReport] = _Recent()
         self._generation = 0
 
     def compute(
@@ -98,19 +132,20 @@ class Engine:
         sc = case.scenario
         timings: dict[str, float] = {}
         key_classic = plan_key(sc, classic=True)
-        if self._classic is None or self._classic[0] != key_classic:
+        classic = self._classic.get(key_classic)
+        if classic is None:
             t0 = time.perf_counter()
-            self._classic = (key_classic, plan_classic(sc))
+            classic = plan_classic(sc)
             timings["classic"] = 1e3 * (time.perf_counter() - t0)
-        classic = self._classic[1]
+            self._classic.put(key_classic, classic)
         key_plan = plan_key(sc)
-        if self._plan is None or self._plan[0] != key_plan:
+        plan = self._plans.get(key_plan)
+        if plan is None:
             t0 = time.perf_counter()
             planner = get_planner(sc.robot, sc.nodes)
             plan = plan_case(case, planner=planner, warm=True, classic=classic, theorem2=False)
             timings["optimal"] = 1e3 * (time.perf_counter() - t0)
-            self._plan = (key_plan, plan)
-        plan = self._plan[1]
+            self._plans.put(key_plan, plan)
         if on_plan is not None:
             on_plan(case, plan, dict(timings))
         if superseded():
@@ -119,9 +154,12 @@ class Engine:
             t0 = time.perf_counter()
             plan = with_theorem2(plan)
             timings["theorem2"] = 1e3 * (time.perf_counter() - t0)
-            self._plan = (key_plan, plan)
-        t0 = time.perf_counter()
-        track = track_case(case, plan)
-        timings["track"] = 1e3 * (time.perf_counter() - t0)
+            self._plans.put(key_plan, plan)
+        track = self._tracks.get(case)
+        if track is None:
+            t0 = time.perf_counter()
+            track = track_case(case, plan)
+            timings["track"] = 1e3 * (time.perf_counter() - t0)
+            self._tracks.put(case, track)
         self._generation += 1
         return Snapshot(case, plan, track, timings, self._generation)

@@ -129,6 +129,7 @@ class Publisher:
         self.panel.set_busy(True, f"**Planned** ({words}); fitting Theorem 2 and tracking…")
         send_gui_first(self.server)
         self._probe.record("plan_latencies_ms", 1e3 * (time.perf_counter() - self._started_from()))
+        self._probe.sent(case.scenario.goal_world)
         if not self._pending():
             return
         with self.server.atomic():
@@ -159,6 +160,8 @@ class Publisher:
                 self._on_move(snap)
             self.show_tracked(snap)
             self._race.on_marks(snap)  # the race on its marks, until it restarts
+        if switching or not {"classic", "optimal"} & snap.compute_ms.keys():
+            self._probe.sent(sc.goal_world)  # its Table 1 went out only now
         first = self._published.set(snap)
         if first:
             self._on_first(case)

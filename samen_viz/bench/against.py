@@ -44,6 +44,7 @@ class Figure:
 
 
 _GOAL = "ui_update_goal_ms_median"
+_GOAL_PLAN = "ui_plan_goal_ms_median"
 
 FIGURES = (
     Figure("warm re-plan", "replan_ms_median", "replan_ms_median", 0.4),
@@ -61,6 +62,60 @@ FIGURES = (
 """The figures compared (issue 20's table). The first release timed only the whole update of
 an ε step or a goal change: this side's "Table 1 sent" is compared with it, as the issue's
 targets say."""
+
+
+@dataclass(frozen=True)
+class Own:
+    """A figure of this side alone (the first release had no such figure), with its target:
+    at most (``at_most``) or at least ``factor`` × this side's figure ``of`` (None: the
+    number ``factor``)."""
+
+    label: str
+    key: str
+    factor: float
+    of: str | None = None
+    at_most: bool = True
+
+
+OWN = (
+    Own("gizmo drag: plans sent per second", "drag_plans_per_s_median", 15.0, at_most=False),
+    Own(
+        "drag's end → its last plan sent",
+        "drag_last_after_end_ms_median",
+        2.0,
+        _GOAL_PLAN,
+    ),
+    Own("robot switch, to a robot shown", "switch_cached_ms_median", 1.0, _GOAL_PLAN),
+)
+"""This side's figures with targets of their own (issue 20): a scripted gizmo drag publishes
+≥ 15 plans a second and its last one within 2 × a 1 cm goal change's Table 1 sent; a switch
+to a robot shown before takes at most one goal change."""
+
+
+def own_figures(ours: list[dict]) -> list[dict[str, Any]]:
+    """:data:`OWN` over this side's runs: the median, the limit and whether it is met."""
+
+    def median(key: str) -> float | None:
+        vals = [float(r[key]) for r in ours if isinstance(r.get(key), (int, float))]
+        if any(v != v for v in vals):  # NaN: a run's last plan never came
+            return float("nan")
+        return statistics.median(vals) if vals else None
+
+    rows = []
+    for f in OWN:
+        value = median(f.key)
+        base = 1.0 if f.of is None else median(f.of)
+        limit = None if base is None else f.factor * base
+        met = None
+        if value is not None and limit is not None and value == value:  # NaN: not met
+            met = value <= limit if f.at_most else value >= limit
+        elif value is not None:
+            met = False
+        rows.append(
+            {"figure": f.label, "this": value, "limit": limit, "at_most": f.at_most, "met": met}
+        )
+    return rows
+
 
 ROUNDS = 2
 """Runs of each side, alternating (the issue: two runs each)."""
@@ -203,6 +258,7 @@ def run_against(
         "other": theirs,
         "this": ours,
         "figures": [c.to_dict() for c in figures],
+        "own": own_figures(ours),
     }
 
 
@@ -232,11 +288,21 @@ def format_against(result: dict[str, Any]) -> str:
             f"  {c['figure']:34s} {side(c['other_ms']):>20s} {side(c['this_ms']):>20s} "
             f"{ratio:>7s}  {target}"
         )
+    own = result.get("own", [])
+    if own:
+        rows.append("  this checkout alone (the other has no such figure):")
+    for o in own:
+        value = "—" if o["this"] is None else f"{o['this']:.1f}"
+        limit = "—" if o["limit"] is None else f"{o['limit']:.1f}"
+        verdict = {True: "met", False: "NOT met", None: "—"}[o["met"]]
+        sign = "≤" if o["at_most"] else "≥"
+        rows.append(f"  {o['figure']:34s} {value:>20s}   target {sign} {limit} ({verdict})")
     return "\n".join(rows)
 
 
 __all__ = [
     "FIGURES",
+    "OWN",
     "ROUNDS",
     "AgainstError",
     "Compared",
@@ -245,6 +311,7 @@ __all__ = [
     "compare",
     "environment_python",
     "format_against",
+    "own_figures",
     "run_against",
     "run_one",
 ]

@@ -8,23 +8,38 @@ handles; viser is imported when it runs, not when this module is.
 
 from __future__ import annotations
 
+import statistics
 import time
 from collections.abc import Callable
 from typing import Any
 
+from samen_viz.bench.drag import drag_lines, scripted_drag
 from samen_viz.bench.suite import BenchOptions, Figures, Progress, Suite, spread
 
 SETTLE_S = 2.0
 """How long the animation runs undisturbed before its frame times are read [s]."""
 
+SWITCH_TO = "lab"
+"""The robot the app is switched to and back from (a preset of another size and mass)."""
 
-def bench_app(updates: int, advance: Callable[[str], None] = lambda what: None) -> Figures:
-    """An ε slider dragged a step at a time, then the goal moved 1 cm at a time, in the app
-    as ``samen-viz serve`` runs it (its planner's derivatives compiled once the first result is
+
+def bench_app(
+    updates: int,
+    advance: Callable[[str], None] = lambda what: None,
+    drags: int = 3,
+    switches: int = 4,
+) -> Figures:
+    """An ε slider dragged a step at a time, then the goal moved 1 cm at a time, then
+    ``drags`` scripted gizmo drags (:func:`~samen_viz.bench.drag.scripted_drag`), then
+    ``switches`` robot switches in the Robot tab (paper → lab → paper …), in the app as
+    ``samen-viz serve`` runs it (its planner's derivatives compiled once the first result is
     out; ``ui_derivatives`` says how that went).
 
     Returns:
-        Medians and 90th percentiles of both latencies and of the animation's frame time [ms].
+        Medians and 90th percentiles of both latencies and of the animation's frame time
+        [ms]; the drags' medians; the first switch (to a robot never shown: its NLP built) and
+        the median of the others (to a robot shown before), from the change to the new
+        robot's tables shown [ms].
     """
     from samen_viz.app.inputs import format_point
     from samen_viz.app.server import SamenApp
@@ -55,14 +70,36 @@ def bench_app(updates: int, advance: Callable[[str], None] = lambda what: None) 
             advance("goal")
         time.sleep(SETTLE_S)  # a benchmark, not a test: let the animation run undisturbed
         frames = list(app.probe.frame_ms)[5:]
+        dragged = []
+        for _ in range(drags):
+            dragged.append(scripted_drag(app))
+            app.settle(60)
+            advance("gizmo drag")
+        switch_ms = []
+        for i in range(switches):
+            gen = app.snapshot.generation
+            app.robot_tab.preset.value = SWITCH_TO if i % 2 == 0 else "paper"
+            app.wait_for(gen + 1, 300)
+            switch_ms.append(app.probe.latencies_ms[-1])
+            app.settle(60)
+            advance("robot switch")
     finally:
         app.stop()
-    return {"ui_derivatives": app.warmup.note} | (
-        spread("animation_frame_ms", frames)
-        | spread("ui_update_ms", eps_ms)
-        | spread("ui_update_goal_ms", goal_ms)
-        | spread("ui_plan_ms", eps_plan_ms)
-        | spread("ui_plan_goal_ms", goal_plan_ms)
+    drag = {f"{k}_median": statistics.median(d[k] for d in dragged) for k in dragged[0]}
+    return (
+        {"ui_derivatives": app.warmup.note}
+        | drag
+        | {
+            "switch_first_ms": switch_ms[0],
+            "switch_cached_ms_median": statistics.median(switch_ms[1:]),
+        }
+        | (
+            spread("animation_frame_ms", frames)
+            | spread("ui_update_ms", eps_ms)
+            | spread("ui_update_goal_ms", goal_ms)
+            | spread("ui_plan_ms", eps_plan_ms)
+            | spread("ui_plan_goal_ms", goal_plan_ms)
+        )
     )
 
 
@@ -78,14 +115,22 @@ def _lines(r: dict[str, Any]) -> list[str]:
         f"p90 {r.get('ui_plan_goal_ms_p90', nan):.1f} / {r['ui_update_goal_ms_p90']:.1f} ms",
         f"  animation frame       {r['animation_frame_ms_median']:8.1f} ms   "
         f"(60 fps = 16.7 ms); p90 {r['animation_frame_ms_p90']:.1f} ms",
+        *drag_lines(r),
+        f"  robot switch, cached  {r.get('switch_cached_ms_median', nan):8.1f} ms   "
+        f"(target ≤ a 1 cm goal change); to a robot never shown "
+        f"{r.get('switch_first_ms', nan):.0f} ms",
     ]
 
 
 def _run(o: BenchOptions, progress: Progress) -> Figures:
-    return bench_app(o.ui_updates, progress.advance)
+    return bench_app(o.ui_updates, progress.advance, o.drags, o.switches)
 
 
-APP = Suite("app", lambda o: 2 * o.ui_updates, _run, _lines, "ui_update_ms_median")
+def _steps(o: BenchOptions) -> int:
+    return 2 * o.ui_updates + o.drags + o.switches if o.ui_updates > 0 else 0
+
+
+APP = Suite("app", _steps, _run, _lines, "ui_update_ms_median")
 """The app in-process: GUI change to result, and the animation's frame time."""
 
 

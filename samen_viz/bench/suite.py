@@ -39,7 +39,8 @@ class BenchOptions:
 
     Raises:
         InvalidParameterError: for a node count out of [MIN_NODES, MAX_NODES], a count
-            below 1 (``ui_updates`` below 0), or a time cap out of [0, 1 day].
+            below 1 (``ui_updates`` below 0, ``switches`` below 2), or a time cap out of
+            [0, 1 day].
     """
 
     nodes: int = 60
@@ -70,6 +71,11 @@ class BenchOptions:
     one)."""
     ui_updates: int = 20
     """GUI changes timed in the app in-process (each for ε and for the goal); 0: none."""
+    drags: int = 3
+    """Scripted gizmo drags timed in the app in-process (``bench.drag``), when it runs."""
+    switches: int = 4
+    """Robot switches timed in the app in-process (paper → lab → paper → …), when it runs;
+    all but the first are to a robot the app has shown."""
     browser: bool = False
     """Time the page in headless Chromium."""
     browser_steps: int = 20
@@ -88,9 +94,11 @@ class BenchOptions:
         check_number("peer_nodes", self.peer_nodes, MIN_NODES, MAX_NODES, integer=True)
         for n in self.scaling_nodes:
             check_number("scaling_nodes", n, MIN_NODES, MAX_NODES, integer=True)
-        for name in ("replans", "repeats", "track_repeats", "browser_steps", "launches"):
+        names = ("replans", "repeats", "track_repeats", "browser_steps", "launches", "drags")
+        for name in names:
             check_number(name, getattr(self, name), 1, 10_000, integer=True)
         check_number("ui_updates", self.ui_updates, 0, 10_000, integer=True)
+        check_number("switches", self.switches, 2, 10_000, integer=True)
         check_number("peer_cap_s", self.peer_cap_s, 0.0, 86_400.0, "s")
 
 

@@ -1,0 +1,152 @@
+"""A scripted gizmo drag through the server, as a browser's drag reaches it: one websocket
+client speaking viser's protocol sends a drag start, a new goal every 20 ms for 2 s, and the
+drag's end — the messages a page sends while its goal gizmo is dragged — to the app as
+``samen-viz serve`` runs it. No browser: what is timed is the server's side, from the
+messages' arrival to each plan's Table 1 sent (``Probe.plans_sent``).
+
+Figures: plans published per second of the drag, and how long after the drag's last message
+the plan of its last goal went out (the issue's target: within 2 × a single goal change).
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from typing import Any
+
+DRAG_S = 2.0
+"""How long the drag lasts [s]."""
+
+EVERY_S = 0.02
+"""The time between two of the drag's goals [s] (a browser reports a moving gizmo at its
+frame rate: 50 Hz here)."""
+
+STEP_M = 0.002
+"""How far the goal moves between two of the drag's messages [m] (10 cm/s over 2 s: a slow,
+careful drag)."""
+
+LAST_WAIT_S = 30.0
+"""How long the bench waits for the last goal's plan after the drag's end [s]."""
+
+
+class _Page:
+    """A viser client without a browser: the protocol spoken directly, its messages read and
+    dropped (so that the server never waits on it)."""
+
+    def __init__(self, port: int) -> None:
+        import viser
+        from websockets.sync.client import connect
+
+        self.ws = connect(
+            f"ws://127.0.0.1:{port}",
+            origin=f"http://127.0.0.1:{port}",
+            subprotocols=[f"viser-v{viser.__version__}"],
+            max_size=None,
+            open_timeout=30,
+        )
+        threading.Thread(target=self._drain, daemon=True).start()
+
+    def _drain(self) -> None:
+        try:
+            while True:
+                self.ws.recv()
+        except Exception:  # the connection closed: nothing more to read
+            return
+
+    def send(self, message: Any) -> None:
+        import msgspec
+
+        data = message.as_serializable_dict()
+        data["type"] = type(message).__name__
+        self.ws.send(msgspec.msgpack.encode(data))
+
+    def camera(self) -> None:
+        """The camera a page reports on connecting (viser counts it connected then)."""
+        from viser import _messages as vm
+
+        self.send(
+            vm.ViewerCameraMessage(
+                wxyz=(1.0, 0.0, 0.0, 0.0),
+                position=(5.0, -5.0, 2.0),
+                fov=1.0,
+                near=0.01,
+                far=100.0,
+                image_height=720,
+                image_width=796,
+                look_at=(5.0, 6.0, -1.0),
+                up_direction=(0.0, 0.0, 1.0),
+            )
+        )
+
+    def close(self) -> None:
+        self.ws.close()
+
+
+def scripted_drag(app: Any, name: str = "goal") -> dict[str, float]:
+    """Drag gizmo ``name`` of a running :class:`~samen_viz.app.server.SamenApp` (its first
+    result out) along +x for :data:`DRAG_S`, one message every :data:`EVERY_S`.
+
+    Returns:
+        ``drag_goals`` (messages sent), ``drag_plans`` (plans sent while the drag lasted),
+        ``drag_plans_per_s``, ``drag_last_after_end_ms`` (drag's end to the last goal's
+        plan sent; NaN if it never came within :data:`LAST_WAIT_S`).
+    """
+    from viser import _messages as vm
+
+    page = _Page(app.server.get_port())
+    try:
+        page.camera()
+        deadline = time.monotonic() + 30
+        while not app.server.get_clients() and time.monotonic() < deadline:
+            time.sleep(0.01)
+        app.settle(60)
+        node = f"/gizmos/{name}"
+        start = app.snapshot.case.scenario
+        x0, y0, z0 = start.goal_world if name == "goal" else start.start_world
+        sent_before = len(app.probe.plans_sent)
+        page.send(vm.TransformControlsDragStartMessage(name=node))
+        t_start = time.monotonic()
+        goals = round(DRAG_S / EVERY_S)
+        last: tuple[float, float, float] = (x0, y0, z0)
+        for k in range(1, goals + 1):
+            time.sleep(max(0.0, t_start + k * EVERY_S - time.monotonic()))
+            last = (round(x0 + STEP_M * k, 3), y0, z0)
+            page.send(vm.TransformControlsUpdateMessage(node, (1.0, 0.0, 0.0, 0.0), last))
+        page.send(vm.TransformControlsDragEndMessage(name=node))
+        t_end = time.monotonic()
+
+        def last_sent() -> float | None:
+            for t, goal in list(app.probe.plans_sent)[sent_before:]:
+                if all(abs(a - b) < 5e-4 for a, b in zip(goal, last, strict=True)):
+                    return t
+            return None
+
+        while (t_last := last_sent()) is None and time.monotonic() < t_end + LAST_WAIT_S:
+            time.sleep(0.005)
+        sent = list(app.probe.plans_sent)[sent_before:]
+        during = sum(1 for t, _ in sent if t_start <= t <= t_end)
+        return {
+            "drag_goals": float(goals),
+            "drag_plans": float(during),
+            "drag_plans_per_s": during / (t_end - t_start),
+            "drag_last_after_end_ms": (
+                float("nan") if t_last is None else 1e3 * max(0.0, t_last - t_end)
+            ),
+        }
+    finally:
+        page.close()
+
+
+def drag_lines(r: dict[str, Any]) -> list[str]:
+    """The drag's figures as the bench prints them (the app suite's lines)."""
+    nan = float("nan")
+    return [
+        f"  scripted gizmo drag   {r.get('drag_plans_per_s_median', nan):8.1f} plans/s "
+        f"(target ≥ 15); {DRAG_S:.0f} s, a goal every {1e3 * EVERY_S:.0f} ms, "
+        f"{r.get('drag_plans_median', nan):.0f} plans sent",
+        f"  drag's end → last plan{r.get('drag_last_after_end_ms_median', nan):8.1f} ms   "
+        "(target ≤ 2 × a 1 cm goal change's Table 1 sent)",
+    ]
+
+
+__all__ = ["DRAG_S", "EVERY_S", "drag_lines", "scripted_drag"]
