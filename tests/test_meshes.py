@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from samen_viz.app.meshes import camera_mesh, frame_mesh, load_camera
 from samen_viz.config import preset
@@ -34,3 +35,27 @@ def test_each_post_reaches_its_own_anchor() -> None:
     for x, y, z in robot.anchors_world:
         near = np.linalg.norm(mesh.vertices[:, :2] - (x, y), axis=1) < 1.0
         assert np.any(np.isclose(mesh.vertices[near, 2], z))
+
+
+def _signed_volume(mesh) -> float:
+    """The volume a closed triangle mesh encloses, positive when every triangle turns
+    counter-clockwise seen from outside (the divergence theorem)."""
+    v = mesh.vertices[mesh.faces]
+    return float(np.einsum("ij,ij->i", v[:, 0], np.cross(v[:, 1], v[:, 2])).sum() / 6.0)
+
+
+def test_the_frames_boxes_face_outwards_and_hold_their_volume() -> None:
+    """Each post and beam is a closed box with its triangles' normals outwards: the enclosed
+    volume of the whole frame is the sum of the boxes' post² × height and beam² × length
+    (a triangle turned the wrong way would subtract its box's share)."""
+    for name in ("paper", "stadium"):
+        robot = preset(name).robot
+        a = robot.anchors_world
+        scale = float(np.max(np.ptp(a[:, :2], axis=0))) / 12.0
+        post, beam = 0.12 * scale, 0.08 * scale
+        posts = sum(post**2 * float(z - robot.floor_z) for z in a[:, 2])
+        edges = np.linalg.norm(np.roll(a, -1, axis=0) - a, axis=1)
+        beams = float(np.sum(beam**2 * edges))
+        mesh = frame_mesh(robot)
+        assert _signed_volume(mesh) == pytest.approx(posts + beams, rel=1e-12)
+        assert mesh.faces.shape == (12 * 2 * len(a), 3)

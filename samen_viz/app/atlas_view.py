@@ -20,7 +20,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
-import trimesh
 import viser
 from numpy.typing import NDArray
 
@@ -316,6 +315,8 @@ class AtlasView:
             return
         # invisible balls over them take the clicks (a point cloud cannot be clicked in
         # viser 1.1), larger than the dots so that a dot is easy to hit
+        import trimesh  # slow to import: not on a launch's path
+
         n = len(self._goals)
         ball = trimesh.creation.icosphere(subdivisions=1, radius=self._click)
         self._points = scene.add_batched_meshes_simple(

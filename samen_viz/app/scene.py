@@ -12,7 +12,7 @@ import numpy as np
 import viser
 from numpy.typing import NDArray
 
-from samen_viz.app.meshes import frame_mesh, load_camera
+from samen_viz.app.meshes import FRAME_COLOR, camera_glb, frame_mesh
 from samen_viz.app.view import MIN_EXTENT
 from samen_viz.config import RobotParams
 from samen_viz.present import PATH_STYLES, TRACKED_COLOR, TRACKED_DASH
@@ -120,7 +120,7 @@ class SceneView:
             thickness_units="screen",
         )
         self.ee = scene.add_frame("/ee", show_axes=False)
-        self.camera = scene.add_mesh_trimesh("/ee/camera", load_camera(), scale=CAMERA_SCALE)
+        self.camera = scene.add_glb("/ee/camera", camera_glb(), scale=CAMERA_SCALE)
 
         self.paths = {
             name: scene.add_line_segments(
@@ -182,7 +182,10 @@ class SceneView:
     def _draw_frame(self, robot: RobotParams) -> None:
         """The frame's mesh, the floor's grid and the anchors' labels of ``robot``."""
         scene = self.server.scene
-        self.frame = scene.add_mesh_trimesh("/frame", frame_mesh(robot))
+        frame = frame_mesh(robot)
+        self.frame = scene.add_mesh_simple(
+            "/frame", frame.vertices, frame.faces, color=FRAME_COLOR, flat_shading=True
+        )
         lo, hi = robot.box_min, robot.box_max
         size = frame_size(robot)  # the paper's 12 m frame: 1
         self.floor = scene.add_grid(
