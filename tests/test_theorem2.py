@@ -147,6 +147,29 @@ def test_paper_preset_fit_reports_the_true_distances_of_the_exported_samples() -
     assert fit.max == pytest.approx(d.max(), rel=1e-6)
 
 
+@pytest.mark.parametrize("name", ["paper", "lab", "traverse"])
+def test_the_fit_is_as_good_as_a_derivative_free_minimiser_of_the_true_distances(name) -> None:
+    """Nelder–Mead, started at the fitted (r, a) on the sum of squared true distances
+    (``cycloid_distance``, out-of-plane offset included), finds no point better by 1e-9
+    relative: the fit's analytic Jacobian ends at the least-squares minimum (the old
+    finite-difference fit stopped 2e-8 above it on the paper preset, r off by 2.4e-5)."""
+    from scipy.optimize import minimize
+
+    sc = preset(name)
+    plan = plan_case(Case(sc))
+    fit, pts = plan.theorem2.fit, plan.optimal.trajectory.p
+
+    def total(x) -> float:
+        d = cycloid_distance(pts, sc.start, sc.goal, math.exp(x[0]), x[1])
+        return float(np.sum(d**2))
+
+    x0 = np.array([math.log(fit.r), fit.offset])
+    best = minimize(
+        total, x0, method="Nelder-Mead", options={"xatol": 1e-12, "fatol": 1e-16, "maxiter": 4000}
+    )
+    assert total(x0) <= best.fun * (1.0 + 1e-9)
+
+
 def test_a_goal_above_the_start_has_no_fit_and_says_why() -> None:
     """(2.26) descends from the start: for a goal 3 cm up there is no fit, and the reason
     gives the rise (the first release printed r = 0.0000 m)."""

@@ -146,7 +146,8 @@ def fit_cycloid(
 
     Orthogonal-distance least squares with the per-point angles θ_k projected out: for given
     (r, a) each θ_k is that of the nearest point of the curve, and scipy's least_squares fits
-    the two parameters (log r, a) to those distances. It starts from radius ``r0`` (the
+    the two parameters (log r, a) to those distances, with their exact Jacobian (the
+    distance's derivative with θ_k held, exact because θ_k minimises it). It starts from radius ``r0`` (the
     brachistochrone's is the natural choice) and a = 0.
 
     Args:
@@ -171,10 +172,26 @@ def fit_cycloid(
         span = max(float(np.max(np.abs(xi))), float(np.max(eta)), 1e-6)
         r0 = span / 2.0
 
+    memo: dict[str, FloatArray] = {}
+
+    def parts(x: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        if not np.array_equal(memo.get("x"), x):
+            r, a = math.exp(x[0]), x[1]
+            th = _project(xi, eta, r, a)
+            dx, dy = xi - r * (th - np.sin(th)) - a, eta - r * (1.0 - np.cos(th))
+            memo.update(x=x.copy(), th=th, dx=dx, dy=dy)
+        return memo["th"], memo["dx"], memo["dy"], np.hypot(memo["dx"], memo["dy"])
+
     def residual(x: FloatArray) -> FloatArray:
-        r, a = math.exp(x[0]), x[1]
-        th = _project(xi, eta, r, a)
-        return np.concatenate([xi - r * (th - np.sin(th)) - a, eta - r * (1.0 - np.cos(th))])
+        return parts(x)[3]  # each point's distance from the curve: the same sum of squares
+
+    def jacobian(x: FloatArray) -> FloatArray:
+        # the distance's derivative with θ_k held: exact, as θ_k minimises it (∂d/∂θ = 0)
+        th, dx, dy, d = parts(x)
+        r = math.exp(x[0])
+        safe = np.where(d > 1e-300, d, 1.0)
+        nx, ny = np.where(d > 1e-300, dx / safe, 0.0), np.where(d > 1e-300, dy / safe, 0.0)
+        return np.stack([-(nx * r * (th - np.sin(th)) + ny * r * (1.0 - np.cos(th))), -nx], 1)
 
     try:
         span = max(float(np.ptp(xi)), float(np.ptp(eta)), 1e-6)
@@ -184,7 +201,7 @@ def fit_cycloid(
         sol = least_squares(
             residual,
             x0,
-            jac="2-point",
+            jac=jacobian,
             bounds=(lo, hi),
             xtol=1e-10,
             ftol=1e-12,
