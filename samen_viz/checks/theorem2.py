@@ -147,8 +147,8 @@ def fit_cycloid(
     Orthogonal-distance least squares with the per-point angles θ_k projected out: for given
     (r, a) each θ_k is that of the nearest point of the curve, and scipy's least_squares fits
     the two parameters (log r, a) to those distances, with their exact Jacobian (the
-    distance's derivative with θ_k held, exact because θ_k minimises it). It starts from radius ``r0`` (the
-    brachistochrone's is the natural choice) and a = 0.
+    distance's derivative with θ_k held, exact because θ_k minimises it). It starts from
+    radius ``r0`` (the brachistochrone's is the natural choice) and a = 0.
 
     Args:
         points: path points in the world frame [m]. Shape (K, 3), K ≥ 4.
