@@ -33,6 +33,7 @@ from samen_viz.config import RobotParams, Scenario
 from samen_viz.errors import SolverError
 from samen_viz.native import NativeFunction
 from samen_viz.params import param
+from samen_viz.planning.polish import PolishError, polish
 from samen_viz.planning.transcription import Bounds, OCPGuess, OCPSolution, PointMassOCP
 from samen_viz.robot import BOUND_TOL, bound_excess, static_tensions
 from samen_viz.trajectory import Trajectory, uniform_times
@@ -304,7 +305,10 @@ class OptimalPlanner:
         attempts: list[Attempt],
         total_ms: float,
     ) -> OptimalPlan:
-        traj = nodes_to_trajectory(self.robot, sol.t, sol.p, sol.v, sol.u)
+        try:  # the 1 ms motion its held tensions produce (polish.py); else the Hermite curve
+            traj = polish(self.robot, sol.t, sol.p, sol.v, sol.u, eps).trajectory
+        except PolishError:
+            traj = nodes_to_trajectory(self.robot, sol.t, sol.p, sol.v, sol.u)
         return OptimalPlan(
             time=sol.t_f,
             cost=trajectory_cost(traj, eps, self.robot.drum_radius),
