@@ -554,3 +554,13 @@ def test_run_app_takes_the_scenario_flags() -> None:
         [sys.executable, str(script), "--help"], capture_output=True, text=True, timeout=120
     )
     assert proc.returncode == 0 and "--scenario FILE" in proc.stdout and "--preset" in proc.stdout
+
+
+def test_plan_check_nodes_reports_the_discretisation_error(capsys) -> None:
+    out = _plan_json(capsys, "--check-nodes", "--nodes", "30", "--eps", "0.1")
+    d = out["discretisation"]
+    assert (d["nodes"], d["fine_nodes"]) == (30, 60)
+    assert d["cost"] == out["optimal"]["cost"]
+    assert d["relative_error"] == pytest.approx((d["cost"] - d["fine_cost"]) / d["fine_cost"])
+    assert main(["plan", "--check-nodes", "--nodes", "240"]) == 2
+    assert "error: --nodes" in capsys.readouterr().err

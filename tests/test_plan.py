@@ -100,3 +100,32 @@ def test_the_plan_key_follows_what_a_plan_depends_on(scenario: Scenario) -> None
     assert plan_key(heavier, classic=True) != classic
     timed = plan_classic(scenario)
     assert timed.fits(scenario) and not timed.fits(heavier) and not timed.fits(moved)
+
+
+def test_check_nodes_agrees_with_an_independent_finer_solve() -> None:
+    from samen_viz.config import preset as _preset
+    from samen_viz.planning.optimal import OptimalPlanner
+    from samen_viz.study.plan import check_nodes, plan_classic
+
+    sc = _preset().replace(eps=0.1, nodes=30)
+    case = Case(sc)
+    est = check_nodes(case)
+    assert (est.nodes, est.fine_nodes) == (30, 60)
+    classic = plan_classic(sc)
+    seeds = {n: p.trajectory for n, p in classic.paths.items() if p.trajectory is not None}
+    fine = OptimalPlanner(sc.robot, 60).plan(sc.start, sc.goal, sc.eps, seeds, warm=False)
+    assert est.fine_cost == pytest.approx(fine.cost, rel=1e-7)
+    assert est.relative_error == pytest.approx((est.cost - fine.cost) / fine.cost, rel=1e-3)
+    assert 1e-5 < est.relative_error < 1e-3  # 2.0e-4 measured: the 30-node grid's loss
+    assert est.to_dict()["relative_error"] == est.relative_error
+
+
+def test_check_nodes_refuses_the_finest_grid() -> None:
+    from samen_viz.config import MAX_NODES
+    from samen_viz.config import preset as _preset
+    from samen_viz.errors import InvalidParameterError
+    from samen_viz.study.plan import check_nodes
+
+    with pytest.raises(InvalidParameterError, match=f"nodes = {MAX_NODES}") as err:
+        check_nodes(Case(_preset().replace(nodes=MAX_NODES)))
+    assert err.value.param == "nodes"

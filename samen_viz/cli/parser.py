@@ -49,6 +49,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="also solve Pontryagin's boundary value problem (needs eps > 0)",
     )
     plan.add_argument(
+        "--check-nodes",
+        action="store_true",
+        help="also solve the optimal path on twice the nodes and report J's discretisation "
+        "error (the relative difference)",
+    )
+    plan.add_argument(
         "--cables",
         metavar="FILE.csv",
         help="also write each path's winch commands (cable length, rate, tension, torque, "

@@ -75,15 +75,24 @@ def cmd_plan(args: argparse.Namespace) -> int:
         from samen_viz.checks.indirect import solve_indirect
 
         indirect = solve_indirect(case.scenario, plan.optimal)
+    nodes = None
+    if getattr(args, "check_nodes", False):
+        from samen_viz.study.plan import check_nodes
+
+        nodes = check_nodes(case, plan)
     if args.json:
         out = plan.to_dict(case)  # its scenario block: the whole case, a scenario file
         if indirect is not None:
             out["indirect"] = indirect.to_dict()
+        if nodes is not None:
+            out["discretisation"] = nodes.to_dict()
         _print_json(out)
     else:
         print(format_table1(plan))
         if indirect is not None:
             print("\n" + "\n".join(_wrap(indirect.summary())))
+        if nodes is not None:
+            print("\n" + nodes.summary())
     return 0
 
 

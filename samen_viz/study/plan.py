@@ -15,7 +15,8 @@ from functools import lru_cache
 from typing import Any
 
 from samen_viz.checks.theorem2 import Theorem2, check_theorem2
-from samen_viz.config import PATH_NAMES, RobotParams, Scenario
+from samen_viz.config import MAX_NODES, PATH_NAMES, RobotParams, Scenario
+from samen_viz.errors import InvalidParameterError
 from samen_viz.outcome import Code, Outcome
 from samen_viz.planning.brachistochrone import Cycloid, solve_cycloid
 from samen_viz.planning.linear import line_bead_time
@@ -315,6 +316,73 @@ def plan_case(
     return with_theorem2(plan) if theorem2 else plan
 
 
+@dataclass(frozen=True)
+class NodeCheck:
+    """The optimal J's discretisation error, estimated: the plan at N nodes and again at 2N
+    (the error falls about fourfold per doubling, the tensions switching inside intervals:
+    the N-node plan's own error is about 4/3 of the difference)."""
+
+    nodes: int
+    """N, the plan's nodes."""
+    cost: float
+    """J at N nodes, Eq. (2.20) [s]."""
+    fine_nodes: int
+    """The finer grid's nodes, 2N (at most ``MAX_NODES``)."""
+    fine_cost: float
+    """J at ``fine_nodes`` [s]."""
+
+    @property
+    def relative_error(self) -> float:
+        """(J(N) − J(2N)) / J(2N): how much the N-node plan loses to its grid (≥ 0 when the
+        finer solve found the same local optimum)."""
+        return (self.cost - self.fine_cost) / self.fine_cost
+
+    def to_dict(self) -> dict[str, Any]:
+        """``discretisation`` of ``samen-viz plan --check-nodes --json``."""
+        return {
+            "nodes": self.nodes,
+            "cost": self.cost,
+            "fine_nodes": self.fine_nodes,
+            "fine_cost": self.fine_cost,
+            "relative_error": self.relative_error,
+        }
+
+    def summary(self) -> str:
+        """One line for the text output."""
+        return (
+            f"discretisation: J = {self.cost:.9g} s at {self.nodes} nodes, "
+            f"{self.fine_cost:.9g} s at {self.fine_nodes}: {self.relative_error:.2e} relative"
+        )
+
+
+def check_nodes(case: Case, plan: Plan | None = None) -> NodeCheck:
+    """The plan's discretisation error: its optimal J and J solved again on twice the nodes
+    (from the same seeds, cold).
+
+    Args:
+        case: the case planned.
+        plan: its plan, when it has been made already (else it is made here).
+
+    Raises:
+        InvalidParameterError: for a case already at ``MAX_NODES`` (no finer grid), or a plan
+            without an optimal path.
+    """
+    sc = case.scenario
+    if sc.nodes >= MAX_NODES:
+        raise InvalidParameterError(
+            f"nodes = {sc.nodes} leaves no finer grid to check against (nodes ≤ {MAX_NODES})",
+            param="nodes",
+        )
+    if plan is None:
+        plan = plan_case(case, theorem2=False)
+    if plan.optimal is None:
+        raise InvalidParameterError("check_nodes needs a plan with its optimal path")
+    fine_nodes = min(2 * sc.nodes, MAX_NODES)
+    fine = plan_case(case.replace(scenario=sc.replace(nodes=fine_nodes)), theorem2=False)
+    assert fine.optimal is not None
+    return NodeCheck(sc.nodes, plan.optimal.cost, fine_nodes, fine.optimal.cost)
+
+
 def with_theorem2(plan: Plan) -> Plan:
     """The plan with its Theorem 2 check: the optimal path's cycloid fit and its distance
     from the brachistochrone (unchanged when it has one already, or no optimal path)."""
@@ -328,8 +396,10 @@ def with_theorem2(plan: Plan) -> Plan:
 
 __all__ = [
     "ClassicPlan",
+    "NodeCheck",
     "PathResult",
     "Plan",
+    "check_nodes",
     "forget_warm_starts",
     "get_planner",
     "plan_case",
