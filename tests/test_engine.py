@@ -17,10 +17,10 @@ def test_each_change_recomputes_only_what_it_moves() -> None:
     Gains: tracking alone, the plan kept. Goal: everything again."""
     engine, case = Engine(), Case()
     first = engine.compute(case)
-    assert set(first.compute_ms) == {"classic", "optimal", "theorem2", "track"}
+    assert set(first.compute_ms) == {"classic", "optimal", "polish", "theorem2", "track"}
     assert first.generation == 1
     eps = engine.compute(case.replace(scenario=case.scenario.replace(eps=0.1)))
-    assert set(eps.compute_ms) == {"optimal", "theorem2", "track"}
+    assert set(eps.compute_ms) == {"optimal", "polish", "theorem2", "track"}
     assert eps.plan.paths["linear"].trajectory is first.plan.paths["linear"].trajectory
     assert eps.plan.paths["optimal"].time > first.plan.paths["optimal"].time
     gains = engine.compute(eps.case.replace(pid=PID(kp=3000.0)))
@@ -28,7 +28,7 @@ def test_each_change_recomputes_only_what_it_moves() -> None:
     moved = engine.compute(
         gains.case.replace(scenario=gains.case.scenario.replace(goal=(5.3, 5.8, -0.55)))
     )
-    assert set(moved.compute_ms) == {"classic", "optimal", "theorem2", "track"}
+    assert set(moved.compute_ms) == {"classic", "optimal", "polish", "theorem2", "track"}
     assert moved.generation == 4
 
 
@@ -39,7 +39,7 @@ def test_going_back_to_a_recent_case_reuses_its_results() -> None:
     engine, case = Engine(), Case()
     first = engine.compute(case)
     other = engine.compute(Case(preset("lab")))
-    assert set(other.compute_ms) == {"classic", "optimal", "theorem2", "track"}
+    assert set(other.compute_ms) == {"classic", "optimal", "polish", "theorem2", "track"}
     back = engine.compute(case)
     assert back.compute_ms == {} and back.generation == 3
     assert back.plan is first.plan and back.track is first.track
@@ -48,7 +48,7 @@ def test_going_back_to_a_recent_case_reuses_its_results() -> None:
         moved = case.scenario.replace(goal=(goal[0] + 0.01 * (i + 1), *goal[1:]))
         engine.compute(case.replace(scenario=moved))
     again = engine.compute(case)
-    assert set(again.compute_ms) == {"classic", "optimal", "theorem2", "track"}
+    assert set(again.compute_ms) == {"classic", "optimal", "polish", "theorem2", "track"}
     assert again.plan.optimal.time == pytest.approx(first.plan.optimal.time, rel=1e-6)
 
 
@@ -76,8 +76,14 @@ def test_the_plan_is_handed_on_before_the_checks_and_a_superseded_case_is_not_fi
     assert c is case and plan.theorem2 is None and set(ms) == {"classic", "optimal"}
     assert plan.optimal.time == pytest.approx(paper_plan.optimal.time, rel=1e-6)
     snap = engine.compute(case.replace(pid=PID(kp=3000.0)))  # a newer request: gains only
-    assert set(snap.compute_ms) == {"theorem2", "track"}  # the plan was kept, its checks done
-    assert snap.plan.paths["optimal"] is plan.paths["optimal"]
+    # the plan was kept, its 1 ms motion polished and its checks done
+    assert set(snap.compute_ms) == {"polish", "theorem2", "track"}
+    kept, polished = plan.paths["optimal"], snap.plan.paths["optimal"]
+    assert kept.optimal.solution is polished.optimal.solution  # the same solve
+    assert not kept.optimal.polished and polished.optimal.polished
+    # Table 1 went out right: t_f is the solve's, J the same to 1e-11
+    assert polished.time == kept.time and polished.cost == pytest.approx(kept.cost, rel=1e-11)
+    assert polished.trajectory.p == pytest.approx(paper_plan.optimal.trajectory.p, abs=1e-9)
     fit, ref = snap.plan.theorem2.fit, paper_plan.theorem2.fit
     assert fit.r == pytest.approx(ref.r, rel=1e-6) and fit.max == pytest.approx(ref.max, rel=1e-5)
     d, d_ref = snap.plan.theorem2.comparison.distance, paper_plan.theorem2.comparison.distance

@@ -8,9 +8,10 @@ move.
 
 A change is computed in two stages, so that the page can show the new plan (Table 1, the
 paths) before the slower checks are done: the plan, handed to ``on_plan`` as soon as it is
-solved, then the Theorem 2 fit and the tracking runs. A caller whose user has already asked
-for something newer (``superseded``) stops after the first stage: the snapshot of a case
-nobody looks at any more is never finished.
+solved (Table 1's t_f and J are final then), then the optimal path's polished 1 ms motion
+(:func:`~samen_viz.study.plan.with_polish`), the Theorem 2 fit and the tracking runs. A
+caller whose user has already asked for something newer (``superseded``) stops after the
+first stage: the snapshot of a case nobody looks at any more is never finished.
 
 The engine remembers the last :data:`REMEMBER` results of each stage by what they depend on,
 so that going back to a case shown a moment ago — another robot and back, Reset, an undone
@@ -36,6 +37,7 @@ from samen_viz.study.plan import (
     plan_case,
     plan_classic,
     plan_key,
+    with_polish,
     with_theorem2,
 )
 from samen_viz.study.track import TrackReport, track_case
@@ -80,8 +82,8 @@ class Snapshot:
     track: TrackReport
     """Table 2: every (path, controller) run."""
     compute_ms: dict[str, float]
-    """Wall time of each stage that ran (``classic``, ``optimal``, ``theorem2``, ``track``)
-    [ms]."""
+    """Wall time of each stage that ran (``classic``, ``optimal``, ``polish``, ``theorem2``,
+    ``track``) [ms]."""
     generation: int
     """Counts snapshots, 1, 2, …"""
 
@@ -143,13 +145,20 @@ class Engine:
         if plan is None:
             t0 = time.perf_counter()
             planner = get_planner(sc.robot, sc.nodes)
-            plan = plan_case(case, planner=planner, warm=True, classic=classic, theorem2=False)
+            plan = plan_case(
+                case, planner=planner, warm=True, classic=classic, theorem2=False, polish=False
+            )
             timings["optimal"] = 1e3 * (time.perf_counter() - t0)
             self._plans.put(key_plan, plan)
         if on_plan is not None:
             on_plan(case, plan, dict(timings))
         if superseded():
             raise Superseded("a newer request is waiting")
+        if plan.optimal is not None and not plan.optimal.polished:
+            t0 = time.perf_counter()
+            plan = with_polish(plan)
+            timings["polish"] = 1e3 * (time.perf_counter() - t0)
+            self._plans.put(key_plan, plan)
         if plan.theorem2 is None and plan.optimal is not None:
             t0 = time.perf_counter()
             plan = with_theorem2(plan)

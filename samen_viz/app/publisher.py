@@ -290,6 +290,8 @@ def status_words(snap: Snapshot, latency_ms: float, first: bool = False) -> str:
     panel at most: how the solver started is Table 1's caption)."""
     ms = snap.compute_ms
     done = [stage_words(snap.plan, ms)] if stage_words(snap.plan, ms) else []
+    if "polish" in ms:
+        done.append(f"1 ms motion {ms['polish']:.0f} ms")
     if "theorem2" in ms:
         done.append(f"Theorem 2 {ms['theorem2']:.0f} ms")
     if "track" in ms:

@@ -15,7 +15,7 @@ from typing import Any
 
 from samen_viz.bench.suite import BenchOptions, Figures, Progress, Suite, spread
 from samen_viz.config import Scenario
-from samen_viz.planning.optimal import OptimalPlanner
+from samen_viz.planning.optimal import OptimalPlan, OptimalPlanner, polish_plan
 from samen_viz.sim.kernel import kernel
 from samen_viz.study.case import Case
 from samen_viz.study.plan import get_planner, plan_case
@@ -64,6 +64,8 @@ def _run_planner(o: BenchOptions, progress: Progress) -> Figures:
     ]
     moves = [(m, seeds_of(m)) for m in moved]
 
+    answers: list[OptimalPlan] = []
+
     def replan_all(label: str) -> tuple[list[float], list[int], list[str]]:
         ms, iters, starts = [], [], []
         for i, (m, seeds) in enumerate(moves, 1):
@@ -72,11 +74,19 @@ def _run_planner(o: BenchOptions, progress: Progress) -> Figures:
             ms.append(1e3 * (time.perf_counter() - t0))
             iters.append(res.iterations)
             starts.append(res.start_used)
+            answers.append(res)
             advance(f"{label} {i}")
         return ms, iters, starts
 
     replan_ms, iters, starts = replan_all("re-plan")
     out.update(spread("replan_ms", replan_ms))
+    # each re-plan's 1 ms motion polished (the app's second stage, after Table 1 is sent)
+    polish_ms = []
+    for res in answers:
+        t0 = time.perf_counter()
+        polish_plan(sc.robot, res)
+        polish_ms.append(1e3 * (time.perf_counter() - t0))
+    out.update(spread("polish_ms", polish_ms))
     out["replan_iterations_median"] = statistics.median(iters)
     out["replan_warm_fraction"] = starts.count("warm") / len(starts)
 
@@ -128,6 +138,11 @@ def _planner_lines(r: dict[str, Any]) -> list[str]:
         f"goal moved {1e3 * STEP_M:g} mm a step, {r['replans']} re-plans)",
         f"  warm re-plan p90      {r['replan_ms_p90']:8.1f} ms",
     ]
+    if "polish_ms_median" in r:
+        lines.append(
+            f"  its 1 ms motion polished {r['polish_ms_median']:5.1f} ms   (after Table 1 is "
+            f"sent); p90 {r['polish_ms_p90']:.1f} ms"
+        )
     if "replan_native_ms_median" in r:
         lines.append(
             f"  … derivatives compiled{r['replan_native_ms_median']:8.1f} ms   "

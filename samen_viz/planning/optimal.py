@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import casadi as ca
 import numpy as np
@@ -114,6 +114,11 @@ class OptimalPlan:
     """The transcription's own J at the answer (held tensions on the node grid); None when a
     seed won. It differs from ``cost`` by the averaging of the held tensions onto the 1 ms
     grid (by convexity, ``cost`` ≤ ``nlp_cost``)."""
+    polished: bool = False
+    """Whether ``trajectory`` is the polished 1 ms motion (:func:`polish_plan`: what its held
+    tensions make, every 1 ms interval within the bounds) rather than the Hermite curve
+    through the nodes (:func:`nodes_to_trajectory`, as :meth:`OptimalPlanner.plan` returns
+    it: the same t_f and J, the samples up to ~30 µm away)."""
 
 
 def trajectory_cost(traj: Trajectory, eps: float, drum_radius: float) -> float:
@@ -305,10 +310,7 @@ class OptimalPlanner:
         attempts: list[Attempt],
         total_ms: float,
     ) -> OptimalPlan:
-        try:  # the 1 ms motion its held tensions produce (polish.py); else the Hermite curve
-            traj = polish(self.robot, sol.t, sol.p, sol.v, sol.u, eps).trajectory
-        except PolishError:
-            traj = nodes_to_trajectory(self.robot, sol.t, sol.p, sol.v, sol.u)
+        traj = nodes_to_trajectory(self.robot, sol.t, sol.p, sol.v, sol.u)  # polish_plan's
         return OptimalPlan(
             time=sol.t_f,
             cost=trajectory_cost(traj, eps, self.robot.drum_radius),
@@ -351,6 +353,23 @@ class OptimalPlanner:
             solve_ms=total_ms,
             attempts=tuple(attempts),
         )
+
+
+def polish_plan(robot: RobotParams, plan: OptimalPlan) -> OptimalPlan:
+    """The plan with its polished 1 ms motion (:func:`~samen_viz.planning.polish.polish`:
+    the motion its held tensions produce, every 1 ms interval within the bounds, J kept);
+    unchanged when polished already, when a seed won (a classic path's timed motion is its
+    own), or when the polish finds no such motion (then ``polished`` stays False)."""
+    if plan.polished or plan.solution is None:
+        return plan
+    try:
+        traj = polish(
+            robot, plan.node_t, plan.node_p, plan.node_v, plan.node_tensions, plan.eps
+        ).trajectory
+    except PolishError:
+        return plan
+    cost = trajectory_cost(traj, plan.eps, robot.drum_radius)
+    return replace(plan, trajectory=traj, cost=cost, polished=True)
 
 
 def nodes_to_trajectory(

@@ -20,7 +20,7 @@ from samen_viz.errors import InvalidParameterError
 from samen_viz.outcome import Code, Outcome
 from samen_viz.planning.brachistochrone import Cycloid, solve_cycloid
 from samen_viz.planning.linear import line_bead_time
-from samen_viz.planning.optimal import OptimalPlan, OptimalPlanner
+from samen_viz.planning.optimal import OptimalPlan, OptimalPlanner, polish_plan
 from samen_viz.planning.paths import LinePath
 from samen_viz.planning.retime import DEFAULT_GRID, retime
 from samen_viz.scenario_file import case_to_dict, scenario_to_dict
@@ -276,6 +276,7 @@ def plan_case(
     warm: bool = False,
     classic: ClassicPlan | None = None,
     theorem2: bool = True,
+    polish: bool = True,
 ) -> Plan:
     """Plan the three paths of a case and check Theorem 2.
 
@@ -287,7 +288,10 @@ def plan_case(
         warm: let the planner warm-start from its previous answer.
         classic: the classic paths of this start and goal, already timed (they are reused).
         theorem2: also fit the optimal path and compare it with the brachistochrone (the
-            app leaves it for later, :class:`~samen_viz.app.engine.Engine`).
+            app leaves it for later, :class:`~samen_viz.app.engine.Engine`); it polishes
+            the optimal path first.
+        polish: give the optimal path its polished 1 ms motion (:func:`with_polish`; the app
+            shows Table 1 before, its t_f and J are the same to 1e-11).
 
     Raises:
         SolverError: when the optimal planner finds no feasible answer and no seed exists.
@@ -313,7 +317,24 @@ def plan_case(
     )
     ordered = {name: {"optimal": optimal_path, **paths}[name] for name in PATH_NAMES}
     plan = Plan(sc, ordered)
-    return with_theorem2(plan) if theorem2 else plan
+    if theorem2:
+        return with_theorem2(plan)
+    return with_polish(plan) if polish else plan
+
+
+def with_polish(plan: Plan) -> Plan:
+    """The plan with the optimal path's polished 1 ms motion
+    (:func:`~samen_viz.planning.optimal.polish_plan`): what its held tensions produce, every
+    1 ms interval within the bounds. Unchanged when it is polished already or has no optimal
+    path."""
+    path = plan.paths.get("optimal")
+    if path is None or path.optimal is None or path.optimal.polished:
+        return plan
+    opt = polish_plan(plan.scenario.robot, path.optimal)
+    if opt is path.optimal:
+        return plan
+    polished = replace(path, trajectory=opt.trajectory, cost=opt.cost, optimal=opt)
+    return replace(plan, paths={**plan.paths, "optimal": polished})
 
 
 @dataclass(frozen=True)
@@ -385,10 +406,12 @@ def check_nodes(case: Case, plan: Plan | None = None) -> NodeCheck:
 
 def with_theorem2(plan: Plan) -> Plan:
     """The plan with its Theorem 2 check: the optimal path's cycloid fit and its distance
-    from the brachistochrone (unchanged when it has one already, or no optimal path)."""
-    opt = plan.optimal
-    if plan.theorem2 is not None or opt is None:
+    from the brachistochrone, on its polished motion (unchanged when it has one already, or
+    no optimal path)."""
+    if plan.theorem2 is not None or plan.optimal is None:
         return plan
+    plan = with_polish(plan)
+    opt = plan.optimal
     sc = plan.scenario
     check = check_theorem2(opt.trajectory, plan.cycloid, sc.start, sc.goal)
     return replace(plan, theorem2=check)
@@ -406,5 +429,6 @@ __all__ = [
     "plan_classic",
     "plan_key",
     "planners_built",
+    "with_polish",
     "with_theorem2",
 ]
