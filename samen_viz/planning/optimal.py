@@ -369,7 +369,8 @@ def polish_plan(robot: RobotParams, plan: OptimalPlan) -> OptimalPlan:
     except PolishError:
         return plan
     cost = trajectory_cost(traj, plan.eps, robot.drum_radius)
-    return replace(plan, trajectory=traj, cost=cost, polished=True)
+    # t_f moves by far less than a nanosecond: the trajectory's end is the plan's time
+    return replace(plan, time=traj.duration, trajectory=traj, cost=cost, polished=True)
 
 
 def nodes_to_trajectory(
