@@ -70,13 +70,27 @@ _IPOPT_COLD = {
     "print_time": False,
 }
 # A warm start from a nearby solution: start the barrier small and keep the previous
-# multipliers, so IPOPT does not walk back to the centre of the feasible region.
+# multipliers, so IPOPT does not walk back to the centre of the feasible region. The barrier
+# starts at 1e-9, below what the 1e-8 tolerance needs: a goal moved 1 cm converges in the
+# Newton steps themselves (2 iterations, J within 1e-7 of the converged 1e-8 solve), where
+# 1e-8 took two more to bring the barrier down. The fixed variables (start and goal) are
+# equality constraints: their multipliers then come from the KKT system, not from a gradient
+# evaluated at every iteration, and at ε = 0 IPOPT needs 2 iterations instead of 5. No
+# gradient scaling: the problem is well scaled (seconds, metres, newtons × r_d) and scaling
+# from the warm point cost an iteration at ε = 0. MUMPS without its scaling passes and with
+# QAMD ordering: the KKT matrix is banded and well scaled; the scalings were a third of
+# the analysis.
 _IPOPT_WARM = {
     **_IPOPT_COLD,
     "ipopt.max_iter": 200,
     "ipopt.warm_start_init_point": "yes",
-    "ipopt.mu_init": 1e-8,
+    "ipopt.mu_init": 1e-9,
     "ipopt.mu_strategy": "monotone",
+    "ipopt.fixed_variable_treatment": "make_constraint",
+    "ipopt.nlp_scaling_method": "none",
+    "ipopt.mumps_scaling": 0,
+    "ipopt.mumps_permuting_scaling": 0,
+    "ipopt.mumps_pivot_order": 6,
     "ipopt.warm_start_bound_push": 1e-9,
     "ipopt.warm_start_bound_frac": 1e-9,
     "ipopt.warm_start_slack_bound_push": 1e-9,
