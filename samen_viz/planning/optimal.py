@@ -49,6 +49,13 @@ CONTINUATION_EPS = 0.05
 FEAS_TOL = 1e-6
 """Largest constraint residual of an accepted solution."""
 
+SECANT_MAX_STEP = 1.5
+"""Longest step, relative to the last one, the secant predictor extrapolates over."""
+
+SECANT_LINE_TOL = 1e-9
+"""How far off the last step's line (relative to its length) the data may move for the
+secant predictor to be used: only along it (a slider, a straight drag)."""
+
 
 @dataclass(frozen=True)
 class Attempt:
@@ -149,6 +156,11 @@ class OptimalPlanner:
             effort=lambda u: r_d**2 * ca.sumsqr(u),
         )
         self._last: OCPSolution | None = None
+        self._last_data: FloatArray | None = None
+        """(start, goal, ε) of ``_last``."""
+        self._before_last: tuple[OCPSolution, FloatArray] | None = None
+        """The answer ``_last`` was warm-started from, with its (start, goal, ε): the secant
+        predictor's other point (None when ``_last`` came from a cold start)."""
 
     @property
     def build_ms(self) -> float:
@@ -196,7 +208,24 @@ class OptimalPlanner:
 
     def forget(self) -> None:
         """Drop the warm-start memory (the next plan solves cold)."""
-        self._last = None
+        self._last = self._last_data = self._before_last = None
+
+    def _secant(self, data: FloatArray) -> tuple[OCPSolution, float] | None:
+        """The secant predictor's earlier point and step when the problem's data (start, goal,
+        ε) move on along the straight line of the last warm re-plan, at most 1.5 times as far
+        (a goal dragged at a steady pace, an ε slider stepped); None otherwise."""
+        if self._before_last is None or self._last_data is None:
+            return None
+        earlier, earlier_data = self._before_last
+        step_now, step_before = data - self._last_data, self._last_data - earlier_data
+        norm2 = float(step_before @ step_before)
+        if norm2 == 0.0:
+            return None
+        s = float(step_now @ step_before) / norm2
+        off_line = float(np.linalg.norm(step_now - s * step_before))
+        if not (0.0 < s <= SECANT_MAX_STEP) or off_line > SECANT_LINE_TOL * math.sqrt(norm2):
+            return None
+        return earlier, s
 
     def bounds(self, start: ArrayLike, goal: ArrayLike) -> Bounds:
         """The NLP's bounds for a start and goal: rest at both, the box, the speed bound and
@@ -257,8 +286,18 @@ class OptimalPlanner:
             if sol.ok and sol.max_violation < FEAS_TOL:
                 candidates.append((start_name, sol))
 
+        data = np.concatenate([np.asarray(start, float), np.asarray(goal, float), [eps]])
         if warm and self._last is not None:
-            record("warm", self.ocp.solve(bounds, eps, warm=self._last))
+            secant = self._secant(data)
+            if secant is not None:
+                sol = self.ocp.solve(bounds, eps, warm=self._last, secant=secant)
+                if not (sol.ok and sol.max_violation < FEAS_TOL and sol.cost <= best_seed):
+                    # the prediction misled it: record that and start from the answer itself
+                    record("warm, secant predictor", sol)
+                    sol = self.ocp.solve(bounds, eps, warm=self._last)
+            else:
+                sol = self.ocp.solve(bounds, eps, warm=self._last)
+            record("warm", sol)
         # A warm answer is kept if it beats every seed; otherwise start over from the seeds.
         if not candidates or candidates[-1][1].cost > best_seed:
             for name, traj in seeds.items():
@@ -288,13 +327,24 @@ class OptimalPlanner:
             plan = self._from_solution(sol, eps, name, attempts, total_ms)
             excess = bound_excess(self.robot, plan.trajectory)
             if max(excess.values()) <= BOUND_TOL and plan.cost <= best_seed:
-                self._last = sol
+                self._remember(sol, data, warm_from=name == "warm")
                 return plan
         if not seeds:
             detail = "; ".join(f"{a.start}: {a.status}" for a in attempts) or "no start"
             raise SolverError(f"the optimal planner found no feasible answer ({detail})")
         name = min(seed_costs, key=seed_costs.__getitem__)
         return self._from_seed(name, seeds[name], eps, seed_costs[name], attempts, total_ms)
+
+    def _remember(self, sol: OCPSolution, data: FloatArray, warm_from: bool) -> None:
+        """Keep ``sol`` (for the data ``data``) for the next warm start; the one before it
+        too when ``sol`` was warm-started from it (the two then lie on one branch of
+        solutions, and the secant predictor may extrapolate between them)."""
+        last = self._last
+        if warm_from and last is not None and self._last_data is not None:
+            self._before_last = (last, self._last_data)
+        else:
+            self._before_last = None
+        self._last, self._last_data = sol, data
 
     def _from_solution(
         self,

@@ -83,6 +83,8 @@ _IPOPT_COLD = {
 _IPOPT_WARM = {
     **_IPOPT_COLD,
     "ipopt.max_iter": 200,
+    "ipopt.tol": 1e-7,
+    "ipopt.constr_viol_tol": 1e-8,
     "ipopt.warm_start_init_point": "yes",
     "ipopt.mu_init": 1e-9,
     "ipopt.mu_strategy": "monotone",
@@ -241,7 +243,7 @@ class PointMassOCP:
         self.native_derivatives = False
         """Whether warm solves use the compiled Jacobian and Hessian
         (:meth:`compile_derivatives`)."""
-        self._g_fn = ca.Function("g", [nlp["x"], eps], [g_all])
+        self._g_bounds: tuple[FloatArray, FloatArray, ca.DM, ca.DM] | None = None
         self.build_ms = 1e3 * (time.perf_counter() - t0)
 
         # index helpers into w
@@ -348,11 +350,31 @@ class PointMassOCP:
         eps: float,
         guess: OCPGuess | None = None,
         warm: OCPSolution | None = None,
+        secant: tuple[OCPSolution, float] | None = None,
     ) -> OCPSolution:
-        """Solve from a guess (cold) or from a previous solution and its multipliers (warm)."""
+        """Solve from a guess (cold) or from a previous solution and its multipliers (warm).
+
+        Args:
+            bounds: the NLP's bounds.
+            eps: the effort weight ε.
+            guess: a cold start.
+            warm: a previous solution to start from, multipliers included.
+            secant: with ``warm``, an earlier solution ``a`` and a step ``s``: start from
+                warm + s (warm − a), primal and dual, instead of from ``warm`` — the secant
+                predictor along a straight path of the problem's data (a goal dragged at a
+                steady pace: a 1 cm step then starts O(1e-4) from the answer instead of
+                O(1e-2), and IPOPT needs one Newton step instead of two). The point is clipped
+                to the bounds; a multiplier that would change sign is set to 0.
+
+        Raises:
+            InvalidParameterError: for neither a guess nor a warm start, or a secant step
+                that is not finite and in (0, 2].
+        """
         lbx, ubx = bounds.lbx, bounds.ubx
         if warm is not None:
             w0, lam_x, lam_g = warm.raw
+            if secant is not None:
+                w0, lam_x, lam_g = _secant_start(warm.raw, secant, lbx, ubx)
             solver = self._warm
             args = {"x0": w0, "lam_x0": lam_x, "lam_g0": lam_g}
         elif guess is not None:
@@ -360,15 +382,16 @@ class PointMassOCP:
             args = {"x0": np.clip(self.pack(guess), lbx, ubx)}
         else:
             raise InvalidParameterError("solve needs a guess or a warm start")
+        lbg, ubg = self._constraint_bounds(bounds)
         t0 = time.perf_counter()
         try:
-            out = solver(p=eps, lbx=lbx, ubx=ubx, lbg=bounds.lbg, ubg=bounds.ubg, **args)
+            out = solver(p=eps, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, **args)
         except RuntimeError as exc:  # a NaN in a function evaluation, for instance
             return _failed(self, f"solver error: {exc}", 1e3 * (time.perf_counter() - t0))
         solve_ms = 1e3 * (time.perf_counter() - t0)
         stats = solver.stats()
         w = np.asarray(out["x"]).ravel()
-        g_val = np.asarray(self._g_fn(w, eps)).ravel()
+        g_val = np.asarray(out["g"]).ravel()  # g at w, as the solver evaluated it last
         viol = float(np.max(np.maximum(bounds.lbg - g_val, g_val - bounds.ubg)))
         xs = w[self._ix]
         lam_x, lam_g = np.asarray(out["lam_x"]).ravel(), np.asarray(out["lam_g"]).ravel()
@@ -388,6 +411,35 @@ class PointMassOCP:
             lam_state=lam_x[self._ix],
             lam_hull=lam_g[self.n_eq :].reshape(self.nodes, 9),
         )
+
+    def _constraint_bounds(self, bounds: Bounds) -> tuple[ca.DM, ca.DM]:
+        """lbg and ubg as CasADi matrices, converted once while they stay the same (they depend
+        on the box and the speed bound only; a NumPy array costs ~70 ns an entry to convert
+        on every call)."""
+        cached = self._g_bounds
+        if cached is None or not (
+            np.array_equal(cached[0], bounds.lbg) and np.array_equal(cached[1], bounds.ubg)
+        ):
+            lbg, ubg = bounds.lbg.copy(), bounds.ubg.copy()
+            cached = self._g_bounds = (lbg, ubg, ca.DM(lbg), ca.DM(ubg))
+        return cached[2], cached[3]
+
+
+def _secant_start(
+    last: tuple[FloatArray, FloatArray, FloatArray],
+    secant: tuple[OCPSolution, float],
+    lbx: FloatArray,
+    ubx: FloatArray,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The secant predictor's primal-dual start (see :meth:`PointMassOCP.solve`)."""
+    earlier, step = secant
+    if not (math.isfinite(step) and 0.0 < step <= 2.0):
+        raise InvalidParameterError(f"secant step must be in (0, 2], got {step!r}")
+    (w1, x1, g1), (w0, x0, g0) = last, earlier.raw
+    w = np.clip(w1 + step * (w1 - w0), lbx, ubx)
+    lam_x, lam_g = x1 + step * (x1 - x0), g1 + step * (g1 - g0)
+    # a multiplier's sign says which bound is active: never let the prediction flip it
+    return w, np.where(lam_x * x1 > 0.0, lam_x, 0.0), np.where(lam_g * g1 > 0.0, lam_g, 0.0)
 
 
 def _failed(ocp: PointMassOCP, status: str, solve_ms: float) -> OCPSolution:
