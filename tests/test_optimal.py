@@ -3,6 +3,7 @@ paths, the ε trend, warm = cold, and its errors."""
 
 from __future__ import annotations
 
+import casadi as ca
 import numpy as np
 import pytest
 from replay import replay
@@ -212,3 +213,99 @@ def test_stadium_plan_resimulates_to_rest_at_the_goal() -> None:
     assert np.linalg.norm(p[-1] - np.array(sc.goal)) < 1e-4
     assert np.linalg.norm(v[-1]) < 1e-3
     assert max(bound_excess(robot, traj).values()) <= 1e-9
+
+
+_IPOPT_WARM_BEFORE = {
+    "ipopt.print_level": 0,
+    "ipopt.sb": "yes",
+    "ipopt.tol": 1e-8,
+    "ipopt.max_iter": 200,
+    "print_time": False,
+    "ipopt.warm_start_init_point": "yes",
+    "ipopt.mu_init": 1e-8,
+    "ipopt.mu_strategy": "monotone",
+    "ipopt.warm_start_bound_push": 1e-9,
+    "ipopt.warm_start_bound_frac": 1e-9,
+    "ipopt.warm_start_slack_bound_push": 1e-9,
+    "ipopt.warm_start_slack_bound_frac": 1e-9,
+    "ipopt.warm_start_mult_bound_push": 1e-9,
+}
+"""The warm-start options the planner used before its secant predictor (main 3ff8f68)."""
+
+
+def _spy_secants(planner: OptimalPlanner, monkeypatch) -> list[bool]:
+    """Record, for every solve the planner makes, whether it was secant-predicted."""
+    used: list[bool] = []
+    solve = planner.ocp.solve
+
+    def spy(*args, **kwargs):
+        used.append(kwargs.get("secant") is not None)
+        return solve(*args, **kwargs)
+
+    monkeypatch.setattr(planner.ocp, "solve", spy)
+    return used
+
+
+@pytest.mark.parametrize(
+    "eps, steps",
+    [
+        (0.05, [("goal", 0.01 * k) for k in range(1, 5)]),  # a goal dragged 1 cm at a time
+        (0.0, [("goal", 0.01 * k) for k in range(1, 5)]),  # bang-bang
+        (0.05, [("eps", 0.01 * k) for k in range(1, 5)]),  # the ε slider stepped
+    ],
+)
+def test_secant_replans_match_ipopt_from_the_previous_answer(eps, steps, monkeypatch) -> None:
+    """Along a straight drag the warm re-plans after the first are secant-predicted; each
+    one's J is, to 1e-6, that of IPOPT as the planner ran it before (tolerance 1e-8, barrier
+    from 1e-8, default scaling and fixed variables) re-solving the moved problem from the
+    previous answer, and every exported sample keeps its bounds. (A cold solve from the
+    previous answer is no reference at ε = 0: its barrier starts at 0.1 and it ends 1e-6
+    higher.)"""
+    p = OptimalPlanner(ROBOT, 60)
+    reference = ca.nlpsol("reference", "ipopt", p.ocp._nlp, _IPOPT_WARM_BEFORE)
+    prev = p.plan(SC.start, SC.goal, eps, _seeds(SC), warm=False)
+    used = _spy_secants(p, monkeypatch)
+    for k, (what, delta) in enumerate(steps):
+        if what == "goal":
+            sc = SC.replace(goal=(SC.goal[0] + delta, *SC.goal[1:]), eps=eps)
+        else:
+            sc = SC.replace(eps=eps + delta)
+        res = p.plan(sc.start, sc.goal, sc.eps, _seeds(sc), warm=True)
+        assert res.start_used == "warm" and len(res.attempts) == 1
+        assert used[-1] == (k > 0)
+        b = p.bounds(sc.start, sc.goal)
+        w0, lam_x, lam_g = prev.solution.raw
+        ref = reference(
+            x0=w0, lam_x0=lam_x, lam_g0=lam_g, p=sc.eps, lbx=b.lbx, ubx=b.ubx, lbg=b.lbg, ubg=b.ubg
+        )
+        assert reference.stats()["success"], reference.stats()["return_status"]
+        assert res.nlp_cost == pytest.approx(float(ref["f"]), rel=1e-6)
+        assert max(bound_excess(ROBOT, res.trajectory).values()) <= 1e-9
+        prev = res
+
+
+def test_a_failed_secant_start_falls_back_to_the_plain_warm_start(seeds, monkeypatch) -> None:
+    """When the secant-predicted solve fails, the planner says so in its attempts and
+    re-solves from the previous answer itself: the plan is that warm solve's."""
+    from samen_viz.planning import transcription
+
+    p = OptimalPlanner(ROBOT, 30)
+    prev = p.plan(SC.start, SC.goal, SC.eps, seeds, warm=False).solution
+    solve = p.ocp.solve
+
+    def failing_secant(*args, **kwargs):
+        if kwargs.get("secant") is not None:
+            return transcription._failed(p.ocp, "made to fail", 0.0)
+        return solve(*args, **kwargs)
+
+    monkeypatch.setattr(p.ocp, "solve", failing_secant)
+    for k in (1, 2, 3):
+        sc = SC.replace(goal=(SC.goal[0] + 0.01 * k, *SC.goal[1:]))
+        res = p.plan(sc.start, sc.goal, sc.eps, _seeds(sc), warm=True)
+        plain = solve(p.bounds(sc.start, sc.goal), sc.eps, warm=prev)
+        assert res.start_used == "warm"
+        starts = [(a.start, a.status) for a in res.attempts]
+        first = [] if k == 1 else [("warm, secant predictor", "made to fail")]
+        assert starts == [*first, ("warm", plain.status)]
+        assert res.nlp_cost == pytest.approx(plain.cost, rel=1e-12)
+        prev = res.solution

@@ -82,3 +82,43 @@ def test_solve_needs_a_start_point() -> None:
         ocp.solve(b, 0.0)
     with pytest.raises(InvalidParameterError, match="nodes must be at least 2, got 1"):
         PointMassOCP(accel=lambda p, u: u, n_u=3, nodes=1)
+
+
+def test_secant_predicted_warm_solves_keep_the_bang_bang_time() -> None:
+    """The double integrator's goal dragged 1 cm at a time: warm solves started by the secant
+    predictor (from the last two answers) land on t* = 2 √(D/a) as a plain warm start does,
+    in no more iterations; a step outside (0, 2] is a typed error."""
+    n, a_max = 20, 2.0
+    ocp = PointMassOCP(accel=lambda p, u: u, n_u=3, nodes=n)
+
+    def bounds(d: float):
+        goal = np.array([d, 0.0, 0.0])
+        return ocp.bounds(
+            np.zeros(3), goal, [-5] * 3, [5] * 3, 10.0, [-a_max, -1, -1], [a_max, 1, 1]
+        )
+
+    d0 = 1.5
+    t0 = 2.0 * math.sqrt(d0 / a_max)
+    s = np.linspace(0.0, 1.0, n + 1)
+    guess = OCPGuess(
+        t_f=1.5 * t0,
+        p=np.outer(d0 * (3 * s**2 - 2 * s**3), [1.0, 0.0, 0.0]),
+        v=np.outer(d0 / (1.5 * t0) * 6 * s * (1 - s), [1.0, 0.0, 0.0]),
+        u=np.zeros((n, 3)),
+    )
+    before = ocp.solve(bounds(d0), 0.0, guess=guess)
+    last = ocp.solve(bounds(d0 + 0.01), 0.0, warm=before)
+    assert before.ok and last.ok
+    for k in range(2, 6):
+        d = d0 + 0.01 * k
+        predicted = ocp.solve(bounds(d), 0.0, warm=last, secant=(before, 1.0))
+        plain = ocp.solve(bounds(d), 0.0, warm=last)
+        assert predicted.ok and plain.ok, (predicted.status, plain.status)
+        exact = 2.0 * math.sqrt(d / a_max)
+        assert predicted.t_f == pytest.approx(exact, rel=1e-6)
+        assert predicted.cost == pytest.approx(plain.cost, rel=1e-6)
+        assert predicted.max_violation < 1e-6
+        assert predicted.iterations <= plain.iterations
+        before, last = last, predicted
+    with pytest.raises(InvalidParameterError, match=r"secant step must be in \(0, 2\], got 2.5"):
+        ocp.solve(bounds(d0), 0.0, warm=last, secant=(before, 2.5))

@@ -71,14 +71,16 @@ _IPOPT_COLD = {
 }
 # A warm start from a nearby solution: start the barrier small and keep the previous
 # multipliers, so IPOPT does not walk back to the centre of the feasible region. The barrier
-# starts at 1e-9, below what the 1e-8 tolerance needs: a goal moved 1 cm converges in the
-# Newton steps themselves (2 iterations, J within 1e-7 of the converged 1e-8 solve), where
-# 1e-8 took two more to bring the barrier down. The fixed variables (start and goal) are
-# equality constraints: their multipliers then come from the KKT system, not from a gradient
-# evaluated at every iteration, and at ε = 0 IPOPT needs 2 iterations instead of 5. No
-# gradient scaling: the problem is well scaled (seconds, metres, newtons × r_d) and scaling
-# from the warm point cost an iteration at ε = 0. MUMPS without its scaling passes and with
-# QAMD ordering: the KKT matrix is banded and well scaled; the scalings were a third of
+# starts at 1e-9: a goal moved 1 cm then converges in the Newton steps themselves, where 1e-8
+# took two more iterations to bring the barrier down. The tolerance is 1e-7 on the KKT error,
+# the constraints kept to 1e-8: the first Newton step from a secant-predicted start
+# (:meth:`PointMassOCP.solve`) leaves a dual infeasibility of 2–5e-8, and J then agrees with
+# a 1e-8 solve to ~3e-8 relative (the planner promises 1e-6). The fixed variables (start and
+# goal) are equality constraints: their multipliers then come from the KKT system, not from a
+# gradient evaluated at every iteration, and at ε = 0 IPOPT needs 2 iterations instead of 5.
+# No gradient scaling: the problem is well scaled (seconds, metres, newtons × r_d), and
+# scaling from the warm point cost an iteration at ε = 0. MUMPS without its scaling passes and
+# with QAMD ordering: the KKT matrix is banded and well scaled; the scalings were a third of
 # the analysis.
 _IPOPT_WARM = {
     **_IPOPT_COLD,
