@@ -20,6 +20,11 @@ other user can plant code in it:
   library's own SHA-256. A library is loaded only when it and its manifest are regular files
   of ours that no one else can write and its bytes match the manifest: anything else (damaged,
   foreign, swapped) is rebuilt, never loaded.
+* A library may also be found by where its function came from (``origin``: the serialized
+  function it was derived from, e.g. an NLP whose Jacobian it is), so that the derivation —
+  seconds of CasADi's symbolic work — can be skipped when the library is cached: an alias
+  manifest, ours and private like the others, names the library's key; the library is then
+  checked as above.
 """
 
 from __future__ import annotations
@@ -314,7 +319,54 @@ def _build(code: str, name: str, folder: Path, key: str, compiler: str, flags: t
         shutil.rmtree(build, ignore_errors=True)
 
 
-def native(fn: ca.Function, flags: tuple[str, ...] = ("-O1",), use_cache: bool = True):
+def _alias_key(origin: str, name: str, compiler: tuple[str, str], flags: tuple[str, ...]):
+    return "alias-" + _key(f"{name}\0{origin}", compiler, flags)
+
+
+def _write_alias(folder: Path, alias: str, key: str, name: str) -> None:
+    tmp = Path(tempfile.mkstemp(dir=folder, prefix=".alias-")[1])
+    try:
+        tmp.write_text(json.dumps({"key": key, "function": name}))
+        os.replace(tmp, folder / f"{alias}.json")
+    finally:
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+
+
+def cached_native(origin: str, name: str, flags: tuple[str, ...] = ("-O1",)) -> ca.Function | None:
+    """The cached library of function ``name`` derived from ``origin`` (a serialized CasADi
+    function), loaded, when :func:`native` cached it with that origin before; None
+    otherwise (no compiler, no safe cache, nothing cached, or anything not intact and ours).
+    Nothing is built."""
+    compiler = find_compiler()
+    folder, persistent = cache_dir()
+    if compiler is None or folder is None or not persistent:
+        return None
+    alias = folder / f"{_alias_key(origin, name, compiler, flags)}.json"
+    if not _own_private_file(alias):
+        return None
+    try:
+        entry = json.loads(alias.read_text())
+        key, recorded = str(entry["key"]), entry["function"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    if recorded != name or not all(c in "0123456789abcdef" for c in key):
+        return None
+    lib = _cached_library(folder, key)
+    if lib is None:
+        return None
+    try:
+        return ca.external(name, str(lib))
+    except RuntimeError:
+        return None
+
+
+def native(
+    fn: ca.Function,
+    flags: tuple[str, ...] = ("-O1",),
+    use_cache: bool = True,
+    origin: str | None = None,
+):
     """``fn`` compiled to native code: from the disk cache when an intact copy exists, else
     compiled now (and cached); CasADi's VM when no compiler is found or compiling fails.
 
@@ -323,6 +375,8 @@ def native(fn: ca.Function, flags: tuple[str, ...] = ("-O1",), use_cache: bool =
         flags: compiler flags (part of the cache key).
         use_cache: look in and write to the persistent cache (False: build in a private
             temporary folder, nothing kept).
+        origin: what ``fn`` was derived from (serialized): the library is also recorded
+            under it, for :func:`cached_native` to find without deriving ``fn`` again.
 
     Returns:
         A :class:`NativeFunction`.
@@ -353,6 +407,9 @@ def native(fn: ca.Function, flags: tuple[str, ...] = ("-O1",), use_cache: bool =
             loaded = ca.external(fn.name(), str(lib))
         except (OSError, RuntimeError, subprocess.SubprocessError) as exc:
             return NativeFunction(fn, "vm", 1e3 * (time.perf_counter() - t0), None, str(exc))
+    if origin is not None and persistent:
+        with contextlib.suppress(OSError):
+            _write_alias(folder, _alias_key(origin, fn.name(), compiler, flags), key, fn.name())
     return NativeFunction(loaded, source, 1e3 * (time.perf_counter() - t0), lib)
 
 
@@ -360,6 +417,7 @@ __all__ = [
     "CacheWarning",
     "NativeFunction",
     "cache_dir",
+    "cached_native",
     "compiler_available",
     "find_compiler",
     "native",

@@ -200,6 +200,52 @@ def test_a_cached_library_others_can_write_is_rebuilt(private_env) -> None:
     assert native.native(_function()).source == "compiled"
 
 
+def _derived() -> tuple[str, ca.Function]:
+    """A function (its serialized form: the origin) and its Jacobian, derived from it."""
+    base = _function()
+    x = ca.SX.sym("x", 3)
+    jac = ca.Function("probe_jac", [x], [ca.jacobian(base(x), x)])
+    return base.serialize(), jac
+
+
+def test_a_library_recorded_by_its_origin_is_found_without_deriving(private_env) -> None:
+    """Cached with ``origin``, a library is found by that origin alone (nothing built) and
+    computes what it computed; another origin, another name or other flags find nothing."""
+    origin, jac = _derived()
+    assert native.cached_native(origin, "probe_jac") is None  # nothing cached yet
+    built = native.native(jac, origin=origin)
+    assert built.source == "compiled"
+    found = native.cached_native(origin, "probe_jac")
+    assert found is not None
+    x = [0.3, -1.2, 2.0]
+    np.testing.assert_allclose(np.asarray(found(x)), np.asarray(jac(x)), rtol=1e-14, atol=1e-14)
+    assert native.cached_native(_function(3.0).serialize(), "probe_jac") is None
+    assert native.cached_native(origin, "probe") is None
+    assert native.cached_native(origin, "probe_jac", ("-O2",)) is None
+
+
+def test_an_origins_record_that_is_not_ours_or_points_at_a_damaged_library_finds_nothing(
+    private_env,
+) -> None:
+    """An alias others can write, or one whose library's bytes no longer match its manifest,
+    loads nothing (the damaged library is removed, as :func:`native` would)."""
+    origin, jac = _derived()
+    built = native.native(jac, origin=origin)
+    folder = built.library.parent
+    (alias,) = folder.glob("alias-*.json")
+    os.chmod(alias, 0o666)
+    assert native.cached_native(origin, "probe_jac") is None
+    os.chmod(alias, 0o600)
+    assert native.cached_native(origin, "probe_jac") is not None
+    data = bytearray(built.library.read_bytes())
+    data[len(data) // 2] ^= 0xFF
+    damaged = built.library.with_suffix(".tmp")
+    damaged.write_bytes(bytes(data))
+    os.replace(damaged, built.library)
+    assert native.cached_native(origin, "probe_jac") is None
+    assert not built.library.exists()
+
+
 @pytest.mark.slow
 def test_a_second_process_loads_the_kernel_from_the_cache(tmp_path) -> None:
     """The simulation kernel compiled by one process is loaded, not compiled, by the next."""

@@ -187,6 +187,28 @@ def test_compiled_derivatives_give_the_vm_s_warm_plans(seeds, tmp_path, monkeypa
     assert {b.source for b in again.values()} == {"cache"}
 
 
+@pytest.mark.slow
+def test_a_planner_built_on_cached_derivatives_plans_as_the_vm(seeds, tmp_path, monkeypatch):
+    """Once a planner's derivatives are compiled, a planner built with
+    ``cached_derivatives`` loads them instead of deriving them and solves the cold plan as the
+    VM does (iterations, J, nodes); on an empty cache it builds as usual."""
+    from samen_viz import native
+
+    if not native.compiler_available():
+        pytest.skip("no C compiler")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    empty = OptimalPlanner(ROBOT, 10, cached_derivatives=True)
+    assert not empty.native_derivatives
+    assert {b.source for b in empty.compile_derivatives().values()} == {"compiled"}
+    loaded, vm = OptimalPlanner(ROBOT, 10, cached_derivatives=True), OptimalPlanner(ROBOT, 10)
+    assert loaded.native_derivatives and not vm.native_derivatives
+    a = vm.plan(SC.start, SC.goal, 0.05, seeds, warm=False)
+    b = loaded.plan(SC.start, SC.goal, 0.05, seeds, warm=False)
+    assert a.iterations == b.iterations and b.cost == pytest.approx(a.cost, rel=1e-12)
+    assert np.allclose(b.trajectory.p, a.trajectory.p, rtol=0, atol=1e-12)
+    assert {b.source for b in loaded.compile_derivatives().values()} == {"cache"}
+
+
 def test_one_cold_solve_is_the_plans_first_attempt_from_that_seed(seeds) -> None:
     """`solve_from` a seed is the solve `plan` tries first from it: the same status,
     iterations and J (the bench times one; the SLSQP peer starts where it starts)."""

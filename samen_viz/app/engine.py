@@ -106,7 +106,10 @@ class Snapshot:
 class Engine:
     """Turns cases into snapshots, reusing whatever the change left valid."""
 
-    def __init__(self) -> None:
+    def __init__(self, cached_derivatives: bool = False) -> None:
+        """``cached_derivatives``: the planners use the compiled derivatives the private cache
+        has from the start (the served app, which compiles them: :mod:`~samen_viz.app.warmup`)."""
+        self.cached_derivatives = cached_derivatives
         self._classic: _Recent[tuple, ClassicPlan] = _Recent()
         self._plans: _Recent[tuple, Plan] = _Recent()
         self._tracks: _Recent[Case, TrackReport] = _Recent()
@@ -144,7 +147,7 @@ class Engine:
         plan = self._plans.get(key_plan)
         if plan is None:
             t0 = time.perf_counter()
-            planner = get_planner(sc.robot, sc.nodes)
+            planner = get_planner(sc.robot, sc.nodes, self.cached_derivatives)
             plan = plan_case(
                 case, planner=planner, warm=True, classic=classic, theorem2=False, polish=False
             )

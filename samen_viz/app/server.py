@@ -102,7 +102,7 @@ class SamenApp:
         """Whether websocket upgrades from foreign origins are refused (see app.origin)."""
         if not self.origin_checked:
             log.warning("viser started its server another way: the origin check is not active")
-        self.engine = Engine()
+        self.engine = Engine(cached_derivatives=compile_nlp)
         self.probe = Probe()
         """What the app measures of itself, for the bench (``samen_viz.app.probe``)."""
         self.published = Published()

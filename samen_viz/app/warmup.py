@@ -53,7 +53,8 @@ class Warmup:
             return
         sc = case.scenario
         try:
-            built = get_planner(sc.robot, sc.nodes).ocp.compile_derivatives()
+            # the engine's planner (compile_nlp: it looked in the cache when it was built)
+            built = get_planner(sc.robot, sc.nodes, True).ocp.compile_derivatives()
             self.note = "; ".join(
                 f"{name}: {b.source} ({b.build_ms / 1e3:.1f} s)"
                 + (f", {b.reason}" if b.reason else "")

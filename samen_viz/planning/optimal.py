@@ -144,8 +144,11 @@ def trajectory_cost(traj: Trajectory, eps: float, drum_radius: float) -> float:
 class OptimalPlanner:
     """The paper's optimal-control planner for one robot and grid, built once, re-solved."""
 
-    def __init__(self, robot: RobotParams, nodes: int = DEFAULT_NODES) -> None:
-        """Build the NLP (a few hundred ms).
+    def __init__(
+        self, robot: RobotParams, nodes: int = DEFAULT_NODES, cached_derivatives: bool = False
+    ) -> None:
+        """Build the NLP (a few hundred ms; less with ``cached_derivatives`` when the private
+        cache has them: :class:`~samen_viz.planning.transcription.PointMassOCP`).
 
         Raises:
             InvalidParameterError: for nodes outside the Scenario's range (10 to 240).
@@ -160,6 +163,7 @@ class OptimalPlanner:
             n_u=4,
             nodes=self.nodes,
             effort=lambda u: r_d**2 * ca.sumsqr(u),
+            cached_derivatives=cached_derivatives,
         )
         self._last: OCPSolution | None = None
         self._last_data: FloatArray | None = None

@@ -50,7 +50,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from samen_viz.errors import InvalidParameterError
-from samen_viz.native import NativeFunction, native
+from samen_viz.native import NativeFunction, cached_native, native
 from samen_viz.outcome import Code, Outcome
 from samen_viz.validate import check_number
 
@@ -193,6 +193,7 @@ class PointMassOCP:
         nodes: int,
         effort: Callable[[ca.SX], ca.SX] | None = None,
         path_equalities: Callable[[ca.SX, ca.SX, ca.SX], ca.SX] | None = None,
+        cached_derivatives: bool = False,
     ) -> None:
         """Build the NLP.
 
@@ -202,6 +203,9 @@ class PointMassOCP:
             nodes: number of intervals N (≥ 2).
             effort: effort(u) per unit time, weighted by ε²; None for pure minimum time.
             path_equalities: g(p_mid, v_mid, u) = 0 imposed on every interval, if any.
+            cached_derivatives: when :meth:`compile_derivatives` cached this NLP's compiled
+                Jacobian and Hessian before, load them and give them to both solvers, so
+                that CasADi does not derive them (most of the build); else build as usual.
         """
         check_number("nodes", nodes, 2, math.inf, integer=True, param="nodes")
         self.nodes = nodes
@@ -239,12 +243,21 @@ class PointMassOCP:
         self.n_g = int(g_all.shape[0])
         self.n_eq = self.n_g - 9 * nodes
         nlp = {"x": ca.vertcat(*w), "p": eps, "f": cost, "g": g_all}
-        self._cold = ca.nlpsol("ocp_cold", "ipopt", nlp, _IPOPT_COLD)
         self._nlp = nlp
-        self._warm = self._warm_solver("ocp_warm", {})
-        self.native_derivatives = False
-        """Whether warm solves use the compiled Jacobian and Hessian
-        (:meth:`compile_derivatives`)."""
+        self._origin = ca.Function("ocp_nlp", [nlp["x"], eps], [cost, g_all]).serialize()
+        """The NLP as CasADi serializes it: what its compiled derivatives are cached under."""
+        loaded = self._cached() if cached_derivatives else None
+        self.native_derivatives = loaded is not None
+        """Whether the solvers use the compiled Jacobian and Hessian (:meth:`compile_derivatives`,
+        or loaded from the cache at build)."""
+        if loaded is None:
+            self._cold = ca.nlpsol("ocp_cold", "ipopt", nlp, _IPOPT_COLD)
+            self._warm = self._warm_solver("ocp_warm", {})
+        else:
+            fns = {"jac_g": loaded["jac_g"], "hess_lag": loaded["hess_l"]}
+            self._cold = ca.nlpsol("ocp_cold_native", "ipopt", nlp, {**_IPOPT_COLD, **fns})
+            self._warm = self._warm_solver("ocp_warm_native", loaded)
+        self._loaded = loaded
         self._g_bounds: tuple[FloatArray, FloatArray, ca.DM, ca.DM] | None = None
         self.build_ms = 1e3 * (time.perf_counter() - t0)
 
@@ -270,15 +283,28 @@ class PointMassOCP:
         Returns:
             Each function's :class:`~samen_viz.native.NativeFunction` (its source and time).
         """
+        if self._loaded is not None:  # loaded from the cache at build: nothing to derive
+            return {n: NativeFunction(f, "cache", 0.0, None) for n, f in self._loaded.items()}
         built: dict[str, NativeFunction] = {}
         for name in ("jac_g", "hess_l"):
-            built[name] = native(self._cold.get_function(f"nlp_{name}"), flags)
+            fn = self._cold.get_function(f"nlp_{name}")
+            built[name] = native(fn, flags, origin=self._origin)
             if built[name].source == "vm":  # failed or stopped: the rest is not worth it
                 return built
         compiled = {name: b.function for name, b in built.items()}
         self._warm = self._warm_solver("ocp_warm_native", compiled)
         self.native_derivatives = True
         return built
+
+    def _cached(self, flags: tuple[str, ...] = ("-O1",)) -> dict[str, ca.Function] | None:
+        """This NLP's compiled Jacobian and Hessian from the private cache, or None."""
+        loaded = {}
+        for name in ("jac_g", "hess_l"):
+            fn = cached_native(self._origin, f"nlp_{name}", flags)
+            if fn is None:
+                return None
+            loaded[name] = fn
+        return loaded
 
     def _warm_solver(self, name: str, derivatives: dict[str, ca.Function]) -> ca.Function:
         """IPOPT with the warm-start options. It differs from the cold solver only in those:

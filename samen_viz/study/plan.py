@@ -202,10 +202,12 @@ class ClassicPlan:
 
 
 @lru_cache(maxsize=8)
-def get_planner(robot: RobotParams, nodes: int) -> OptimalPlanner:
+def get_planner(robot: RobotParams, nodes: int, cached_derivatives: bool = False) -> OptimalPlanner:
     """The optimal planner for a robot and grid, built once per process and reused (it keeps
-    its last answer to warm-start the next; :func:`forget_warm_starts` drops them all)."""
-    planner = OptimalPlanner(robot, nodes)
+    its last answer to warm-start the next; :func:`forget_warm_starts` drops them all).
+    ``cached_derivatives``: its solvers use the compiled derivatives the private cache has
+    (the app, which compiles them, asks for it), else CasADi's VM."""
+    planner = OptimalPlanner(robot, nodes, cached_derivatives)
     _PLANNERS.append(planner)
     return planner
 
