@@ -74,7 +74,8 @@ def test_enabled_compiles_once_on_its_own_thread(compiles, monkeypatch) -> None:
     w.stop()
     assert len(compiles.calls) == 1
     ocp, thread, _ = compiles.calls[0]
-    assert ocp is get_planner(case.scenario.robot, case.scenario.nodes).ocp
+    # the served app's planner: the one its engine uses (built on cached derivatives)
+    assert ocp is get_planner(case.scenario.robot, case.scenario.nodes, True).ocp
     assert thread == "samen-compile" != threading.current_thread().name
     assert w.note == "jac_g: cache (0.4 s); hess_l: vm (1.5 s), no compiler"
 
