@@ -296,6 +296,41 @@ def test_the_estimate_says_plainly_when_a_run_takes_hours() -> None:
     assert estimate_s(10, 1, nodes=120) == pytest.approx(2 * estimate_s(10, 1, nodes=60))
 
 
+def test_a_handshake_dask_asserts_against_is_tried_again_and_other_errors_are_not(
+    monkeypatch,
+) -> None:
+    """Dask's client asserting on a busy scheduler's first reply is tried again (up to
+    CONNECT_ATTEMPTS times, then named); any other error is reported at once."""
+    import distributed
+
+    from samen_viz.atlas import cluster
+
+    calls = []
+
+    def flaky(fails: int, error: BaseException):
+        class FakeClient:
+            def __init__(self, address, timeout):
+                calls.append(address)
+                if len(calls) <= fails:
+                    raise error
+
+        return FakeClient
+
+    monkeypatch.setattr(distributed, "Client", flaky(2, AssertionError()))
+    assert isinstance(cluster._client_of("tcp://127.0.0.1:1"), distributed.Client)
+    assert len(calls) == 3
+    calls.clear()
+    monkeypatch.setattr(distributed, "Client", flaky(9, AssertionError()))
+    with pytest.raises(cluster.SchedulerError, match="AssertionError"):
+        cluster._client_of("tcp://127.0.0.1:1")
+    assert len(calls) == cluster.CONNECT_ATTEMPTS
+    calls.clear()
+    monkeypatch.setattr(distributed, "Client", flaky(9, OSError("refused")))
+    with pytest.raises(cluster.SchedulerError, match="refused"):
+        cluster._client_of("tcp://127.0.0.1:1")
+    assert len(calls) == 1
+
+
 def test_no_dask_folder_appears_in_the_shared_temp(tmp_path, monkeypatch) -> None:
     """A tiny atlas on the embedded cluster with the temporary folder pointed at a fresh one:
     while it runs, only a private folder of ours (0700) is there — no dask-scratch-space or

@@ -130,6 +130,7 @@ def test_typing_a_goal_key_by_key_plans_what_was_typed(page, app) -> None:
     # the field, as the rule says (and logged) — only a prefix of what was typed, never more
     on_the_way = [f"got '5.2, 5.8, {t}'" for t in ("", "-", "-0", "-0.")]
     on_the_way += ["got -0 m"]  # "-0": z = 0 is out of the robot's box
+    on_the_way += ["got '5.2, 5.8,'"]  # "5.2, 5.8, " as the field is read (stripped)
     assert all(any(w in e for w in on_the_way) for e in app.errors[logged:]), app.errors[logged:]
     del app.errors[logged:]  # seen and checked: not left behind for the next test
 

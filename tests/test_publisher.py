@@ -210,7 +210,9 @@ def test_status_words_after_a_change_name_only_what_was_recomputed(snap) -> None
 def test_status_words_with_nothing_recomputed(snap) -> None:
     """A change that recomputed nothing says so."""
     same = dataclasses.replace(snap, compute_ms={})
-    assert status_words(same, 3.0) == "Updated 3 ms after the change: nothing to recompute."
+    assert (
+        status_words(same, 3.0) == "Updated 3 ms after the change: remembered, nothing recomputed."
+    )
 
 
 def test_status_words_leave_out_an_optimal_path_not_planned(snap) -> None:
@@ -264,13 +266,22 @@ def test_the_plan_stage_draws_the_paths_when_a_newer_change_waits(rooms, snap) -
         np.testing.assert_allclose(_path_ends(page, name), traj.p[[0, -1]], atol=1e-6)
 
 
-def test_a_plan_stage_with_no_timings_shows_nothing(rooms, snap) -> None:
-    """A change that did not re-plan (gains, disturbances) shows nothing at the plan stage."""
+def test_a_plan_stage_with_no_timings_shows_nothing_new(rooms, snap) -> None:
+    """A change that did not re-plan (gains, disturbances) keeps the plan on show: nothing
+    at the plan stage. A remembered plan (no timings, the engine had it) that is not the one
+    on show goes out as a new one does."""
+    import time
+
     publisher, page, probe = rooms.publisher, rooms.page, rooms.probe
+    publisher.snapshot(snap.case, snap, time.perf_counter())
     before = (page.panel.table1.content, page.panel.status.content)
     publisher.plan(_with_eps(snap.case, 0.3), snap.plan, {})
     assert (page.panel.table1.content, page.panel.status.content) == before
     assert probe.plan_latencies_ms == []
+    remembered = dataclasses.replace(snap.plan, scenario=_with_eps(snap.case, 0.3).scenario)
+    publisher.plan(_with_eps(snap.case, 0.3), remembered, {})
+    assert "ε = 0.3" in page.panel.table1.content and "remembered" in page.panel.status.content
+    assert len(probe.plan_latencies_ms) == 1
 
 
 # --- the whole snapshot ----------------------------------------------------------------------

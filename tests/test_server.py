@@ -560,14 +560,14 @@ def test_the_planner_is_compiled_after_the_first_result_off_the_worker(monkeypat
 def test_a_change_that_fails_after_its_plan_puts_the_last_table_1_back(app, monkeypatch) -> None:
     """The plan stage shows a change's Table 1 before its tracking; when the tracking then
     fails, the refusal puts the last good Table 1 back and the form's ε (the page never keeps
-    numbers of a case it does not show); the slider keeps 0.3 with the reason beside it."""
+    numbers of a case it does not show); the slider keeps 0.29 with the reason beside it."""
     import samen_viz.app.engine as engine_module
     from samen_viz.errors import SolverError
 
     real = engine_module.track_case
 
     def track(case, plan):
-        if case.scenario.eps == 0.3:
+        if case.scenario.eps == 0.29:
             raise SolverError("the plant left the workspace")
         return real(case, plan)
 
@@ -577,9 +577,9 @@ def test_a_change_that_fails_after_its_plan_puts_the_last_table_1_back(app, monk
     monkeypatch.setattr(
         app.panel, "show_plan", lambda c, p: (shown.append(c.scenario.eps), real_show(c, p))
     )
-    app.panel.eps.value = 0.3
+    app.panel.eps.value = 0.29  # a case this module's app has not computed (none is remembered)
     assert app.settle(60)
-    assert 0.3 in shown  # the plan stage showed it …
+    assert 0.29 in shown  # the plan stage showed it …
     assert "ε = 0.05" in app.panel.table1.content  # … and the refusal put the last one back
     assert app.form.value("eps") == 0.05 and any("left the workspace" in e for e in app.errors)
     assert "not planned: the plant left the workspace" in app.panel.notes["eps"].content

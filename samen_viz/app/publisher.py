@@ -118,14 +118,15 @@ class Publisher:
         only if a newer change is waiting (else they come with the whole snapshot a moment
         later: in software WebGL each 3-D frame costs 0.1–0.4 s, so one per change). Nothing
         to show when the plan did not change (gains, disturbances)."""
-        if not timings:
-            return
+        shown = self._published.snapshot
+        if not timings and shown is not None and shown.plan is plan:
+            return  # the plan on show (gains, disturbances changed)
         if self.switching(case):  # not another robot's numbers beside this robot's frame
             self.panel.set_busy(True, f"**Switching to {robot_words(case)}**: planned; tracking…")
             send_gui_first(self.server)
             return
         self.panel.show_plan(case, plan)
-        words = stage_words(plan, timings)
+        words = stage_words(plan, timings) or "remembered"
         self.panel.set_busy(True, f"**Planned** ({words}); fitting Theorem 2 and tracking…")
         send_gui_first(self.server)
         self._probe.record("plan_latencies_ms", 1e3 * (time.perf_counter() - self._started_from()))
@@ -296,7 +297,7 @@ def status_words(snap: Snapshot, latency_ms: float, first: bool = False) -> str:
         done.append(f"Theorem 2 {ms['theorem2']:.0f} ms")
     if "track" in ms:
         done.append(f"{len(snap.track.results)} runs tracked {ms['track']:.0f} ms")
-    what = ", ".join(done) or "nothing to recompute"
+    what = ", ".join(done) or "remembered, nothing recomputed"
     if first:
         return f"Ready in {latency_ms / 1e3:.1f} s: {what}."
     return f"Updated {latency_ms:.0f} ms after the change: {what}."

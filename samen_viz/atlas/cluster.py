@@ -34,6 +34,11 @@ HANDSHAKE_S = 30.0
 connect timeout; 2 s more and it is taken for something that is not one) [s]: a busy
 machine's real scheduler took over 7 s, and Dask gave up on a 5 s connect mid-handshake."""
 
+CONNECT_ATTEMPTS = 3
+"""How many times a client connects when Dask's own handshake check fails (an empty
+AssertionError from ``distributed``'s client on its first message from a scheduler on a
+loaded two-core machine; the next attempt connects)."""
+
 WORKER_WAIT_S = 20.0
 """How long to wait for a scheduler that has no worker yet [s]."""
 
@@ -217,21 +222,27 @@ def _client_of(address: str) -> Client:
     made: dict[str, Any] = {}
 
     def make() -> None:
-        try:
-            made["client"] = Client(address, timeout=HANDSHAKE_S)
-        except BaseException as exc:  # whatever the other end made Dask raise
-            made["error"] = exc
+        for _ in range(CONNECT_ATTEMPTS):
+            made.pop("error", None)
+            try:
+                made["client"] = Client(address, timeout=HANDSHAKE_S)
+                return
+            except AssertionError as exc:  # a busy scheduler batched its first replies
+                made["error"] = exc
+            except BaseException as exc:  # whatever the other end made Dask raise
+                made["error"] = exc
+                return
 
     thread = threading.Thread(target=make, name="samen-dask-connect", daemon=True)
     thread.start()
-    thread.join(HANDSHAKE_S + 2.0)
+    thread.join(CONNECT_ATTEMPTS * HANDSHAKE_S + 2.0)
     if "client" in made:
         return made["client"]
     why = made.get("error")
     reason = (
         f"{type(why).__name__}: {why}"
         if why is not None
-        else f"no Dask answer within {HANDSHAKE_S + 2.0:g} s"
+        else f"no Dask answer within {CONNECT_ATTEMPTS * HANDSHAKE_S + 2.0:g} s"
     )
     raise SchedulerError(
         f"cannot reach the Dask scheduler at {address!r}: something listens there, but it "
