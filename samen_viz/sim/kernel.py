@@ -12,11 +12,14 @@ One control period (zero-order hold):
    substeps, f_d being a steady wind plus a gust.
 
 The step is built once in CasADi symbols for every registered controller (the cable model of
-:mod:`samen_viz.cables`), chained over a chunk of steps (``mapaccum``), and compiled to native
-code by :mod:`samen_viz.native` when a C compiler is on the PATH (about 1.5 s the first time;
-later processes load it from the user's private cache); without one it runs in CasADi's
-virtual machine, several times slower. Gains, masses and disturbances are run-time inputs:
-changing them never recompiles.
+:mod:`samen_viz.cables`); the nearest-force search of step 2, most of the step's arithmetic,
+sits behind a branch and runs only on infeasible samples. The step is chained over a chunk of
+steps (``mapaccum``) and compiled to native code by :mod:`samen_viz.native` when a C compiler
+is on the PATH (about 1.5 s the first time; later processes load it from the user's private
+cache); without one it runs in CasADi's virtual machine, several times slower. Chunks chain
+in turn and runs map over one call (:func:`horizon`), fed NumPy arrays without conversion
+(:func:`call_columns`). Gains, masses and disturbances are run-time inputs: changing them
+never recompiles.
 """
 
 from __future__ import annotations
@@ -27,12 +30,17 @@ import warnings
 from functools import lru_cache
 
 import casadi as ca
+import numpy as np
+from numpy.typing import NDArray
 
 from samen_viz import cables
 from samen_viz.config import RobotParams
 from samen_viz.control import CONTROLLERS
 from samen_viz.control.base import N_GAINS, STATE_SIZE, LawInputs
+from samen_viz.errors import InvalidParameterError
 from samen_viz.native import NativeFunction, compiler_available, native
+
+FloatArray = NDArray[np.float64]
 
 CHUNK = 100
 """Control steps per call of the compiled kernel."""
@@ -42,16 +50,13 @@ def _det3(a: ca.SX, b: ca.SX, c: ca.SX) -> ca.SX:
     return ca.dot(a, ca.cross(b, c))
 
 
-def symbolic_distribution(
+def feasible_tensions(
     cols: list[ca.SX], f: ca.SX, t_min: float, t_max: float
-) -> tuple[ca.SX, ca.SX, ca.SX]:
-    """The tension distribution of :mod:`samen_viz.tension` in CasADi symbols.
-
-    Returns the tensions, a 0/1 flag that is 1 when the request was infeasible (the
-    tensions then produce the nearest achievable force: the best of every face, edge and
-    vertex candidate of the zonotope, as in :func:`samen_viz.tension.nearest_tensions`), and
-    the shortfall ‖W T − f‖ between the force delivered and the one requested [N].
-    """
+) -> tuple[ca.SX, ca.SX]:
+    """The exact tension distribution of :mod:`samen_viz.tension` in CasADi symbols, for a
+    request the cables can meet: the minimum-norm solution T_p = Wᵀ(W Wᵀ)⁻¹ f moved along the
+    null vector n of W into [T_min, T_max]. Returns those tensions and a 0/1 flag that is 1
+    when they exist (the request is feasible)."""
     W = ca.horzcat(*cols)
     n = ca.vertcat(
         _det3(cols[1], cols[2], cols[3]),
@@ -67,8 +72,18 @@ def symbolic_distribution(
         lo, hi = ca.fmax(lo, ca.fmin(b1, b2)), ca.fmin(hi, ca.fmax(b1, b2))
     feasible = lo <= hi + 1e-9 * max(abs(t_max), 1.0)
     t_ok = ca.fmin(ca.fmax(tp + ca.fmin(ca.fmax(0.0, lo), ca.fmax(lo, hi)) * n, t_min), t_max)
+    return t_ok, feasible
 
-    best_d, best_t = ca.inf, t_ok
+
+def nearest_tensions(
+    cols: list[ca.SX], f: ca.SX, t_min: float, t_max: float, fallback: ca.SX
+) -> ca.SX:
+    """Tensions in [T_min, T_max] whose force is nearest to an infeasible request, in CasADi
+    symbols: the best of every face, edge and vertex candidate of the zonotope, as in
+    :func:`samen_viz.tension.nearest_tensions`; ``fallback`` where no candidate has a finite
+    distance (a non-finite request). (4,)"""
+    W = ca.horzcat(*cols)
+    best_d, best_t = ca.inf, fallback
     for k in (0, 1, 2):
         for free in itertools.combinations(range(4), k):
             fixed = [i for i in range(4) if i not in free]
@@ -96,8 +111,23 @@ def symbolic_distribution(
                 d = ca.if_else(valid, ca.sumsqr(W @ cand - f), ca.inf)
                 better = d < best_d
                 best_t, best_d = ca.if_else(better, cand, best_t), ca.if_else(better, d, best_d)
-    T = ca.if_else(feasible, t_ok, best_t)
-    return T, 1 - feasible, ca.norm_2(W @ T - f)
+    return best_t
+
+
+def symbolic_distribution(
+    cols: list[ca.SX], f: ca.SX, t_min: float, t_max: float
+) -> tuple[ca.SX, ca.SX, ca.SX]:
+    """The tension distribution of :mod:`samen_viz.tension` in CasADi symbols, in one
+    expression (both branches evaluated; the kernel branches instead, see :func:`_build_step`).
+
+    Returns the tensions (:func:`feasible_tensions` when the request is feasible, else
+    :func:`nearest_tensions`: the nearest achievable force), a 0/1 flag that is 1 when the
+    request was infeasible, and the shortfall ‖W T − f‖ between the force delivered and the
+    one requested [N].
+    """
+    t_ok, feasible = feasible_tensions(cols, f, t_min, t_max)
+    T = ca.if_else(feasible, t_ok, nearest_tensions(cols, f, t_min, t_max, t_ok))
+    return T, 1 - feasible, ca.norm_2(ca.horzcat(*cols) @ T - f)
 
 
 N_PARAMS = 1 + N_GAINS + 2 + 3 + 3 + 2
@@ -105,6 +135,12 @@ N_PARAMS = 1 + N_GAINS + 2 + 3 + 3 + 2
 
 
 def _build_step(robot: RobotParams, dt: float, substeps: int) -> ca.Function:
+    """One control period as a CasADi MX function of three SX pieces: the control law and the
+    feasible tension distribution at the measured position (``request``), the nearest
+    achievable force when the request is infeasible (``nearest``), and the plant (``plant``).
+    ``nearest`` — five sixths of the step's arithmetic — runs only on infeasible samples
+    (a short-circuiting switch); the results equal those of the one-expression form
+    (:func:`symbolic_distribution`), which evaluates both branches."""
     x = ca.SX.sym("x", 6)
     z = ca.SX.sym("z", STATE_SIZE)
     ref = ca.SX.sym("ref", 9)  # p_ref, v_ref, a_ff
@@ -116,7 +152,9 @@ def _build_step(robot: RobotParams, dt: float, substeps: int) -> ca.Function:
     wind, gust = par[3 + N_GAINS : 6 + N_GAINS], par[6 + N_GAINS : 9 + N_GAINS]
     g_start, g_len = par[9 + N_GAINS], par[10 + N_GAINS]
     g = ca.DM(robot.gravity_world)
+    t_min, t_max = robot.tension_min, robot.tension_max
 
+    # 1. the controller's request and its exact distribution, at the measured position
     p_meas = x[:3] + noise
     inputs = LawInputs(
         e=ref[:3] - p_meas,
@@ -127,16 +165,29 @@ def _build_step(robot: RobotParams, dt: float, substeps: int) -> ca.Function:
         gains=gains,
         dt=dt,
     )
-    force, z_next = ca.DM.zeros(3), z
+    force, z_law = ca.DM.zeros(3), z
     for index, cls in enumerate(CONTROLLERS.values()):
         out = cls().law(inputs)
         force = ca.if_else(which == index, out.force, force)
-        z_next = ca.if_else(which == index, out.z_next, z_next)
-
-    T, infeasible, shortfall = symbolic_distribution(
-        cables.unit_vectors(robot, p_meas), force, robot.tension_min, robot.tension_max
+        z_law = ca.if_else(which == index, out.z_next, z_law)
+    cols = cables.unit_vectors(robot, p_meas)
+    t_ok, feasible = feasible_tensions(cols, force, t_min, t_max)
+    request = ca.Function(
+        "request", [x, z, ref, noise, par], [ca.horzcat(*cols), force, z_law, t_ok, feasible]
     )
-    z_next = ca.if_else(infeasible, z, z_next)  # conditional integration (anti-windup)
+
+    # 2. the nearest achievable force, only when the request is infeasible
+    W_s, f_s, t_s = ca.SX.sym("W", 3, 4), ca.SX.sym("f", 3), ca.SX.sym("t_ok", 4)
+    cols_s = [W_s[:, i] for i in range(4)]
+    met = ca.Function("met", [W_s, f_s, t_s], [t_s])
+    nearest = ca.Function(
+        "nearest", [W_s, f_s, t_s], [nearest_tensions(cols_s, f_s, t_min, t_max, t_s)]
+    )
+    distribute = ca.Function.if_else("distribute", met, nearest)
+
+    # 3. the plant: m_true p̈ = W(p) T + m_true g + f_d(t), Eq. (2.1), RK4 substeps
+    T_s, feas_s, z_law_s = ca.SX.sym("T", 4), ca.SX.sym("feasible"), ca.SX.sym("z_law", STATE_SIZE)
+    z_next = ca.if_else(1 - feas_s, z, z_law_s)  # conditional integration (anti-windup)
 
     def f_dist(time: ca.SX) -> ca.SX:
         phase = (time - g_start) / g_len
@@ -144,7 +195,7 @@ def _build_step(robot: RobotParams, dt: float, substeps: int) -> ca.Function:
         return wind + ca.if_else(inside, 0.5 * (1 - ca.cos(2 * math.pi * phase)), 0) * gust
 
     def rhs(state: ca.SX, time: ca.SX) -> ca.SX:
-        acc = cables.acceleration(robot, state[:3], T, f_dist(time), m_true)
+        acc = cables.acceleration(robot, state[:3], T_s, f_dist(time), m_true)
         return ca.vertcat(state[3:], acc)
 
     h = dt / substeps
@@ -155,12 +206,41 @@ def _build_step(robot: RobotParams, dt: float, substeps: int) -> ca.Function:
         k3 = rhs(xn + h / 2 * k2, tn + h / 2)
         k4 = rhs(xn + h * k3, tn + h)
         xn, tn = xn + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4), tn + h
+    plant = ca.Function(
+        "plant",
+        [x, z, z_law_s, T_s, feas_s, W_s, f_s, t, par],
+        [xn, z_next, ca.norm_2(W_s @ T_s - f_s)],
+    )
+
+    xm, zm = ca.MX.sym("x", 6), ca.MX.sym("z", STATE_SIZE)
+    refm, noisem = ca.MX.sym("ref", 9), ca.MX.sym("noise", 3)
+    tm, parm = ca.MX.sym("t"), ca.MX.sym("par", N_PARAMS)
+    W, f, zl, tk, feas = request(xm, zm, refm, noisem, parm)
+    T = distribute(feas, W, f, tk)
+    xn_m, zn_m, short = plant(xm, zm, zl, T, feas, W, f, tm, parm)
     return ca.Function(
         "step",
-        [x, z, ref, noise, t, par],
-        [xn, z_next, T, shortfall],
+        [xm, zm, refm, noisem, tm, parm],
+        [xn_m, zn_m, T, short],
         ["x", "z", "ref", "noise", "t", "par"],
         ["x_next", "z_next", "T", "shortfall"],
+    )
+
+
+def _build_chunk(robot: RobotParams, dt: float, substeps: int) -> ca.Function:
+    """CHUNK steps chained (``mapaccum``), with the state after the last one as the first
+    outputs, so that chunks chain in turn (see :func:`horizon`)."""
+    step = _build_step(robot, dt, substeps)
+    acc = step.mapaccum("steps", CHUNK, 2, {})
+    ins = [ca.MX.sym(n, *step.size_in(i)) for i, n in enumerate(step.name_in())]
+    ins[2:] = [ca.MX.sym(n, step.size1_in(i + 2), CHUNK) for i, n in enumerate(step.name_in()[2:])]
+    xs, zs, Ts, shorts = acc(*ins)
+    return ca.Function(
+        "chunk",
+        ins,
+        [xs[:, -1], zs[:, -1], xs, Ts, shorts],
+        step.name_in(),
+        ["x_last", "z_last", "x_next", "T", "shortfall"],
     )
 
 
@@ -168,13 +248,13 @@ def _build_step(robot: RobotParams, dt: float, substeps: int) -> ca.Function:
 def compiled_step(
     robot: RobotParams, rate_hz: float, substeps: int, jit: bool | None = None
 ) -> NativeFunction:
-    """One closed-loop step for a robot and clocks, as native code (see :mod:`samen_viz.native`:
-    compiled in a private folder, cached on disk, loaded by the next process), built once per
-    process. ``jit=False`` keeps CasADi's virtual machine."""
-    step = _build_step(robot, 1.0 / rate_hz, substeps)
+    """CHUNK closed-loop steps for a robot and clocks (:func:`_build_chunk`), as native code
+    (see :mod:`samen_viz.native`: compiled in a private folder, cached on disk, loaded by the
+    next process), built once per process. ``jit=False`` keeps CasADi's virtual machine."""
+    chunk = _build_chunk(robot, 1.0 / rate_hz, substeps)
     if jit is False:
-        return NativeFunction(step, "vm", 0.0, None, "compilation turned off")
-    built = native(step, flags=("-O1",))
+        return NativeFunction(chunk, "vm", 0.0, None, "compilation turned off")
+    built = native(chunk, flags=("-O1",))
     if built.source == "vm" and built.reason and compiler_available():
         warnings.warn(
             f"compiling the simulation kernel failed ({built.reason}); using CasADi's "
@@ -185,7 +265,52 @@ def compiled_step(
     return built
 
 
-@lru_cache(maxsize=8)
 def kernel(robot: RobotParams, rate_hz: float, substeps: int, jit: bool | None = None):
-    """The chunked closed-loop kernel (CHUNK steps a call) for a robot and clocks."""
-    return compiled_step(robot, rate_hz, substeps, jit).function.mapaccum("chunk", CHUNK, 2, {})
+    """The compiled chunk (CHUNK steps a call) for a robot and clocks."""
+    return compiled_step(robot, rate_hz, substeps, jit).function
+
+
+@lru_cache(maxsize=64)
+def horizon(
+    robot: RobotParams,
+    rate_hz: float,
+    substeps: int,
+    n_runs: int,
+    n_chunks: int,
+    jit: bool | None = None,
+) -> ca.Function:
+    """``n_runs`` independent runs of ``n_chunks`` chained chunks in one call: inputs x (6,
+    n_runs) and z (STATE_SIZE, n_runs), the per-step inputs of run j in columns
+    j·K … (j+1)·K − 1 (K = n_chunks·CHUNK); outputs the states after every step (6, n_runs·K),
+    the tensions (4, n_runs·K) and the shortfalls (1, n_runs·K) in the same layout."""
+    fn = kernel(robot, rate_hz, substeps, jit).mapaccum("horizon", n_chunks, 2, {})
+    return fn.map(n_runs)
+
+
+def call_columns(fn: ca.Function, inputs: list[np.ndarray]) -> list[FloatArray]:
+    """Evaluate ``fn`` on NumPy arrays without converting them to and from CasADi matrices
+    (for large inputs the conversions cost more than the kernel): input i is ``fn``'s dense
+    (rows, cols) input in column-major order, a C array of ``cols × rows`` values (any shape);
+    output i comes back as a (cols, rows) C array — the transpose of CasADi's matrix.
+
+    Raises:
+        InvalidParameterError: for a wrong number of inputs or an input of the wrong size.
+    """
+    if len(inputs) != fn.n_in():
+        raise InvalidParameterError(f"{fn.name()} takes {fn.n_in()} inputs, got {len(inputs)}")
+    buf, evaluate = fn.buffer()
+    kept = []
+    for i, a in enumerate(inputs):
+        arr = np.ascontiguousarray(a, dtype=np.float64)
+        if not fn.sparsity_in(i).is_dense() or arr.size != fn.nnz_in(i):
+            raise InvalidParameterError(
+                f"input {fn.name_in(i)!r} of {fn.name()} needs {fn.nnz_in(i)} values "
+                f"({fn.size1_in(i)} × {fn.size2_in(i)}), got {arr.size}"
+            )
+        buf.set_arg(i, memoryview(arr))
+        kept.append(arr)  # alive until the call is done
+    outs = [np.empty((fn.size2_out(i), fn.size1_out(i))) for i in range(fn.n_out())]
+    for i, o in enumerate(outs):
+        buf.set_res(i, memoryview(o))
+    evaluate()
+    return outs

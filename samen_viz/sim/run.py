@@ -16,7 +16,7 @@ from samen_viz.control import CONTROLLERS
 from samen_viz.control.base import STATE_SIZE, Controller
 from samen_viz.errors import InvalidParameterError
 from samen_viz.params import Param, check_params
-from samen_viz.sim.kernel import CHUNK, kernel
+from samen_viz.sim.kernel import CHUNK, call_columns, horizon
 from samen_viz.sim.metrics import TrackingMetrics, tracking_metrics
 from samen_viz.sim.plant import MAX_FORCE, MAX_TIME, PlantParams
 from samen_viz.trajectory import Trajectory
@@ -139,24 +139,27 @@ def simulate(
     if not runs:
         return []
     names = list(CONTROLLERS)
-    dt = settings.dt
-    n_steps = [
-        math.floor((r.reference.duration + settings.settle) / dt * (1 + 1e-12)) + 1 for r in runs
-    ]
-    k_max = max(n_steps)
-    n_chunks = -(-k_max // CHUNK)
-    k_all = n_chunks * CHUNK
-    t = np.arange(k_all) * dt
-    refs = [reference_samples(r.reference, t, dt) for r in runs]
-    m_model = robot.mass
-    m_true = robot.mass * (1.0 + plant.mass_error)
-    params = []
     for r in runs:
         if r.controller.name not in names:
             raise InvalidParameterError(
                 f"unknown controller {r.controller.name!r}; known: {', '.join(names)}"
             )
-        params.append(
+    n, dt = len(runs), settings.dt
+    n_steps = [
+        math.floor((r.reference.duration + settings.settle) / dt * (1 + 1e-12)) + 1 for r in runs
+    ]
+    n_chunks = -(-max(n_steps) // CHUNK)
+    k_all = n_chunks * CHUNK  # every run padded to the longest; the padding is dropped
+    t = np.arange(k_all) * dt
+    sampled: dict[int, FloatArray] = {}  # one sampling per reference, shared by its runs
+    for r in runs:
+        if id(r.reference) not in sampled:
+            sampled[id(r.reference)] = reference_samples(r.reference, t, dt)
+    refs = np.stack([sampled[id(r.reference)] for r in runs])  # (n, K, 9)
+    m_model = robot.mass
+    m_true = robot.mass * (1.0 + plant.mass_error)
+    params = np.stack(
+        [
             np.concatenate(
                 [
                     [names.index(r.controller.name)],
@@ -167,44 +170,42 @@ def simulate(
                     [plant.gust_start, plant.gust_duration],
                 ]
             )
-        )
+            for r in runs
+        ]
+    )
     rng = np.random.default_rng(plant.seed)
-    noise = [plant.noise_std * rng.standard_normal((k_all, 3)) for _ in runs]
+    if plant.noise_std == 0.0:
+        noise = np.zeros((n, k_all, 3))  # what std × N(0, 1) is, without drawing it
+    else:  # one draw of n runs: the same numbers as n draws in turn
+        noise = plant.noise_std * rng.standard_normal((n, k_all, 3))
 
-    n = len(runs)
-    fn = kernel(robot, settings.rate_hz, settings.substeps).map(n)
-    x = np.stack([np.concatenate([ref[0, :3], np.zeros(3)]) for ref in refs], axis=1)
-    z = np.zeros((STATE_SIZE, n))
-    xs, Ts, shorts = [], [], []
-    for c in range(n_chunks):
-        sl = slice(c * CHUNK, (c + 1) * CHUNK)
-        out = fn(
-            x,
-            z,
-            np.hstack([ref[sl].T for ref in refs]),
-            np.hstack([w[sl].T for w in noise]),
-            np.tile(t[sl], n)[None, :],
-            np.hstack([np.tile(p[:, None], (1, CHUNK)) for p in params]),
-        )
-        x_chunk = np.asarray(out[0]).reshape(6, n, CHUNK)
-        xs.append(x_chunk)
-        Ts.append(np.asarray(out[2]).reshape(4, n, CHUNK))
-        shorts.append(np.asarray(out[3]).reshape(n, CHUNK))
-        x, z = x_chunk[:, :, -1], np.asarray(out[1]).reshape(STATE_SIZE, n, CHUNK)[:, :, -1]
-    x_after = np.concatenate(xs, axis=2)  # state after each step
-    T_all = np.concatenate(Ts, axis=2)
-    short_all = np.concatenate(shorts, axis=1)
+    x0 = np.concatenate([refs[:, 0, :3], np.zeros((n, 3))], axis=1)  # (n, 6)
+    fn = horizon(robot, settings.rate_hz, settings.substeps, n, n_chunks)
+    # CasADi's matrices are column-major: a (rows, n·K) input is an (n·K, rows) C array
+    _, x_after, T_all, short_all = call_columns(
+        fn,
+        [
+            x0,
+            np.zeros((n, STATE_SIZE)),
+            refs.reshape(n * k_all, 9),
+            noise.reshape(n * k_all, 3),
+            np.tile(t, n),
+            np.repeat(params, k_all, axis=0),
+        ],
+    )[1:]
+    x_after = x_after.reshape(n, k_all, 6)  # the state after each step
+    T_all = T_all.reshape(n, k_all, 4)
+    short_all = short_all.reshape(n, k_all)
 
     results = []
     for j, r in enumerate(runs):
         k = n_steps[j]
-        x0 = np.concatenate([refs[j][0, :3], np.zeros(3)])
-        states = np.concatenate([x0[:, None], x_after[:, j, : k - 1]], axis=1).T
-        tensions = T_all[:, j, :k].T
+        states = np.concatenate([x0[j][None, :], x_after[j, : k - 1]])
+        tensions = T_all[j, :k]
         shortfall = short_all[j, :k]
         saturated = shortfall > settings.saturation_tol
         res_p, res_v = states[:, :3], states[:, 3:]
-        p_ref, v_ref = refs[j][:k, :3], refs[j][:k, 3:6]
+        p_ref, v_ref = refs[j, :k, :3], refs[j, :k, 3:6]
         err = np.linalg.norm(res_p - p_ref, axis=1)
         results.append(
             SimResult(
