@@ -112,11 +112,17 @@ class SimResult:
 def reference_samples(reference: Trajectory, t: FloatArray, dt: float) -> FloatArray:
     """p_ref, v_ref at the samples and the mean reference acceleration over each period,
     (v_ref(t_k + dt) − v_ref(t_k))/dt — what a force held for the period must produce.
-    The goal is held after the reference ends. Shape (K, 9)."""
-    k = len(t)
-    both = reference.interpolate(np.minimum(np.concatenate([t, t + dt]), reference.t[-1]))
-    a_ff = (both.v[k:] - both.v[:k]) / dt
-    return np.hstack([both.p[:k], both.v[:k], a_ff])
+    The goal is held after the reference ends. Shape (K, 9).
+
+    The splines are :meth:`Trajectory.interpolate`'s (cubic Hermite on (p, v) and on (v, a)),
+    built as one six-column spline: the same numbers, half the cost."""
+    from scipy.interpolate import CubicHermiteSpline  # scipy loads slowly: when needed
+
+    k, r = len(t), reference
+    tq = np.clip(np.concatenate([t, t + dt]), r.t[0], r.t[-1])
+    pv = CubicHermiteSpline(r.t, np.hstack([r.p, r.v]), np.hstack([r.v, r.a]), axis=0)(tq)
+    a_ff = (pv[k:, 3:] - pv[:k, 3:]) / dt
+    return np.hstack([pv[:k], a_ff])
 
 
 def simulate(
