@@ -68,3 +68,99 @@ def test_symbolic_distribution_matches_numpy() -> None:
         assert float(short_sym) == pytest.approx(got, abs=1e-9)
         if ref.feasible:
             np.testing.assert_allclose(np.asarray(T_sym).ravel(), ref.tensions, atol=1e-7)
+
+
+def test_the_branch_gives_the_one_expression_tensions() -> None:
+    """The kernel's switch (the nearest-force search only on infeasible samples) returns
+    exactly the tensions of the one-expression distribution, which evaluates both branches,
+    on feasible and infeasible requests alike."""
+    import casadi as ca
+
+    from samen_viz.sim.kernel import _build_step, feasible_tensions
+
+    cols = [ca.SX.sym(f"u{i}", 3) for i in range(4)]
+    f = ca.SX.sym("f", 3)
+    t_ok, feasible = feasible_tensions(cols, f, ROBOT.tension_min, ROBOT.tension_max)
+    T, sat, short = symbolic_distribution(cols, f, ROBOT.tension_min, ROBOT.tension_max)
+    both = ca.Function("both", [*cols, f], [T, sat, short, t_ok, feasible])
+    switch = _build_step(ROBOT, 1e-3, 2).find_function("distribute")
+    rng = np.random.default_rng(5)
+    seen = set()
+    for _ in range(300):
+        p = rng.uniform([0.3, 0.3, -2.9], [9.7, 11.7, -0.02])
+        W = wrench_matrix(ROBOT, p)
+        force = rng.normal(size=3) * rng.choice([20.0, 500.0, 5000.0])
+        T_one, sat_one, _, t_ok_n, feas_n = both(*[W[:, i] for i in range(4)], force)
+        T_branch = np.asarray(switch(feas_n, W, force, t_ok_n)).ravel()
+        np.testing.assert_array_equal(T_branch, np.asarray(T_one).ravel())
+        assert float(sat_one) == 1.0 - float(feas_n)
+        seen.add(bool(float(feas_n)))
+    assert seen == {True, False}
+
+
+def test_one_call_equals_stepping_one_period_at_a_time(refs) -> None:
+    """The compiled horizon (chunks chained, runs mapped) gives, run by run, the states,
+    tensions and shortfalls of the step function called one control period at a time in
+    CasADi's virtual machine, across a chunk boundary and for two runs at once."""
+    from samen_viz.control import CONTROLLERS, SlidingMode
+    from samen_viz.sim.kernel import CHUNK, _build_step, call_columns, horizon
+    from samen_viz.sim.run import reference_samples
+
+    plant = PlantParams(noise_std=1e-4, seed=2)
+    step = _build_step(ROBOT, 1e-3, 2)
+    n_chunks, n = 2, 2
+    k_all = n_chunks * CHUNK
+    t = np.arange(k_all) * 1e-3
+    ref = reference_samples(refs["brachistochrone"], t, 1e-3)
+    rng = np.random.default_rng(0)
+    noise = plant.noise_std * rng.standard_normal((n, k_all, 3))
+    runs = [PID(), SlidingMode()]
+    disturbance = [*plant.wind, *plant.gust, plant.gust_start, plant.gust_duration]
+    par = np.array(
+        [
+            [list(CONTROLLERS).index(c.name), *c.gain_vector(), ROBOT.mass, 1.1 * ROBOT.mass]
+            for c in runs
+        ]
+    )
+    par = np.hstack([par, np.tile(disturbance, (n, 1))])
+    x0 = np.concatenate([ref[0, :3], np.zeros(3)])
+    _, _, xs, Ts, shorts = call_columns(
+        horizon(ROBOT, 1000.0, 2, n, n_chunks),
+        [
+            np.tile(x0, (n, 1)),
+            np.zeros((n, 3)),
+            np.tile(ref, (n, 1)),
+            noise.reshape(-1, 3),
+            np.tile(t, n),
+            np.repeat(par, k_all, axis=0),
+        ],
+    )
+    xs, Ts, shorts = xs.reshape(n, k_all, 6), Ts.reshape(n, k_all, 4), shorts.reshape(n, k_all)
+    for j in range(n):
+        x, z = x0, np.zeros(3)
+        for k in range(k_all):
+            x, z, T, short = (
+                np.asarray(v).ravel() for v in step(x, z, ref[k], noise[j, k], t[k], par[j])
+            )
+            np.testing.assert_allclose(xs[j, k], x, rtol=1e-12, atol=1e-12)
+            np.testing.assert_allclose(Ts[j, k], T, rtol=1e-12, atol=1e-9)
+            assert shorts[j, k] == pytest.approx(float(short[0]), abs=1e-9)
+    assert shorts.max() > 0.1  # the brachistochrone saturates: both branches ran
+
+
+def test_call_columns_refuses_wrong_inputs() -> None:
+    """A wrong number of inputs, or an input of the wrong size, is a typed error naming the
+    input and the size it needs (never a read past the buffer)."""
+    import casadi as ca
+
+    from samen_viz.errors import InvalidParameterError
+    from samen_viz.sim.kernel import call_columns
+
+    x = ca.SX.sym("x", 3, 2)
+    fn = ca.Function("double", [x], [2 * x], ["x"], ["y"])
+    (y,) = call_columns(fn, [np.arange(6.0)])
+    np.testing.assert_array_equal(y, 2 * np.arange(6.0).reshape(2, 3))  # (cols, rows)
+    with pytest.raises(InvalidParameterError, match="takes 1 inputs, got 2"):
+        call_columns(fn, [np.zeros(6), np.zeros(6)])
+    with pytest.raises(InvalidParameterError, match=r"input 'x' of double needs 6 values"):
+        call_columns(fn, [np.zeros(5)])

@@ -138,3 +138,39 @@ def test_bad_settings_are_typed_errors(make, match: str) -> None:
     """Settings out of range raise InvalidParameterError naming the value."""
     with pytest.raises(InvalidParameterError, match=match):
         make()
+
+
+def test_reference_samples_are_the_trajectorys_interpolation(refs) -> None:
+    """The kernel's reference (p_ref, v_ref and the period's mean acceleration) is the
+    trajectory's own interpolation, bit for bit, with the goal held after the end."""
+    from samen_viz.sim.run import reference_samples
+
+    dt = 1e-3
+    for tr in refs.values():
+        t = np.arange(int(tr.duration / dt) + 150) * dt  # past the end
+        both = tr.interpolate(np.minimum(np.concatenate([t, t + dt]), tr.t[-1]))
+        k = len(t)
+        want = np.hstack([both.p[:k], both.v[:k], (both.v[k:] - both.v[:k]) / dt])
+        np.testing.assert_array_equal(reference_samples(tr, t, dt), want)
+        np.testing.assert_allclose(want[-1], [*tr.p[-1], *tr.v[-1], 0, 0, 0], atol=1e-12)
+
+
+def test_runs_together_equal_each_run_alone(refs) -> None:
+    """Runs of different lengths simulated in one call (padded to the longest, the padding
+    dropped; a reference shared by two runs sampled once) equal each run simulated alone, bit
+    for bit; with noise, the first run draws the first numbers, as it does alone."""
+    runs = [
+        Run("optimal", refs["optimal"], PID()),
+        Run("linear", refs["linear"], SlidingMode()),
+        Run("optimal", refs["optimal"], SlidingMode()),
+    ]
+    noisy = PlantParams(noise_std=1e-4, seed=4)
+    for plant, compared in ((PlantParams(), runs), (noisy, runs[:1])):
+        together = simulate(ROBOT, runs, plant)
+        for run, res in zip(compared, together, strict=False):
+            (alone,) = simulate(ROBOT, [run], plant)
+            assert res.t[-1] <= run.reference.duration + 0.2 < res.t[-1] + 1e-3
+            for name in ("t", "p", "v", "p_ref", "tensions", "shortfall", "saturated"):
+                np.testing.assert_array_equal(getattr(res, name), getattr(alone, name))
+            assert res.metrics == alone.metrics
+    assert len(together[0].t) != len(together[1].t)
