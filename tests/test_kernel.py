@@ -98,12 +98,12 @@ def test_the_branch_gives_the_one_expression_tensions() -> None:
     assert seen == {True, False}
 
 
-def test_one_call_equals_stepping_one_period_at_a_time(refs) -> None:
-    """The compiled horizon (chunks chained, runs mapped) gives, run by run, the states,
-    tensions and shortfalls of the step function called one control period at a time in
-    CasADi's virtual machine, across a chunk boundary and for two runs at once."""
+def test_mapped_chunks_equal_stepping_one_period_at_a_time(refs) -> None:
+    """The compiled chunk, mapped over two runs and chained by its last states, gives run by
+    run the states, tensions and shortfalls of the step function called one control period
+    at a time in CasADi's virtual machine, across a chunk boundary."""
     from samen_viz.control import CONTROLLERS, SlidingMode
-    from samen_viz.sim.kernel import CHUNK, _build_step, call_columns, horizon
+    from samen_viz.sim.kernel import CHUNK, _build_step, call_columns, mapped_kernel
     from samen_viz.sim.run import reference_samples
 
     plant = PlantParams(noise_std=1e-4, seed=2)
@@ -124,18 +124,25 @@ def test_one_call_equals_stepping_one_period_at_a_time(refs) -> None:
     )
     par = np.hstack([par, np.tile(disturbance, (n, 1))])
     x0 = np.concatenate([ref[0, :3], np.zeros(3)])
-    _, _, xs, Ts, shorts = call_columns(
-        horizon(ROBOT, 1000.0, 2, n, n_chunks),
-        [
-            np.tile(x0, (n, 1)),
-            np.zeros((n, 3)),
-            np.tile(ref, (n, 1)),
-            noise.reshape(-1, 3),
-            np.tile(t, n),
-            np.repeat(par, k_all, axis=0),
-        ],
-    )
-    xs, Ts, shorts = xs.reshape(n, k_all, 6), Ts.reshape(n, k_all, 4), shorts.reshape(n, k_all)
+    fn = mapped_kernel(ROBOT, 1000.0, 2, n)
+    x, z, parts = np.tile(x0, (n, 1)), np.zeros((n, 3)), []
+    for c in range(n_chunks):  # two chunks, chained by their last states
+        sl = slice(c * CHUNK, (c + 1) * CHUNK)
+        x, z, *outs = call_columns(
+            fn,
+            [
+                x,
+                z,
+                np.tile(ref[sl], (n, 1)),
+                noise[:, sl].reshape(-1, 3),
+                np.tile(t[sl], n),
+                np.repeat(par, CHUNK, axis=0),
+            ],
+        )
+        parts.append([o.reshape(n, CHUNK, -1) for o in outs])
+    xs, Ts, shorts = (np.concatenate([p[i] for p in parts], axis=1) for i in range(3))
+    shorts = shorts[:, :, 0]
+    np.testing.assert_array_equal(x, xs[:, -1])
     for j in range(n):
         x, z = x0, np.zeros(3)
         for k in range(k_all):

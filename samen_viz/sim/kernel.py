@@ -16,8 +16,8 @@ The step is built once in CasADi symbols for every registered controller (the ca
 sits behind a branch and runs only on infeasible samples. The step is chained over a chunk of
 steps (``mapaccum``) and compiled to native code by :mod:`samen_viz.native` when a C compiler
 is on the PATH (about 1.5 s the first time; later processes load it from the user's private
-cache); without one it runs in CasADi's virtual machine, several times slower. Chunks chain
-in turn and runs map over one call (:func:`horizon`), fed NumPy arrays without conversion
+cache); without one it runs in CasADi's virtual machine, several times slower. Runs map over
+one call a chunk (:func:`mapped_kernel`), fed NumPy arrays without conversion
 (:func:`call_columns`). Gains, masses and disturbances are run-time inputs: changing them
 never recompiles.
 """
@@ -229,7 +229,7 @@ def _build_step(robot: RobotParams, dt: float, substeps: int) -> ca.Function:
 
 def _build_chunk(robot: RobotParams, dt: float, substeps: int) -> ca.Function:
     """CHUNK steps chained (``mapaccum``), with the state after the last one as the first
-    outputs, so that chunks chain in turn (see :func:`horizon`)."""
+    outputs, so that chunks chain in turn (see :func:`mapped_kernel`)."""
     step = _build_step(robot, dt, substeps)
     acc = step.mapaccum("steps", CHUNK, 2, {})
     ins = [ca.MX.sym(n, *step.size_in(i)) for i, n in enumerate(step.name_in())]
@@ -270,21 +270,18 @@ def kernel(robot: RobotParams, rate_hz: float, substeps: int, jit: bool | None =
     return compiled_step(robot, rate_hz, substeps, jit).function
 
 
-@lru_cache(maxsize=64)
-def horizon(
-    robot: RobotParams,
-    rate_hz: float,
-    substeps: int,
-    n_runs: int,
-    n_chunks: int,
-    jit: bool | None = None,
+@lru_cache(maxsize=32)
+def mapped_kernel(
+    robot: RobotParams, rate_hz: float, substeps: int, n_runs: int, jit: bool | None = None
 ) -> ca.Function:
-    """``n_runs`` independent runs of ``n_chunks`` chained chunks in one call: inputs x (6,
-    n_runs) and z (STATE_SIZE, n_runs), the per-step inputs of run j in columns
-    j·K … (j+1)·K − 1 (K = n_chunks·CHUNK); outputs the states after every step (6, n_runs·K),
-    the tensions (4, n_runs·K) and the shortfalls (1, n_runs·K) in the same layout."""
-    fn = kernel(robot, rate_hz, substeps, jit).mapaccum("horizon", n_chunks, 2, {})
-    return fn.map(n_runs)
+    """The compiled chunk for ``n_runs`` independent runs in one call (``map``; built in
+    about a millisecond, once per run count): inputs x (6, n_runs) and z (STATE_SIZE,
+    n_runs), run j's per-step inputs in columns j·CHUNK … (j+1)·CHUNK − 1; outputs each run's
+    last state (6, n_runs) and (STATE_SIZE, n_runs), then the states after every step (6,
+    n_runs·CHUNK), the tensions (4, n_runs·CHUNK) and the shortfalls (1, n_runs·CHUNK) in the
+    same layout. (Chaining the chunks in CasADi too, ``mapaccum``, would cost 1–25 ms to
+    build for each horizon length: the chunks are chained by the caller.)"""
+    return kernel(robot, rate_hz, substeps, jit).map(n_runs)
 
 
 def call_columns(fn: ca.Function, inputs: list[np.ndarray]) -> list[FloatArray]:

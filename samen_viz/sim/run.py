@@ -16,7 +16,7 @@ from samen_viz.control import CONTROLLERS
 from samen_viz.control.base import STATE_SIZE, Controller
 from samen_viz.errors import InvalidParameterError
 from samen_viz.params import Param, check_params
-from samen_viz.sim.kernel import CHUNK, call_columns, horizon
+from samen_viz.sim.kernel import CHUNK, call_columns, mapped_kernel
 from samen_viz.sim.metrics import TrackingMetrics, tracking_metrics
 from samen_viz.sim.plant import MAX_FORCE, MAX_TIME, PlantParams
 from samen_viz.trajectory import Trajectory
@@ -186,22 +186,31 @@ def simulate(
         noise = plant.noise_std * rng.standard_normal((n, k_all, 3))
 
     x0 = np.concatenate([refs[:, 0, :3], np.zeros((n, 3))], axis=1)  # (n, 6)
-    fn = horizon(robot, settings.rate_hz, settings.substeps, n, n_chunks)
-    # CasADi's matrices are column-major: a (rows, n·K) input is an (n·K, rows) C array
-    _, x_after, T_all, short_all = call_columns(
-        fn,
-        [
-            x0,
-            np.zeros((n, STATE_SIZE)),
-            refs.reshape(n * k_all, 9),
-            noise.reshape(n * k_all, 3),
-            np.tile(t, n),
-            np.repeat(params, k_all, axis=0),
-        ],
-    )[1:]
-    x_after = x_after.reshape(n, k_all, 6)  # the state after each step
-    T_all = T_all.reshape(n, k_all, 4)
-    short_all = short_all.reshape(n, k_all)
+    fn = mapped_kernel(robot, settings.rate_hz, settings.substeps, n)
+
+    # CasADi's matrices are column-major: a (rows, n·CHUNK) input is an (n·CHUNK, rows) C
+    # array; laid out chunk by chunk, each chunk's inputs are one contiguous block
+    def by_chunk(a: FloatArray) -> FloatArray:  # (n, K, w) → (n_chunks, n·CHUNK, w)
+        w = a.shape[-1]
+        return np.ascontiguousarray(a.reshape(n, n_chunks, CHUNK, w).swapaxes(0, 1)).reshape(
+            n_chunks, n * CHUNK, w
+        )
+
+    ref_c, noise_c = by_chunk(refs), by_chunk(noise)
+    t_c = by_chunk(np.broadcast_to(t[None, :, None], (n, k_all, 1)))
+    par = np.repeat(params, CHUNK, axis=0)  # the same in every chunk
+    x, z = x0, np.zeros((n, STATE_SIZE))
+    chunks = []
+    for c in range(n_chunks):
+        x, z, *outs = call_columns(fn, [x, z, ref_c[c], noise_c[c], t_c[c], par])
+        chunks.append(outs)
+
+    def by_run(parts: list[FloatArray], w: int) -> FloatArray:  # → (n, K, w)
+        return np.stack(parts).reshape(n_chunks, n, CHUNK, w).swapaxes(0, 1).reshape(n, k_all, w)
+
+    x_after = by_run([o[0] for o in chunks], 6)  # the state after each step
+    T_all = by_run([o[1] for o in chunks], 4)
+    short_all = by_run([o[2] for o in chunks], 1)[:, :, 0]
 
     results = []
     for j, r in enumerate(runs):
