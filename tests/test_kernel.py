@@ -103,7 +103,7 @@ def test_mapped_chunks_equal_stepping_one_period_at_a_time(refs) -> None:
     run the states, tensions and shortfalls of the step function called one control period
     at a time in CasADi's virtual machine, across a chunk boundary."""
     from samen_viz.control import CONTROLLERS, SlidingMode
-    from samen_viz.sim.kernel import CHUNK, _build_step, call_columns, mapped_kernel
+    from samen_viz.sim.kernel import CHUNK, _build_step, mapped_kernel
     from samen_viz.sim.run import reference_samples
 
     plant = PlantParams(noise_std=1e-4, seed=2)
@@ -128,8 +128,7 @@ def test_mapped_chunks_equal_stepping_one_period_at_a_time(refs) -> None:
     x, z, parts = np.tile(x0, (n, 1)), np.zeros((n, 3)), []
     for c in range(n_chunks):  # two chunks, chained by their last states
         sl = slice(c * CHUNK, (c + 1) * CHUNK)
-        x, z, *outs = call_columns(
-            fn,
+        x, z, *outs = fn(
             [
                 x,
                 z,
@@ -156,8 +155,8 @@ def test_mapped_chunks_equal_stepping_one_period_at_a_time(refs) -> None:
 
 
 def test_call_columns_refuses_wrong_inputs() -> None:
-    """A wrong number of inputs, or an input of the wrong size, is a typed error naming the
-    input and the size it needs (never a read past the buffer)."""
+    """A wrong number of inputs, an input of the wrong size or a sparse output is a typed
+    error naming the input and the size it needs (never a read or write past a buffer)."""
     import casadi as ca
 
     from samen_viz.errors import InvalidParameterError
@@ -171,3 +170,6 @@ def test_call_columns_refuses_wrong_inputs() -> None:
         call_columns(fn, [np.zeros(6), np.zeros(6)])
     with pytest.raises(InvalidParameterError, match=r"input 'x' of double needs 6 values"):
         call_columns(fn, [np.zeros(5)])
+    sparse = ca.Function("diag", [x], [ca.diag(x[:, 0])])
+    with pytest.raises(InvalidParameterError, match="output 0 of diag is sparse"):
+        call_columns(sparse, [np.zeros(6)])

@@ -18,7 +18,7 @@ steps (``mapaccum``) and compiled to native code by :mod:`samen_viz.native` when
 is on the PATH (about 1.5 s the first time; later processes load it from the user's private
 cache); without one it runs in CasADi's virtual machine, several times slower. Runs map over
 one call a chunk (:func:`mapped_kernel`), fed NumPy arrays without conversion
-(:func:`call_columns`). Gains, masses and disturbances are run-time inputs: changing them
+(:class:`ColumnCall`). Gains, masses and disturbances are run-time inputs: changing them
 never recompiles.
 """
 
@@ -27,6 +27,7 @@ from __future__ import annotations
 import itertools
 import math
 import warnings
+from collections.abc import Sequence
 from functools import lru_cache
 
 import casadi as ca
@@ -270,44 +271,78 @@ def kernel(robot: RobotParams, rate_hz: float, substeps: int, jit: bool | None =
     return compiled_step(robot, rate_hz, substeps, jit).function
 
 
+class ColumnCall:
+    """A CasADi function evaluated on NumPy arrays without converting them to and from
+    CasADi matrices (for large inputs the conversions cost more than the kernel): input i is
+    the function's dense (rows, cols) input in column-major order, a C array of cols × rows
+    values (any shape); output i comes back as a (cols, rows) C array — the transpose of
+    CasADi's matrix. The layout is read once (each query of a CasADi function costs
+    microseconds); a call makes its own buffer, so calls from several threads do not mix.
+
+    Raises:
+        InvalidParameterError: (construction) for a function with a sparse input or output.
+    """
+
+    def __init__(self, fn: ca.Function) -> None:
+        sides = (("input", fn.n_in(), fn.sparsity_in), ("output", fn.n_out(), fn.sparsity_out))
+        for kind, n, sparsity in sides:
+            for i in range(n):
+                if not sparsity(i).is_dense():
+                    raise InvalidParameterError(f"{kind} {i} of {fn.name()} is sparse")
+        self.function = fn
+        """The CasADi function."""
+        self._name = fn.name()
+        self._in = [(fn.name_in(i), fn.size1_in(i), fn.size2_in(i)) for i in range(fn.n_in())]
+        self._out = [(fn.size2_out(i), fn.size1_out(i)) for i in range(fn.n_out())]
+
+    def __call__(self, inputs: Sequence[np.ndarray]) -> list[FloatArray]:
+        """The outputs for ``inputs``, as described above.
+
+        Raises:
+            InvalidParameterError: for a wrong number of inputs or an input of the wrong size.
+        """
+        if len(inputs) != len(self._in):
+            raise InvalidParameterError(
+                f"{self._name} takes {len(self._in)} inputs, got {len(inputs)}"
+            )
+        buf, evaluate = self.function.buffer()
+        kept = []
+        for i, (a, (name, rows, cols)) in enumerate(zip(inputs, self._in, strict=True)):
+            arr = np.ascontiguousarray(a, dtype=np.float64)
+            if arr.size != rows * cols:
+                raise InvalidParameterError(
+                    f"input {name!r} of {self._name} needs {rows * cols} values "
+                    f"({rows} × {cols}), got {arr.size}"
+                )
+            buf.set_arg(i, memoryview(arr))
+            kept.append(arr)  # alive until the call is done
+        outs = [np.empty(shape) for shape in self._out]
+        for i, o in enumerate(outs):
+            buf.set_res(i, memoryview(o))
+        evaluate()
+        return outs
+
+
+def call_columns(fn: ca.Function, inputs: Sequence[np.ndarray]) -> list[FloatArray]:
+    """``fn`` evaluated on NumPy arrays in its column-major layout (:class:`ColumnCall`).
+
+    Raises:
+        InvalidParameterError: for a sparse input or output, a wrong number of inputs or an
+            input of the wrong size.
+    """
+    return ColumnCall(fn)(inputs)
+
+
 @lru_cache(maxsize=32)
 def mapped_kernel(
     robot: RobotParams, rate_hz: float, substeps: int, n_runs: int, jit: bool | None = None
-) -> ca.Function:
+) -> ColumnCall:
     """The compiled chunk for ``n_runs`` independent runs in one call (``map``; built in
-    about a millisecond, once per run count): inputs x (6, n_runs) and z (STATE_SIZE,
-    n_runs), run j's per-step inputs in columns j·CHUNK … (j+1)·CHUNK − 1; outputs each run's
-    last state (6, n_runs) and (STATE_SIZE, n_runs), then the states after every step (6,
-    n_runs·CHUNK), the tensions (4, n_runs·CHUNK) and the shortfalls (1, n_runs·CHUNK) in the
-    same layout. (Chaining the chunks in CasADi too, ``mapaccum``, would cost 1–25 ms to
-    build for each horizon length: the chunks are chained by the caller.)"""
-    return kernel(robot, rate_hz, substeps, jit).map(n_runs)
-
-
-def call_columns(fn: ca.Function, inputs: list[np.ndarray]) -> list[FloatArray]:
-    """Evaluate ``fn`` on NumPy arrays without converting them to and from CasADi matrices
-    (for large inputs the conversions cost more than the kernel): input i is ``fn``'s dense
-    (rows, cols) input in column-major order, a C array of ``cols × rows`` values (any shape);
-    output i comes back as a (cols, rows) C array — the transpose of CasADi's matrix.
-
-    Raises:
-        InvalidParameterError: for a wrong number of inputs or an input of the wrong size.
-    """
-    if len(inputs) != fn.n_in():
-        raise InvalidParameterError(f"{fn.name()} takes {fn.n_in()} inputs, got {len(inputs)}")
-    buf, evaluate = fn.buffer()
-    kept = []
-    for i, a in enumerate(inputs):
-        arr = np.ascontiguousarray(a, dtype=np.float64)
-        if not fn.sparsity_in(i).is_dense() or arr.size != fn.nnz_in(i):
-            raise InvalidParameterError(
-                f"input {fn.name_in(i)!r} of {fn.name()} needs {fn.nnz_in(i)} values "
-                f"({fn.size1_in(i)} × {fn.size2_in(i)}), got {arr.size}"
-            )
-        buf.set_arg(i, memoryview(arr))
-        kept.append(arr)  # alive until the call is done
-    outs = [np.empty((fn.size2_out(i), fn.size1_out(i))) for i in range(fn.n_out())]
-    for i, o in enumerate(outs):
-        buf.set_res(i, memoryview(o))
-    evaluate()
-    return outs
+    about a millisecond, once per run count), called on NumPy arrays (:class:`ColumnCall`):
+    inputs x (6, n_runs) and z (STATE_SIZE, n_runs), run j's per-step inputs in columns
+    j·CHUNK … (j+1)·CHUNK − 1; outputs each run's last state (6, n_runs) and (STATE_SIZE,
+    n_runs), then the states after every step (6, n_runs·CHUNK), the tensions (4,
+    n_runs·CHUNK) and the shortfalls (1, n_runs·CHUNK) in the same layout. (Chaining the
+    chunks in CasADi too, ``mapaccum``, would cost 1–25 ms to build for each horizon length:
+    the chunks are chained by the caller.)"""
+    return ColumnCall(kernel(robot, rate_hz, substeps, jit).map(n_runs))

@@ -16,7 +16,7 @@ from samen_viz.control import CONTROLLERS
 from samen_viz.control.base import STATE_SIZE, Controller
 from samen_viz.errors import InvalidParameterError
 from samen_viz.params import Param, check_params
-from samen_viz.sim.kernel import CHUNK, call_columns, mapped_kernel
+from samen_viz.sim.kernel import CHUNK, mapped_kernel
 from samen_viz.sim.metrics import TrackingMetrics, tracking_metrics
 from samen_viz.sim.plant import MAX_FORCE, MAX_TIME, PlantParams
 from samen_viz.trajectory import Trajectory
@@ -202,7 +202,7 @@ def simulate(
     x, z = x0, np.zeros((n, STATE_SIZE))
     chunks = []
     for c in range(n_chunks):
-        x, z, *outs = call_columns(fn, [x, z, ref_c[c], noise_c[c], t_c[c], par])
+        x, z, *outs = fn([x, z, ref_c[c], noise_c[c], t_c[c], par])
         chunks.append(outs)
 
     def by_run(parts: list[FloatArray], w: int) -> FloatArray:  # → (n, K, w)
