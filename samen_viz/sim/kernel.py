@@ -139,7 +139,7 @@ def _build_step(robot: RobotParams, dt: float, substeps: int) -> ca.Function:
     """One control period as a CasADi MX function of three SX pieces: the control law and the
     feasible tension distribution at the measured position (``request``), the nearest
     achievable force when the request is infeasible (``nearest``), and the plant (``plant``).
-    ``nearest`` — five sixths of the step's arithmetic — runs only on infeasible samples
+    ``nearest`` — three quarters of the step's arithmetic — runs only on infeasible samples
     (a short-circuiting switch); the results equal those of the one-expression form
     (:func:`symbolic_distribution`), which evaluates both branches."""
     x = ca.SX.sym("x", 6)
@@ -266,7 +266,9 @@ def compiled_step(
     return built
 
 
-def kernel(robot: RobotParams, rate_hz: float, substeps: int, jit: bool | None = None):
+def kernel(
+    robot: RobotParams, rate_hz: float, substeps: int, jit: bool | None = None
+) -> ca.Function:
     """The compiled chunk (CHUNK steps a call) for a robot and clocks."""
     return compiled_step(robot, rate_hz, substeps, jit).function
 

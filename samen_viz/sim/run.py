@@ -179,10 +179,10 @@ def simulate(
             for r in runs
         ]
     )
-    rng = np.random.default_rng(plant.seed)
     if plant.noise_std == 0.0:
         noise = np.zeros((n, k_all, 3))  # what std × N(0, 1) is, without drawing it
-    else:  # one draw of n runs: the same numbers as n draws in turn
+    else:  # one draw for the n runs: the same numbers as n draws in turn
+        rng = np.random.default_rng(plant.seed)
         noise = plant.noise_std * rng.standard_normal((n, k_all, 3))
 
     x0 = np.concatenate([refs[:, 0, :3], np.zeros((n, 3))], axis=1)  # (n, 6)
