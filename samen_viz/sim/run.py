@@ -16,7 +16,7 @@ from samen_viz.control import CONTROLLERS
 from samen_viz.control.base import STATE_SIZE, Controller
 from samen_viz.errors import InvalidParameterError
 from samen_viz.params import Param, check_params
-from samen_viz.sim.kernel import CHUNK, kernel
+from samen_viz.sim.kernel import CHUNK, mapped_kernel
 from samen_viz.sim.metrics import TrackingMetrics, tracking_metrics
 from samen_viz.sim.plant import MAX_FORCE, MAX_TIME, PlantParams
 from samen_viz.trajectory import Trajectory
@@ -112,11 +112,17 @@ class SimResult:
 def reference_samples(reference: Trajectory, t: FloatArray, dt: float) -> FloatArray:
     """p_ref, v_ref at the samples and the mean reference acceleration over each period,
     (v_ref(t_k + dt) − v_ref(t_k))/dt — what a force held for the period must produce.
-    The goal is held after the reference ends. Shape (K, 9)."""
-    k = len(t)
-    both = reference.interpolate(np.minimum(np.concatenate([t, t + dt]), reference.t[-1]))
-    a_ff = (both.v[k:] - both.v[:k]) / dt
-    return np.hstack([both.p[:k], both.v[:k], a_ff])
+    The goal is held after the reference ends. Shape (K, 9).
+
+    The splines are :meth:`Trajectory.interpolate`'s (cubic Hermite on (p, v) and on (v, a)),
+    built as one six-column spline: the same numbers, half the cost."""
+    from scipy.interpolate import CubicHermiteSpline  # scipy loads slowly: when needed
+
+    k, r = len(t), reference
+    tq = np.clip(np.concatenate([t, t + dt]), r.t[0], r.t[-1])
+    pv = CubicHermiteSpline(r.t, np.hstack([r.p, r.v]), np.hstack([r.v, r.a]), axis=0)(tq)
+    a_ff = (pv[k:, 3:] - pv[:k, 3:]) / dt
+    return np.hstack([pv[:k], a_ff])
 
 
 def simulate(
@@ -139,24 +145,27 @@ def simulate(
     if not runs:
         return []
     names = list(CONTROLLERS)
-    dt = settings.dt
-    n_steps = [
-        math.floor((r.reference.duration + settings.settle) / dt * (1 + 1e-12)) + 1 for r in runs
-    ]
-    k_max = max(n_steps)
-    n_chunks = -(-k_max // CHUNK)
-    k_all = n_chunks * CHUNK
-    t = np.arange(k_all) * dt
-    refs = [reference_samples(r.reference, t, dt) for r in runs]
-    m_model = robot.mass
-    m_true = robot.mass * (1.0 + plant.mass_error)
-    params = []
     for r in runs:
         if r.controller.name not in names:
             raise InvalidParameterError(
                 f"unknown controller {r.controller.name!r}; known: {', '.join(names)}"
             )
-        params.append(
+    n, dt = len(runs), settings.dt
+    n_steps = [
+        math.floor((r.reference.duration + settings.settle) / dt * (1 + 1e-12)) + 1 for r in runs
+    ]
+    n_chunks = -(-max(n_steps) // CHUNK)
+    k_all = n_chunks * CHUNK  # every run padded to the longest; the padding is dropped
+    t = np.arange(k_all) * dt
+    sampled: dict[int, FloatArray] = {}  # one sampling per reference, shared by its runs
+    for r in runs:
+        if id(r.reference) not in sampled:
+            sampled[id(r.reference)] = reference_samples(r.reference, t, dt)
+    refs = np.stack([sampled[id(r.reference)] for r in runs])  # (n, K, 9)
+    m_model = robot.mass
+    m_true = robot.mass * (1.0 + plant.mass_error)
+    params = np.stack(
+        [
             np.concatenate(
                 [
                     [names.index(r.controller.name)],
@@ -167,44 +176,51 @@ def simulate(
                     [plant.gust_start, plant.gust_duration],
                 ]
             )
-        )
-    rng = np.random.default_rng(plant.seed)
-    noise = [plant.noise_std * rng.standard_normal((k_all, 3)) for _ in runs]
+            for r in runs
+        ]
+    )
+    if plant.noise_std == 0.0:
+        noise = np.zeros((n, k_all, 3))  # what std × N(0, 1) is, without drawing it
+    else:  # one draw for the n runs: the same numbers as n draws in turn
+        rng = np.random.default_rng(plant.seed)
+        noise = plant.noise_std * rng.standard_normal((n, k_all, 3))
 
-    n = len(runs)
-    fn = kernel(robot, settings.rate_hz, settings.substeps).map(n)
-    x = np.stack([np.concatenate([ref[0, :3], np.zeros(3)]) for ref in refs], axis=1)
-    z = np.zeros((STATE_SIZE, n))
-    xs, Ts, shorts = [], [], []
-    for c in range(n_chunks):
-        sl = slice(c * CHUNK, (c + 1) * CHUNK)
-        out = fn(
-            x,
-            z,
-            np.hstack([ref[sl].T for ref in refs]),
-            np.hstack([w[sl].T for w in noise]),
-            np.tile(t[sl], n)[None, :],
-            np.hstack([np.tile(p[:, None], (1, CHUNK)) for p in params]),
+    x0 = np.concatenate([refs[:, 0, :3], np.zeros((n, 3))], axis=1)  # (n, 6)
+    fn = mapped_kernel(robot, settings.rate_hz, settings.substeps, n)
+
+    # CasADi's matrices are column-major: a (rows, n·CHUNK) input is an (n·CHUNK, rows) C
+    # array; laid out chunk by chunk, each chunk's inputs are one contiguous block
+    def by_chunk(a: FloatArray) -> FloatArray:  # (n, K, w) → (n_chunks, n·CHUNK, w)
+        w = a.shape[-1]
+        return np.ascontiguousarray(a.reshape(n, n_chunks, CHUNK, w).swapaxes(0, 1)).reshape(
+            n_chunks, n * CHUNK, w
         )
-        x_chunk = np.asarray(out[0]).reshape(6, n, CHUNK)
-        xs.append(x_chunk)
-        Ts.append(np.asarray(out[2]).reshape(4, n, CHUNK))
-        shorts.append(np.asarray(out[3]).reshape(n, CHUNK))
-        x, z = x_chunk[:, :, -1], np.asarray(out[1]).reshape(STATE_SIZE, n, CHUNK)[:, :, -1]
-    x_after = np.concatenate(xs, axis=2)  # state after each step
-    T_all = np.concatenate(Ts, axis=2)
-    short_all = np.concatenate(shorts, axis=1)
+
+    ref_c, noise_c = by_chunk(refs), by_chunk(noise)
+    t_c = by_chunk(np.broadcast_to(t[None, :, None], (n, k_all, 1)))
+    par = np.repeat(params, CHUNK, axis=0)  # the same in every chunk
+    x, z = x0, np.zeros((n, STATE_SIZE))
+    chunks = []
+    for c in range(n_chunks):
+        x, z, *outs = fn([x, z, ref_c[c], noise_c[c], t_c[c], par])
+        chunks.append(outs)
+
+    def by_run(parts: list[FloatArray], w: int) -> FloatArray:  # → (n, K, w)
+        return np.stack(parts).reshape(n_chunks, n, CHUNK, w).swapaxes(0, 1).reshape(n, k_all, w)
+
+    x_after = by_run([o[0] for o in chunks], 6)  # the state after each step
+    T_all = by_run([o[1] for o in chunks], 4)
+    short_all = by_run([o[2] for o in chunks], 1)[:, :, 0]
 
     results = []
     for j, r in enumerate(runs):
         k = n_steps[j]
-        x0 = np.concatenate([refs[j][0, :3], np.zeros(3)])
-        states = np.concatenate([x0[:, None], x_after[:, j, : k - 1]], axis=1).T
-        tensions = T_all[:, j, :k].T
+        states = np.concatenate([x0[j][None, :], x_after[j, : k - 1]])
+        tensions = T_all[j, :k]
         shortfall = short_all[j, :k]
         saturated = shortfall > settings.saturation_tol
         res_p, res_v = states[:, :3], states[:, 3:]
-        p_ref, v_ref = refs[j][:k, :3], refs[j][:k, 3:6]
+        p_ref, v_ref = refs[j, :k, :3], refs[j, :k, 3:6]
         err = np.linalg.norm(res_p - p_ref, axis=1)
         results.append(
             SimResult(
