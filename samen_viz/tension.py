@@ -76,9 +76,18 @@ def null_vector(W: ArrayLike) -> FloatArray:
     W = np.asarray(W, dtype=float)
     if W.shape[-2:] != (3, 4):
         raise InvalidParameterError(f"wrench matrix must have shape (..., 3, 4), got {W.shape}")
-    minors = [np.linalg.det(np.delete(W, i, axis=-1)) for i in range(4)]
-    n = np.stack([minors[0], -minors[1], minors[2], -minors[3]], axis=-1)
-    norm = np.linalg.norm(n, axis=-1, keepdims=True)
+    c0, c1, c2, c3 = (W[..., :, i] for i in range(4))
+    # det(W without column i) as triple products of the other three columns
+    n = np.stack(
+        [
+            _triple(c1, c2, c3),
+            -_triple(c0, c2, c3),
+            _triple(c0, c1, c3),
+            -_triple(c0, c1, c2),
+        ],
+        axis=-1,
+    )
+    norm = np.sqrt(np.sum(n * n, axis=-1, keepdims=True))
     if np.any(norm < 1e-12):
         raise InvalidParameterError("wrench matrix has rank < 3: the cables span no volume")
     return n / norm
@@ -88,7 +97,23 @@ def pseudo_inverse(W: ArrayLike) -> FloatArray:
     """Right pseudo-inverse W⁺ = Wᵀ (W Wᵀ)⁻¹ of a full-rank (3, 4) matrix. Shape (..., 4, 3)."""
     W = np.asarray(W, dtype=float)
     Wt = np.swapaxes(W, -1, -2)
-    return Wt @ np.linalg.inv(W @ Wt)
+    M = W @ Wt  # symmetric 3×3: its inverse is its adjugate (cross products of columns) / det
+    m0, m1, m2 = M[..., :, 0], M[..., :, 1], M[..., :, 2]
+    adj = np.stack([_cross(m1, m2), _cross(m2, m0), _cross(m0, m1)], axis=-2)
+    det = np.sum(m0 * adj[..., 0, :], axis=-1)
+    return Wt @ (adj / det[..., None, None])
+
+
+def _cross(u: FloatArray, v: FloatArray) -> FloatArray:
+    """u × v over the last axis (shape (..., 3)), faster than np.cross for small batches."""
+    u0, u1, u2 = u[..., 0], u[..., 1], u[..., 2]
+    v0, v1, v2 = v[..., 0], v[..., 1], v[..., 2]
+    return np.stack([u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0], axis=-1)
+
+
+def _triple(u: FloatArray, v: FloatArray, w: FloatArray) -> FloatArray:
+    """det[u v w] = u · (v × w) over the last axis. Shape (...)."""
+    return np.sum(u * _cross(v, w), axis=-1)
 
 
 def tension_interval(W: ArrayLike, f: ArrayLike, t_min: float, t_max: float) -> TensionInterval:

@@ -148,11 +148,52 @@ def interval_constraints(
     with np.errstate(divide="ignore"):
         b_arc = robot.v_max**2 / np.max(path.max_abs_tangent(s[:-1], s[1:]) ** 2, axis=-1)
     b_max = np.minimum(np.append(b_arc, np.inf), np.insert(b_arc, 0, np.inf))
+    G_pt, h_kept = _binding_rows(G_pt, h_pt, b_max)
     G_end = G_pt[1:].copy()
     G_end[..., 0] += 2.0 * ds[:, None] * G_end[..., 1]
-    G = np.concatenate([G_pt[:-1], G_end], axis=1)  # (N, 24, 2) for intervals 0 … N−1
-    h = np.concatenate([h_pt[:-1], h_pt[1:]], axis=1)
+    G = np.concatenate([G_pt[:-1], G_end], axis=1)  # (N, R, 2) for intervals 0 … N−1
+    h = np.concatenate([h_kept[:-1], h_kept[1:]], axis=1)
     return G, h, b_max, h_pt, points
+
+
+def _binding_rows(G: FloatArray, h: FloatArray, b_max: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """The rows of each grid point's polygon {G [a, b] ≤ h, 0 ≤ b ≤ b_max} that can bind,
+    moved to the front and padded with the empty row 0 ≤ 1: (K, R, 2) and (K, R) with R the
+    most any point keeps (most points keep two of their twelve: one bound on a each way).
+
+    A row with g_a > 0 bounds a from above by a line in b, one with g_a < 0 from below. Over
+    0 ≤ b ≤ b_max a line that is no lower (no higher) than another at both ends is no lower
+    (no higher) all along, so it is implied by it and dropped; each row is compared with the
+    rows that are tightest at b = 0 and at b = b_max. The rows that bound b alone are kept.
+    The polygon is the same set, with fewer rows.
+    """
+    ga, gb = G[..., 0], G[..., 1]
+    flat = np.abs(ga) <= 1e-12 * np.abs(gb)
+    up, dn = (ga > 0.0) & ~flat, (ga < 0.0) & ~flat
+    top = np.where(np.isfinite(b_max), b_max, 0.0)[:, None]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        at_0 = h / ga  # the bound on a at b = 0 …
+        at_top = (h - gb * top) / ga  # … and at b = b_max
+    keep = flat | ~np.isfinite(b_max)[:, None]
+    for side, sign in ((up, 1.0), (dn, -1.0)):
+        v0 = np.where(side, sign * at_0, np.inf)  # the tighter, the lower
+        v1 = np.where(side, sign * at_top, np.inf)
+        rows = np.arange(v0.shape[1])[None, :]
+        survive = side.copy()
+        for best in (np.argmin(v0, axis=1), np.argmin(v1, axis=1)):
+            b0 = np.take_along_axis(v0, best[:, None], axis=1)
+            b1 = np.take_along_axis(v1, best[:, None], axis=1)
+            survive &= (v0 < b0) | (v1 < b1) | (rows == best[:, None])
+        keep |= survive
+    count = keep.sum(axis=1)
+    width = max(int(count.max()), 1)
+    order = np.argsort(~keep, axis=1, kind="stable")[:, :width]
+    G_kept = np.take_along_axis(G, order[..., None], axis=1)
+    h_kept = np.take_along_axis(h, order, axis=1)
+    pad = np.arange(width)[None, :] >= count[:, None]
+    G_kept[pad] = 0.0
+    h_kept[pad] = 1.0
+    return G_kept, h_kept
 
 
 def _stage_rows(mask: NDArray[np.bool_], *columns: FloatArray) -> tuple[list[float], ...]:
@@ -161,6 +202,47 @@ def _stage_rows(mask: NDArray[np.bool_], *columns: FloatArray) -> tuple[list[flo
     (N+1 offsets: stage k is ``[start[k], start[k + 1])``)."""
     start = np.concatenate([[0], np.cumsum(mask.sum(axis=1))]).tolist()
     return (*(col[mask].tolist() for col in columns), start)
+
+
+def _own_pairs(
+    alpha: FloatArray, beta: FloatArray, up: NDArray[np.bool_], dn: NDArray[np.bool_]
+) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
+    """Fourier–Motzkin over the pairs (up i, dn j) of each stage's own rows, a ≤ α_i − β_i b
+    and a ≥ α_j − β_j b: (β_i − β_j) b ≤ α_i − α_j. Returns each stage's upper and lower
+    bound on b from them (N,), and whether a pair of parallel rows leaves no a at all (N,).
+
+    The stages are packed, their rows that bound a first, and done in two groups, those with
+    at most four such rows (nearly all: one bound each way at each end) and the rest, so the
+    few stages with more rows do not widen everyone's pairs."""
+    n = len(alpha)
+    real = up | dn
+    count = real.sum(axis=1)
+    order = np.argsort(~real, axis=1, kind="stable")
+    alpha, beta = np.take_along_axis(alpha, order, 1), np.take_along_axis(beta, order, 1)
+    up, dn = np.take_along_axis(up, order, 1), np.take_along_axis(dn, order, 1)
+    hi, lo, dead = np.full(n, np.inf), np.full(n, -np.inf), np.zeros(n, dtype=bool)
+    narrow = count <= 4
+    for group in (narrow, ~narrow):
+        if not np.any(group):
+            continue
+        w = int(count[group].max())
+        al, be, u, d = (x[group, :w] for x in (alpha, beta, up, dn))
+        pair = u[:, :, None] & d[:, None, :]
+        with np.errstate(divide="ignore", invalid="ignore"):  # unpaired rows; masked out
+            coef = be[:, :, None] - be[:, None, :]
+            rhs = al[:, :, None] - al[:, None, :]
+            bound = rhs / coef
+        hi[group] = np.min(
+            np.where(pair & (coef > 0.0), bound, np.inf), axis=(1, 2), initial=np.inf
+        )
+        lo[group] = np.max(
+            np.where(pair & (coef < 0.0), bound, -np.inf), axis=(1, 2), initial=-np.inf
+        )
+        with np.errstate(invalid="ignore"):
+            scale = np.abs(al)[:, :, None] + np.abs(al)[:, None, :]
+            crossed = pair & (coef == 0.0) & (rhs < -1e-12 * (1.0 + scale))
+        dead[group] = np.any(crossed, axis=(1, 2))
+    return hi, lo, dead
 
 
 def _backward_pass(
@@ -192,18 +274,8 @@ def _backward_pass(
         direct = hs / gb
     lo_loc = np.max(np.where(flat & (gb < 0.0), direct, -np.inf), axis=1)
     hi_loc = np.min(np.where(flat & (gb > 0.0), direct, np.inf), axis=1)
-    # pairs (up i, dn j) of a stage's own rows
-    pair = up[:, :, None] & dn[:, None, :]
-    with np.errstate(divide="ignore", invalid="ignore"):  # flat rows carry inf; masked out
-        coef = beta[:, :, None] - beta[:, None, :]
-        rhs = alpha[:, :, None] - alpha[:, None, :]
-        bound = rhs / coef
-    hi_loc = np.minimum(hi_loc, np.min(np.where(pair & (coef > 0.0), bound, np.inf), axis=(1, 2)))
-    lo_loc = np.maximum(lo_loc, np.max(np.where(pair & (coef < 0.0), bound, -np.inf), axis=(1, 2)))
-    with np.errstate(invalid="ignore"):
-        scale = np.abs(alpha)[:, :, None] + np.abs(alpha)[:, None, :]
-        crossed = pair & (coef == 0.0) & (rhs < -1e-12 * (1.0 + scale))
-    dead = np.any(crossed, axis=(1, 2))
+    hi_pair, lo_pair, dead = _own_pairs(alpha, beta, up, dn)
+    hi_loc, lo_loc = np.minimum(hi_loc, hi_pair), np.maximum(lo_loc, lo_pair)
     # pairs with the strip rows: a ≤ (hi − b)/(2Δs) against each dn row, and
     # a ≥ (lo − b)/(2Δs) against each up row
     inv = 1.0 / (2.0 * ds)
