@@ -36,7 +36,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from samen_viz.config import RobotParams
 from samen_viz.outcome import Code, Outcome
-from samen_viz.planning.paths import GeometricPath
+from samen_viz.planning.paths import GeometricPath, PathSamples
 from samen_viz.robot import hold_tensions, required_cable_force, wrench_matrix
 from samen_viz.tension import distribute_tensions, null_vector, pseudo_inverse
 from samen_viz.trajectory import Trajectory, uniform_times
@@ -101,11 +101,11 @@ def _stage_constraints(
     f_disturbance: FloatArray,
     t_min: float,
     t_max: float,
-) -> tuple[FloatArray, FloatArray, FloatArray]:
+) -> tuple[FloatArray, FloatArray, PathSamples]:
     """Linear constraints G [a, b] ≤ h of the tension bounds at every grid point.
 
     Returns:
-        G (N+1, 12, 2), h (N+1, 12) and the path points (N+1, 3).
+        G (N+1, 12, 2), h (N+1, 12) and the path at the grid points.
     """
     ps = path.evaluate(s)
     m = robot.mass
@@ -124,36 +124,62 @@ def _stage_constraints(
     an, bn = alpha / n, beta / n
     G = np.stack([an[:, jj] - an[:, ii], bn[:, jj] - bn[:, ii]], axis=-1)
     h = (upper_c[:, jj] - gamma[:, jj]) / n[:, jj] - (lower_c[:, ii] - gamma[:, ii]) / n[:, ii]
-    return G, h, ps.p
+    return G, h, ps
 
 
 def interval_constraints(
     robot: RobotParams, path: GeometricPath, s: FloatArray, f_disturbance: FloatArray
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
-    """The constraints of every interval of the grid ``s``: G (N, 24, 2) and h (N, 24) of
-    G_k [a_k, b_k] ≤ h_k, the bound b_max (N+1,) of b = ṡ², and the tension rows h at the
-    grid points (N+1, 12) and the points (N+1, 3).
+    """The constraints of every interval of the grid ``s``: G (N, R, 2) and h (N, R) of
+    G_k [a_k, b_k] ≤ h_k, the bound b_max (N+1,) of b = ṡ² at the grid points, and the
+    tension rows h at the grid points (N+1, 12) and the points (N+1, 3).
 
     Interval k keeps s̈ = a_k: the tension bounds hold at both of its ends, at (a_k, b_k) and
-    at (a_k, b_k + 2 Δs_k a_k) — TOPP-RA's first-order interpolation scheme, which leaves the
-    sampled tensions inside their bounds between grid points too. The velocity bound holds
-    between grid points too: along interval k, ṡ² is linear in s and ṡ peaks at an end;
-    |v_i| = |p'_i| ṡ ≤ max over the arc of |p'_i| times that peak, so b is bounded at both
-    ends of every interval by v_max² / (max |p'_i|)² over the interval.
+    at (a_k, b_k + 2 Δs_k a_k) — TOPP-RA's first-order interpolation scheme (of each point's
+    twelve rows, those that can bind: :func:`_binding_rows`).
+
+    The velocity bound holds all along each interval, not only at its ends: there ṡ² is
+    linear in s, b(t) = (1 − t) b_k + t b_{k+1} for t = (s − s_k)/Δs_k, and the squared
+    tangent q_i = p'_i² of either path is a quadratic in s (a constant on the line; on the
+    cycloid p'_z = 1 − s/4r and p'_h² = 1 − p'_z²), q_i(t) = (1 − t) q_k + t q_{k+1} − μ t(1 − t)
+    with μ = 2 (q_k + q_{k+1}) − 4 q(½). So v_i² = q_i b is a cubic in t, and it stays
+    below v_max² where its four Bernstein coefficients do,
+
+        b_k q_k,   (b_k (2 q_k + q_{k+1} − μ) + b_{k+1} q_k) / 3,
+        (b_k q_{k+1} + b_{k+1} (q_k + 2 q_{k+1} − μ)) / 3,   b_{k+1} q_{k+1},
+
+    all linear in (a_k, b_k), and increasing in q_k, q_{k+1} and decreasing in μ: one set of
+    rows with the largest q of the three axes at each end and the least μ holds for every
+    axis. The first and last are b ≤ b_max = v_max² / max_i q_i at the grid points (the
+    first the box of stage k, the last that of stage k + 1); the two inner ones are two
+    more rows of each stage. Their margin below v_max is second order in Δs, where bounding b
+    by the largest |p'_i| over each arc, at both of its ends, lost first order.
     """
     ds = np.diff(s)
-    G_pt, h_pt, points = _stage_constraints(
+    G_pt, h_pt, ps = _stage_constraints(
         robot, path, s, f_disturbance, robot.tension_min, robot.tension_max
     )
-    with np.errstate(divide="ignore"):
-        b_arc = robot.v_max**2 / np.max(path.max_abs_tangent(s[:-1], s[1:]) ** 2, axis=-1)
-    b_max = np.minimum(np.append(b_arc, np.inf), np.insert(b_arc, 0, np.inf))
+    q = ps.dp**2
+    q_half = path.evaluate(0.5 * (s[:-1] + s[1:])).dp ** 2
+    mu = np.min(2.0 * (q[:-1] + q[1:]) - 4.0 * q_half, axis=1)
+    q_top = np.max(q, axis=1)
+    v2 = robot.v_max**2
+    b_max = v2 / q_top
+    q0, q1 = q_top[:-1], q_top[1:]
+    G_v = np.stack(
+        [
+            np.stack([2.0 * ds * q0, 2.0 * q0 + q1 - mu], axis=-1),
+            np.stack([2.0 * ds * (q0 + q1 - mu), q0 + 2.0 * q1 - mu], axis=-1),
+        ],
+        axis=1,
+    )  # (N, 2, 2)
+    h_v = np.full((len(ds), 2), 3.0 * v2)
     G_pt, h_kept = _binding_rows(G_pt, h_pt, b_max)
     G_end = G_pt[1:].copy()
     G_end[..., 0] += 2.0 * ds[:, None] * G_end[..., 1]
-    G = np.concatenate([G_pt[:-1], G_end], axis=1)  # (N, R, 2) for intervals 0 … N−1
-    h = np.concatenate([h_kept[:-1], h_kept[1:]], axis=1)
-    return G, h, b_max, h_pt, points
+    G = np.concatenate([G_pt[:-1], G_end, G_v], axis=1)  # (N, R, 2) for intervals 0 … N−1
+    h = np.concatenate([h_kept[:-1], h_kept[1:], h_v], axis=1)
+    return G, h, b_max, h_pt, ps.p
 
 
 def _binding_rows(G: FloatArray, h: FloatArray, b_max: FloatArray) -> tuple[FloatArray, FloatArray]:
