@@ -59,8 +59,9 @@ def _topp_with_ipopt(robot: RobotParams, path, n: int) -> float:
 
 @pytest.mark.parametrize("path", [CYCLOID, LINE], ids=["cycloid", "line"])
 def test_reachability_optimum_matches_ipopt(path) -> None:
-    """TOPP-RA's greedy answer is the global optimum of the convex program IPOPT solves."""
-    res = retime(ROBOT, path, n_grid=100)
+    """TOPP-RA's greedy answer (its first pass, piecewise constant s̈) is the global optimum
+    of the convex program IPOPT solves."""
+    res = retime(ROBOT, path, n_grid=100, refine=False)
     assert res.ok
     assert res.time == pytest.approx(_topp_with_ipopt(ROBOT, path, 100), rel=1e-6)
 
@@ -140,9 +141,10 @@ def test_velocity_bound_binds_on_a_long_move() -> None:
 
 @pytest.mark.parametrize("path", [CYCLOID, LINE], ids=["cycloid", "line"])
 def test_grid_refinement_converges_from_above_at_first_order(path) -> None:
-    """Times fall as the grid is refined, halving their gap each time (first order), and the
-    default grid is within 0.05 % of the Richardson-extrapolated limit."""
-    t = [retime(ROBOT, path, n_grid=n).time for n in (200, 400, 800)]
+    """The first pass's times (piecewise constant s̈) fall as the grid is refined, halving
+    their gap each time (first order), and the default grid is within 0.05 % of the
+    Richardson-extrapolated limit."""
+    t = [retime(ROBOT, path, n_grid=n, refine=False).time for n in (200, 400, 800)]
     assert t[0] > t[1] > t[2]
     ratio = (t[0] - t[1]) / (t[1] - t[2])
     assert 1.6 < ratio < 2.4
@@ -248,3 +250,49 @@ def test_the_passes_are_the_exact_projections_an_lp_finds(which) -> None:
         best = linprog([-1.0], A_ub=A, b_ub=ub, bounds=[(None, None)], method="highs")
         assert best.status == 0, k
         assert acc[k] == pytest.approx(best.x[0], rel=1e-6, abs=1e-8), k
+
+
+LONG_AND_SHORT = [
+    ((1.0, 1.0, -0.1), (4.0, 5.0, -2.9)),  # corner to the floor, 6.2 m of cycloid
+    ((1.0, 6.0, -0.1), (7.0, 6.0, -2.5)),  # across the frame, 7.2 m
+    ((5.84, 3.36, -0.49), (5.09, 6.12, -0.74)),  # shallow: θ_end near 2π, rides 5 m/s
+    ((5.0, 6.0, -1.0), (5.05, 6.0, -1.1)),  # short, steep
+]
+
+
+def _fine_limit(path) -> float:
+    """The fine-grid limit of the first pass: Richardson extrapolation of 3200 and 6400
+    intervals (its error is first order, so this is within ~1e-6 of the limit)."""
+    t3200, t6400 = (retime(ROBOT, path, n_grid=n, refine=False).time for n in (3200, 6400))
+    return 2.0 * t6400 - t3200
+
+
+@pytest.mark.parametrize("start, goal", LONG_AND_SHORT)
+@pytest.mark.parametrize("kind", ["cycloid", "line"])
+def test_default_grid_meets_the_fine_grid_limit(start, goal, kind) -> None:
+    """At the default 400 intervals the time is within 1e-4 of the fine-grid limit, and not
+    below it (the timing is feasible, and the limit is the optimum). The first pass alone
+    misses it by up to 1.9e-3 on these cycloids."""
+    path = solve_cycloid(start, goal, ROBOT).path if kind == "cycloid" else LinePath(start, goal)
+    limit = _fine_limit(path)
+    t = retime(ROBOT, path).time
+    assert -1e-6 < (t - limit) / limit < 1e-4
+
+
+@pytest.mark.parametrize("start, goal", LONG_AND_SHORT[:3])
+def test_every_sample_of_a_long_cycloid_keeps_its_bounds(start, goal) -> None:
+    """On long cycloids, timed with s̈ linear along each interval, every 1 ms sample keeps
+    the speed bound to 1e-12 and the tension bounds (bound_excess within BOUND_TOL), the
+    held tensions make the force the motion needs, and it ends at rest at the goal."""
+    from samen_viz.robot import BOUND_TOL, bound_excess
+
+    res = retime(ROBOT, solve_cycloid(start, goal, ROBOT).path)
+    assert res.ok and np.any(res.acc_slope != 0.0)
+    traj = res.trajectory
+    assert np.abs(traj.v).max() <= ROBOT.v_max * (1 + 1e-12)
+    assert max(bound_excess(ROBOT, traj).values()) <= BOUND_TOL
+    assert res.max_force_error < 1e-6
+    np.testing.assert_allclose(traj.p[-1], goal, atol=1e-12)
+    p, v = replay(ROBOT, traj)
+    assert np.linalg.norm(p[-1] - np.array(goal)) < 1e-3
+    assert np.linalg.norm(v[-1]) < 1e-2

@@ -22,8 +22,18 @@ program per point, solved by Fourier–Motzkin elimination); a forward pass then
 greatest admissible acceleration that stays in those intervals. The tests cross-check it against a
 CasADi/IPOPT solve of the same convex program and against a 1-D bang-bang solution.
 
-Accuracy: the time converges at first order in the grid, from above; at the default 400
-intervals the paper preset's times are within 0.05 % of the fine-grid limit.
+A second pass then lets s̈ vary linearly in s along each interval, s̈ = a_k + c_k (s − s_k),
+with the slopes c_k taken from the first pass (minmod of its neighbouring differences) and
+the constraints imposed at both ends of every interval for that motion; the first pass's
+timing is kept where the second is not faster (``refine=False`` keeps the first pass only).
+
+Accuracy: the first pass converges at first order in the grid, from above (1.9e-3 slow on
+long cycloids at 400 intervals); the constraints at both ends of each interval and the
+velocity bound along it (Bernstein coefficients, :func:`interval_constraints`) keep every
+sample feasible. With the second pass, the default 400 intervals are within 1e-4 of the
+fine-grid limit (Richardson extrapolation of 3200 and 6400 first-pass intervals) on the
+test paths: at most 5.6e-5 on long and shallow cycloids across the paper frame, 5e-6 on
+the lines, 4e-6 on the paper preset's cycloid.
 """
 
 from __future__ import annotations
@@ -70,7 +80,7 @@ class RetimeResult(Outcome):
     b: FloatArray | None
     """Squared path speed ṡ² at the grid points [m²/s²]. Shape (N+1,)."""
     acc: FloatArray | None
-    """Path acceleration s̈ on each interval [m/s²]. Shape (N,)."""
+    """Path acceleration s̈ at the start of each interval [m/s²]. Shape (N,)."""
     t_grid: FloatArray | None
     """Time at each grid point [s]. Shape (N+1,)."""
     max_force_error: float = 0.0
@@ -79,8 +89,11 @@ class RetimeResult(Outcome):
     can make (rounding level in practice)."""
     effort: float | None = None
     """∫ Σ_i T_i² dt of the timed motion itself [N²·s]: the least-norm tensions of its
-    piecewise constant s̈, integrated segment by segment of the s grid (Gauss–Legendre in
+    piecewise linear s̈, integrated segment by segment of the s grid (Gauss–Legendre in
     time, :func:`tension_effort`), not on the 1 ms samples."""
+    acc_slope: FloatArray | None = None
+    """d s̈/ds along each interval [1/s²]: s̈ = acc_k + acc_slope_k (s − s_k) there (all zero
+    when not refined). Shape (N,)."""
 
     def cost(self, eps: float, drum_radius: float) -> float | None:
         """J = t_f + ε² ∫ Σ (r_d T_i)² dt, Eq. (2.20), of the timed motion [s]."""
@@ -151,9 +164,10 @@ def interval_constraints(
     all linear in (a_k, b_k), and increasing in q_k, q_{k+1} and decreasing in μ: one set of
     rows with the largest q of the three axes at each end and the least μ holds for every
     axis. The first and last are b ≤ b_max = v_max² / max_i q_i at the grid points (the
-    first the box of stage k, the last that of stage k + 1); the two inner ones are two
-    more rows of each stage. Their margin below v_max is second order in Δs, where bounding b
-    by the largest |p'_i| over each arc, at both of its ends, lost first order.
+    first the box of stage k, the last that of stage k + 1, and a row of stage k too, for
+    the second pass of :func:`retime`); the two inner ones are two more rows of each stage.
+    Their margin below v_max is second order in Δs, where bounding b by the largest |p'_i|
+    over each arc, at both of its ends, lost first order.
     """
     ds = np.diff(s)
     G_pt, h_pt, ps = _stage_constraints(
@@ -170,10 +184,11 @@ def interval_constraints(
         [
             np.stack([2.0 * ds * q0, 2.0 * q0 + q1 - mu], axis=-1),
             np.stack([2.0 * ds * (q0 + q1 - mu), q0 + 2.0 * q1 - mu], axis=-1),
+            np.stack([2.0 * ds * q1, q1], axis=-1),
         ],
         axis=1,
-    )  # (N, 2, 2)
-    h_v = np.full((len(ds), 2), 3.0 * v2)
+    )  # (N, 3, 2)
+    h_v = np.stack([np.full(len(ds), 3.0 * v2)] * 2 + [np.full(len(ds), v2)], axis=1)
     G_pt, h_kept = _binding_rows(G_pt, h_pt, b_max)
     G_end = G_pt[1:].copy()
     G_end[..., 0] += 2.0 * ds[:, None] * G_end[..., 1]
@@ -272,7 +287,11 @@ def _own_pairs(
 
 
 def _backward_pass(
-    G: FloatArray, h: FloatArray, b_max: FloatArray, ds: FloatArray
+    G: FloatArray,
+    h: FloatArray,
+    b_max: FloatArray,
+    ds: FloatArray,
+    shift: FloatArray | None = None,
 ) -> tuple[FloatArray, FloatArray, int]:
     """Controllable intervals [lo_k, hi_k] of b, from the goal (b_N = 0) back to the start.
 
@@ -284,10 +303,14 @@ def _backward_pass(
     are eliminated for all stages at once; only the pairs with the two rows that carry
     [lo_{k+1}, hi_{k+1}] are left to the sequential pass, and their signs are known ahead.
 
+    With ``shift`` e_k (N,), the stage's end is b + 2 Δs_k a + e_k instead (the second
+    pass of :func:`retime`, where s̈ varies linearly along each interval).
+
     Returns:
         lo, hi (N+1,), and the stage where the set became empty (−1 if none).
     """
     n = len(ds)
+    shift_l = [0.0] * n if shift is None else shift.tolist()
     box_g = np.broadcast_to(np.array([[0.0, 1.0], [0.0, -1.0]]), (n, 2, 2))
     box_h = np.stack([b_max[:n], np.zeros(n)], axis=1)
     Gs = np.concatenate([G, box_g], axis=1)  # (N, R, 2)
@@ -327,7 +350,8 @@ def _backward_pass(
     for k in range(n - 1, -1, -1):
         if dead_l[k]:
             return np.array(lo_l), np.array(hi_l), k
-        x_hi, x_lo = hi_l[k + 1] * inv_l[k], lo_l[k + 1] * inv_l[k]
+        e = shift_l[k]
+        x_hi, x_lo = (hi_l[k + 1] - e) * inv_l[k], (lo_l[k + 1] - e) * inv_l[k]
         top, bottom = hi_loc_l[k], lo_loc_l[k]
         a, c, start = top_hi
         for j in range(start[k], start[k + 1]):
@@ -356,7 +380,12 @@ def _backward_pass(
 
 
 def _forward_pass(
-    G: FloatArray, h: FloatArray, lo: FloatArray, hi: FloatArray, ds: FloatArray
+    G: FloatArray,
+    h: FloatArray,
+    lo: FloatArray,
+    hi: FloatArray,
+    ds: FloatArray,
+    shift: FloatArray | None = None,
 ) -> tuple[FloatArray, FloatArray]:
     """The greatest admissible s̈ of each interval that stays controllable, from rest at the
     start: b (N+1,) and a (N,). In Python floats over each stage's own rows, as the backward
@@ -366,26 +395,108 @@ def _forward_pass(
     up_h, up_gb, up_ga, up_start = _stage_rows(ga > 0.0, h, gb, ga)
     dn_h, dn_gb, dn_ga, dn_start = _stage_rows(ga < 0.0, h, gb, ga)
     ds_l, lo_l, hi_l = ds.tolist(), lo.tolist(), hi.tolist()
+    shift_l = [0.0] * n if shift is None else shift.tolist()
     b = [0.0] * (n + 1)
     acc = [0.0] * n
     for k in range(n):
-        bk, two_ds = b[k], 2.0 * ds_l[k]
-        upper = (hi_l[k + 1] - bk) / two_ds
+        bk, two_ds, e = b[k], 2.0 * ds_l[k], shift_l[k]
+        upper = (hi_l[k + 1] - e - bk) / two_ds
         for j in range(up_start[k], up_start[k + 1]):
             v = (up_h[j] - up_gb[j] * bk) / up_ga[j]
             if v < upper:
                 upper = v
-        lower = (lo_l[k + 1] - bk) / two_ds
+        lower = (lo_l[k + 1] - e - bk) / two_ds
         for j in range(dn_start[k], dn_start[k + 1]):
             v = (dn_h[j] - dn_gb[j] * bk) / dn_ga[j]
             if v > lower:
                 lower = v
         a_k = upper if upper >= lower else lower  # lower > upper only by rounding
-        b[k + 1] = min(max(bk + two_ds * a_k, lo_l[k + 1]), hi_l[k + 1])
-        acc[k] = (b[k + 1] - bk) / two_ds
+        b[k + 1] = min(max(bk + two_ds * a_k + e, lo_l[k + 1]), hi_l[k + 1])
+        acc[k] = (b[k + 1] - bk - e) / two_ds
     b[-1] = 0.0
-    acc[-1] = -b[-2] / (2.0 * ds_l[-1])
+    acc[-1] = (-b[-2] - shift_l[-1]) / (2.0 * ds_l[-1])
     return np.array(b), np.array(acc)
+
+
+VELOCITY_ROWS = 3
+"""The last rows of each stage of :func:`interval_constraints`: the velocity bound's."""
+
+
+def _slopes(s: FloatArray, acc: FloatArray) -> FloatArray:
+    """d s̈/ds on each interval from a first pass's piecewise constant s̈ [1/s²]: the minmod
+    of the slopes to its neighbours' midpoints (zero at a switch between accelerating and
+    braking, and on the first and last interval, which start or end at rest). Shape (N,)."""
+    mid = 0.5 * (s[:-1] + s[1:])
+    slope = np.diff(acc) / np.diff(mid)
+    left, right = slope[:-1], slope[1:]
+    c = np.zeros(len(acc))
+    c[1:-1] = np.where(left * right > 0.0, np.sign(left) * np.minimum(abs(left), abs(right)), 0.0)
+    return c
+
+
+def _sloped(
+    G: FloatArray, h: FloatArray, b_max: FloatArray, ds: FloatArray, c: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The stage constraints when s̈ = a_k + c_k (s − s_k) along interval k: the rows' h, the
+    stages' box on b_k, and the shift e_k = c_k Δs_k² of b_{k+1} = b_k + 2 Δs_k a_k + e_k.
+
+    The tension rows at the end see (a_k + c_k Δs_k, b_{k+1}): their h drops by
+    c_k Δs_k (g_a + Δs_k g_b) (g the point's own row). The velocity rows are written for
+    b_k and b_{k+1} (coefficients β_0, β_1); b_{k+1} carries e_k, and where c_k < 0, b rises
+    above its chord by at most |e_k|/4 inside the interval, so the chord is raised by that.
+    """
+    w = (G.shape[1] - VELOCITY_ROWS) // 2
+    h = h.copy()
+    g_end = G[:, w : 2 * w]
+    h[:, w : 2 * w] -= (c * ds)[:, None] * (g_end[..., 0] - ds[:, None] * g_end[..., 1])
+    e = c * ds**2
+    bump = np.maximum(-e, 0.0) / 4.0
+    g_v = G[:, 2 * w :]
+    beta1 = g_v[..., 0] / (2.0 * ds[:, None])
+    beta0 = g_v[..., 1] - beta1
+    h[:, 2 * w :] -= beta1 * e[:, None] + (beta0 + beta1) * bump[:, None]
+    box = b_max.copy()
+    box[:-1] -= bump
+    return h, box, e
+
+
+def _durations(ds: FloatArray, b: FloatArray, acc: FloatArray, c: FloatArray) -> FloatArray:
+    """Time of each interval, where σ̈ = a_k + c_k σ from ṡ = √b_k to √b_{k+1} [s].
+
+    Newton's method on σ(τ) = Δs_k from the slower end (time reversed when that is the
+    goal's: then σ̈ = −(a_k + c_k Δs_k) + c_k σ), so the far end moves: from the time at
+    constant s̈, 2 Δs/(√b_k + √b_{k+1}), which it is when c_k = 0."""
+    sqrt_b = np.sqrt(b)
+    tau = 2.0 * ds / (sqrt_b[:-1] + sqrt_b[1:])
+    if not np.any(c):
+        return tau
+    fwd = b[:-1] <= b[1:]
+    v0 = np.where(fwd, sqrt_b[:-1], sqrt_b[1:])
+    a0 = np.where(fwd, acc, -(acc + c * ds))
+    for _ in range(4):
+        sig, sd = _swing(v0, a0, c, tau)
+        tau = tau - (sig - ds) / sd
+    return tau
+
+
+def _swing(
+    v0: FloatArray, a0: FloatArray, c: FloatArray, tau: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """σ and σ̇ a time τ after σ = 0 with σ̇ = v0 under σ̈ = a0 + c σ:
+    σ = v0 τ S(cτ²) + a0 τ² C(cτ²), σ̇ = v0 (1 + cτ² C) + a0 τ S, with S(z) = sinh(√z)/√z and
+    C(z) = (cosh(√z) − 1)/z (their series for small z; sin and cos for z < 0)."""
+    z = c * tau**2
+    small = np.abs(z) < 1e-2
+    zs = np.where(small, 0.0, z)
+    r = np.sqrt(np.abs(zs))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s_big = np.where(zs > 0.0, np.sinh(r), np.sin(r)) / r
+        c_big = np.where(zs > 0.0, np.cosh(r) - 1.0, 1.0 - np.cos(r)) / np.abs(zs)
+    s_ser = 1.0 + z / 6.0 * (1.0 + z / 20.0 * (1.0 + z / 42.0 * (1.0 + z / 72.0)))
+    c_ser = 0.5 * (1.0 + z / 12.0 * (1.0 + z / 30.0 * (1.0 + z / 56.0 * (1.0 + z / 90.0))))
+    S = np.where(small, s_ser, s_big)
+    C = np.where(small, c_ser, c_big)
+    return v0 * tau * S + a0 * tau**2 * C, v0 * (1.0 + z * C) + a0 * tau * S
 
 
 def retime(
@@ -395,6 +506,7 @@ def retime(
     dt: float = 1e-3,
     f_disturbance: ArrayLike = (0.0, 0.0, 0.0),
     name: str = "",
+    refine: bool = True,
 ) -> RetimeResult:
     """Minimum-time rest-to-rest timing of ``path`` within the robot's bounds.
 
@@ -405,6 +517,9 @@ def retime(
         dt: step of the output trajectory's time grid [s].
         f_disturbance: a constant external force the plan accounts for [N].
         name: the trajectory's name.
+        refine: time it a second time with s̈ linear in s along each interval, its slope
+            taken from the first timing (second order in the grid); False keeps the first,
+            piecewise constant s̈ (first order).
 
     Returns:
         The timing and the timed trajectory, or a result that is not ``ok``, with the code
@@ -447,12 +562,15 @@ def retime(
 
     # Forward pass: greatest admissible acceleration that stays controllable.
     b, acc = _forward_pass(G, h, lo, hi, ds)
+    c = np.zeros(len(ds))
+    dt_k = _durations(ds, b, acc, c)
+    if refine:
+        b, acc, c, dt_k = _refined(G, h, b_max, ds, s, b, acc, dt_k)
 
     sqrt_b = np.sqrt(b)
-    dt_k = 2.0 * ds / (sqrt_b[:-1] + sqrt_b[1:])
     t_grid = np.concatenate([[0.0], np.cumsum(dt_k)])
-    traj, force_err = _sample(robot, path, s, sqrt_b, acc, t_grid, dt, f_d, name)
-    effort = tension_effort(robot, path, s, sqrt_b, acc, t_grid, f_d)
+    traj, force_err = _sample(robot, path, s, sqrt_b, acc, c, t_grid, dt, f_d, name)
+    effort = tension_effort(robot, path, s, sqrt_b, acc, t_grid, f_d, c)
     return RetimeResult(
         code=Code.OK,
         reason=None,
@@ -464,7 +582,40 @@ def retime(
         t_grid=t_grid,
         max_force_error=force_err,
         effort=effort,
+        acc_slope=c,
     )
+
+
+def _refined(
+    G: FloatArray,
+    h: FloatArray,
+    b_max: FloatArray,
+    ds: FloatArray,
+    s: FloatArray,
+    b: FloatArray,
+    acc: FloatArray,
+    dt_k: FloatArray,
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """The second pass: s̈ = a_k + c_k (s − s_k) with c_k from the first pass's s̈
+    (:func:`_slopes`), the constraints at both ends of each interval for it
+    (:func:`_sloped`), and both passes again. The first pass's timing is kept where the
+    second finds none, would have ṡ² dip below zero inside an interval, or is not faster."""
+    c = _slopes(s, acc)
+    h2, box, e = _sloped(G, h, b_max, ds, c)
+    lo2, hi2, failed = _backward_pass(G, h2, box, ds, e)
+    if failed >= 0 or lo2[0] > 1e-9:
+        return b, acc, np.zeros(len(ds)), dt_k
+    b2, acc2 = _forward_pass(G, h2, lo2, hi2, ds, e)
+    # ṡ² = b_k + 2 a σ + c σ² is least inside the interval where c > 0 and −a/c is in it
+    with np.errstate(divide="ignore", invalid="ignore"):
+        vertex = -acc2 / c
+        dip = (c > 0.0) & (vertex > 0.0) & (vertex < ds) & (b2[:-1] - acc2**2 / c < 0.0)
+    if np.any(dip) or np.any(b2 < 0.0):
+        return b, acc, np.zeros(len(ds)), dt_k
+    dt2 = _durations(ds, b2, acc2, c)
+    if not np.all(np.isfinite(dt2)) or np.sum(dt2) >= np.sum(dt_k):
+        return b, acc, np.zeros(len(ds)), dt_k
+    return b2, acc2, c, dt2
 
 
 def tension_effort(
@@ -475,10 +626,12 @@ def tension_effort(
     acc: FloatArray,
     t_grid: FloatArray,
     f_d: FloatArray,
+    acc_slope: FloatArray | None = None,
 ) -> float:
-    """∫ Σ_i T_i² dt of a piecewise-constant-s̈ timing, segment by segment [N²·s].
+    """∫ Σ_i T_i² dt of a piecewise-linear-s̈ timing, segment by segment [N²·s].
 
-    Each segment k of the s grid lasts Δt_k with s(τ) = s_k + ṡ_k τ + a_k τ²/2; its
+    Each segment k of the s grid lasts Δt_k with s̈ = a_k + c_k (s − s_k) (c = ``acc_slope``,
+    zero if None: then s(τ) = s_k + ṡ_k τ + a_k τ²/2); its
     least-norm tensions (those the exported samples hold, before their averaging) are
     integrated by Gauss–Legendre in τ on [0, Δt_k]. The nodes sit at fixed fractions of each
     segment, so a robot scaled in length and speed gives the same tensions at the same
@@ -488,9 +641,10 @@ def tension_effort(
     dt_k = np.diff(t_grid)
     tau = 0.5 * dt_k[:, None] * (x[None, :] + 1.0)  # (N, Q)
     k = np.repeat(np.arange(len(acc)), len(x))
-    s, sd = _in_segment(s_grid, sqrt_b, acc, k, tau.ravel())
+    c = np.zeros(len(acc)) if acc_slope is None else acc_slope
+    s, sd, sdd = _in_segment(s_grid, sqrt_b, acc, c, k, tau.ravel())
     ps = path.evaluate(s)
-    a = ps.dp * acc[k][:, None] + ps.ddp * (sd**2)[:, None]
+    a = ps.dp * sdd[:, None] + ps.ddp * (sd**2)[:, None]
     f = required_cable_force(robot, a, f_d)
     sol = distribute_tensions(wrench_matrix(robot, ps.p), f, robot.tension_min, robot.tension_max)
     sq = np.sum(sol.tensions**2, axis=-1).reshape(tau.shape)
@@ -498,13 +652,19 @@ def tension_effort(
 
 
 def _in_segment(
-    s_grid: FloatArray, sqrt_b: FloatArray, acc: FloatArray, k: NDArray[np.int_], tau: FloatArray
-) -> tuple[FloatArray, FloatArray]:
-    """Arc length and path speed τ into segment k of a piecewise-constant-s̈ timing:
-    s = s_k + ṡ_k τ + a_k τ²/2 (at most the path's end) and ṡ = ṡ_k + a_k τ (at least 0)."""
-    sd = np.maximum(sqrt_b[k] + acc[k] * tau, 0.0)
-    s = np.minimum(s_grid[k] + sqrt_b[k] * tau + 0.5 * acc[k] * tau**2, s_grid[-1])
-    return s, sd
+    s_grid: FloatArray,
+    sqrt_b: FloatArray,
+    acc: FloatArray,
+    c: FloatArray,
+    k: NDArray[np.int_],
+    tau: FloatArray,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Arc length, path speed and path acceleration τ into segment k of a
+    piecewise-linear-s̈ timing, s̈ = a_k + c_k σ with σ = s − s_k (:func:`_swing`; with
+    c_k = 0, s = s_k + ṡ_k τ + a_k τ²/2): s at most the segment's end, ṡ at least 0."""
+    sig, sd = _swing(sqrt_b[k], acc[k], c[k], tau)
+    sig = np.clip(sig, 0.0, s_grid[k + 1] - s_grid[k])
+    return s_grid[k] + sig, np.maximum(sd, 0.0), acc[k] + c[k] * sig
 
 
 def _sample(
@@ -513,19 +673,20 @@ def _sample(
     s_grid: FloatArray,
     sqrt_b: FloatArray,
     acc: FloatArray,
+    c: FloatArray,
     t_grid: FloatArray,
     dt: float,
     f_d: FloatArray,
     name: str,
 ) -> tuple[Trajectory, float]:
-    """The exact motion of the piecewise-constant-s̈ timing at uniform times, with tensions."""
+    """The exact motion of the piecewise-linear-s̈ timing at uniform times, with tensions."""
     t = uniform_times(float(t_grid[-1]), dt)
     k = np.clip(np.searchsorted(t_grid, t, side="right") - 1, 0, len(acc) - 1)
-    s, sd = _in_segment(s_grid, sqrt_b, acc, k, t - t_grid[k])
+    s, sd, sdd = _in_segment(s_grid, sqrt_b, acc, c, k, t - t_grid[k])
     s[-1], sd[-1] = s_grid[-1], 0.0
     ps = path.evaluate(s)
     v = ps.dp * sd[:, None]
-    a = ps.dp * acc[k][:, None] + ps.ddp * (sd**2)[:, None]
+    a = ps.dp * sdd[:, None] + ps.ddp * (sd**2)[:, None]
     sol = hold_tensions(robot, t, ps.p, v, f_d)
     traj = Trajectory(t=t, p=ps.p, v=v, a=a, tensions=sol.tensions, name=name)
     return traj, float(np.max(sol.force_error))
