@@ -48,7 +48,7 @@ from samen_viz.config import RobotParams
 from samen_viz.outcome import Code, Outcome
 from samen_viz.planning.paths import GeometricPath, PathSamples
 from samen_viz.robot import hold_tensions, required_cable_force, wrench_matrix
-from samen_viz.tension import distribute_tensions, null_vector, pseudo_inverse
+from samen_viz.tension import null_vector, pseudo_inverse, tension_interval
 from samen_viz.trajectory import Trajectory, uniform_times
 from samen_viz.validate import check_number
 
@@ -158,14 +158,15 @@ def interval_constraints(
     with μ = 2 (q_k + q_{k+1}) − 4 q(½). So v_i² = q_i b is a cubic in t, and it stays
     below v_max² where its four Bernstein coefficients do,
 
-        b_k q_k,   (b_k (2 q_k + q_{k+1} − μ) + b_{k+1} q_k) / 3,
-        (b_k q_{k+1} + b_{k+1} (q_k + 2 q_{k+1} − μ)) / 3,   b_{k+1} q_{k+1},
+        b_k q_k,   (b_k (q_k + q_{k+1} − μ) + b_{k+1} q_k) / 3,
+        (b_k q_{k+1} + b_{k+1} (q_k + q_{k+1} − μ)) / 3,   b_{k+1} q_{k+1},
 
     all linear in (a_k, b_k), and increasing in q_k, q_{k+1} and decreasing in μ: one set of
     rows with the largest q of the three axes at each end and the least μ holds for every
     axis. The first and last are b ≤ b_max = v_max² / max_i q_i at the grid points (the
-    first the box of stage k, the last that of stage k + 1, and a row of stage k too, for
-    the second pass of :func:`retime`); the two inner ones are two more rows of each stage.
+    first the box of stage k, the last that of stage k + 1, and in the second pass of
+    :func:`retime` a row of stage k too); the two inner ones are two more rows of each
+    stage.
     Their margin below v_max is second order in Δs, where bounding b by the largest |p'_i|
     over each arc, at both of its ends, lost first order.
     """
@@ -184,11 +185,11 @@ def interval_constraints(
         [
             np.stack([2.0 * ds * q0, 2.0 * q0 + q1 - mu], axis=-1),
             np.stack([2.0 * ds * (q0 + q1 - mu), q0 + 2.0 * q1 - mu], axis=-1),
-            np.stack([2.0 * ds * q1, q1], axis=-1),
+            np.zeros((len(ds), 2)),  # the end's b ≤ b_max, for the second pass
         ],
         axis=1,
     )  # (N, 3, 2)
-    h_v = np.stack([np.full(len(ds), 3.0 * v2)] * 2 + [np.full(len(ds), v2)], axis=1)
+    h_v = np.stack([np.full(len(ds), 3.0 * v2)] * 2 + [np.ones(len(ds))], axis=1)
     G_pt, h_kept = _binding_rows(G_pt, h_pt, b_max)
     G_end = G_pt[1:].copy()
     G_end[..., 0] += 2.0 * ds[:, None] * G_end[..., 1]
@@ -252,38 +253,152 @@ def _own_pairs(
     and a ≥ α_j − β_j b: (β_i − β_j) b ≤ α_i − α_j. Returns each stage's upper and lower
     bound on b from them (N,), and whether a pair of parallel rows leaves no a at all (N,).
 
-    The stages are packed, their rows that bound a first, and done in two groups, those with
-    at most four such rows (nearly all: one bound each way at each end) and the rest, so the
-    few stages with more rows do not widen everyone's pairs."""
-    n = len(alpha)
-    real = up | dn
-    count = real.sum(axis=1)
-    order = np.argsort(~real, axis=1, kind="stable")
-    alpha, beta = np.take_along_axis(alpha, order, 1), np.take_along_axis(beta, order, 1)
-    up, dn = np.take_along_axis(up, order, 1), np.take_along_axis(dn, order, 1)
-    hi, lo, dead = np.full(n, np.inf), np.full(n, -np.inf), np.zeros(n, dtype=bool)
-    narrow = count <= 4
-    for group in (narrow, ~narrow):
-        if not np.any(group):
-            continue
-        w = int(count[group].max())
-        al, be, u, d = (x[group, :w] for x in (alpha, beta, up, dn))
-        pair = u[:, :, None] & d[:, None, :]
-        with np.errstate(divide="ignore", invalid="ignore"):  # unpaired rows; masked out
-            coef = be[:, :, None] - be[:, None, :]
-            rhs = al[:, :, None] - al[:, None, :]
-            bound = rhs / coef
-        hi[group] = np.min(
-            np.where(pair & (coef > 0.0), bound, np.inf), axis=(1, 2), initial=np.inf
+    Each stage's up rows and dn rows are packed apart, so the pairs are (N, U, D) with U and
+    D the most of either a stage has."""
+
+    def packed(side: NDArray[np.bool_]) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
+        width = max(int(side.sum(axis=1).max()), 1)
+        order = np.argsort(~side, axis=1, kind="stable")[:, :width]
+        return (
+            np.take_along_axis(alpha, order, 1),
+            np.take_along_axis(beta, order, 1),
+            np.take_along_axis(side, order, 1),
         )
-        lo[group] = np.max(
-            np.where(pair & (coef < 0.0), bound, -np.inf), axis=(1, 2), initial=-np.inf
-        )
+
+    al_u, be_u, u = packed(up)
+    al_d, be_d, d = packed(dn)
+    pair = u[:, :, None] & d[:, None, :]
+    with np.errstate(divide="ignore", invalid="ignore"):  # unpaired rows; masked out
+        coef = be_u[:, :, None] - be_d[:, None, :]
+        rhs = al_u[:, :, None] - al_d[:, None, :]
+        bound = rhs / coef
+    hi = np.min(np.where(pair & (coef > 0.0), bound, np.inf), axis=(1, 2))
+    lo = np.max(np.where(pair & (coef < 0.0), bound, -np.inf), axis=(1, 2))
+    with np.errstate(invalid="ignore"):
+        scale = np.abs(al_u)[:, :, None] + np.abs(al_d)[:, None, :]
+        crossed = pair & (coef == 0.0) & (rhs < -1e-12 * (1.0 + scale))
+    return hi, lo, np.any(crossed, axis=(1, 2))
+
+
+def _min_scan(T: FloatArray, P: FloatArray, Q: FloatArray, guess: FloatArray) -> FloatArray | None:
+    """x_k = min(T_k, min_j (P_kj x_{k+1} + Q_kj)) for k = N−1 … 0 from x_N = 0, for all k at
+    once (P > 0 where Q is finite), or None where the pieces do not settle.
+
+    Taking at each stage the one piece j that is least at a guess of x_{k+1} (P_k = 1,
+    Q_k = T_k where there is none, or where it has P ≤ 0 and T_k is less:
+    min(T_k, x + T_k) = T_k for x ≥ 0), the recursion
+    x_k = min(T_k, P_k x_{k+1} + Q_k) is, for u_k = x_k / D_k with D_k = 1 / (P_0 ⋯ P_{k−1}),
+    u_k = min(T_k / D_k, u_{k+1} + Q_k / D_k): a cumulative sum and a reverse cumulative
+    minimum. The pieces are taken again at the answer until they are the least everywhere
+    (to 1e-10; two rounds, mostly)."""
+    n = len(T)
+    has = np.any(np.isfinite(Q), axis=1)
+    rows = np.arange(n)
+    for _ in range(6):
         with np.errstate(invalid="ignore"):
-            scale = np.abs(al)[:, :, None] + np.abs(al)[:, None, :]
-            crossed = pair & (coef == 0.0) & (rhs < -1e-12 * (1.0 + scale))
-        dead[group] = np.any(crossed, axis=(1, 2))
-    return hi, lo, dead
+            val = P * guess[1:, None] + Q
+        pick = np.argmin(val, axis=1)
+        # a piece with P ≤ 0 (no scan) only where it is less than the constant
+        live = has & ((P[rows, pick] > 0.0) | (val[rows, pick] < T))
+        Pk = np.where(live, P[rows, pick], 1.0)
+        Qk = np.where(live, Q[rows, pick], T)
+        with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+            D = np.concatenate([[1.0], np.cumprod(1.0 / Pk)])
+            S = np.concatenate([[0.0], np.cumsum(Qk / D[:-1])])
+            if not (np.all(np.isfinite(D)) and np.all(np.isfinite(S)) and np.all(Pk > 0.0)):
+                return None
+            y = np.minimum.accumulate(np.append(T / D[:-1] + S[:-1], S[-1])[::-1])[::-1]
+            x = (y - S) * D
+            x[-1] = 0.0
+            direct = np.minimum(T, np.min(P * x[1:, None] + Q, axis=1))
+        if np.all(np.abs(direct - x[:-1]) <= 1e-10 * (1.0 + np.abs(direct))):
+            return np.append(direct, 0.0)
+        guess = x
+    return None
+
+
+def _backward_scan(
+    inv: FloatArray,
+    e: FloatArray,
+    hi_loc: FloatArray,
+    lo_loc: FloatArray,
+    pos_hi: NDArray[np.bool_],
+    neg_hi: NDArray[np.bool_],
+    pos_lo: NDArray[np.bool_],
+    neg_lo: NDArray[np.bool_],
+    a_hi: FloatArray,
+    c_hi: FloatArray,
+    a_lo: FloatArray,
+    c_lo: FloatArray,
+) -> tuple[FloatArray, FloatArray] | None:
+    """The backward pass's recursion solved for all stages at once (:func:`_min_scan`), or
+    None where that does not check out — then the sequential pass is run.
+
+    Stage k's top is min(hi_loc, the rows paired with the strip's upper side, increasing in
+    hi_{k+1}, and those paired with its lower side, decreasing in lo_{k+1}); its bottom is
+    max(lo_loc, 0, rows decreasing in hi_{k+1}, rows increasing in lo_{k+1}). With lo fixed,
+    hi is a min-recursion of increasing affine pieces in hi alone; with hi fixed, lo is a
+    max-recursion in lo alone. Both are solved in turn from lo = 0 until lo no longer moves
+    (lo = 0 throughout, mostly); then every stage's top and bottom are evaluated at the
+    answer with all its rows, which must be the answer to 1e-10 and not cross.
+    """
+    n = len(inv)
+    ei = e * inv
+    with np.errstate(divide="ignore", invalid="ignore"):
+        P_hi = np.where(pos_hi, inv[:, None] / c_hi, 0.0)
+        Q_hi = np.where(pos_hi, -(ei[:, None] + a_hi) / c_hi, np.inf)
+        # −lo_k = min(−L_k, min_j (P (−lo_{k+1}) + Q)): (a − x_lo)/c with c < 0 is
+        # −inv/c · lo_{k+1} + (a + e inv)/c
+        P_lo = np.where(neg_lo, -inv[:, None] / c_lo, 0.0)
+        Q_lo = np.where(neg_lo, -(a_lo + ei[:, None]) / c_lo, np.inf)
+    lo = np.zeros(n + 1)
+    hi = None
+    for _ in range(4):
+        x_lo = (lo[1:] - e) * inv
+        with np.errstate(invalid="ignore"):
+            T = np.minimum(
+                hi_loc, np.min(np.where(pos_lo, (a_lo - x_lo[:, None]) / c_lo, np.inf), axis=1)
+            )
+        if not np.all(np.isfinite(T)):
+            return None
+        hi = _min_scan(T, P_hi, Q_hi, np.append(T, 0.0) if hi is None else hi)
+        if hi is None:
+            return None
+        x_hi = (hi[1:] - e) * inv
+        with np.errstate(invalid="ignore"):
+            L = np.maximum(
+                np.maximum(lo_loc, 0.0),
+                np.max(np.where(neg_hi, (x_hi[:, None] - a_hi) / c_hi, -np.inf), axis=1),
+            )
+        if not np.any(neg_lo) and np.all(L == lo[:-1]):
+            break
+        neg = _min_scan(-L, P_lo, Q_lo, -lo)
+        if neg is None:
+            return None
+        lo_new = np.maximum(-neg, 0.0)
+        settled = np.all(np.abs(lo_new - lo) <= 1e-12 * (1.0 + np.abs(lo_new)))
+        lo = lo_new
+        if settled:
+            break
+    else:
+        return None
+    x_hi, x_lo = (hi[1:] - e) * inv, (lo[1:] - e) * inv
+    with np.errstate(invalid="ignore"):
+        top = np.minimum(
+            np.minimum(hi_loc, np.min(np.where(pos_hi, (x_hi[:, None] - a_hi) / c_hi, np.inf), 1)),
+            np.min(np.where(pos_lo, (a_lo - x_lo[:, None]) / c_lo, np.inf), axis=1),
+        )
+        bottom = np.maximum(
+            np.maximum(lo_loc, np.max(np.where(neg_hi, (x_hi[:, None] - a_hi) / c_hi, -np.inf), 1)),
+            np.max(np.where(neg_lo, (a_lo - x_lo[:, None]) / c_lo, -np.inf), axis=1),
+        )
+    if np.any(bottom > top + 1e-12 * (1.0 + np.abs(top))):
+        return None  # a stage is empty: the sequential pass says where
+    lo_k, hi_k = np.maximum(bottom, 0.0), np.maximum(top, bottom)
+    tol = 1e-10 * (1.0 + np.abs(hi_k))
+    if np.any(np.abs(hi_k - hi[:-1]) > tol) or np.any(np.abs(lo_k - lo[:-1]) > tol):
+        return None
+    return np.append(lo_k, 0.0), np.append(hi_k, 0.0)
 
 
 def _backward_pass(
@@ -341,6 +456,24 @@ def _backward_pass(
     # The sequential pass in Python floats over each stage's own rows (a few numpy calls a
     # stage cost more than the arithmetic): the same expressions on the same doubles, so the
     # answer is a vectorized pass's to the bit (min and max are exact).
+    e_arr = np.zeros(n) if shift is None else shift
+    if not np.any(dead):
+        scanned = _backward_scan(
+            inv,
+            e_arr,
+            hi_loc,
+            lo_loc,
+            pos_hi,
+            neg_hi,
+            pos_lo,
+            neg_lo,
+            a_hi,
+            c_hi_safe,
+            a_lo,
+            c_lo_safe,
+        )
+        if scanned is not None:
+            return scanned[0], scanned[1], -1
     top_hi, top_lo = _stage_rows(pos_hi, a_hi, c_hi_safe), _stage_rows(pos_lo, a_lo, c_lo_safe)
     bot_hi, bot_lo = _stage_rows(neg_hi, a_hi, c_hi_safe), _stage_rows(neg_lo, a_lo, c_lo_safe)
     inv_l, hi_loc_l, lo_loc_l = inv.tolist(), hi_loc.tolist(), lo_loc.tolist()
@@ -379,6 +512,49 @@ def _backward_pass(
     return np.array(lo_l), np.array(hi_l), -1
 
 
+def _forward_scan(
+    ga: FloatArray,
+    gb: FloatArray,
+    h: FloatArray,
+    lo: FloatArray,
+    hi: FloatArray,
+    ds: FloatArray,
+    e: FloatArray,
+) -> tuple[FloatArray, FloatArray] | None:
+    """The forward pass for all stages at once, or None where it does not check out.
+
+    Taking the greatest s̈, b_{k+1} = b_k + 2 Δs_k a_k + e_k is min(hi_{k+1},
+    min_j (P_j b_k + Q_j)) over the rows bounding a from above, P_j = 1 − 2 Δs_k g_b/g_a and
+    Q_j = 2 Δs_k h_j/g_a + e_k: a min-recursion, forward from b_0 = 0
+    (:func:`_min_scan`, which needs the pieces taken to have P > 0: not so where the velocity
+    rows bind). Then every stage's greatest and least s̈ are evaluated at the answer with all
+    its rows, as the sequential pass does, which must give the answer back to 1e-10.
+    """
+    two = 2.0 * ds
+    up, dn = ga > 0.0, ga < 0.0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        P = np.where(up, 1.0 - two[:, None] * gb / ga, 0.0)
+        Q = np.where(up, two[:, None] * h / ga + e[:, None], np.inf)
+    T = hi[1:]
+    x = _min_scan(T[::-1], P[::-1], Q[::-1], np.zeros(len(ds) + 1))  # guess: at rest
+    if x is None:
+        return None
+    b = x[::-1]  # b_0 … b_N, b_0 = 0
+    bk = b[:-1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lim = (h - gb * bk[:, None]) / ga
+        upper = np.minimum((hi[1:] - e - bk) / two, np.min(np.where(up, lim, np.inf), axis=1))
+        lower = np.maximum((lo[1:] - e - bk) / two, np.max(np.where(dn, lim, -np.inf), axis=1))
+    a = np.where(upper >= lower, upper, lower)  # lower > upper only by rounding
+    b_next = np.minimum(np.maximum(bk + two * a + e, lo[1:]), hi[1:])
+    if np.any(np.abs(b_next - b[1:]) > 1e-10 * (1.0 + np.abs(b_next))):
+        return None
+    b = np.append(0.0, b_next)
+    b[-1] = 0.0
+    acc = (b[1:] - b[:-1] - e) / two
+    return b, acc
+
+
 def _forward_pass(
     G: FloatArray,
     h: FloatArray,
@@ -389,9 +565,12 @@ def _forward_pass(
 ) -> tuple[FloatArray, FloatArray]:
     """The greatest admissible s̈ of each interval that stays controllable, from rest at the
     start: b (N+1,) and a (N,). In Python floats over each stage's own rows, as the backward
-    pass."""
+    pass, where :func:`_forward_scan` does not check out."""
     n = len(ds)
     ga, gb = G[..., 0], G[..., 1]
+    scanned = _forward_scan(ga, gb, h, lo, hi, ds, np.zeros(n) if shift is None else shift)
+    if scanned is not None:
+        return scanned
     up_h, up_gb, up_ga, up_start = _stage_rows(ga > 0.0, h, gb, ga)
     dn_h, dn_gb, dn_ga, dn_start = _stage_rows(ga < 0.0, h, gb, ga)
     ds_l, lo_l, hi_l = ds.tolist(), lo.tolist(), hi.tolist()
@@ -436,14 +615,16 @@ def _slopes(s: FloatArray, acc: FloatArray) -> FloatArray:
 
 def _sloped(
     G: FloatArray, h: FloatArray, b_max: FloatArray, ds: FloatArray, c: FloatArray
-) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """The stage constraints when s̈ = a_k + c_k (s − s_k) along interval k: the rows' h, the
-    stages' box on b_k, and the shift e_k = c_k Δs_k² of b_{k+1} = b_k + 2 Δs_k a_k + e_k.
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """The stage constraints when s̈ = a_k + c_k (s − s_k) along interval k: the rows G, h,
+    the stages' box on b_k, and the shift e_k = c_k Δs_k² of b_{k+1} = b_k + 2 Δs_k a_k + e_k.
 
     The tension rows at the end see (a_k + c_k Δs_k, b_{k+1}): their h drops by
     c_k Δs_k (g_a + Δs_k g_b) (g the point's own row). The velocity rows are written for
     b_k and b_{k+1} (coefficients β_0, β_1); b_{k+1} carries e_k, and where c_k < 0, b rises
-    above its chord by at most |e_k|/4 inside the interval, so the chord is raised by that.
+    above its chord by at most |e_k|/4 inside the interval, so the chord is raised by that:
+    at the ends too, b_k + |e_k|/4 ≤ b_max,k (the box) and b_{k+1} + |e_k|/4 ≤ b_max,k+1
+    (the last velocity row, empty until here).
     """
     w = (G.shape[1] - VELOCITY_ROWS) // 2
     h = h.copy()
@@ -451,13 +632,18 @@ def _sloped(
     h[:, w : 2 * w] -= (c * ds)[:, None] * (g_end[..., 0] - ds[:, None] * g_end[..., 1])
     e = c * ds**2
     bump = np.maximum(-e, 0.0) / 4.0
-    g_v = G[:, 2 * w :]
+    g_v = G[:, 2 * w : 2 * w + 2]
     beta1 = g_v[..., 0] / (2.0 * ds[:, None])
     beta0 = g_v[..., 1] - beta1
-    h[:, 2 * w :] -= beta1 * e[:, None] + (beta0 + beta1) * bump[:, None]
+    h[:, 2 * w : 2 * w + 2] -= beta1 * e[:, None] + (beta0 + beta1) * bump[:, None]
+    raised = bump > 0.0
+    if np.any(raised):
+        G = G.copy()
+        G[raised, -1] = np.stack([2.0 * ds[raised], np.ones(int(raised.sum()))], axis=-1)
+        h[raised, -1] = b_max[1:][raised] - e[raised] - bump[raised]
     box = b_max.copy()
     box[:-1] -= bump
-    return h, box, e
+    return G, h, box, e
 
 
 def _durations(ds: FloatArray, b: FloatArray, acc: FloatArray, c: FloatArray) -> FloatArray:
@@ -473,7 +659,7 @@ def _durations(ds: FloatArray, b: FloatArray, acc: FloatArray, c: FloatArray) ->
     fwd = b[:-1] <= b[1:]
     v0 = np.where(fwd, sqrt_b[:-1], sqrt_b[1:])
     a0 = np.where(fwd, acc, -(acc + c * ds))
-    for _ in range(4):
+    for _ in range(3):
         sig, sd = _swing(v0, a0, c, tau)
         tau = tau - (sig - ds) / sd
     return tau
@@ -601,7 +787,7 @@ def _refined(
     (:func:`_sloped`), and both passes again. The first pass's timing is kept where the
     second finds none, would have ṡ² dip below zero inside an interval, or is not faster."""
     c = _slopes(s, acc)
-    h2, box, e = _sloped(G, h, b_max, ds, c)
+    G, h2, box, e = _sloped(G, h, b_max, ds, c)
     lo2, hi2, failed = _backward_pass(G, h2, box, ds, e)
     if failed >= 0 or lo2[0] > 1e-9:
         return b, acc, np.zeros(len(ds)), dt_k
@@ -646,8 +832,14 @@ def tension_effort(
     ps = path.evaluate(s)
     a = ps.dp * sdd[:, None] + ps.ddp * (sd**2)[:, None]
     f = required_cable_force(robot, a, f_d)
-    sol = distribute_tensions(wrench_matrix(robot, ps.p), f, robot.tension_min, robot.tension_max)
-    sq = np.sum(sol.tensions**2, axis=-1).reshape(tau.shape)
+    # The least-norm λ of each node, clipped into its interval (an interval empty by a
+    # rounding-level miss between grid points gives its nearest end, not a search of the
+    # nearest force: distribute_tensions's tensions where the request is feasible).
+    t_min, t_max = robot.tension_min, robot.tension_max
+    iv = tension_interval(wrench_matrix(robot, ps.p), f, t_min, t_max)
+    lam = np.clip(0.0, iv.lam_lo, np.maximum(iv.lam_lo, iv.lam_hi))
+    tensions = np.clip(iv.particular + lam[..., None] * iv.null, t_min, t_max)
+    sq = np.sum(tensions**2, axis=-1).reshape(tau.shape)
     return float(np.sum(0.5 * dt_k * (sq @ w)))
 
 
