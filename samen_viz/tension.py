@@ -76,14 +76,18 @@ def null_vector(W: ArrayLike) -> FloatArray:
     W = np.asarray(W, dtype=float)
     if W.shape[-2:] != (3, 4):
         raise InvalidParameterError(f"wrench matrix must have shape (..., 3, 4), got {W.shape}")
-    c0, c1, c2, c3 = (W[..., :, i] for i in range(4))
-    # det(W without column i) as triple products of the other three columns
+    x0, x1, x2, x3 = (W[..., 0, i] for i in range(4))
+    y0, y1, y2, y3 = (W[..., 1, i] for i in range(4))
+    z0, z1, z2, z3 = (W[..., 2, i] for i in range(4))
+    # det(W without column i) by cofactors along the z row, the 2×2 minors shared
+    xy01, xy02, xy03 = x0 * y1 - x1 * y0, x0 * y2 - x2 * y0, x0 * y3 - x3 * y0
+    xy12, xy13, xy23 = x1 * y2 - x2 * y1, x1 * y3 - x3 * y1, x2 * y3 - x3 * y2
     n = np.stack(
         [
-            _triple(c1, c2, c3),
-            -_triple(c0, c2, c3),
-            _triple(c0, c1, c3),
-            -_triple(c0, c1, c2),
+            z1 * xy23 - z2 * xy13 + z3 * xy12,
+            -(z0 * xy23 - z2 * xy03 + z3 * xy02),
+            z0 * xy13 - z1 * xy03 + z3 * xy01,
+            -(z0 * xy12 - z1 * xy02 + z2 * xy01),
         ],
         axis=-1,
     )
@@ -116,12 +120,31 @@ def _triple(u: FloatArray, v: FloatArray, w: FloatArray) -> FloatArray:
     return np.sum(u * _cross(v, w), axis=-1)
 
 
+def least_norm(W: ArrayLike, f: ArrayLike) -> FloatArray:
+    """W⁺ f = Wᵀ (W Wᵀ)⁻¹ f, the least-norm T with W T = f, in closed form (the symmetric
+    3×3 W Wᵀ inverted by its adjugate). Shape (..., 4)."""
+    W = np.asarray(W, dtype=float)
+    f = np.asarray(f, dtype=float)
+    x, y, z = W[..., 0, :], W[..., 1, :], W[..., 2, :]
+    a, b, c = np.sum(x * x, axis=-1), np.sum(y * y, axis=-1), np.sum(z * z, axis=-1)
+    d, e, g = np.sum(x * y, axis=-1), np.sum(x * z, axis=-1), np.sum(y * z, axis=-1)
+    # M = [[a, d, e], [d, b, g], [e, g, c]]: its adjugate's entries
+    A, B, C = b * c - g * g, a * c - e * e, a * b - d * d
+    D, E, G = e * g - d * c, d * g - e * b, d * e - a * g
+    det = a * A + d * D + e * E
+    f0, f1, f2 = f[..., 0], f[..., 1], f[..., 2]
+    u = (A * f0 + D * f1 + E * f2) / det
+    v = (D * f0 + B * f1 + G * f2) / det
+    w = (E * f0 + G * f1 + C * f2) / det
+    return x * u[..., None] + y * v[..., None] + z * w[..., None]
+
+
 def tension_interval(W: ArrayLike, f: ArrayLike, t_min: float, t_max: float) -> TensionInterval:
     """The interval of λ for which T = W⁺ f + λ n stays within [t_min, t_max]."""
     W = np.asarray(W, dtype=float)
     f = np.asarray(f, dtype=float)
     n = null_vector(W)
-    tp = np.einsum("...ij,...j->...i", pseudo_inverse(W), f)
+    tp = least_norm(W, f)
     # Rank 3 with four cables: with the end effector below every anchor, no three cables lie
     # in one plane, so every 3-subset spans space and no n_i is zero (at any anchor heights).
     # Guard anyway.

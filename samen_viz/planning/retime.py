@@ -48,7 +48,7 @@ from samen_viz.config import RobotParams
 from samen_viz.outcome import Code, Outcome
 from samen_viz.planning.paths import GeometricPath, PathSamples
 from samen_viz.robot import hold_tensions, required_cable_force, wrench_matrix
-from samen_viz.tension import null_vector, pseudo_inverse, tension_interval
+from samen_viz.tension import least_norm, null_vector, tension_interval
 from samen_viz.trajectory import Trajectory, uniform_times
 from samen_viz.validate import check_number
 
@@ -123,12 +123,10 @@ def _stage_constraints(
     ps = path.evaluate(s)
     m = robot.mass
     W = wrench_matrix(robot, ps.p)  # (K, 3, 4)
-    P = pseudo_inverse(W)  # (K, 4, 3)
     n = null_vector(W)  # (K, 4)
-    alpha = m * np.einsum("kij,kj->ki", P, ps.dp)
-    beta = m * np.einsum("kij,kj->ki", P, ps.ddp)
     f0 = required_cable_force(robot, np.zeros(3), f_disturbance)  # −m g − f_d
-    gamma = np.einsum("kij,j->ki", P, f0)
+    rhs = np.stack([m * ps.dp, m * ps.ddp, np.broadcast_to(f0, ps.dp.shape)], axis=1)
+    alpha, beta, gamma = np.moveaxis(least_norm(W[:, None], rhs), 1, 0)  # W⁺ of each
     pos = n > 0.0
     lower_c = np.where(pos, t_min, t_max)  # λ ≥ (lower_c − T_p)/n
     upper_c = np.where(pos, t_max, t_min)  # λ ≤ (upper_c − T_p)/n
@@ -330,6 +328,7 @@ def _backward_scan(
     c_hi: FloatArray,
     a_lo: FloatArray,
     c_lo: FloatArray,
+    guess: FloatArray | None = None,
 ) -> tuple[FloatArray, FloatArray] | None:
     """The backward pass's recursion solved for all stages at once (:func:`_min_scan`), or
     None where that does not check out — then the sequential pass is run.
@@ -352,7 +351,7 @@ def _backward_scan(
         P_lo = np.where(neg_lo, -inv[:, None] / c_lo, 0.0)
         Q_lo = np.where(neg_lo, -(a_lo + ei[:, None]) / c_lo, np.inf)
     lo = np.zeros(n + 1)
-    hi = None
+    hi = guess
     for _ in range(4):
         x_lo = (lo[1:] - e) * inv
         with np.errstate(invalid="ignore"):
@@ -370,8 +369,12 @@ def _backward_scan(
                 np.maximum(lo_loc, 0.0),
                 np.max(np.where(neg_hi, (x_hi[:, None] - a_hi) / c_hi, -np.inf), axis=1),
             )
-        if not np.any(neg_lo) and np.all(L == lo[:-1]):
-            break
+        with np.errstate(invalid="ignore"):
+            bottom = np.maximum(
+                L, np.max(np.where(neg_lo, (a_lo - x_lo[:, None]) / c_lo, -np.inf), axis=1)
+            )
+        if np.all(np.maximum(bottom, 0.0) == lo[:-1]):
+            break  # lo is the recursion's already (lo = 0 throughout, mostly)
         neg = _min_scan(-L, P_lo, Q_lo, -lo)
         if neg is None:
             return None
@@ -407,6 +410,7 @@ def _backward_pass(
     b_max: FloatArray,
     ds: FloatArray,
     shift: FloatArray | None = None,
+    guess: FloatArray | None = None,
 ) -> tuple[FloatArray, FloatArray, int]:
     """Controllable intervals [lo_k, hi_k] of b, from the goal (b_N = 0) back to the start.
 
@@ -419,7 +423,8 @@ def _backward_pass(
     [lo_{k+1}, hi_{k+1}] are left to the sequential pass, and their signs are known ahead.
 
     With ``shift`` e_k (N,), the stage's end is b + 2 Δs_k a + e_k instead (the second
-    pass of :func:`retime`, where s̈ varies linearly along each interval).
+    pass of :func:`retime`, where s̈ varies linearly along each interval); ``guess`` is a
+    guess of hi for :func:`_backward_scan` (the first pass's, for the second).
 
     Returns:
         lo, hi (N+1,), and the stage where the set became empty (−1 if none).
@@ -471,6 +476,7 @@ def _backward_pass(
             c_hi_safe,
             a_lo,
             c_lo_safe,
+            guess,
         )
         if scanned is not None:
             return scanned[0], scanned[1], -1
@@ -520,6 +526,7 @@ def _forward_scan(
     hi: FloatArray,
     ds: FloatArray,
     e: FloatArray,
+    guess: FloatArray | None = None,
 ) -> tuple[FloatArray, FloatArray] | None:
     """The forward pass for all stages at once, or None where it does not check out.
 
@@ -536,7 +543,8 @@ def _forward_scan(
         P = np.where(up, 1.0 - two[:, None] * gb / ga, 0.0)
         Q = np.where(up, two[:, None] * h / ga + e[:, None], np.inf)
     T = hi[1:]
-    x = _min_scan(T[::-1], P[::-1], Q[::-1], np.zeros(len(ds) + 1))  # guess: at rest
+    start = np.zeros(len(ds) + 1) if guess is None else guess[::-1]  # else: at rest
+    x = _min_scan(T[::-1], P[::-1], Q[::-1], start)
     if x is None:
         return None
     b = x[::-1]  # b_0 … b_N, b_0 = 0
@@ -562,13 +570,15 @@ def _forward_pass(
     hi: FloatArray,
     ds: FloatArray,
     shift: FloatArray | None = None,
+    guess: FloatArray | None = None,
 ) -> tuple[FloatArray, FloatArray]:
     """The greatest admissible s̈ of each interval that stays controllable, from rest at the
     start: b (N+1,) and a (N,). In Python floats over each stage's own rows, as the backward
     pass, where :func:`_forward_scan` does not check out."""
     n = len(ds)
     ga, gb = G[..., 0], G[..., 1]
-    scanned = _forward_scan(ga, gb, h, lo, hi, ds, np.zeros(n) if shift is None else shift)
+    e = np.zeros(n) if shift is None else shift
+    scanned = _forward_scan(ga, gb, h, lo, hi, ds, e, guess)
     if scanned is not None:
         return scanned
     up_h, up_gb, up_ga, up_start = _stage_rows(ga > 0.0, h, gb, ga)
@@ -751,7 +761,7 @@ def retime(
     c = np.zeros(len(ds))
     dt_k = _durations(ds, b, acc, c)
     if refine:
-        b, acc, c, dt_k = _refined(G, h, b_max, ds, s, b, acc, dt_k)
+        b, acc, c, dt_k = _refined(G, h, b_max, ds, s, b, acc, dt_k, hi)
 
     sqrt_b = np.sqrt(b)
     t_grid = np.concatenate([[0.0], np.cumsum(dt_k)])
@@ -781,17 +791,19 @@ def _refined(
     b: FloatArray,
     acc: FloatArray,
     dt_k: FloatArray,
+    hi: FloatArray,
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """The second pass: s̈ = a_k + c_k (s − s_k) with c_k from the first pass's s̈
     (:func:`_slopes`), the constraints at both ends of each interval for it
-    (:func:`_sloped`), and both passes again. The first pass's timing is kept where the
+    (:func:`_sloped`), and both passes again (the first pass's ``hi`` and ``b`` their
+    guesses). The first pass's timing is kept where the
     second finds none, would have ṡ² dip below zero inside an interval, or is not faster."""
     c = _slopes(s, acc)
     G, h2, box, e = _sloped(G, h, b_max, ds, c)
-    lo2, hi2, failed = _backward_pass(G, h2, box, ds, e)
+    lo2, hi2, failed = _backward_pass(G, h2, box, ds, e, guess=hi)
     if failed >= 0 or lo2[0] > 1e-9:
         return b, acc, np.zeros(len(ds)), dt_k
-    b2, acc2 = _forward_pass(G, h2, lo2, hi2, ds, e)
+    b2, acc2 = _forward_pass(G, h2, lo2, hi2, ds, e, guess=b)
     # ṡ² = b_k + 2 a σ + c σ² is least inside the interval where c > 0 and −a/c is in it
     with np.errstate(divide="ignore", invalid="ignore"):
         vertex = -acc2 / c
