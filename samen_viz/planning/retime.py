@@ -443,8 +443,22 @@ def _backward_pass(
         direct = hs / gb
     lo_loc = np.max(np.where(flat & (gb < 0.0), direct, -np.inf), axis=1)
     hi_loc = np.min(np.where(flat & (gb > 0.0), direct, np.inf), axis=1)
-    hi_pair, lo_pair, dead = _own_pairs(alpha, beta, up, dn)
-    hi_loc, lo_loc = np.minimum(hi_loc, hi_pair), np.maximum(lo_loc, lo_pair)
+    # The pairs of a stage's own rows bound b only where the rows leave no a at one of the
+    # ends of [lo_loc, hi_loc] (the b the rows that bound b alone allow; b_max and 0 for the
+    # box): the b where some a is admissible is an interval, and where it holds both ends,
+    # the pairs cut nothing. So they are eliminated only where they may.
+    with np.errstate(invalid="ignore"):
+        need = np.zeros(n, dtype=bool)
+        for end in (lo_loc, hi_loc):
+            at = alpha - beta * end[:, None]
+            a_top = np.min(np.where(up, at, np.inf), axis=1)
+            a_bottom = np.max(np.where(dn, at, -np.inf), axis=1)
+            need |= ~(a_bottom <= a_top)
+    dead = np.zeros(n, dtype=bool)
+    if np.any(need):
+        hi_pair, lo_pair, dead[need] = _own_pairs(alpha[need], beta[need], up[need], dn[need])
+        hi_loc[need] = np.minimum(hi_loc[need], hi_pair)
+        lo_loc[need] = np.maximum(lo_loc[need], lo_pair)
     # pairs with the strip rows: a ≤ (hi − b)/(2Δs) against each dn row, and
     # a ≥ (lo − b)/(2Δs) against each up row
     inv = 1.0 / (2.0 * ds)
