@@ -57,6 +57,9 @@ FloatArray = NDArray[np.float64]
 DEFAULT_GRID = 400
 """Default number of intervals of the s grid (cosine-spaced)."""
 
+_PAIRS = np.array([(i, j) for i in range(4) for j in range(4) if i != j]).T
+"""The twelve ordered pairs (i, j), i ≠ j, of cables: the rows L_i ≤ U_j."""
+
 EFFORT_NODES = 4
 """Gauss–Legendre nodes per s-grid segment of :func:`tension_effort` (the tensions are
 smooth within a segment, but for the kink where the least-norm λ meets a bound)."""
@@ -114,13 +117,16 @@ def _stage_constraints(
     f_disturbance: FloatArray,
     t_min: float,
     t_max: float,
+    ps: PathSamples | None = None,
 ) -> tuple[FloatArray, FloatArray, PathSamples]:
-    """Linear constraints G [a, b] ≤ h of the tension bounds at every grid point.
+    """Linear constraints G [a, b] ≤ h of the tension bounds at every grid point (the path
+    evaluated there: ``ps``, or evaluated here).
 
     Returns:
         G (N+1, 12, 2), h (N+1, 12) and the path at the grid points.
     """
-    ps = path.evaluate(s)
+    if ps is None:
+        ps = path.evaluate(s)
     m = robot.mass
     W = wrench_matrix(robot, ps.p)  # (K, 3, 4)
     n = null_vector(W)  # (K, 4)
@@ -131,7 +137,7 @@ def _stage_constraints(
     lower_c = np.where(pos, t_min, t_max)  # λ ≥ (lower_c − T_p)/n
     upper_c = np.where(pos, t_max, t_min)  # λ ≤ (upper_c − T_p)/n
     # L_i ≤ U_j for i ≠ j, with L_i = (lower_c_i − γ_i − α_i a − β_i b)/n_i, U_j likewise.
-    ii, jj = np.array([(i, j) for i in range(4) for j in range(4) if i != j]).T
+    ii, jj = _PAIRS
     an, bn = alpha / n, beta / n
     G = np.stack([an[:, jj] - an[:, ii], bn[:, jj] - bn[:, ii]], axis=-1)
     h = (upper_c[:, jj] - gamma[:, jj]) / n[:, jj] - (lower_c[:, ii] - gamma[:, ii]) / n[:, ii]
@@ -169,11 +175,14 @@ def interval_constraints(
     over each arc, at both of its ends, lost first order.
     """
     ds = np.diff(s)
+    both = path.evaluate(np.concatenate([s, 0.5 * (s[:-1] + s[1:])]))  # points, midpoints
+    m = len(s)
+    ps = PathSamples(s=both.s[:m], p=both.p[:m], dp=both.dp[:m], ddp=both.ddp[:m])
     G_pt, h_pt, ps = _stage_constraints(
-        robot, path, s, f_disturbance, robot.tension_min, robot.tension_max
+        robot, path, s, f_disturbance, robot.tension_min, robot.tension_max, ps
     )
     q = ps.dp**2
-    q_half = path.evaluate(0.5 * (s[:-1] + s[1:])).dp ** 2
+    q_half = both.dp[m:] ** 2
     mu = np.min(2.0 * (q[:-1] + q[1:]) - 4.0 * q_half, axis=1)
     q_top = np.max(q, axis=1)
     v2 = robot.v_max**2
@@ -779,8 +788,7 @@ def retime(
 
     sqrt_b = np.sqrt(b)
     t_grid = np.concatenate([[0.0], np.cumsum(dt_k)])
-    traj, force_err = _sample(robot, path, s, sqrt_b, acc, c, t_grid, dt, f_d, name)
-    effort = tension_effort(robot, path, s, sqrt_b, acc, t_grid, f_d, c)
+    traj, force_err, effort = _export(robot, path, s, sqrt_b, acc, c, t_grid, dt, f_d, name)
     return RetimeResult(
         code=Code.OK,
         reason=None,
@@ -847,15 +855,34 @@ def tension_effort(
     least-norm tensions (those the exported samples hold, before their averaging) are
     integrated by Gauss–Legendre in τ on [0, Δt_k]. The nodes sit at fixed fractions of each
     segment, so a robot scaled in length and speed gives the same tensions at the same
-    fractions: J scales exactly (the 1 ms samples of :func:`_sample` would not).
+    fractions: J scales exactly (the 1 ms samples of :func:`_export` would not).
     """
-    x, w = np.polynomial.legendre.leggauss(EFFORT_NODES)
-    dt_k = np.diff(t_grid)
-    tau = 0.5 * dt_k[:, None] * (x[None, :] + 1.0)  # (N, Q)
-    k = np.repeat(np.arange(len(acc)), len(x))
     c = np.zeros(len(acc)) if acc_slope is None else acc_slope
-    s, sd, sdd = _in_segment(s_grid, sqrt_b, acc, c, k, tau.ravel())
-    ps = path.evaluate(s)
+    s, sd, sdd = _effort_nodes(s_grid, sqrt_b, acc, c, t_grid)
+    return _effort_at(robot, path.evaluate(s), sd, sdd, t_grid, f_d)
+
+
+def _effort_nodes(
+    s_grid: FloatArray, sqrt_b: FloatArray, acc: FloatArray, c: FloatArray, t_grid: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """s, ṡ and s̈ at the Gauss–Legendre nodes of every segment (segment after segment)."""
+    x, _ = np.polynomial.legendre.leggauss(EFFORT_NODES)
+    tau = 0.5 * np.diff(t_grid)[:, None] * (x[None, :] + 1.0)  # (N, Q)
+    k = np.repeat(np.arange(len(acc)), len(x))
+    return _in_segment(s_grid, sqrt_b, acc, c, k, tau.ravel())
+
+
+def _effort_at(
+    robot: RobotParams,
+    ps: PathSamples,
+    sd: FloatArray,
+    sdd: FloatArray,
+    t_grid: FloatArray,
+    f_d: FloatArray,
+) -> float:
+    """The Gauss–Legendre sum of :func:`tension_effort` from the path at its nodes."""
+    _, w = np.polynomial.legendre.leggauss(EFFORT_NODES)
+    dt_k = np.diff(t_grid)
     a = ps.dp * sdd[:, None] + ps.ddp * (sd**2)[:, None]
     f = required_cable_force(robot, a, f_d)
     # The least-norm λ of each node, clipped into its interval (an interval empty by a
@@ -865,7 +892,7 @@ def tension_effort(
     iv = tension_interval(wrench_matrix(robot, ps.p), f, t_min, t_max)
     lam = np.clip(0.0, iv.lam_lo, np.maximum(iv.lam_lo, iv.lam_hi))
     tensions = np.clip(iv.particular + lam[..., None] * iv.null, t_min, t_max)
-    sq = np.sum(tensions**2, axis=-1).reshape(tau.shape)
+    sq = np.sum(tensions**2, axis=-1).reshape(len(dt_k), len(w))
     return float(np.sum(0.5 * dt_k * (sq @ w)))
 
 
@@ -885,7 +912,40 @@ def _in_segment(
     return s_grid[k] + sig, np.maximum(sd, 0.0), acc[k] + c[k] * sig
 
 
-def _sample(
+def _sample_states(
+    s_grid: FloatArray,
+    sqrt_b: FloatArray,
+    acc: FloatArray,
+    c: FloatArray,
+    t_grid: FloatArray,
+    dt: float,
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """The uniform times and s, ṡ, s̈ there (the last at the goal, at rest)."""
+    t = uniform_times(float(t_grid[-1]), dt)
+    k = np.clip(np.searchsorted(t_grid, t, side="right") - 1, 0, len(acc) - 1)
+    s, sd, sdd = _in_segment(s_grid, sqrt_b, acc, c, k, t - t_grid[k])
+    s[-1], sd[-1] = s_grid[-1], 0.0
+    return t, s, sd, sdd
+
+
+def _sample_at(
+    robot: RobotParams,
+    ps: PathSamples,
+    t: FloatArray,
+    sd: FloatArray,
+    sdd: FloatArray,
+    f_d: FloatArray,
+    name: str,
+) -> tuple[Trajectory, float]:
+    """The trajectory from the path at the sample times, with its held tensions."""
+    v = ps.dp * sd[:, None]
+    a = ps.dp * sdd[:, None] + ps.ddp * (sd**2)[:, None]
+    sol = hold_tensions(robot, t, ps.p, v, f_d)
+    traj = Trajectory(t=t, p=ps.p, v=v, a=a, tensions=sol.tensions, name=name)
+    return traj, float(np.max(sol.force_error))
+
+
+def _export(
     robot: RobotParams,
     path: GeometricPath,
     s_grid: FloatArray,
@@ -896,15 +956,19 @@ def _sample(
     dt: float,
     f_d: FloatArray,
     name: str,
-) -> tuple[Trajectory, float]:
-    """The exact motion of the piecewise-linear-s̈ timing at uniform times, with tensions."""
-    t = uniform_times(float(t_grid[-1]), dt)
-    k = np.clip(np.searchsorted(t_grid, t, side="right") - 1, 0, len(acc) - 1)
-    s, sd, sdd = _in_segment(s_grid, sqrt_b, acc, c, k, t - t_grid[k])
-    s[-1], sd[-1] = s_grid[-1], 0.0
-    ps = path.evaluate(s)
-    v = ps.dp * sd[:, None]
-    a = ps.dp * sdd[:, None] + ps.ddp * (sd**2)[:, None]
-    sol = hold_tensions(robot, t, ps.p, v, f_d)
-    traj = Trajectory(t=t, p=ps.p, v=v, a=a, tensions=sol.tensions, name=name)
-    return traj, float(np.max(sol.force_error))
+) -> tuple[Trajectory, float, float]:
+    """The exact motion of the piecewise-linear-s̈ timing at uniform times, with its held
+    tensions (:func:`~samen_viz.robot.hold_tensions`), and its :func:`tension_effort`, the
+    path evaluated once at the samples and the effort's nodes: the trajectory, its largest
+    force miss, the effort."""
+    t, s, sd, sdd = _sample_states(s_grid, sqrt_b, acc, c, t_grid, dt)
+    s_e, sd_e, sdd_e = _effort_nodes(s_grid, sqrt_b, acc, c, t_grid)
+    both = path.evaluate(np.concatenate([s, s_e]))
+    m = len(s)
+
+    def part(sl: slice) -> PathSamples:
+        return PathSamples(s=both.s[sl], p=both.p[sl], dp=both.dp[sl], ddp=both.ddp[sl])
+
+    traj, force_err = _sample_at(robot, part(slice(0, m)), t, sd, sdd, f_d, name)
+    effort = _effort_at(robot, part(slice(m, None)), sd_e, sdd_e, t_grid, f_d)
+    return traj, force_err, effort
