@@ -296,3 +296,39 @@ def test_every_sample_of_a_long_cycloid_keeps_its_bounds(start, goal) -> None:
     p, v = replay(ROBOT, traj)
     assert np.linalg.norm(p[-1] - np.array(goal)) < 1e-3
     assert np.linalg.norm(v[-1]) < 1e-2
+
+
+@pytest.mark.parametrize(
+    "start, goal, kind",
+    [
+        ((5.0, 6.0, -0.05), (5.2, 5.8, -0.55), "cycloid"),  # the paper move
+        ((1.0, 6.0, -1.5), (9.0, 6.0, -1.5), "line"),  # rides 5 m/s: the forward pass loops
+        ((1.0, 1.0, -0.1), (4.0, 5.0, -2.9), "line"),  # lo leaves 0 near the goal
+        ((1.0, 6.0, -0.1), (7.0, 6.0, -2.5), "cycloid"),
+    ],
+)
+@pytest.mark.parametrize("refine", [False, True])
+def test_the_scanned_passes_are_the_sequential_ones(monkeypatch, start, goal, kind, refine) -> None:
+    """The recursions solved for all stages at once (cumulative sums and minima) give the
+    sequential passes' lo, hi and b to 1e-12, with the scans turned off for the reference."""
+    import sys
+
+    rt = sys.modules["samen_viz.planning.retime"]
+    path = solve_cycloid(start, goal, ROBOT).path if kind == "cycloid" else LinePath(start, goal)
+    scanned = []
+    scan = rt._backward_scan
+
+    def counted(*args, **kwargs):
+        out = scan(*args, **kwargs)
+        scanned.append(out is not None)
+        return out
+
+    monkeypatch.setattr(rt, "_backward_scan", counted)
+    fast = retime(ROBOT, path, refine=refine)
+    assert any(scanned)  # the backward pass was scanned at least once
+    monkeypatch.setattr(rt, "_backward_scan", lambda *args, **kwargs: None)
+    monkeypatch.setattr(rt, "_forward_scan", lambda *args, **kwargs: None)
+    slow = retime(ROBOT, path, refine=refine)
+    assert fast.ok and slow.ok
+    np.testing.assert_allclose(fast.b, slow.b, rtol=1e-12, atol=1e-12 * slow.b.max())
+    assert fast.time == pytest.approx(slow.time, rel=1e-12)

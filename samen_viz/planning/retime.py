@@ -9,9 +9,10 @@ arc length s, write b = ṡ² and a = s̈. Then
 and Eq. (2.1) asks for the net cable force w(a, b) = m (p' a + p'' b) − m g − f_d = W T with
 T_min ≤ T ≤ T_max. With the tension family T = W⁺ w + λ n (see :mod:`samen_viz.tension`), the
 bounds on T are feasible for some λ iff every lower bound on λ is below every upper bound:
-twelve linear inequalities in (a, b). The velocity bound |p'_i| √b ≤ v_max is linear in b.
-So at every grid point the admissible (a, b) form a convex polygon, and the time
-∫ ds/√b is convex in b (Verscheure et al. 2009).
+twelve linear inequalities in (a, b), of which nearly always two can bind (one bound on a
+each way; :func:`_binding_rows` keeps those that can). The velocity bound |p'_i| √b ≤ v_max
+is linear in b. So at every grid point the admissible (a, b) form a convex polygon, and the
+time ∫ ds/√b is convex in b (Verscheure et al. 2009).
 
 The discretized problem — a piecewise constant in s on a grid (cosine-spaced, finer at the
 ends), b_{k+1} = b_k + 2 Δs_k a_k, the constraints of interval k imposed at both of its ends,
@@ -19,8 +20,13 @@ b_0 = b_N = 0 — is solved to its global optimum by
 reachability analysis (TOPP-RA, Pham & Pham 2018): a backward pass computes, at each grid
 point, the interval of b from which the goal can still be reached at rest (an exact 2-D linear
 program per point, solved by Fourier–Motzkin elimination); a forward pass then takes the
-greatest admissible acceleration that stays in those intervals. The tests cross-check it against a
-CasADi/IPOPT solve of the same convex program and against a 1-D bang-bang solution.
+greatest admissible acceleration that stays in those intervals. Both passes' recursions are
+solved for all stages at once where they can be (a cumulative sum and a reverse cumulative
+minimum per guess of each stage's binding row, checked against all rows;
+:func:`_min_scan`), and stage by stage in Python floats where they cannot (the forward
+pass where a velocity row binds). The tests cross-check it against a CasADi/IPOPT solve of
+the same convex program, scipy's LP stage by stage, a 1-D bang-bang solution, and the
+scans against the sequential passes.
 
 A second pass then lets s̈ vary linearly in s along each interval, s̈ = a_k + c_k (s − s_k),
 with the slopes c_k taken from the first pass (minmod of its neighbouring differences) and
