@@ -37,9 +37,10 @@ Accuracy: the first pass converges at first order in the grid, from above (1.9e-
 long cycloids at 400 intervals); the constraints at both ends of each interval and the
 velocity bound along it (Bernstein coefficients, :func:`interval_constraints`) keep every
 sample feasible. With the second pass, the default 400 intervals are within 1e-4 of the
-fine-grid limit (Richardson extrapolation of 3200 and 6400 first-pass intervals) on the
-test paths: at most 5.6e-5 on long and shallow cycloids across the paper frame, 5e-6 on
-the lines, 4e-6 on the paper preset's cycloid.
+fine-grid limit (Richardson extrapolation of 3200 and 6400 first-pass intervals), and above
+it: at most 5.6e-5 on the test paths (long and shallow cycloids across the paper frame;
+4e-6 on the paper preset's cycloid, 5e-6 on the lines), 8.1e-5 on the cycloids and 8.8e-6
+on the lines of 40 random moves in the paper frame (the first pass: 2.0e-3 and 2.3e-4).
 """
 
 from __future__ import annotations
