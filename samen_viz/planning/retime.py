@@ -96,7 +96,11 @@ class RetimeResult(Outcome):
     max_force_error: float = 0.0
     """Largest miss of the held tensions against the force the sampled motion needs [N]:
     nonzero only where a sample interval's mean force falls outside what the bounded cables
-    can make (rounding level in practice)."""
+    can make. The tension bounds are imposed at both ends of each interval; between them a
+    bound the second pass tracks closely curves by O(Δs²), so a held sample there misses by
+    up to ~1e-5 of the weight on shallow cycloids (0.26 mN of the paper robot's 19.6 N;
+    rounding level on the lines and for the first pass, whose s̈ is a constant below the
+    bound at one end)."""
     effort: float | None = None
     """∫ Σ_i T_i² dt of the timed motion itself [N²·s]: the least-norm tensions of its
     piecewise linear s̈, integrated segment by segment of the s grid (Gauss–Legendre in
