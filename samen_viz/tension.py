@@ -76,9 +76,22 @@ def null_vector(W: ArrayLike) -> FloatArray:
     W = np.asarray(W, dtype=float)
     if W.shape[-2:] != (3, 4):
         raise InvalidParameterError(f"wrench matrix must have shape (..., 3, 4), got {W.shape}")
-    minors = [np.linalg.det(np.delete(W, i, axis=-1)) for i in range(4)]
-    n = np.stack([minors[0], -minors[1], minors[2], -minors[3]], axis=-1)
-    norm = np.linalg.norm(n, axis=-1, keepdims=True)
+    x0, x1, x2, x3 = (W[..., 0, i] for i in range(4))
+    y0, y1, y2, y3 = (W[..., 1, i] for i in range(4))
+    z0, z1, z2, z3 = (W[..., 2, i] for i in range(4))
+    # det(W without column i) by cofactors along the z row, the 2×2 minors shared
+    xy01, xy02, xy03 = x0 * y1 - x1 * y0, x0 * y2 - x2 * y0, x0 * y3 - x3 * y0
+    xy12, xy13, xy23 = x1 * y2 - x2 * y1, x1 * y3 - x3 * y1, x2 * y3 - x3 * y2
+    n = np.stack(
+        [
+            z1 * xy23 - z2 * xy13 + z3 * xy12,
+            -(z0 * xy23 - z2 * xy03 + z3 * xy02),
+            z0 * xy13 - z1 * xy03 + z3 * xy01,
+            -(z0 * xy12 - z1 * xy02 + z2 * xy01),
+        ],
+        axis=-1,
+    )
+    norm = np.sqrt(np.sum(n * n, axis=-1, keepdims=True))
     if np.any(norm < 1e-12):
         raise InvalidParameterError("wrench matrix has rank < 3: the cables span no volume")
     return n / norm
@@ -88,7 +101,42 @@ def pseudo_inverse(W: ArrayLike) -> FloatArray:
     """Right pseudo-inverse W⁺ = Wᵀ (W Wᵀ)⁻¹ of a full-rank (3, 4) matrix. Shape (..., 4, 3)."""
     W = np.asarray(W, dtype=float)
     Wt = np.swapaxes(W, -1, -2)
-    return Wt @ np.linalg.inv(W @ Wt)
+    M = W @ Wt  # symmetric 3×3: its inverse is its adjugate (cross products of columns) / det
+    m0, m1, m2 = M[..., :, 0], M[..., :, 1], M[..., :, 2]
+    adj = np.stack([_cross(m1, m2), _cross(m2, m0), _cross(m0, m1)], axis=-2)
+    det = np.sum(m0 * adj[..., 0, :], axis=-1)
+    return Wt @ (adj / det[..., None, None])
+
+
+def _cross(u: FloatArray, v: FloatArray) -> FloatArray:
+    """u × v over the last axis (shape (..., 3)), faster than np.cross for small batches."""
+    u0, u1, u2 = u[..., 0], u[..., 1], u[..., 2]
+    v0, v1, v2 = v[..., 0], v[..., 1], v[..., 2]
+    return np.stack([u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0], axis=-1)
+
+
+def _triple(u: FloatArray, v: FloatArray, w: FloatArray) -> FloatArray:
+    """det[u v w] = u · (v × w) over the last axis. Shape (...)."""
+    return np.sum(u * _cross(v, w), axis=-1)
+
+
+def least_norm(W: ArrayLike, f: ArrayLike) -> FloatArray:
+    """W⁺ f = Wᵀ (W Wᵀ)⁻¹ f, the least-norm T with W T = f, in closed form (the symmetric
+    3×3 W Wᵀ inverted by its adjugate). Shape (..., 4)."""
+    W = np.asarray(W, dtype=float)
+    f = np.asarray(f, dtype=float)
+    x, y, z = W[..., 0, :], W[..., 1, :], W[..., 2, :]
+    a, b, c = np.sum(x * x, axis=-1), np.sum(y * y, axis=-1), np.sum(z * z, axis=-1)
+    d, e, g = np.sum(x * y, axis=-1), np.sum(x * z, axis=-1), np.sum(y * z, axis=-1)
+    # M = [[a, d, e], [d, b, g], [e, g, c]]: its adjugate's entries
+    A, B, C = b * c - g * g, a * c - e * e, a * b - d * d
+    D, E, G = e * g - d * c, d * g - e * b, d * e - a * g
+    det = a * A + d * D + e * E
+    f0, f1, f2 = f[..., 0], f[..., 1], f[..., 2]
+    u = (A * f0 + D * f1 + E * f2) / det
+    v = (D * f0 + B * f1 + G * f2) / det
+    w = (E * f0 + G * f1 + C * f2) / det
+    return x * u[..., None] + y * v[..., None] + z * w[..., None]
 
 
 def tension_interval(W: ArrayLike, f: ArrayLike, t_min: float, t_max: float) -> TensionInterval:
@@ -96,7 +144,7 @@ def tension_interval(W: ArrayLike, f: ArrayLike, t_min: float, t_max: float) -> 
     W = np.asarray(W, dtype=float)
     f = np.asarray(f, dtype=float)
     n = null_vector(W)
-    tp = np.einsum("...ij,...j->...i", pseudo_inverse(W), f)
+    tp = least_norm(W, f)
     # Rank 3 with four cables: with the end effector below every anchor, no three cables lie
     # in one plane, so every 3-subset spans space and no n_i is zero (at any anchor heights).
     # Guard anyway.

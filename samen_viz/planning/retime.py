@@ -9,9 +9,10 @@ arc length s, write b = ṡ² and a = s̈. Then
 and Eq. (2.1) asks for the net cable force w(a, b) = m (p' a + p'' b) − m g − f_d = W T with
 T_min ≤ T ≤ T_max. With the tension family T = W⁺ w + λ n (see :mod:`samen_viz.tension`), the
 bounds on T are feasible for some λ iff every lower bound on λ is below every upper bound:
-twelve linear inequalities in (a, b). The velocity bound |p'_i| √b ≤ v_max is linear in b.
-So at every grid point the admissible (a, b) form a convex polygon, and the time
-∫ ds/√b is convex in b (Verscheure et al. 2009).
+twelve linear inequalities in (a, b), of which nearly always two can bind (one bound on a
+each way; :func:`_binding_rows` keeps those that can). The velocity bound |p'_i| √b ≤ v_max
+is linear in b. So at every grid point the admissible (a, b) form a convex polygon, and the
+time ∫ ds/√b is convex in b (Verscheure et al. 2009).
 
 The discretized problem — a piecewise constant in s on a grid (cosine-spaced, finer at the
 ends), b_{k+1} = b_k + 2 Δs_k a_k, the constraints of interval k imposed at both of its ends,
@@ -19,11 +20,27 @@ b_0 = b_N = 0 — is solved to its global optimum by
 reachability analysis (TOPP-RA, Pham & Pham 2018): a backward pass computes, at each grid
 point, the interval of b from which the goal can still be reached at rest (an exact 2-D linear
 program per point, solved by Fourier–Motzkin elimination); a forward pass then takes the
-greatest admissible acceleration that stays in those intervals. The tests cross-check it against a
-CasADi/IPOPT solve of the same convex program and against a 1-D bang-bang solution.
+greatest admissible acceleration that stays in those intervals. Both passes' recursions are
+solved for all stages at once where they can be (a cumulative sum and a reverse cumulative
+minimum per guess of each stage's binding row, checked against all rows;
+:func:`_min_scan`), and stage by stage in Python floats where they cannot (the forward
+pass where a velocity row binds). The tests cross-check it against a CasADi/IPOPT solve of
+the same convex program, scipy's LP stage by stage, a 1-D bang-bang solution, and the
+scans against the sequential passes.
 
-Accuracy: the time converges at first order in the grid, from above; at the default 400
-intervals the paper preset's times are within 0.05 % of the fine-grid limit.
+A second pass then lets s̈ vary linearly in s along each interval, s̈ = a_k + c_k (s − s_k),
+with the slopes c_k taken from the first pass (minmod of its neighbouring differences) and
+the constraints imposed at both ends of every interval for that motion; the first pass's
+timing is kept where the second is not faster (``refine=False`` keeps the first pass only).
+
+Accuracy: the first pass converges at first order in the grid, from above (1.9e-3 slow on
+long cycloids at 400 intervals); the constraints at both ends of each interval and the
+velocity bound along it (Bernstein coefficients, :func:`interval_constraints`) keep every
+sample feasible. With the second pass, the default 400 intervals are within 1e-4 of the
+fine-grid limit (Richardson extrapolation of 3200 and 6400 first-pass intervals), and above
+it: at most 5.6e-5 on the test paths (long and shallow cycloids across the paper frame;
+4e-6 on the paper preset's cycloid, 5e-6 on the lines), 8.1e-5 on the cycloids and 8.8e-6
+on the lines of 40 random moves in the paper frame (the first pass: 2.0e-3 and 2.3e-4).
 """
 
 from __future__ import annotations
@@ -36,9 +53,9 @@ from numpy.typing import ArrayLike, NDArray
 
 from samen_viz.config import RobotParams
 from samen_viz.outcome import Code, Outcome
-from samen_viz.planning.paths import GeometricPath
+from samen_viz.planning.paths import GeometricPath, PathSamples
 from samen_viz.robot import hold_tensions, required_cable_force, wrench_matrix
-from samen_viz.tension import distribute_tensions, null_vector, pseudo_inverse
+from samen_viz.tension import least_norm, null_vector, tension_interval
 from samen_viz.trajectory import Trajectory, uniform_times
 from samen_viz.validate import check_number
 
@@ -46,6 +63,9 @@ FloatArray = NDArray[np.float64]
 
 DEFAULT_GRID = 400
 """Default number of intervals of the s grid (cosine-spaced)."""
+
+_PAIRS = np.array([(i, j) for i in range(4) for j in range(4) if i != j]).T
+"""The twelve ordered pairs (i, j), i ≠ j, of cables: the rows L_i ≤ U_j."""
 
 EFFORT_NODES = 4
 """Gauss–Legendre nodes per s-grid segment of :func:`tension_effort` (the tensions are
@@ -70,17 +90,24 @@ class RetimeResult(Outcome):
     b: FloatArray | None
     """Squared path speed ṡ² at the grid points [m²/s²]. Shape (N+1,)."""
     acc: FloatArray | None
-    """Path acceleration s̈ on each interval [m/s²]. Shape (N,)."""
+    """Path acceleration s̈ at the start of each interval [m/s²]. Shape (N,)."""
     t_grid: FloatArray | None
     """Time at each grid point [s]. Shape (N+1,)."""
     max_force_error: float = 0.0
     """Largest miss of the held tensions against the force the sampled motion needs [N]:
     nonzero only where a sample interval's mean force falls outside what the bounded cables
-    can make (rounding level in practice)."""
+    can make. The tension bounds are imposed at both ends of each interval; between them a
+    bound the second pass tracks closely curves by O(Δs²), so a held sample there misses by
+    up to ~1e-5 of the weight on shallow cycloids (0.26 mN of the paper robot's 19.6 N;
+    rounding level on the lines and for the first pass, whose s̈ is a constant below the
+    bound at one end)."""
     effort: float | None = None
     """∫ Σ_i T_i² dt of the timed motion itself [N²·s]: the least-norm tensions of its
-    piecewise constant s̈, integrated segment by segment of the s grid (Gauss–Legendre in
+    piecewise linear s̈, integrated segment by segment of the s grid (Gauss–Legendre in
     time, :func:`tension_effort`), not on the 1 ms samples."""
+    acc_slope: FloatArray | None = None
+    """d s̈/ds along each interval [1/s²]: s̈ = acc_k + acc_slope_k (s − s_k) there (all zero
+    when not refined). Shape (N,)."""
 
     def cost(self, eps: float, drum_radius: float) -> float | None:
         """J = t_f + ε² ∫ Σ (r_d T_i)² dt, Eq. (2.20), of the timed motion [s]."""
@@ -101,58 +128,132 @@ def _stage_constraints(
     f_disturbance: FloatArray,
     t_min: float,
     t_max: float,
-) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Linear constraints G [a, b] ≤ h of the tension bounds at every grid point.
+    ps: PathSamples | None = None,
+) -> tuple[FloatArray, FloatArray, PathSamples]:
+    """Linear constraints G [a, b] ≤ h of the tension bounds at every grid point (the path
+    evaluated there: ``ps``, or evaluated here).
 
     Returns:
-        G (N+1, 12, 2), h (N+1, 12) and the path points (N+1, 3).
+        G (N+1, 12, 2), h (N+1, 12) and the path at the grid points.
     """
-    ps = path.evaluate(s)
+    if ps is None:
+        ps = path.evaluate(s)
     m = robot.mass
     W = wrench_matrix(robot, ps.p)  # (K, 3, 4)
-    P = pseudo_inverse(W)  # (K, 4, 3)
     n = null_vector(W)  # (K, 4)
-    alpha = m * np.einsum("kij,kj->ki", P, ps.dp)
-    beta = m * np.einsum("kij,kj->ki", P, ps.ddp)
     f0 = required_cable_force(robot, np.zeros(3), f_disturbance)  # −m g − f_d
-    gamma = np.einsum("kij,j->ki", P, f0)
+    rhs = np.stack([m * ps.dp, m * ps.ddp, np.broadcast_to(f0, ps.dp.shape)], axis=1)
+    alpha, beta, gamma = np.moveaxis(least_norm(W[:, None], rhs), 1, 0)  # W⁺ of each
     pos = n > 0.0
     lower_c = np.where(pos, t_min, t_max)  # λ ≥ (lower_c − T_p)/n
     upper_c = np.where(pos, t_max, t_min)  # λ ≤ (upper_c − T_p)/n
     # L_i ≤ U_j for i ≠ j, with L_i = (lower_c_i − γ_i − α_i a − β_i b)/n_i, U_j likewise.
-    ii, jj = np.array([(i, j) for i in range(4) for j in range(4) if i != j]).T
+    ii, jj = _PAIRS
     an, bn = alpha / n, beta / n
     G = np.stack([an[:, jj] - an[:, ii], bn[:, jj] - bn[:, ii]], axis=-1)
     h = (upper_c[:, jj] - gamma[:, jj]) / n[:, jj] - (lower_c[:, ii] - gamma[:, ii]) / n[:, ii]
-    return G, h, ps.p
+    return G, h, ps
 
 
 def interval_constraints(
     robot: RobotParams, path: GeometricPath, s: FloatArray, f_disturbance: FloatArray
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
-    """The constraints of every interval of the grid ``s``: G (N, 24, 2) and h (N, 24) of
-    G_k [a_k, b_k] ≤ h_k, the bound b_max (N+1,) of b = ṡ², and the tension rows h at the
-    grid points (N+1, 12) and the points (N+1, 3).
+    """The constraints of every interval of the grid ``s``: G (N, R, 2) and h (N, R) of
+    G_k [a_k, b_k] ≤ h_k, the bound b_max (N+1,) of b = ṡ² at the grid points, and the
+    tension rows h at the grid points (N+1, 12) and the points (N+1, 3).
 
     Interval k keeps s̈ = a_k: the tension bounds hold at both of its ends, at (a_k, b_k) and
-    at (a_k, b_k + 2 Δs_k a_k) — TOPP-RA's first-order interpolation scheme, which leaves the
-    sampled tensions inside their bounds between grid points too. The velocity bound holds
-    between grid points too: along interval k, ṡ² is linear in s and ṡ peaks at an end;
-    |v_i| = |p'_i| ṡ ≤ max over the arc of |p'_i| times that peak, so b is bounded at both
-    ends of every interval by v_max² / (max |p'_i|)² over the interval.
+    at (a_k, b_k + 2 Δs_k a_k) — TOPP-RA's first-order interpolation scheme (of each point's
+    twelve rows, those that can bind: :func:`_binding_rows`).
+
+    The velocity bound holds all along each interval, not only at its ends: there ṡ² is
+    linear in s, b(t) = (1 − t) b_k + t b_{k+1} for t = (s − s_k)/Δs_k, and the squared
+    tangent q_i = p'_i² of either path is a quadratic in s (a constant on the line; on the
+    cycloid p'_z = 1 − s/4r and p'_h² = 1 − p'_z²), q_i(t) = (1 − t) q_k + t q_{k+1} − μ t(1 − t)
+    with μ = 2 (q_k + q_{k+1}) − 4 q(½). So v_i² = q_i b is a cubic in t, and it stays
+    below v_max² where its four Bernstein coefficients do,
+
+        b_k q_k,   (b_k (q_k + q_{k+1} − μ) + b_{k+1} q_k) / 3,
+        (b_k q_{k+1} + b_{k+1} (q_k + q_{k+1} − μ)) / 3,   b_{k+1} q_{k+1},
+
+    all linear in (a_k, b_k), and increasing in q_k, q_{k+1} and decreasing in μ: one set of
+    rows with the largest q of the three axes at each end and the least μ holds for every
+    axis. The first and last are b ≤ b_max = v_max² / max_i q_i at the grid points (the
+    first the box of stage k, the last that of stage k + 1, and in the second pass of
+    :func:`retime` a row of stage k too); the two inner ones are two more rows of each
+    stage.
+    Their margin below v_max is second order in Δs, where bounding b by the largest |p'_i|
+    over each arc, at both of its ends, lost first order.
     """
     ds = np.diff(s)
-    G_pt, h_pt, points = _stage_constraints(
-        robot, path, s, f_disturbance, robot.tension_min, robot.tension_max
+    both = path.evaluate(np.concatenate([s, 0.5 * (s[:-1] + s[1:])]))  # points, midpoints
+    m = len(s)
+    ps = PathSamples(s=both.s[:m], p=both.p[:m], dp=both.dp[:m], ddp=both.ddp[:m])
+    G_pt, h_pt, ps = _stage_constraints(
+        robot, path, s, f_disturbance, robot.tension_min, robot.tension_max, ps
     )
-    with np.errstate(divide="ignore"):
-        b_arc = robot.v_max**2 / np.max(path.max_abs_tangent(s[:-1], s[1:]) ** 2, axis=-1)
-    b_max = np.minimum(np.append(b_arc, np.inf), np.insert(b_arc, 0, np.inf))
+    q = ps.dp**2
+    q_half = both.dp[m:] ** 2
+    mu = np.min(2.0 * (q[:-1] + q[1:]) - 4.0 * q_half, axis=1)
+    q_top = np.max(q, axis=1)
+    v2 = robot.v_max**2
+    b_max = v2 / q_top
+    q0, q1 = q_top[:-1], q_top[1:]
+    G_v = np.stack(
+        [
+            np.stack([2.0 * ds * q0, 2.0 * q0 + q1 - mu], axis=-1),
+            np.stack([2.0 * ds * (q0 + q1 - mu), q0 + 2.0 * q1 - mu], axis=-1),
+            np.zeros((len(ds), 2)),  # the end's b ≤ b_max, for the second pass
+        ],
+        axis=1,
+    )  # (N, 3, 2)
+    h_v = np.stack([np.full(len(ds), 3.0 * v2)] * 2 + [np.ones(len(ds))], axis=1)
+    G_pt, h_kept = _binding_rows(G_pt, h_pt, b_max)
     G_end = G_pt[1:].copy()
     G_end[..., 0] += 2.0 * ds[:, None] * G_end[..., 1]
-    G = np.concatenate([G_pt[:-1], G_end], axis=1)  # (N, 24, 2) for intervals 0 … N−1
-    h = np.concatenate([h_pt[:-1], h_pt[1:]], axis=1)
-    return G, h, b_max, h_pt, points
+    G = np.concatenate([G_pt[:-1], G_end, G_v], axis=1)  # (N, R, 2) for intervals 0 … N−1
+    h = np.concatenate([h_kept[:-1], h_kept[1:], h_v], axis=1)
+    return G, h, b_max, h_pt, ps.p
+
+
+def _binding_rows(G: FloatArray, h: FloatArray, b_max: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """The rows of each grid point's polygon {G [a, b] ≤ h, 0 ≤ b ≤ b_max} that can bind,
+    moved to the front and padded with the empty row 0 ≤ 1: (K, R, 2) and (K, R) with R the
+    most any point keeps (most points keep two of their twelve: one bound on a each way).
+
+    A row with g_a > 0 bounds a from above by a line in b, one with g_a < 0 from below. Over
+    0 ≤ b ≤ b_max a line that is no lower (no higher) than another at both ends is no lower
+    (no higher) all along, so it is implied by it and dropped; each row is compared with the
+    rows that are tightest at b = 0 and at b = b_max. The rows that bound b alone are kept.
+    The polygon is the same set, with fewer rows.
+    """
+    ga, gb = G[..., 0], G[..., 1]
+    flat = np.abs(ga) <= 1e-12 * np.abs(gb)
+    up, dn = (ga > 0.0) & ~flat, (ga < 0.0) & ~flat
+    top = np.where(np.isfinite(b_max), b_max, 0.0)[:, None]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        at_0 = h / ga  # the bound on a at b = 0 …
+        at_top = (h - gb * top) / ga  # … and at b = b_max
+    keep = flat | ~np.isfinite(b_max)[:, None]
+    for side, sign in ((up, 1.0), (dn, -1.0)):
+        v0 = np.where(side, sign * at_0, np.inf)  # the tighter, the lower
+        v1 = np.where(side, sign * at_top, np.inf)
+        rows = np.arange(v0.shape[1])[None, :]
+        survive = side.copy()
+        for best in (np.argmin(v0, axis=1), np.argmin(v1, axis=1)):
+            b0 = np.take_along_axis(v0, best[:, None], axis=1)
+            b1 = np.take_along_axis(v1, best[:, None], axis=1)
+            survive &= (v0 < b0) | (v1 < b1) | (rows == best[:, None])
+        keep |= survive
+    count = keep.sum(axis=1)
+    width = max(int(count.max()), 1)
+    order = np.argsort(~keep, axis=1, kind="stable")[:, :width]
+    G_kept = np.take_along_axis(G, order[..., None], axis=1)
+    h_kept = np.take_along_axis(h, order, axis=1)
+    pad = np.arange(width)[None, :] >= count[:, None]
+    G_kept[pad] = 0.0
+    h_kept[pad] = 1.0
+    return G_kept, h_kept
 
 
 def _stage_rows(mask: NDArray[np.bool_], *columns: FloatArray) -> tuple[list[float], ...]:
@@ -163,8 +264,173 @@ def _stage_rows(mask: NDArray[np.bool_], *columns: FloatArray) -> tuple[list[flo
     return (*(col[mask].tolist() for col in columns), start)
 
 
+def _own_pairs(
+    alpha: FloatArray, beta: FloatArray, up: NDArray[np.bool_], dn: NDArray[np.bool_]
+) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
+    """Fourier–Motzkin over the pairs (up i, dn j) of each stage's own rows, a ≤ α_i − β_i b
+    and a ≥ α_j − β_j b: (β_i − β_j) b ≤ α_i − α_j. Returns each stage's upper and lower
+    bound on b from them (N,), and whether a pair of parallel rows leaves no a at all (N,).
+
+    Each stage's up rows and dn rows are packed apart, so the pairs are (N, U, D) with U and
+    D the most of either a stage has."""
+
+    def packed(side: NDArray[np.bool_]) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
+        width = max(int(side.sum(axis=1).max()), 1)
+        order = np.argsort(~side, axis=1, kind="stable")[:, :width]
+        return (
+            np.take_along_axis(alpha, order, 1),
+            np.take_along_axis(beta, order, 1),
+            np.take_along_axis(side, order, 1),
+        )
+
+    al_u, be_u, u = packed(up)
+    al_d, be_d, d = packed(dn)
+    pair = u[:, :, None] & d[:, None, :]
+    with np.errstate(divide="ignore", invalid="ignore"):  # unpaired rows; masked out
+        coef = be_u[:, :, None] - be_d[:, None, :]
+        rhs = al_u[:, :, None] - al_d[:, None, :]
+        bound = rhs / coef
+    hi = np.min(np.where(pair & (coef > 0.0), bound, np.inf), axis=(1, 2))
+    lo = np.max(np.where(pair & (coef < 0.0), bound, -np.inf), axis=(1, 2))
+    with np.errstate(invalid="ignore"):
+        scale = np.abs(al_u)[:, :, None] + np.abs(al_d)[:, None, :]
+        crossed = pair & (coef == 0.0) & (rhs < -1e-12 * (1.0 + scale))
+    return hi, lo, np.any(crossed, axis=(1, 2))
+
+
+def _min_scan(T: FloatArray, P: FloatArray, Q: FloatArray, guess: FloatArray) -> FloatArray | None:
+    """x_k = min(T_k, min_j (P_kj x_{k+1} + Q_kj)) for k = N−1 … 0 from x_N = 0, for all k at
+    once (P > 0 where Q is finite), or None where the pieces do not settle.
+
+    Taking at each stage the one piece j that is least at a guess of x_{k+1} (P_k = 1,
+    Q_k = T_k where there is none, or where it has P ≤ 0 and T_k is less:
+    min(T_k, x + T_k) = T_k for x ≥ 0), the recursion
+    x_k = min(T_k, P_k x_{k+1} + Q_k) is, for u_k = x_k / D_k with D_k = 1 / (P_0 ⋯ P_{k−1}),
+    u_k = min(T_k / D_k, u_{k+1} + Q_k / D_k): a cumulative sum and a reverse cumulative
+    minimum. The pieces are taken again at the answer until they are the least everywhere
+    (to 1e-10; two rounds, mostly)."""
+    n = len(T)
+    has = np.any(np.isfinite(Q), axis=1)
+    rows = np.arange(n)
+    for _ in range(6):
+        with np.errstate(invalid="ignore"):
+            val = P * guess[1:, None] + Q
+        pick = np.argmin(val, axis=1)
+        # a piece with P ≤ 0 (no scan) only where it is less than the constant
+        live = has & ((P[rows, pick] > 0.0) | (val[rows, pick] < T))
+        Pk = np.where(live, P[rows, pick], 1.0)
+        Qk = np.where(live, Q[rows, pick], T)
+        with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+            D = np.concatenate([[1.0], np.cumprod(1.0 / Pk)])
+            S = np.concatenate([[0.0], np.cumsum(Qk / D[:-1])])
+            if not (np.all(np.isfinite(D)) and np.all(np.isfinite(S)) and np.all(Pk > 0.0)):
+                return None
+            y = np.minimum.accumulate(np.append(T / D[:-1] + S[:-1], S[-1])[::-1])[::-1]
+            x = (y - S) * D
+            x[-1] = 0.0
+            direct = np.minimum(T, np.min(P * x[1:, None] + Q, axis=1))
+        if np.all(np.abs(direct - x[:-1]) <= 1e-10 * (1.0 + np.abs(direct))):
+            return np.append(direct, 0.0)
+        guess = x
+    return None
+
+
+def _backward_scan(
+    inv: FloatArray,
+    e: FloatArray,
+    hi_loc: FloatArray,
+    lo_loc: FloatArray,
+    pos_hi: NDArray[np.bool_],
+    neg_hi: NDArray[np.bool_],
+    pos_lo: NDArray[np.bool_],
+    neg_lo: NDArray[np.bool_],
+    a_hi: FloatArray,
+    c_hi: FloatArray,
+    a_lo: FloatArray,
+    c_lo: FloatArray,
+    guess: FloatArray | None = None,
+) -> tuple[FloatArray, FloatArray] | None:
+    """The backward pass's recursion solved for all stages at once (:func:`_min_scan`), or
+    None where that does not check out — then the sequential pass is run.
+
+    Stage k's top is min(hi_loc, the rows paired with the strip's upper side, increasing in
+    hi_{k+1}, and those paired with its lower side, decreasing in lo_{k+1}); its bottom is
+    max(lo_loc, 0, rows decreasing in hi_{k+1}, rows increasing in lo_{k+1}). With lo fixed,
+    hi is a min-recursion of increasing affine pieces in hi alone; with hi fixed, lo is a
+    max-recursion in lo alone. Both are solved in turn from lo = 0 until lo no longer moves
+    (lo = 0 throughout, mostly); then every stage's top and bottom are evaluated at the
+    answer with all its rows, which must be the answer to 1e-10 and not cross.
+    """
+    n = len(inv)
+    ei = e * inv
+    with np.errstate(divide="ignore", invalid="ignore"):
+        P_hi = np.where(pos_hi, inv[:, None] / c_hi, 0.0)
+        Q_hi = np.where(pos_hi, -(ei[:, None] + a_hi) / c_hi, np.inf)
+        # −lo_k = min(−L_k, min_j (P (−lo_{k+1}) + Q)): (a − x_lo)/c with c < 0 is
+        # −inv/c · lo_{k+1} + (a + e inv)/c
+        P_lo = np.where(neg_lo, -inv[:, None] / c_lo, 0.0)
+        Q_lo = np.where(neg_lo, -(a_lo + ei[:, None]) / c_lo, np.inf)
+    lo = np.zeros(n + 1)
+    hi = guess
+    for _ in range(4):
+        x_lo = (lo[1:] - e) * inv
+        with np.errstate(invalid="ignore"):
+            T = np.minimum(
+                hi_loc, np.min(np.where(pos_lo, (a_lo - x_lo[:, None]) / c_lo, np.inf), axis=1)
+            )
+        if not np.all(np.isfinite(T)):
+            return None
+        hi = _min_scan(T, P_hi, Q_hi, np.append(T, 0.0) if hi is None else hi)
+        if hi is None:
+            return None
+        x_hi = (hi[1:] - e) * inv
+        with np.errstate(invalid="ignore"):
+            L = np.maximum(
+                np.maximum(lo_loc, 0.0),
+                np.max(np.where(neg_hi, (x_hi[:, None] - a_hi) / c_hi, -np.inf), axis=1),
+            )
+        with np.errstate(invalid="ignore"):
+            bottom = np.maximum(
+                L, np.max(np.where(neg_lo, (a_lo - x_lo[:, None]) / c_lo, -np.inf), axis=1)
+            )
+        if np.all(np.maximum(bottom, 0.0) == lo[:-1]):
+            break  # lo is the recursion's already (lo = 0 throughout, mostly)
+        neg = _min_scan(-L, P_lo, Q_lo, -lo)
+        if neg is None:
+            return None
+        lo_new = np.maximum(-neg, 0.0)
+        settled = np.all(np.abs(lo_new - lo) <= 1e-12 * (1.0 + np.abs(lo_new)))
+        lo = lo_new
+        if settled:
+            break
+    else:
+        return None
+    x_hi, x_lo = (hi[1:] - e) * inv, (lo[1:] - e) * inv
+    with np.errstate(invalid="ignore"):
+        top = np.minimum(
+            np.minimum(hi_loc, np.min(np.where(pos_hi, (x_hi[:, None] - a_hi) / c_hi, np.inf), 1)),
+            np.min(np.where(pos_lo, (a_lo - x_lo[:, None]) / c_lo, np.inf), axis=1),
+        )
+        bottom = np.maximum(
+            np.maximum(lo_loc, np.max(np.where(neg_hi, (x_hi[:, None] - a_hi) / c_hi, -np.inf), 1)),
+            np.max(np.where(neg_lo, (a_lo - x_lo[:, None]) / c_lo, -np.inf), axis=1),
+        )
+    if np.any(bottom > top + 1e-12 * (1.0 + np.abs(top))):
+        return None  # a stage is empty: the sequential pass says where
+    lo_k, hi_k = np.maximum(bottom, 0.0), np.maximum(top, bottom)
+    tol = 1e-10 * (1.0 + np.abs(hi_k))
+    if np.any(np.abs(hi_k - hi[:-1]) > tol) or np.any(np.abs(lo_k - lo[:-1]) > tol):
+        return None
+    return np.append(lo_k, 0.0), np.append(hi_k, 0.0)
+
+
 def _backward_pass(
-    G: FloatArray, h: FloatArray, b_max: FloatArray, ds: FloatArray
+    G: FloatArray,
+    h: FloatArray,
+    b_max: FloatArray,
+    ds: FloatArray,
+    shift: FloatArray | None = None,
+    guess: FloatArray | None = None,
 ) -> tuple[FloatArray, FloatArray, int]:
     """Controllable intervals [lo_k, hi_k] of b, from the goal (b_N = 0) back to the start.
 
@@ -176,10 +442,15 @@ def _backward_pass(
     are eliminated for all stages at once; only the pairs with the two rows that carry
     [lo_{k+1}, hi_{k+1}] are left to the sequential pass, and their signs are known ahead.
 
+    With ``shift`` e_k (N,), the stage's end is b + 2 Δs_k a + e_k instead (the second
+    pass of :func:`retime`, where s̈ varies linearly along each interval); ``guess`` is a
+    guess of hi for :func:`_backward_scan` (the first pass's, for the second).
+
     Returns:
         lo, hi (N+1,), and the stage where the set became empty (−1 if none).
     """
     n = len(ds)
+    shift_l = [0.0] * n if shift is None else shift.tolist()
     box_g = np.broadcast_to(np.array([[0.0, 1.0], [0.0, -1.0]]), (n, 2, 2))
     box_h = np.stack([b_max[:n], np.zeros(n)], axis=1)
     Gs = np.concatenate([G, box_g], axis=1)  # (N, R, 2)
@@ -192,18 +463,22 @@ def _backward_pass(
         direct = hs / gb
     lo_loc = np.max(np.where(flat & (gb < 0.0), direct, -np.inf), axis=1)
     hi_loc = np.min(np.where(flat & (gb > 0.0), direct, np.inf), axis=1)
-    # pairs (up i, dn j) of a stage's own rows
-    pair = up[:, :, None] & dn[:, None, :]
-    with np.errstate(divide="ignore", invalid="ignore"):  # flat rows carry inf; masked out
-        coef = beta[:, :, None] - beta[:, None, :]
-        rhs = alpha[:, :, None] - alpha[:, None, :]
-        bound = rhs / coef
-    hi_loc = np.minimum(hi_loc, np.min(np.where(pair & (coef > 0.0), bound, np.inf), axis=(1, 2)))
-    lo_loc = np.maximum(lo_loc, np.max(np.where(pair & (coef < 0.0), bound, -np.inf), axis=(1, 2)))
+    # The pairs of a stage's own rows bound b only where the rows leave no a at one of the
+    # ends of [lo_loc, hi_loc] (the b the rows that bound b alone allow; b_max and 0 for the
+    # box): the b where some a is admissible is an interval, and where it holds both ends,
+    # the pairs cut nothing. So they are eliminated only where they may.
     with np.errstate(invalid="ignore"):
-        scale = np.abs(alpha)[:, :, None] + np.abs(alpha)[:, None, :]
-        crossed = pair & (coef == 0.0) & (rhs < -1e-12 * (1.0 + scale))
-    dead = np.any(crossed, axis=(1, 2))
+        need = np.zeros(n, dtype=bool)
+        for end in (lo_loc, hi_loc):
+            at = alpha - beta * end[:, None]
+            a_top = np.min(np.where(up, at, np.inf), axis=1)
+            a_bottom = np.max(np.where(dn, at, -np.inf), axis=1)
+            need |= ~(a_bottom <= a_top)
+    dead = np.zeros(n, dtype=bool)
+    if np.any(need):
+        hi_pair, lo_pair, dead[need] = _own_pairs(alpha[need], beta[need], up[need], dn[need])
+        hi_loc[need] = np.minimum(hi_loc[need], hi_pair)
+        lo_loc[need] = np.maximum(lo_loc[need], lo_pair)
     # pairs with the strip rows: a ≤ (hi − b)/(2Δs) against each dn row, and
     # a ≥ (lo − b)/(2Δs) against each up row
     inv = 1.0 / (2.0 * ds)
@@ -220,6 +495,25 @@ def _backward_pass(
     # The sequential pass in Python floats over each stage's own rows (a few numpy calls a
     # stage cost more than the arithmetic): the same expressions on the same doubles, so the
     # answer is a vectorized pass's to the bit (min and max are exact).
+    e_arr = np.zeros(n) if shift is None else shift
+    if not np.any(dead):
+        scanned = _backward_scan(
+            inv,
+            e_arr,
+            hi_loc,
+            lo_loc,
+            pos_hi,
+            neg_hi,
+            pos_lo,
+            neg_lo,
+            a_hi,
+            c_hi_safe,
+            a_lo,
+            c_lo_safe,
+            guess,
+        )
+        if scanned is not None:
+            return scanned[0], scanned[1], -1
     top_hi, top_lo = _stage_rows(pos_hi, a_hi, c_hi_safe), _stage_rows(pos_lo, a_lo, c_lo_safe)
     bot_hi, bot_lo = _stage_rows(neg_hi, a_hi, c_hi_safe), _stage_rows(neg_lo, a_lo, c_lo_safe)
     inv_l, hi_loc_l, lo_loc_l = inv.tolist(), hi_loc.tolist(), lo_loc.tolist()
@@ -229,7 +523,8 @@ def _backward_pass(
     for k in range(n - 1, -1, -1):
         if dead_l[k]:
             return np.array(lo_l), np.array(hi_l), k
-        x_hi, x_lo = hi_l[k + 1] * inv_l[k], lo_l[k + 1] * inv_l[k]
+        e = shift_l[k]
+        x_hi, x_lo = (hi_l[k + 1] - e) * inv_l[k], (lo_l[k + 1] - e) * inv_l[k]
         top, bottom = hi_loc_l[k], lo_loc_l[k]
         a, c, start = top_hi
         for j in range(start[k], start[k + 1]):
@@ -257,37 +552,181 @@ def _backward_pass(
     return np.array(lo_l), np.array(hi_l), -1
 
 
+def _forward_scan(
+    ga: FloatArray,
+    gb: FloatArray,
+    h: FloatArray,
+    lo: FloatArray,
+    hi: FloatArray,
+    ds: FloatArray,
+    e: FloatArray,
+    guess: FloatArray | None = None,
+) -> tuple[FloatArray, FloatArray] | None:
+    """The forward pass for all stages at once, or None where it does not check out.
+
+    Taking the greatest s̈, b_{k+1} = b_k + 2 Δs_k a_k + e_k is min(hi_{k+1},
+    min_j (P_j b_k + Q_j)) over the rows bounding a from above, P_j = 1 − 2 Δs_k g_b/g_a and
+    Q_j = 2 Δs_k h_j/g_a + e_k: a min-recursion, forward from b_0 = 0
+    (:func:`_min_scan`, which needs the pieces taken to have P > 0: not so where the velocity
+    rows bind). Then every stage's greatest and least s̈ are evaluated at the answer with all
+    its rows, as the sequential pass does, which must give the answer back to 1e-10.
+    """
+    two = 2.0 * ds
+    up, dn = ga > 0.0, ga < 0.0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        P = np.where(up, 1.0 - two[:, None] * gb / ga, 0.0)
+        Q = np.where(up, two[:, None] * h / ga + e[:, None], np.inf)
+    T = hi[1:]
+    start = np.zeros(len(ds) + 1) if guess is None else guess[::-1]  # else: at rest
+    x = _min_scan(T[::-1], P[::-1], Q[::-1], start)
+    if x is None:
+        return None
+    b = x[::-1]  # b_0 … b_N, b_0 = 0
+    bk = b[:-1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lim = (h - gb * bk[:, None]) / ga
+        upper = np.minimum((hi[1:] - e - bk) / two, np.min(np.where(up, lim, np.inf), axis=1))
+        lower = np.maximum((lo[1:] - e - bk) / two, np.max(np.where(dn, lim, -np.inf), axis=1))
+    a = np.where(upper >= lower, upper, lower)  # lower > upper only by rounding
+    b_next = np.minimum(np.maximum(bk + two * a + e, lo[1:]), hi[1:])
+    if np.any(np.abs(b_next - b[1:]) > 1e-10 * (1.0 + np.abs(b_next))):
+        return None
+    b = np.append(0.0, b_next)
+    b[-1] = 0.0
+    acc = (b[1:] - b[:-1] - e) / two
+    return b, acc
+
+
 def _forward_pass(
-    G: FloatArray, h: FloatArray, lo: FloatArray, hi: FloatArray, ds: FloatArray
+    G: FloatArray,
+    h: FloatArray,
+    lo: FloatArray,
+    hi: FloatArray,
+    ds: FloatArray,
+    shift: FloatArray | None = None,
+    guess: FloatArray | None = None,
 ) -> tuple[FloatArray, FloatArray]:
     """The greatest admissible s̈ of each interval that stays controllable, from rest at the
     start: b (N+1,) and a (N,). In Python floats over each stage's own rows, as the backward
-    pass."""
+    pass, where :func:`_forward_scan` does not check out."""
     n = len(ds)
     ga, gb = G[..., 0], G[..., 1]
+    e = np.zeros(n) if shift is None else shift
+    scanned = _forward_scan(ga, gb, h, lo, hi, ds, e, guess)
+    if scanned is not None:
+        return scanned
     up_h, up_gb, up_ga, up_start = _stage_rows(ga > 0.0, h, gb, ga)
     dn_h, dn_gb, dn_ga, dn_start = _stage_rows(ga < 0.0, h, gb, ga)
     ds_l, lo_l, hi_l = ds.tolist(), lo.tolist(), hi.tolist()
+    shift_l = [0.0] * n if shift is None else shift.tolist()
     b = [0.0] * (n + 1)
     acc = [0.0] * n
     for k in range(n):
-        bk, two_ds = b[k], 2.0 * ds_l[k]
-        upper = (hi_l[k + 1] - bk) / two_ds
+        bk, two_ds, e = b[k], 2.0 * ds_l[k], shift_l[k]
+        upper = (hi_l[k + 1] - e - bk) / two_ds
         for j in range(up_start[k], up_start[k + 1]):
             v = (up_h[j] - up_gb[j] * bk) / up_ga[j]
             if v < upper:
                 upper = v
-        lower = (lo_l[k + 1] - bk) / two_ds
+        lower = (lo_l[k + 1] - e - bk) / two_ds
         for j in range(dn_start[k], dn_start[k + 1]):
             v = (dn_h[j] - dn_gb[j] * bk) / dn_ga[j]
             if v > lower:
                 lower = v
         a_k = upper if upper >= lower else lower  # lower > upper only by rounding
-        b[k + 1] = min(max(bk + two_ds * a_k, lo_l[k + 1]), hi_l[k + 1])
-        acc[k] = (b[k + 1] - bk) / two_ds
+        b[k + 1] = min(max(bk + two_ds * a_k + e, lo_l[k + 1]), hi_l[k + 1])
+        acc[k] = (b[k + 1] - bk - e) / two_ds
     b[-1] = 0.0
-    acc[-1] = -b[-2] / (2.0 * ds_l[-1])
+    acc[-1] = (-b[-2] - shift_l[-1]) / (2.0 * ds_l[-1])
     return np.array(b), np.array(acc)
+
+
+VELOCITY_ROWS = 3
+"""The last rows of each stage of :func:`interval_constraints`: the velocity bound's."""
+
+
+def _slopes(s: FloatArray, acc: FloatArray) -> FloatArray:
+    """d s̈/ds on each interval from a first pass's piecewise constant s̈ [1/s²]: the minmod
+    of the slopes to its neighbours' midpoints (zero at a switch between accelerating and
+    braking, and on the first and last interval, which start or end at rest). Shape (N,)."""
+    mid = 0.5 * (s[:-1] + s[1:])
+    slope = np.diff(acc) / np.diff(mid)
+    left, right = slope[:-1], slope[1:]
+    c = np.zeros(len(acc))
+    c[1:-1] = np.where(left * right > 0.0, np.sign(left) * np.minimum(abs(left), abs(right)), 0.0)
+    return c
+
+
+def _sloped(
+    G: FloatArray, h: FloatArray, b_max: FloatArray, ds: FloatArray, c: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """The stage constraints when s̈ = a_k + c_k (s − s_k) along interval k: the rows G, h,
+    the stages' box on b_k, and the shift e_k = c_k Δs_k² of b_{k+1} = b_k + 2 Δs_k a_k + e_k.
+
+    The tension rows at the end see (a_k + c_k Δs_k, b_{k+1}): their h drops by
+    c_k Δs_k (g_a + Δs_k g_b) (g the point's own row). The velocity rows are written for
+    b_k and b_{k+1} (coefficients β_0, β_1); b_{k+1} carries e_k, and where c_k < 0, b rises
+    above its chord by at most |e_k|/4 inside the interval, so the chord is raised by that:
+    at the ends too, b_k + |e_k|/4 ≤ b_max,k (the box) and b_{k+1} + |e_k|/4 ≤ b_max,k+1
+    (the last velocity row, empty until here).
+    """
+    w = (G.shape[1] - VELOCITY_ROWS) // 2
+    h = h.copy()
+    g_end = G[:, w : 2 * w]
+    h[:, w : 2 * w] -= (c * ds)[:, None] * (g_end[..., 0] - ds[:, None] * g_end[..., 1])
+    e = c * ds**2
+    bump = np.maximum(-e, 0.0) / 4.0
+    g_v = G[:, 2 * w : 2 * w + 2]
+    beta1 = g_v[..., 0] / (2.0 * ds[:, None])
+    beta0 = g_v[..., 1] - beta1
+    h[:, 2 * w : 2 * w + 2] -= beta1 * e[:, None] + (beta0 + beta1) * bump[:, None]
+    raised = bump > 0.0
+    if np.any(raised):
+        G = G.copy()
+        G[raised, -1] = np.stack([2.0 * ds[raised], np.ones(int(raised.sum()))], axis=-1)
+        h[raised, -1] = b_max[1:][raised] - e[raised] - bump[raised]
+    box = b_max.copy()
+    box[:-1] -= bump
+    return G, h, box, e
+
+
+def _durations(ds: FloatArray, b: FloatArray, acc: FloatArray, c: FloatArray) -> FloatArray:
+    """Time of each interval, where σ̈ = a_k + c_k σ from ṡ = √b_k to √b_{k+1} [s].
+
+    Newton's method on σ(τ) = Δs_k from the slower end (time reversed when that is the
+    goal's: then σ̈ = −(a_k + c_k Δs_k) + c_k σ), so the far end moves: from the time at
+    constant s̈, 2 Δs/(√b_k + √b_{k+1}), which it is when c_k = 0."""
+    sqrt_b = np.sqrt(b)
+    tau = 2.0 * ds / (sqrt_b[:-1] + sqrt_b[1:])
+    if not np.any(c):
+        return tau
+    fwd = b[:-1] <= b[1:]
+    v0 = np.where(fwd, sqrt_b[:-1], sqrt_b[1:])
+    a0 = np.where(fwd, acc, -(acc + c * ds))
+    for _ in range(3):
+        sig, sd = _swing(v0, a0, c, tau)
+        tau = tau - (sig - ds) / sd
+    return tau
+
+
+def _swing(
+    v0: FloatArray, a0: FloatArray, c: FloatArray, tau: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """σ and σ̇ a time τ after σ = 0 with σ̇ = v0 under σ̈ = a0 + c σ:
+    σ = v0 τ S(cτ²) + a0 τ² C(cτ²), σ̇ = v0 (1 + cτ² C) + a0 τ S, with S(z) = sinh(√z)/√z and
+    C(z) = (cosh(√z) − 1)/z (their series for small z; sin and cos for z < 0)."""
+    z = c * tau**2
+    small = np.abs(z) < 1e-2
+    zs = np.where(small, 0.0, z)
+    r = np.sqrt(np.abs(zs))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s_big = np.where(zs > 0.0, np.sinh(r), np.sin(r)) / r
+        c_big = np.where(zs > 0.0, np.cosh(r) - 1.0, 1.0 - np.cos(r)) / np.abs(zs)
+    s_ser = 1.0 + z / 6.0 * (1.0 + z / 20.0 * (1.0 + z / 42.0 * (1.0 + z / 72.0)))
+    c_ser = 0.5 * (1.0 + z / 12.0 * (1.0 + z / 30.0 * (1.0 + z / 56.0 * (1.0 + z / 90.0))))
+    S = np.where(small, s_ser, s_big)
+    C = np.where(small, c_ser, c_big)
+    return v0 * tau * S + a0 * tau**2 * C, v0 * (1.0 + z * C) + a0 * tau * S
 
 
 def retime(
@@ -297,6 +736,7 @@ def retime(
     dt: float = 1e-3,
     f_disturbance: ArrayLike = (0.0, 0.0, 0.0),
     name: str = "",
+    refine: bool = True,
 ) -> RetimeResult:
     """Minimum-time rest-to-rest timing of ``path`` within the robot's bounds.
 
@@ -307,6 +747,9 @@ def retime(
         dt: step of the output trajectory's time grid [s].
         f_disturbance: a constant external force the plan accounts for [N].
         name: the trajectory's name.
+        refine: time it a second time with s̈ linear in s along each interval, its slope
+            taken from the first timing (second order in the grid); False keeps the first,
+            piecewise constant s̈ (first order).
 
     Returns:
         The timing and the timed trajectory, or a result that is not ``ok``, with the code
@@ -349,12 +792,14 @@ def retime(
 
     # Forward pass: greatest admissible acceleration that stays controllable.
     b, acc = _forward_pass(G, h, lo, hi, ds)
+    c = np.zeros(len(ds))
+    dt_k = _durations(ds, b, acc, c)
+    if refine:
+        b, acc, c, dt_k = _refined(G, h, b_max, ds, s, b, acc, dt_k, hi)
 
     sqrt_b = np.sqrt(b)
-    dt_k = 2.0 * ds / (sqrt_b[:-1] + sqrt_b[1:])
     t_grid = np.concatenate([[0.0], np.cumsum(dt_k)])
-    traj, force_err = _sample(robot, path, s, sqrt_b, acc, t_grid, dt, f_d, name)
-    effort = tension_effort(robot, path, s, sqrt_b, acc, t_grid, f_d)
+    traj, force_err, effort = _export(robot, path, s, sqrt_b, acc, c, t_grid, dt, f_d, name)
     return RetimeResult(
         code=Code.OK,
         reason=None,
@@ -366,7 +811,42 @@ def retime(
         t_grid=t_grid,
         max_force_error=force_err,
         effort=effort,
+        acc_slope=c,
     )
+
+
+def _refined(
+    G: FloatArray,
+    h: FloatArray,
+    b_max: FloatArray,
+    ds: FloatArray,
+    s: FloatArray,
+    b: FloatArray,
+    acc: FloatArray,
+    dt_k: FloatArray,
+    hi: FloatArray,
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """The second pass: s̈ = a_k + c_k (s − s_k) with c_k from the first pass's s̈
+    (:func:`_slopes`), the constraints at both ends of each interval for it
+    (:func:`_sloped`), and both passes again (the first pass's ``hi`` and ``b`` their
+    guesses). The first pass's timing is kept where the
+    second finds none, would have ṡ² dip below zero inside an interval, or is not faster."""
+    c = _slopes(s, acc)
+    G, h2, box, e = _sloped(G, h, b_max, ds, c)
+    lo2, hi2, failed = _backward_pass(G, h2, box, ds, e, guess=hi)
+    if failed >= 0 or lo2[0] > 1e-9:
+        return b, acc, np.zeros(len(ds)), dt_k
+    b2, acc2 = _forward_pass(G, h2, lo2, hi2, ds, e, guess=b)
+    # ṡ² = b_k + 2 a σ + c σ² is least inside the interval where c > 0 and −a/c is in it
+    with np.errstate(divide="ignore", invalid="ignore"):
+        vertex = -acc2 / c
+        dip = (c > 0.0) & (vertex > 0.0) & (vertex < ds) & (b2[:-1] - acc2**2 / c < 0.0)
+    if np.any(dip) or np.any(b2 < 0.0):
+        return b, acc, np.zeros(len(ds)), dt_k
+    dt2 = _durations(ds, b2, acc2, c)
+    if not np.all(np.isfinite(dt2)) or np.sum(dt2) >= np.sum(dt_k):
+        return b, acc, np.zeros(len(ds)), dt_k
+    return b2, acc2, c, dt2
 
 
 def tension_effort(
@@ -377,57 +857,129 @@ def tension_effort(
     acc: FloatArray,
     t_grid: FloatArray,
     f_d: FloatArray,
+    acc_slope: FloatArray | None = None,
 ) -> float:
-    """∫ Σ_i T_i² dt of a piecewise-constant-s̈ timing, segment by segment [N²·s].
+    """∫ Σ_i T_i² dt of a piecewise-linear-s̈ timing, segment by segment [N²·s].
 
-    Each segment k of the s grid lasts Δt_k with s(τ) = s_k + ṡ_k τ + a_k τ²/2; its
+    Each segment k of the s grid lasts Δt_k with s̈ = a_k + c_k (s − s_k) (c = ``acc_slope``,
+    zero if None: then s(τ) = s_k + ṡ_k τ + a_k τ²/2); its
     least-norm tensions (those the exported samples hold, before their averaging) are
     integrated by Gauss–Legendre in τ on [0, Δt_k]. The nodes sit at fixed fractions of each
     segment, so a robot scaled in length and speed gives the same tensions at the same
-    fractions: J scales exactly (the 1 ms samples of :func:`_sample` would not).
+    fractions: J scales exactly (the 1 ms samples of :func:`_export` would not).
     """
-    x, w = np.polynomial.legendre.leggauss(EFFORT_NODES)
-    dt_k = np.diff(t_grid)
-    tau = 0.5 * dt_k[:, None] * (x[None, :] + 1.0)  # (N, Q)
+    c = np.zeros(len(acc)) if acc_slope is None else acc_slope
+    s, sd, sdd = _effort_nodes(s_grid, sqrt_b, acc, c, t_grid)
+    return _effort_at(robot, path.evaluate(s), sd, sdd, t_grid, f_d)
+
+
+def _effort_nodes(
+    s_grid: FloatArray, sqrt_b: FloatArray, acc: FloatArray, c: FloatArray, t_grid: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """s, ṡ and s̈ at the Gauss–Legendre nodes of every segment (segment after segment)."""
+    x, _ = np.polynomial.legendre.leggauss(EFFORT_NODES)
+    tau = 0.5 * np.diff(t_grid)[:, None] * (x[None, :] + 1.0)  # (N, Q)
     k = np.repeat(np.arange(len(acc)), len(x))
-    s, sd = _in_segment(s_grid, sqrt_b, acc, k, tau.ravel())
-    ps = path.evaluate(s)
-    a = ps.dp * acc[k][:, None] + ps.ddp * (sd**2)[:, None]
+    return _in_segment(s_grid, sqrt_b, acc, c, k, tau.ravel())
+
+
+def _effort_at(
+    robot: RobotParams,
+    ps: PathSamples,
+    sd: FloatArray,
+    sdd: FloatArray,
+    t_grid: FloatArray,
+    f_d: FloatArray,
+) -> float:
+    """The Gauss–Legendre sum of :func:`tension_effort` from the path at its nodes."""
+    _, w = np.polynomial.legendre.leggauss(EFFORT_NODES)
+    dt_k = np.diff(t_grid)
+    a = ps.dp * sdd[:, None] + ps.ddp * (sd**2)[:, None]
     f = required_cable_force(robot, a, f_d)
-    sol = distribute_tensions(wrench_matrix(robot, ps.p), f, robot.tension_min, robot.tension_max)
-    sq = np.sum(sol.tensions**2, axis=-1).reshape(tau.shape)
+    # The least-norm λ of each node, clipped into its interval (an interval empty by a
+    # rounding-level miss between grid points gives its nearest end, not a search of the
+    # nearest force: distribute_tensions's tensions where the request is feasible).
+    t_min, t_max = robot.tension_min, robot.tension_max
+    iv = tension_interval(wrench_matrix(robot, ps.p), f, t_min, t_max)
+    lam = np.clip(0.0, iv.lam_lo, np.maximum(iv.lam_lo, iv.lam_hi))
+    tensions = np.clip(iv.particular + lam[..., None] * iv.null, t_min, t_max)
+    sq = np.sum(tensions**2, axis=-1).reshape(len(dt_k), len(w))
     return float(np.sum(0.5 * dt_k * (sq @ w)))
 
 
 def _in_segment(
-    s_grid: FloatArray, sqrt_b: FloatArray, acc: FloatArray, k: NDArray[np.int_], tau: FloatArray
-) -> tuple[FloatArray, FloatArray]:
-    """Arc length and path speed τ into segment k of a piecewise-constant-s̈ timing:
-    s = s_k + ṡ_k τ + a_k τ²/2 (at most the path's end) and ṡ = ṡ_k + a_k τ (at least 0)."""
-    sd = np.maximum(sqrt_b[k] + acc[k] * tau, 0.0)
-    s = np.minimum(s_grid[k] + sqrt_b[k] * tau + 0.5 * acc[k] * tau**2, s_grid[-1])
-    return s, sd
+    s_grid: FloatArray,
+    sqrt_b: FloatArray,
+    acc: FloatArray,
+    c: FloatArray,
+    k: NDArray[np.int_],
+    tau: FloatArray,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Arc length, path speed and path acceleration τ into segment k of a
+    piecewise-linear-s̈ timing, s̈ = a_k + c_k σ with σ = s − s_k (:func:`_swing`; with
+    c_k = 0, s = s_k + ṡ_k τ + a_k τ²/2): s at most the segment's end, ṡ at least 0."""
+    sig, sd = _swing(sqrt_b[k], acc[k], c[k], tau)
+    sig = np.clip(sig, 0.0, s_grid[k + 1] - s_grid[k])
+    return s_grid[k] + sig, np.maximum(sd, 0.0), acc[k] + c[k] * sig
 
 
-def _sample(
+def _sample_states(
+    s_grid: FloatArray,
+    sqrt_b: FloatArray,
+    acc: FloatArray,
+    c: FloatArray,
+    t_grid: FloatArray,
+    dt: float,
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """The uniform times and s, ṡ, s̈ there (the last at the goal, at rest)."""
+    t = uniform_times(float(t_grid[-1]), dt)
+    k = np.clip(np.searchsorted(t_grid, t, side="right") - 1, 0, len(acc) - 1)
+    s, sd, sdd = _in_segment(s_grid, sqrt_b, acc, c, k, t - t_grid[k])
+    s[-1], sd[-1] = s_grid[-1], 0.0
+    return t, s, sd, sdd
+
+
+def _sample_at(
+    robot: RobotParams,
+    ps: PathSamples,
+    t: FloatArray,
+    sd: FloatArray,
+    sdd: FloatArray,
+    f_d: FloatArray,
+    name: str,
+) -> tuple[Trajectory, float]:
+    """The trajectory from the path at the sample times, with its held tensions."""
+    v = ps.dp * sd[:, None]
+    a = ps.dp * sdd[:, None] + ps.ddp * (sd**2)[:, None]
+    sol = hold_tensions(robot, t, ps.p, v, f_d)
+    traj = Trajectory(t=t, p=ps.p, v=v, a=a, tensions=sol.tensions, name=name)
+    return traj, float(np.max(sol.force_error))
+
+
+def _export(
     robot: RobotParams,
     path: GeometricPath,
     s_grid: FloatArray,
     sqrt_b: FloatArray,
     acc: FloatArray,
+    c: FloatArray,
     t_grid: FloatArray,
     dt: float,
     f_d: FloatArray,
     name: str,
-) -> tuple[Trajectory, float]:
-    """The exact motion of the piecewise-constant-s̈ timing at uniform times, with tensions."""
-    t = uniform_times(float(t_grid[-1]), dt)
-    k = np.clip(np.searchsorted(t_grid, t, side="right") - 1, 0, len(acc) - 1)
-    s, sd = _in_segment(s_grid, sqrt_b, acc, k, t - t_grid[k])
-    s[-1], sd[-1] = s_grid[-1], 0.0
-    ps = path.evaluate(s)
-    v = ps.dp * sd[:, None]
-    a = ps.dp * acc[k][:, None] + ps.ddp * (sd**2)[:, None]
-    sol = hold_tensions(robot, t, ps.p, v, f_d)
-    traj = Trajectory(t=t, p=ps.p, v=v, a=a, tensions=sol.tensions, name=name)
-    return traj, float(np.max(sol.force_error))
+) -> tuple[Trajectory, float, float]:
+    """The exact motion of the piecewise-linear-s̈ timing at uniform times, with its held
+    tensions (:func:`~samen_viz.robot.hold_tensions`), and its :func:`tension_effort`, the
+    path evaluated once at the samples and the effort's nodes: the trajectory, its largest
+    force miss, the effort."""
+    t, s, sd, sdd = _sample_states(s_grid, sqrt_b, acc, c, t_grid, dt)
+    s_e, sd_e, sdd_e = _effort_nodes(s_grid, sqrt_b, acc, c, t_grid)
+    both = path.evaluate(np.concatenate([s, s_e]))
+    m = len(s)
+
+    def part(sl: slice) -> PathSamples:
+        return PathSamples(s=both.s[sl], p=both.p[sl], dp=both.dp[sl], ddp=both.ddp[sl])
+
+    traj, force_err = _sample_at(robot, part(slice(0, m)), t, sd, sdd, f_d, name)
+    effort = _effort_at(robot, part(slice(m, None)), sd_e, sdd_e, t_grid, f_d)
+    return traj, force_err, effort
