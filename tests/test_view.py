@@ -158,3 +158,23 @@ def test_a_tiny_move_is_framed_as_a_short_one_with_its_markers_to_match(
     ends = project(np.array([start, goal]), view, 1280, 720)
     span = float(np.linalg.norm(ends[1] - ends[0]))
     assert span <= 0.7 * 720 * 0.03 / MIN_EXTENT * 1.5  # the 3 cm drawn as 3 cm of 15 cm
+
+
+def test_views_fitted_together_are_those_fitted_one_by_one() -> None:
+    """The candidate views of a move, fitted all at once, are each the view fitted alone;
+    each fills FILL of the picture along its tighter side (to the last centring step's
+    change of perspective)."""
+    from samen_viz.app.view import _fitted, _fitted_many
+
+    rng = np.random.default_rng(7)
+    pts = rng.normal(size=(60, 3)) * (2.0, 1.0, 0.5) + (5.0, 6.0, -1.0)
+    target = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
+    dirs = rng.normal(size=(9, 3)) * (1.0, 1.0, 0.3) + (0.0, 0.0, 0.6)
+    dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
+    for view, d in zip(_fitted_many(pts, target, dirs, 796, 720, 0.8), dirs, strict=True):
+        alone = _fitted(pts, target, d, 796, 720, 0.8)
+        np.testing.assert_allclose(view.eye, alone.eye, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(view.target, alone.target, rtol=0, atol=1e-9)
+        px = project(pts, view, 796, 720)
+        fill = max(np.ptp(px[:, 0]) / 796, np.ptp(px[:, 1]) / 720)
+        assert fill == pytest.approx(FILL, rel=1e-3)

@@ -104,6 +104,73 @@ def _plane_axes(start: FloatArray, goal: FloatArray) -> tuple[FloatArray, FloatA
     return e_h, np.array([-e_h[1], e_h[0], 0.0])
 
 
+_GRID = 24
+"""Distances tried at once per refinement of :func:`_least_distances`."""
+
+
+def _least_distances(
+    x: FloatArray,
+    y: FloatArray,
+    w: FloatArray,
+    f: float,
+    width: int,
+    height: int,
+    lo: FloatArray,
+    hi: FloatArray,
+) -> FloatArray:
+    """For each view (rows of x, y, w: the points in its camera axes), the least camera
+    distance d in (lo, hi] at which the points fill at most ``FILL`` of the picture, to 1e-10
+    relative. The drawn extent shrinks as d grows, so each round tries ``_GRID`` distances
+    spaced evenly in log d at once and keeps the bracket where it crosses."""
+    lo, hi = lo.astype(float).copy(), hi.astype(float).copy()
+    rows = np.arange(len(lo))
+    while np.any(hi / lo > 1.0 + 1e-10):
+        t = np.linspace(0.0, 1.0, _GRID)
+        d = np.exp(np.log(lo)[:, None] + t[None] * np.log(hi / lo)[:, None])  # (V, G)
+        d[:, -1] = hi  # the bracket's end exactly (it fits)
+        depth = d[:, :, None] - w[:, None, :]  # (V, G, K)
+        u, v = f * x[:, None, :] / depth, f * y[:, None, :] / depth
+        fits = np.maximum(np.ptp(u, axis=2) / width, np.ptp(v, axis=2) / height) <= FILL
+        fits[:, -1] = True
+        k = np.argmax(fits, axis=1)
+        done = k == 0
+        k = np.maximum(k, 1)
+        lo, hi = np.where(done, d[:, 0], d[rows, k - 1]), d[rows, k]
+        hi = np.where(done, d[:, 0], hi)
+    return hi
+
+
+def _fitted_many(
+    points: FloatArray,
+    target: FloatArray,
+    directions: FloatArray,
+    width: int,
+    height: int,
+    fov: float,
+) -> list[View]:
+    """:func:`_fitted` for each of ``directions`` (V, 3) at once."""
+    dirs = np.asarray(directions, float)
+    right = np.cross(-dirs, np.array([0.0, 0.0, 1.0]))
+    right /= np.linalg.norm(right, axis=1, keepdims=True)
+    up = np.cross(right, -dirs)
+    f = 0.5 * height / math.tan(0.5 * fov)
+    centre = np.tile(np.asarray(target, float), (len(dirs), 1))
+    far = max(1e3, 20.0 * float(np.max(np.ptp(points, axis=0))))
+    for _ in range(4):
+        o = points[None] - centre[:, None, :]  # (V, K, 3)
+        x = np.einsum("vkd,vd->vk", o, right)
+        y = np.einsum("vkd,vd->vk", o, up)
+        w = np.einsum("vkd,vd->vk", o, dirs)
+        # 1 km, as it always was, unless the points span over 50 m (the paper: 12 m at most)
+        lo = np.max(w, axis=1) + 1e-3
+        hi = _least_distances(x, y, w, f, width, height, lo, np.full(len(dirs), far))
+        u, v = f * x / (hi[:, None] - w), f * y / (hi[:, None] - w)
+        du, dv = 0.5 * (u.max(axis=1) + u.min(axis=1)), 0.5 * (v.max(axis=1) + v.min(axis=1))
+        centre = centre + (du[:, None] * right + dv[:, None] * up) * (hi / f)[:, None]
+    eyes = centre + hi[:, None] * dirs
+    return [View(tuple(e), tuple(c), fov) for e, c in zip(eyes, centre, strict=True)]
+
+
 def _fitted(
     points: FloatArray,
     target: FloatArray,
@@ -127,13 +194,11 @@ def _fitted(
         x, y, w = o @ right, o @ up, o @ direction
         # 1 km, as it always was, unless the points span over 50 m (the paper: 12 m at most)
         lo, hi = float(np.max(w)) + 1e-3, max(1e3, 20.0 * float(np.max(np.ptp(points, axis=0))))
-        for _ in range(50):
-            d = math.sqrt(lo * hi)
-            u, v = f * x / (d - w), f * y / (d - w)
-            if max(np.ptp(u) / width, np.ptp(v) / height) > FILL:
-                lo = d
-            else:
-                hi = d
+        hi = float(
+            _least_distances(
+                x[None], y[None], w[None], f, width, height, np.array([lo]), np.array([hi])
+            )[0]
+        )
         u, v = f * x / (hi - w), f * y / (hi - w)
         du, dv = 0.5 * (u.max() + u.min()), 0.5 * (v.max() + v.min())
         centre = centre + (du * right + dv * up) * hi / f
@@ -172,20 +237,25 @@ def frame_motion(
     if np.dot(centre - target, normal) > 0:  # look towards the frame's centre
         normal = -normal
     others = [k for k in decimated if k != "optimal"]
+    directions = np.array(
+        [
+            math.cos(elevation) * (math.cos(azimuth) * normal + math.sin(azimuth) * e_h)
+            + np.array([0.0, 0.0, math.sin(elevation)])
+            for elevation in ELEVATIONS
+            for azimuth in AZIMUTHS
+        ]
+    )
+    if "optimal" not in decimated or not others:
+        return _fitted(pts, target, directions[0], width, height, FOV)
+    views = _fitted_many(pts, target, directions, width, height, FOV)
     best: tuple[float, View] | None = None
-    for elevation in ELEVATIONS:
-        for azimuth in AZIMUTHS:
-            horizontal = math.cos(azimuth) * normal + math.sin(azimuth) * e_h
-            direction = math.cos(elevation) * horizontal + np.array([0.0, 0.0, math.sin(elevation)])
-            view = _fitted(pts, target, direction, width, height, FOV)
-            if "optimal" not in decimated or not others:
-                return view
-            drawn = {k: project(p, view, width, height) for k, p in decimated.items()}
-            apart = min(separation(drawn["optimal"], drawn[k]) for k in others)
-            if apart >= SEPARATION_GOAL_PX:
-                return view
-            if best is None or apart > best[0]:
-                best = (apart, view)
+    for view in views:  # in order: the most side-on view that draws them apart
+        drawn = {k: project(p, view, width, height) for k, p in decimated.items()}
+        apart = min(separation(drawn["optimal"], drawn[k]) for k in others)
+        if apart >= SEPARATION_GOAL_PX:
+            return view
+        if best is None or apart > best[0]:
+            best = (apart, view)
     assert best is not None
     return best[1]
 
