@@ -128,10 +128,12 @@ class Cameras:
         self._lock = threading.RLock()
         self._clients: dict[int, ClientCamera] = {}
         sc = case.scenario
-        self.default_view = frame_motion(
+        self._default = frame_motion(
             {"chord": np.stack([sc.start_world, sc.goal_world])}, sc.start, sc.goal, sc.robot
         )
-        self._set_initial_camera(self.default_view)
+        self._default_for: Snapshot | None = None
+        """The move ``_default`` is not yet made for (None: it is up to date)."""
+        self._set_initial_camera(self._default)
         self._framer: LatestWorker[Snapshot, None] = LatestWorker(
             self._reframe, lambda snap, _, __: None, lambda snap, exc: None
         )
@@ -139,6 +141,26 @@ class Cameras:
         server.on_client_disconnect(self._on_disconnect)
 
     # --- what tests and other rooms ask -------------------------------------------------------
+
+    @property
+    def default_view(self) -> View:
+        """The latest move's view for a canvas of ``DEFAULT_SIZE`` (new browsers start from
+        it, a recording without a view uses it): made when first asked for after a move,
+        unless a browser of that size had it made already — framing a move costs a tenth of
+        a second of the GIL that the next change's plan needs."""
+        with self._lock:
+            snap, view = self._default_for, self._default
+        if snap is not None:
+            view = self.motion_view(snap, *DEFAULT_SIZE)
+            self._set_default(snap, view)
+        return view
+
+    def _set_default(self, snap: Snapshot, view: View) -> None:
+        with self._lock:
+            if self._default_for is not snap:  # a newer move came meanwhile
+                return
+            self._default, self._default_for = view, None
+        self._set_initial_camera(view)
 
     def state(self, client_id: int) -> ClientCamera | None:
         """The camera state of a connected browser (None for one not connected, or gone)."""
@@ -311,9 +333,9 @@ class Cameras:
     def _reframe(self, snap: Snapshot) -> None:
         """Frame a new move for every browser whose user has not moved the camera; tell the
         others how to."""
-        self.default_view = self.motion_view(snap, *DEFAULT_SIZE)
-        self._set_initial_camera(self.default_view)
-        views = {DEFAULT_SIZE: self.default_view}
+        with self._lock:
+            self._default_for = snap
+        views: dict[tuple[int, int], View] = {}
         for client in list(self.server.get_clients().values()):
             if self.moved(client.client_id):
                 notices.notify(
@@ -324,6 +346,8 @@ class Cameras:
                 )
             else:
                 self.frame(client, snap, views, asked=False)
+        if DEFAULT_SIZE in views:  # made for a browser of that size: the default too
+            self._set_default(snap, views[DEFAULT_SIZE])
 
     def _on_connect(self, client: viser.ClientHandle) -> None:
         """Frame the motion for every new browser (and follow its camera from then on)."""
