@@ -74,6 +74,29 @@ def test_the_sides_alternate_in_fresh_processes_of_their_own_environments(tmp_pa
     assert [r["replan_ms_median"] for r in result["this"]] == [20.0, 40.0]
 
 
+def test_launches_are_timed_for_both_sides_and_compared_in_ms(tmp_path) -> None:
+    """With launches, each side's interpreter and folder go to the launch timer (the other
+    first) and the launch figure is this side's median ÷ the other's, judged by ≤ 0.5."""
+    other = _checkout(tmp_path)
+    seen = []
+
+    def launch(sides, n):
+        seen.append((sides, n))
+        return [[8.0, 9.0, 10.0], [4.0, 4.2, 6.0]]
+
+    here = tmp_path / "here"
+    result = run_against(
+        other, rounds=1, here=here, run=lambda cmd, cwd: {}, launches=3, launch=launch
+    )
+    ((sides, n),) = seen
+    assert n == 3 and [Path(s[1]) for s in sides] == [other, here]
+    assert str(sides[0][0]) == str(other / ".venv" / "bin" / "python")
+    (fig,) = [f for f in result["figures"] if f["figure"].startswith("launch")]
+    assert fig["other_ms"] == [8000.0, 9000.0, 10000.0]
+    assert fig["ratio"] == pytest.approx(4200.0 / 9000.0) and fig["met"] is True
+    assert result["launch_s"] == {"other": [8.0, 9.0, 10.0], "this": [4.0, 4.2, 6.0]}
+
+
 def test_the_ratio_is_this_sides_median_over_the_others_and_judged_by_its_target() -> None:
     """Per figure: the median of each side's runs, this ÷ other, met when at most the target;
     a figure one side lacks has no ratio (the first release timed no Table 1 on its own)."""

@@ -120,6 +120,13 @@ def own_figures(ours: list[dict]) -> list[dict[str, Any]]:
 ROUNDS = 2
 """Runs of each side, alternating (the issue: two runs each)."""
 
+LAUNCHES = 3
+"""Launches of each side timed with ``--browser`` (after one untimed launch each)."""
+
+LAUNCH = Figure("launch → Table 1 in the page, cached", "launch_ms", "launch_ms", 0.5)
+"""Both sides' servers started by this side and timed in one headless Chromium: from the
+process's start to Table 1 drawn, its compiled artefacts cached (issue 20: ≤ 0.5 ×)."""
+
 BENCH_TIMEOUT_S = 1800.0
 """Longest a single bench run may take [s]."""
 
@@ -226,6 +233,8 @@ def run_against(
     here: Path | None = None,
     advance: Callable[[str], None] = lambda what: None,
     run: Callable[[Sequence[str], Path], dict] = run_one,
+    launches: int = 0,
+    launch: Callable[[list, int], list[list[float]]] | None = None,
 ) -> dict[str, Any]:
     """Run the other checkout's bench and this one's alternately, ``rounds`` times each.
 
@@ -236,6 +245,9 @@ def run_against(
         here: this checkout's folder (default: the one this package is imported from).
         advance: called after each run with what ran (a progress bar).
         run: runs one bench (argument list, folder) and returns its JSON (tests inject it).
+        launches: also time this many launches of each side to Table 1 in the page
+            (:func:`~samen_viz.bench.browser.launch_seconds`, which ``launch`` replaces in
+            tests), alternating.
 
     Returns:
         ``{"against", "rounds", "other", "this", "figures"}``: both sides' runs and the
@@ -252,9 +264,15 @@ def run_against(
         ours.append(run(bench_command(sys.executable, nodes), here))
         advance(f"this checkout, run {k + 1} of {rounds}")
     figures = compare(theirs, ours)
-    return {
-        "against": str(checkout),
-        "rounds": rounds,
+    out: dict[str, Any] = {"against": str(checkout), "rounds": rounds}
+    if launches > 0:
+        if launch is None:
+            from samen_viz.bench.browser import launch_seconds as launch
+        other_s, this_s = launch([(python, Path(checkout)), (sys.executable, here)], launches)
+        figures.append(Compared(LAUNCH, [1e3 * t for t in other_s], [1e3 * t for t in this_s]))
+        out["launch_s"] = {"other": other_s, "this": this_s}
+        advance(f"{launches} launches of each side")
+    return out | {
         "other": theirs,
         "this": ours,
         "figures": [c.to_dict() for c in figures],
@@ -302,6 +320,8 @@ def format_against(result: dict[str, Any]) -> str:
 
 __all__ = [
     "FIGURES",
+    "LAUNCH",
+    "LAUNCHES",
     "OWN",
     "ROUNDS",
     "AgainstError",

@@ -25,6 +25,7 @@ import sys
 import tempfile
 import time
 from collections.abc import Callable, Iterator
+from pathlib import Path
 from typing import Any
 
 from samen_viz.app.browser import CHROMIUM_FLAGS, BrowserError, require_chromium
@@ -82,18 +83,22 @@ def _free_port() -> int:
 
 
 @contextlib.contextmanager
-def _server(cache: str | None) -> Iterator[tuple[str, float]]:
-    """``samen-viz serve`` in its own process on a free port; yields (url, start time)."""
+def _server(
+    cache: str | None, python: str | os.PathLike[str] = sys.executable, cwd: Path | None = None
+) -> Iterator[tuple[str, float]]:
+    """``samen-viz serve`` in its own process on a free port (``python`` in ``cwd``: another
+    checkout's, for ``bench --against``); yields (url, start time)."""
     port = _free_port()
     env = dict(os.environ)
     if cache is not None:
         env["XDG_CACHE_HOME"] = cache
     t0 = time.perf_counter()
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "samen_viz", "serve", "--port", str(port)],
+    proc = subprocess.Popen(  # an argument list: no shell
+        [str(python), "-m", "samen_viz", "serve", "--port", str(port)],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
         env=env,
+        cwd=cwd,
     )
     try:
         yield f"http://127.0.0.1:{port}/", t0
@@ -104,6 +109,37 @@ def _server(cache: str | None) -> Iterator[tuple[str, float]]:
         except subprocess.TimeoutExpired:
             proc.kill()
             proc.wait(timeout=10)
+
+
+def launch_seconds(
+    sides: list[tuple[str | os.PathLike[str], Path | None]], launches: int
+) -> list[list[float]]:
+    """Launch to Table 1 in the page, with the compiled artefacts cached, of each side
+    (its Python and folder: the app that ``python -m samen_viz serve`` starts there),
+    ``launches`` times each, the sides alternating; one browser drives them all. Each side
+    is launched once untimed first (its private cache filled, as a user's second launch).
+
+    Raises:
+        BrowserError: without Chromium or Playwright, or when a page does not come up.
+    """
+    sync_api = _sync_api()
+    exe = require_chromium()
+    times: list[list[float]] = [[] for _ in sides]
+    with sync_api.sync_playwright() as pw:
+        browser = pw.chromium.launch(
+            executable_path=exe, args=[f for f in CHROMIUM_FLAGS if not f.startswith("--headless")]
+        )
+        try:
+            for k in range(launches + 1):
+                for side, (python, cwd) in enumerate(sides):
+                    with _server(None, python, cwd) as (url, t0):
+                        page, first = _open(browser, url, t0)
+                        page.close()
+                    if k > 0:
+                        times[side].append(first)
+        finally:
+            browser.close()
+    return times
 
 
 def _open(browser, url: str, t0: float, timeout: float = 120.0):
@@ -287,4 +323,5 @@ __all__ = [
     "STEPS",
     "bench_browser",
     "browser_steps",
+    "launch_seconds",
 ]

@@ -162,6 +162,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--browser",
         action="store_true",
         help="also time the page in headless Chromium: ε step, goal change, drag, launch "
+        "(with --against: launch to Table 1 in the page of both sides) "
         '(needs Playwright: pip install -e ".[bench]")',
     )
     bench.add_argument(

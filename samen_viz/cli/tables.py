@@ -144,6 +144,7 @@ def _bench_against(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from samen_viz.bench.against import (
+        LAUNCHES,
         AgainstError,
         environment_python,
         format_against,
@@ -153,13 +154,17 @@ def _bench_against(args: argparse.Namespace) -> int:
     if args.rounds < 1:  # both before a bar is drawn
         raise AgainstError(f"--rounds must be at least 1, got {args.rounds}")
     environment_python(Path(args.against))
-    with tqdm(total=2 * max(args.rounds, 0), desc="bench --against", file=sys.stderr) as bar:
+    launches = LAUNCHES if args.browser else 0
+    steps = 2 * args.rounds + (1 if launches else 0)
+    with tqdm(total=steps, desc="bench --against", file=sys.stderr) as bar:
 
         def advance(what: str) -> None:
             bar.set_postfix_str(what, refresh=False)
             bar.update()
 
-        result = run_against(Path(args.against), args.nodes, args.rounds, advance=advance)
+        result = run_against(
+            Path(args.against), args.nodes, args.rounds, advance=advance, launches=launches
+        )
     if args.json:
         _print_json(result)
     else:
