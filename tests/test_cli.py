@@ -297,12 +297,15 @@ def test_no_command_line_crashes_or_breaks_a_promise(argv: list[str]) -> None:
 def _fake_serving(monkeypatch) -> list:
     """`serve` with a stand-in for the app, interrupted at its first sleep; returns the list
     of the cases it was started on."""
+    import samen_viz.app.server as server
     import samen_viz.app.serving as serving
+    from samen_viz.app.listen import check_listen
 
     seen: list = []
 
     class App:
-        def __init__(self, host, port, case=None, compile_nlp=False, atlas=None):
+        def __init__(self, host, port, case=None, compile_nlp=False, atlas=None, listening=None):
+            assert listening is not None  # serve listens before the app's modules load
             seen.append(case)
             self.url = f"http://{host}:{port}"
 
@@ -312,7 +315,12 @@ def _fake_serving(monkeypatch) -> list:
     def interrupt(seconds):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(serving, "SamenApp", App)
+    def listen(host, port):  # the address checked as the real one checks it, nothing bound
+        check_listen(host, port)
+        return object()
+
+    monkeypatch.setattr(server, "SamenApp", App)
+    monkeypatch.setattr(serving, "start_server", listen)
     monkeypatch.setattr(serving.time, "sleep", interrupt)
     return seen
 

@@ -46,8 +46,7 @@ from samen_viz.app.export import EXPORTS
 from samen_viz.app.exporter import Exporter
 from samen_viz.app.fields import QUIET_S
 from samen_viz.app.inputs import ROBOT_FIELDS, Form, format_point, ranged_fields
-from samen_viz.app.listen import check_listen
-from samen_viz.app.origin import origin_check
+from samen_viz.app.listen import Listening, start_server
 from samen_viz.app.panel import Panel
 from samen_viz.app.probe import Probe
 from samen_viz.app.publisher import Published, Publisher
@@ -78,6 +77,7 @@ class SamenApp:
         compile_nlp: bool = False,
         atlas: Path | None = None,
         clock: Callable[[], float] = time.monotonic,
+        listening: Listening | None = None,
     ) -> None:
         """Start the server, build the rooms, and plan the first case.
 
@@ -92,13 +92,14 @@ class SamenApp:
                 Hessian to native code on a thread of its own (``app.warmup``).
             atlas: an atlas folder to show in the Atlas tab from the start.
             clock: the field desk's clock [s] (monotonic).
+            listening: viser's server already started on ``host``:``port``
+                (:func:`~samen_viz.app.listen.start_server`: ``serve`` starts it before this
+                module loads); None: started here.
         """
         base = case or Case()
-        check_listen(host, port)  # viser would hang on an address it cannot bind
-        with contextlib.redirect_stdout(io.StringIO()), origin_check(host) as check:
-            # (viser prints a banner even with verbose=False)
-            self.server = viser.ViserServer(host=host, port=port, verbose=False)
-        self.origin_checked = check["installed"]
+        listening = listening or start_server(host, port)
+        self.server = listening.server
+        self.origin_checked = listening.origin_checked
         """Whether websocket upgrades from foreign origins are refused (see app.origin)."""
         if not self.origin_checked:
             log.warning("viser started its server another way: the origin check is not active")

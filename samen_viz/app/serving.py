@@ -9,10 +9,14 @@ import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
+from samen_viz.app.listen import start_server
 from samen_viz.app.origin import is_loopback
-from samen_viz.app.server import SamenApp
-from samen_viz.study.case import Case
+
+if TYPE_CHECKING:
+    from samen_viz.app.server import SamenApp
+    from samen_viz.study.case import Case
 
 
 def _interrupt(signum: int, frame: object) -> None:
@@ -28,7 +32,18 @@ def serve(
 ) -> None:
     """Run the app until interrupted (Ctrl-C); ``atlas``: a folder to show in the Atlas tab;
     ``case``: the case it starts on (default: the paper preset, default gains)."""
-    app = SamenApp(host=host, port=port, case=case, compile_nlp=True, atlas=atlas)
+    # listening first: a browser's page loads while the planning modules do (a second of a
+    # launch on two cores); the app builds its rooms on this server
+    listening = start_server(host, port)
+    try:
+        from samen_viz.app.server import SamenApp
+
+        app = SamenApp(
+            host=host, port=port, case=case, compile_nlp=True, atlas=atlas, listening=listening
+        )
+    except BaseException:
+        listening.server.stop()
+        raise
     if not is_loopback(host):
         print(
             f"warning: serving on {host}, not only this machine: there is no authentication, "

@@ -108,10 +108,12 @@ def _lines(r: dict[str, Any]) -> list[str]:
     return [
         "app in-process, GUI change → Table 1 sent (the plan) / whole result set (medians)",
         f"  ε slider step         {r.get('ui_plan_ms_median', nan):8.1f} ms   "
-        f"(target ≤ 0.2 × first release) / {r['ui_update_ms_median']:.1f} ms; "
+        f"(target ≤ 0.2 × the first release's whole update) / "
+        f"{r['ui_update_ms_median']:.1f} ms; "
         f"p90 {r.get('ui_plan_ms_p90', nan):.1f} / {r['ui_update_ms_p90']:.1f} ms",
         f"  goal moved 1 cm       {r.get('ui_plan_goal_ms_median', nan):8.1f} ms"
-        f"   (≤ 0.2 × first release) / {r['ui_update_goal_ms_median']:.1f} ms; "
+        f"   (target ≤ 0.2 × the first release's whole update) / "
+        f"{r['ui_update_goal_ms_median']:.1f} ms; "
         f"p90 {r.get('ui_plan_goal_ms_p90', nan):.1f} / {r['ui_update_goal_ms_p90']:.1f} ms",
         f"  animation frame       {r['animation_frame_ms_median']:8.1f} ms   "
         f"(60 fps = 16.7 ms); p90 {r['animation_frame_ms_p90']:.1f} ms",

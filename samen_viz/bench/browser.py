@@ -293,21 +293,20 @@ def _run(o: BenchOptions, progress: Progress) -> Figures:
 
 def _lines(r: dict[str, Any]) -> list[str]:
     clean = (
-        f"; clean cache {r['first_result_clean_s']:.2f} s (target ≤ 6 s)"
-        if "first_result_clean_s" in r
-        else ""
+        f"; clean cache {r['first_result_clean_s']:.2f} s" if "first_result_clean_s" in r else ""
     )
     return [
-        "the page in headless Chromium, input → Table 1 drawn (medians; p90)",
-        f"  ε slider step         {r['browser_eps_ms_median']:8.0f} ms   (target ≤ 100 ms); "
+        "the page in headless Chromium, input → Table 1 drawn (medians; p90; reported, bounded",
+        "by software WebGL: issue 20's targets are the server's)",
+        f"  ε slider step         {r['browser_eps_ms_median']:8.0f} ms; "
         f"p90 {r['browser_eps_ms_p90']:.0f} ms",
-        f"  goal moved 1 cm       {r['browser_goal_ms_median']:8.0f} ms   (target ≤ 120 ms); "
+        f"  goal moved 1 cm       {r['browser_goal_ms_median']:8.0f} ms; "
         f"p90 {r['browser_goal_ms_p90']:.0f} ms",
-        f"  drag, 2 s             {r['browser_drag_updates_per_s']:8.1f} results/s "
-        f"(target ≥ 8); the last {r['browser_drag_last_after_end_ms']:.0f} ms after the "
-        "drag's end (target ≤ 150 ms)",
+        f"  drag, 2 s             {r['browser_drag_updates_per_s']:8.1f} results/s; the last "
+        f"{r['browser_drag_last_after_end_ms']:.0f} ms after the drag's end",
         f"  launch → first result {r['first_result_cached_s_median']:8.2f} s    cached "
-        f"(target ≤ 2 s); p90 {r['first_result_cached_s_p90']:.2f} s" + clean,
+        f"(target ≤ 0.5 × the first release: bench --against --browser); "
+        f"p90 {r['first_result_cached_s_p90']:.2f} s" + clean,
     ]
 
 

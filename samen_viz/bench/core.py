@@ -183,8 +183,8 @@ def _run_tracking(o: BenchOptions, progress: Progress) -> Figures:
 def _tracking_lines(r: dict[str, Any]) -> list[str]:
     return [
         "tracking, 3 paths × 2 controllers at 1 kHz, together (medians)",
-        f"  six runs              {r['track_ms_median']:8.1f} ms   (≤ 0.4 × the first release); "
-        f"p90 {r['track_ms_p90']:.1f} ms",
+        f"  six runs              {r['track_ms_median']:8.1f} ms   "
+        f"(target ≤ 0.4 × the first release); p90 {r['track_ms_p90']:.1f} ms",
         f"  kernel build          {r['track_build_ms']:8.1f} ms   (once a process)",
     ]
 

@@ -141,7 +141,7 @@ def drag_lines(r: dict[str, Any]) -> list[str]:
     """The drag's figures as the bench prints them (the app suite's lines)."""
     nan = float("nan")
     return [
-        f"  scripted gizmo drag   {r.get('drag_plans_per_s_median', nan):8.1f} plans/s "
+        f"  scripted gizmo drag   {r.get('drag_plans_per_s_median', nan):8.1f} plans sent/s "
         f"(target ≥ 15); {DRAG_S:.0f} s, a goal every {1e3 * EVERY_S:.0f} ms, "
         f"{r.get('drag_plans_median', nan):.0f} plans sent",
         f"  drag's end → last plan{r.get('drag_last_after_end_ms_median', nan):8.1f} ms   "

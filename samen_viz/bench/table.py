@@ -7,6 +7,8 @@ from __future__ import annotations
 from samen_viz.bench.browser import DRAG_PERIOD_S, DRAG_S
 from samen_viz.bench.suite import Figures
 
+_FIRST = "the first release"
+
 _TABLE_ROWS = (
     # (label, key of the median, key of the p90 or None, unit, target)
     ("warm re-plan, 60 nodes (server)", "replan_ms_median", "replan_ms_p90", "ms", "≤ 8 ms"),
@@ -17,21 +19,28 @@ _TABLE_ROWS = (
         "ms",
         "≤ 8 ms",
     ),
+    ("its 1 ms motion polished (server)", "polish_ms_median", "polish_ms_p90", "ms", "—"),
     (
         "six tracking runs at 1 kHz (server)",
         "track_ms_median",
         "track_ms_p90",
         "ms",
-        "≤ 30 ms",
+        f"≤ 0.4 × {_FIRST}",
     ),
-    ("ε slider step, server: Table 1 sent", "ui_plan_ms_median", "ui_plan_ms_p90", "ms", "≤ 40 ms"),
+    (
+        "ε slider step, server: Table 1 sent",
+        "ui_plan_ms_median",
+        "ui_plan_ms_p90",
+        "ms",
+        f"≤ 0.2 × {_FIRST}'s whole update",
+    ),
     ("ε slider step, server: whole result", "ui_update_ms_median", "ui_update_ms_p90", "ms", "—"),
     (
         "goal moved 1 cm, server: Table 1 sent",
         "ui_plan_goal_ms_median",
         "ui_plan_goal_ms_p90",
         "ms",
-        "≤ 50 ms",
+        f"≤ 0.2 × {_FIRST}'s whole update",
     ),
     (
         "goal moved 1 cm, server: whole result",
@@ -40,36 +49,46 @@ _TABLE_ROWS = (
         "ms",
         "—",
     ),
+    ("scripted gizmo drag (server): plans sent", "drag_plans_per_s_median", None, "/s", "≥ 15"),
     (
-        "ε slider step, in the page",
-        "browser_eps_ms_median",
-        "browser_eps_ms_p90",
+        "scripted gizmo drag: its end → last plan sent",
+        "drag_last_after_end_ms_median",
+        None,
         "ms",
-        "≤ 100 ms",
+        "≤ 2 × a 1 cm goal change's Table 1 sent",
     ),
     (
-        "goal moved 1 cm, in the page",
-        "browser_goal_ms_median",
-        "browser_goal_ms_p90",
+        "robot switch to a robot shown (server)",
+        "switch_cached_ms_median",
+        None,
         "ms",
-        "≤ 120 ms",
+        "≤ a 1 cm goal change",
     ),
-    ("2 s drag: results drawn per second", "browser_drag_updates_per_s", None, "/s", "≥ 8"),
+    ("robot switch to a robot never shown", "switch_first_ms", None, "ms", "—"),
+    ("ε slider step, in the page", "browser_eps_ms_median", "browser_eps_ms_p90", "ms", "—"),
+    ("goal moved 1 cm, in the page", "browser_goal_ms_median", "browser_goal_ms_p90", "ms", "—"),
     (
-        "2 s drag: last result after its end",
+        "2 s drag in the page: results drawn per second",
+        "browser_drag_updates_per_s",
+        None,
+        "/s",
+        "—",
+    ),
+    (
+        "2 s drag in the page: last result after its end",
         "browser_drag_last_after_end_ms",
         None,
         "ms",
-        "≤ 150 ms",
+        "—",
     ),
     (
         "launch → first result, cached",
         "first_result_cached_s_median",
         "first_result_cached_s_p90",
         "s",
-        "≤ 2 s",
+        f"≤ 0.5 × {_FIRST}",
     ),
-    ("launch → first result, clean cache", "first_result_clean_s", None, "s", "≤ 6 s"),
+    ("launch → first result, clean cache", "first_result_clean_s", None, "s", "—"),
     (
         "animation frame (server)",
         "animation_frame_ms_median",
