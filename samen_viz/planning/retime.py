@@ -873,11 +873,16 @@ def tension_effort(
     return _effort_at(robot, path.evaluate(s), sd, sdd, t_grid, f_d)
 
 
+_GAUSS = np.polynomial.legendre.leggauss(EFFORT_NODES)
+"""Nodes and weights of :data:`EFFORT_NODES`-point Gauss–Legendre on [−1, 1] (made once:
+NumPy solves an eigenproblem for them on every call)."""
+
+
 def _effort_nodes(
     s_grid: FloatArray, sqrt_b: FloatArray, acc: FloatArray, c: FloatArray, t_grid: FloatArray
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """s, ṡ and s̈ at the Gauss–Legendre nodes of every segment (segment after segment)."""
-    x, _ = np.polynomial.legendre.leggauss(EFFORT_NODES)
+    x, _ = _GAUSS
     tau = 0.5 * np.diff(t_grid)[:, None] * (x[None, :] + 1.0)  # (N, Q)
     k = np.repeat(np.arange(len(acc)), len(x))
     return _in_segment(s_grid, sqrt_b, acc, c, k, tau.ravel())
@@ -892,7 +897,7 @@ def _effort_at(
     f_d: FloatArray,
 ) -> float:
     """The Gauss–Legendre sum of :func:`tension_effort` from the path at its nodes."""
-    _, w = np.polynomial.legendre.leggauss(EFFORT_NODES)
+    _, w = _GAUSS
     dt_k = np.diff(t_grid)
     a = ps.dp * sdd[:, None] + ps.ddp * (sd**2)[:, None]
     f = required_cable_force(robot, a, f_d)
