@@ -10,9 +10,12 @@ the plan of its last goal went out (the issue's target: within 2 × a single goa
 
 from __future__ import annotations
 
+import logging
 import threading
 import time
 from typing import Any
+
+log = logging.getLogger(__name__)
 
 DRAG_S = 2.0
 """How long the drag lasts [s]."""
@@ -125,6 +128,17 @@ def scripted_drag(app: Any, name: str = "goal") -> dict[str, float]:
             time.sleep(0.005)
         sent = list(app.probe.plans_sent)[sent_before:]
         during = sum(1 for t, _ in sent if t_start <= t <= t_end)
+        if t_last is None:  # say what came instead (a bench, not a test: it reports)
+            shown = app.snapshot.case.scenario.goal_world if app.snapshot else None
+            log.warning(
+                "drag: no plan of the last goal %s within %g s; last sent %s, shown %s, "
+                "refusals %s",
+                last,
+                LAST_WAIT_S,
+                [g for _, g in sent[-3:]],
+                shown,
+                app.errors[-2:],
+            )
         return {
             "drag_goals": float(goals),
             "drag_plans": float(during),
