@@ -261,6 +261,7 @@ def polish(
         J, grad = jacobians(z)
         border = (c_cost, grad) if grad is not None else None
         z, active = _qp_step(z, z0, w, c, J, border, (lo, hi, fixed_eq), kkt_order, active)
+        z[fixed_eq] = lo[fixed_eq]  # rest at both ends exactly (the LU leaves 1e-26 m/s)
 
     X, T, _ = unpack(z)
     t = np.append(np.arange(M) * dt, z[-1])
@@ -341,7 +342,10 @@ def _qp_step(
             b = np.concatenate([np.where(act, 0.0, g), np.zeros(n_c)])
             y = solve(b)
             g_full = np.concatenate([g, np.zeros(n_c)])
-            nu = (g_full @ sol + c_b) / (g_full @ y)
+            # NumPy's own sums, not BLAS's dot: a threaded BLAS sums in an order that
+            # depends on its thread count, and an atlas's worker (one BLAS thread) must
+            # give the bits the serial run gives
+            nu = (np.sum(g_full * sol) + c_b) / np.sum(g_full * y)
             sol = sol - nu * y
         d, lam = sol[:n], sol[n:]
         zn = z + d

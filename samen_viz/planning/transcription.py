@@ -421,7 +421,10 @@ class PointMassOCP:
         w = np.asarray(out["x"]).ravel()
         g_val = np.asarray(out["g"]).ravel()  # g at w, as the solver evaluated it last
         viol = float(np.max(np.maximum(bounds.lbg - g_val, g_val - bounds.ubg)))
-        xs = w[self._ix]
+        # the fixed variables (rest at the start and goal) exactly at their values: the warm
+        # solver keeps them as constraints, met to ~1e-26
+        fixed = lbx == ubx
+        xs = np.where(fixed, lbx, w)[self._ix]
         lam_x, lam_g = np.asarray(out["lam_x"]).ravel(), np.asarray(out["lam_g"]).ravel()
         return OCPSolution(
             code=Code.OK if stats["success"] else Code.SOLVER_FAILED,
