@@ -8,6 +8,7 @@ handles; viser is imported when it runs, not when this module is.
 
 from __future__ import annotations
 
+import math
 import statistics
 import time
 from collections.abc import Callable
@@ -85,7 +86,19 @@ def bench_app(
             advance("robot switch")
     finally:
         app.stop()
-    drag = {f"{k}_median": statistics.median(d[k] for d in dragged) for k in dragged[0]}
+    drag: dict[str, Any] = {
+        # NaN (a drag's last plan never came) wins: that figure is then not met
+        f"{k}_median": (
+            math.nan
+            if any(math.isnan(d[k]) for d in dragged)
+            else statistics.median(d[k] for d in dragged)
+        )
+        for k in dragged[0]
+        if k != "drag_missed"
+    }
+    missed = [d["drag_missed"] for d in dragged if "drag_missed" in d]
+    if missed:  # a drag whose last goal's plan never came: what came instead
+        drag["drag_missed"] = missed
     return (
         {"ui_derivatives": app.warmup.note}
         | drag

@@ -92,7 +92,8 @@ def scripted_drag(app: Any, name: str = "goal") -> dict[str, float]:
     Returns:
         ``drag_goals`` (messages sent), ``drag_plans`` (plans sent while the drag lasted),
         ``drag_plans_per_s``, ``drag_last_after_end_ms`` (drag's end to the last goal's
-        plan sent; NaN if it never came within :data:`LAST_WAIT_S`).
+        plan sent; NaN if it never came within :data:`LAST_WAIT_S`, and then
+        ``drag_missed``: what came instead, in words).
     """
     from viser import _messages as vm
 
@@ -128,18 +129,17 @@ def scripted_drag(app: Any, name: str = "goal") -> dict[str, float]:
             time.sleep(0.005)
         sent = list(app.probe.plans_sent)[sent_before:]
         during = sum(1 for t, _ in sent if t_start <= t <= t_end)
+        missed = {}
         if t_last is None:  # say what came instead (a bench, not a test: it reports)
             shown = app.snapshot.case.scenario.goal_world if app.snapshot else None
-            log.warning(
-                "drag: no plan of the last goal %s within %g s; last sent %s, shown %s, "
-                "refusals %s",
-                last,
-                LAST_WAIT_S,
-                [g for _, g in sent[-3:]],
-                shown,
-                app.errors[-2:],
+            why = (
+                f"no plan of the last goal {last} within {LAST_WAIT_S:g} s; last sent "
+                f"{[g for _, g in sent[-3:]]}, shown {None if shown is None else tuple(shown)}, "
+                f"refusals {app.errors[-2:]}"
             )
-        return {
+            log.warning("drag: %s", why)
+            missed = {"drag_missed": why}
+        return missed | {
             "drag_goals": float(goals),
             "drag_plans": float(during),
             "drag_plans_per_s": during / (t_end - t_start),
