@@ -1,70 +1,26 @@
-"""A viser client without a browser: the websocket protocol spoken directly (tests only)."""
+"""A viser client without a browser for the tests: the bench's raw page
+(:class:`samen_viz.bench.rawpage.RawPage`), announcing its camera at once and sending GUI
+values as a browser does."""
 
 from __future__ import annotations
 
-import threading
 import time
 
-import msgspec
-import viser
 from viser import _messages as vm
-from websockets.sync.client import connect
 
-FIRST_POSITION = (5.0, -5.0, 2.0)
-FIRST_LOOK_AT = (5.0, 6.0, -1.0)
-"""The camera a raw client connects with [m]."""
+from samen_viz.bench.rawpage import FIRST_LOOK_AT, FIRST_POSITION, RawPage
 
 
-class RawClient:
+class RawClient(RawPage):
     """Connects like a browser page (same origin), announces a camera, sends GUI values."""
 
     def __init__(self, port: int) -> None:
-        self.ws = connect(
-            f"ws://127.0.0.1:{port}",
-            origin=f"http://127.0.0.1:{port}",
-            subprotocols=[f"viser-v{viser.__version__}"],
-            max_size=None,
-            open_timeout=10,
-        )
-        self._reader = threading.Thread(target=self._drain, daemon=True)
-        self._reader.start()
-        # viser counts a client as connected once it has sent its camera
-        self.camera(FIRST_POSITION, FIRST_LOOK_AT)
-
-    def camera(self, position, look_at, width: int = 1280, height: int = 720) -> None:
-        """Report a camera pose, as a browser does when its view changes."""
-        self._send(
-            vm.ViewerCameraMessage(
-                wxyz=(1.0, 0.0, 0.0, 0.0),
-                position=tuple(float(v) for v in position),
-                fov=1.0,
-                near=0.01,
-                far=100.0,
-                image_height=height,
-                image_width=width,
-                look_at=tuple(float(v) for v in look_at),
-                up_direction=(0.0, 0.0, 1.0),
-            )
-        )
-
-    def _drain(self) -> None:  # read and drop what the server sends, so it never blocks
-        try:
-            while True:
-                self.ws.recv()
-        except Exception:
-            return
-
-    def _send(self, message: vm.Message) -> None:
-        data = message.as_serializable_dict()
-        data["type"] = type(message).__name__
-        self.ws.send(msgspec.msgpack.encode(data))
+        super().__init__(port, open_timeout=10)
+        self.camera(FIRST_POSITION, FIRST_LOOK_AT)  # viser counts a client connected then
 
     def set(self, handle, value) -> None:
         """Send a new value for a GUI input, as the browser does when a user changes it."""
-        self._send(vm.GuiUpdateMessage(handle._impl.uuid, {"value": value}))
-
-    def close(self) -> None:
-        self.ws.close()
+        self.send(vm.GuiUpdateMessage(handle._impl.uuid, {"value": value}))
 
 
 def wait_for(predicate, timeout: float) -> bool:

@@ -88,3 +88,25 @@ def test_the_plan_is_handed_on_before_the_checks_and_a_superseded_case_is_not_fi
     assert fit.r == pytest.approx(ref.r, rel=1e-6) and fit.max == pytest.approx(ref.max, rel=1e-5)
     d, d_ref = snap.plan.theorem2.comparison.distance, paper_plan.theorem2.comparison.distance
     assert np.allclose(d, d_ref, atol=1e-6)
+
+
+def test_a_motion_the_polish_cannot_mend_is_tried_once(monkeypatch) -> None:
+    """When the polish finds no polished motion, the plan keeps the Hermite motion (its t_f
+    and J as planned) and a later change that keeps the plan (gains) does not try again."""
+    import samen_viz.planning.optimal as optimal
+    from samen_viz.planning.polish import PolishError
+
+    calls = []
+
+    def failing(*args, **kwargs):
+        calls.append(args)
+        raise PolishError("no motion within the bounds near the planner's")
+
+    monkeypatch.setattr(optimal, "polish", failing)
+    engine, case = Engine(), Case()
+    first = engine.compute(case)
+    opt = first.plan.optimal
+    assert len(calls) == 1 and opt.polish_tried and not opt.polished
+    assert first.plan.paths["optimal"].trajectory is opt.trajectory
+    again = engine.compute(case.replace(pid=PID(kp=3000.0)))
+    assert len(calls) == 1 and set(again.compute_ms) == {"track"}

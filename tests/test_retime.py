@@ -216,12 +216,8 @@ def test_the_passes_are_the_exact_projections_an_lp_finds(which) -> None:
     from samen_viz.config import preset
     from samen_viz.planning.brachistochrone import solve_cycloid
     from samen_viz.planning.paths import LinePath
-    from samen_viz.planning.retime import (
-        _backward_pass,
-        _forward_pass,
-        interval_constraints,
-        path_grid,
-    )
+    from samen_viz.planning.reachability import backward_pass, forward_pass
+    from samen_viz.planning.retime import interval_constraints, path_grid
 
     sc = preset("paper")
     path = (
@@ -232,7 +228,7 @@ def test_the_passes_are_the_exact_projections_an_lp_finds(which) -> None:
     s = path_grid(path.length, 40)
     ds = np.diff(s)
     G, h, b_max, _, _ = interval_constraints(sc.robot, path, s, np.zeros(3))
-    lo, hi, failed = _backward_pass(G, h, b_max, ds)
+    lo, hi, failed = backward_pass(G, h, b_max, ds)
     assert failed == -1
     for k in range(len(ds)):
         A = np.vstack([G[k], [[2 * ds[k], 1.0], [-2 * ds[k], -1.0]]])
@@ -243,7 +239,7 @@ def test_the_passes_are_the_exact_projections_an_lp_finds(which) -> None:
         assert top.status == 0 and bottom.status == 0, k
         assert hi[k] == pytest.approx(top.x[1], rel=1e-7, abs=1e-9), k
         assert lo[k] == pytest.approx(bottom.x[1], rel=1e-7, abs=1e-9), k
-    b, acc = _forward_pass(G, h, lo, hi, ds)
+    b, acc = forward_pass(G, h, lo, hi, ds)
     for k in range(len(ds) - 1):  # the last interval is the stop at the goal
         A = np.vstack([G[k][:, :1], [[2 * ds[k]], [-2 * ds[k]]]])
         ub = np.concatenate([h[k] - G[k][:, 1] * b[k], [hi[k + 1] - b[k], -(lo[k + 1] - b[k])]])
@@ -311,9 +307,8 @@ def test_every_sample_of_a_long_cycloid_keeps_its_bounds(start, goal) -> None:
 def test_the_scanned_passes_are_the_sequential_ones(monkeypatch, start, goal, kind, refine) -> None:
     """The recursions solved for all stages at once (cumulative sums and minima) give the
     sequential passes' lo, hi and b to 1e-12, with the scans turned off for the reference."""
-    import sys
+    import samen_viz.planning.reachability as rt
 
-    rt = sys.modules["samen_viz.planning.retime"]
     path = solve_cycloid(start, goal, ROBOT).path if kind == "cycloid" else LinePath(start, goal)
     scanned = []
     scan = rt._backward_scan

@@ -157,7 +157,7 @@ class Engine:
             on_plan(case, plan, dict(timings))
         if superseded():
             raise Superseded("a newer request is waiting")
-        if plan.optimal is not None and not plan.optimal.polished:
+        if plan.optimal is not None and not plan.optimal.polish_tried:
             t0 = time.perf_counter()
             plan = with_polish(plan)
             timings["polish"] = 1e3 * (time.perf_counter() - t0)

@@ -110,6 +110,7 @@ class Publisher:
         self._on_robot = on_robot
         self._on_move = on_move
         self._switch: str | None = None  # the robot being switched to, in words
+        self._sent_for: Case | None = None  # the case whose plan stage sent its Table 1
         for handle in (panel.path, panel.controller, panel.error_gain):
             handle.on_update(lambda _event: self.on_view())
 
@@ -131,6 +132,7 @@ class Publisher:
         send_gui_first(self.server)
         self._probe.record("plan_latencies_ms", 1e3 * (time.perf_counter() - self._started_from()))
         self._probe.sent(case.scenario.goal_world)
+        self._sent_for = case
         if not self._pending():
             return
         with self.server.atomic():
@@ -161,7 +163,7 @@ class Publisher:
                 self._on_move(snap)
             self.show_tracked(snap)
             self._race.on_marks(snap)  # the race on its marks, until it restarts
-        if switching or not {"classic", "optimal"} & snap.compute_ms.keys():
+        if self._sent_for is not case:
             self._probe.sent(sc.goal_world)  # its Table 1 went out only now
         first = self._published.set(snap)
         if first:

@@ -148,7 +148,11 @@ def _fitted_many(
     height: int,
     fov: float,
 ) -> list[View]:
-    """:func:`_fitted` for each of ``directions`` (V, 3) at once."""
+    """For each of ``directions`` (V, 3; from the target to the eye) the view that centres
+    the points and has them fill ``FILL`` of the frame, all views at once. In camera axes a
+    point at offset o from the target has depth d − o·direction at distance d, so its pixel is
+    an explicit function of d: search it (:func:`_least_distances`), centre the drawn extent
+    by moving across the view, and again (the move changes the perspective a little)."""
     dirs = np.asarray(directions, float)
     right = np.cross(-dirs, np.array([0.0, 0.0, 1.0]))
     right /= np.linalg.norm(right, axis=1, keepdims=True)
@@ -179,30 +183,8 @@ def _fitted(
     height: int,
     fov: float,
 ) -> View:
-    """The view along ``direction`` (from the target to the eye) that centres the points and
-    has them fill ``FILL`` of the frame. In camera axes a point at offset o from the target
-    has depth d − o·direction at distance d, so its pixel is an explicit function of d:
-    bisect on it, centre the drawn extent by moving across the view, and again (the move
-    changes the perspective a little)."""
-    right = np.cross(-direction, (0.0, 0.0, 1.0))
-    right /= np.linalg.norm(right)
-    up = np.cross(right, -direction)
-    f = 0.5 * height / math.tan(0.5 * fov)
-    centre = np.asarray(target, float)
-    for _ in range(4):
-        o = points - centre
-        x, y, w = o @ right, o @ up, o @ direction
-        # 1 km, as it always was, unless the points span over 50 m (the paper: 12 m at most)
-        lo, hi = float(np.max(w)) + 1e-3, max(1e3, 20.0 * float(np.max(np.ptp(points, axis=0))))
-        hi = float(
-            _least_distances(
-                x[None], y[None], w[None], f, width, height, np.array([lo]), np.array([hi])
-            )[0]
-        )
-        u, v = f * x / (hi - w), f * y / (hi - w)
-        du, dv = 0.5 * (u.max() + u.min()), 0.5 * (v.max() + v.min())
-        centre = centre + (du * right + dv * up) * hi / f
-    return View(tuple(centre + hi * direction), tuple(centre), fov)
+    """:func:`_fitted_many` for one direction."""
+    return _fitted_many(points, target, np.asarray(direction, float)[None], width, height, fov)[0]
 
 
 def frame_motion(

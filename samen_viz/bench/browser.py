@@ -122,24 +122,36 @@ def launch_seconds(
     Raises:
         BrowserError: without Chromium or Playwright, or when a page does not come up.
     """
+    times: list[list[float]] = [[] for _ in sides]
+    with _chromium() as browser:
+        for k in range(launches + 1):
+            for side, (python, cwd) in enumerate(sides):
+                with _server(None, python, cwd) as (url, t0):
+                    page, first = _open(browser, url, t0)
+                    page.close()
+                if k > 0:
+                    times[side].append(first)
+    return times
+
+
+@contextlib.contextmanager
+def _chromium() -> Iterator[Any]:
+    """The system's Chromium, headed as the bench drives it (Playwright's own headless flag),
+    closed at the end.
+
+    Raises:
+        BrowserError: without Chromium or Playwright.
+    """
     sync_api = _sync_api()
     exe = require_chromium()
-    times: list[list[float]] = [[] for _ in sides]
     with sync_api.sync_playwright() as pw:
         browser = pw.chromium.launch(
             executable_path=exe, args=[f for f in CHROMIUM_FLAGS if not f.startswith("--headless")]
         )
         try:
-            for k in range(launches + 1):
-                for side, (python, cwd) in enumerate(sides):
-                    with _server(None, python, cwd) as (url, t0):
-                        page, first = _open(browser, url, t0)
-                        page.close()
-                    if k > 0:
-                        times[side].append(first)
+            yield browser
         finally:
             browser.close()
-    return times
 
 
 def _open(browser, url: str, t0: float, timeout: float = 120.0):
@@ -196,34 +208,26 @@ def bench_browser(
     Raises:
         BrowserError: without Chromium or Playwright, or when the page does not come up.
     """
-    sync_api = _sync_api()
-    exe = require_chromium()
     out: dict[str, Any] = {}
-    with sync_api.sync_playwright() as pw:
-        browser = pw.chromium.launch(
-            executable_path=exe, args=[f for f in CHROMIUM_FLAGS if not f.startswith("--headless")]
-        )
-        try:
-            if clean:
-                with tempfile.TemporaryDirectory(prefix="samen_viz_bench_") as tmp:
-                    with _server(tmp) as (url, t0):
-                        page, first = _open(browser, url, t0)
-                        page.close()
-                out["first_result_clean_s"] = first
-                advance("launch, clean cache")
-            firsts = []
-            for i in range(launches):
-                with _server(None) as (url, t0):
+    with _chromium() as browser:
+        if clean:
+            with tempfile.TemporaryDirectory(prefix="samen_viz_bench_") as tmp:
+                with _server(tmp) as (url, t0):
                     page, first = _open(browser, url, t0)
-                    firsts.append(first)
-                    advance(f"launch {i + 1}, cached")
-                    if i < launches - 1:
-                        page.close()
-                        continue
-                    out.update(spread("first_result_cached_s", firsts))
-                    out.update(_interact(page, steps, advance))
-        finally:
-            browser.close()
+                    page.close()
+            out["first_result_clean_s"] = first
+            advance("launch, clean cache")
+        firsts = []
+        for i in range(launches):
+            with _server(None) as (url, t0):
+                page, first = _open(browser, url, t0)
+                firsts.append(first)
+                advance(f"launch {i + 1}, cached")
+                if i < launches - 1:
+                    page.close()
+                    continue
+                out.update(spread("first_result_cached_s", firsts))
+                out.update(_interact(page, steps, advance))
     return out
 
 

@@ -1,6 +1,7 @@
-"""A scripted gizmo drag through the server, as a browser's drag reaches it: one websocket
-client speaking viser's protocol sends a drag start, a new goal every 20 ms for 2 s, and the
-drag's end — the messages a page sends while its goal gizmo is dragged — to the app as
+"""A scripted gizmo drag through the server, as a browser's drag reaches it: a raw page
+(:mod:`~samen_viz.bench.rawpage`, viser's protocol spoken directly) sends a drag start, a
+new goal every 20 ms for 2 s, and the drag's end — the messages a page sends while its goal
+gizmo is dragged — to the app as
 ``samen-viz serve`` runs it. No browser: what is timed is the server's side, from the
 messages' arrival to each plan's Table 1 sent (``Probe.plans_sent``).
 
@@ -11,9 +12,10 @@ the plan of its last goal went out (the issue's target: within 2 × a single goa
 from __future__ import annotations
 
 import logging
-import threading
 import time
 from typing import Any
+
+from samen_viz.bench.rawpage import RawPage
 
 log = logging.getLogger(__name__)
 
@@ -32,59 +34,6 @@ LAST_WAIT_S = 30.0
 """How long the bench waits for the last goal's plan after the drag's end [s]."""
 
 
-class _Page:
-    """A viser client without a browser: the protocol spoken directly, its messages read and
-    dropped (so that the server never waits on it)."""
-
-    def __init__(self, port: int) -> None:
-        import viser
-        from websockets.sync.client import connect
-
-        self.ws = connect(
-            f"ws://127.0.0.1:{port}",
-            origin=f"http://127.0.0.1:{port}",
-            subprotocols=[f"viser-v{viser.__version__}"],
-            max_size=None,
-            open_timeout=30,
-        )
-        threading.Thread(target=self._drain, daemon=True).start()
-
-    def _drain(self) -> None:
-        try:
-            while True:
-                self.ws.recv()
-        except Exception:  # the connection closed: nothing more to read
-            return
-
-    def send(self, message: Any) -> None:
-        import msgspec
-
-        data = message.as_serializable_dict()
-        data["type"] = type(message).__name__
-        self.ws.send(msgspec.msgpack.encode(data))
-
-    def camera(self) -> None:
-        """The camera a page reports on connecting (viser counts it connected then)."""
-        from viser import _messages as vm
-
-        self.send(
-            vm.ViewerCameraMessage(
-                wxyz=(1.0, 0.0, 0.0, 0.0),
-                position=(5.0, -5.0, 2.0),
-                fov=1.0,
-                near=0.01,
-                far=100.0,
-                image_height=720,
-                image_width=796,
-                look_at=(5.0, 6.0, -1.0),
-                up_direction=(0.0, 0.0, 1.0),
-            )
-        )
-
-    def close(self) -> None:
-        self.ws.close()
-
-
 def scripted_drag(app: Any, name: str = "goal") -> dict[str, float]:
     """Drag gizmo ``name`` of a running :class:`~samen_viz.app.server.SamenApp` (its first
     result out) along +x for :data:`DRAG_S`, one message every :data:`EVERY_S`.
@@ -97,9 +46,9 @@ def scripted_drag(app: Any, name: str = "goal") -> dict[str, float]:
     """
     from viser import _messages as vm
 
-    page = _Page(app.server.get_port())
+    page = RawPage(app.server.get_port())
     try:
-        page.camera()
+        page.camera(width=796)  # the canvas of a 1280 × 720 window
         deadline = time.monotonic() + 30
         while not app.server.get_clients() and time.monotonic() < deadline:
             time.sleep(0.01)

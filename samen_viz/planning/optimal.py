@@ -126,6 +126,9 @@ class OptimalPlan:
     tensions make, every 1 ms interval within the bounds) rather than the Hermite curve
     through the nodes (:func:`nodes_to_trajectory`, as :meth:`OptimalPlanner.plan` returns
     it: the same t_f and J, the samples up to ~30 µm away)."""
+    polish_tried: bool = False
+    """Whether :func:`polish_plan` has run on it (it leaves a seed's own motion, and one it
+    finds no polished motion for, as they are: not tried again)."""
 
 
 def trajectory_cost(traj: Trajectory, eps: float, drum_radius: float) -> float:
@@ -364,7 +367,7 @@ class OptimalPlanner:
         attempts: list[Attempt],
         total_ms: float,
     ) -> OptimalPlan:
-        traj = nodes_to_trajectory(self.robot, sol.t, sol.p, sol.v, sol.u)  # polish_plan's
+        traj = nodes_to_trajectory(self.robot, sol.t, sol.p, sol.v, sol.u)  # see polish_plan
         return OptimalPlan(
             time=sol.t_f,
             cost=trajectory_cost(traj, eps, self.robot.drum_radius),
@@ -412,19 +415,23 @@ class OptimalPlanner:
 def polish_plan(robot: RobotParams, plan: OptimalPlan) -> OptimalPlan:
     """The plan with its polished 1 ms motion (:func:`~samen_viz.planning.polish.polish`:
     the motion its held tensions produce, every 1 ms interval within the bounds, J kept);
-    unchanged when polished already, when a seed won (a classic path's timed motion is its
-    own), or when the polish finds no such motion (then ``polished`` stays False)."""
-    if plan.polished or plan.solution is None:
+    when a seed won (a classic path's timed motion is its own) or the polish finds no such
+    motion, the motion as it was (``polished`` False); tried once (``polish_tried``)."""
+    if plan.polish_tried:
         return plan
+    if plan.solution is None:
+        return replace(plan, polish_tried=True)
     try:
         traj = polish(
             robot, plan.node_t, plan.node_p, plan.node_v, plan.node_tensions, plan.eps
         ).trajectory
     except PolishError:
-        return plan
+        return replace(plan, polish_tried=True)
     cost = trajectory_cost(traj, plan.eps, robot.drum_radius)
     # t_f moves by far less than a nanosecond: the trajectory's end is the plan's time
-    return replace(plan, time=traj.duration, trajectory=traj, cost=cost, polished=True)
+    return replace(
+        plan, time=traj.duration, trajectory=traj, cost=cost, polished=True, polish_tried=True
+    )
 
 
 def nodes_to_trajectory(

@@ -244,8 +244,8 @@ class PointMassOCP:
         self.n_eq = self.n_g - 9 * nodes
         nlp = {"x": ca.vertcat(*w), "p": eps, "f": cost, "g": g_all}
         self._nlp = nlp
-        self._origin = ca.Function("ocp_nlp", [nlp["x"], eps], [cost, g_all]).serialize()
-        """The NLP as CasADi serializes it: what its compiled derivatives are cached under."""
+        self._nlp_fn = ca.Function("ocp_nlp", [nlp["x"], eps], [cost, g_all])
+        self._serialized: str | None = None
         loaded = self._cached() if cached_derivatives else None
         self.native_derivatives = loaded is not None
         """Whether the solvers use the compiled Jacobian and Hessian (:meth:`compile_derivatives`,
@@ -288,7 +288,7 @@ class PointMassOCP:
         built: dict[str, NativeFunction] = {}
         for name in ("jac_g", "hess_l"):
             fn = self._cold.get_function(f"nlp_{name}")
-            built[name] = native(fn, flags, origin=self._origin)
+            built[name] = native(fn, flags, origin=self._origin())
             if built[name].source == "vm":  # failed or stopped: the rest is not worth it
                 return built
         compiled = {name: b.function for name, b in built.items()}
@@ -296,11 +296,19 @@ class PointMassOCP:
         self.native_derivatives = True
         return built
 
+    def _origin(self) -> str:
+        """The NLP as CasADi serializes it: what its compiled derivatives are cached under
+        (made when first asked for: a tenth of a second a planner that never compiles
+        need not spend)."""
+        if self._serialized is None:
+            self._serialized = self._nlp_fn.serialize()
+        return self._serialized
+
     def _cached(self, flags: tuple[str, ...] = ("-O1",)) -> dict[str, ca.Function] | None:
         """This NLP's compiled Jacobian and Hessian from the private cache, or None."""
         loaded = {}
         for name in ("jac_g", "hess_l"):
-            fn = cached_native(self._origin, f"nlp_{name}", flags)
+            fn = cached_native(self._origin(), f"nlp_{name}", flags)
             if fn is None:
                 return None
             loaded[name] = fn

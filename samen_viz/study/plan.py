@@ -327,14 +327,12 @@ def plan_case(
 def with_polish(plan: Plan) -> Plan:
     """The plan with the optimal path's polished 1 ms motion
     (:func:`~samen_viz.planning.optimal.polish_plan`): what its held tensions produce, every
-    1 ms interval within the bounds. Unchanged when it is polished already or has no optimal
-    path."""
+    1 ms interval within the bounds. Unchanged when the polish was tried already or there is
+    no optimal path."""
     path = plan.paths.get("optimal")
-    if path is None or path.optimal is None or path.optimal.polished:
+    if path is None or path.optimal is None or path.optimal.polish_tried:
         return plan
     opt = polish_plan(plan.scenario.robot, path.optimal)
-    if opt is path.optimal:
-        return plan
     polished = replace(path, trajectory=opt.trajectory, cost=opt.cost, optimal=opt)
     return replace(plan, paths={**plan.paths, "optimal": polished})
 
