@@ -110,3 +110,46 @@ def test_a_motion_the_polish_cannot_mend_is_tried_once(monkeypatch) -> None:
     assert first.plan.paths["optimal"].trajectory is opt.trajectory
     again = engine.compute(case.replace(pid=PID(kp=3000.0)))
     assert len(calls) == 1 and set(again.compute_ms) == {"track"}
+
+
+def test_a_goal_change_times_the_classic_paths_beside_the_warm_solve() -> None:
+    """A new goal: the classic paths, timed on the engine's second thread while the optimal
+    path re-solves warm, are those ``plan_classic`` gives (to the bit), and the warm plan
+    is the one a cold solve of the same case finds (J to 1e-6)."""
+    from samen_viz.study.plan import plan_case, plan_classic
+
+    engine, case = Engine(), Case()
+    engine.compute(case)
+    moved = case.replace(scenario=case.scenario.replace(goal=(6.01, 5.8, -0.55)))
+    snap = engine.compute(moved)
+    assert {"classic", "optimal"} <= set(snap.compute_ms)
+    alone = plan_classic(moved.scenario)
+    for name, path in alone.paths.items():
+        got = snap.plan.paths[name]
+        assert got.time == path.time and got.effort == path.effort
+        assert np.array_equal(got.trajectory.p, path.trajectory.p)
+    assert snap.plan.optimal.start_used == "warm"
+    cold = plan_case(moved, theorem2=False)
+    assert snap.plan.optimal.cost == pytest.approx(cold.optimal.cost, rel=1e-6)
+
+
+def test_a_failure_beside_the_warm_solve_is_the_changes_error(monkeypatch) -> None:
+    """The classic paths' error, raised on the second thread, is the compute's error; the
+    engine keeps its last good results (the same goal then plans as if nothing happened)."""
+    import samen_viz.app.engine as engine_module
+    from samen_viz.errors import SamenVizError
+
+    engine, case = Engine(), Case()
+    first = engine.compute(case)
+    real = engine_module.plan_classic
+
+    def failing(scenario):
+        raise SamenVizError("no classic paths today")
+
+    monkeypatch.setattr(engine_module, "plan_classic", failing)
+    moved = case.replace(scenario=case.scenario.replace(goal=(6.01, 5.8, -0.55)))
+    with pytest.raises(SamenVizError, match="no classic paths today"):
+        engine.compute(moved)
+    assert engine.compute(case).plan is first.plan
+    monkeypatch.setattr(engine_module, "plan_classic", real)
+    assert engine.compute(moved).plan.paths["linear"].ok

@@ -331,3 +331,22 @@ def test_a_failed_secant_start_falls_back_to_the_plain_warm_start(seeds, monkeyp
         assert starts == [*first, ("warm", plain.status)]
         assert res.nlp_cost == pytest.approx(plain.cost, rel=1e-12)
         prev = res.solution
+
+
+def test_a_begun_plan_finishes_as_plan_does_and_only_for_its_own_case(seeds) -> None:
+    """``begin`` (the warm solve, no seeds) then ``finish`` (the seeds) is ``plan``: the
+    same start used and the same J; ``plan_case`` refuses a begun plan of another goal."""
+    sc = preset("paper")
+    one, two = OptimalPlanner(sc.robot, 30), OptimalPlanner(sc.robot, 30)
+    for p in (one, two):
+        p.plan(sc.start, sc.goal, sc.eps, seeds, warm=False)
+    goal = (sc.goal[0] + 0.01, *sc.goal[1:])
+    whole = one.plan(sc.start, goal, sc.eps, seeds)
+    begun = two.begin(sc.start, goal, sc.eps)
+    assert begun.made_for(sc.start, goal, sc.eps) and not begun.made_for(sc.start, sc.goal, 0.05)
+    parts = begun.finish(seeds)
+    assert parts.start_used == whole.start_used == "warm"
+    assert parts.cost == whole.cost and parts.iterations == whole.iterations
+    case = Case(sc.replace(nodes=30))
+    with pytest.raises(ValueError, match="not one of this case"):
+        plan_case(case, begun=two.begin(sc.start, goal, sc.eps), theorem2=False)

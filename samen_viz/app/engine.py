@@ -23,11 +23,13 @@ from __future__ import annotations
 import time
 from collections import OrderedDict
 from collections.abc import Callable, Hashable
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from functools import cached_property
 from typing import Generic, TypeVar
 
 from samen_viz.app.worker import Superseded
+from samen_viz.config import Scenario
 from samen_viz.sim import SimResult
 from samen_viz.study.case import Case
 from samen_viz.study.plan import (
@@ -114,6 +116,9 @@ class Engine:
         self._plans: _Recent[tuple, Plan] = _Recent()
         self._tracks: _Recent[Case, TrackReport] = _Recent()
         self._generation = 0
+        self._beside = ThreadPoolExecutor(1, thread_name_prefix="samen-classic")
+        """Times the classic paths while this thread solves the optimal one warm (IPOPT lets
+        the GIL go while it works: the two overlap)."""
 
     def compute(
         self,
@@ -136,22 +141,24 @@ class Engine:
         """
         sc = case.scenario
         timings: dict[str, float] = {}
-        key_classic = plan_key(sc, classic=True)
-        classic = self._classic.get(key_classic)
-        if classic is None:
-            t0 = time.perf_counter()
-            classic = plan_classic(sc)
-            timings["classic"] = 1e3 * (time.perf_counter() - t0)
-            self._classic.put(key_classic, classic)
-        key_plan = plan_key(sc)
-        plan = self._plans.get(key_plan)
+        key_classic, key_plan = plan_key(sc, classic=True), plan_key(sc)
+        classic, plan = self._classic.get(key_classic), self._plans.get(key_plan)
         if plan is None:
-            t0 = time.perf_counter()
             planner = get_planner(sc.robot, sc.nodes, self.cached_derivatives)
-            plan = plan_case(
-                case, planner=planner, warm=True, classic=classic, theorem2=False, polish=False
-            )
-            timings["optimal"] = 1e3 * (time.perf_counter() - t0)
+            timing = self._beside.submit(self._timed_classic, sc) if classic is None else None
+            t0 = time.perf_counter()
+            try:  # a new start or goal: the classic paths are timed meanwhile
+                begun = planner.begin(sc.start, sc.goal, sc.eps)
+                solving = time.perf_counter() - t0
+            finally:
+                if timing is not None:
+                    classic, timings["classic"] = timing.result()
+                    self._classic.put(key_classic, classic)
+            assert classic is not None
+            t0 = time.perf_counter()
+            plan = plan_case(case, classic=classic, theorem2=False, polish=False, begun=begun)
+            # the optimal path's own work, without the wait for the classic paths
+            timings["optimal"] = 1e3 * (solving + time.perf_counter() - t0)
             self._plans.put(key_plan, plan)
         if on_plan is not None:
             on_plan(case, plan, dict(timings))
@@ -175,3 +182,10 @@ class Engine:
             self._tracks.put(case, track)
         self._generation += 1
         return Snapshot(case, plan, track, timings, self._generation)
+
+    @staticmethod
+    def _timed_classic(scenario: Scenario) -> tuple[ClassicPlan, float]:
+        """The classic paths of ``scenario`` and their wall time [ms]."""
+        t0 = time.perf_counter()
+        classic = plan_classic(scenario)
+        return classic, 1e3 * (time.perf_counter() - t0)

@@ -271,7 +271,8 @@ class OptimalPlanner:
         warm: bool = True,
         seed_costs: Mapping[str, float] | None = None,
     ) -> OptimalPlan:
-        """The least-J trajectory from rest at ``start`` to rest at ``goal``.
+        """The least-J trajectory from rest at ``start`` to rest at ``goal``: :meth:`begin`
+        (the warm solve), then :meth:`PlanSearch.finish` with the seeds.
 
         Args:
             start: start point [m] (validated by the caller).
@@ -285,68 +286,30 @@ class OptimalPlanner:
             InvalidParameterError: for ε < 0 or non-finite.
             SolverError: when no solve succeeds and there is no seed to fall back on.
         """
+        return self.begin(start, goal, eps, warm).finish(seeds, seed_costs)
+
+    def begin(self, start: ArrayLike, goal: ArrayLike, eps: float, warm: bool = True) -> PlanSearch:
+        """The first part of :meth:`plan`, which needs no seeds: the warm solve from the
+        previous answer (none when ``warm`` is False or there is none). The app runs it while
+        another thread times the classic paths, the seeds :meth:`PlanSearch.finish` takes.
+
+        Raises:
+            InvalidParameterError: for ε < 0 or non-finite.
+        """
         param(Scenario, "eps").check(eps)
-        bounds = self.bounds(start, goal)
-        if seed_costs is None:
-            r_d = self.robot.drum_radius
-            seed_costs = {name: trajectory_cost(tr, eps, r_d) for name, tr in seeds.items()}
-        best_seed = min(seed_costs.values(), default=np.inf)
-        attempts: list[Attempt] = []
-        candidates: list[tuple[str, OCPSolution]] = []
-
-        def record(start_name: str, sol: OCPSolution) -> None:
-            attempts.append(Attempt(start_name, sol.status, sol.cost, sol.iterations, sol.solve_ms))
-            if sol.ok and sol.max_violation < FEAS_TOL:
-                candidates.append((start_name, sol))
-
         data = np.concatenate([np.asarray(start, float), np.asarray(goal, float), [eps]])
+        search = PlanSearch(self, self.bounds(start, goal), float(eps), data)
         if warm and self._last is not None:
             secant = self._secant(data)
             if secant is not None:
-                sol = self.ocp.solve(bounds, eps, warm=self._last, secant=secant)
-                if not (sol.ok and sol.max_violation < FEAS_TOL and sol.cost <= best_seed):
-                    # the prediction misled it: record that and start from the answer itself
-                    record("warm, secant predictor", sol)
-                    sol = self.ocp.solve(bounds, eps, warm=self._last)
-            else:
-                sol = self.ocp.solve(bounds, eps, warm=self._last)
-            record("warm", sol)
-        # A warm answer is kept if it beats every seed; otherwise start over from the seeds.
-        if not candidates or candidates[-1][1].cost > best_seed:
-            for name, traj in seeds.items():
-                guess = self.guess_from(traj)
-                record(name, self.ocp.solve(bounds, eps, guess=guess))
-                if eps < CONTINUATION_EPS:
-                    first = self.ocp.solve(bounds, CONTINUATION_EPS, guess=guess)
-                    attempts.append(
-                        Attempt(
-                            f"{name} at ε={CONTINUATION_EPS:g} (continuation start)",
-                            first.status,
-                            math.inf,
-                            first.iterations,
-                            first.solve_ms,
-                        )
-                    )
-                    if first.ok:
-                        record(
-                            f"{name} via ε={CONTINUATION_EPS:g}",
-                            self.ocp.solve(bounds, eps, warm=first),
-                        )
-
-        total_ms = sum(a.solve_ms for a in attempts)
-        # The least J of the motion handed out wins: the exported 1 ms trajectory, within the
-        # bounds at every sample, against the seeds' own (CONVENTIONS.md: one quadrature).
-        for name, sol in sorted(candidates, key=lambda c: c[1].cost):
-            plan = self._from_solution(sol, eps, name, attempts, total_ms)
-            excess = bound_excess(self.robot, plan.trajectory)
-            if max(excess.values()) <= BOUND_TOL and plan.cost <= best_seed:
-                self._remember(sol, data, warm_from=name == "warm")
-                return plan
-        if not seeds:
-            detail = "; ".join(f"{a.start}: {a.status}" for a in attempts) or "no start"
-            raise SolverError(f"the optimal planner found no feasible answer ({detail})")
-        name = min(seed_costs, key=seed_costs.__getitem__)
-        return self._from_seed(name, seeds[name], eps, seed_costs[name], attempts, total_ms)
+                sol = self.ocp.solve(search.bounds, eps, warm=self._last, secant=secant)
+                if search.feasible(sol):
+                    search.secant_answer = sol  # kept, if it beats the seeds (finish)
+                    return search
+                # the prediction misled it: record that and start from the answer itself
+                search.record("warm, secant predictor", sol)
+            search.record("warm", self.ocp.solve(search.bounds, eps, warm=self._last))
+        return search
 
     def _remember(self, sol: OCPSolution, data: FloatArray, warm_from: bool) -> None:
         """Keep ``sol`` (for the data ``data``) for the next warm start; the one before it
@@ -410,6 +373,102 @@ class OptimalPlanner:
             solve_ms=total_ms,
             attempts=tuple(attempts),
         )
+
+
+class PlanSearch:
+    """One plan in the making (:meth:`OptimalPlanner.begin`): the solves tried so far and
+    the feasible answers among them; :meth:`finish` completes it with the seeds."""
+
+    def __init__(self, planner: OptimalPlanner, bounds: Bounds, eps: float, data: FloatArray):
+        self.planner = planner
+        self.bounds = bounds
+        self.eps = eps
+        self.data = data
+        """(start, goal, ε): what the planner remembers its answer under."""
+        self.attempts: list[Attempt] = []
+        self.candidates: list[tuple[str, OCPSolution]] = []
+        self.secant_answer: OCPSolution | None = None
+        """A feasible warm answer from the secant predictor, not yet recorded: it is the
+        ``"warm"`` answer if it beats the seeds, else the plain warm start is tried too."""
+
+    def made_for(self, start: ArrayLike, goal: ArrayLike, eps: float) -> bool:
+        """Whether this search is of that start, goal and ε."""
+        data = np.concatenate([np.asarray(start, float), np.asarray(goal, float), [eps]])
+        return bool(np.array_equal(data, self.data))
+
+    @staticmethod
+    def feasible(sol: OCPSolution) -> bool:
+        """Whether a solve succeeded within the feasibility tolerance."""
+        return sol.ok and sol.max_violation < FEAS_TOL
+
+    def record(self, start_name: str, sol: OCPSolution) -> None:
+        """Keep a solve among the attempts, and among the candidates when feasible."""
+        self.attempts.append(
+            Attempt(start_name, sol.status, sol.cost, sol.iterations, sol.solve_ms)
+        )
+        if self.feasible(sol):
+            self.candidates.append((start_name, sol))
+
+    def finish(
+        self, seeds: Mapping[str, Trajectory], seed_costs: Mapping[str, float] | None = None
+    ) -> OptimalPlan:
+        """The plan: the warm answer if it beats every seed, else the best of the solves
+        from the seeds (and by continuation from ε = 0.05 at small ε), never one worse than
+        the best seed (then that seed is returned). See :meth:`OptimalPlanner.plan`.
+
+        Raises:
+            SolverError: when no solve succeeds and there is no seed to fall back on.
+        """
+        planner, bounds, eps = self.planner, self.bounds, self.eps
+        if seed_costs is None:
+            r_d = planner.robot.drum_radius
+            seed_costs = {name: trajectory_cost(tr, eps, r_d) for name, tr in seeds.items()}
+        best_seed = min(seed_costs.values(), default=np.inf)
+        if self.secant_answer is not None:
+            sol, self.secant_answer = self.secant_answer, None
+            if sol.cost <= best_seed:
+                self.record("warm", sol)
+            else:  # it lost to a seed: start from the last answer itself, as without it
+                self.record("warm, secant predictor", sol)
+                assert planner._last is not None
+                self.record("warm", planner.ocp.solve(bounds, eps, warm=planner._last))
+        candidates, attempts = self.candidates, self.attempts
+        # A warm answer is kept if it beats every seed; otherwise start over from the seeds.
+        if not candidates or candidates[-1][1].cost > best_seed:
+            for name, traj in seeds.items():
+                guess = planner.guess_from(traj)
+                self.record(name, planner.ocp.solve(bounds, eps, guess=guess))
+                if eps < CONTINUATION_EPS:
+                    first = planner.ocp.solve(bounds, CONTINUATION_EPS, guess=guess)
+                    attempts.append(
+                        Attempt(
+                            f"{name} at ε={CONTINUATION_EPS:g} (continuation start)",
+                            first.status,
+                            math.inf,
+                            first.iterations,
+                            first.solve_ms,
+                        )
+                    )
+                    if first.ok:
+                        self.record(
+                            f"{name} via ε={CONTINUATION_EPS:g}",
+                            planner.ocp.solve(bounds, eps, warm=first),
+                        )
+
+        total_ms = sum(a.solve_ms for a in attempts)
+        # The least J of the motion handed out wins: the exported 1 ms trajectory, within the
+        # bounds at every sample, against the seeds' own (CONVENTIONS.md: one quadrature).
+        for name, sol in sorted(candidates, key=lambda c: c[1].cost):
+            plan = planner._from_solution(sol, eps, name, attempts, total_ms)
+            excess = bound_excess(planner.robot, plan.trajectory)
+            if max(excess.values()) <= BOUND_TOL and plan.cost <= best_seed:
+                planner._remember(sol, self.data, warm_from=name == "warm")
+                return plan
+        if not seeds:
+            detail = "; ".join(f"{a.start}: {a.status}" for a in attempts) or "no start"
+            raise SolverError(f"the optimal planner found no feasible answer ({detail})")
+        name = min(seed_costs, key=seed_costs.__getitem__)
+        return planner._from_seed(name, seeds[name], eps, seed_costs[name], attempts, total_ms)
 
 
 def polish_plan(robot: RobotParams, plan: OptimalPlan) -> OptimalPlan:

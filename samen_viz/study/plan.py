@@ -20,7 +20,7 @@ from samen_viz.errors import InvalidParameterError
 from samen_viz.outcome import Code, Outcome
 from samen_viz.planning.brachistochrone import Cycloid, solve_cycloid
 from samen_viz.planning.linear import line_bead_time
-from samen_viz.planning.optimal import OptimalPlan, OptimalPlanner, polish_plan
+from samen_viz.planning.optimal import OptimalPlan, OptimalPlanner, PlanSearch, polish_plan
 from samen_viz.planning.paths import LinePath
 from samen_viz.planning.retime import DEFAULT_GRID, retime
 from samen_viz.scenario_file import case_to_dict, scenario_to_dict
@@ -279,6 +279,7 @@ def plan_case(
     classic: ClassicPlan | None = None,
     theorem2: bool = True,
     polish: bool = True,
+    begun: PlanSearch | None = None,
 ) -> Plan:
     """Plan the three paths of a case and check Theorem 2.
 
@@ -294,6 +295,9 @@ def plan_case(
             the optimal path first.
         polish: give the optimal path its polished 1 ms motion (:func:`with_polish`; the app
             shows Table 1 before, its t_f and J are the same to 1e-11).
+        begun: the optimal plan's warm solve, made already by ``planner.begin`` for this
+            case (the app makes it while the classic paths are timed); it is finished here
+            with the classic paths as seeds.
 
     Raises:
         SolverError: when the optimal planner finds no feasible answer and no seed exists.
@@ -310,10 +314,14 @@ def plan_case(
     }
     if not optimal:
         return Plan(sc, paths)
-    planner = planner or get_planner(sc.robot, sc.nodes)
     seeds = {n: p.trajectory for n, p in paths.items() if p.trajectory is not None}
     costs = {n: paths[n].cost for n in seeds}
-    opt = planner.plan(sc.start, sc.goal, sc.eps, seeds, warm=warm, seed_costs=costs)
+    if begun is None:
+        planner = planner or get_planner(sc.robot, sc.nodes)
+        begun = planner.begin(sc.start, sc.goal, sc.eps, warm)
+    elif not begun.made_for(sc.start, sc.goal, sc.eps):
+        raise ValueError("plan_case: the begun plan is not one of this case's start, goal and ε")
+    opt = begun.finish(seeds, costs)
     optimal_path = PathResult(
         "optimal", Code.OK, None, None, opt.time, opt.cost, opt.trajectory, optimal=opt
     )
