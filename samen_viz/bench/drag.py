@@ -56,7 +56,9 @@ def scripted_drag(app: Any, name: str = "goal") -> dict[str, float]:
         node = f"/gizmos/{name}"
         start = app.snapshot.case.scenario
         x0, y0, z0 = start.goal_world if name == "goal" else start.start_world
-        sent_before = len(app.probe.plans_sent)
+        # the probe keeps only its latest plans: this drag's are told by their time, not by
+        # their place in its list
+        t_begin = time.monotonic()
         page.send(vm.TransformControlsDragStartMessage(name=node))
         t_start = time.monotonic()
         goals = round(DRAG_S / EVERY_S)
@@ -68,15 +70,18 @@ def scripted_drag(app: Any, name: str = "goal") -> dict[str, float]:
         page.send(vm.TransformControlsDragEndMessage(name=node))
         t_end = time.monotonic()
 
+        def this_drag() -> list[tuple[float, tuple[float, ...]]]:
+            return [(t, goal) for t, goal in list(app.probe.plans_sent) if t >= t_begin]
+
         def last_sent() -> float | None:
-            for t, goal in list(app.probe.plans_sent)[sent_before:]:
+            for t, goal in this_drag():
                 if all(abs(a - b) < 5e-4 for a, b in zip(goal, last, strict=True)):
                     return t
             return None
 
         while (t_last := last_sent()) is None and time.monotonic() < t_end + LAST_WAIT_S:
             time.sleep(0.005)
-        sent = list(app.probe.plans_sent)[sent_before:]
+        sent = this_drag()
         during = sum(1 for t, _ in sent if t_start <= t <= t_end)
         missed = {}
         if t_last is None:  # say what came instead (a bench, not a test: it reports)
