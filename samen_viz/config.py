@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -179,10 +180,50 @@ continuation solves from every seed), and the time grows faster than the node co
 MAX_EPS = 100.0
 """Largest ε accepted [1/(N·m)]; beyond it J is effort alone, to many digits."""
 
+MAX_SHOT_POINTS = 20
+"""Most points of a shot, its start and goal included (issue 21): each inner point is a phase
+boundary of the optimal planner, whose problem grows with every phase."""
+
+
+@dataclass(frozen=True)
+class Waypoint:
+    """An inner point of a shot: where the camera goes between the start and the goal, and
+    whether it passes through (at whatever speed is best) or stops there (at rest)."""
+
+    point: tuple[float, float, float]
+    """The point [m] (three numbers; checked against the workspace with the scenario, by
+    :func:`~samen_viz.study.case.validate_scenario`)."""
+    passes: bool = False
+    """True: the camera passes through; False: it arrives at rest (a stop)."""
+
+    def __post_init__(self) -> None:
+        try:
+            point = tuple(float(x) for x in self.point)
+        except (TypeError, ValueError):
+            raise InvalidParameterError(
+                f"a shot's point must be three numbers (x, y, z) in m, got {self.point!r}",
+                param="via",
+            ) from None
+        if len(point) != 3:
+            raise InvalidParameterError(
+                f"a shot's point must be three numbers (x, y, z) in m, got {len(point)}",
+                param="via",
+            )
+        if not isinstance(self.passes, bool | np.bool_):
+            raise InvalidParameterError(
+                f"a shot's point passes (true) or stops (false), got {self.passes!r}",
+                param="via",
+            )
+        object.__setattr__(self, "point", point)
+        object.__setattr__(self, "passes", bool(self.passes))
+
 
 @dataclass(frozen=True)
 class Scenario:
-    """One planning case: the robot, the two rest points and the optimal planner's settings."""
+    """One planning case: the robot, the two rest points and the optimal planner's settings;
+    with ``via``, a *shot* through several points (issue 21), from ``start`` through each
+    inner point in order to ``goal``. Without ``via`` it is a move, exactly as before shots
+    existed (equal, hashed and planned the same)."""
 
     robot: RobotParams = field(default_factory=RobotParams)
     """The cable robot."""
@@ -202,9 +243,81 @@ class Scenario:
     """Grid nodes of the optimal planner's transcription."""
     preset: str = "paper"
     """Name of the preset this scenario came from."""
+    via: tuple[Waypoint, ...] = ()
+    """The inner points of a shot, in order (empty for a move of two points); each a stop
+    or a pass. The start and the goal are always stops."""
 
     def __post_init__(self) -> None:
         check_params(self)  # ε and the nodes against their Params (60.0 stored as 60)
+        via = tuple(self.via)
+        for w in via:
+            if not isinstance(w, Waypoint):
+                raise InvalidParameterError(
+                    f"a shot's inner points must be Waypoints, got {w!r}", param="via"
+                )
+        object.__setattr__(self, "via", via)
+
+    @property
+    def is_shot(self) -> bool:
+        """Whether this is a shot through inner points (else a move of two points)."""
+        return bool(self.via)
+
+    @property
+    def points(self) -> tuple[tuple[float, float, float], ...]:
+        """Every point in order: the start, the inner points, the goal [m]. K entries."""
+        return (
+            tuple(self.start),
+            *(w.point for w in self.via),
+            tuple(self.goal),
+        )  # type: ignore[return-value]
+
+    @property
+    def points_world(self) -> NDArray[np.float64]:
+        """:attr:`points` as an array [m]. Shape (K, 3). Read-only."""
+        a = np.array(self.points, dtype=float)
+        a.setflags(write=False)
+        return a
+
+    @property
+    def passes(self) -> tuple[bool, ...]:
+        """Whether the camera passes each point (True) or stops there (False), in the order
+        of :attr:`points`: False at both ends. K entries."""
+        return (False, *(w.passes for w in self.via), False)
+
+    def with_points(
+        self, points: Sequence[Sequence[float]], passes: Sequence[bool] | None = None
+    ) -> Scenario:
+        """A copy that goes through ``points`` in order (the start, the inner points, the
+        goal), passing where ``passes`` says True (default: a stop at every point). Two points
+        make a move (no ``via``), exactly as ``replace(start=…, goal=…)``.
+
+        Raises:
+            InvalidParameterError: for fewer than 2 or more than :data:`MAX_SHOT_POINTS`
+                points, ``passes`` of another length than ``points``, or a pass at an end.
+        """
+        pts = [tuple(float(x) for x in p) for p in points]
+        k = len(pts)
+        if not 2 <= k <= MAX_SHOT_POINTS:
+            raise InvalidParameterError(
+                f"a shot has 2 to {MAX_SHOT_POINTS} points (its start and goal included), got {k}",
+                param="points",
+            )
+        flags = [False] * k if passes is None else [bool(x) for x in passes]
+        if len(flags) != k:
+            raise InvalidParameterError(
+                f"a shot's passes must have one entry per point ({k}), got {len(flags)}",
+                param="passes",
+            )
+        for i in (0, k - 1):
+            if flags[i]:
+                which = "start" if i == 0 else "goal"
+                raise InvalidParameterError(
+                    f"point {i + 1} of {k}, the {which}, is a stop: a shot starts and ends at "
+                    "rest (its passes must be false at both ends)",
+                    param="passes",
+                )
+        via = tuple(Waypoint(p, f) for p, f in zip(pts[1:-1], flags[1:-1], strict=True))
+        return self.replace(start=pts[0], goal=pts[-1], via=via)
 
     @property
     def start_world(self) -> NDArray[np.float64]:

@@ -115,3 +115,58 @@ def test_every_preset_has_a_one_line_description(name: str) -> None:
     assert set(PRESET_NOTES) == set(PRESETS)
     assert "\n" not in PRESET_NOTES[name]
     assert PRESETS[name].preset == name
+
+
+def test_a_scenario_without_via_is_todays_move() -> None:
+    """No inner points: the same scenario as before shots existed — equal, hashed alike —
+    and its points are start and goal, both stops."""
+    from samen_viz.config import Scenario
+
+    sc = preset("paper")
+    assert sc.via == () and not sc.is_shot
+    assert sc == Scenario(via=()) and hash(sc) == hash(Scenario(via=[]))
+    assert sc.points == (sc.start, sc.goal) and sc.passes == (False, False)
+    assert sc.points_world.shape == (2, 3) and not sc.points_world.flags.writeable
+    assert sc.with_points([sc.start, sc.goal]) == sc
+
+
+def test_a_shot_has_its_points_and_passes_in_order() -> None:
+    """with_points: the start, the inner points as Waypoints (pass or stop), the goal."""
+    from samen_viz.config import Waypoint
+
+    sc = preset().with_points([(5, 6, -0.05), (5, 6, -0.5), (6, 6, -1), (5, 5, -1)], [0, 1, 0, 0])
+    assert sc.is_shot and sc.start == (5.0, 6.0, -0.05) and sc.goal == (5.0, 5.0, -1.0)
+    assert sc.via == (Waypoint((5.0, 6.0, -0.5), True), Waypoint((6.0, 6.0, -1.0), False))
+    assert sc.passes == (False, True, False, False)
+    assert sc.points_world.tolist() == [[5, 6, -0.05], [5, 6, -0.5], [6, 6, -1], [5, 5, -1]]
+    assert sc != preset() and sc == preset().replace(via=sc.via, start=sc.start, goal=sc.goal)
+
+
+@pytest.mark.parametrize(
+    ("points", "passes", "match"),
+    [
+        ([(5, 6, -1)], None, "a shot has 2 to 20 points .*, got 1"),
+        ([(5, 6, -1)] * 21, None, "a shot has 2 to 20 points .*, got 21"),
+        ([(5, 6, -1), (5, 6, -2)], [False], r"one entry per point \(2\), got 1"),
+        ([(5, 6, -1), (5, 6, -2), (5, 6, -3)], [True, False, False], "point 1 of 3, the start"),
+        ([(5, 6, -1), (5, 6, -2), (5, 6, -3)], [False, False, True], "point 3 of 3, the goal"),
+        ([(5, 6, -1), (5, 6), (5, 6, -3)], None, "three numbers"),
+    ],
+)
+def test_a_shot_that_cannot_be_is_a_typed_error(points, passes, match: str) -> None:
+    """Too few or too many points, passes that do not fit, a pass at an end, a bad point."""
+    with pytest.raises(InvalidParameterError, match=match):
+        preset().with_points(points, passes)
+
+
+def test_a_waypoint_is_a_point_and_a_flag() -> None:
+    """A waypoint stores three floats and a bool; anything else is refused."""
+    from samen_viz.config import MAX_SHOT_POINTS, Waypoint
+
+    assert MAX_SHOT_POINTS == 20
+    w = Waypoint([1, 2, 3], True)  # type: ignore[arg-type]
+    assert w.point == (1.0, 2.0, 3.0) and w.passes is True and Waypoint((1, 2, 3)).passes is False
+    with pytest.raises(InvalidParameterError, match=r"passes .* or stops"):
+        Waypoint((1, 2, 3), "yes")  # type: ignore[arg-type]
+    with pytest.raises(InvalidParameterError, match="must be Waypoints"):
+        preset().replace(via=((1.0, 2.0, 3.0),))

@@ -102,6 +102,26 @@ def test_the_plan_key_follows_what_a_plan_depends_on(scenario: Scenario) -> None
     assert timed.fits(scenario) and not timed.fits(heavier) and not timed.fits(moved)
 
 
+def test_the_plan_key_of_a_shot_holds_its_points(scenario: Scenario) -> None:
+    """A move's key is today's (robot, start, goal[, ε, nodes]); a shot's adds its inner
+    points with their passes: another point, or a pass made a stop, is another plan."""
+    from samen_viz.study.plan import plan_key
+
+    sc = scenario
+    today = (sc.robot, tuple(map(float, sc.start)), tuple(map(float, sc.goal)))
+    assert plan_key(sc, classic=True) == today
+    assert plan_key(sc) == (*today, float(sc.eps), int(sc.nodes))
+    mid = (5.1, 5.9, -0.3)
+    shot = sc.with_points([sc.start, mid, sc.goal], [False, True, False])
+    keys = {
+        plan_key(s, classic=c)
+        for s in (sc, shot, sc.with_points([sc.start, mid, sc.goal]))
+        for c in (True, False)
+    }
+    assert len(keys) == 6
+    assert plan_key(shot, classic=True) == (*today, (((5.1, 5.9, -0.3), True),))
+
+
 def test_check_nodes_agrees_with_an_independent_finer_solve() -> None:
     from samen_viz.config import preset as _preset
     from samen_viz.planning.optimal import OptimalPlanner

@@ -19,12 +19,14 @@ from samen_viz.outcome import Code
 from samen_viz.params import params_of
 from samen_viz.scenario_file import (
     KEYS,
+    SHOT_KEYS,
     case_from_dict,
     case_to_dict,
     case_to_toml,
     load_case,
     scenario_to_dict,
 )
+from samen_viz.scenario_file.keys import move_keys
 from samen_viz.sim import PlantParams, SimSettings
 from samen_viz.study.case import Case
 
@@ -115,13 +117,17 @@ def test_a_random_case_reads_back_exactly(case: Case) -> None:
 
 def test_the_keys_are_the_dataclass_fields() -> None:
     """[robot] has RobotParams' fields, [move] the Scenario's (its robot and preset are the
-    section and the top key), [tracking] every field of the four settings dataclasses but the
-    controllers' names: in that order, each with its unit where it has one."""
+    section and the top key; its via, a shot's inner points, is written with the start and
+    goal as the shot's points and passes, in their place), [tracking] every field of the four
+    settings dataclasses but the controllers' names: in that order, each with its unit where
+    it has one."""
     names = {s: [k.name for k in keys] for s, keys in KEYS.items()}
     assert names["robot"] == [f.name for f in dataclasses.fields(RobotParams)]
     assert names["move"] == [
-        f.name for f in dataclasses.fields(Scenario) if f.name not in ("robot", "preset")
+        f.name for f in dataclasses.fields(Scenario) if f.name not in ("robot", "preset", "via")
     ]
+    assert [k.name for k in move_keys(shot=True)] == ["points", "passes", "eps", "nodes"]
+    assert all(hasattr(Scenario(), k.name) for k in SHOT_KEYS)  # its properties
     assert names["tracking"] == [
         f.name for cls in TRACKING.values() for f in dataclasses.fields(cls) if f.name != "name"
     ]
@@ -372,3 +378,115 @@ def test_the_readmes_example_is_a_scenario_file() -> None:
         plant=dataclasses.replace(plant, wind=(0.0, 4.0, 0.0)),
         sim=sim,
     )
+
+
+# --------------------------------------------------------------------------------------------
+# a shot through several points (issue 21): [move] points and passes
+# --------------------------------------------------------------------------------------------
+
+SHOT = ((5.0, 6.0, -0.05), (5.1, 5.9, -0.3), (5.3, 5.7, -0.3), (5.2, 5.8, -0.55))
+
+
+def test_a_shots_file_has_points_and_passes_and_reads_back_exactly() -> None:
+    """A shot writes [move] points and passes in place of start and goal, with their units,
+    and reads back to an equal case (TOML and JSON); a move's file has no points at all."""
+    sc = preset().with_points(SHOT, [False, True, False, False])
+    case = Case(scenario=sc)
+    text = case_to_toml(case)
+    move = tomllib.loads(text)["move"]
+    assert list(move) == ["points", "passes", "eps", "nodes"]
+    assert move["points"] == [list(p) for p in SHOT]
+    assert move["passes"] == [False, True, False, False]
+    assert "passes = [false, true, false, false]  # per point: " in text
+    assert load_case(text) == case and case_to_toml(load_case(text)) == text
+    assert load_case(json.loads(json.dumps(case_to_dict(case)))) == case
+    assert list(case_to_dict(Case())["move"]) == ["start", "goal", "eps", "nodes"]
+
+
+def test_passes_left_out_are_stops_and_two_points_are_a_move() -> None:
+    """`points` alone: every point a stop; two points: the move of that start and goal, equal
+    to one written with start and goal."""
+    shot = load_case("[move]\npoints = [[5, 6, -0.05], [5.1, 5.9, -0.3], [5.2, 5.8, -0.55]]\n")
+    assert shot.scenario.passes == (False, False, False) and shot.scenario.is_shot
+    two = load_case("[move]\npoints = [[5, 6, -0.05], [5.2, 5.8, -0.8]]\n")
+    assert two == load_case("[move]\nstart = [5, 6, -0.05]\ngoal = [5.2, 5.8, -0.8]\n")
+    assert not two.scenario.is_shot
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.filter_too_much])
+@given(
+    points=st.lists(
+        st.tuples(_floats(1.0, 9.0), _floats(1.0, 11.0), _floats(-2.9, -0.05)),
+        min_size=2,
+        max_size=20,
+    ),
+    flags=st.lists(st.booleans(), min_size=20, max_size=20),
+)
+def test_a_random_shot_reads_back_exactly(points, flags) -> None:
+    """Any valid shot of 2 to 20 points, any passes: write → read is the same case."""
+    passes = [False, *flags[1 : len(points) - 1], False][: len(points)]
+    try:
+        case = Case(scenario=preset().with_points(points, passes))
+    except InvalidParameterError:  # two points too close, one out of reach
+        reject()
+    text = case_to_toml(case)
+    assert load_case(text) == case and case_to_toml(load_case(text)) == text
+
+
+@pytest.mark.parametrize(
+    ("text", "words", "key"),
+    [
+        ("[move]\npoints = [[5, 6, -0.05]]\n",
+         "move.points must be 2 to 20 points [x, y, z] in m, start to goal, got [[5, 6, -0.05]]",
+         "move.points"),
+        ("[move]\npoints = [" + ", ".join(["[5, 6, -1]"] * 21) + "]\n",
+         "move.points must be 2 to 20 points", "move.points"),
+        ("[move]\npoints = [[5, 6, -0.05], [5, 6]]\n",
+         "move.points[1] must be three numbers [x, y, z] in m, got [5, 6]", "move.points"),
+        ("[move]\npoints = [[5, 6, -0.05], [5, 6, -1]]\ngoal = [5, 6, -1]\n",
+         "move.points and move.goal are both given: move.points is the whole shot, its start "
+         "and goal included, so give either move.points or move.start and move.goal",
+         "move.points"),
+        ("[move]\npasses = [false, false]\n",
+         "move.passes says which of move.points are passed, and the file gives no move.points",
+         "move.passes"),
+        ("[move]\npoints = [[5, 6, -0.05], [5, 6, -0.5], [5, 6, -1]]\npasses = [false, true]\n",
+         "move.passes must have one true or false per point of move.points (3), got 2",
+         "move.passes"),
+        ("[move]\npoints = [[5, 6, -0.05], [5, 6, -0.5], [5, 6, -1]]\n"
+         "passes = [false, true, true]\n",
+         "move.passes[2] must be false: a shot ends at rest (its first and last points are "
+         "stops), got true", "move.passes"),
+        ("[move]\npoints = [[5, 6, -0.05], [5, 6, -1]]\npasses = [0, 0]\n",
+         "move.passes must be a list of true (passed) or false (a stop), one per point, got "
+         "[0, 0]", "move.passes"),
+        ("[move]\npoints = [[5, 6, -0.05], [5, 6, -4], [5, 6, -1]]\n",
+         "move.points: point 2 of 3 (5, 6, -4) m: z = -4 m is below the floor at z = -3 m",
+         "move.points"),
+        ("[move]\npoints = [[5, 6, -0.05], [0.05, 0.05, -2.9], [5, 6, -1]]\n",
+         "move.points: point 2 of 3 (0.05, 0.05, -2.9) m is out of reach: the robot cannot hang",
+         "move.points"),
+        ("[move]\npoints = [[5, 6, -0.05], [5, 6, -1], [5, 6, -1]]\n",
+         "move.points: point 3 of 3 (5, 6, -1) m is 0 m from point 2 before it: consecutive "
+         "points must be at least 0.001 m apart (a segment of zero length)", "move.points"),
+        ("[move]\npoints = [[5, 6, 0.5], [5, 6, -1]]\n",
+         "move.points: start z = 0.5 m is at or above the anchor plane", "move.points"),
+    ],
+)  # fmt: skip
+def test_each_mistake_in_a_shot_names_the_key_and_the_point(
+    text: str, words: str, key: str
+) -> None:
+    """A shot's mistakes: the count, a point's shape, points with start or goal, passes that
+    do not fit the points or pass at an end, a point out of the workspace or repeated — each
+    naming the file, the key and the point by its place in the shot."""
+    with pytest.raises(ScenarioFileError) as info:
+        load_case(text, name="s.toml")
+    message = str(info.value)
+    assert message.startswith("s.toml: ") and words in message, message
+    assert info.value.key == key
+
+
+def test_a_loop_back_to_an_earlier_point_is_a_shot() -> None:
+    """Back to the start through another point: not a repeat (only consecutive points are)."""
+    case = load_case("[move]\npoints = [[5, 6, -0.5], [5, 6.5, -1], [5, 6, -0.5]]\n")
+    assert case.scenario.start == case.scenario.goal

@@ -10,6 +10,9 @@ key the default scaled to the file's payload (:func:`~samen_viz.study.case.scale
     mass = 2.0                # kg
     [move]                    # Scenario: start, goal, eps, nodes
     goal = [5.2, 5.8, -0.55]  # m
+    # or a shot through several points, in place of start and goal:
+    # points = [[5.0, 6.0, -0.05], [5.1, 5.9, -0.3], [5.2, 5.8, -0.55]]
+    # passes = [false, true, false]   # passed through, or a stop (the ends always stop)
     [tracking]                # the Params of PID, SlidingMode, PlantParams and SimSettings
     kp = 9600.0               # N/m
 
@@ -33,13 +36,14 @@ unit), :mod:`~samen_viz.scenario_file.read` (:func:`load_case`, :func:`case_from
 :func:`case_to_toml`); their names are re-exported here.
 """
 
-from samen_viz.scenario_file.keys import KEYS, SECTIONS, TRACKING_PARTS, Key
+from samen_viz.scenario_file.keys import KEYS, SECTIONS, SHOT_KEYS, TRACKING_PARTS, Key
 from samen_viz.scenario_file.read import case_from_dict, load_case
 from samen_viz.scenario_file.write import case_to_dict, case_to_toml, scenario_to_dict
 
 __all__ = [
     "KEYS",
     "SECTIONS",
+    "SHOT_KEYS",
     "TRACKING_PARTS",
     "Key",
     "case_from_dict",

@@ -1,7 +1,8 @@
 """The keys of a scenario file: its sections, and every key's section, field, kind and unit.
 
 The keys are the dataclasses' fields, unchanged: ``[robot]`` the :class:`RobotParams`,
-``[move]`` the :class:`Scenario`'s start, goal and Params, ``[tracking]`` the Params of the
+``[move]`` the :class:`Scenario`'s start, goal and Params (a shot: its points and passes in
+place of start and goal, :data:`SHOT_KEYS`), ``[tracking]`` the Params of the
 dataclasses in :data:`TRACKING_PARTS` (one flat section: their names do not collide).
 """
 
@@ -11,7 +12,7 @@ import dataclasses
 import numbers
 from dataclasses import dataclass
 
-from samen_viz.config import RobotParams, Scenario
+from samen_viz.config import MAX_SHOT_POINTS, RobotParams, Scenario
 from samen_viz.control import PID, SlidingMode
 from samen_viz.params import params_of
 from samen_viz.sim.plant import PlantParams
@@ -57,7 +58,9 @@ class Key:
     """What it sets: ``robot`` (the scenario's robot), ``scenario``, or a Case attribute
     (``pid``, ``smc``, ``plant``, ``sim``)."""
     kind: str
-    """``number``, ``integer``, ``point`` (three numbers) or ``anchors`` (4 × 3 numbers)."""
+    """``number``, ``integer``, ``vector`` (three numbers), ``anchors`` (4 × 3 numbers),
+    ``points`` (2 to ``MAX_SHOT_POINTS`` × 3 numbers), ``flags`` (one true or false a point)
+    or ``value`` (as it is)."""
     unit: str
     """SI unit; empty for a pure number."""
     doc: str
@@ -94,6 +97,28 @@ def _move_keys() -> tuple[Key, ...]:
     return points + _param_keys("move", "scenario", Scenario)
 
 
+SHOT_KEYS: tuple[Key, ...] = (
+    Key(
+        "move",
+        "points",
+        "scenario",
+        "points",
+        "m",
+        f"a shot's points in order, start to goal (2 to {MAX_SHOT_POINTS}; in place of start and "
+        "goal)",
+    ),
+    Key(
+        "move",
+        "passes",
+        "scenario",
+        "flags",
+        "",
+        "per point: passed through (true) or stopped at (false); false at both ends",
+    ),
+)
+"""The ``[move]`` keys of a shot (the Scenario's ``via`` with its start and goal, issue 21),
+in place of ``start`` and ``goal``: a shot's file has these, a move's file those."""
+
 KEYS: dict[str, tuple[Key, ...]] = {
     "robot": _robot_keys(),
     "move": _move_keys(),
@@ -101,7 +126,29 @@ KEYS: dict[str, tuple[Key, ...]] = {
         k for part, cls in TRACKING_PARTS.items() for k in _param_keys("tracking", part, cls)
     ),
 }
-"""Every key of a scenario file, by section, in the order a file is written."""
+"""Every key of a scenario file, by section, in the order a file is written (a move's: a
+shot's file has :data:`SHOT_KEYS` in place of ``start`` and ``goal``)."""
 
 
-__all__ = ["KEYS", "SECTIONS", "TOP_KEYS", "TRACKING_PARTS", "Key"]
+def move_keys(shot: bool) -> tuple[Key, ...]:
+    """The ``[move]`` keys a file of a move (``shot`` False) or of a shot holds, in order."""
+    if not shot:
+        return KEYS["move"]
+    return SHOT_KEYS + tuple(k for k in KEYS["move"] if k.name not in ("start", "goal"))
+
+
+def section_keys(section: str) -> tuple[Key, ...]:
+    """Every key a file may hold in ``section`` (a move's and a shot's, for ``move``)."""
+    return KEYS[section] + (SHOT_KEYS if section == "move" else ())
+
+
+__all__ = [
+    "KEYS",
+    "SECTIONS",
+    "SHOT_KEYS",
+    "TOP_KEYS",
+    "TRACKING_PARTS",
+    "Key",
+    "move_keys",
+    "section_keys",
+]

@@ -18,9 +18,15 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
-from samen_viz.config import PRESETS, Scenario, preset
+from samen_viz.config import MAX_SHOT_POINTS, PRESETS, Scenario, preset
 from samen_viz.errors import InvalidParameterError, ScenarioFileError
-from samen_viz.scenario_file.keys import KEYS, SECTIONS, TOP_KEYS, TRACKING_PARTS, Key
+from samen_viz.scenario_file.keys import (
+    SECTIONS,
+    TOP_KEYS,
+    TRACKING_PARTS,
+    Key,
+    section_keys,
+)
 from samen_viz.study.case import Case, scaled_to_mass
 from samen_viz.validate import shown
 
@@ -148,7 +154,7 @@ class _Reader:
                     f"{section} must be a section ([{section}]) of keys, got {shown(table)}",
                     section,
                 )
-            known = {k.name: k for k in KEYS[section]}
+            known = {k.name: k for k in section_keys(section)}
             for raw_name, value in table.items():
                 key = known.get(str(raw_name))
                 if key is None:
@@ -156,9 +162,12 @@ class _Reader:
                 values[key.part][key.name] = self._value(key, value)
                 self.given.add(key.dotted)
         robot = self._build(base.robot, values["robot"], "robot")
+        shot = self._shot(values["scenario"])  # points and passes, taken out of the values
         scenario = self._build(
             base, {**values["scenario"], "robot": robot, "preset": base.preset}, "move"
         )
+        if shot is not None:
+            scenario = scenario.with_points(*shot)
         # a key the file leaves out takes the default scaled to the file's payload
         # (study.case.scaled_to_mass: the defaults themselves for the 2 kg camera)
         defaults = dict(zip(TRACKING_PARTS, scaled_to_mass(robot.mass), strict=True))
@@ -169,6 +178,47 @@ class _Reader:
             return Case(scenario=scenario, **parts)
         except InvalidParameterError as exc:  # the endpoints in the robot's workspace
             raise self._located(exc, "move") from None
+
+    def _shot(
+        self, values: dict[str, Any]
+    ) -> tuple[tuple[tuple[float, ...], ...], tuple[bool, ...]] | None:
+        """A shot's ``points`` and ``passes`` (taken out of ``values``), checked against each
+        other; None when the file gives no points (then it is a move, or the preset's)."""
+        points = values.pop("points", None)
+        passes = values.pop("passes", None)
+        if points is None:
+            if passes is not None:
+                raise self.fail(
+                    "move.passes says which of move.points are passed, and the file gives no "
+                    "move.points",
+                    "move.passes",
+                )
+            return None
+        both = [f"move.{n}" for n in ("start", "goal") if n in values]
+        if both:
+            raise self.fail(
+                f"move.points and {' and '.join(both)} are both given: move.points is the whole "
+                "shot, its start and goal included, so give either move.points or move.start "
+                "and move.goal",
+                "move.points",
+            )
+        k = len(points)
+        if passes is None:
+            passes = (False,) * k
+        if len(passes) != k:
+            raise self.fail(
+                f"move.passes must have one true or false per point of move.points ({k}), got "
+                f"{len(passes)}",
+                "move.passes",
+            )
+        for i, word in ((0, "starts"), (k - 1, "ends")):
+            if passes[i]:
+                raise self.fail(
+                    f"move.passes[{i}] must be false: a shot {word} at rest (its first and last "
+                    "points are stops), got true",
+                    "move.passes",
+                )
+        return points, passes
 
     def _base(self, data: Mapping[str, Any], override: str | None) -> Scenario:
         if override is not None:  # the caller's choice, not the file's: its own error
@@ -208,7 +258,7 @@ class _Reader:
         home = self._home_of(name)
         if home is not None:
             return self.fail(f"unknown key {dotted}; {name} belongs in [{home}]", dotted)
-        names = [k.name for k in KEYS[section]]
+        names = [k.name for k in section_keys(section)]
         near = difflib.get_close_matches(name, names, n=1)
         if near:
             return self.fail(f"unknown key {dotted}; did you mean {section}.{near[0]}?", dotted)
@@ -218,7 +268,7 @@ class _Reader:
     def _home_of(name: str) -> str | None:
         """The section that has a key ``name``, if one does."""
         for section in SECTIONS:
-            if any(k.name == name for k in KEYS[section]):
+            if any(k.name == name for k in section_keys(section)):
                 return section
         return None
 
@@ -237,6 +287,25 @@ class _Reader:
             )
         if key.kind == "vector":
             return self._point(key.dotted, value, key.unit, key.dotted)
+        if key.kind == "points":
+            if not isinstance(value, list | tuple) or not 2 <= len(value) <= MAX_SHOT_POINTS:
+                raise self.fail(
+                    f"{key.dotted} must be 2 to {MAX_SHOT_POINTS} points [x, y, z] in m, start "
+                    f"to goal, got {shown(value, 80)}",
+                    key.dotted,
+                )
+            return tuple(
+                self._point(f"{key.dotted}[{i}]", row, "m", key.dotted)
+                for i, row in enumerate(value)
+            )
+        if key.kind == "flags":
+            if not isinstance(value, list | tuple) or not all(isinstance(x, bool) for x in value):
+                raise self.fail(
+                    f"{key.dotted} must be a list of true (passed) or false (a stop), one per "
+                    f"point, got {shown(value, 80)}",
+                    key.dotted,
+                )
+            return tuple(value)
         if key.kind == "value":
             return _tuples(value)
         if isinstance(value, bool) or not isinstance(value, numbers.Real):
@@ -278,7 +347,10 @@ class _Reader:
         """The dataclass's error, its field named as the file's key (``robot.mass must …``),
         saying so when the value is the preset's, not the file's."""
         text = str(exc)
-        keys = KEYS[section]
+        if section == "move" and "move.points" in self.given and exc.param in _POINT_PARAMS:
+            # the file gave the points as one list: its errors are that key's
+            return self.fail(f"move.points: {text}", "move.points", exc.code)
+        keys = section_keys(section)
         named = [k for k in keys if k.name == exc.param]
         # RobotParams names some fields only in its words (no param): find them there
         for k in named or (keys if section == "robot" else ()):
@@ -291,6 +363,11 @@ class _Reader:
         if named:
             return self.fail(f"{named[0].dotted}: {text}", named[0].dotted, exc.code)
         return self.fail(f"[{section}]: {text}", None, exc.code)
+
+
+_POINT_PARAMS = {None, "start", "goal", "via", "stop_at", "points", "passes"}
+"""The params of the scenario's points' errors (:func:`~samen_viz.study.case.validate_scenario`;
+None: start and goal too close)."""
 
 
 def _tuples(value: Any) -> Any:

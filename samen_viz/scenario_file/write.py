@@ -8,7 +8,7 @@ from typing import Any
 
 from samen_viz.config import PRESETS, Scenario
 from samen_viz.errors import ScenarioFileError
-from samen_viz.scenario_file.keys import KEYS, SECTIONS, TRACKING_PARTS, Key
+from samen_viz.scenario_file.keys import KEYS, SECTIONS, TRACKING_PARTS, Key, move_keys
 from samen_viz.study.case import Case
 
 _TRACKING_TITLES = {
@@ -39,6 +39,10 @@ def _plain(key: Key, value: Any) -> Any:
         return [[float(x) for x in row] for row in value]
     if key.kind == "vector":
         return [float(x) for x in value]
+    if key.kind == "points":
+        return [[float(x) for x in row] for row in value]
+    if key.kind == "flags":
+        return [bool(x) for x in value]
     return int(value) if key.kind == "integer" else float(value)
 
 
@@ -76,14 +80,22 @@ def case_to_dict(case: Case, *, tracking: bool = True) -> dict[str, Any]:
     out: dict[str, Any] = {"preset": case.scenario.preset}
     for section in SECTIONS if tracking else SECTIONS[:2]:
         out[section] = {
-            k.name: _plain(k, getattr(_part_of(case, k.part), k.name)) for k in KEYS[section]
+            k.name: _plain(k, getattr(_part_of(case, k.part), k.name)) for k in _keys(case, section)
         }
     return out
+
+
+def _keys(case: Case, section: str) -> tuple[Key, ...]:
+    """The keys written in ``section``: a shot's ``[move]`` has its points and passes in
+    place of start and goal (so a move's file is as it always was)."""
+    return move_keys(case.scenario.is_shot) if section == "move" else KEYS[section]
 
 
 def _toml_value(value: Any) -> str:
     if isinstance(value, list):
         return "[" + ", ".join(_toml_value(x) for x in value) + "]"
+    if isinstance(value, bool):
+        return "true" if value else "false"
     return str(value) if isinstance(value, int) else repr(value)
 
 
@@ -103,7 +115,7 @@ def case_to_toml(case: Case) -> str:
     for section in SECTIONS:
         lines += ["", f"[{section}]"]
         part = None
-        for k in KEYS[section]:
+        for k in _keys(case, section):
             if section == "tracking" and k.part != part:
                 part = k.part
                 lines.append(f"# {_TRACKING_TITLES[part]}")

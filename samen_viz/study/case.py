@@ -9,11 +9,12 @@ the robot: both points inside its workspace, and far enough apart.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from samen_viz.config import Scenario, preset
+from samen_viz.config import MAX_SHOT_POINTS, Scenario, preset
 from samen_viz.control import PID, Controller, SlidingMode
 from samen_viz.errors import InvalidParameterError, WorkspaceError
 from samen_viz.outcome import Code
@@ -27,13 +28,17 @@ MIN_SEPARATION = 1e-3
 
 
 def validate_scenario(scenario: Scenario) -> Scenario:
-    """Check the start and goal of ``scenario``; return it unchanged if both are valid.
+    """Check the start and goal of ``scenario`` (and a shot's inner points); return it
+    unchanged if all are valid.
 
     Raises:
         InvalidParameterError: for a robot that can hang its camera nowhere in its frame.
         WorkspaceError: for a start or goal outside the workspace.
         InvalidParameterError: for endpoints closer than ``MIN_SEPARATION``.
+        InvalidParameterError, WorkspaceError: for a shot (:func:`validate_shot`).
     """
+    if scenario.is_shot:
+        return validate_shot(scenario)
     robot = scenario.robot
     try:
         start = validate_point(robot, scenario.start, "start")
@@ -49,6 +54,68 @@ def validate_scenario(scenario: Scenario) -> Scenario:
             code=Code.TOO_CLOSE,
         )
     return scenario
+
+
+def shot_point_param(scenario: Scenario, index: int) -> str:
+    """The parameter a shot's point ``index`` (0-based) is set by, as errors name it:
+    ``start``, ``goal``, and an inner point's ``via`` (a pass) or ``stop_at`` (a stop) — the
+    command line's flags ``--start``, ``--goal``, ``--via``, ``--stop-at``."""
+    if index == 0:
+        return "start"
+    if index == len(scenario.via) + 1:
+        return "goal"
+    return "via" if scenario.via[index - 1].passes else "stop_at"
+
+
+def validate_shot(scenario: Scenario) -> Scenario:
+    """Check a shot's points (the start, the inner points, the goal): return ``scenario``
+    unchanged if they are valid. Each error names the point by its place in the shot and its
+    coordinates ("point 3 of 5 (5, 6, -4) m is out of reach: …"), and carries the parameter
+    that set it (:func:`shot_point_param`).
+
+    Raises:
+        InvalidParameterError: for more than ``MAX_SHOT_POINTS`` points, a robot that can
+            hang nowhere, or a point closer than ``MIN_SEPARATION`` to the one before it (a
+            segment of zero length; a return to an earlier point that is not the one just
+            before is a loop, and allowed).
+        WorkspaceError: for a point outside the workspace (as :func:`validate_point` judges
+            a start or goal).
+    """
+    robot = scenario.robot
+    points = scenario.points
+    k = len(points)
+    if k > MAX_SHOT_POINTS:
+        raise InvalidParameterError(
+            f"a shot has at most {MAX_SHOT_POINTS} points (its start and goal included), got {k}",
+            param="via",
+        )
+    arrays = []
+    for i, p in enumerate(points):
+        name = f"point {i + 1} of {k}"
+        try:
+            arrays.append(validate_point(robot, p, name))
+        except WorkspaceError as exc:
+            check_can_hang(robot)
+            text = str(exc)
+            if exc.code != Code.INVALID and not text.startswith(f"{name} ("):
+                # the message names an axis ("x = 11 m is outside …"): add the point
+                text = f"{name} {_fmt(p)} m: {text[len(name) + 1 :]}"
+            raise WorkspaceError(text, param=shot_point_param(scenario, i), code=exc.code) from None
+    for i in range(1, k):
+        gap = float(np.linalg.norm(arrays[i] - arrays[i - 1]))
+        if gap < MIN_SEPARATION:
+            raise InvalidParameterError(
+                f"point {i + 1} of {k} {_fmt(points[i])} m is {gap:.3g} m from point {i} "
+                f"before it: consecutive points must be at least {MIN_SEPARATION:g} m apart "
+                "(a segment of zero length)",
+                param=shot_point_param(scenario, i),
+                code=Code.TOO_CLOSE,
+            )
+    return scenario
+
+
+def _fmt(p: Sequence[float]) -> str:
+    return "(" + ", ".join(f"{float(x):g}" for x in p) + ")"
 
 
 @dataclass(frozen=True)
@@ -125,5 +192,7 @@ __all__ = [
     "Case",
     "case_for",
     "scaled_to_mass",
+    "shot_point_param",
     "validate_scenario",
+    "validate_shot",
 ]

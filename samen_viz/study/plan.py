@@ -175,10 +175,17 @@ class Plan:
 
 
 def plan_key(scenario: Scenario, *, classic: bool = False) -> tuple[Any, ...]:
-    """What a plan of ``scenario`` depends on, as a cache key: the robot, start and goal (all
-    the classic paths depend on, ``classic``), and ε and the grid's nodes for the optimal one.
-    Two scenarios with equal keys have the same plan."""
-    key = (scenario.robot, tuple(map(float, scenario.start)), tuple(map(float, scenario.goal)))
+    """What a plan of ``scenario`` depends on, as a cache key: the robot, start and goal —
+    and a shot's inner points, each with whether it is passed — (all the classic paths depend
+    on, ``classic``), and ε and the grid's nodes for the optimal one. Two scenarios with equal
+    keys have the same plan; a move's key is the same as before shots existed."""
+    key: tuple[Any, ...] = (
+        scenario.robot,
+        tuple(map(float, scenario.start)),
+        tuple(map(float, scenario.goal)),
+    )
+    if scenario.via:  # a tuple of pairs, never a float: no move's key can equal it
+        key = (*key, tuple((tuple(map(float, w.point)), bool(w.passes)) for w in scenario.via))
     return key if classic else (*key, float(scenario.eps), int(scenario.nodes))
 
 
