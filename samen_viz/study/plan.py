@@ -6,6 +6,11 @@ its time (robot-feasible for a classic path, t_f for the optimal one), J of Eq. 
 exported trajectory, the trajectory itself, and what is particular to it as typed fields (the
 cycloid's geometry; the optimal planner's answer). A :class:`Plan` holds them in
 :data:`~samen_viz.config.PATH_NAMES` order.
+
+A shot (a scenario with inner points, issue 21) has its classic paths through every point
+(:mod:`~samen_viz.planning.shot_classic`): each a :class:`PathResult` of the whole, its
+segments in ``shot``. Its optimal path is not planned yet — :func:`plan_case` says so with
+:class:`ShotNotPlannedError`, the one seam where the multi-phase planner is to be wired.
 """
 
 from __future__ import annotations
@@ -16,13 +21,14 @@ from typing import Any
 
 from samen_viz.checks.theorem2 import Theorem2, check_theorem2
 from samen_viz.config import MAX_NODES, PATH_NAMES, RobotParams, Scenario
-from samen_viz.errors import InvalidParameterError
+from samen_viz.errors import InvalidParameterError, SamenVizError
 from samen_viz.outcome import Code, Outcome
 from samen_viz.planning.brachistochrone import Cycloid, solve_cycloid
 from samen_viz.planning.linear import line_bead_time
 from samen_viz.planning.optimal import OptimalPlan, OptimalPlanner, PlanSearch, polish_plan
 from samen_viz.planning.paths import LinePath
 from samen_viz.planning.retime import DEFAULT_GRID, retime
+from samen_viz.planning.shot_classic import ShotPath, shot_brachistochrone, shot_linear
 from samen_viz.scenario_file import case_to_dict, scenario_to_dict
 from samen_viz.study.case import Case
 from samen_viz.trajectory import Trajectory
@@ -65,6 +71,9 @@ class PathResult(Outcome):
     """∫ Σ_i T_i² dt of a classic path's timed motion, integrated over its timing's own
     segments (:func:`~samen_viz.planning.retime.tension_effort`) [N²·s]: its J is
     t_f + ε² r_d² times this, exact for the piecewise motion, not the 1 ms samples' sum."""
+    shot: ShotPath | None = None
+    """A shot's classic path segment by segment (its legs, arrivals and per-segment times,
+    efforts and cycloids), for a classic path of a shot; this result is its whole."""
 
     def to_dict(self) -> dict[str, Any]:
         """This path's object in ``samen-viz plan --json`` (``paths.<name>`` for a classic
@@ -98,6 +107,40 @@ class PathResult(Outcome):
         if self.max_force_error is not None:
             out["max_force_error_N"] = self.max_force_error
         return out | arrays
+
+    def shot_dict(self, eps: float, drum_radius: float) -> dict[str, Any]:
+        """A shot's path segment by segment (empty for a move): ``arrivals_s`` and
+        ``speeds_mps`` at each point, and ``segments``, one row each — its points, ``ok``,
+        ``code``, ``reason``, ``bead_time_s``, ``robot_time_s``, ``effort_N2s``, ``cost``
+        (J_j at ``eps``), ``end_speed_mps`` and, for the brachistochrone, ``r_m`` and
+        ``theta_end_rad`` (null for a vertical drop or no cycloid)."""
+        sp = self.shot
+        if sp is None:
+            return {}
+        rows = []
+        for seg in sp.segments:
+            row: dict[str, Any] = {
+                "from_point": seg.index,
+                "to_point": seg.index + 1,
+                "start_m": list(seg.start),
+                "goal_m": list(seg.goal),
+                "ok": seg.ok,
+                "code": str(seg.code),
+                "reason": seg.reason,
+                "bead_time_s": seg.bead_time,
+                "robot_time_s": seg.time,
+                "effort_N2s": seg.effort,
+                "cost": seg.cost(eps, drum_radius),
+                "end_speed_mps": seg.end_speed,
+            }
+            if seg.cycloid is not None:
+                row |= {"r_m": seg.cycloid.r, "theta_end_rad": seg.cycloid.theta_end}
+            rows.append(row)
+        return {
+            "arrivals_s": list(sp.arrivals) if sp.arrivals is not None else None,
+            "speeds_mps": list(sp.speeds) if sp.speeds is not None else None,
+            "segments": rows,
+        }
 
 
 @dataclass(frozen=True)
@@ -137,11 +180,15 @@ class Plan:
         }
 
     def _path_dict(self, name: str, cables: dict[str, WinchCommands]) -> dict[str, Any]:
-        """A path's JSON object with its ``cables`` (empty lists where it has none)."""
+        """A path's JSON object with its ``cables`` (empty lists where it has none) and, for
+        a shot, its segments."""
         cab = cables.get(name)
-        return self.paths[name].to_dict() | {
-            "cables": cab.to_dict() if cab is not None else empty_cables_dict()
-        }
+        path, sc = self.paths[name], self.scenario
+        return (
+            path.to_dict()
+            | path.shot_dict(sc.eps, sc.robot.drum_radius)
+            | {"cables": cab.to_dict() if cab is not None else empty_cables_dict()}
+        )
 
     def to_dict(self, case: Case | None = None) -> dict[str, Any]:
         """The JSON object of ``samen-viz plan --json``; its ``scenario`` block is the scenario
@@ -208,6 +255,49 @@ class ClassicPlan:
         return self.key == plan_key(scenario, classic=True)
 
 
+def plan_shot_classic(scenario: Scenario, n_grid: int = DEFAULT_GRID) -> ClassicPlan:
+    """A shot's brachistochrone and straight line through its points, each timed within the
+    robot's bounds (:mod:`~samen_viz.planning.shot_classic`): a :class:`PathResult` of the
+    whole (its ``shot`` the segments); for two points, the move's paths bit for bit."""
+    points, passes, robot = scenario.points, scenario.passes, scenario.robot
+    paths = {}
+    for name, solve in (("brachistochrone", shot_brachistochrone), ("linear", shot_linear)):
+        sp = solve(robot, points, passes, n_grid=n_grid)
+        paths[name] = PathResult(
+            name,
+            sp.code,
+            sp.reason,
+            sp.bead_time,
+            sp.time,
+            None,
+            sp.trajectory,
+            max_force_error=sp.max_force_error,
+            effort=sp.effort,
+            shot=sp,
+        )
+    return ClassicPlan(
+        tuple(scenario.start),  # type: ignore[arg-type]
+        tuple(scenario.goal),  # type: ignore[arg-type]
+        paths,
+        plan_key(scenario, classic=True),
+    )
+
+
+class ShotNotPlannedError(SamenVizError):
+    """The optimal path of a shot was asked for: it is not planned yet (the multi-phase
+    planner of issue 21 is wired by the next change). Its classic paths are:
+    ``plan_case(case, optimal=False)``."""
+
+    default_code = Code.NOT_APPLICABLE
+
+
+SHOT_OPTIMAL_PENDING = (
+    "a shot's optimal path is not planned yet: the multi-phase planner is wired by the next "
+    "change (its classic paths are planned)"
+)
+"""What is said where a shot's optimal path would be (Table 1, the JSON, the error)."""
+
+
 @lru_cache(maxsize=8)
 def get_planner(robot: RobotParams, nodes: int, cached_derivatives: bool = False) -> OptimalPlanner:
     """The optimal planner for a robot and grid, built once per process and reused (it keeps
@@ -235,7 +325,10 @@ def forget_warm_starts() -> None:
 
 def plan_classic(scenario: Scenario, n_grid: int = DEFAULT_GRID) -> ClassicPlan:
     """Time the brachistochrone (Eqs. (2.3)–(2.19)) and the straight line of a (validated)
-    scenario within the robot's bounds; J is left to :func:`plan_case` (it depends on ε)."""
+    scenario within the robot's bounds; J is left to :func:`plan_case` (it depends on ε).
+    A shot's are timed through its points (:func:`plan_shot_classic`)."""
+    if scenario.is_shot:
+        return plan_shot_classic(scenario, n_grid)
     robot = scenario.robot
     cyc = solve_cycloid(scenario.start, scenario.goal, robot)
     if cyc.ok and cyc.path is not None:
@@ -308,8 +401,14 @@ def plan_case(
 
     Raises:
         SolverError: when the optimal planner finds no feasible answer and no seed exists.
+        ShotNotPlannedError: for a shot's optimal path (``optimal`` with a shot): not
+            planned yet.
     """
     sc = case.scenario
+    if sc.is_shot and optimal:
+        # THE SEAM (issue 21): the multi-phase planner of a shot's optimal path is wired
+        # here; until then a shot plans its classic paths only (optimal=False).
+        raise ShotNotPlannedError(f"{SHOT_OPTIMAL_PENDING}; this shot has {len(sc.points)} points")
     if classic is None or not classic.fits(sc):
         classic = plan_classic(sc, n_grid)
     r_d = sc.robot.drum_radius
@@ -433,16 +532,19 @@ def with_theorem2(plan: Plan) -> Plan:
 
 
 __all__ = [
+    "SHOT_OPTIMAL_PENDING",
     "ClassicPlan",
     "NodeCheck",
     "PathResult",
     "Plan",
+    "ShotNotPlannedError",
     "check_nodes",
     "forget_warm_starts",
     "get_planner",
     "plan_case",
     "plan_classic",
     "plan_key",
+    "plan_shot_classic",
     "planners_built",
     "with_polish",
     "with_theorem2",
