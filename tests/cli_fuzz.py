@@ -121,7 +121,9 @@ def violations(argv: list[str], stdout: str) -> list[str]:
             # samples average each bang-bang switch, so they sum a little less
             if name != "optimal" and not J * (1 - 1e-9) <= p["cost"] <= J * 1.05:
                 bad.append(f"{name}: cost {p['cost']!r} but the arrays give {J!r}")
-        start, goal = data["scenario"]["move"]["start"], data["scenario"]["move"]["goal"]
+        move = data["scenario"]["move"]  # a shot's has its points in place of start, goal
+        points = move.get("points") or [move["start"], move["goal"]]
+        start, goal = points[0], points[-1]
         fit = data.get("fit")
         if fit is not None and goal[2] > start[2] and fit["ok"]:
             bad.append("a cycloid fit for a goal above the start")

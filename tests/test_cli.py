@@ -572,3 +572,156 @@ def test_plan_check_nodes_reports_the_discretisation_error(capsys) -> None:
     assert d["relative_error"] == pytest.approx((d["cost"] - d["fine_cost"]) / d["fine_cost"])
     assert main(["plan", "--check-nodes", "--nodes", "240"]) == 2
     assert "error: --nodes" in capsys.readouterr().err
+
+
+# --------------------------------------------------------------------------------------------
+# a shot through several points (issue 21): --via and --stop-at
+# --------------------------------------------------------------------------------------------
+
+SHOT_FLAGS = ["--via", "5.1", "5.9", "-0.3", "--stop-at", "5.3", "5.7", "-0.6"]
+SHOT_FLAGS += ["--goal", "5.2", "5.8", "-0.8"]
+
+
+def test_via_and_stop_at_keep_their_order_between_start_and_goal() -> None:
+    """--via (a pass) and --stop-at (a stop) in the order typed, wherever --start and --goal
+    are; they replace a file's inner points, and a move is today's case."""
+    from samen_viz.cli import build_parser, case_from_args
+    from samen_viz.config import Waypoint, preset
+
+    argv = ["plan", "--stop-at", "5.3", "5.7", "-0.6", "--goal", "5", "5", "-1"]
+    argv += [
+        "--via",
+        "5.1",
+        "5.9",
+        "-0.3",
+        "--start",
+        "5",
+        "6",
+        "-0.1",
+        "--stop-at",
+        "5",
+        "6",
+        "-2",
+    ]
+    sc = case_from_args(build_parser().parse_args(argv), shots=True).scenario
+    assert sc.points == ((5, 6, -0.1), (5.3, 5.7, -0.6), (5.1, 5.9, -0.3), (5, 6, -2), (5, 5, -1))
+    assert sc.passes == (False, False, True, False, False)
+    assert sc.via[1] == Waypoint((5.1, 5.9, -0.3), True)
+    plain = case_from_args(build_parser().parse_args(["plan"]), shots=True)
+    assert plain.scenario == preset() and not plain.scenario.is_shot
+
+
+def test_plan_prints_a_shots_table_1_segment_by_segment(capsys) -> None:
+    """`plan --via … --stop-at …`: Table 1 per segment with a total row for each classic
+    path, the points listed, and one line saying the optimal path comes next."""
+    assert main(["plan", *SHOT_FLAGS]) == 0
+    out = capsys.readouterr().out
+    lines = out.splitlines()
+    assert lines[0].startswith("Table 1 — preset paper: a shot through 4 points")
+    header = next(i for i, line in enumerate(lines) if line.startswith("path"))
+    assert "segment" in lines[header] and "robot time [s]" in lines[header]
+    rows = lines[header + 1 : header + 9]
+    assert [r.split()[0] for r in rows[::4]] == ["brachistochrone", "straight"]
+    assert [r.split("  ")[0] == "" for r in rows].count(True) == 6
+    assert sum("total" in r for r in rows) == 2 and "1 → 2" in rows[0] and "3 → 4" in rows[2]
+    assert "at rest at point 2, where the path turns" in rows[0]  # a pass at a corner
+    assert "points [m]: 1 (5, 6, -0.05) stop; 2 (5.1, 5.9, -0.3) pass; 3 (5.3, 5.7, -0.6)" in (
+        " ".join(lines)
+    )
+    assert "optimal: a shot's optimal path is not planned yet" in " ".join(lines)
+
+
+def test_plan_json_of_a_shot_has_its_points_and_segments(capsys) -> None:
+    """The JSON's scenario block has the shot's points and passes (the file's format, so it
+    reads back as the shot), each classic path its segments and arrivals, the optimal path
+    says why it is not there, and every promise of the fuzz test holds."""
+    from samen_viz.scenario_file import case_from_dict
+
+    argv = ["plan", "--json", "--start", "5", "6", "-0.2", "--via", "5", "6", "-0.8"]
+    argv += ["--goal", "5", "6", "-1.4"]
+    code, out, err = run(argv)
+    assert code == 0, err
+    data = json.loads(out)
+    assert data["scenario"]["move"]["points"] == [[5, 6, -0.2], [5, 6, -0.8], [5, 6, -1.4]]
+    assert data["scenario"]["move"]["passes"] == [False, True, False]
+    assert case_from_dict(data["scenario"]).scenario.is_shot
+    assert (
+        data["optimal"]
+        == {
+            "ok": False,
+            "code": "not_applicable",
+            "reason": data["optimal"]["reason"],
+        }
+        and "not planned yet" in data["optimal"]["reason"]
+    )
+    line = data["paths"]["linear"]
+    seg = line["segments"]
+    assert [s["from_point"] for s in seg] == [0, 1] and seg[0]["end_speed_mps"] > 1.0
+    assert sum(s["robot_time_s"] for s in seg) == pytest.approx(line["robot_time_s"], rel=1e-12)
+    assert sum(s["cost"] for s in seg) == pytest.approx(line["cost"], rel=1e-12)
+    assert line["arrivals_s"][-1] == line["robot_time_s"] == line["t_s"][-1]
+    assert violations(argv, out) == []
+
+
+def test_track_tracks_a_shots_classic_paths(capsys) -> None:
+    """`track` of a shot: its two classic paths by both controllers; the optimal path is
+    named as not tracked (in the JSON's skipped too); --path optimal is refused."""
+    code, out, err = run(["track", "--json", "--ideal", *SHOT_FLAGS])
+    assert code == 0, err
+    data = json.loads(out)
+    assert [(r["path"], r["controller"]) for r in data["runs"]] == [
+        ("brachistochrone", "pid"),
+        ("brachistochrone", "smc"),
+        ("linear", "pid"),
+        ("linear", "smc"),
+    ]
+    assert data["skipped"][0]["path"] == "optimal"
+    assert data["scenario"]["move"]["passes"] == [False, True, False, False]
+    code, _, err = run(["track", "--path", "optimal", *SHOT_FLAGS])
+    assert code == 2 and "error: --path optimal needs the optimal path" in err
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["plan", "--via", "5", "6", "-4"],
+         "error: --via: point 2 of 3 (5, 6, -4) m: z = -4 m is below the floor at z = -3 m"),
+        (["plan", "--stop-at", "0.05", "0.05", "-2.9"],
+         "error: --stop-at: point 2 of 3 (0.05, 0.05, -2.9) m is out of reach: the robot cannot"),
+        (["plan", "--stop-at", "5", "6", "-0.05"],
+         "error: --stop-at: point 2 of 3 (5, 6, -0.05) m is 0 m from point 1 before it"),
+        (["plan", "--via", "5", "6", "-0.5", "--goal", "5", "16", "-1"],
+         "error: --goal: point 3 of 3 (5, 16, -1) m: y = 16 m is outside the frame"),
+        (["plan", "--via", "5", "6", "-0.5", "--start", "5", "6", "0.5"],
+         "error: --start: point 1 of 3 (5, 6, 0.5) m: z = 0.5 m is at or above the anchor"),
+        (["plan", "--via", "5", "6"], "error: argument --via: expected 3 arguments"),
+        (["plan", "--via", "5", "6", "x"], "error: argument --via: invalid float value: 'x'"),
+        (["plan", *[a for i in range(19) for a in ("--via", "5", "6", f"-0.{i + 1}")]],
+         "error: --via and --stop-at give at most 18 points between the start and the goal "
+         "(a shot has at most 20), got 19"),
+        (["plan", "--via", "5", "6", "-0.5", "--indirect"],
+         "error: --indirect needs the optimal path, and a shot's is not planned yet"),
+        (["plan", "--via", "5", "6", "-0.5", "--check-nodes"],
+         "error: --check-nodes needs the optimal path"),
+    ],
+)  # fmt: skip
+def test_a_bad_shot_exits_2_naming_the_flag_and_the_point(capsys, argv, message) -> None:
+    """Each mistake in a shot's flags: exit 2, `error: --flag: …` naming the point by its
+    place and coordinates, no traceback, nothing planned."""
+    code, _, err = run(argv)
+    assert code == 2 and message in err and "Traceback" not in err, err
+
+
+def test_a_shots_file_is_planned_and_refused_where_shots_are_not(tmp_path, capsys) -> None:
+    """A scenario file with points: `plan` plans it (flags --via replace its inner points),
+    `scenario` writes it back; the commands that plan moves only refuse it, exit 2."""
+    from samen_viz.cli import build_parser, case_from_args
+
+    path = _file(tmp_path, "[move]\npoints = [[5, 6, -0.1], [5, 6, -0.5], [5, 5.5, -1]]\n")
+    args = build_parser().parse_args(["plan", "--scenario", path, "--via", "5.2", "6", "-0.4"])
+    assert case_from_args(args, shots=True).scenario.points[1] == (5.2, 6.0, -0.4)
+    code, out, _ = run(["scenario", "--scenario", path])
+    assert code == 0 and "points = [[5.0, 6.0, -0.1], [5.0, 6.0, -0.5]" in out
+    for argv in (["report", "--out", str(tmp_path / "r")], ["bench"], ["serve", "--port", "0"]):
+        code, _, err = run([*argv, "--scenario", path])
+        assert code == 2 and f"error: {path} is a shot through 3 points; samen-viz " in err

@@ -294,8 +294,14 @@ class Form:
 
         Raises:
             SamenVizError: naming the field, the value and the range (a start outside the
-                robot's box); nothing changes.
+                robot's box), or for a shot (the app plans moves between two points);
+                nothing changes.
         """
+        if case.scenario.is_shot:
+            raise InvalidParameterError(
+                f"this scenario is a shot through {len(case.scenario.points)} points; the app "
+                "plans moves between two points (a shot's paths: samen-viz plan)"
+            )
         fields = self.fields
         if self._fields_of is not None:
             fields = {**fields, **self._fields_of(case.scenario.robot)}

@@ -32,6 +32,8 @@ FLAGS: dict[str, str] = {
     "settle": "--settle",
     "start": "--start",
     "goal": "--goal",
+    "via": "--via",
+    "stop_at": "--stop-at",
     "eps": "--eps",
     "nodes": "--nodes",
     "grid": "--grid",

@@ -17,7 +17,8 @@ from pathlib import Path
 from typing import Any
 
 from samen_viz.cli.errors import FLAGS
-from samen_viz.config import PRESETS, Scenario, preset
+from samen_viz.config import MAX_SHOT_POINTS, PRESETS, Scenario, Waypoint, preset
+from samen_viz.errors import InvalidParameterError
 from samen_viz.params import Param, param, params_of
 from samen_viz.scenario_file import TRACKING_PARTS, load_case
 from samen_viz.sim import PlantParams
@@ -82,6 +83,49 @@ def add_scenario_flags(p: argparse.ArgumentParser) -> None:
         p.add_argument(FLAGS[name], type=int if prm.integer else float, help=prm.help)
 
 
+class _ShotPoint(argparse.Action):
+    """``--via`` and ``--stop-at``: one point of a shot each time given, appended with
+    whether it is passed (the action's ``const``) to one list, so that the two flags keep the
+    order in which they were typed."""
+
+    def __call__(
+        self,
+        parser: argparse.ArgumentParser,
+        namespace: argparse.Namespace,
+        values: Any,
+        option_string: str | None = None,
+    ) -> None:
+        points = list(getattr(namespace, self.dest, None) or [])
+        points.append((tuple(values), bool(self.const)))
+        setattr(namespace, self.dest, points)
+
+
+def add_shot_flags(p: argparse.ArgumentParser) -> None:
+    """``--via X Y Z`` (a pass) and ``--stop-at X Y Z`` (a stop), repeatable, in order: the
+    inner points of a shot, between the start and the goal (they replace a file's)."""
+    where = "between --start and --goal, in the order given with --via and --stop-at"
+    p.add_argument(
+        "--via",
+        nargs=3,
+        type=float,
+        metavar=("X", "Y", "Z"),
+        dest="shot",
+        action=_ShotPoint,
+        const=True,
+        help=f"a point the camera passes through at speed [m] (repeatable; {where})",
+    )
+    p.add_argument(
+        "--stop-at",
+        nargs=3,
+        type=float,
+        metavar=("X", "Y", "Z"),
+        dest="shot",
+        action=_ShotPoint,
+        const=False,
+        help=f"a point where the camera stops, at rest [m] (repeatable; {where})",
+    )
+
+
 def add_track_flags(p: argparse.ArgumentParser) -> None:
     for f in TRACK_FLAGS:
         kind = int if f.param.integer else float
@@ -103,19 +147,32 @@ def base_case(args: argparse.Namespace) -> Case:
     return case_for(preset(name or "paper"))  # the defaults scaled to the preset's payload
 
 
-def case_from_args(args: argparse.Namespace) -> Case:
+def case_from_args(args: argparse.Namespace, *, shots: bool = False) -> Case:
     """The case of ``--scenario`` or ``--preset`` with the flags that were given applied on
-    top, checked as a whole.
+    top, checked as a whole. ``--via`` and ``--stop-at`` replace the file's inner points
+    (``--start`` and ``--goal`` its ends).
+
+    Args:
+        args: the parsed command line.
+        shots: whether the command plans a shot (``plan``, ``track``, ``scenario``); the
+            others refuse a scenario file that describes one.
 
     Raises:
         SamenVizError: naming the first value out of its range (a file's: its key).
     """
     base = base_case(args)
+    shot = getattr(args, "shot", None)
+    if shot and len(shot) + 2 > MAX_SHOT_POINTS:
+        raise InvalidParameterError(
+            f"--via and --stop-at give at most {MAX_SHOT_POINTS - 2} points between the start "
+            f"and the goal (a shot has at most {MAX_SHOT_POINTS}), got {len(shot)}"
+        )
     changes = {
         "start": tuple(v) if (v := getattr(args, "start", None)) is not None else None,
         "goal": tuple(v) if (v := getattr(args, "goal", None)) is not None else None,
         "eps": getattr(args, "eps", None),
         "nodes": getattr(args, "nodes", None),
+        "via": tuple(Waypoint(p, passes) for p, passes in shot) if shot else None,
     }
     scenario = base.scenario.replace(**{k: v for k, v in changes.items() if v is not None})
     parts: dict[str, Any] = {part: getattr(base, part) for part in TRACKING_PARTS}
@@ -128,4 +185,12 @@ def case_from_args(args: argparse.Namespace) -> Case:
         parts[part] = dataclasses.replace(parts[part], **values)
     if getattr(args, "ideal", False):  # no disturbance, whatever else was given (and checked)
         parts["plant"] = dataclasses.replace(PlantParams.ideal(), seed=parts["plant"].seed)
-    return Case(scenario=scenario, **parts)
+    case = Case(scenario=scenario, **parts)
+    if case.scenario.is_shot and not shots:
+        command = getattr(args, "command", None) or "this command"
+        raise InvalidParameterError(
+            f"{getattr(args, 'scenario', None) or 'the scenario'} is a shot through "
+            f"{len(case.scenario.points)} points; samen-viz {command} plans moves between two "
+            "points (a shot's paths: samen-viz plan or track)"
+        )
+    return case

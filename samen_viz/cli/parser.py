@@ -11,7 +11,7 @@ from samen_viz.atlas.spec import DEFAULT_CHUNK, MAX_CHUNK, MAX_GRID, PAIR_COLUMN
 from samen_viz.cli.app import cmd_pictures, cmd_screenshot, cmd_serve
 from samen_viz.cli.atlas import cmd_atlas
 from samen_viz.cli.errors import EXIT_USAGE
-from samen_viz.cli.flags import add_case_flags, add_scenario_flags, add_track_flags
+from samen_viz.cli.flags import add_case_flags, add_scenario_flags, add_shot_flags, add_track_flags
 from samen_viz.cli.report import cmd_report
 from samen_viz.cli.tables import cmd_bench, cmd_plan, cmd_presets, cmd_scenario, cmd_track
 from samen_viz.config import PATH_NAMES
@@ -42,6 +42,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     plan = sub.add_parser("plan", help="plan the paths and print Table 1")
     add_scenario_flags(plan)
+    add_shot_flags(plan)
     plan.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     plan.add_argument(
         "--indirect",
@@ -64,6 +65,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     track = sub.add_parser("track", help="track the planned paths with PID and sliding mode")
     add_scenario_flags(track)
+    add_shot_flags(track)
     track.add_argument(
         "--path",
         choices=(*PATH_NAMES, "all"),
@@ -198,6 +200,7 @@ def build_parser() -> argparse.ArgumentParser:
         "scenario", help="print the scenario file (TOML) of a case: every key, with units"
     )
     add_scenario_flags(scenario)
+    add_shot_flags(scenario)
     add_track_flags(scenario)
     scenario.set_defaults(func=cmd_scenario)
     return parser

@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING
 from samen_viz.cli.cables import cable_files, write_cable_files
 from samen_viz.cli.flags import case_from_args
 from samen_viz.config import PATH_NAMES, PRESET_NOTES, PRESETS
+from samen_viz.errors import InvalidParameterError
 
 if TYPE_CHECKING:  # the planners load scipy (a second): imported once the input is checked
     from samen_viz.study.plan import Plan
@@ -27,13 +28,19 @@ def _wrap(text: str) -> list[str]:
 
 
 def format_table1(plan: Plan) -> str:
-    """Table 1 of the paper for this plan, with robot times, costs and Theorem 2."""
-    from samen_viz.present import cycloid_fit_text, table1, theorem2_verdict
+    """Table 1 of the paper for this plan, with robot times, costs and Theorem 2; a shot's
+    segment by segment (its optimal path: not planned yet, one line says so)."""
+    from samen_viz.present import cycloid_fit_text, shot_table1, table1, theorem2_verdict
 
-    t = table1(plan)
+    shot = plan.scenario.is_shot
+    t = shot_table1(plan) if shot else table1(plan)
     lines = [t.title, "", t.text(), ""]
     for note in t.notes:
         lines += _wrap(note)
+    if shot and plan.optimal is None:
+        from samen_viz.study.plan import SHOT_OPTIMAL_PENDING
+
+        lines += ["", *_wrap(f"optimal: {SHOT_OPTIMAL_PENDING}.")]
     if plan.theorem2 is not None:
         lines += ["", *_wrap(theorem2_verdict(plan)), *_wrap(cycloid_fit_text(plan))]
     return "\n".join(lines)
@@ -61,14 +68,31 @@ def _print_json(obj: object) -> None:
 # --------------------------------------------------------------------------------------------
 
 
-def cmd_plan(args: argparse.Namespace) -> int:
-    case = case_from_args(args)
-    files = cable_files(getattr(args, "cables", None), PATH_NAMES)  # before any solve
-    from samen_viz.study.plan import plan_case
+def _refuse_for_a_shot(flag: str, given: bool) -> None:
+    if given:
+        raise InvalidParameterError(
+            f"{flag} needs the optimal path, and a shot's is not planned yet (the multi-phase "
+            "planner comes with the next change)"
+        )
 
-    plan = plan_case(case)
+
+def cmd_plan(args: argparse.Namespace) -> int:
+    case = case_from_args(args, shots=True)
+    shot = case.scenario.is_shot
+    if shot:
+        _refuse_for_a_shot("--indirect", args.indirect)
+        _refuse_for_a_shot("--check-nodes", getattr(args, "check_nodes", False))
+    files = cable_files(getattr(args, "cables", None), PATH_NAMES)  # before any solve
+    from samen_viz.study.plan import plan_case, shot_optimal_pending
+
+    # the seam (issue 21): a shot's optimal path is planned once the multi-phase planner is
+    # wired into plan_case; until then its classic paths only
+    plan = plan_case(case, optimal=not shot)
+    pending = shot_optimal_pending() if shot else None
     if files:
         missing = {n: p.reason or "" for n, p in plan.paths.items()}
+        if pending is not None:
+            missing["optimal"] = pending.reason or ""
         write_cable_files(files, plan.cables(), missing)
     indirect = None
     if args.indirect:
@@ -82,6 +106,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
         nodes = check_nodes(case, plan)
     if args.json:
         out = plan.to_dict(case)  # its scenario block: the whole case, a scenario file
+        if pending is not None:
+            out["optimal"] = {"ok": False, "code": str(pending.code), "reason": pending.reason}
         if indirect is not None:
             out["indirect"] = indirect.to_dict()
         if nodes is not None:
@@ -97,23 +123,33 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
 
 def cmd_track(args: argparse.Namespace) -> int:
-    case = case_from_args(args)  # every check before any solve
+    case = case_from_args(args, shots=True)  # every check before any solve
+    shot = case.scenario.is_shot
+    if shot:
+        _refuse_for_a_shot("--path optimal", args.path == "optimal")
     paths = PATH_NAMES if args.path == "all" else (args.path,)
+    if shot:  # its classic paths are tracked; the optimal one is not planned yet
+        paths = tuple(p for p in paths if p != "optimal")
     runs = [(p, c.name) for p in paths for c in case.controllers]
     files = cable_files(getattr(args, "cables", None), [f"{p}-{c}" for p, c in runs])
-    from samen_viz.study.plan import plan_case
+    from samen_viz.study.plan import SHOT_OPTIMAL_PENDING, plan_case
     from samen_viz.study.track import track_case
 
-    plan = plan_case(case)
+    plan = plan_case(case, optimal=not shot)  # the seam, as in cmd_plan
     report = track_case(case, plan, paths)
     if files:
         commands = {f"{r.path}-{r.controller}": report.cables(r) for r in report.results}
         missing = {f"{p}-{c}": report.skipped.get(p, "") for p, c in runs}
         write_cable_files(files, commands, missing)
     if args.json:
-        _print_json(report.to_dict())
+        out = report.to_dict()
+        if shot:
+            out["skipped"].insert(0, {"path": "optimal", "reason": SHOT_OPTIMAL_PENDING})
+        _print_json(out)
     else:
         print(format_table2(report))
+        if shot:
+            print("\n" + "\n".join(_wrap(f"optimal: not tracked: {SHOT_OPTIMAL_PENDING}.")))
     return 0
 
 
@@ -184,5 +220,5 @@ def cmd_presets(args: argparse.Namespace) -> int:
 def cmd_scenario(args: argparse.Namespace) -> int:
     from samen_viz.scenario_file import case_to_toml
 
-    sys.stdout.write(case_to_toml(case_from_args(args)))
+    sys.stdout.write(case_to_toml(case_from_args(args, shots=True)))
     return 0

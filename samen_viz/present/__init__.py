@@ -3,7 +3,7 @@
 - :mod:`~samen_viz.present.styles`: the paths' and controllers' labels, colours and dashes;
 - :mod:`~samen_viz.present.vision`: colour-blindness simulation and ΔE (the palette's check);
 - :mod:`~samen_viz.present.table`: the one table model (:class:`Table`, :meth:`Table.select`);
-- :mod:`~samen_viz.present.tables`: the paper's Table 1 and Table 2;
+- :mod:`~samen_viz.present.tables`: the paper's Table 1 (a shot's too) and Table 2;
 - :mod:`~samen_viz.present.theorem2`: the Theorem 2 verdict and the cycloid fit in words;
 - the atlas's colourings and colour scales (:mod:`samen_viz.atlas.colors`) and its summary in
   words (:mod:`samen_viz.atlas.words`) live next to the atlas, re-exported here.
@@ -29,7 +29,7 @@ from samen_viz.present.styles import (
     mpl_linestyle,
 )
 from samen_viz.present.table import Cell, Column, Table, number, word
-from samen_viz.present.tables import start_words, table1, table2
+from samen_viz.present.tables import shot_table1, start_words, table1, table2
 from samen_viz.present.theorem2 import cycloid_fit_text, theorem2_verdict
 
 _ATLAS = {
@@ -74,6 +74,7 @@ __all__ = [
     "cycloid_fit_text",
     "mpl_linestyle",
     "number",
+    "shot_table1",
     "start_words",
     "table1",
     "table2",

@@ -1,5 +1,6 @@
-"""The paper's Table 1 (the paths' times and J) and Table 2 (tracking, Eq. (3.1)) for a plan
-and a tracking report, as :class:`~samen_viz.present.table.Table` s."""
+"""The paper's Table 1 (the paths' times and J; a shot's segment by segment) and Table 2
+(tracking, Eq. (3.1)) for a plan and a tracking report, as
+:class:`~samen_viz.present.table.Table` s."""
 
 from __future__ import annotations
 
@@ -72,6 +73,87 @@ def table1(plan: Any) -> Table:
     )
 
 
+def shot_table1(plan: Any) -> Table:
+    """Table 1 of a shot (issue 21): each classic path segment by segment, then its total —
+    bead time, robot time and J_j of each segment (J the sum) — and where each pass is
+    carried through at speed or timed at rest because the path turns there."""
+    sc = plan.scenario
+    eps, r_d = sc.eps, sc.robot.drum_radius
+    points, passes = sc.points, sc.passes
+    rows = []
+    for name, p in plan.paths.items():
+        sp = getattr(p, "shot", None)
+        if sp is None:  # the optimal path, once it is planned for shots
+            continue
+        label = PATH_STYLES[name].label
+        for seg in sp.segments:
+            rows.append(
+                {
+                    "path": Cell(name, label if seg.index == 0 else ""),
+                    "segment": word(f"{seg.index + 1} → {seg.index + 2}", seg.index),
+                    "bead_time_s": number(seg.bead_time, 4),
+                    "robot_time_s": number(seg.time, 4),
+                    "cost": number(seg.cost(eps, r_d), 4),
+                    "note": word(_segment_note(seg, passes[seg.index + 1])),
+                }
+            )
+        rows.append(
+            {
+                "path": Cell(name, ""),
+                "segment": word("total", None),
+                "bead_time_s": number(sp.bead_time, 4),
+                "robot_time_s": number(p.time, 4),
+                "cost": number(p.cost, 4),
+                "note": word("" if p.ok else f"unavailable: {p.reason}"),
+            }
+        )
+    listed = "; ".join(
+        f"{i + 1} ({', '.join(f'{v:g}' for v in pt)}) {'pass' if ps else 'stop'}"
+        for i, (pt, ps) in enumerate(zip(points, passes, strict=True))
+    )
+    return Table(
+        title=f"Table 1 — preset {sc.preset}: a shot through {len(points)} points, at rest at "
+        f"the stops; ε = {eps:g}",
+        columns=(
+            Column("path", "path", numeric=False),
+            Column("segment", "segment", numeric=False),
+            Column("bead_time_s", "bead time [s]"),
+            Column("robot_time_s", "robot time [s]"),
+            Column("cost", "J [s]"),
+            Column("note", "note", numeric=False),
+        ),
+        rows=tuple(rows),
+        notes=(
+            f"points [m]: {listed}.",
+            "bead time: a frictionless bead released at rest at the segment's first point "
+            "(the paper's Table 1; total: their sum); robot time: from the arrival at its first "
+            "point to the arrival at its last in the fastest motion through the points within "
+            "the tension and velocity bounds, at rest at every stop and wherever the path "
+            "turns at a pass (a finite force cannot turn a velocity at once); J_j = T_j + ε² "
+            "∫ Σ τ² dt over the segment, Eq. (2.20), and J their sum.",
+        ),
+    )
+
+
+def _segment_note(seg: Any, passes: bool) -> str:
+    """A segment's note: why it is unavailable, else its cycloid and how it reaches its last
+    point (at speed through a pass, or at rest where the path turns at one)."""
+    if not seg.ok:
+        return f"unavailable: {seg.reason}"
+    words = []
+    c = seg.cycloid
+    if c is not None:
+        words.append(
+            "vertical drop" if c.r is None else f"r = {c.r:.4f} m, θ_end = {c.theta_end:.4f} rad"
+        )
+    end = seg.index + 2
+    if passes and seg.end_speed is not None and seg.end_speed > 0.0:
+        words.append(f"through point {end} at {seg.end_speed:.3g} m/s")
+    elif passes:
+        words.append(f"at rest at point {end}, where the path turns")
+    return ", ".join(words)
+
+
 def table2(report: Any) -> Table:
     """Table 2 of the paper: how each controller tracks each path, Eq. (3.1)."""
     rows = []
@@ -131,4 +213,4 @@ def _vec(v: Any) -> str:
     return "(" + ", ".join(f"{x:g}" for x in v) + ")"
 
 
-__all__ = ["start_words", "table1", "table2"]
+__all__ = ["shot_table1", "start_words", "table1", "table2"]

@@ -298,6 +298,13 @@ SHOT_OPTIMAL_PENDING = (
 """What is said where a shot's optimal path would be (Table 1, the JSON, the error)."""
 
 
+def shot_optimal_pending() -> PathResult:
+    """The optimal path of a shot while it is not planned: a result that says so
+    (``not_applicable``, no trajectory), for the tables and the tracking's list of paths
+    not tracked."""
+    return PathResult("optimal", Code.NOT_APPLICABLE, SHOT_OPTIMAL_PENDING, None, None, None, None)
+
+
 @lru_cache(maxsize=8)
 def get_planner(robot: RobotParams, nodes: int, cached_derivatives: bool = False) -> OptimalPlanner:
     """The optimal planner for a robot and grid, built once per process and reused (it keeps
@@ -546,6 +553,7 @@ __all__ = [
     "plan_key",
     "plan_shot_classic",
     "planners_built",
+    "shot_optimal_pending",
     "with_polish",
     "with_theorem2",
 ]
