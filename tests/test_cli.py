@@ -624,7 +624,7 @@ def test_plan_prints_a_shots_table_1_segment_by_segment(capsys) -> None:
     assert [r.split()[0] for r in rows[::4]] == ["brachistochrone", "straight"]
     assert [r.split("  ")[0] == "" for r in rows].count(True) == 6
     assert sum("total" in r for r in rows) == 2 and "1 → 2" in rows[0] and "3 → 4" in rows[2]
-    assert "at rest at point 2, where the path turns" in rows[0]  # a pass at a corner
+    assert "at rest at 2: it turns there" in rows[0]  # a pass at a corner
     assert "points [m]: 1 (5, 6, -0.05) stop; 2 (5.1, 5.9, -0.3) pass; 3 (5.3, 5.7, -0.6)" in (
         " ".join(lines)
     )

@@ -72,6 +72,15 @@ def test_the_track_block_is_what_track_prints(capsys: pytest.CaptureFixture[str]
     )
 
 
+def test_the_shot_block_is_what_plan_prints(capsys: pytest.CaptureFixture[str]) -> None:
+    """docs/commands.md's shot block is `plan` of that shot, title and notes included."""
+    argv = ["plan", "--via", "5.1", "5.9", "-0.3", "--stop-at", "5.3", "5.7", "-0.6"]
+    expected = _printed(capsys, [*argv, "--goal", "5.2", "5.8", "-0.8"])
+    assert _block_starting("commands.md", "a shot through") == expected, (
+        f"replace the block with:\n{expected}"
+    )
+
+
 def test_the_view_figures_are_the_apps_constants() -> None:
     """The pixel figures docs/app.md gives for the default view are the ones the app uses."""
     from samen_viz.app.view import MIN_SEPARATION_PX, SEPARATION_GOAL_PX

@@ -127,11 +127,16 @@ def read_pairs(path: str | Path) -> tuple[FloatArray, FloatArray]:
 
 
 def case_inputs(case: Case) -> dict[str, Any]:
-    """Every setting of a case as plain JSON values (``atlas.json``'s ``case``)."""
-    return {
+    """Every setting of a case as plain JSON values (``atlas.json``'s ``case``); a move's
+    scenario without the empty ``via`` of a shot's inner points (the inputs, and so the
+    fingerprint, of an atlas written before shots existed)."""
+    out = {
         part: dataclasses.asdict(getattr(case, part))
         for part in ("scenario", "pid", "smc", "plant", "sim")
     }
+    if not case.scenario.via:
+        del out["scenario"]["via"]
+    return out
 
 
 @dataclass(frozen=True, eq=False)

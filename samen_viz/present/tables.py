@@ -148,9 +148,9 @@ def _segment_note(seg: Any, passes: bool) -> str:
         )
     end = seg.index + 2
     if passes and seg.end_speed is not None and seg.end_speed > 0.0:
-        words.append(f"through point {end} at {seg.end_speed:.3g} m/s")
+        words.append(f"through {end} at {seg.end_speed:.3g} m/s")
     elif passes:
-        words.append(f"at rest at point {end}, where the path turns")
+        words.append(f"at rest at {end}: it turns there")
     return ", ".join(words)
 
 
