@@ -158,3 +158,15 @@ def test_the_tracking_sliders_hold_a_payloads_scaled_defaults() -> None:
         values = values_of(case_for(sc))
         for key, field in fields.items():
             assert field.check(values[key]) == values[key]
+
+
+def test_the_app_refuses_a_shot() -> None:
+    """A case through several points (an uploaded file with move.points): the app plans
+    moves between two points and says so; nothing changes."""
+    from samen_viz.config import preset
+
+    form = Form(FIELDS, Case())
+    shot = Case(preset().with_points([(5, 6, -0.05), (5.1, 5.9, -0.3), (5.2, 5.8, -0.55)]))
+    with pytest.raises(SamenVizError, match="a shot through 3 points; the app plans moves"):
+        form.check_case(shot)
+    assert form.case == Case()

@@ -221,3 +221,16 @@ def test_a_shot_plans_its_classic_paths_and_leaves_the_optimal_for_the_next_chan
     rows = out["paths"]["linear"]["segments"]
     assert [r["from_point"] for r in rows] == [0, 1, 2] and rows[0]["robot_time_s"] > 0
     assert out["paths"]["brachistochrone"]["arrivals_s"][-1] == plan.paths["brachistochrone"].time
+
+
+def test_a_straight_run_that_cannot_be_timed_names_its_segments() -> None:
+    """A run joined at a pass is timed as one: when it cannot be, the reason names all its
+    segments; split at a stop, the first segment alone."""
+    pts = ((0.2, 5.0, -2.5), (0.2, 2.0, -2.5), (0.2, 0.5, -2.5))  # along a wall, out of reach
+    run = shot_linear(ROBOT, pts, [False, True, False])
+    assert run.code == Code.OUT_OF_REACH and run.reason.startswith(
+        "segments 1–2 of 2 (point 1 → point 3, one straight run through its passes) cannot "
+        "be timed: the path passes through (0.2, 5, -2.5) m"
+    )
+    split = shot_linear(ROBOT, pts, [False, False, False])
+    assert split.reason.startswith("segment 1 of 2 (point 1 → point 2) cannot be timed: ")

@@ -222,7 +222,7 @@ def shot_linear(
         [None] * len(pairs),
         n_grid,
         dt,
-        "cannot be timed",
+        "has no straight line",
     )
 
 
@@ -320,8 +320,7 @@ def _time_shot(
     if bad is not None:
         reason = bad.reason
         if n > 1:  # a move's words as they are; a shot's name the segment
-            j = bad.index
-            reason = f"segment {j + 1} of {n} (point {j + 1} → point {j + 2}) {missing}: {reason}"
+            reason = f"{_where(bad.index, legs, n, paths[bad.index] is None, missing)}: {reason}"
         empty = {"arrivals": None, "speeds": None, "time": None, "effort": None}
         return ShotPath(code=bad.code, reason=reason, trajectory=None, **common, **empty)
     timings = [leg.timing for leg in legs]
@@ -348,6 +347,21 @@ def _time_shot(
         trajectory=_joined([t.trajectory for t in timings], ends, name),  # type: ignore[union-attr,misc]
         max_force_error=max(t.max_force_error for t in timings),  # type: ignore[union-attr]
         **common,
+    )
+
+
+def _where(j: int, legs: list[ShotLeg], n: int, no_path: bool, missing: str) -> str:
+    """The failing segment ``j`` in words, with what failed: it has no path (``missing``),
+    or it cannot be timed — with the segments of its leg, when the leg is a straight run of
+    several (its timing is one)."""
+    if no_path:
+        return f"segment {j + 1} of {n} (point {j + 1} → point {j + 2}) {missing}"
+    leg = next(leg for leg in legs if leg.first <= j < leg.stop)
+    if leg.stop - leg.first == 1:
+        return f"segment {j + 1} of {n} (point {j + 1} → point {j + 2}) cannot be timed"
+    return (
+        f"segments {leg.first + 1}–{leg.stop} of {n} (point {leg.first + 1} → point "
+        f"{leg.stop + 1}, one straight run through its passes) cannot be timed"
     )
 
 
