@@ -22,6 +22,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -144,7 +145,106 @@ def trajectory_cost(traj: Trajectory, eps: float, drum_radius: float) -> float:
     return traj.duration + eps**2 * effort
 
 
-class OptimalPlanner:
+class WarmPlanner:
+    """What a planner that re-solves one NLP keeps between plans: its last answer, for the
+    next warm start, and the one before it, for the secant predictor; and the warm solve a
+    :class:`PlanSearch` begins with. A planner (:class:`OptimalPlanner`, the shot's
+    :class:`~samen_viz.planning.shot.ShotPlanner`) gives it ``robot`` and ``ocp`` and makes
+    the guesses and plans: :meth:`guess_from`, :meth:`_from_solution`, :meth:`_from_seed`."""
+
+    robot: RobotParams
+    ocp: PointMassOCP
+
+    def __init__(self) -> None:
+        self._last: OCPSolution | None = None
+        self._last_data: FloatArray | None = None
+        """The problem's data (start, goal, ε for a move) of ``_last``."""
+        self._before_last: tuple[OCPSolution, FloatArray] | None = None
+        """The answer ``_last`` was warm-started from, with its data: the secant predictor's
+        other point (None when ``_last`` came from a cold start)."""
+
+    def forget(self) -> None:
+        """Drop the warm-start memory (the next plan solves cold)."""
+        self._last = self._last_data = self._before_last = None
+
+    def _secant(self, data: FloatArray) -> tuple[OCPSolution, float] | None:
+        """The secant predictor's earlier point and step when the problem's data (start, goal,
+        ε for a move) move on along the straight line of the last warm re-plan, at most 1.5
+        times as far (a goal dragged at a steady pace, an ε slider stepped); None otherwise."""
+        if self._before_last is None or self._last_data is None:
+            return None
+        earlier, earlier_data = self._before_last
+        step_now, step_before = data - self._last_data, self._last_data - earlier_data
+        norm2 = float(step_before @ step_before)
+        if norm2 == 0.0:
+            return None
+        s = float(step_now @ step_before) / norm2
+        off_line = float(np.linalg.norm(step_now - s * step_before))
+        if not (0.0 < s <= SECANT_MAX_STEP) or off_line > SECANT_LINE_TOL * math.sqrt(norm2):
+            return None
+        return earlier, s
+
+    def _remember(self, sol: OCPSolution, data: FloatArray, warm_from: bool) -> None:
+        """Keep ``sol`` (for the data ``data``) for the next warm start; the one before it
+        too when ``sol`` was warm-started from it (the two then lie on one branch of
+        solutions, and the secant predictor may extrapolate between them)."""
+        last = self._last
+        if warm_from and last is not None and self._last_data is not None:
+            self._before_last = (last, self._last_data)
+        else:
+            self._before_last = None
+        self._last, self._last_data = sol, data
+
+    def _begin_search(self, bounds: Bounds, eps: float, data: FloatArray, warm: bool) -> PlanSearch:
+        """A search of the problem ``bounds`` at ``eps`` (its data ``data``), begun with the
+        warm solve from the previous answer (with the secant predictor when the data move on
+        along the last step's line): none when ``warm`` is False or there is no answer."""
+        search = PlanSearch(self, bounds, float(eps), data)
+        if warm and self._last is not None:
+            secant = self._secant(data)
+            if secant is not None:
+                sol = self.ocp.solve(search.bounds, eps, warm=self._last, secant=secant)
+                if search.feasible(sol):
+                    search.secant_answer = sol  # kept, if it beats the seeds (finish)
+                    return search
+                # the prediction misled it: record that and start from the answer itself
+                search.record("warm, secant predictor", sol)
+            search.record("warm", self.ocp.solve(search.bounds, eps, warm=self._last))
+        return search
+
+    def guess_from(self, seed: Any) -> Any:
+        """A seed sampled onto the NLP's grid (the guess ``ocp.solve`` takes)."""
+        raise NotImplementedError
+
+    def _seed_cost(self, seed: Any, eps: float) -> float:
+        """A seed's J at ``eps`` (:func:`trajectory_cost` of its motion)."""
+        return trajectory_cost(seed, eps, self.robot.drum_radius)
+
+    def _from_solution(
+        self,
+        sol: OCPSolution,
+        eps: float,
+        start_used: str,
+        attempts: list[Attempt],
+        total_ms: float,
+    ) -> Any:
+        """The plan of a solve (its 1 ms trajectory, J of it, …)."""
+        raise NotImplementedError
+
+    def _from_seed(
+        self,
+        name: str,
+        seed: Any,
+        eps: float,
+        cost: float,
+        attempts: list[Attempt],
+        total_ms: float,
+    ) -> Any:
+        """The plan that is the seed itself (no solve beat it)."""
+        raise NotImplementedError
+
+
+class OptimalPlanner(WarmPlanner):
     """The paper's optimal-control planner for one robot and grid, built once, re-solved."""
 
     def __init__(
@@ -168,12 +268,7 @@ class OptimalPlanner:
             effort=lambda u: r_d**2 * ca.sumsqr(u),
             cached_derivatives=cached_derivatives,
         )
-        self._last: OCPSolution | None = None
-        self._last_data: FloatArray | None = None
-        """(start, goal, ε) of ``_last``."""
-        self._before_last: tuple[OCPSolution, FloatArray] | None = None
-        """The answer ``_last`` was warm-started from, with its (start, goal, ε): the secant
-        predictor's other point (None when ``_last`` came from a cold start)."""
+        super().__init__()
 
     @property
     def build_ms(self) -> float:
@@ -218,27 +313,6 @@ class OptimalPlanner:
     def decision_vector(self, guess: OCPGuess) -> FloatArray:
         """The NLP's decision vector of a guess on the grid. Shape (n_w,)."""
         return self.ocp.pack(guess)
-
-    def forget(self) -> None:
-        """Drop the warm-start memory (the next plan solves cold)."""
-        self._last = self._last_data = self._before_last = None
-
-    def _secant(self, data: FloatArray) -> tuple[OCPSolution, float] | None:
-        """The secant predictor's earlier point and step when the problem's data (start, goal,
-        ε) move on along the straight line of the last warm re-plan, at most 1.5 times as far
-        (a goal dragged at a steady pace, an ε slider stepped); None otherwise."""
-        if self._before_last is None or self._last_data is None:
-            return None
-        earlier, earlier_data = self._before_last
-        step_now, step_before = data - self._last_data, self._last_data - earlier_data
-        norm2 = float(step_before @ step_before)
-        if norm2 == 0.0:
-            return None
-        s = float(step_now @ step_before) / norm2
-        off_line = float(np.linalg.norm(step_now - s * step_before))
-        if not (0.0 < s <= SECANT_MAX_STEP) or off_line > SECANT_LINE_TOL * math.sqrt(norm2):
-            return None
-        return earlier, s
 
     def bounds(self, start: ArrayLike, goal: ArrayLike) -> Bounds:
         """The NLP's bounds for a start and goal: rest at both, the box, the speed bound and
@@ -298,29 +372,7 @@ class OptimalPlanner:
         """
         param(Scenario, "eps").check(eps)
         data = np.concatenate([np.asarray(start, float), np.asarray(goal, float), [eps]])
-        search = PlanSearch(self, self.bounds(start, goal), float(eps), data)
-        if warm and self._last is not None:
-            secant = self._secant(data)
-            if secant is not None:
-                sol = self.ocp.solve(search.bounds, eps, warm=self._last, secant=secant)
-                if search.feasible(sol):
-                    search.secant_answer = sol  # kept, if it beats the seeds (finish)
-                    return search
-                # the prediction misled it: record that and start from the answer itself
-                search.record("warm, secant predictor", sol)
-            search.record("warm", self.ocp.solve(search.bounds, eps, warm=self._last))
-        return search
-
-    def _remember(self, sol: OCPSolution, data: FloatArray, warm_from: bool) -> None:
-        """Keep ``sol`` (for the data ``data``) for the next warm start; the one before it
-        too when ``sol`` was warm-started from it (the two then lie on one branch of
-        solutions, and the secant predictor may extrapolate between them)."""
-        last = self._last
-        if warm_from and last is not None and self._last_data is not None:
-            self._before_last = (last, self._last_data)
-        else:
-            self._before_last = None
-        self._last, self._last_data = sol, data
+        return self._begin_search(self.bounds(start, goal), eps, data, warm)
 
     def _from_solution(
         self,
@@ -376,10 +428,11 @@ class OptimalPlanner:
 
 
 class PlanSearch:
-    """One plan in the making (:meth:`OptimalPlanner.begin`): the solves tried so far and
-    the feasible answers among them; :meth:`finish` completes it with the seeds."""
+    """One plan in the making (:meth:`OptimalPlanner.begin`, or a shot's
+    :meth:`~samen_viz.planning.shot.ShotPlanner.plan`): the solves tried so far and the
+    feasible answers among them; :meth:`finish` completes it with the seeds."""
 
-    def __init__(self, planner: OptimalPlanner, bounds: Bounds, eps: float, data: FloatArray):
+    def __init__(self, planner: WarmPlanner, bounds: Bounds, eps: float, data: FloatArray):
         self.planner = planner
         self.bounds = bounds
         self.eps = eps
@@ -410,19 +463,22 @@ class PlanSearch:
             self.candidates.append((start_name, sol))
 
     def finish(
-        self, seeds: Mapping[str, Trajectory], seed_costs: Mapping[str, float] | None = None
-    ) -> OptimalPlan:
+        self, seeds: Mapping[str, Any], seed_costs: Mapping[str, float] | None = None
+    ) -> Any:
         """The plan: the warm answer if it beats every seed, else the best of the solves
         from the seeds (and by continuation from ε = 0.05 at small ε), never one worse than
         the best seed (then that seed is returned). See :meth:`OptimalPlanner.plan`.
+
+        The seeds and the plan are the planner's: timed trajectories and an
+        :class:`OptimalPlan` for a move, :class:`~samen_viz.planning.shot.ShotSeed` and
+        :class:`~samen_viz.planning.shot.ShotPlan` for a shot.
 
         Raises:
             SolverError: when no solve succeeds and there is no seed to fall back on.
         """
         planner, bounds, eps = self.planner, self.bounds, self.eps
         if seed_costs is None:
-            r_d = planner.robot.drum_radius
-            seed_costs = {name: trajectory_cost(tr, eps, r_d) for name, tr in seeds.items()}
+            seed_costs = {name: planner._seed_cost(seed, eps) for name, seed in seeds.items()}
         best_seed = min(seed_costs.values(), default=np.inf)
         if self.secant_answer is not None:
             sol, self.secant_answer = self.secant_answer, None
@@ -435,8 +491,8 @@ class PlanSearch:
         candidates, attempts = self.candidates, self.attempts
         # A warm answer is kept if it beats every seed; otherwise start over from the seeds.
         if not candidates or candidates[-1][1].cost > best_seed:
-            for name, traj in seeds.items():
-                guess = planner.guess_from(traj)
+            for name, seed in seeds.items():
+                guess = planner.guess_from(seed)
                 self.record(name, planner.ocp.solve(bounds, eps, guess=guess))
                 if eps < CONTINUATION_EPS:
                     first = planner.ocp.solve(bounds, CONTINUATION_EPS, guess=guess)

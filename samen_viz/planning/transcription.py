@@ -178,6 +178,41 @@ class OCPSolution(Outcome):
         return np.linspace(0.0, self.t_f, len(self.p))
 
 
+def simpson_intervals(
+    accel: AccelFn,
+    X: list[ca.SX],
+    U: list[ca.SX],
+    h: ca.SX,
+    effort: Callable[[ca.SX], ca.SX] | None = None,
+    path_equalities: Callable[[ca.SX, ca.SX, ca.SX], ca.SX] | None = None,
+) -> tuple[list[ca.SX], list[ca.SX], ca.SX | float]:
+    """The constraints of consecutive intervals of one step ``h`` (see the module's
+    docstring): each interval's Simpson defects (velocity, then position; then its path
+    equalities, if any) and its nine hull rows (the velocity's middle Bézier coefficient, the
+    two inner position points), and the sum of effort(u_k) over the intervals (0 without
+    ``effort``). ``X`` holds the len(U) + 1 node states (p, v), ``U`` the held controls.
+
+    Returns:
+        The defects, the hull rows (each a list of SX columns, in interval order) and the
+        effort sum.
+    """
+    g, hull, effort_sum = [], [], 0
+    for k in range(len(U)):
+        p0, v0, p1, v1 = X[k][:3], X[k][3:], X[k + 1][:3], X[k + 1][3:]
+        # --- dynamics: Simpson's rule with the control held, exact for a quadratic force ----
+        p_mid = 0.5 * (p0 + p1) - h * (v1 - v0) / 8.0
+        a0, am, a1 = accel(p0, U[k]), accel(p_mid, U[k]), accel(p1, U[k])
+        g.append(v1 - v0 - h * (a0 + 4.0 * am + a1) / 6.0)
+        g.append(p1 - p0 - h * v0 - h * h * (a0 + 2.0 * am) / 6.0)
+        if path_equalities is not None:
+            g.append(path_equalities(p_mid, 0.5 * (v0 + v1), U[k]))
+        if effort is not None:
+            effort_sum = effort_sum + effort(U[k])
+        # --- the interpolant between the nodes: Bézier hull within the bounds --------------
+        hull += [3.0 * (p1 - p0) / h - v0 - v1, p0 + h * v0 / 3.0, p1 - h * v1 / 3.0]
+    return g, hull, effort_sum
+
+
 class PointMassOCP:
     """Free-final-time, minimum J OCP of a point mass, built once and re-solved.
 
@@ -211,38 +246,10 @@ class PointMassOCP:
         self.nodes = nodes
         self.n_u = n_u
         t0 = time.perf_counter()
-        X = [ca.SX.sym(f"x{k}", 6) for k in range(nodes + 1)]
-        U = [ca.SX.sym(f"u{k}", n_u) for k in range(nodes)]
-        t_f = ca.SX.sym("t_f")
-        eps = ca.SX.sym("eps")
-        h = t_f / nodes
-
-        # --- dynamics: Simpson's rule with the control held, exact for a quadratic force ------
-        g, hull, effort_sum = [], [], 0
-        for k in range(nodes):
-            p0, v0, p1, v1 = X[k][:3], X[k][3:], X[k + 1][:3], X[k + 1][3:]
-            p_mid = 0.5 * (p0 + p1) - h * (v1 - v0) / 8.0
-            a0, am, a1 = accel(p0, U[k]), accel(p_mid, U[k]), accel(p1, U[k])
-            g.append(v1 - v0 - h * (a0 + 4.0 * am + a1) / 6.0)
-            g.append(p1 - p0 - h * v0 - h * h * (a0 + 2.0 * am) / 6.0)
-            if path_equalities is not None:
-                g.append(path_equalities(p_mid, 0.5 * (v0 + v1), U[k]))
-            if effort is not None:
-                effort_sum = effort_sum + effort(U[k])
-            # --- the interpolant between the nodes: Bézier hull within the bounds ------------
-            hull += [3.0 * (p1 - p0) / h - v0 - v1, p0 + h * v0 / 3.0, p1 - h * v1 / 3.0]
-
-        # --- objective: time plus weighted effort, Eq. (2.20) -------------------------------
-        cost = t_f + eps**2 * h * effort_sum
-
-        w = []
-        for k in range(nodes):
-            w += [X[k], U[k]]
-        w += [X[nodes], t_f]
-        g_all = ca.vertcat(*g, *hull)
+        w, eps, cost, g_all = self._transcribe(accel, effort, path_equalities)
         self.n_g = int(g_all.shape[0])
         self.n_eq = self.n_g - 9 * nodes
-        nlp = {"x": ca.vertcat(*w), "p": eps, "f": cost, "g": g_all}
+        nlp = {"x": w, "p": eps, "f": cost, "g": g_all}
         self._nlp = nlp
         self._nlp_fn = ca.Function("ocp_nlp", [nlp["x"], eps], [cost, g_all])
         self._serialized: str | None = None
@@ -268,6 +275,31 @@ class PointMassOCP:
         self._ix = base[:, None] + np.arange(6)  # (N+1, 6)
         self._iu = base[:-1, None] + 6 + np.arange(n_u)  # (N, n_u)
         self._itf = self.n_w - 1
+
+    def _transcribe(
+        self,
+        accel: AccelFn,
+        effort: Callable[[ca.SX], ca.SX] | None,
+        path_equalities: Callable[[ca.SX, ca.SX, ca.SX], ca.SX] | None,
+    ) -> tuple[ca.SX, ca.SX, ca.SX, ca.SX]:
+        """The NLP's symbols: the decision vector w, the parameter ε, the cost J, Eq. (2.20),
+        and the constraints g (the defects, then the hull rows, :func:`simpson_intervals`).
+        A subclass with other phases (:class:`~samen_viz.planning.multiphase.MultiPhaseOCP`)
+        makes its own and keeps the solvers, their derivatives and their cache."""
+        nodes = self.nodes
+        X = [ca.SX.sym(f"x{k}", 6) for k in range(nodes + 1)]
+        U = [ca.SX.sym(f"u{k}", self.n_u) for k in range(nodes)]
+        t_f = ca.SX.sym("t_f")
+        eps = ca.SX.sym("eps")
+        h = t_f / nodes
+        g, hull, effort_sum = simpson_intervals(accel, X, U, h, effort, path_equalities)
+        # --- objective: time plus weighted effort, Eq. (2.20) -------------------------------
+        cost = t_f + eps**2 * h * effort_sum
+        w = []
+        for k in range(nodes):
+            w += [X[k], U[k]]
+        w += [X[nodes], t_f]
+        return ca.vertcat(*w), eps, cost, ca.vertcat(*g, *hull)
 
     def compile_derivatives(self, flags: tuple[str, ...] = ("-O1",)) -> dict[str, NativeFunction]:
         """Compile the NLP's constraint Jacobian and Lagrangian Hessian to native code and let
