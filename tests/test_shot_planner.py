@@ -1,0 +1,229 @@
+"""The optimal shot: two points are the move bit for bit, stops are the moves one by one,
+passing saves time, the points are hit, every sample within its bounds, warm = cold."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+from replay import replay
+
+from samen_viz.config import preset
+from samen_viz.errors import InvalidParameterError
+from samen_viz.planning import transcription
+from samen_viz.planning.optimal import OptimalPlanner, trajectory_cost
+from samen_viz.planning.paths import LinePath
+from samen_viz.planning.retime import retime
+from samen_viz.planning.shot import ShotPlan, ShotPlanner, ShotSeed, concatenate
+from samen_viz.robot import BOUND_TOL, bound_excess
+from samen_viz.trajectory import Trajectory
+
+SC = preset("paper")
+ROBOT = SC.robot
+EPS = 0.05
+NODES = 30
+SHOT = np.array([(2.0, 2.0, -0.5), (5.0, 6.0, -1.5), (8.0, 10.0, -0.8)])
+"""Across the frame and back up."""
+LINE = np.array([(2.0, 6.0, -0.5), (5.0, 6.0, -1.5), (8.0, 6.0, -2.5)])
+"""Down and across on one straight line: the middle point is its neighbours' midpoint."""
+
+
+def _line(a: np.ndarray, b: np.ndarray) -> Trajectory:
+    res = retime(ROBOT, LinePath(tuple(a), tuple(b)), name="linear")
+    assert res.ok and res.trajectory is not None
+    return res.trajectory
+
+
+def _seed(points: np.ndarray) -> ShotSeed:
+    """The straight lines between the points, each timed rest to rest, joined."""
+    return concatenate([_line(a, b) for a, b in itertools.pairwise(points)])
+
+
+@pytest.fixture(scope="module")
+def three() -> ShotPlanner:
+    return ShotPlanner(ROBOT, 3, NODES)
+
+
+@pytest.fixture(scope="module")
+def line_plans(three: ShotPlanner) -> dict[str, ShotPlan]:
+    """The straight shot planned cold, stopping and passing at its middle point."""
+    seeds = {"linear": _seed(LINE)}
+    return {
+        "stop": three.plan(LINE, [False, False, False], EPS, seeds, warm=False),
+        "pass": three.plan(LINE, [False, True, False], EPS, seeds, warm=False),
+    }
+
+
+def test_two_points_are_the_move_bit_for_bit() -> None:
+    """A shot of two points is OptimalPlanner's plan of the move, cold and then warm after a
+    goal moved 1 cm: the same J, times and samples, to the bit."""
+    start, goal = np.array(SC.start), np.array(SC.goal)
+    shot, move = ShotPlanner(ROBOT, 2, 20), OptimalPlanner(ROBOT, 20)
+    for g in (goal, np.add(goal, (0.01, 0.0, 0.0))):
+        seed = _line(start, g)
+        a = shot.plan([start, g], [False, False], EPS, {"linear": concatenate([seed])})
+        b = move.plan(start, g, EPS, {"linear": seed})
+        assert a.start_used == b.start_used
+        assert (a.cost, a.time, a.phase_times, a.phase_costs) == (
+            b.cost,
+            b.time,
+            (b.time,),
+            (b.cost,),
+        )
+        for key in ("t", "p", "v", "a", "tensions"):
+            assert np.array_equal(getattr(a.trajectory, key), getattr(b.trajectory, key))
+    assert a.start_used == "warm"
+
+
+def test_stopping_everywhere_is_the_moves_one_by_one(three: ShotPlanner) -> None:
+    """A shot that stops at every point costs what its moves cost planned one by one from
+    rest to rest at the same nodes, and each phase takes that move's time."""
+    plan = three.plan(SHOT, [False] * 3, EPS, {"linear": _seed(SHOT)}, warm=False)
+    move = OptimalPlanner(ROBOT, NODES)
+    moves = [
+        move.plan(a, b, EPS, {"linear": _line(a, b)}, warm=False)
+        for a, b in itertools.pairwise(SHOT)
+    ]
+    assert plan.start_used == "linear"
+    assert plan.cost == pytest.approx(sum(m.cost for m in moves), rel=1e-6)
+    for j, m in enumerate(moves):
+        assert plan.phase_times[j] == pytest.approx(m.time, rel=1e-6)
+        assert plan.phase_costs[j] == pytest.approx(m.cost, rel=1e-6)
+        assert plan.arrivals[j + 1] - plan.arrivals[j] == pytest.approx(m.time, rel=1e-6)
+
+
+def test_passing_carries_speed_through_the_point(line_plans) -> None:
+    """Passing the middle point of a straight shot is faster than stopping there (and no
+    dearer): it flies through it, where the stopping shot is at rest."""
+    stop, fly = line_plans["stop"], line_plans["pass"]
+    assert fly.cost <= stop.cost
+    assert fly.time < stop.time - 0.05
+    middle = [np.searchsorted(p.trajectory.t, p.arrivals[1]) for p in (stop, fly)]
+    assert np.linalg.norm(stop.trajectory.v[middle[0]]) == 0.0
+    assert np.linalg.norm(fly.trajectory.v[middle[1]]) > 1.0
+
+
+def test_a_pass_on_the_line_is_hit(line_plans) -> None:
+    """The exported motion goes through the pass (not only its node): the sample at its
+    arrival is the point, the motion's closest approach is within 1 mm, and the samples
+    around it are a step of the speed bound away; so are the ends."""
+    plan = line_plans["pass"]
+    tr = plan.trajectory
+    closest = np.min(np.linalg.norm(tr.p - LINE[1], axis=1))
+    assert closest < 1e-3
+    at = np.searchsorted(tr.t, plan.arrivals)
+    assert np.array_equal(tr.t[at], plan.arrivals)
+    assert np.array_equal(tr.p[at], LINE)
+    step = np.linalg.norm(tr.p[at[1] + np.array([-1, 1])] - LINE[1], axis=1)
+    assert np.all(step <= np.sqrt(3) * ROBOT.v_max * 1e-3 * (1 + 1e-9))
+
+
+@pytest.mark.parametrize("kind", ["stop", "pass"])
+def test_every_sample_in_bounds_and_replayed_to_rest(line_plans, kind) -> None:
+    """Every exported 1 ms sample is within the speed, box and tension bounds, and replaying
+    the held tensions follows the motion through the middle point (at rest there when the
+    shot stops) to rest at the goal, within a move's tolerances."""
+    plan = line_plans[kind]
+    traj = plan.trajectory
+    assert max(bound_excess(ROBOT, traj).values()) <= BOUND_TOL
+    p, v = replay(ROBOT, traj)
+    assert np.max(np.linalg.norm(p - traj.p, axis=1)) < 1e-4
+    middle = np.searchsorted(traj.t, plan.arrivals[1])
+    assert np.linalg.norm(p[middle] - LINE[1]) < 1e-4
+    if kind == "stop":
+        assert np.linalg.norm(v[middle]) < 1e-3
+    assert np.linalg.norm(p[-1] - LINE[-1]) < 1e-4
+    assert np.linalg.norm(v[-1]) < 1e-3
+
+
+def test_phase_costs_sum_to_the_shot_s_j(line_plans) -> None:
+    """Each phase's J_j is its time plus its effort; they sum to J of the exported samples."""
+    for plan in line_plans.values():
+        assert plan.cost == trajectory_cost(plan.trajectory, EPS, ROBOT.drum_radius)
+        assert sum(plan.phase_costs) == pytest.approx(plan.cost, rel=1e-12)
+        assert sum(plan.phase_times) == pytest.approx(plan.time, rel=1e-12)
+        assert plan.cost <= plan.nlp_cost + 1e-12
+
+
+def test_a_warm_replan_after_a_point_moved_matches_a_cold_solve(monkeypatch) -> None:
+    """An inner point dragged 1 cm at a time: each re-plan is warm (secant-predicted after
+    the first) and lands where a cold solve of the same shot does."""
+    planner = ShotPlanner(ROBOT, 4, 20)
+    points = np.array([(2.0, 2.0, -0.5), (4.0, 5.0, -1.2), (6.0, 8.0, -1.5), (8.0, 10.0, -0.8)])
+    passes = [False, True, False, False]
+    planner.plan(points, passes, EPS, {"linear": _seed(points)}, warm=False)
+    secant: list[bool] = []
+    solve = planner.ocp.solve
+
+    def spy(*args, **kwargs):
+        secant.append(kwargs.get("secant") is not None)
+        return solve(*args, **kwargs)
+
+    monkeypatch.setattr(planner.ocp, "solve", spy)
+    moved = points.copy()
+    for _ in range(3):
+        moved[2, 0] += 0.01
+        seeds = {"linear": _seed(moved)}
+        warm = planner.plan(moved, passes, EPS, seeds, warm=True)
+        assert warm.start_used == "warm" and len(warm.attempts) == 1
+    assert secant == [False, True, True]
+    planner.forget()
+    cold = planner.plan(moved, passes, EPS, seeds, warm=True)
+    assert cold.start_used != "warm"
+    assert warm.cost == pytest.approx(cold.cost, rel=1e-6)
+    np.testing.assert_allclose(warm.phase_times, cold.phase_times, rtol=1e-4)
+
+
+def test_no_solve_beats_the_seed_then_the_seed_is_the_plan(monkeypatch) -> None:
+    """When every solve fails the plan is the seed itself, its phases where it reaches the
+    points."""
+    planner = ShotPlanner(ROBOT, 3, 10)
+    monkeypatch.setattr(
+        planner.ocp,
+        "solve",
+        lambda *a, **k: transcription._failed(planner.ocp, "made to fail", 0.0),
+    )
+    seed = _seed(SHOT)
+    plan = planner.plan(SHOT, [False, True, False], EPS, {"linear": seed}, warm=False)
+    assert plan.start_used == "seed:linear" and plan.trajectory is seed.trajectory
+    assert plan.arrivals == seed.arrivals
+    assert plan.cost == trajectory_cost(seed.trajectory, EPS, ROBOT.drum_radius)
+    assert sum(plan.phase_costs) == pytest.approx(plan.cost, rel=1e-12)
+
+
+def test_concatenate_joins_at_one_sample_and_adds_the_j() -> None:
+    """Joined motions reach each point at a sample, and J is the sum of the parts'; a motion
+    that does not start where the last one ended is refused."""
+    parts = [_line(a, b) for a, b in itertools.pairwise(SHOT)]
+    seed = concatenate(parts)
+    assert seed.arrivals == (0.0, parts[0].duration, parts[0].duration + parts[1].duration)
+    np.testing.assert_allclose(seed.trajectory.p[seed.indices], SHOT, rtol=0, atol=1e-12)
+    joined = trajectory_cost(seed.trajectory, EPS, ROBOT.drum_radius)
+    each = sum(trajectory_cost(p, EPS, ROBOT.drum_radius) for p in parts)
+    assert joined == pytest.approx(each, rel=1e-12)
+    with pytest.raises(InvalidParameterError, match="must start where"):
+        concatenate(parts[::-1])
+
+
+@pytest.mark.parametrize(
+    "points, passes, match",
+    [
+        (SHOT, [True, False, False], "stops at its first and last"),
+        (SHOT, [False, False, True], "stops at its first and last"),
+        (SHOT[:2], [False, False], "shots have 3 points"),
+        (SHOT, [False, False], "passes must have shape"),
+    ],
+)
+def test_a_malformed_shot_is_refused(three, points, passes, match) -> None:
+    """A pass at an end, or points and passes of another length, are typed errors."""
+    with pytest.raises(InvalidParameterError, match=match):
+        three.plan(points, passes, EPS, {})
+
+
+def test_a_seed_that_does_not_stop_at_a_stop_is_refused(three, line_plans) -> None:
+    """A seed must be feasible for the shot: one that flies through a stop is refused."""
+    fly = line_plans["pass"]
+    seed = ShotSeed(fly.trajectory, fly.arrivals)
+    with pytest.raises(InvalidParameterError, match="at rest"):
+        three.plan(LINE, [False] * 3, EPS, {"flying": seed})
