@@ -227,3 +227,27 @@ def test_a_seed_that_does_not_stop_at_a_stop_is_refused(three, line_plans) -> No
     seed = ShotSeed(fly.trajectory, fly.arrivals)
     with pytest.raises(InvalidParameterError, match="at rest"):
         three.plan(LINE, [False] * 3, EPS, {"flying": seed})
+
+
+@pytest.mark.slow
+def test_compiled_derivatives_give_the_vm_s_warm_plans(tmp_path, monkeypatch) -> None:
+    """The shot's NLP compiles and caches its Jacobian and Hessian as a move's does: a warm
+    re-plan with them is the VM's (iterations, J), and another planner finds them in the
+    cache."""
+    from samen_viz import native
+
+    if not native.compiler_available():
+        pytest.skip("no C compiler")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    vm, compiled = ShotPlanner(ROBOT, 3, 10), ShotPlanner(ROBOT, 3, 10)
+    built = compiled.compile_derivatives(("-O0",))
+    assert {b.source for b in built.values()} == {"compiled"} and compiled.native_derivatives
+    seeds = {"linear": _seed(SHOT)}
+    for planner in (vm, compiled):
+        planner.plan(SHOT, [False, True, False], EPS, seeds, warm=False)
+    a = vm.plan(SHOT, [False, True, False], 0.06, seeds, warm=True)
+    b = compiled.plan(SHOT, [False, True, False], 0.06, seeds, warm=True)
+    assert a.start_used == b.start_used == "warm" and a.iterations == b.iterations
+    assert b.cost == pytest.approx(a.cost, rel=1e-12)
+    again = ShotPlanner(ROBOT, 3, 10).compile_derivatives(("-O0",))
+    assert {b.source for b in again.values()} == {"cache"}
