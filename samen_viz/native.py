@@ -1,4 +1,5 @@
-"""CasADi functions compiled to native code, built in a private folder and cached on disk.
+"""CasADi functions compiled to native code, or serialized, built in a private folder and
+cached on disk.
 
 A compiled function is C code that CasADi generates, compiled by the system's C compiler and
 loaded back with :func:`casadi.external`. Everything that touches the disk is done so that no
@@ -25,6 +26,15 @@ other user can plant code in it:
   seconds of CasADi's symbolic work — can be skipped when the library is cached: an alias
   manifest, ours and private like the others, names the library's key; the library is then
   checked as above.
+* A function for CasADi's virtual machine that is slow to build but not to evaluate (one
+  rebuilt with common-subexpression elimination) may be kept too, as its serialized form
+  (``Function.serialize()``, zlib-compressed): keyed by its origin, its name, the CasADi
+  version and ``SERIALIZED_FORMAT``, with a manifest of the file's SHA-256. Loading one is
+  running code CasADi reads from the disk (a serialized function may name a library to
+  load), so the same rules hold, more strictly: the file is opened without following a
+  link, checked to be a regular file of ours that no one else can write on the descriptor
+  it is read from, and the bytes read are the bytes hashed and deserialized. Looking one up
+  never creates or warns about the cache folder (every planner build looks).
 """
 
 from __future__ import annotations
@@ -43,6 +53,7 @@ import tempfile
 import threading
 import time
 import warnings
+import zlib
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -52,6 +63,10 @@ import casadi as ca
 
 CACHE_FORMAT = 2
 """Bumped when the cache layout or the key changes (2: keyed by the serialized function)."""
+
+SERIALIZED_FORMAT = 1
+"""Bumped when the layout or the key of a cached serialized function changes (1:
+zlib-compressed ``Function.serialize()`` text, keyed by origin, name and CasADi version)."""
 
 COMPILE_TIMEOUT_S = 300.0
 """Longest a single compile may take before it is abandoned [s]."""
@@ -75,6 +90,21 @@ class NativeFunction:
     """The shared library loaded; None for the VM."""
     reason: str | None = None
     """Why the function runs in the VM, when it does."""
+
+
+@dataclass(frozen=True)
+class CachedFunction:
+    """A CasADi function for the VM, kept in the private cache in its serialized form."""
+
+    function: ca.Function
+    """The function (CasADi's VM)."""
+    source: Literal["cache", "built"]
+    """Loaded from the private cache, or built now."""
+    build_ms: float
+    """Wall time to build it (and write it to the cache), or to load it [ms]."""
+    cached: bool
+    """Whether the private cache holds it (False: built, but no private cache to keep it in,
+    or writing failed)."""
 
 
 # --------------------------------------------------------------------------------------------
@@ -413,10 +443,120 @@ def native(
     return NativeFunction(loaded, source, 1e3 * (time.perf_counter() - t0), lib)
 
 
+# --------------------------------------------------------------------------------------------
+# serialized functions for the VM
+# --------------------------------------------------------------------------------------------
+
+
+def _function_key(origin: str, name: str) -> str:
+    h = hashlib.sha256()
+    for part in ("serialized", str(SERIALIZED_FORMAT), ca.__version__, name, origin):
+        h.update(part.encode())
+        h.update(b"\0")
+    return "fn-" + h.hexdigest()[:32]
+
+
+def _existing_cache() -> Path | None:
+    """The user's cache folder if it exists and is private (:func:`unsafe_reason`), else
+    None: nothing is created and nothing warned about (for look-ups only)."""
+    path = user_cache_root() / "samen_viz"
+    return path if unsafe_reason(path) is None else None
+
+
+def _read_own_private(path: Path) -> bytes:
+    """The bytes of ``path`` when it is a regular file of ours that no one else can write,
+    checked on the descriptor read from (no link followed, no FIFO waited on).
+
+    Raises:
+        OSError: when it is missing, unreadable or not such a file.
+    """
+    flags = os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0)
+    with os.fdopen(os.open(path, flags), "rb") as f:
+        st = os.fstat(f.fileno())
+        if not (
+            stat.S_ISREG(st.st_mode)
+            and (not hasattr(os, "getuid") or st.st_uid == os.getuid())
+            and not st.st_mode & (stat.S_IWGRP | stat.S_IWOTH)
+        ):
+            raise PermissionError(f"{path} is not a private file of this user")
+        return f.read()
+
+
+def _write_private(folder: Path, name: str, data: bytes) -> None:
+    """Write ``data`` to ``folder / name`` by an atomic rename of a fresh 0600 file."""
+    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".write-")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.replace(tmp, folder / name)
+    finally:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+
+
+def cache_function(origin: str, fn: ca.Function) -> Path | None:
+    """Keep ``fn`` (serialized) in the private cache under ``origin`` (what it was derived
+    from, serialized) and its name, for :func:`cached_function`. Returns the file written, or
+    None when there is no persistent private cache (:func:`cache_dir`) or writing failed."""
+    folder, persistent = cache_dir()
+    if folder is None or not persistent:
+        return None
+    key = _function_key(origin, fn.name())
+    data = zlib.compress(fn.serialize().encode(), 6)  # ~9 times smaller; 30 ms to expand
+    manifest = {
+        "sha256": hashlib.sha256(data).hexdigest(),
+        "function": fn.name(),
+        "casadi": ca.__version__,
+        "format": SERIALIZED_FORMAT,
+    }
+    try:
+        _write_private(folder, f"{key}.casadi.z", data)
+        _write_private(folder, f"{key}.json", json.dumps(manifest).encode())
+    except OSError:
+        return None
+    return folder / f"{key}.casadi.z"
+
+
+def cached_function(origin: str, name: str) -> ca.Function | None:
+    """The function ``name`` derived from ``origin`` that :func:`cache_function` kept, loaded;
+    None when the cache folder is missing or not private, nothing is kept, or anything is
+    not intact and ours (then removed, so that it is built again: never loaded)."""
+    folder = _existing_cache()
+    if folder is None:
+        return None
+    key = _function_key(origin, name)
+    data_path, manifest = folder / f"{key}.casadi.z", folder / f"{key}.json"
+    if not (os.path.lexists(data_path) or os.path.lexists(manifest)):
+        return None
+    fn = None
+    try:
+        entry = json.loads(_read_own_private(manifest))
+        data = _read_own_private(data_path)
+        if (
+            entry["function"] == name
+            and entry["casadi"] == ca.__version__
+            and entry["format"] == SERIALIZED_FORMAT
+            and entry["sha256"] == hashlib.sha256(data).hexdigest()
+        ):
+            loaded = ca.Function.deserialize(zlib.decompress(data).decode())
+            fn = loaded if loaded.name() == name else None
+    except (OSError, ValueError, KeyError, TypeError, RuntimeError, zlib.error):
+        fn = None  # (UnicodeDecodeError is a ValueError)
+    if fn is None:
+        for stale in (data_path, manifest):  # damaged, foreign or another version's
+            with contextlib.suppress(OSError):
+                stale.unlink()
+    return fn
+
+
 __all__ = [
+    "SERIALIZED_FORMAT",
     "CacheWarning",
+    "CachedFunction",
     "NativeFunction",
     "cache_dir",
+    "cache_function",
+    "cached_function",
     "cached_native",
     "compiler_available",
     "find_compiler",

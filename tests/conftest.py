@@ -23,6 +23,23 @@ def _cold_planners():
 
 
 @pytest.fixture
+def private_env(tmp_path, monkeypatch):
+    """A cache root and a temporary folder of the test's own (the private cache of
+    :mod:`samen_viz.native` is then ``<root>/samen_viz``); returns the cache root."""
+    import tempfile
+
+    from samen_viz import native
+
+    cache_root = tmp_path / "cache"
+    tmp = tmp_path / "tmp"
+    tmp.mkdir()
+    monkeypatch.setenv("XDG_CACHE_HOME", str(cache_root))
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp))
+    monkeypatch.setattr(native, "_fallback", None)
+    return cache_root
+
+
+@pytest.fixture
 def scenario() -> Scenario:
     """The paper preset scenario."""
     return preset("paper")

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import hashlib
+import json
 import os
 import pwd
 import subprocess
@@ -10,6 +12,7 @@ import tempfile
 import textwrap
 import time
 import warnings
+import zlib
 from pathlib import Path
 
 import casadi as ca
@@ -18,7 +21,8 @@ import pytest
 
 from samen_viz import native
 
-pytestmark = pytest.mark.skipif(not native.compiler_available(), reason="no C compiler")
+needs_compiler = pytest.mark.skipif(not native.compiler_available(), reason="no C compiler")
+"""The compiled cache's tests (the serialized functions' need no compiler)."""
 
 
 def _function(tag: float = 2.0) -> ca.Function:
@@ -31,22 +35,11 @@ def _expected(x, tag: float = 2.0):
     return np.sin(x) * tag + np.sum(x * x)
 
 
-@pytest.fixture
-def private_env(tmp_path, monkeypatch):
-    """A cache root and a temporary folder of the test's own; returns the cache root."""
-    cache_root = tmp_path / "cache"
-    tmp = tmp_path / "tmp"
-    tmp.mkdir()
-    monkeypatch.setenv("XDG_CACHE_HOME", str(cache_root))
-    monkeypatch.setattr(tempfile, "tempdir", str(tmp))
-    monkeypatch.setattr(native, "_fallback", None)
-    return cache_root
-
-
 def _listing(folder: Path) -> dict[str, bytes]:
     return {p.name: p.read_bytes() for p in sorted(folder.iterdir())}
 
 
+@needs_compiler
 def test_compiles_into_a_private_cache_folder(private_env) -> None:
     """The cache folder is created 0700; the result equals the VM's to rounding."""
     built = native.native(_function())
@@ -59,6 +52,7 @@ def test_compiles_into_a_private_cache_folder(private_env) -> None:
     assert not [p for p in folder.iterdir() if p.is_dir()], "build folders are removed"
 
 
+@needs_compiler
 def test_a_planted_folder_at_the_old_location_is_never_used(private_env) -> None:
     """A world-writable $TMPDIR/samen_viz_jit with a planted C file is left untouched."""
     old = Path(tempfile.gettempdir()) / "samen_viz_jit"
@@ -73,6 +67,7 @@ def test_a_planted_folder_at_the_old_location_is_never_used(private_env) -> None
     assert _listing(old) == before
 
 
+@needs_compiler
 def test_a_symlink_at_the_old_location_is_never_followed(private_env, tmp_path) -> None:
     """A symlink $TMPDIR/samen_viz_jit → someone's folder gets nothing written into it."""
     target = tmp_path / "attacker"
@@ -82,6 +77,7 @@ def test_a_symlink_at_the_old_location_is_never_followed(private_env, tmp_path) 
     assert list(target.iterdir()) == []
 
 
+@needs_compiler
 @pytest.mark.skipif(os.geteuid() != 0, reason="needs root to make a folder owned by nobody")
 def test_a_cache_folder_owned_by_another_user_is_refused(private_env) -> None:
     """A samen_viz cache folder owned by `nobody` gets a warning and is not written to."""
@@ -96,6 +92,7 @@ def test_a_cache_folder_owned_by_another_user_is_refused(private_env) -> None:
     np.testing.assert_allclose(np.asarray(built.function([1, 2, 3])).ravel(), _expected([1, 2, 3]))
 
 
+@needs_compiler
 @pytest.mark.skipif(os.geteuid() != 0, reason="needs root to make a folder owned by nobody")
 def test_a_cache_inside_another_users_folder_is_refused(private_env) -> None:
     """XDG_CACHE_HOME owned by `nobody` (0755): its owner could swap our folder inside it
@@ -108,6 +105,7 @@ def test_a_cache_inside_another_users_folder_is_refused(private_env) -> None:
     assert built.source == "compiled" and private_env not in built.library.parents
 
 
+@needs_compiler
 @pytest.mark.skipif(os.geteuid() != 0, reason="needs root to make a folder owned by nobody")
 def test_no_safe_folder_at_all_means_no_compiling(private_env, monkeypatch, tmp_path) -> None:
     """Cache refused and a temporary folder inside someone else's folder: nothing is
@@ -127,6 +125,7 @@ def test_no_safe_folder_at_all_means_no_compiling(private_env, monkeypatch, tmp_
     np.testing.assert_allclose(np.asarray(built.function([1, 2, 3])).ravel(), _expected([1, 2, 3]))
 
 
+@needs_compiler
 @pytest.mark.parametrize("mode", [0o770, 0o707, 0o777])
 def test_a_cache_folder_others_can_write_is_refused(private_env, mode: int) -> None:
     """Group- or world-writable: refused with a warning naming the mode."""
@@ -138,6 +137,7 @@ def test_a_cache_folder_others_can_write_is_refused(private_env, mode: int) -> N
     assert folder not in built.library.parents and list(folder.iterdir()) == []
 
 
+@needs_compiler
 def test_a_symlinked_cache_folder_is_refused(private_env, tmp_path) -> None:
     """The cache folder itself may not be a symlink (to a folder someone else controls)."""
     target = tmp_path / "elsewhere"
@@ -149,6 +149,7 @@ def test_a_symlinked_cache_folder_is_refused(private_env, tmp_path) -> None:
     assert list(target.iterdir()) == []
 
 
+@needs_compiler
 @pytest.mark.parametrize("name", ["with space", "semi;touch pwned_marker;x"])
 def test_paths_with_spaces_and_semicolons_compile_and_run_nothing_else(
     tmp_path, monkeypatch, name: str
@@ -169,6 +170,7 @@ def test_paths_with_spaces_and_semicolons_compile_and_run_nothing_else(
     assert not list(tmp_path.rglob("pwned_marker")), "a shell ran part of a path"
 
 
+@needs_compiler
 def test_a_damaged_cached_library_is_rebuilt(private_env) -> None:
     """Flipped bytes in the cached library: its hash no longer matches, so it is rebuilt."""
     first = native.native(_function())
@@ -182,6 +184,7 @@ def test_a_damaged_cached_library_is_rebuilt(private_env) -> None:
     np.testing.assert_allclose(np.asarray(again.function([1, 2, 3])).ravel(), _expected([1, 2, 3]))
 
 
+@needs_compiler
 @pytest.mark.skipif(os.geteuid() != 0, reason="needs root to give a file to nobody")
 def test_a_cached_library_of_another_user_is_rebuilt(private_env) -> None:
     """A cached library that belongs to someone else is never loaded."""
@@ -193,6 +196,7 @@ def test_a_cached_library_of_another_user_is_rebuilt(private_env) -> None:
     assert os.stat(again.library).st_uid == os.getuid()
 
 
+@needs_compiler
 def test_a_cached_library_others_can_write_is_rebuilt(private_env) -> None:
     """Mode 0666 on the cached library: rebuilt."""
     first = native.native(_function())
@@ -208,6 +212,7 @@ def _derived() -> tuple[str, ca.Function]:
     return base.serialize(), jac
 
 
+@needs_compiler
 def test_a_library_recorded_by_its_origin_is_found_without_deriving(private_env) -> None:
     """Cached with ``origin``, a library is found by that origin alone (nothing built) and
     computes what it computed; another origin, another name or other flags find nothing."""
@@ -224,6 +229,7 @@ def test_a_library_recorded_by_its_origin_is_found_without_deriving(private_env)
     assert native.cached_native(origin, "probe_jac", ("-O2",)) is None
 
 
+@needs_compiler
 def test_an_origins_record_that_is_not_ours_or_points_at_a_damaged_library_finds_nothing(
     private_env,
 ) -> None:
@@ -246,6 +252,7 @@ def test_an_origins_record_that_is_not_ours_or_points_at_a_damaged_library_finds
     assert not built.library.exists()
 
 
+@needs_compiler
 @pytest.mark.slow
 def test_a_second_process_loads_the_kernel_from_the_cache(tmp_path) -> None:
     """The simulation kernel compiled by one process is loaded, not compiled, by the next."""
@@ -268,6 +275,7 @@ def test_a_second_process_loads_the_kernel_from_the_cache(tmp_path) -> None:
     assert float(runs[1][1]) < float(runs[0][1])
 
 
+@needs_compiler
 def test_no_compiler_falls_back_to_the_vm(monkeypatch) -> None:
     """Without a compiler the function still runs, in CasADi's VM, and says why."""
     monkeypatch.setattr(native, "find_compiler", lambda: None)
@@ -278,6 +286,7 @@ def test_no_compiler_falls_back_to_the_vm(monkeypatch) -> None:
     np.testing.assert_allclose(np.asarray(built.function([1, 2, 3])).ravel(), _expected([1, 2, 3]))
 
 
+@needs_compiler
 def test_a_compile_still_running_is_ended_by_stop_builds(private_env, tmp_path, monkeypatch):
     """A compile that is still running when its app stops (or the process exits) is killed,
     not left behind: the function falls back to the VM and nothing is cached."""
@@ -299,3 +308,137 @@ def test_a_compile_still_running_is_ended_by_stop_builds(private_env, tmp_path, 
     assert out["r"].source == "vm" and "exited" in out["r"].reason
     folder, _ = native.cache_dir()
     assert not list(folder.glob("*.so"))
+
+
+# --- serialized functions for the VM --------------------------------------------------------
+
+
+@pytest.fixture
+def deserialized(monkeypatch) -> list[str]:
+    """Every string CasADi is asked to deserialize, recorded: what was loaded."""
+    calls: list[str] = []
+    real = ca.Function.deserialize
+
+    def spy(text: str) -> ca.Function:
+        calls.append(text)
+        return real(text)
+
+    monkeypatch.setattr(ca.Function, "deserialize", staticmethod(spy))
+    return calls
+
+
+def _kept(private_env: Path) -> tuple[str, ca.Function, Path, Path]:
+    """A derived function kept by its origin: (origin, function, its file, its manifest)."""
+    origin, jac = _derived()
+    path = native.cache_function(origin, jac)
+    assert path is not None and path.parent == private_env / "samen_viz"
+    (manifest,) = path.parent.glob("fn-*.json")
+    return origin, jac, path, manifest
+
+
+def test_a_kept_function_is_found_by_its_origin_and_computes_what_it_computed(
+    private_env, deserialized
+) -> None:
+    """Kept with its origin, a function is loaded by that origin and name alone and gives
+    the same bits; another origin or name finds nothing; a look-up creates no folder; the
+    files are 0600."""
+    origin, jac = _derived()
+    assert native.cached_function(origin, "probe_jac") is None
+    assert not private_env.exists(), "a look-up creates nothing"
+    _, _, path, manifest = _kept(private_env)
+    assert {p.stat().st_mode & 0o777 for p in (path, manifest)} == {0o600}
+    found = native.cached_function(origin, "probe_jac")
+    assert found is not None and found.name() == "probe_jac"
+    x = [0.3, -1.2, 2.0]
+    assert np.array_equal(np.asarray(found(x)), np.asarray(jac(x)))
+    assert native.cached_function(_function(3.0).serialize(), "probe_jac") is None
+    assert native.cached_function(origin, "probe") is None
+    assert len(deserialized) == 1
+
+
+def _flip_a_byte(path: Path, _manifest: Path, _tmp: Path) -> None:
+    data = bytearray(path.read_bytes())
+    data[len(data) // 2] ^= 0xFF
+    path.write_bytes(bytes(data))
+
+
+def _writable_by_others(path: Path, _manifest: Path, _tmp: Path) -> None:
+    os.chmod(path, 0o666)
+
+
+def _manifest_writable_by_others(_path: Path, manifest: Path, _tmp: Path) -> None:
+    os.chmod(manifest, 0o660)
+
+
+def _a_symlink_to_an_intact_copy(path: Path, _manifest: Path, tmp: Path) -> None:
+    copy = tmp / "elsewhere.casadi.z"
+    copy.write_bytes(path.read_bytes())
+    os.chmod(copy, 0o600)
+    path.unlink()
+    path.symlink_to(copy)
+
+
+def _another_casadi_version(_path: Path, manifest: Path, _tmp: Path) -> None:
+    entry = json.loads(manifest.read_text())
+    manifest.write_text(json.dumps({**entry, "casadi": "3.0.0"}))
+
+
+def _a_manifest_for_other_bytes(path: Path, manifest: Path, _tmp: Path) -> None:
+    entry = json.loads(manifest.read_text())  # swapped file, its manifest left as it was
+    path.write_bytes(zlib.compress(_function(3.0).serialize().encode()))
+    assert entry["sha256"] != hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+@pytest.mark.parametrize(
+    "tamper",
+    [
+        _flip_a_byte,
+        _writable_by_others,
+        _manifest_writable_by_others,
+        _a_symlink_to_an_intact_copy,
+        _another_casadi_version,
+        _a_manifest_for_other_bytes,
+    ],
+)
+def test_a_kept_function_not_intact_and_ours_is_never_loaded(
+    private_env, tmp_path, deserialized, tamper
+) -> None:
+    """Damaged, writable by others, a link, another CasADi's or not what its manifest
+    hashed: nothing is deserialized, the entry is removed (a link, not what it points at),
+    and the function can be kept and loaded again."""
+    origin, jac, path, manifest = _kept(private_env)
+    tamper(path, manifest, tmp_path)
+    assert native.cached_function(origin, "probe_jac") is None
+    assert deserialized == []
+    assert not os.path.lexists(path) and not manifest.exists()
+    if tamper is _a_symlink_to_an_intact_copy:
+        assert (tmp_path / "elsewhere.casadi.z").exists()
+    native.cache_function(origin, jac)
+    assert native.cached_function(origin, "probe_jac") is not None
+
+
+@pytest.mark.skipif(os.geteuid() != 0, reason="needs root to give a file to nobody")
+def test_a_kept_function_of_another_user_is_never_loaded(private_env, deserialized) -> None:
+    """A kept function whose file belongs to someone else is not deserialized."""
+    origin, _, path, _ = _kept(private_env)
+    nobody = pwd.getpwnam("nobody")
+    os.chown(path, nobody.pw_uid, nobody.pw_gid)
+    assert native.cached_function(origin, "probe_jac") is None
+    assert deserialized == []
+
+
+def test_a_cache_folder_others_can_write_keeps_and_loads_nothing(private_env, deserialized):
+    """A refused cache folder: a look-up finds nothing, quietly (every planner build looks);
+    keeping warns, as compiling does, and writes nothing into it."""
+    _kept(private_env)
+    origin, jac = _derived()
+    folder = private_env / "samen_viz"
+    os.chmod(folder, 0o777)
+    before = _listing(folder)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert native.cached_function(origin, "probe_jac") is None
+    assert deserialized == []
+    with pytest.warns(native.CacheWarning, match="writable by group or others"):
+        assert native.cache_function(origin, jac) is None
+    assert _listing(folder) == before

@@ -2,15 +2,19 @@
 
 from __future__ import annotations
 
+import json
 import math
+import os
 
 import casadi as ca
 import numpy as np
 import pytest
 
-from samen_viz.config import GRAVITY
+from samen_viz.bench.core import seeds_of
+from samen_viz.config import GRAVITY, preset
 from samen_viz.errors import InvalidParameterError
 from samen_viz.planning import solve_cycloid
+from samen_viz.planning.optimal import OptimalPlanner
 from samen_viz.planning.transcription import OCPGuess, PointMassOCP
 
 G = np.array([0.0, 0.0, -GRAVITY])
@@ -122,3 +126,103 @@ def test_secant_predicted_warm_solves_keep_the_bang_bang_time() -> None:
         before, last = last, predicted
     with pytest.raises(InvalidParameterError, match=r"secant step must be in \(0, 2\], got 2.5"):
         ocp.solve(bounds(d0), 0.0, warm=last, secant=(before, 2.5))
+
+
+# --- the CSE'd derivatives, kept in the private cache ----------------------------------------
+
+SC = preset("paper").replace(nodes=10)
+
+
+def _entry(private_env, name: str):
+    """The cache file of this test's one NLP's CSE'd ``name`` (by its manifest)."""
+    folder = private_env / "samen_viz"
+    (manifest,) = (
+        m for m in folder.glob("fn-*.json") if json.loads(m.read_text())["function"] == name
+    )
+    return manifest.with_suffix(".casadi.z")
+
+
+def _random_inputs(planner: OptimalPlanner, fn: ca.Function, rng) -> list[np.ndarray]:
+    """A point in the NLP's bounds (the paper preset's box, speeds, tensions; t_f in
+    [0.5, 2] s), ε in [0, 0.1], multipliers normal: the inputs of nlp_jac_g or nlp_hess_l."""
+    r = SC.robot
+    t_lo, t_hi = np.full(4, r.tension_min), np.full(4, r.tension_max)
+    b = planner.ocp.bounds(SC.start, SC.goal, r.box_min, r.box_max, r.v_max, t_lo, t_hi, (0.5, 2))
+    x = rng.uniform(b.lbx, b.ubx)
+    extra = [rng.normal(size=fn.size_in(i)) for i in range(2, fn.n_in())]
+    return [x, np.array([rng.uniform(0.0, 0.1)]), *extra]
+
+
+def test_cse_derivatives_compute_casadis_own_bits_and_load_from_the_cache(private_env):
+    """Built once, the CSE'd Jacobian and Hessian are kept in the private cache; a later
+    planner of the same NLP loads them into both solvers instead of deriving its own, and
+    they give exactly CasADi's own outputs and sparsity at random points, in a fifth fewer
+    instructions or better."""
+    own = OptimalPlanner(SC.robot, 10)
+    assert not own.cse_derivatives
+    built = own.build_cse_derivatives()
+    assert {(b.source, b.cached) for b in built.values()} == {("built", True)}
+    assert own.cse_derivatives and own.build_cse_derivatives() is built
+    loaded = OptimalPlanner(SC.robot, 10)
+    assert loaded.cse_derivatives and not loaded.native_derivatives
+    assert {b.source for b in loaded.build_cse_derivatives().values()} == {"cache"}
+    rng = np.random.default_rng(20)
+    for name in ("nlp_jac_g", "nlp_hess_l"):
+        theirs, ours = own.nlp_function(name), loaded.nlp_function(name)  # the cold solvers'
+        assert ours.n_instructions() < 0.8 * theirs.n_instructions()
+        assert [ours.sparsity_out(i) for i in range(ours.n_out())] == [
+            theirs.sparsity_out(i) for i in range(theirs.n_out())
+        ]
+        for _ in range(5):
+            args = _random_inputs(own, theirs, rng)
+            for a, b in zip(theirs.call(args), ours.call(args), strict=True):
+                a, b = np.asarray(a.nonzeros()), np.asarray(b.nonzeros())
+                assert np.all(np.isfinite(a)) and np.array_equal(a, b)
+
+
+def test_warm_replans_on_the_cse_derivatives_are_casadis(private_env) -> None:
+    """The goal moved 1 cm at a time: warm re-plans with the CSE'd derivatives — given to
+    the warm solver after the build, or loaded from the cache at build — reach CasADi's own
+    J in as many iterations, through the same nodes."""
+    seeds = seeds_of(SC)
+    vm, switched = OptimalPlanner(SC.robot, 10), OptimalPlanner(SC.robot, 10)
+    switched.build_cse_derivatives()
+    loaded = OptimalPlanner(SC.robot, 10)
+    assert not vm.cse_derivatives and switched.cse_derivatives and loaded.cse_derivatives
+    planners = (vm, switched, loaded)
+    for planner in planners:
+        planner.plan(SC.start, SC.goal, SC.eps, seeds, warm=False)
+    for k in range(1, 5):
+        m = SC.replace(goal=(SC.goal[0] + 0.01 * k, *SC.goal[1:]))
+        a, *others = (p.plan(m.start, m.goal, m.eps, seeds_of(m), warm=True) for p in planners)
+        for b in others:
+            assert a.start_used == b.start_used == "warm"
+            assert b.iterations == a.iterations
+            assert b.cost == pytest.approx(a.cost, rel=1e-12)
+            assert np.allclose(b.node_p, a.node_p, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("tamper", ["a byte flipped", "writable by others"])
+def test_a_tampered_cse_derivative_is_not_loaded(private_env, tamper: str) -> None:
+    """The kept Hessian damaged, or made writable by others: a planner of the NLP derives
+    CasADi's own instead (the entry is removed, never loaded), and building the CSE'd ones
+    again loads the intact Jacobian and rebuilds only the Hessian."""
+    OptimalPlanner(SC.robot, 10).build_cse_derivatives()
+    hess = _entry(private_env, "nlp_hess_l")
+    if tamper == "a byte flipped":
+        data = bytearray(hess.read_bytes())
+        data[len(data) // 2] ^= 0xFF
+        hess.write_bytes(bytes(data))
+    else:
+        os.chmod(hess, 0o666)
+    planner = OptimalPlanner(SC.robot, 10)
+    assert not planner.cse_derivatives and not hess.exists()
+    reference = OptimalPlanner(SC.robot, 10)  # nothing kept for the Hessian: CasADi's own
+    assert not reference.cse_derivatives
+    assert (
+        planner.nlp_function("nlp_hess_l").n_instructions()
+        == reference.nlp_function("nlp_hess_l").n_instructions()
+    )
+    again = planner.build_cse_derivatives()
+    assert (again["jac_g"].source, again["hess_l"].source) == ("cache", "built")
+    assert OptimalPlanner(SC.robot, 10).cse_derivatives

@@ -42,7 +42,7 @@ def bench_scenario(options: BenchOptions) -> Scenario:
 
 def _planner_steps(o: BenchOptions) -> int:
     compiled = 1 + o.replans if o.compile_nlp else 0
-    return 2 + o.replans + compiled + len(o.scaling_nodes) * o.repeats
+    return 3 + o.replans + compiled + len(o.scaling_nodes) * o.repeats
 
 
 def _run_planner(o: BenchOptions, progress: Progress) -> Figures:
@@ -53,6 +53,14 @@ def _run_planner(o: BenchOptions, progress: Progress) -> Figures:
     planner = OptimalPlanner(sc.robot, o.nodes)
     out["cold_build_ms"] = 1e3 * (time.perf_counter() - t0)
     advance("NLP built")
+    # the warm re-plans in the VM as the app makes them once its planner has them: with the
+    # CSE'd derivatives (loaded at build when cached; else built now, seconds, and cached)
+    if not planner.cse_derivatives:
+        progress.note("building the planner's CSE'd derivatives (cached after the first run)")
+    cse = planner.build_cse_derivatives()
+    out["cse_build_ms"] = sum(c.build_ms for c in cse.values())
+    out["cse_source"] = ",".join(sorted({c.source for c in cse.values()}))
+    advance("CSE'd derivatives")
 
     first = planner.plan(sc.start, sc.goal, sc.eps, seeds_of(sc), warm=False)
     out["cold_plan_ms"] = first.solve_ms
@@ -133,6 +141,13 @@ def _planner_lines(r: dict[str, Any]) -> list[str]:
     lines = [
         f"optimal planner, preset {r['preset']}, ε = {r['eps']:g}, {r['nodes']} nodes (medians)",
         f"  cold build            {r['cold_build_ms']:8.1f} ms",
+    ]
+    if "cse_build_ms" in r:
+        lines.append(
+            f"  CSE'd derivatives     {r['cse_build_ms']:8.1f} ms   ({r['cse_source']}; the "
+            "warm re-plans in the VM use them)"
+        )
+    lines += [
         f"  cold plan (all starts){r['cold_plan_ms']:8.1f} ms",
         f"  warm re-plan median   {r['replan_ms_median']:8.1f} ms   (target ≤ 8 ms; "
         f"goal moved {1e3 * STEP_M:g} mm a step, {r['replans']} re-plans)",

@@ -31,7 +31,7 @@ from scipy.interpolate import CubicHermiteSpline
 from samen_viz import cables
 from samen_viz.config import RobotParams, Scenario
 from samen_viz.errors import SolverError
-from samen_viz.native import NativeFunction
+from samen_viz.native import CachedFunction, NativeFunction
 from samen_viz.params import param
 from samen_viz.planning.polish import PolishError, polish
 from samen_viz.planning.transcription import Bounds, OCPGuess, OCPSolution, PointMassOCP
@@ -151,7 +151,8 @@ class OptimalPlanner:
         self, robot: RobotParams, nodes: int = DEFAULT_NODES, cached_derivatives: bool = False
     ) -> None:
         """Build the NLP (a few hundred ms; less with ``cached_derivatives`` when the private
-        cache has them: :class:`~samen_viz.planning.transcription.PointMassOCP`).
+        cache has them: :class:`~samen_viz.planning.transcription.PointMassOCP`; its CSE'd
+        derivatives are loaded when the cache has them, :meth:`build_cse_derivatives`).
 
         Raises:
             InvalidParameterError: for nodes outside the Scenario's range (10 to 240).
@@ -185,6 +186,23 @@ class OptimalPlanner:
         """Whether warm solves use the compiled Jacobian and Hessian
         (:meth:`compile_derivatives`)."""
         return self.ocp.native_derivatives
+
+    @property
+    def cse_derivatives(self) -> bool:
+        """Whether warm solves in CasADi's VM use the CSE'd Jacobian and Hessian
+        (:meth:`build_cse_derivatives`)."""
+        return self.ocp.cse_derivatives
+
+    def build_cse_derivatives(self) -> dict[str, CachedFunction]:
+        """The NLP's Jacobian and Hessian with their common subexpressions eliminated, for the
+        warm solves in CasADi's VM (the same bits, a quarter fewer instructions; 2–3 s the
+        first time, then from the private cache); see
+        :meth:`~samen_viz.planning.transcription.PointMassOCP.build_cse_derivatives`.
+
+        Returns:
+            Each function's :class:`~samen_viz.native.CachedFunction` (its source and time).
+        """
+        return self.ocp.build_cse_derivatives()
 
     def compile_derivatives(self, flags: tuple[str, ...] = ("-O1",)) -> dict[str, NativeFunction]:
         """Compile the NLP's Jacobian and Hessian for the warm solves (a minute or more the

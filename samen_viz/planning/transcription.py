@@ -50,7 +50,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from samen_viz.errors import InvalidParameterError
-from samen_viz.native import NativeFunction, cached_native, native
+from samen_viz.native import (
+    CachedFunction,
+    NativeFunction,
+    cache_function,
+    cached_function,
+    cached_native,
+    native,
+)
 from samen_viz.outcome import Code, Outcome
 from samen_viz.validate import check_number
 
@@ -206,6 +213,10 @@ class PointMassOCP:
             cached_derivatives: when :meth:`compile_derivatives` cached this NLP's compiled
                 Jacobian and Hessian before, load them and give them to both solvers, so
                 that CasADi does not derive them (most of the build); else build as usual.
+                Either way, when the private cache holds this NLP's CSE'd Jacobian and
+                Hessian (:meth:`build_cse_derivatives`) and no compiled ones are loaded,
+                both solvers get those instead of CasADi deriving its own: they compute
+                the same bits, a quarter faster, and load in about the time deriving takes.
         """
         check_number("nodes", nodes, 2, math.inf, integer=True, param="nodes")
         self.nodes = nodes
@@ -250,13 +261,20 @@ class PointMassOCP:
         self.native_derivatives = loaded is not None
         """Whether the solvers use the compiled Jacobian and Hessian (:meth:`compile_derivatives`,
         or loaded from the cache at build)."""
-        if loaded is None:
+        self._cse = self._cached_cse() if loaded is None else None
+        self.cse_derivatives = self._cse is not None
+        """Whether the warm solver's Jacobian and Hessian in CasADi's VM are the CSE'd ones
+        (:meth:`build_cse_derivatives`, or loaded from the cache at build: then the cold
+        solver's too); while ``native_derivatives``, the compiled ones are used instead."""
+        given = loaded or (None if self._cse is None else _functions(self._cse))
+        if given is None:
             self._cold = ca.nlpsol("ocp_cold", "ipopt", nlp, _IPOPT_COLD)
             self._warm = self._warm_solver("ocp_warm", {})
         else:
-            fns = {"jac_g": loaded["jac_g"], "hess_lag": loaded["hess_l"]}
-            self._cold = ca.nlpsol("ocp_cold_native", "ipopt", nlp, {**_IPOPT_COLD, **fns})
-            self._warm = self._warm_solver("ocp_warm_native", loaded)
+            tag = "native" if loaded is not None else "cse"
+            fns = {"jac_g": given["jac_g"], "hess_lag": given["hess_l"]}
+            self._cold = ca.nlpsol(f"ocp_cold_{tag}", "ipopt", nlp, {**_IPOPT_COLD, **fns})
+            self._warm = self._warm_solver(f"ocp_warm_{tag}", given)
         self._loaded = loaded
         self._g_bounds: tuple[FloatArray, FloatArray, ca.DM, ca.DM] | None = None
         self.build_ms = 1e3 * (time.perf_counter() - t0)
@@ -274,8 +292,11 @@ class PointMassOCP:
         warm solves use them (most of a warm solve's time is spent evaluating the Hessian in
         CasADi's virtual machine). The first time this takes a minute or more of compiling;
         then the libraries load from the private cache (:mod:`samen_viz.native`) in under a
-        second. Nothing changes when either cannot be compiled (the Hessian is not
-        tried when the Jacobian failed).
+        second, found by this NLP (whichever functions they were compiled from). Before a
+        compile, the warm solver gets the CSE'd derivatives for its VM
+        (:meth:`build_cse_derivatives`: seconds the first time, then from the cache), which
+        it keeps when either cannot be compiled (the Hessian is not tried when the Jacobian
+        failed).
 
         Safe to call from another thread: the warm solver is replaced in one assignment, and a
         solve already running finishes with the one it started with.
@@ -285,6 +306,16 @@ class PointMassOCP:
         """
         if self._loaded is not None:  # loaded from the cache at build: nothing to derive
             return {n: NativeFunction(f, "cache", 0.0, None) for n, f in self._loaded.items()}
+        t0 = time.perf_counter()
+        found = self._cached(flags)  # compiled before from this NLP (from whichever functions)
+        if found is not None:
+            self._warm = self._warm_solver("ocp_warm_native", found)
+            self.native_derivatives = True
+            ms = 1e3 * (time.perf_counter() - t0) / len(found)
+            return {n: NativeFunction(f, "cache", ms, None) for n, f in found.items()}
+        # the CSE'd ones first (seconds; a minute or more of compiling follows): the warm
+        # solves use them meanwhile, and for good when the compile fails
+        self.build_cse_derivatives()
         built: dict[str, NativeFunction] = {}
         for name in ("jac_g", "hess_l"):
             fn = self._cold.get_function(f"nlp_{name}")
@@ -297,9 +328,8 @@ class PointMassOCP:
         return built
 
     def _origin(self) -> str:
-        """The NLP as CasADi serializes it: what its compiled derivatives are cached under
-        (made when first asked for: a tenth of a second a planner that never compiles
-        need not spend)."""
+        """The NLP as CasADi serializes it: what its compiled and CSE'd derivatives are
+        cached under (made once, when first asked for: 20 ms at 60 nodes, 3 % of a build)."""
         if self._serialized is None:
             self._serialized = self._nlp_fn.serialize()
         return self._serialized
@@ -313,6 +343,70 @@ class PointMassOCP:
                 return None
             loaded[name] = fn
         return loaded
+
+    def build_cse_derivatives(self) -> dict[str, CachedFunction]:
+        """Give the warm solver the NLP's constraint Jacobian and Lagrangian Hessian rebuilt
+        with CasADi's common-subexpression elimination, for its VM: from the private cache
+        (a few tenths of a second), else built now (2–3 s at 60 nodes, most of it the
+        Hessian's elimination) and cached, so that later planners of this NLP load them at
+        build (``__init__``). They compute the same bits as CasADi's own, with the same
+        sparsity, in a quarter fewer instructions (at 60 nodes 88k against 118k for the
+        Jacobian, 206k against 277k for the Hessian): a warm re-plan evaluates the Hessian
+        once and the Jacobian twice. The cold solver keeps its functions (replacing it
+        would cost another solver build); with compiled derivatives in use, the warm solver
+        keeps those. :meth:`compile_derivatives` calls this before it compiles.
+
+        Safe to call from another thread, as :meth:`compile_derivatives` is.
+
+        Returns:
+            Each function's :class:`~samen_viz.native.CachedFunction` (its source and time);
+            the same again on a later call.
+        """
+        if self._cse is not None:
+            return self._cse
+        built: dict[str, CachedFunction] = {}
+        for name in ("jac_g", "hess_l"):
+            t0 = time.perf_counter()
+            found = self._load_cse(name)
+            if found is None:
+                fn = _with_cse(self._cold.get_function(f"nlp_{name}"))
+                kept = cache_function(self._origin(), fn) is not None
+                found = CachedFunction(fn, "built", 1e3 * (time.perf_counter() - t0), kept)
+            built[name] = found
+        if not self.native_derivatives:
+            self._warm = self._warm_solver("ocp_warm_cse", _functions(built))
+        self._cse = built
+        self.cse_derivatives = True
+        return built
+
+    def _cached_cse(self) -> dict[str, CachedFunction] | None:
+        """This NLP's CSE'd Jacobian and Hessian from the private cache, or None."""
+        loaded = {}
+        for name in ("jac_g", "hess_l"):
+            found = self._load_cse(name)
+            if found is None:
+                return None
+            loaded[name] = found
+        return loaded
+
+    def _load_cse(self, name: str) -> CachedFunction | None:
+        """The CSE'd ``nlp_<name>`` of this NLP from the private cache, if it is there and
+        takes and gives what CasADi's own would (the NLP's inputs — x, p, and for the
+        Hessian λ_f, λ_g — and its outputs' shapes: a check of shape, not of content, which
+        the cache has checked against its hash)."""
+        t0 = time.perf_counter()
+        fn = cached_function(self._origin(), f"nlp_{name}")
+        n_w, n_g = int(self._nlp["x"].shape[0]), self.n_g
+        shapes = {
+            "jac_g": ([(n_w, 1), (1, 1)], [(n_g, 1), (n_g, n_w)]),
+            "hess_l": ([(n_w, 1), (1, 1), (1, 1), (n_g, 1)], [(n_w, n_w)]),
+        }
+        if fn is None or shapes[name] != (
+            [fn.size_in(i) for i in range(fn.n_in())],
+            [fn.size_out(i) for i in range(fn.n_out())],
+        ):
+            return None
+        return CachedFunction(fn, "cache", 1e3 * (time.perf_counter() - t0), True)
 
     def _warm_solver(self, name: str, derivatives: dict[str, ca.Function]) -> ca.Function:
         """IPOPT with the warm-start options. It differs from the cold solver only in those:
@@ -462,6 +556,18 @@ class PointMassOCP:
             lbg, ubg = bounds.lbg.copy(), bounds.ubg.copy()
             cached = self._g_bounds = (lbg, ubg, ca.DM(lbg), ca.DM(ubg))
         return cached[2], cached[3]
+
+
+def _with_cse(fn: ca.Function) -> ca.Function:
+    """``fn`` (an SX function) rebuilt with CasADi's common-subexpression elimination: the
+    same name, inputs, outputs and sparsity, each repeated operation on the same operands done
+    once, so the same bits out in fewer VM instructions."""
+    ins = fn.sx_in()
+    return ca.Function(fn.name(), ins, fn.call(ins), fn.name_in(), fn.name_out(), {"cse": True})
+
+
+def _functions(cached: dict[str, CachedFunction]) -> dict[str, ca.Function]:
+    return {name: c.function for name, c in cached.items()}
 
 
 def _secant_start(
