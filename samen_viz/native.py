@@ -28,8 +28,9 @@ other user can plant code in it:
   checked as above.
 * A function for CasADi's virtual machine that is slow to build but not to evaluate (one
   rebuilt with common-subexpression elimination) may be kept too, as its serialized form
-  (``Function.serialize()``, zlib-compressed): keyed by its origin, its name, the CasADi
-  version and ``SERIALIZED_FORMAT``, with a manifest of the file's SHA-256. Loading one is
+  (``Function.serialize()``, zlib-compressed): keyed by its origin, its name, a label (a
+  cheap summary of the origin, which the file name shows), the CasADi version and
+  ``SERIALIZED_FORMAT``, with a manifest of the file's SHA-256. Loading one is
   running code CasADi reads from the disk (a serialized function may name a library to
   load), so the same rules hold, more strictly: the file is opened without following a
   link, checked to be a regular file of ours that no one else can write on the descriptor
@@ -54,6 +55,7 @@ import threading
 import time
 import warnings
 import zlib
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -284,12 +286,24 @@ def _cached_library(folder: Path, key: str) -> Path | None:
 
 _RUNNING: set[subprocess.Popen] = set()
 _RUNNING_LOCK = threading.Lock()
+_STOPS = 0
+"""How many times :func:`stop_builds` has run."""
+
+
+def stops() -> int:
+    """How many times :func:`stop_builds` has run: a caller that notes this when it is asked
+    to compile, and gives it to :func:`native` as ``since``, starts no compile after a stop
+    (its own seconds of symbolic work before the compile may outlast the stop)."""
+    return _STOPS
 
 
 def stop_builds() -> int:
     """End every compile still running (a long one outlives nothing: the app calls this when
-    it stops, and at exit); their builds fail and nothing is cached. Returns how many."""
+    it stops, and at exit); their builds fail and nothing is cached; a build asked for before
+    it (:func:`stops`) is not started after it. Returns how many were ended."""
+    global _STOPS
     with _RUNNING_LOCK:
+        _STOPS += 1
         procs = list(_RUNNING)
     for proc in procs:
         _kill(proc)
@@ -308,21 +322,32 @@ def _kill(proc: subprocess.Popen) -> None:
 atexit.register(stop_builds)
 
 
-def _build(code: str, name: str, folder: Path, key: str, compiler: str, flags: tuple[str, ...]):
-    """Compile ``code`` in a fresh folder inside ``folder``; move the library into place."""
+def _build(
+    code: str,
+    name: str,
+    folder: Path,
+    key: str,
+    compiler: str,
+    flags: tuple[str, ...],
+    since: int | None = None,
+):
+    """Compile ``code`` in a fresh folder inside ``folder``; move the library into place
+    (not when :func:`stop_builds` ran after ``since``: RuntimeError)."""
     build = Path(tempfile.mkdtemp(prefix="build_", dir=folder))
     try:
         src, lib = build / f"{name}.c", build / f"{name}.so"
         src.write_text(code)
         cmd = [compiler, *flags, "-fPIC", "-shared", str(src), "-o", str(lib), "-lm"]
-        proc = subprocess.Popen(  # a session of its own: stop_builds ends its children too
-            cmd,
-            stdout=subprocess.DEVNULL,
-            stderr=subprocess.PIPE,
-            text=True,
-            start_new_session=True,
-        )
-        with _RUNNING_LOCK:
+        with _RUNNING_LOCK:  # started and registered before a stop, or not at all
+            if since is not None and since != _STOPS:
+                raise RuntimeError("not compiled: the builds were stopped since it was asked for")
+            proc = subprocess.Popen(  # a session of its own: stop_builds ends its children too
+                cmd,
+                stdout=subprocess.DEVNULL,
+                stderr=subprocess.PIPE,
+                text=True,
+                start_new_session=True,
+            )
             _RUNNING.add(proc)
         try:
             _, stderr = proc.communicate(timeout=COMPILE_TIMEOUT_S)
@@ -396,6 +421,7 @@ def native(
     flags: tuple[str, ...] = ("-O1",),
     use_cache: bool = True,
     origin: str | None = None,
+    since: int | None = None,
 ):
     """``fn`` compiled to native code: from the disk cache when an intact copy exists, else
     compiled now (and cached); CasADi's VM when no compiler is found or compiling fails.
@@ -407,6 +433,8 @@ def native(
             temporary folder, nothing kept).
         origin: what ``fn`` was derived from (serialized): the library is also recorded
             under it, for :func:`cached_native` to find without deriving ``fn`` again.
+        since: :func:`stops` when the compile was asked for: none is started once
+            :func:`stop_builds` has run since (the VM, and the reason says so).
 
     Returns:
         A :class:`NativeFunction`.
@@ -433,7 +461,8 @@ def native(
     if lib is None:
         source = "compiled"
         try:
-            lib = _build(generate_code(fn), fn.name(), folder, key, compiler[0], flags)
+            code = generate_code(fn)
+            lib = _build(code, fn.name(), folder, key, compiler[0], flags, since)
             loaded = ca.external(fn.name(), str(lib))
         except (OSError, RuntimeError, subprocess.SubprocessError) as exc:
             return NativeFunction(fn, "vm", 1e3 * (time.perf_counter() - t0), None, str(exc))
@@ -448,12 +477,21 @@ def native(
 # --------------------------------------------------------------------------------------------
 
 
-def _function_key(origin: str, name: str) -> str:
+def _function_prefix(name: str, label: str) -> str:
+    """The start of the file names of ``name``'s entries labelled ``label``."""
+    if not all(c.isascii() and (c.isalnum() or c in "_.") for c in name + label):
+        raise ValueError(
+            f"a cached function's name and label are letters, digits, _ and .: {name!r}, {label!r}"
+        )
+    return f"fn-{name}-{label}-"
+
+
+def _function_key(origin: str, name: str, label: str) -> str:
     h = hashlib.sha256()
-    for part in ("serialized", str(SERIALIZED_FORMAT), ca.__version__, name, origin):
+    for part in ("serialized", str(SERIALIZED_FORMAT), ca.__version__, name, label, origin):
         h.update(part.encode())
         h.update(b"\0")
-    return "fn-" + h.hexdigest()[:32]
+    return _function_prefix(name, label) + h.hexdigest()[:32]
 
 
 def _existing_cache() -> Path | None:
@@ -494,14 +532,25 @@ def _write_private(folder: Path, name: str, data: bytes) -> None:
             os.unlink(tmp)
 
 
-def cache_function(origin: str, fn: ca.Function) -> Path | None:
+def cache_function(origin: str, fn: ca.Function, label: str = "") -> Path | None:
     """Keep ``fn`` (serialized) in the private cache under ``origin`` (what it was derived
-    from, serialized) and its name, for :func:`cached_function`. Returns the file written, or
-    None when there is no persistent private cache (:func:`cache_dir`) or writing failed."""
+    from, serialized), its name and ``label``, for :func:`cached_function`.
+
+    Args:
+        origin: what ``fn`` was derived from, serialized.
+        fn: the function (its name is part of the key).
+        label: a summary of ``origin`` that is cheap to make (letters, digits, ``_``, ``.``;
+            an NLP's sizes, say): a look-up makes the origin only when an entry of that
+            label is kept.
+
+    Returns:
+        The file written; None when there is no persistent private cache (:func:`cache_dir`)
+        or writing failed.
+    """
     folder, persistent = cache_dir()
     if folder is None or not persistent:
         return None
-    key = _function_key(origin, fn.name())
+    key = _function_key(origin, fn.name(), label)
     data = zlib.compress(fn.serialize().encode(), 6)  # ~9 times smaller; 30 ms to expand
     manifest = {
         "sha256": hashlib.sha256(data).hexdigest(),
@@ -517,14 +566,19 @@ def cache_function(origin: str, fn: ca.Function) -> Path | None:
     return folder / f"{key}.casadi.z"
 
 
-def cached_function(origin: str, name: str) -> ca.Function | None:
-    """The function ``name`` derived from ``origin`` that :func:`cache_function` kept, loaded;
-    None when the cache folder is missing or not private, nothing is kept, or anything is
-    not intact and ours (then removed, so that it is built again: never loaded)."""
+def cached_function(
+    origin: str | Callable[[], str], name: str, label: str = ""
+) -> ca.Function | None:
+    """The function ``name`` derived from ``origin`` that :func:`cache_function` kept under
+    ``label``, loaded; None when the cache folder is missing or not private, nothing is kept,
+    or anything is not intact and ours (then removed, so that it is built again: never
+    loaded). ``origin`` may be given as what makes it, called only when an entry of
+    ``name`` and ``label`` is kept (an NLP's serialization is a few percent of its build)."""
     folder = _existing_cache()
-    if folder is None:
+    prefix = _function_prefix(name, label)
+    if folder is None or not any(folder.glob(f"{prefix}*.json")):
         return None
-    key = _function_key(origin, name)
+    key = _function_key(origin() if callable(origin) else origin, name, label)
     data_path, manifest = folder / f"{key}.casadi.z", folder / f"{key}.json"
     if not (os.path.lexists(data_path) or os.path.lexists(manifest)):
         return None
@@ -562,6 +616,7 @@ __all__ = [
     "find_compiler",
     "native",
     "stop_builds",
+    "stops",
     "unsafe_reason",
     "user_cache_root",
 ]

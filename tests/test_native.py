@@ -310,6 +310,25 @@ def test_a_compile_still_running_is_ended_by_stop_builds(private_env, tmp_path, 
     assert not list(folder.glob("*.so"))
 
 
+def test_a_compile_asked_for_before_a_stop_is_not_started_after_it(
+    private_env, tmp_path, monkeypatch
+):
+    """A build asked for before ``stop_builds`` (an app stopped while its planner's CSE'd
+    derivatives were still being built) starts no compiler after it; one asked for after
+    the stop does."""
+    ran = tmp_path / "ran"
+    fake = tmp_path / "fakecc"
+    fake.write_text(f"#!/bin/sh\ntouch '{ran}'\nexit 1\n")
+    fake.chmod(0o700)
+    monkeypatch.setattr(native, "find_compiler", lambda: (str(fake), "fake 1.0"))
+    since = native.stops()
+    native.stop_builds()
+    stopped = native.native(_function(3.0), since=since)
+    assert stopped.source == "vm" and "stopped" in stopped.reason and not ran.exists()
+    later = native.native(_function(3.0), since=native.stops())
+    assert later.source == "vm" and "exited 1" in later.reason and ran.exists()
+
+
 # --- serialized functions for the VM --------------------------------------------------------
 
 
@@ -353,7 +372,26 @@ def test_a_kept_function_is_found_by_its_origin_and_computes_what_it_computed(
     assert np.array_equal(np.asarray(found(x)), np.asarray(jac(x)))
     assert native.cached_function(_function(3.0).serialize(), "probe_jac") is None
     assert native.cached_function(origin, "probe") is None
+    assert native.cached_function(origin, "probe_jac", "another_label") is None
     assert len(deserialized) == 1
+
+
+def test_a_look_up_makes_the_origin_only_when_an_entry_of_its_label_is_kept(private_env):
+    """The origin may be given as what makes it (an NLP's serialization): it is made only
+    when the cache holds an entry of that name and label."""
+    origin, jac = _derived()
+    made: list[str] = []
+
+    def make() -> str:
+        made.append("origin")
+        return origin
+
+    assert native.cache_function(origin, jac, "3w3g") is not None
+    assert native.cached_function(make, "probe_jac", "4w4g") is None and made == []
+    assert native.cached_function(make, "probe", "3w3g") is None and made == []
+    assert native.cached_function(make, "probe_jac", "3w3g") is not None and made == ["origin"]
+    with pytest.raises(ValueError, match="letters, digits"):
+        native.cached_function(make, "probe_jac", "../x")
 
 
 def _flip_a_byte(path: Path, _manifest: Path, _tmp: Path) -> None:

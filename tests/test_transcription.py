@@ -166,6 +166,8 @@ def test_cse_derivatives_compute_casadis_own_bits_and_load_from_the_cache(privat
     loaded = OptimalPlanner(SC.robot, 10)
     assert loaded.cse_derivatives and not loaded.native_derivatives
     assert {b.source for b in loaded.build_cse_derivatives().values()} == {"cache"}
+    other = OptimalPlanner(SC.robot, 12)  # nothing of its sizes kept: its NLP not serialized
+    assert not other.cse_derivatives and other.ocp._serialized is None
     rng = np.random.default_rng(20)
     for name in ("nlp_jac_g", "nlp_hess_l"):
         theirs, ours = own.nlp_function(name), loaded.nlp_function(name)  # the cold solvers'

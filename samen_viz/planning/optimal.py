@@ -195,7 +195,7 @@ class OptimalPlanner:
 
     def build_cse_derivatives(self) -> dict[str, CachedFunction]:
         """The NLP's Jacobian and Hessian with their common subexpressions eliminated, for the
-        warm solves in CasADi's VM (the same bits, a quarter fewer instructions; 2–3 s the
+        warm solves in CasADi's VM (the same bits, a quarter fewer instructions; ≈ 3 s the
         first time, then from the private cache); see
         :meth:`~samen_viz.planning.transcription.PointMassOCP.build_cse_derivatives`.
 

@@ -57,6 +57,7 @@ from samen_viz.native import (
     cached_function,
     cached_native,
     native,
+    stops,
 )
 from samen_viz.outcome import Code, Outcome
 from samen_viz.validate import check_number
@@ -306,6 +307,7 @@ class PointMassOCP:
         """
         if self._loaded is not None:  # loaded from the cache at build: nothing to derive
             return {n: NativeFunction(f, "cache", 0.0, None) for n, f in self._loaded.items()}
+        since = stops()  # an app stopped during the seconds before a compile starts none
         t0 = time.perf_counter()
         found = self._cached(flags)  # compiled before from this NLP (from whichever functions)
         if found is not None:
@@ -319,7 +321,7 @@ class PointMassOCP:
         built: dict[str, NativeFunction] = {}
         for name in ("jac_g", "hess_l"):
             fn = self._cold.get_function(f"nlp_{name}")
-            built[name] = native(fn, flags, origin=self._origin())
+            built[name] = native(fn, flags, origin=self._origin(), since=since)
             if built[name].source == "vm":  # failed or stopped: the rest is not worth it
                 return built
         compiled = {name: b.function for name, b in built.items()}
@@ -329,10 +331,17 @@ class PointMassOCP:
 
     def _origin(self) -> str:
         """The NLP as CasADi serializes it: what its compiled and CSE'd derivatives are
-        cached under (made once, when first asked for: 20 ms at 60 nodes, 3 % of a build)."""
+        cached under (made when first asked for: 20 ms at 60 nodes, 3 % of a build, which a
+        planner need not spend when the cache holds nothing of its :meth:`_label`)."""
         if self._serialized is None:
             self._serialized = self._nlp_fn.serialize()
         return self._serialized
+
+    def _label(self) -> str:
+        """The NLP's sizes, which its CSE'd derivatives' cache entries are labelled with: a
+        planner looks its own up (and serializes its NLP for the key) only when the cache
+        holds some of the same sizes."""
+        return f"{self._nlp['x'].shape[0]}w{self.n_g}g"
 
     def _cached(self, flags: tuple[str, ...] = ("-O1",)) -> dict[str, ca.Function] | None:
         """This NLP's compiled Jacobian and Hessian from the private cache, or None."""
@@ -347,7 +356,7 @@ class PointMassOCP:
     def build_cse_derivatives(self) -> dict[str, CachedFunction]:
         """Give the warm solver the NLP's constraint Jacobian and Lagrangian Hessian rebuilt
         with CasADi's common-subexpression elimination, for its VM: from the private cache
-        (a few tenths of a second), else built now (2–3 s at 60 nodes, most of it the
+        (0.4 s at 60 nodes), else built now (≈ 3 s at 60 nodes, most of it the
         Hessian's elimination) and cached, so that later planners of this NLP load them at
         build (``__init__``). They compute the same bits as CasADi's own, with the same
         sparsity, in a quarter fewer instructions (at 60 nodes 88k against 118k for the
@@ -370,7 +379,7 @@ class PointMassOCP:
             found = self._load_cse(name)
             if found is None:
                 fn = _with_cse(self._cold.get_function(f"nlp_{name}"))
-                kept = cache_function(self._origin(), fn) is not None
+                kept = cache_function(self._origin(), fn, self._label()) is not None
                 found = CachedFunction(fn, "built", 1e3 * (time.perf_counter() - t0), kept)
             built[name] = found
         if not self.native_derivatives:
@@ -395,7 +404,7 @@ class PointMassOCP:
         Hessian λ_f, λ_g — and its outputs' shapes: a check of shape, not of content, which
         the cache has checked against its hash)."""
         t0 = time.perf_counter()
-        fn = cached_function(self._origin(), f"nlp_{name}")
+        fn = cached_function(self._origin, f"nlp_{name}", self._label())
         n_w, n_g = int(self._nlp["x"].shape[0]), self.n_g
         shapes = {
             "jac_g": ([(n_w, 1), (1, 1)], [(n_g, 1), (n_g, n_w)]),
