@@ -612,29 +612,29 @@ def test_via_and_stop_at_keep_their_order_between_start_and_goal() -> None:
 
 
 def test_plan_prints_a_shots_table_1_segment_by_segment(capsys) -> None:
-    """`plan --via … --stop-at …`: Table 1 per segment with a total row for each classic
-    path, the points listed, and one line saying the optimal path comes next."""
+    """`plan --via … --stop-at …`: Table 1 per segment with a total row for each path (the
+    optimal one's phases first), the points listed, Theorem 2 per segment."""
     assert main(["plan", *SHOT_FLAGS]) == 0
     out = capsys.readouterr().out
     lines = out.splitlines()
     assert lines[0].startswith("Table 1 — preset paper: a shot through 4 points")
     header = next(i for i, line in enumerate(lines) if line.startswith("path"))
     assert "segment" in lines[header] and "robot time [s]" in lines[header]
-    rows = lines[header + 1 : header + 9]
-    assert [r.split()[0] for r in rows[::4]] == ["brachistochrone", "straight"]
-    assert [r.split("  ")[0] == "" for r in rows].count(True) == 6
-    assert sum("total" in r for r in rows) == 2 and "1 → 2" in rows[0] and "3 → 4" in rows[2]
-    assert "at rest at 2: it turns there" in rows[0]  # a pass at a corner
-    assert "points [m]: 1 (5, 6, -0.05) stop; 2 (5.1, 5.9, -0.3) pass; 3 (5.3, 5.7, -0.6)" in (
-        " ".join(lines)
-    )
-    assert "optimal: a shot's optimal path is not planned yet" in " ".join(lines)
+    rows = lines[header + 1 : header + 13]
+    assert [r.split()[0] for r in rows[::4]] == ["optimal", "brachistochrone", "straight"]
+    assert [r.split("  ")[0] == "" for r in rows].count(True) == 9
+    assert sum("total" in r for r in rows) == 3 and "1 → 2" in rows[4] and "3 → 4" in rows[6]
+    assert "at rest at 2: it turns there" in rows[4]  # a classic path's pass at a corner
+    assert "through 2 at" in rows[0]  # the optimal shot carries speed through it
+    text = " ".join(lines)
+    assert "points [m]: 1 (5, 6, -0.05) stop; 2 (5.1, 5.9, -0.3) pass; 3 (5.3, 5.7, -0.6)" in text
+    assert "Theorem 2, segment 1 → 2:" in text and "Theorem 2, segment 3 → 4:" in text
 
 
 def test_plan_json_of_a_shot_has_its_points_and_segments(capsys) -> None:
     """The JSON's scenario block has the shot's points and passes (the file's format, so it
     reads back as the shot), each classic path its segments and arrivals, the optimal path
-    says why it is not there, and every promise of the fuzz test holds."""
+    its phases, and every promise of the fuzz test holds."""
     from samen_viz.scenario_file import case_from_dict
 
     argv = ["plan", "--json", "--start", "5", "6", "-0.2", "--via", "5", "6", "-0.8"]
@@ -645,15 +645,10 @@ def test_plan_json_of_a_shot_has_its_points_and_segments(capsys) -> None:
     assert data["scenario"]["move"]["points"] == [[5, 6, -0.2], [5, 6, -0.8], [5, 6, -1.4]]
     assert data["scenario"]["move"]["passes"] == [False, True, False]
     assert case_from_dict(data["scenario"]).scenario.is_shot
-    assert (
-        data["optimal"]
-        == {
-            "ok": False,
-            "code": "not_applicable",
-            "reason": data["optimal"]["reason"],
-        }
-        and "not planned yet" in data["optimal"]["reason"]
-    )
+    opt = data["optimal"]
+    assert opt["ok"] and opt["arrivals_s"][-1] == opt["time_s"] == opt["t_s"][-1]
+    assert sum(opt["phase_costs"]) == pytest.approx(opt["cost"], rel=1e-9)
+    assert opt["cost"] <= min(data["paths"][n]["cost"] for n in ("linear",))
     line = data["paths"]["linear"]
     seg = line["segments"]
     assert [s["from_point"] for s in seg] == [0, 1] and seg[0]["end_speed_mps"] > 1.0
@@ -663,22 +658,15 @@ def test_plan_json_of_a_shot_has_its_points_and_segments(capsys) -> None:
     assert violations(argv, out) == []
 
 
-def test_track_tracks_a_shots_classic_paths(capsys) -> None:
-    """`track` of a shot: its two classic paths by both controllers; the optimal path is
-    named as not tracked (in the JSON's skipped too); --path optimal is refused."""
+def test_track_tracks_a_shots_three_paths(capsys) -> None:
+    """`track` of a shot: its three paths by both controllers, the whole shot each."""
     code, out, err = run(["track", "--json", "--ideal", *SHOT_FLAGS])
     assert code == 0, err
     data = json.loads(out)
     assert [(r["path"], r["controller"]) for r in data["runs"]] == [
-        ("brachistochrone", "pid"),
-        ("brachistochrone", "smc"),
-        ("linear", "pid"),
-        ("linear", "smc"),
+        (p, c) for p in ("optimal", "brachistochrone", "linear") for c in ("pid", "smc")
     ]
-    assert data["skipped"][0]["path"] == "optimal"
     assert data["scenario"]["move"]["passes"] == [False, True, False, False]
-    code, _, err = run(["track", "--path", "optimal", *SHOT_FLAGS])
-    assert code == 2 and "error: --path optimal needs the optimal path" in err
 
 
 @pytest.mark.parametrize(
@@ -700,9 +688,9 @@ def test_track_tracks_a_shots_classic_paths(capsys) -> None:
          "error: --via and --stop-at give at most 18 points between the start and the goal "
          "(a shot has at most 20), got 19"),
         (["plan", "--via", "5", "6", "-0.5", "--indirect"],
-         "error: --indirect needs the optimal path, and a shot's is not planned yet"),
+         "error: --indirect is for a move, not a shot: the indirect method solves one"),
         (["plan", "--via", "5", "6", "-0.5", "--check-nodes"],
-         "error: --check-nodes needs the optimal path"),
+         "error: --check-nodes is for a move, not a shot"),
     ],
 )  # fmt: skip
 def test_a_bad_shot_exits_2_naming_the_flag_and_the_point(capsys, argv, message) -> None:

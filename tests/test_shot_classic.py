@@ -196,10 +196,11 @@ def test_a_segment_that_goes_up_has_no_brachistochrone_and_says_which() -> None:
     _within_bounds(line)
 
 
-def test_a_shot_plans_its_classic_paths_and_leaves_the_optimal_for_the_next_change() -> None:
+def test_a_shot_plans_its_classic_paths_and_its_optimal_phases() -> None:
     """plan_case of a shot: its classic paths (PathResults of the whole, J at the case's ε,
-    the sum of the segments'); the optimal path raises the seam's typed error."""
-    from samen_viz.study.plan import ShotNotPlannedError
+    the sum of the segments'), then the optimal shot seeded by them: never above the best
+    of them, its phases' J summing to its own, one Theorem 2 check per segment."""
+    from samen_viz.planning.shot import ShotPlan
 
     sc = preset().with_points(DOWN, [False, True, False, False])
     case = Case(sc)
@@ -212,15 +213,21 @@ def test_a_shot_plans_its_classic_paths_and_leaves_the_optimal_for_the_next_chan
         assert path.cost == pytest.approx(
             sum(s.cost(sc.eps, ROBOT.drum_radius) for s in sp.segments), rel=1e-12
         )
-    with pytest.raises(ShotNotPlannedError, match="not planned yet") as info:
-        plan_case(case)
-    assert info.value.code == Code.NOT_APPLICABLE
-    out = plan.to_dict(case)
+    whole = plan_case(case)
+    opt = whole.optimal
+    assert isinstance(opt, ShotPlan) and list(whole.paths) == ["optimal", *plan.paths]
+    assert opt.cost <= min(p.cost for p in plan.paths.values())
+    assert sum(opt.phase_costs) == pytest.approx(opt.cost, rel=1e-9)
+    assert len(whole.segment_checks) == len(DOWN) - 1
+    out = whole.to_dict(case)
     assert out["scenario"]["move"]["points"] == [list(p) for p in DOWN]
     assert out["scenario"]["move"]["passes"] == [False, True, False, False]
     rows = out["paths"]["linear"]["segments"]
     assert [r["from_point"] for r in rows] == [0, 1, 2] and rows[0]["robot_time_s"] > 0
     assert out["paths"]["brachistochrone"]["arrivals_s"][-1] == plan.paths["brachistochrone"].time
+    assert out["optimal"]["phase_times_s"] == list(opt.phase_times)
+    assert out["optimal"]["speeds_mps"][1] > 0.0  # through the pass at speed
+    assert len(out["segment_fits"]) == len(DOWN) - 1
 
 
 def test_a_straight_run_that_cannot_be_timed_names_its_segments() -> None:

@@ -29,18 +29,24 @@ def _wrap(text: str) -> list[str]:
 
 def format_table1(plan: Plan) -> str:
     """Table 1 of the paper for this plan, with robot times, costs and Theorem 2; a shot's
-    segment by segment (its optimal path: not planned yet, one line says so)."""
-    from samen_viz.present import cycloid_fit_text, shot_table1, table1, theorem2_verdict
+    segment by segment, with Theorem 2 for each segment that has a brachistochrone."""
+    from samen_viz.present import (
+        cycloid_fit_text,
+        segment_verdicts,
+        shot_table1,
+        table1,
+        theorem2_verdict,
+    )
 
     shot = plan.scenario.is_shot
     t = shot_table1(plan) if shot else table1(plan)
     lines = [t.title, "", t.text(), ""]
     for note in t.notes:
         lines += _wrap(note)
-    if shot and plan.optimal is None:
-        from samen_viz.study.plan import SHOT_OPTIMAL_PENDING
-
-        lines += ["", *_wrap(f"optimal: {SHOT_OPTIMAL_PENDING}.")]
+    if plan.segment_checks:
+        lines += [""]
+        for verdict in segment_verdicts(plan):
+            lines += _wrap(verdict)
     if plan.theorem2 is not None:
         lines += ["", *_wrap(theorem2_verdict(plan)), *_wrap(cycloid_fit_text(plan))]
     return "\n".join(lines)
@@ -68,31 +74,29 @@ def _print_json(obj: object) -> None:
 # --------------------------------------------------------------------------------------------
 
 
-def _refuse_for_a_shot(flag: str, given: bool) -> None:
+def _refuse_for_a_shot(flag: str, given: bool, why: str) -> None:
     if given:
-        raise InvalidParameterError(
-            f"{flag} needs the optimal path, and a shot's is not planned yet (the multi-phase "
-            "planner comes with the next change)"
-        )
+        raise InvalidParameterError(f"{flag} is for a move, not a shot: {why}")
 
 
 def cmd_plan(args: argparse.Namespace) -> int:
     case = case_from_args(args, shots=True)
     shot = case.scenario.is_shot
     if shot:
-        _refuse_for_a_shot("--indirect", args.indirect)
-        _refuse_for_a_shot("--check-nodes", getattr(args, "check_nodes", False))
+        _refuse_for_a_shot(
+            "--indirect", args.indirect, "the indirect method solves one rest-to-rest move"
+        )
+        _refuse_for_a_shot(
+            "--check-nodes",
+            getattr(args, "check_nodes", False),
+            "the node check re-plans one move on twice the nodes",
+        )
     files = cable_files(getattr(args, "cables", None), PATH_NAMES)  # before any solve
-    from samen_viz.study.plan import plan_case, shot_optimal_pending
+    from samen_viz.study.plan import plan_case
 
-    # the seam (issue 21): a shot's optimal path is planned once the multi-phase planner is
-    # wired into plan_case; until then its classic paths only
-    plan = plan_case(case, optimal=not shot)
-    pending = shot_optimal_pending() if shot else None
+    plan = plan_case(case)
     if files:
         missing = {n: p.reason or "" for n, p in plan.paths.items()}
-        if pending is not None:
-            missing["optimal"] = pending.reason or ""
         write_cable_files(files, plan.cables(), missing)
     indirect = None
     if args.indirect:
@@ -106,8 +110,6 @@ def cmd_plan(args: argparse.Namespace) -> int:
         nodes = check_nodes(case, plan)
     if args.json:
         out = plan.to_dict(case)  # its scenario block: the whole case, a scenario file
-        if pending is not None:
-            out["optimal"] = {"ok": False, "code": str(pending.code), "reason": pending.reason}
         if indirect is not None:
             out["indirect"] = indirect.to_dict()
         if nodes is not None:
@@ -124,32 +126,22 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
 def cmd_track(args: argparse.Namespace) -> int:
     case = case_from_args(args, shots=True)  # every check before any solve
-    shot = case.scenario.is_shot
-    if shot:
-        _refuse_for_a_shot("--path optimal", args.path == "optimal")
     paths = PATH_NAMES if args.path == "all" else (args.path,)
-    if shot:  # its classic paths are tracked; the optimal one is not planned yet
-        paths = tuple(p for p in paths if p != "optimal")
     runs = [(p, c.name) for p in paths for c in case.controllers]
     files = cable_files(getattr(args, "cables", None), [f"{p}-{c}" for p, c in runs])
-    from samen_viz.study.plan import SHOT_OPTIMAL_PENDING, plan_case
+    from samen_viz.study.plan import plan_case
     from samen_viz.study.track import track_case
 
-    plan = plan_case(case, optimal=not shot)  # the seam, as in cmd_plan
+    plan = plan_case(case)
     report = track_case(case, plan, paths)
     if files:
         commands = {f"{r.path}-{r.controller}": report.cables(r) for r in report.results}
         missing = {f"{p}-{c}": report.skipped.get(p, "") for p, c in runs}
         write_cable_files(files, commands, missing)
     if args.json:
-        out = report.to_dict()
-        if shot:
-            out["skipped"].insert(0, {"path": "optimal", "reason": SHOT_OPTIMAL_PENDING})
-        _print_json(out)
+        _print_json(report.to_dict())
     else:
         print(format_table2(report))
-        if shot:
-            print("\n" + "\n".join(_wrap(f"optimal: not tracked: {SHOT_OPTIMAL_PENDING}.")))
     return 0
 
 

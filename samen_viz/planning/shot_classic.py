@@ -337,6 +337,15 @@ def _time_shot(
         if n == 1
         else float(sum(s.effort for s in segments))  # type: ignore[misc]
     )
+    trajectory = _joined([t.trajectory for t in timings], ends, name)  # type: ignore[union-attr,misc]
+    inside = [j for leg in legs for j in range(leg.first + 1, leg.stop)]  # passes within legs
+    if inside:  # each point a sample, as the optimal shot's (CONVENTIONS.md)
+        trajectory = _with_samples_at(
+            trajectory,
+            [arrivals[j] for j in inside],
+            [pts[j] for j in inside],
+            [segments[j - 1].end_speed for j in inside],  # type: ignore[misc]
+        )
     return ShotPath(
         code=Code.OK,
         reason=None,
@@ -344,7 +353,7 @@ def _time_shot(
         speeds=(0.0, *(s.end_speed for s in segments)),  # type: ignore[arg-type]
         time=timings[0].time if len(legs) == 1 else float(ends[-1]),  # type: ignore[union-attr]
         effort=effort,
-        trajectory=_joined([t.trajectory for t in timings], ends, name),  # type: ignore[union-attr,misc]
+        trajectory=trajectory,
         max_force_error=max(t.max_force_error for t in timings),  # type: ignore[union-attr]
         **common,
     )
@@ -429,6 +438,50 @@ def _at_arc_length(
     pieces = np.concatenate([[0.0], np.cumsum(durations)])
     effort = _effort_at(robot, path.evaluate(s_n), sd_n, sdd_n, pieces, np.zeros(3))
     return float(t_grid[k] + tau), effort, speed
+
+
+def _with_samples_at(
+    traj: Trajectory,
+    times: list[float],
+    points: list[tuple[float, ...]],
+    speeds: list[float],
+) -> Trajectory:
+    """``traj`` with a sample at each of ``times``, where it passes ``points`` at ``speeds``
+    along a straight leg (the passes inside a leg fall between its 1 ms samples). The new
+    sample is the point itself, its velocity the speed along the leg's direction, its
+    acceleration interpolated; it holds the tensions of the interval it splits, so the held
+    tensions and the effort are unchanged."""
+    t = traj.t
+    cols = {f: getattr(traj, f) for f in ("p", "v", "a", "tensions")}
+    inserts = []
+    for time, point, speed in zip(times, points, speeds, strict=True):
+        k = int(np.searchsorted(t, time))
+        if k < len(t) and t[k] == time:
+            continue  # a sample already
+        direction = cols["p"][k] - cols["p"][k - 1]
+        direction = direction / np.linalg.norm(direction)
+        w = (time - t[k - 1]) / (t[k] - t[k - 1])
+        inserts.append(
+            (
+                k,
+                time,
+                np.asarray(point, float),
+                speed * direction,
+                (1.0 - w) * cols["a"][k - 1] + w * cols["a"][k],
+                cols["tensions"][k - 1],
+            )
+        )
+    if not inserts:
+        return traj
+    at = [i[0] for i in inserts]
+    return Trajectory(
+        t=np.insert(t, at, [i[1] for i in inserts]),
+        p=np.insert(cols["p"], at, [i[2] for i in inserts], axis=0),
+        v=np.insert(cols["v"], at, [i[3] for i in inserts], axis=0),
+        a=np.insert(cols["a"], at, [i[4] for i in inserts], axis=0),
+        tensions=np.insert(cols["tensions"], at, [i[5] for i in inserts], axis=0),
+        name=traj.name,
+    )
 
 
 def _joined(trajectories: list[Trajectory], ends: FloatArray, name: str) -> Trajectory:

@@ -30,7 +30,7 @@ from samen_viz.present.styles import (
 )
 from samen_viz.present.table import Cell, Column, Table, number, word
 from samen_viz.present.tables import shot_table1, start_words, table1, table2
-from samen_viz.present.theorem2 import cycloid_fit_text, theorem2_verdict
+from samen_viz.present.theorem2 import cycloid_fit_text, segment_verdicts, theorem2_verdict
 
 _ATLAS = {
     "ATLAS_METRICS": "colors",
@@ -74,6 +74,7 @@ __all__ = [
     "cycloid_fit_text",
     "mpl_linestyle",
     "number",
+    "segment_verdicts",
     "shot_table1",
     "start_words",
     "table1",

@@ -6,6 +6,8 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
+
 from samen_viz.present.styles import CONTROLLER_LABELS, CONTROLLER_SHORT, PATH_STYLES
 from samen_viz.present.table import Cell, Column, Table, number, word
 from samen_viz.sim.metrics import METRICS
@@ -83,7 +85,9 @@ def shot_table1(plan: Any) -> Table:
     rows = []
     for name, p in plan.paths.items():
         sp = getattr(p, "shot", None)
-        if sp is None:  # the optimal path, once it is planned for shots
+        if sp is None:  # the optimal path: its phases
+            if p.optimal is not None:
+                rows += _optimal_shot_rows(p.optimal, passes)
             continue
         label = PATH_STYLES[name].label
         for seg in sp.segments:
@@ -133,6 +137,41 @@ def shot_table1(plan: Any) -> Table:
             "∫ Σ τ² dt over the segment, Eq. (2.20), and J their sum.",
         ),
     )
+
+
+def _optimal_shot_rows(opt: Any, passes: tuple[bool, ...]) -> list[dict[str, Cell]]:
+    """The optimal shot's rows: each phase's time and J_j (no bead), then the whole; a pass's
+    note gives the speed the camera goes through it at."""
+    label = PATH_STYLES["optimal"].label
+    traj = opt.trajectory
+    rows = []
+    for j, (t_j, j_j) in enumerate(zip(opt.phase_times, opt.phase_costs, strict=True)):
+        end = j + 2
+        note = ""
+        if passes[j + 1]:
+            k = int(np.searchsorted(traj.t, opt.arrivals[j + 1]))
+            note = f"through {end} at {float(np.linalg.norm(traj.v[k])):.3g} m/s"
+        rows.append(
+            {
+                "path": Cell("optimal", label if j == 0 else ""),
+                "segment": word(f"{j + 1} → {end}", j),
+                "bead_time_s": number(None, 4),
+                "robot_time_s": number(t_j, 4),
+                "cost": number(j_j, 4),
+                "note": word(note),
+            }
+        )
+    rows.append(
+        {
+            "path": Cell("optimal", ""),
+            "segment": word("total", None),
+            "bead_time_s": number(None, 4),
+            "robot_time_s": number(opt.time, 4),
+            "cost": number(opt.cost, 4),
+            "note": word(f"started from {opt.start_used}"),
+        }
+    )
+    return rows
 
 
 def _segment_note(seg: Any, passes: bool) -> str:

@@ -11,6 +11,26 @@ def theorem2_verdict(plan: Any) -> str:
     t2 = plan.theorem2
     if t2 is None:
         return "Theorem 2 (the optimal path is a brachistochrone): no optimal plan to check."
+    return f"Theorem 2 (the optimal path is a brachistochrone): {_verdict(t2)}."
+
+
+def segment_verdicts(plan: Any) -> list[str]:
+    """A shot's Theorem 2, one sentence per segment: the optimal path between the segment's
+    points against its brachistochrone (a segment without one says so)."""
+    shot = plan.paths["brachistochrone"].shot
+    out = []
+    for seg, t2 in zip(shot.segments, plan.segment_checks, strict=True):
+        where = f"segment {seg.index + 1} → {seg.index + 2}"
+        if t2 is None:
+            why = seg.reason if seg.reason else "a vertical drop, not a cycloid"
+            out.append(f"Theorem 2, {where}: not checked — no cycloid ({why}).")
+        else:
+            out.append(f"Theorem 2, {where}: {_verdict(t2)}.")
+    return out
+
+
+def _verdict(t2: Any) -> str:
+    """Whether one optimal path stays within the tolerance of its brachistochrone, in words."""
     c = t2.comparison
     tol = f"tolerance {1e3 * c.tolerance:.1f} mm, 1 % of the start–goal distance"
     if not c.ok:
@@ -25,7 +45,7 @@ def theorem2_verdict(plan: Any) -> str:
             f"does not hold — the optimal path strays up to {1e3 * c.max_distance:.1f} mm "
             f"from the brachistochrone ({tol})"
         )
-    return f"Theorem 2 (the optimal path is a brachistochrone): {verdict}."
+    return verdict
 
 
 def cycloid_fit_text(plan: Any) -> str:
@@ -45,4 +65,4 @@ def cycloid_fit_text(plan: Any) -> str:
     )
 
 
-__all__ = ["cycloid_fit_text", "theorem2_verdict"]
+__all__ = ["cycloid_fit_text", "segment_verdicts", "theorem2_verdict"]

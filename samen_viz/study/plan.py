@@ -9,8 +9,9 @@ cycloid's geometry; the optimal planner's answer). A :class:`Plan` holds them in
 
 A shot (a scenario with inner points, issue 21) has its classic paths through every point
 (:mod:`~samen_viz.planning.shot_classic`): each a :class:`PathResult` of the whole, its
-segments in ``shot``. Its optimal path is not planned yet — :func:`plan_case` says so with
-:class:`ShotNotPlannedError`, the one seam where the multi-phase planner is to be wired.
+segments in ``shot``; its optimal path is the multi-phase plan of the whole shot
+(:class:`~samen_viz.planning.shot.ShotPlanner`, in ``optimal``), with one Theorem 2 check per
+segment that has a brachistochrone (``Plan.segment_checks``).
 """
 
 from __future__ import annotations
@@ -19,15 +20,18 @@ from dataclasses import dataclass, replace
 from functools import lru_cache
 from typing import Any
 
+import numpy as np
+
 from samen_viz.checks.theorem2 import Theorem2, check_theorem2
 from samen_viz.config import MAX_NODES, PATH_NAMES, RobotParams, Scenario
-from samen_viz.errors import InvalidParameterError, SamenVizError
+from samen_viz.errors import InvalidParameterError
 from samen_viz.outcome import Code, Outcome
 from samen_viz.planning.brachistochrone import Cycloid, solve_cycloid
 from samen_viz.planning.linear import line_bead_time
 from samen_viz.planning.optimal import OptimalPlan, OptimalPlanner, PlanSearch, polish_plan
 from samen_viz.planning.paths import LinePath
 from samen_viz.planning.retime import DEFAULT_GRID, retime
+from samen_viz.planning.shot import ShotPlan, ShotPlanner, ShotSeed
 from samen_viz.planning.shot_classic import ShotPath, shot_brachistochrone, shot_linear
 from samen_viz.scenario_file import case_to_dict, scenario_to_dict
 from samen_viz.study.case import Case
@@ -62,8 +66,9 @@ class PathResult(Outcome):
     """The timed motion on a uniform 1 ms grid, with its held tensions."""
     cycloid: Cycloid | None = None
     """The brachistochrone's geometry (radius, end angle), for the brachistochrone."""
-    optimal: OptimalPlan | None = None
-    """The optimal planner's answer (how it was found), for the optimal path."""
+    optimal: OptimalPlan | ShotPlan | None = None
+    """The optimal planner's answer (how it was found), for the optimal path: a
+    :class:`~samen_viz.planning.shot.ShotPlan` for a shot (its phases' times and J)."""
     max_force_error: float | None = None
     """Largest miss of the held tensions against the force the sampled motion needs [N], for
     a classic path."""
@@ -92,6 +97,7 @@ class PathResult(Outcome):
                 "cost": opt.cost,
                 "nlp_cost": opt.nlp_cost,
                 "start_used": opt.start_used,
+                **(_phases_dict(opt) if isinstance(opt, ShotPlan) else {}),
                 **arrays,
             }
         out: dict[str, Any] = {
@@ -143,6 +149,19 @@ class PathResult(Outcome):
         }
 
 
+def _phases_dict(opt: ShotPlan) -> dict[str, Any]:
+    """A shot's optimal path phase by phase: when it reaches each point, its speed there, and
+    each phase's time and J_j (``plan --json``)."""
+    idx = np.searchsorted(opt.trajectory.t, opt.arrivals)
+    speeds = np.linalg.norm(opt.trajectory.v[idx], axis=1)
+    return {
+        "arrivals_s": list(opt.arrivals),
+        "speeds_mps": [float(v) for v in speeds],
+        "phase_times_s": list(opt.phase_times),
+        "phase_costs": list(opt.phase_costs),
+    }
+
+
 @dataclass(frozen=True)
 class Plan:
     """Every planned path of a case, and the Theorem 2 check."""
@@ -152,7 +171,11 @@ class Plan:
     paths: dict[str, PathResult]
     """The paths by name, in :data:`PATH_NAMES` order (no ``"optimal"`` when not planned)."""
     theorem2: Theorem2 | None = None
-    """Fit and comparison of the optimal path; None without it."""
+    """Fit and comparison of the optimal path; None without it (and for a shot)."""
+    segment_checks: tuple[Theorem2 | None, ...] = ()
+    """A shot's Theorem 2 check segment by segment: the optimal path between two points
+    against that segment's brachistochrone (None for a segment that has none); empty for a
+    move, and until checked."""
 
     @property
     def cycloid(self) -> Cycloid:
@@ -160,7 +183,7 @@ class Plan:
         return self.paths["brachistochrone"].cycloid  # type: ignore[return-value]
 
     @property
-    def optimal(self) -> OptimalPlan | None:
+    def optimal(self) -> OptimalPlan | ShotPlan | None:
         """The optimal planner's answer; None when it was not asked for."""
         path = self.paths.get("optimal")
         return path.optimal if path is not None else None
@@ -218,6 +241,10 @@ class Plan:
             }
         if self.theorem2 is not None:
             out["fit"] = self.theorem2.to_dict()
+        if self.segment_checks:
+            out["segment_fits"] = [
+                c.to_dict() if c is not None else None for c in self.segment_checks
+            ]
         return out
 
 
@@ -283,28 +310,6 @@ def plan_shot_classic(scenario: Scenario, n_grid: int = DEFAULT_GRID) -> Classic
     )
 
 
-class ShotNotPlannedError(SamenVizError):
-    """The optimal path of a shot was asked for: it is not planned yet (the multi-phase
-    planner of issue 21 is wired by the next change). Its classic paths are:
-    ``plan_case(case, optimal=False)``."""
-
-    default_code = Code.NOT_APPLICABLE
-
-
-SHOT_OPTIMAL_PENDING = (
-    "a shot's optimal path is not planned yet: the multi-phase planner is wired by the next "
-    "change (its classic paths are planned)"
-)
-"""What is said where a shot's optimal path would be (Table 1, the JSON, the error)."""
-
-
-def shot_optimal_pending() -> PathResult:
-    """The optimal path of a shot while it is not planned: a result that says so
-    (``not_applicable``, no trajectory), for the tables and the tracking's list of paths
-    not tracked."""
-    return PathResult("optimal", Code.NOT_APPLICABLE, SHOT_OPTIMAL_PENDING, None, None, None, None)
-
-
 @lru_cache(maxsize=8)
 def get_planner(robot: RobotParams, nodes: int, cached_derivatives: bool = False) -> OptimalPlanner:
     """The optimal planner for a robot and grid, built once per process and reused (it keeps
@@ -316,7 +321,18 @@ def get_planner(robot: RobotParams, nodes: int, cached_derivatives: bool = False
     return planner
 
 
-_PLANNERS: list[OptimalPlanner] = []
+@lru_cache(maxsize=8)
+def get_shot_planner(
+    robot: RobotParams, n_points: int, nodes: int, cached_derivatives: bool = False
+) -> ShotPlanner:
+    """The multi-phase planner of shots of ``n_points`` points for a robot and grid (``nodes``
+    per phase), built once per process and reused, as :func:`get_planner`."""
+    planner = ShotPlanner(robot, n_points, nodes, cached_derivatives)
+    _PLANNERS.append(planner)
+    return planner
+
+
+_PLANNERS: list[OptimalPlanner | ShotPlanner] = []
 
 
 def planners_built() -> int:
@@ -408,14 +424,8 @@ def plan_case(
 
     Raises:
         SolverError: when the optimal planner finds no feasible answer and no seed exists.
-        ShotNotPlannedError: for a shot's optimal path (``optimal`` with a shot): not
-            planned yet.
     """
     sc = case.scenario
-    if sc.is_shot and optimal:
-        # THE SEAM (issue 21): the multi-phase planner of a shot's optimal path is wired
-        # here; until then a shot plans its classic paths only (optimal=False).
-        raise ShotNotPlannedError(f"{SHOT_OPTIMAL_PENDING}; this shot has {len(sc.points)} points")
     if classic is None or not classic.fits(sc):
         classic = plan_classic(sc, n_grid)
     r_d = sc.robot.drum_radius
@@ -427,6 +437,8 @@ def plan_case(
     }
     if not optimal:
         return Plan(sc, paths)
+    if sc.is_shot:
+        return _plan_shot(sc, paths, planner, warm, theorem2)
     seeds = {n: p.trajectory for n, p in paths.items() if p.trajectory is not None}
     costs = {n: paths[n].cost for n in seeds}
     if begun is None:
@@ -445,14 +457,42 @@ def plan_case(
     return with_polish(plan) if polish else plan
 
 
+def _plan_shot(
+    sc: Scenario,
+    paths: dict[str, PathResult],
+    planner: OptimalPlanner | ShotPlanner | None,
+    warm: bool,
+    theorem2: bool,
+) -> Plan:
+    """A shot's optimal path from its classic paths as seeds (each timed through the points,
+    at rest at the stops), ordered with them; its Theorem 2 checks per segment if asked."""
+    shot_planner = (
+        planner
+        if isinstance(planner, ShotPlanner)
+        else get_shot_planner(sc.robot, len(sc.points), sc.nodes)
+    )
+    seeds, costs = {}, {}
+    for name, p in paths.items():
+        if p.shot is not None and p.trajectory is not None and p.shot.arrivals is not None:
+            seeds[name] = ShotSeed(p.trajectory, p.shot.arrivals)
+            costs[name] = p.cost  # type: ignore[assignment]
+    opt = shot_planner.plan(sc.points, sc.passes, sc.eps, seeds, warm=warm, seed_costs=costs)
+    optimal_path = PathResult(
+        "optimal", Code.OK, None, None, opt.time, opt.cost, opt.trajectory, optimal=opt
+    )
+    ordered = {name: {"optimal": optimal_path, **paths}[name] for name in PATH_NAMES}
+    plan = Plan(sc, ordered)
+    return with_theorem2(plan) if theorem2 else plan
+
+
 def with_polish(plan: Plan) -> Plan:
     """The plan with the optimal path's polished 1 ms motion
     (:func:`~samen_viz.planning.optimal.polish_plan`): what its held tensions produce, every
     1 ms interval within the bounds. Unchanged when the polish was tried already or there is
     no optimal path."""
     path = plan.paths.get("optimal")
-    if path is None or path.optimal is None or path.optimal.polish_tried:
-        return plan
+    if path is None or not isinstance(path.optimal, OptimalPlan) or path.optimal.polish_tried:
+        return plan  # (a shot's phases are not polished: docs/limitations.md)
     opt = polish_plan(plan.scenario.robot, path.optimal)
     polished = replace(path, trajectory=opt.trajectory, cost=opt.cost, optimal=opt)
     return replace(plan, paths={**plan.paths, "optimal": polished})
@@ -529,8 +569,10 @@ def with_theorem2(plan: Plan) -> Plan:
     """The plan with its Theorem 2 check: the optimal path's cycloid fit and its distance
     from the brachistochrone, on its polished motion (unchanged when it has one already, or
     no optimal path)."""
-    if plan.theorem2 is not None or plan.optimal is None:
+    if plan.theorem2 is not None or plan.segment_checks or plan.optimal is None:
         return plan
+    if isinstance(plan.optimal, ShotPlan):
+        return replace(plan, segment_checks=_segment_checks(plan))
     plan = with_polish(plan)
     opt = plan.optimal
     sc = plan.scenario
@@ -538,22 +580,47 @@ def with_theorem2(plan: Plan) -> Plan:
     return replace(plan, theorem2=check)
 
 
+def _segment_checks(plan: Plan) -> tuple[Theorem2 | None, ...]:
+    """Theorem 2 for each segment of a shot: the optimal motion between the segment's two
+    points (from its arrival at the first, time from 0) against the segment's cycloid."""
+    opt = plan.optimal
+    assert isinstance(opt, ShotPlan)
+    shot = plan.paths["brachistochrone"].shot
+    traj = opt.trajectory
+    idx = np.searchsorted(traj.t, opt.arrivals)
+    checks: list[Theorem2 | None] = []
+    for j, seg in enumerate(shot.segments if shot is not None else ()):
+        cyc = seg.cycloid
+        if cyc is None or not cyc.ok or cyc.r is None:  # no cycloid, or a vertical drop
+            checks.append(None)
+            continue
+        a, b = idx[j], idx[j + 1] + 1
+        part = Trajectory(
+            t=traj.t[a:b] - traj.t[a],
+            p=traj.p[a:b],
+            v=traj.v[a:b],
+            a=traj.a[a:b],
+            tensions=traj.tensions[a:b],
+            name="optimal",
+        )
+        checks.append(check_theorem2(part, cyc, seg.start, seg.goal))
+    return tuple(checks)
+
+
 __all__ = [
-    "SHOT_OPTIMAL_PENDING",
     "ClassicPlan",
     "NodeCheck",
     "PathResult",
     "Plan",
-    "ShotNotPlannedError",
     "check_nodes",
     "forget_warm_starts",
     "get_planner",
+    "get_shot_planner",
     "plan_case",
     "plan_classic",
     "plan_key",
     "plan_shot_classic",
     "planners_built",
-    "shot_optimal_pending",
     "with_polish",
     "with_theorem2",
 ]
