@@ -59,10 +59,17 @@ class Table:
         return [{c.key: row[c.key].value for c in self.columns} for row in self.rows]
 
     def text(self, gap: int = 2) -> str:
-        """A fixed-width text table (headers, then rows; numbers right-aligned)."""
+        """A fixed-width text table (headers, then rows; numbers right-aligned). A row's last
+        non-empty cell may run on past its column (a path's reason for not being tracked):
+        it sets no column's width."""
+        keys = [c.key for c in self.columns]
+
+        def runs_on(row: dict[str, Cell], i: int) -> bool:
+            return all(not row[k].text for k in keys[i + 1 :]) and i < len(keys) - 1
+
         widths = [
-            max(len(c.header), *(len(r[c.key].text) for r in self.rows)) if self.rows else 0
-            for c in self.columns
+            max([len(c.header)] + [len(r[c.key].text) for r in self.rows if not runs_on(r, i)])
+            for i, c in enumerate(self.columns)
         ]
         sep = " " * gap
 
