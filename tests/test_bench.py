@@ -26,6 +26,7 @@ TINY = BenchOptions(
     switches=2,
     kernel_cache=False,  # two fresh processes: test_native checks the cache
     compile_nlp=False,  # a minute of compiling: test_optimal checks compiled re-plans
+    shots=False,  # the shot suite: its own test below
 )
 
 
@@ -88,6 +89,22 @@ def test_bench_reports_the_documented_keys_and_counts_its_steps() -> None:
     text = format_bench(out)
     assert "warm re-plan median" in text and "six runs" in text and "SLSQP" not in text
     json.dumps(out)  # serializable as is
+
+
+def test_the_shot_suite_times_shots_against_a_move() -> None:
+    """The shot suite takes the steps it declares and reports, for each shot, its warm
+    re-plans, the move's in the same loop, their ratio, and the classic re-timing."""
+    from samen_viz.bench.shot import SHOTS
+
+    options = dataclasses.replace(TINY, shots=True, replans=2)
+    out, bar, counts = _run_counted(options)
+    _check_steps(options, bar, counts)
+    assert set(counts) == {"planner", "tracking", "shot"}
+    for name in SHOTS:
+        shot, move = out[f"shot_{name}_replan_ms_median"], out[f"shot_{name}_move_replan_ms_median"]
+        assert shot > 0 and move > 0 and out[f"shot_{name}_ratio"] == pytest.approx(shot / move)
+        assert out[f"shot_{name}_classic_ms_median"] > 0 and out[f"shot_{name}_cost"] > 0
+    assert "shots of 5 points" in format_bench(out)
 
 
 @pytest.mark.slow

@@ -241,3 +241,31 @@ def test_a_straight_run_that_cannot_be_timed_names_its_segments() -> None:
     )
     split = shot_linear(ROBOT, pts, [False, False, False])
     assert split.reason.startswith("segment 1 of 2 (point 1 → point 2) cannot be timed: ")
+
+
+def test_editing_one_point_re_times_only_the_legs_it_touches(monkeypatch) -> None:
+    """Five points, all stops (four legs a path): moving the middle point re-times the two
+    legs it ends, on each path — four TOPP runs, not eight — and the untouched segments keep
+    their times to the bit."""
+    import samen_viz.planning.shot_classic as shot_classic
+
+    calls = []
+    real = shot_classic.retime
+
+    def counting(robot, path, **kwargs):
+        calls.append(path)
+        return real(robot, path, **kwargs)
+
+    monkeypatch.setattr(shot_classic, "retime", counting)
+    pts = [(2.1, 2.3, -0.4), (3.7, 4.1, -1.1), (5.2, 5.9, -1.9), (6.8, 7.7, -1.3), (8.2, 9.6, -2.2)]
+    stops = [False] * 5
+    first = {n: f(ROBOT, pts, stops) for n, f in (("b", shot_brachistochrone), ("l", shot_linear))}
+    assert len(calls) == 2 * 4 - sum(not s.ok for p in first.values() for s in p.segments)
+    calls.clear()
+    moved = [*pts[:2], (5.21, 5.9, -1.9), *pts[3:]]
+    again = {n: f(ROBOT, moved, stops) for n, f in (("b", shot_brachistochrone), ("l", shot_linear))}
+    timed = 2 * 2 - sum(not again[n].segments[j].ok for n in again for j in (1, 2))
+    assert len(calls) == timed
+    for n in again:
+        for j in (0, 3):
+            assert again[n].segments[j].time == first[n].segments[j].time

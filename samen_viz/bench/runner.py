@@ -15,10 +15,11 @@ from samen_viz.bench.atlas import ATLAS
 from samen_viz.bench.browser import BROWSER
 from samen_viz.bench.core import KERNEL_CACHE, PLANNER, TRACKING, bench_scenario
 from samen_viz.bench.peer import PEER
+from samen_viz.bench.shot import SHOT
 from samen_viz.bench.suite import BenchOptions, Figures, Progress, Suite, total_steps
 from samen_viz.errors import SamenVizError
 
-SUITES: tuple[Suite, ...] = (PLANNER, TRACKING, KERNEL_CACHE, PEER, APP, BROWSER, ATLAS)
+SUITES: tuple[Suite, ...] = (PLANNER, TRACKING, SHOT, KERNEL_CACHE, PEER, APP, BROWSER, ATLAS)
 """Every suite, in the order they run and read."""
 
 

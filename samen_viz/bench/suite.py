@@ -62,6 +62,8 @@ class BenchOptions:
     """Repeats of the six tracking runs."""
     kernel_cache: bool = True
     """Time the tracking kernel's private cache in two fresh processes."""
+    shots: bool = True
+    """Time five-point shots' warm re-plans against a move's (:mod:`~samen_viz.bench.shot`)."""
     peer: bool = False
     """Run the paper's routes: SLSQP against IPOPT, and the indirect solve."""
     peer_nodes: int = 20

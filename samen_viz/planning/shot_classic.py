@@ -32,6 +32,8 @@ is one segment and one leg: exactly the move's classic paths, bit for bit.
 from __future__ import annotations
 
 import itertools
+import threading
+from collections import OrderedDict
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -285,7 +287,11 @@ def _time_shot(
             continue
         path = paths[first] if stop - first == 1 else LinePath(pts[first], pts[stop])
         assert path is not None
-        timing = retime(robot, path, n_grid=n_grid, dt=dt, name=name)
+        key = (robot, name, pts[first], pts[stop], stop - first == 1, n_grid, dt)
+        timing = _LEGS.get(key)
+        if timing is None:
+            timing = retime(robot, path, n_grid=n_grid, dt=dt, name=name)
+            _LEGS.put(key, timing)
         legs.append(ShotLeg(first, stop, path, timing))
         if not timing.ok:
             for j in range(first, stop):
@@ -357,6 +363,37 @@ def _time_shot(
         max_force_error=max(t.max_force_error for t in timings),  # type: ignore[union-attr]
         **common,
     )
+
+
+class _RecentLegs:
+    """The last :data:`LEGS_KEPT` legs timed, by what their timing depends on: the robot,
+    the path's kind and its end points (a leg of one segment is that segment's own path;
+    a longer one the straight line between its ends), the grid and the output step. Editing
+    one point of a shot then re-times only the legs it ends or lies in."""
+
+    def __init__(self, size: int) -> None:
+        self._items: OrderedDict[tuple, RetimeResult] = OrderedDict()
+        self._size = size
+        self._lock = threading.Lock()  # the app's worker and the CLI may time from threads
+
+    def get(self, key: tuple) -> RetimeResult | None:
+        with self._lock:
+            value = self._items.get(key)
+            if value is not None:
+                self._items.move_to_end(key)
+            return value
+
+    def put(self, key: tuple, value: RetimeResult) -> None:
+        with self._lock:
+            self._items[key] = value
+            while len(self._items) > self._size:
+                self._items.popitem(last=False)
+
+
+LEGS_KEPT = 64
+"""How many timed legs are kept (two paths of a 20-point shot, and some to go back to)."""
+
+_LEGS = _RecentLegs(LEGS_KEPT)
 
 
 def _where(j: int, legs: list[ShotLeg], n: int, no_path: bool, missing: str) -> str:
