@@ -153,3 +153,52 @@ def test_a_failure_beside_the_warm_solve_is_the_changes_error(monkeypatch) -> No
     assert engine.compute(case).plan is first.plan
     monkeypatch.setattr(engine_module, "plan_classic", real)
     assert engine.compute(moved).plan.paths["linear"].ok
+
+
+def _shot(case: Case, via_point=(5.1, 5.9, -0.3), passes: bool = True) -> Case:
+    from samen_viz.config import Waypoint
+
+    return case.replace(scenario=case.scenario.replace(via=(Waypoint(via_point, passes),)))
+
+
+def test_a_shot_is_planned_whole_and_checked_segment_by_segment() -> None:
+    """A shot's snapshot: the optimal path is the shot planner's (a ShotPlan through every
+    point, its J no worse than the classic shots'), each segment has its Theorem 2 check,
+    nothing is polished, and the six runs track the whole shot."""
+    from samen_viz.planning.shot import ShotPlan
+
+    engine, case = Engine(), _shot(Case())
+    snap = engine.compute(case)
+    assert set(snap.compute_ms) == {"classic", "optimal", "theorem2", "track"}
+    opt = snap.plan.optimal
+    assert isinstance(opt, ShotPlan) and len(opt.arrivals) == 3
+    traj = snap.plan.paths["optimal"].trajectory
+    idx = np.searchsorted(traj.t, opt.arrivals)
+    np.testing.assert_allclose(traj.p[idx], case.scenario.points_world, atol=1e-9)
+    for name in ("brachistochrone", "linear"):
+        classic = snap.plan.paths[name]
+        assert classic.ok and classic.shot is not None
+        assert opt.cost <= classic.cost
+    assert len(snap.plan.segment_checks) == 2 and all(snap.plan.segment_checks)
+    assert len(snap.track.results) == 6
+    longest = max(t.duration for t in snap.trajectories.values())
+    assert snap.duration == longest + snap.case.sim.settle
+    again = engine.compute(case.replace(pid=PID(kp=3000.0)))  # gains: the plan kept
+    assert set(again.compute_ms) == {"track"} and again.plan is snap.plan
+
+
+def test_moving_an_inner_point_re_plans_warm_to_a_cold_plans_j() -> None:
+    """Point 2 moved 1 cm: the classic paths are timed again and the optimal shot re-solves
+    warm from the last answer, to the J a cold plan of the same shot finds (1e-6)."""
+    from samen_viz.study.plan import forget_warm_starts, plan_case
+
+    engine = Engine()
+    engine.compute(_shot(Case()))
+    moved = _shot(Case(), (5.11, 5.9, -0.3))
+    snap = engine.compute(moved)
+    assert {"classic", "optimal"} <= set(snap.compute_ms)
+    assert snap.plan.optimal.start_used == "warm"
+    forget_warm_starts()
+    cold = plan_case(moved, theorem2=False)
+    assert cold.optimal.start_used != "warm"
+    assert snap.plan.optimal.cost == pytest.approx(cold.optimal.cost, rel=1e-6)

@@ -214,7 +214,7 @@ def test_the_gizmo_is_hidden_and_lines_widened_only_while_rendering(exporter) ->
 
     exporter.panel.shot_size.value = "as on screen ×2"
     exporter.screenshot(FakeClient(1, 640, 480, render=render))
-    assert seen["gizmos"] == [False, False]
+    assert seen["gizmos"] == [False, False, False]  # start, goal, a shot's inner point
     assert seen["cables"] == pytest.approx(2 * LINE_PX["cables"])
     assert scene.gizmos["goal"].visible and not scene.gizmos["start"].visible
     assert scene.cables.thickness == pytest.approx(LINE_PX["cables"])

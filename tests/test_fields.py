@@ -33,6 +33,7 @@ class Outlet:
         self.told: list[tuple[str, object]] = []
         self.markers: list[tuple] = []
         self.held: list[tuple[str, int] | None] = []
+        self.vias: list[tuple] = []
 
     def submit(self, case: Case) -> None:
         self.submitted.append(case)
@@ -46,9 +47,10 @@ class Outlet:
     def refused(self, message: str, client: object | None) -> None:
         self.told.append((message, client))
 
-    def endpoints(self, start, goal, held=None) -> None:
+    def endpoints(self, start, goal, held=None, via=()) -> None:
         self.markers.append((start, goal))
         self.held.append(held)
+        self.vias.append(via)
 
 
 @pytest.fixture
@@ -347,3 +349,70 @@ def test_another_robot_moves_the_sliders_ranges(desk) -> None:
     out.markers.clear()
     d.change("kp", 5000.0)  # the same robot: nothing to show
     assert out.markers == []
+
+
+def test_a_shot_list_button_plans_the_shot_and_shows_it(desk) -> None:
+    """"Add the goal as a point": the shot is planned, the list and the markers show its
+    inner point, the goal's field its moved-on goal; the point selected next is the goal."""
+    d, _, out = desk
+    assert d.edit_shot("add", "goal", client="A") == "goal"
+    sc = out.submitted[-1].scenario
+    assert [w.point for w in sc.via] == [(5.2, 5.8, -0.55)] and sc.goal == (5.4, 5.6, -1.05)
+    assert ("goal", "5.4, 5.6, -1.05") in out.writes and ("via", sc.via) in out.writes
+    assert out.vias[-1] == sc.via and out.markers[-1][1] == sc.goal
+    assert d.edit_shot("toggle", "point 2", client="A") == "point 2"
+    assert out.submitted[-1].scenario.passes == (False, False, False)
+
+
+def test_a_shot_list_button_that_cannot_act_is_told_at_once(desk) -> None:
+    """A click is not typing: a refused Shot list button tells that browser at once, and
+    nothing is planned or written."""
+    d, _, out = desk
+    assert d.edit_shot("remove", "goal", client="A") == "goal"
+    assert out.told == [("the goal cannot be removed; pick an inner point in the Shot list", "A")]
+    assert out.submitted == [] and out.writes == []
+
+
+def test_an_inner_point_dragged_out_of_reach_is_refused_beside_the_list(desk) -> None:
+    """The gizmo drags inner point 2: accepted, it is planned and the list shows it; out of
+    reach, the refusal (naming the point) shows beside the Shot list at once, the markers go
+    back to the planned shot, and the last good case is the one planned."""
+    d, _, out = desk
+    d.edit_shot("add", "goal")
+    assert d.propose_point("point 2", (5.2104, 5.8, -0.55))
+    good = out.submitted[-1]
+    assert good.scenario.via[0].point == (5.21, 5.8, -0.55)
+    assert not d.propose_point("point 2", (0.05, 0.05, -2.9))
+    assert out.submitted[-1] is good and d.form.case is good
+    assert out.notes["via"].startswith("point 2 of 3 (0.05, 0.05, -2.9) m is out of reach")
+    assert out.told[-1][0].startswith("point 2 of 3 (0.05, 0.05, -2.9) m is out of reach")
+    assert out.vias[-1] == good.scenario.via
+    assert d.propose_point("point 2", (5.22, 5.8, -0.55))  # a good one clears the note
+    assert out.notes["via"] is None
+
+
+def test_an_inner_points_slider_refusal_waits_for_the_quiet_time(desk) -> None:
+    """Point 2's z slider moved: one coordinate to 1 mm, planned; moved above the frame's
+    top, refused beside the Shot list once it has rested; the plan keeps the last good one."""
+    d, clock, out = desk
+    d.edit_shot("add", "goal")
+    d.change_axis("point 2", 2, -0.6004, client="A")
+    assert out.submitted[-1].scenario.via[0].point == (5.2, 5.8, -0.6)
+    d.change_axis("point 2", 2, 0.5, client="A")
+    assert d.refusal("via") is None
+    _rest(d, clock, 2 * QUIET)
+    assert "point 2 of 3 z must be from -3 to -0.001 m, got 0.5 m" in out.notes["via"]
+    assert d.form.point("point 2") == (5.2, 5.8, -0.6)
+
+
+def test_a_failed_shot_plan_puts_the_good_shot_back_in_the_list(desk) -> None:
+    """The worker could not plan an accepted shot: the form's inner points go back, the list
+    shows them again (nothing typed to keep), and why shows beside it."""
+    d, clock, out = desk
+    good = d.form.case
+    d.edit_shot("add", "goal")
+    bad = out.submitted[-1]
+    d.plan_refused(bad, good, "the solver failed")
+    assert d.form.value("via") == () and out.writes[-1] == ("via", ())
+    _rest(d, clock, 2.0)
+    assert out.notes["via"].startswith("not planned: the solver failed")

@@ -160,13 +160,91 @@ def test_the_tracking_sliders_hold_a_payloads_scaled_defaults() -> None:
             assert field.check(values[key]) == values[key]
 
 
-def test_the_app_refuses_a_shot() -> None:
-    """A case through several points (an uploaded file with move.points): the app plans
-    moves between two points and says so; nothing changes."""
+def test_the_form_takes_a_shot_and_checks_each_inner_point_by_its_place() -> None:
+    """A case through several points (an uploaded file with move.points) is taken whole,
+    its inner points in the form's values; one outside the box is refused naming its place
+    and axis, one out of reach in validate_shot's words — and nothing changes."""
+    from samen_viz.app.inputs import VIA
     from samen_viz.config import preset
+    from samen_viz.errors import WorkspaceError
 
     form = Form(FIELDS, Case())
     shot = Case(preset().with_points([(5, 6, -0.05), (5.1, 5.9, -0.3), (5.2, 5.8, -0.55)]))
-    with pytest.raises(SamenVizError, match="a shot through 3 points; the app plans moves"):
-        form.check_case(shot)
-    assert form.case == Case()
+    assert form.check_case(shot) is shot
+    form.set_case(shot)
+    assert form.value(VIA) == shot.scenario.via and form.point("point 2") == (5.1, 5.9, -0.3)
+    assert case_with(shot, values_of(shot)) == shot
+    with pytest.raises(InvalidParameterError, match=r"point 2 of 3 x must be from 0 to 10 m"):
+        form.propose_point("point 2", (11.0, 5.9, -0.3))
+    with pytest.raises(WorkspaceError, match=r"point 2 of 3 \(0\.05, 0\.05, -2\.9\) m is out of"):
+        form.propose_point("point 2", "0.05, 0.05, -2.9")
+    with pytest.raises(InvalidParameterError, match=r"point 2 of 3 .* from point 1 before it"):
+        form.propose_point("point 2", (5.0, 6.0, -0.05))
+    assert form.case == shot
+    case = form.propose_point("point 2", (5.12, 5.9, -0.3))
+    assert case.scenario.via[0].point == (5.12, 5.9, -0.3) and case.scenario.via[0].passes is False
+
+
+def _points(case: Case) -> list[tuple[tuple[float, ...], bool]]:
+    sc = case.scenario
+    return list(zip(sc.points, sc.passes, strict=True))
+
+
+def test_the_shot_lists_buttons_make_the_shot_they_say() -> None:
+    """From the paper's move: "add" makes the goal a pass and moves the goal on by the last
+    segment (the goal stays selected); "insert" puts a pass in the middle of the segment
+    arriving at the selected point and selects it; "toggle" makes it a stop; "down" and "up"
+    swap inner points (the selection follows); "remove" takes one away and selects the next."""
+    form = Form(FIELDS, Case())
+    start, goal = (5.0, 6.0, -0.05), (5.2, 5.8, -0.55)
+    case, sel = form.edit_shot("add", "goal")
+    assert sel == "goal"
+    assert _points(case) == [(start, False), (goal, True), ((5.4, 5.6, -1.05), False)]
+    assert form.value("goal") == (5.4, 5.6, -1.05)
+    case, sel = form.edit_shot("insert", "point 2")
+    assert sel == "point 2"
+    mid = (5.1, 5.9, -0.3)
+    assert [p for p, _ in _points(case)] == [start, mid, goal, (5.4, 5.6, -1.05)]
+    assert case.scenario.passes == (False, True, True, False)
+    case, sel = form.edit_shot("toggle", sel)
+    assert sel == "point 2" and case.scenario.passes == (False, False, True, False)
+    case, sel = form.edit_shot("down", sel)
+    assert sel == "point 3"
+    assert _points(case)[1:3] == [(goal, True), (mid, False)]
+    case, sel = form.edit_shot("up", sel)
+    assert sel == "point 2" and _points(case)[1:3] == [(mid, False), (goal, True)]
+    case, sel = form.edit_shot("remove", "point 3")
+    assert sel == "goal" and _points(case)[1:] == [(mid, False), ((5.4, 5.6, -1.05), False)]
+    case, sel = form.edit_shot("insert", "start")  # the first segment
+    assert sel == "point 2" and case.scenario.via[0].point == (5.05, 5.95, -0.175)
+    assert form.case is case
+
+
+def test_a_shot_list_button_that_cannot_act_says_why_and_changes_nothing() -> None:
+    """The ends cannot be removed, toggled or moved; the first inner point cannot go up;
+    a goal on the floor cannot move on (every step is below it: the message says so and
+    says what to do); a shot of 20 points takes no more."""
+    from samen_viz.config import MAX_SHOT_POINTS, preset
+
+    form = Form(FIELDS, Case())
+    for action, match in (
+        ("remove", "the goal cannot be removed"),
+        ("toggle", "the goal cannot be a pass"),
+        ("up", "the goal cannot be moved"),
+    ):
+        with pytest.raises(InvalidParameterError, match=match):
+            form.edit_shot(action, "goal")
+    form.edit_shot("add", "goal")
+    with pytest.raises(InvalidParameterError, match="point 2 is the first inner point already"):
+        form.edit_shot("up", "point 2")
+    low = Case(preset().replace(goal=(5.2, 5.8, -2.95)))
+    form = Form(FIELDS, low)
+    with pytest.raises(InvalidParameterError, match=r"the goal cannot move on from 5\.2, 5\.8"):
+        form.edit_shot("add", "goal")
+    assert form.case == low
+    pts = [(5.0, 6.0, -0.05 - 0.1 * i) for i in range(MAX_SHOT_POINTS)]
+    full = Case(preset().with_points(pts))
+    form = Form(FIELDS, full)
+    with pytest.raises(InvalidParameterError, match="at most 20 points .* would have 21"):
+        form.edit_shot("insert", "goal")
+    assert form.case == full

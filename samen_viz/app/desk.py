@@ -7,10 +7,13 @@ with the value its message carried, and shows a refusal beside its field once th
 rested. A browser's value is vetted before viser applies it (``app.internals``): a text is
 stripped and capped, a slider takes only a number.
 
-The point sliders (x, y, z) move the endpoint being edited: the one the gizmo choice last
-named, goal first (``editing``). A choice is queued like a change, so a slider's move is
-applied to the endpoint chosen before it, in message order. Only the desk writes the
-sliders (:meth:`PageDesk.show_sliders`), their range with their value.
+The point sliders (x, y, z) move the point being edited: the endpoint the gizmo choice last
+named, goal first, or the shot's point last picked in the Shot list (``editing``). A choice
+is queued like a change, so a slider's move is applied to the point chosen before it, in
+message order. Only the desk writes the sliders (:meth:`PageDesk.show_sliders`), their
+range with their value. The Shot list's buttons (add the goal as a point, insert, remove,
+up, down, stop or pass) are queued too and act on the point being edited
+(``FieldDesk.edit_shot``); the point selected afterwards is edited next.
 """
 
 from __future__ import annotations
@@ -27,10 +30,11 @@ from numpy.typing import ArrayLike, NDArray
 
 from samen_viz.app import notices
 from samen_viz.app.fields import FieldDesk
-from samen_viz.app.inputs import Form
+from samen_viz.app.inputs import VIA, Form, point_place
 from samen_viz.app.internals import guard_gui_updates, input_uuid
 from samen_viz.app.panel import Panel
 from samen_viz.app.scene import SceneView
+from samen_viz.config import Waypoint
 from samen_viz.errors import SamenVizError
 from samen_viz.study.case import Case
 
@@ -72,12 +76,14 @@ class PageDesk:
         self._outlet = _PageOutlet(self)
         self.desk = FieldDesk(form, self._outlet, clock, quiet_s)
         self.editing = "goal"
-        """The endpoint the point sliders move ("start" or "goal"; set on the desk's thread)."""
+        """The point the point sliders, the "point" gizmo and the Shot list's buttons act on
+        ("start", "goal" or a shot's "point N"; set on the desk's thread)."""
         self._sliders = threading.Lock()  # the choice and the sliders' writes, together
         self._uuids = {input_uuid(h): name for name, h in panel.fields.items()}
         self._axes = {input_uuid(h): axis for axis, h in enumerate(panel.sliders)}
         panel.gizmo.on_click(self._choice_from_browser)
         panel.gizmo.on_click(self._choice_from_code)
+        panel.on_shot(self.on_shot, self.edit)
         self.vetted = guard_gui_updates(server, self._vet)
         """Whether browser values are vetted before viser applies them."""
         self._thread = threading.Thread(target=self._run, name="samen-desk", daemon=True)
@@ -103,9 +109,15 @@ class PageDesk:
         self._queue.put(("edit", choice))
 
     def on_marker(self, name: str, position: FloatArray, finished: bool) -> None:
-        """A gizmo moved (on viser's event loop, in order): its point goes to the desk."""
+        """A gizmo moved (on viser's event loop, in order): its point goes to the desk (the
+        "point" gizmo's: the inner point being edited)."""
         self.dragging = not finished
         self._queue.put(("point", name, position))
+
+    def on_shot(self, action: str, client: viser.ClientHandle | None) -> None:
+        """A Shot list button (``inputs.SHOT_ACTIONS``) was pressed: it acts on the point
+        being edited when its turn comes."""
+        self._queue.put(("shot", action, client))
 
     def put_back(self, name: str) -> None:
         """Field ``name`` shows its accepted value again (its put-back button)."""
@@ -179,7 +191,8 @@ class PageDesk:
     def _run(self) -> None:
         handlers: dict[str, Callable[..., Any]] = {
             "change": self.desk.change,
-            "point": self.desk.propose_point,
+            "point": self._marker,
+            "shot": self._shot,
             "put_back": self.desk.put_back,
             "reset": self.desk.reset,
             "plan_refused": self.desk.plan_refused,
@@ -203,6 +216,7 @@ class PageDesk:
                     return
                 kind, *args = item
                 handlers[kind](*args)
+                self._keep_editing()
                 self.desk.poll()
             except Exception:  # a bug: report it, keep serving
                 log.exception("a field change failed")
@@ -219,10 +233,55 @@ class PageDesk:
             self.edit(event.target.value)
 
     def _edit(self, choice: object) -> None:
-        if choice in ("start", "goal") and choice != self.editing:
+        """Edit point ``choice`` ("start", "goal", a shot's "point N") from now on: the
+        sliders show it, the gizmo (unless "off") stands on it, the Shot list marks it; any
+        other choice ("off") keeps the point being edited."""
+        k = len(self.desk.form.case.scenario.points)
+        try:
+            point_place(str(choice), k)
+        except SamenVizError:
+            return
+        if choice != self.editing:
             with self._sliders:
                 self.editing = str(choice)
             self.show_sliders()
+        self._show_editing()
+
+    def _keep_editing(self) -> None:
+        """The point being edited is still one of the accepted shot (a Reset, another
+        browser's removal may have taken it away): else the goal is edited."""
+        k = len(self.desk.form.case.scenario.points)
+        try:
+            point_place(self.editing, k)
+        except SamenVizError:
+            self._edit("goal")
+
+    def _show_editing(self) -> None:
+        """The gizmo (unless "off") and the Shot list on the point being edited."""
+        name, scene = self.editing, self.scene
+        inner = name not in ("start", "goal")
+        scene.select_point(
+            point_place(name, len(self.desk.form.case.scenario.points)) - 1 if inner else None,
+            move_gizmo=not self.dragging,
+        )
+        if scene.active_gizmo is not None:
+            scene.show_gizmo("point" if inner else name)
+        self.panel.show_shot(self.desk.form.case.scenario, name)
+
+    def _marker(self, name: str, position: FloatArray) -> None:
+        """A gizmo's point: the start's, the goal's, or the inner point being edited."""
+        if name == "point":
+            if self.editing in ("start", "goal"):
+                return  # a hidden gizmo's late message: no inner point is being edited
+            name = self.editing
+        self.desk.propose_point(name, position)
+
+    def _shot(self, action: str, client: viser.ClientHandle | None) -> None:
+        """A Shot list button: applied at the point being edited; the point it leaves
+        selected is edited next."""
+        after = self.desk.edit_shot(action, self.editing, client)
+        self._keep_editing()
+        self._edit(after)
 
     def show_sliders(self, held: tuple[str, int] | None = None) -> None:
         """The point sliders show the accepted point being edited, with its field's range;
@@ -236,7 +295,11 @@ class PageDesk:
             self._writing.name = _SLIDERS  # the desk's writes are not changes
             try:
                 with self.server.atomic():  # range and value in one frame
-                    point, field = form.value(name), form.fields[name]
+                    try:
+                        point = form.point(name)
+                    except SamenVizError:  # no longer a point of the shot: the goal's turn
+                        name, point = "goal", form.point("goal")
+                    field = form.fields[name if name in ("start", "goal") else "goal"]
                     self.panel.show_point_sliders(name, point, field, keep)
             finally:
                 self._writing.name = was
@@ -260,6 +323,9 @@ class _PageOutlet:
 
     def write(self, name: str, shown: object) -> None:
         page = self._page
+        if name == VIA:  # the Shot list: not an input
+            page.panel.show_shot(page.desk.form.case.scenario, page.editing)
+            return
         page._writing.name = name
         try:
             page.panel.fields[name].value = shown
@@ -281,9 +347,12 @@ class _PageOutlet:
         start: tuple[float, ...],
         goal: tuple[float, ...],
         held: tuple[str, int] | None = None,
+        via: tuple[Waypoint, ...] = (),
     ) -> None:
         page = self._page
-        page.scene.set_endpoints(np.asarray(start), np.asarray(goal), move_gizmos=not page.dragging)
+        page.scene.set_endpoints(
+            np.asarray(start), np.asarray(goal), move_gizmos=not page.dragging, via=via
+        )
         page.show_sliders(held)
 
 

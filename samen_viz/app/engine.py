@@ -2,9 +2,15 @@
 
 No viser here: the engine takes a :class:`~samen_viz.study.case.Case` and returns a frozen
 snapshot, so it is tested like the rest of the core. Caching follows what each input changes:
-the classic paths depend on start and goal only; the optimal plan also on ε (and it re-solves
-warm from the last answer); tracking on everything, and alone when only gains or disturbances
-move.
+the classic paths depend on start and goal (a shot's: on all its points) only; the optimal
+plan also on ε (and it re-solves warm from the last answer); tracking on everything, and
+alone when only gains or disturbances move.
+
+A shot (a case with inner points) is planned by :func:`~samen_viz.study.plan.plan_case`
+with the shot planner of its number of points
+(:func:`~samen_viz.study.plan.get_shot_planner`, warm from its last answer), after its classic
+paths (its seeds); its Theorem 2 stage checks each segment (``Plan.segment_checks``), and its
+optimal phases are not polished (docs/limitations.md).
 
 A change is computed in two stages, so that the page can show the new plan (Table 1, the
 paths) before the slower checks are done: the plan, handed to ``on_plan`` as soon as it is
@@ -30,12 +36,14 @@ from typing import Generic, TypeVar
 
 from samen_viz.app.worker import Superseded
 from samen_viz.config import Scenario
+from samen_viz.planning.optimal import OptimalPlan
 from samen_viz.sim import SimResult
 from samen_viz.study.case import Case
 from samen_viz.study.plan import (
     ClassicPlan,
     Plan,
     get_planner,
+    get_shot_planner,
     plan_case,
     plan_classic,
     plan_key,
@@ -143,6 +151,9 @@ class Engine:
         timings: dict[str, float] = {}
         key_classic, key_plan = plan_key(sc, classic=True), plan_key(sc)
         classic, plan = self._classic.get(key_classic), self._plans.get(key_plan)
+        if plan is None and sc.is_shot:
+            plan = self._plan_shot(case, classic, timings)
+            self._plans.put(key_plan, plan)
         if plan is None:
             planner = get_planner(sc.robot, sc.nodes, self.cached_derivatives)
             timing = self._beside.submit(self._timed_classic, sc) if classic is None else None
@@ -164,12 +175,13 @@ class Engine:
             on_plan(case, plan, dict(timings))
         if superseded():
             raise Superseded("a newer request is waiting")
-        if plan.optimal is not None and not plan.optimal.polish_tried:
+        opt = plan.optimal
+        if isinstance(opt, OptimalPlan) and not opt.polish_tried:  # (a shot's: not polished)
             t0 = time.perf_counter()
             plan = with_polish(plan)
             timings["polish"] = 1e3 * (time.perf_counter() - t0)
             self._plans.put(key_plan, plan)
-        if plan.theorem2 is None and plan.optimal is not None:
+        if plan.theorem2 is None and not plan.segment_checks and plan.optimal is not None:
             t0 = time.perf_counter()
             plan = with_theorem2(plan)
             timings["theorem2"] = 1e3 * (time.perf_counter() - t0)
@@ -182,6 +194,24 @@ class Engine:
             self._tracks.put(case, track)
         self._generation += 1
         return Snapshot(case, plan, track, timings, self._generation)
+
+    def _plan_shot(
+        self, case: Case, classic: ClassicPlan | None, timings: dict[str, float]
+    ) -> Plan:
+        """A shot's plan: its classic paths (unless kept), then its optimal path by the shot
+        planner of its number of points, warm from that planner's last answer and seeded by
+        them; the stages' wall times go into ``timings``."""
+        sc = case.scenario
+        if classic is None:
+            classic, timings["classic"] = self._timed_classic(sc)
+            self._classic.put(plan_key(sc, classic=True), classic)
+        planner = get_shot_planner(sc.robot, len(sc.points), sc.nodes, self.cached_derivatives)
+        t0 = time.perf_counter()
+        plan = plan_case(
+            case, planner=planner, warm=True, classic=classic, theorem2=False, polish=False
+        )
+        timings["optimal"] = 1e3 * (time.perf_counter() - t0)
+        return plan
 
     @staticmethod
     def _timed_classic(scenario: Scenario) -> tuple[ClassicPlan, float]:

@@ -34,7 +34,8 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import ArrayLike
 
-from samen_viz.app.inputs import AXES, Form, format_point, shown, values_of
+from samen_viz.app.inputs import AXES, VIA, Form, format_point, shown, values_of
+from samen_viz.config import Waypoint
 from samen_viz.errors import SamenVizError
 from samen_viz.study.case import Case
 
@@ -68,9 +69,11 @@ class Outlet(Protocol):
         start: tuple[float, ...],
         goal: tuple[float, ...],
         held: tuple[str, int] | None = None,
+        via: tuple[Waypoint, ...] = (),
     ) -> None:
-        """Move the start and goal markers, and the point's sliders, to the accepted points;
-        ``held`` (point, axis): the slider whose own change this is, left as it is."""
+        """Move the start and goal markers, a shot's inner points' (``via``), and the point's
+        sliders, to the accepted points; ``held`` (point, axis): the slider whose own change
+        this is, left as it is."""
 
 
 @dataclass
@@ -106,7 +109,9 @@ class FieldDesk:
         self._out = outlet
         self._clock = clock
         self._quiet_s = quiet_s
-        self._state = {name: _FieldState() for name in form.fields}
+        self._state = {name: _FieldState() for name in (*form.fields, VIA)}
+        """Per field, and for the Shot list (:data:`~samen_viz.app.inputs.VIA`: a refused
+        inner point is shown beside the list)."""
         self._lock = threading.RLock()
         self.changes = 0
         """How many changes have come to the desk (browsers, gizmos, code)."""
@@ -152,19 +157,22 @@ class FieldDesk:
     def change_axis(
         self, name: str, axis: int, value: object, client: object | None = None
     ) -> None:
-        """One coordinate of point ``name`` ("start" or "goal") was moved on its slider to
-        ``value`` [m] (``axis`` 0, 1, 2: x, y, z), in a browser (``client``) or by the
-        server's code (None): the accepted point with that coordinate, taken to 1 mm.
+        """One coordinate of point ``name`` ("start", "goal" or a shot's inner point
+        "point N") was moved on its slider to ``value`` [m] (``axis`` 0, 1, 2: x, y, z), in
+        a browser (``client``) or by the server's code (None): the accepted point with that
+        coordinate, taken to 1 mm.
 
-        Accepted: planned, and written into the point's field, its markers and its other
-        sliders; the moved slider is left as the browser has it (a drag's later values are
-        on their way: writing an older one would pull the thumb back under the hand).
-        Refused: as a typed refusal — beside the point's field once it has rested, when the
-        sliders go back to the accepted point. A value no slider can send is put back at once.
+        Accepted: planned, and written into the point's field (an inner point: the Shot
+        list), its markers and its other sliders; the moved slider is left as the browser
+        has it (a drag's later values are on their way: writing an older one would pull the
+        thumb back under the hand). Refused: as a typed refusal — beside the point's field
+        (the Shot list) once it has rested, when the sliders go back to the accepted point.
+        A value no slider can send is put back at once.
         """
+        field = _field_of(name)
         with self._lock:
             self.changes += 1
-            state = self._state[name]
+            state = self._state[field]
             state.changed_at = self._clock()
             if not _is_number(value):
                 message = f"{name} {AXES[axis]} must be a finite number, got {shown(value)}"
@@ -172,38 +180,43 @@ class FieldDesk:
                 self.remember(message)
                 self._out.refused(message, client)
                 return
-            point = list(self.form.value(name))
-            point[axis] = round(float(value), 3)
             try:
-                case = self.form.propose(name, tuple(point))
+                point = list(self.form.point(name))
+                point[axis] = round(float(value), 3)
+                case = self.form.propose_point(name, tuple(point))
             except SamenVizError as exc:
-                self._refuse(name, str(exc), client)
+                self._refuse(field, str(exc), client)
                 return
-            self._out.write(name, format_point(self.form.value(name)))
-            self._accepted(name)
+            if field == VIA:
+                self._out.write(VIA, self.form.value(VIA))
+            else:
+                self._out.write(name, format_point(self.form.value(name)))
+            self._accepted(field)
             if case is not None:
                 self._out.submit(case)
             self._endpoints(held=(name, axis) if client is not None else None)
 
     def propose_point(self, name: str, position: ArrayLike) -> bool:
-        """A gizmo dragged ``name`` ("start" or "goal") to ``position`` [m], taken to 1 mm:
-        planned and written into its field if accepted; else refused beside the field.
+        """A gizmo dragged ``name`` ("start", "goal" or a shot's inner point "point N") to
+        ``position`` [m], taken to 1 mm: planned and written into its field (the Shot list)
+        if accepted; else refused beside the field (the list).
 
         Returns:
             Whether it was accepted.
         """
         point = tuple(float(x) for x in np.round(np.asarray(position, dtype=float), 3))
+        field = _field_of(name)
         with self._lock:
             self.changes += 1
-            self._state[name].changed_at = self._clock()
+            self._state[field].changed_at = self._clock()
             try:
-                case = self.form.propose(name, point)
+                case = self.form.propose_point(name, point)
             except SamenVizError as exc:
-                self._refuse(name, str(exc), None, show_now=True)
+                self._refuse(field, str(exc), None, show_now=True)
                 self._endpoints()  # the marker back where the accepted point is
                 return False
-            self._write(name)
-            self._accepted(name)
+            self._write(field)
+            self._accepted(field)
             if case is not None:
                 self._out.submit(case)
             return True
@@ -228,6 +241,35 @@ class FieldDesk:
                 self._out.submit(case)
             return case
 
+    def edit_shot(self, action: str, selected: str, client: object | None = None) -> str:
+        """A Shot list button (``action``, :data:`~samen_viz.app.inputs.SHOT_ACTIONS`) at
+        point ``selected``, in a browser (``client``) or by the server's code (None):
+        planned and shown (the list, the markers, the goal's field when the goal moved on)
+        if the shot it makes is valid; else refused at once, in a notification naming the
+        point — a click is no typing to wait for — and the shot stays as it was.
+
+        Returns:
+            The point selected afterwards (:meth:`~samen_viz.app.inputs.Form.edit_shot`;
+            ``selected`` when refused).
+        """
+        with self._lock:
+            self.changes += 1
+            goal = self.form.value("goal")
+            try:
+                case, after = self.form.edit_shot(action, selected)
+            except SamenVizError as exc:
+                self.remember(str(exc))
+                self._out.refused(str(exc), client)
+                return selected
+            if self.form.value("goal") != goal:
+                self._out.write("goal", format_point(self.form.value("goal")))
+                self._accepted("goal")
+            self._write(VIA)
+            self._accepted(VIA)
+            if case is not None:
+                self._out.submit(case)
+            return after
+
     def put_back(self, name: str) -> None:
         """The explicit action: field ``name`` shows its accepted value again."""
         with self._lock:
@@ -238,7 +280,7 @@ class FieldDesk:
         """Every field to ``case`` (Reset), refusals cleared, and ``case`` planned."""
         with self._lock:
             self.form.reset(case)
-            for name in self.form.fields:
+            for name in self._state:
                 self._write(name)
                 self._accepted(name)
             self._out.submit(case)
@@ -257,7 +299,7 @@ class FieldDesk:
             self.form.check_case(case)
             self.form.set_case(case)
             self.base = case
-            for name in self.form.fields:
+            for name in self._state:
                 self._write(name)
                 self._accepted(name)
             self._out.submit(case)
@@ -271,7 +313,7 @@ class FieldDesk:
             if self.base == refused and refused != good:  # a switch (set_case) not planned
                 self.form.set_case(good)
                 self.base = good
-                for name in self.form.fields:
+                for name in self._state:
                     self._write(name)
                     self._accepted(name)
                 self.remember(f"not switched: {message}")  # the worker's refusal has told them
@@ -279,6 +321,8 @@ class FieldDesk:
             bad, ok = values_of(refused), values_of(good)
             for name in ok:
                 if bad[name] != ok[name] and self.form.revert(name, bad[name], ok[name]):
+                    if name == VIA:  # no typing to keep: the list shows the good shot again
+                        self._write(VIA)
                     self._refuse(name, f"not planned: {message}", None, tell=False)
             self._endpoints()
 
@@ -340,9 +384,12 @@ class FieldDesk:
         state.shown_at = self._clock()
         self.remember(state.refusal)
         good = self.form.value(name)
-        kept = format_point(good) if self.form.fields[name].is_point else f"{good:g}"
+        if name == VIA:
+            kept = "the shot as the list shows it"
+        else:
+            kept = format_point(good) if self.form.fields[name].is_point else f"{good:g}"
         self._out.note(name, f"{state.refusal} — the plan keeps {kept}")
-        if self.form.fields[name].is_point:
+        if name == VIA or self.form.fields[name].is_point:
             self._endpoints()  # a slider that moved to the refused value comes back now
         if state.tell:
             self._out.refused(state.refusal, state.client)
@@ -367,12 +414,21 @@ class FieldDesk:
 
     def _write(self, name: str) -> None:
         value = self.form.value(name)
-        self._out.write(name, format_point(value) if self.form.fields[name].is_point else value)
-        if self.form.fields[name].is_point:
+        point = name == VIA or self.form.fields[name].is_point
+        self._out.write(name, format_point(value) if point and name != VIA else value)
+        if point:
             self._endpoints()
 
     def _endpoints(self, held: tuple[str, int] | None = None) -> None:
-        self._out.endpoints(self.form.value("start"), self.form.value("goal"), held)
+        self._out.endpoints(
+            self.form.value("start"), self.form.value("goal"), held, self.form.value(VIA)
+        )
+
+
+def _field_of(name: str) -> str:
+    """The field a point's refusal is shown beside: its own (start, goal), or the Shot
+    list's for an inner point."""
+    return name if name in ("start", "goal") else VIA
 
 
 def _is_number(value: object) -> bool:

@@ -16,7 +16,9 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
 from typing import Any
 
-from samen_viz.config import RobotParams, Scenario
+import numpy as np
+
+from samen_viz.config import MAX_SHOT_POINTS, RobotParams, Scenario, Waypoint
 from samen_viz.control import PID, SlidingMode
 from samen_viz.errors import InvalidParameterError, SamenVizError
 from samen_viz.params import Param, param
@@ -195,13 +197,21 @@ def ranged_fields(robot: RobotParams) -> dict[str, Field]:
     return {**scenario_fields(robot), **tracking_fields(robot)}
 
 
+VIA = "via"
+"""The form's value that holds a shot's inner points (a tuple of
+:class:`~samen_viz.config.Waypoint`, empty for a move): the Shot list's, not a field of its
+own — each point is checked with the start's and goal's range (:meth:`Form.check_case`)."""
+
+
 def values_of(case: Case) -> dict[str, Value]:
-    """The field values of a case (the scenario's, the robot's, the tracking's)."""
+    """The field values of a case (the scenario's, the robot's, the tracking's), and its
+    shot's inner points (:data:`VIA`)."""
     sc = case.scenario
     robot = sc.robot
     values: dict[str, Value] = {
         "start": tuple(map(float, sc.start)),
         "goal": tuple(map(float, sc.goal)),
+        VIA: tuple(sc.via),
         "eps": float(sc.eps),
         **{name: float(getattr(robot, name)) for name, *_ in _ROBOT_NUMBERS},
         **{
@@ -231,6 +241,7 @@ def case_with(base: Case, values: Mapping[str, Value]) -> Case:
             robot=robot_with(base.scenario.robot, v),
             start=tuple(v["start"]),
             goal=tuple(v["goal"]),
+            via=tuple(v.get(VIA, ())),
             eps=v["eps"],
         ),
         **{part: replace(getattr(base, part), **changes) for part, changes in by_part.items()},
@@ -257,6 +268,150 @@ def robot_with(robot: RobotParams, values: Mapping[str, Value]) -> RobotParams:
         if anchors != tuple(map(tuple, robot.anchors)):
             changes["anchors"] = anchors
     return replace(robot, **changes) if changes else robot
+
+
+SHOT_ACTIONS = ("add", "insert", "remove", "up", "down", "toggle")
+"""What the Shot list's buttons do to the selected point (:meth:`Form.edit_shot`)."""
+
+GOAL_STEPS = (1.0, 0.5, 0.25)
+"""How far the goal moves on when it becomes a point ("add"), in lengths of the shot's last
+segment, the first the case takes."""
+
+
+def point_name(place: int, k: int) -> str:
+    """The name of the point at ``place`` (0-based) of a shot of ``k`` points: ``"start"``,
+    ``"goal"``, or ``"point N"`` (N = place + 1, as ``validate_shot`` counts them)."""
+    if place == 0:
+        return "start"
+    if place == k - 1:
+        return "goal"
+    return f"point {place + 1}"
+
+
+def point_place(name: str, k: int) -> int:
+    """The place (0-based) of point ``name`` in a shot of ``k`` points (:func:`point_name`).
+
+    Raises:
+        InvalidParameterError: for a name that is no point of such a shot.
+    """
+    if name == "start":
+        return 0
+    if name == "goal":
+        return k - 1
+    number = name.removeprefix("point ")
+    if number.isdigit() and 2 <= int(number) <= k - 1:
+        return int(number) - 1
+    raise InvalidParameterError(f"{name!r} is no point of a shot of {k} points")
+
+
+def _inner(name: str, via: tuple[Waypoint, ...]) -> int:
+    """The place of inner point ``name`` (1 … len(via)), checked."""
+    place = point_place(name, len(via) + 2)
+    if place in (0, len(via) + 1):
+        raise InvalidParameterError(f"{name!r} is not an inner point of the shot")
+    return place
+
+
+def _check_count(via: tuple[Waypoint, ...]) -> None:
+    """Refuse inner points that make a shot of more than ``MAX_SHOT_POINTS`` points."""
+    if len(via) + 2 > MAX_SHOT_POINTS:
+        raise InvalidParameterError(
+            f"a shot has at most {MAX_SHOT_POINTS} points (its start and goal included): "
+            f"this one would have {len(via) + 2}",
+            param="via",
+        )
+
+
+@dataclass(frozen=True)
+class ShotEdit:
+    """One way a Shot list action may leave the shot: its goal, inner points and the point
+    selected after it."""
+
+    goal: tuple[float, float, float]
+    """The goal [m]."""
+    via: tuple[Waypoint, ...]
+    """The inner points."""
+    selected: str
+    """The point selected afterwards (:func:`point_name`)."""
+
+
+def shot_edits(scenario: Scenario, action: str, selected: str) -> list[ShotEdit]:
+    """What a Shot list action does at point ``selected``, as candidates in order of
+    preference (the form takes the first whose case is valid); none when it does not apply.
+
+    - ``"add"``: the goal becomes an inner point, a pass, just before the goal (an operator
+      puts the goal where the camera should go through, and adds it), and the goal moves on
+      along the shot's last segment, by its length, or half or a quarter of it
+      (:data:`GOAL_STEPS`, to 1 mm); the goal stays selected, to be dragged on.
+    - ``"insert"``: a pass in the middle of the segment that arrives at ``selected`` (the
+      first segment for the start), selected.
+    - ``"remove"``: an inner point goes; the point after it is selected.
+    - ``"up"``, ``"down"``: an inner point swaps places with the inner point before or after
+      it, and stays selected (the start and the goal stay where they are).
+    - ``"toggle"``: an inner point is passed instead of stopped at, or stopped at instead.
+
+    Raises:
+        InvalidParameterError: for an action not in :data:`SHOT_ACTIONS`, or a point not in
+            the shot.
+    """
+    if action not in SHOT_ACTIONS:
+        raise InvalidParameterError(f"the Shot list does {', '.join(SHOT_ACTIONS)}, not {action!r}")
+    via, goal = tuple(scenario.via), tuple(map(float, scenario.goal))
+    points = scenario.points
+    k = len(points)
+    place = point_place(selected, k)
+    inner = 0 < place < k - 1
+    j = place - 1  # its index in via
+    if action == "add":
+        last = np.subtract(goal, points[-2])
+        out = []
+        for step in GOAL_STEPS:
+            moved = tuple(float(x) for x in np.round(np.add(goal, step * last), 3))
+            out.append(ShotEdit(moved, (*via, Waypoint(goal, True)), "goal"))  # type: ignore[arg-type]
+        return out
+    if action == "insert":
+        at = max(place, 1)
+        mid = tuple(float(x) for x in np.round(0.5 * np.add(points[at - 1], points[at]), 3))
+        changed = (*via[: at - 1], Waypoint(mid, True), *via[at - 1 :])  # type: ignore[arg-type]
+        return [ShotEdit(goal, changed, point_name(at, k + 1))]  # type: ignore[arg-type]
+    if not inner:
+        return []
+    if action == "remove":
+        changed = (*via[:j], *via[j + 1 :])
+        return [ShotEdit(goal, changed, point_name(place, k - 1))]  # type: ignore[arg-type]
+    if action in ("up", "down"):
+        other = j - 1 if action == "up" else j + 1
+        if not 0 <= other < len(via):
+            return []
+        swapped = list(via)
+        swapped[j], swapped[other] = swapped[other], swapped[j]
+        return [ShotEdit(goal, tuple(swapped), point_name(other + 1, k))]  # type: ignore[arg-type]
+    flipped = Waypoint(via[j].point, not via[j].passes)
+    return [ShotEdit(goal, (*via[:j], flipped, *via[j + 1 :]), selected)]  # type: ignore[arg-type]
+
+
+def _not_applicable(action: str, selected: str) -> str:
+    """Why a Shot list action does nothing at point ``selected``, in words."""
+    if selected in ("start", "goal"):
+        what = {"remove": "removed", "toggle": "a pass: a shot starts and ends at rest"}
+        done = what.get(action, "moved: the start and the goal stay at the ends")
+        return f"the {selected} cannot be {done}; pick an inner point in the Shot list"
+    which = "first" if action == "up" else "last"
+    return (
+        f"{selected} is the {which} inner point already (the start and the goal stay at the ends)"
+    )
+
+
+def shot_words(scenario: Scenario) -> str:
+    """A shot's points in a line: "start (5, 6, -0.05) → 2 pass (5.1, 5.9, -0.3) → goal
+    (5.2, 5.8, -0.55)"; a move's two."""
+    parts = []
+    k = len(scenario.points)
+    for i, (p, passes) in enumerate(zip(scenario.points, scenario.passes, strict=True)):
+        name = point_name(i, k)
+        kind = f"{i + 1} {'pass' if passes else 'stop'}" if 0 < i < k - 1 else name
+        parts.append(f"{kind} ({', '.join(f'{x:g}' for x in p)})")
+    return " → ".join(parts)
 
 
 class Form:
@@ -292,22 +447,24 @@ class Form:
     def check_case(self, case: Case) -> Case:
         """``case`` if its fields' values are within the ranges its own robot gives them.
 
+        A shot's inner points are checked with the goal's range, each named by its place
+        ("point 2 of 4 x must be from 0 to 10 m, got 11 m").
+
         Raises:
             SamenVizError: naming the field, the value and the range (a start outside the
-                robot's box), or for a shot (the app plans moves between two points);
-                nothing changes.
+                robot's box); nothing changes.
         """
-        if case.scenario.is_shot:
-            raise InvalidParameterError(
-                f"this scenario is a shot through {len(case.scenario.points)} points; the app "
-                "plans moves between two points (a shot's paths: samen-viz plan)"
-            )
         fields = self.fields
         if self._fields_of is not None:
             fields = {**fields, **self._fields_of(case.scenario.robot)}
         for name, value in values_of(case).items():
             if name in fields:
                 fields[name].check(value)
+        sc = case.scenario
+        if sc.via and "goal" in fields:
+            k = len(sc.points)
+            for i, w in enumerate(sc.via):
+                replace(fields["goal"], name=f"point {i + 2} of {k}").check(w.point)
         return case
 
     def set_case(self, case: Case) -> None:
@@ -359,6 +516,100 @@ class Form:
             self._accept(values, case)
             return case
 
+    def point(self, name: str) -> tuple[float, float, float]:
+        """The accepted point ``name``: ``"start"``, ``"goal"`` or an inner point of the shot,
+        ``"point N"`` (N its place, 2 … K − 1: :func:`point_name`) [m].
+
+        Raises:
+            InvalidParameterError: for a name that is no point of the accepted shot.
+        """
+        with self.lock:
+            if name in ("start", "goal"):
+                return self._values[name]
+            return self._values[VIA][_inner(name, self._values[VIA]) - 1].point
+
+    def propose_point(self, name: str, value: object) -> Case | None:
+        """Accept ``value`` for point ``name`` (the start, the goal or an inner point
+        ``"point N"``) if it and the case it makes are valid; an inner point keeps whether it
+        is passed.
+
+        Returns:
+            The new case, or None when the point is the accepted one already.
+
+        Raises:
+            SamenVizError: why it is refused (an inner point outside the box is named by its
+                place: "point 2 of 3 x must be …"); nothing changes then.
+        """
+        if name in ("start", "goal"):
+            return self.propose(name, value)
+        with self.lock:
+            via = self._values[VIA]
+            j = _inner(name, via) - 1
+            box = replace(self.fields["goal"], name=f"point {j + 2} of {len(via) + 2}")
+            checked = box.check(value)
+            changed = (*via[:j], Waypoint(checked, via[j].passes), *via[j + 1 :])
+            return self.propose_via(changed)
+
+    def propose_via(self, via: tuple[Waypoint, ...]) -> Case | None:
+        """Accept a shot's inner points (the Shot list's) if the case they make is valid —
+        every point in the workspace, each apart from the one before it (``validate_shot``'s
+        messages, naming the point by its place and coordinates).
+
+        Returns:
+            The new case, or None when they are the accepted ones already.
+
+        Raises:
+            SamenVizError: why they are refused; nothing changes then.
+        """
+        via = tuple(via)
+        with self.lock:
+            if via == self._values[VIA]:
+                return None
+            _check_count(via)
+            values = {**self._values, VIA: via}
+            case = self.check_case(case_with(self._base, values))
+            self._accept(values, case)
+            return case
+
+    def edit_shot(self, action: str, selected: str) -> tuple[Case | None, str]:
+        """Apply a Shot list action to the accepted shot at point ``selected`` (its name):
+        ``"add"`` (the goal becomes an inner point and moves on: :func:`shot_edits`),
+        ``"insert"``, ``"remove"``, ``"up"``, ``"down"``, ``"toggle"``. Tried as
+        :meth:`propose_many` is: all of it or nothing.
+
+        Returns:
+            The new case (None when nothing changed) and the point selected after it.
+
+        Raises:
+            SamenVizError: why it is refused (the first candidate's reason when every one is);
+                nothing changes then.
+        """
+        with self.lock:
+            sc = self.case.scenario
+            first: SamenVizError | None = None
+            for edit in shot_edits(sc, action, selected):
+                values = {**self._values, "goal": edit.goal, VIA: edit.via}
+                try:
+                    _check_count(edit.via)
+                    self.fields["goal"].check(edit.goal)
+                    case = self.check_case(case_with(self._base, values))
+                except SamenVizError as exc:
+                    first = first or exc
+                    continue
+                if values == self._values:
+                    return None, edit.selected
+                self._accept(values, case)
+                return case, edit.selected
+            if first is None:  # no edit applies (an end cannot be removed, moved, toggled)
+                raise InvalidParameterError(_not_applicable(action, selected), param="via")
+            if action == "add":
+                raise InvalidParameterError(
+                    f"the goal cannot move on from {format_point(sc.goal)} m to make room for "
+                    f"a point there ({first}); drag the goal back, or insert a point instead",
+                    param="via",
+                )
+            raise first
+
     def reset(self, case: Case) -> None:
         """Accept every value of ``case`` at once (a valid case: nothing to check)."""
         with self.lock:
@@ -381,17 +632,25 @@ class Form:
 __all__ = [
     "ANCHOR_FIELDS",
     "AXES",
+    "GOAL_STEPS",
     "ROBOT_FIELDS",
+    "SHOT_ACTIONS",
     "TRACKING_FIELDS",
+    "VIA",
     "Field",
     "Form",
+    "ShotEdit",
     "case_with",
     "field_of",
     "format_point",
     "parse_point",
+    "point_name",
+    "point_place",
     "ranged_fields",
     "robot_with",
     "scenario_fields",
+    "shot_edits",
+    "shot_words",
     "shown",
     "tracking_fields",
     "values_of",

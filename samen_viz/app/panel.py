@@ -6,9 +6,10 @@ them dragged):
 
 * top — the status line (a fixed height: its text never moves the controls below it) with a
   busy bar, the legend, and the tabs: *Move* (start, goal, ε, which endpoint the gizmo drags,
-  reset), *Tracking* (the followed run, playback, the error magnification, the gains, the
-  disturbance), *View & export*, *Robot*, *Atlas*; each field with its refusal note and
-  put-back button;
+  the x, y, z sliders, the Shot list — a shot's points in order, each a stop or a pass, and
+  the buttons that add, insert, remove, reorder and toggle them —, reset), *Tracking* (the
+  followed run, playback, the error magnification, the gains, the disturbance), *View &
+  export*, *Robot*, *Atlas*; each field with its refusal note and put-back button;
 * below — *Results* and *Plots*, :class:`~samen_viz.app.results.ResultsPanel`'s (Table 1 and
   Table 2 whole, their notes and the Theorem 2 verdict under them; Figures 3, 6, 4 and the
   cable tensions, live, in a tab of their own so that they never squeeze the view), which the
@@ -22,9 +23,19 @@ from collections.abc import Callable
 import viser
 
 from samen_viz.app.engine import Snapshot
-from samen_viz.app.inputs import AXES, Field, Value, format_point, values_of
+from samen_viz.app.inputs import (
+    AXES,
+    VIA,
+    Field,
+    Value,
+    format_point,
+    point_name,
+    point_place,
+    values_of,
+)
 from samen_viz.app.results import ResultsPanel, swatch
-from samen_viz.config import PATH_NAMES
+from samen_viz.config import MAX_SHOT_POINTS, PATH_NAMES, Scenario
+from samen_viz.errors import SamenVizError
 from samen_viz.present import CONTROLLER_LABELS, PATH_STYLES, TRACKED_COLOR, TRACKED_DASH
 from samen_viz.present.tension_scale import TENSION_MAP, TensionScale, tension_scale
 from samen_viz.study.case import Case
@@ -40,6 +51,23 @@ their times) fits in two at :data:`RIGHT_WIDTH`; a shorter one leaves the rest b
 
 ERROR_GAINS = ("1", "10", "100", "1000")
 """The choices of the tracked path's error magnification."""
+
+SHOT_BUTTONS = {
+    "insert": "insert",
+    "remove": "remove",
+    "↑": "up",
+    "↓": "down",
+    "stop ⇄ pass": "toggle",
+}
+"""The Shot list's buttons under its rows, by label: what each does to the selected point
+(``inputs.shot_edits``)."""
+
+
+def shot_row(place: int, k: int, point: tuple[float, ...], passes: bool) -> str:
+    """A Shot list row's label: "2 · pass · 5.1, 5.9, -0.3" (the start and goal by name)."""
+    name = point_name(place, k)
+    kind = name if name in ("start", "goal") else ("pass" if passes else "stop")
+    return f"{place + 1} · {kind} · {', '.join(f'{x:g}' for x in point)}"
 
 
 def tracked_words(panel: Panel) -> str:
@@ -198,6 +226,8 @@ class Panel:
                 hint="the endpoint the gizmo drags and the x, y, z sliders move (off: no gizmo)",
             )
             self.sliders = self.add_point_sliders("goal")
+            self.add_shot_list()
+            self.show_shot(initial.scenario, "goal")
             self.reset = gui.add_button("Reset to the preset", hint="every field back to its start")
         with tabs.add_tab("Tracking"):
             self.path = gui.add_dropdown("follow", options=PATH_NAMES, initial_value="optimal")
@@ -280,6 +310,90 @@ class Panel:
         )
         return handle
 
+    def add_shot_list(self) -> None:
+        """The Shot list where the GUI is being built: a folder with one row (a button) per
+        point of the shot, in order — clicking one edits it —, the buttons that act on the
+        selected point, "Add the goal as a point", and the note of a refused inner point with
+        its put-back button. A row's or a button's click goes to the callbacks of
+        :meth:`on_shot`, on viser's event loop, in message order."""
+        gui = self._gui
+        self._on_shot_action: Callable[[str, viser.ClientHandle | None], None] | None = None
+        self._on_shot_select: Callable[[object], None] | None = None
+        self.shot_folder = gui.add_folder("Shot: the points in order")
+        with self.shot_folder:
+            self.shot_rows = [
+                gui.add_button("", visible=i < 2, color="gray") for i in range(MAX_SHOT_POINTS)
+            ]
+            """One row per point; the one being edited is coloured."""
+            self.shot_names: list[str] = ["start", "goal"]
+            """What each shown row selects (:func:`~samen_viz.app.inputs.point_name`)."""
+            self.shot_add = gui.add_button(
+                "Add the goal as a point",
+                hint="the goal becomes a point the camera passes, just before the goal, and "
+                "the goal moves on along the last segment: drag it to the next place",
+            )
+            self.shot_buttons = gui.add_button_group(
+                "selected point",
+                options=tuple(SHOT_BUTTONS),
+                hint="insert a pass in the middle of the segment arriving at it; remove it; "
+                "move it earlier or later; stop there or pass through",
+            )
+            self.notes[VIA] = gui.add_markdown("", visible=False)
+            self.put_back[VIA] = gui.add_button(
+                "Put back the planned value", visible=False, color="gray"
+            )
+        for i, row in enumerate(self.shot_rows):
+            row.on_click(self._row_clicked(i))
+
+        async def add(event: viser.GuiEvent) -> None:
+            if self._on_shot_action is not None:
+                self._on_shot_action("add", event.client)
+
+        async def act(event: viser.GuiEvent) -> None:
+            action = SHOT_BUTTONS.get(str(event.target.value))
+            if action is not None and self._on_shot_action is not None:
+                self._on_shot_action(action, event.client)
+
+        self.shot_add.on_click(add)
+        self.shot_buttons.on_click(act)
+
+    def _row_clicked(self, i: int):
+        async def clicked(_event: viser.GuiEvent) -> None:
+            if self._on_shot_select is not None and i < len(self.shot_names):
+                self._on_shot_select(self.shot_names[i])
+
+        return clicked
+
+    def on_shot(
+        self,
+        action: Callable[[str, viser.ClientHandle | None], None],
+        select: Callable[[object], None],
+    ) -> None:
+        """Where the Shot list's clicks go: ``action(name, client)`` for its buttons
+        (``inputs.SHOT_ACTIONS``), ``select(point)`` for a row (the point's name)."""
+        self._on_shot_action, self._on_shot_select = action, select
+
+    def show_shot(self, scenario: Scenario, editing: str) -> None:
+        """The Shot list shows ``scenario``'s points, the one being edited (``editing``)
+        coloured, and the folder's title says how many there are."""
+        points, passes = scenario.points, scenario.passes
+        k = len(points)
+        self.shot_names = [point_name(i, k) for i in range(k)]
+        for i, row in enumerate(self.shot_rows):
+            if i >= k:
+                if row.visible:
+                    row.visible = False
+                continue
+            row.label = shot_row(i, k, points[i], passes[i])
+            row.color = "blue" if self.shot_names[i] == editing else "gray"
+            row.visible = True
+        stops = sum(not p for p in passes[1:-1])
+        self.shot_folder.label = (
+            "Shot: a move (add points to go through)"
+            if k == 2
+            else f"Shot: {k} points, {k - 2 - stops} passes, {stops} stops"
+        )
+
     def add_point_sliders(self, name: str) -> tuple[viser.GuiSliderHandle, ...]:
         """The x, y and z sliders of the endpoint being edited (at first point field
         ``name``) where the GUI is being built: its field's range per axis (the frame's box)
@@ -305,9 +419,14 @@ class Panel:
     def show_point_sliders(
         self, name: str, point: Value, field: Field, keep: int | None = None
     ) -> None:
-        """The point sliders show endpoint ``name``: its label, ``field``'s range (its
-        robot's box) and ``point`` [m] — but for axis ``keep``, whose value stays as it is."""
+        """The point sliders show point ``name``: its label, ``field``'s range (its
+        robot's box) and ``point`` [m] — but for axis ``keep``, whose value stays as it is.
+        Another point of a shot: its Figures 3 and 4 follow."""
+        changed = name != self.sliders_show
         self.sliders_show = name
+        last = getattr(self, "_plotted_last", None)
+        if changed and last is not None and last[0].case.scenario.is_shot:
+            self.refresh_plots(*last)
         for i, (axis, handle) in enumerate(zip(AXES, self.sliders, strict=True)):
             handle.label = slider_label(name, axis)
             handle.min, handle.max = float(field.lo[i]), float(field.hi[i])  # type: ignore[index]
@@ -349,12 +468,25 @@ class Panel:
         self.show_plan(snap.case, snap.plan)
         self.results.show(snap)
         self.time.max = round(max(snap.duration, 1e-3), 3)
+        self._plotted_last = (snap, 0.0)
         self.refresh_plots(snap, 0.0)
 
     def refresh_plots(self, snap: Snapshot, t_now: float) -> None:
-        """Plot data for the followed run, with the race time (and positions) marked. Sent
-        only when something drawn changes (a paused race sends nothing)."""
-        self.results.refresh_plots(snap, t_now, self.followed)
+        """Plot data for the followed run, with the race time (and positions) marked — a
+        shot's Figures 3 and 4 for the segment arriving at the point being edited. Sent only
+        when something drawn changes (a paused race sends nothing)."""
+        self._plotted_last = (snap, t_now)
+        self.results.refresh_plots(snap, t_now, self.followed, self.shown_segment(snap))
+
+    def shown_segment(self, snap: Snapshot) -> int:
+        """The segment of a shot whose Figures 3 and 4 are shown (0-based): the one arriving
+        at the point being edited, the first for the start (0 for a move)."""
+        k = len(snap.case.scenario.points)
+        try:
+            place = point_place(self.sliders_show, k)
+        except SamenVizError:
+            place = k - 1
+        return max(place - 1, 0)
 
     def show_note(self, name: str, text: str | None) -> None:
         """Show ``text`` beside field ``name`` with its put-back button, or hide both."""

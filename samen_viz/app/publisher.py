@@ -142,10 +142,7 @@ class Publisher:
         """The whole result of a change."""
         sc = case.scenario
         previous = self._published.snapshot
-        moved = previous is None or (previous.case.scenario.start, previous.case.scenario.goal) != (
-            sc.start,
-            sc.goal,
-        )
+        moved = previous is None or previous.case.scenario.points != sc.points
         switching = self.switching(case)
         reframe = switching and _geometry(sc.robot) != _geometry(self.scene.robot)
         if not switching:
@@ -256,9 +253,11 @@ class Publisher:
             self.panel.legend.content = legend_html(scale, tracked_words(self.panel))
 
     def _show_move(self, case: Case, trajectories: dict[str, Trajectory | None]) -> None:
-        """The endpoints and the paths of a case in the scene."""
+        """The points (a shot's inner ones too) and the paths of a case in the scene."""
         sc = case.scenario
-        self.scene.set_endpoints(sc.start_world, sc.goal_world, move_gizmos=not self._dragging())
+        self.scene.set_endpoints(
+            sc.start_world, sc.goal_world, move_gizmos=not self._dragging(), via=sc.via
+        )
         for name, traj in trajectories.items():
             self.scene.set_path(name, None if traj is None else traj.p)
 

@@ -6,6 +6,14 @@ vertical plane (the paper's Figure 3) with the race's positions, the tracking er
 (Figure 6), the distance to the brachistochrone (Figure 4) and the cable tensions, each with
 its axes titled and the race time marked.
 
+A shot's Table 1 is its segment by segment (``present.shot_table1``: each path's segments,
+then its total), its Theorem 2 verdict one line a segment (``present.segment_verdicts``), and
+its Figures 3 and 4 those of one segment — the one arriving at the point being edited (the
+first for the start), in the vertical plane through its two points: the paths' parts between
+their arrivals at them, the race's dots only while a ghost is on it. A figure that has nothing
+true to show (a segment, or a move, without a brachistochrone: no Figure 4) is hidden, and a
+line under the charts says why.
+
 :class:`ResultsPanel` holds their handles and fills them; the app's :class:`~samen_viz.app.
 panel.Panel` composes it beside the controls and says which run is followed.
 """
@@ -22,6 +30,7 @@ from numpy.typing import NDArray
 from samen_viz.app.engine import Snapshot
 from samen_viz.config import PATH_NAMES
 from samen_viz.figures import figure3, figure4
+from samen_viz.planning.shot import ShotPlan
 from samen_viz.present import (
     CONTROLLER_COLORS,
     CONTROLLER_DASHES,
@@ -29,6 +38,8 @@ from samen_viz.present import (
     PATH_STYLES,
     css_dash_background,
     cycloid_fit_text,
+    segment_verdicts,
+    shot_table1,
     start_words,
     table1,
     table2,
@@ -37,6 +48,7 @@ from samen_viz.present import (
 from samen_viz.sim.metrics import METRIC
 from samen_viz.study.case import Case
 from samen_viz.study.plan import Plan
+from samen_viz.trajectory import Trajectory
 
 FloatArray = NDArray[np.float64]
 
@@ -55,6 +67,15 @@ FIGURE3_POINTS = 200
 PLOT_POINTS = 300
 """Most samples a time chart is sent (a chart is about 400 px wide; the runs have one sample a
 millisecond): fewer bytes for the page to take in at every refresh of the race marker."""
+
+FIGURE3_TITLE = "the paths in their vertical plane (Fig. 3)"
+FIGURE4_TITLE = "optimal path ↔ brachistochrone (Fig. 4)"
+
+
+def segment_words(segment: int) -> str:
+    """A shot's segment by its points: "segment 2 → 3" (``segment`` 0-based)."""
+    return f"segment {segment + 1} → {segment + 2}"
+
 
 _NOW = "now"
 _SCALES = {
@@ -136,6 +157,7 @@ class ResultsPanel:
         self._plotted: tuple | None = None  # what the charts last showed: (snapshot, run, t)
         self.figure3_base: tuple | None = None
         """The Figure 3 chart's series of the snapshot shown (:func:`figure3_data`)."""
+        self._figure3_for: tuple | None = None  # (generation, segment) of figure3_base
         panel = gui.add_panel()
         with panel.add_tab("Results"):
             self.table1 = gui.add_html("")
@@ -146,9 +168,11 @@ class ResultsPanel:
         with panel.add_tab("Plots"):
             style = [(s.label, s.color, s.dash) for s in PATH_STYLES.values()]
             gui.add_html(_key(style))
+            self.shot_figures = gui.add_html("", visible=False)
+            """For a shot: which segment Figures 3 and 4 show (and a figure hidden, why)."""
             self.figure3 = _chart(
                 gui,
-                "the paths in their vertical plane (Fig. 3)",
+                FIGURE3_TITLE,
                 "along the chord [m]",
                 "height [m]",
                 style,
@@ -170,7 +194,7 @@ class ResultsPanel:
             )
             self.distance_plot = _chart(
                 gui,
-                "optimal path ↔ brachistochrone (Fig. 4)",
+                FIGURE4_TITLE,
                 "t [s]",
                 "distance [mm]",
                 [("distance", PATH_STYLES["optimal"].color)],
@@ -189,9 +213,16 @@ class ResultsPanel:
         self._missing = ""  # Table 1's notes, until Table 2's come to join them
 
     def show_plan(self, case: Case, plan: Plan) -> None:
-        """Table 1 of a plan (shown before its Theorem 2 check and tracking are done)."""
-        t1 = table1(plan).select("path", "bead_time_s", "robot_time_s", "cost")
-        self._missing = "".join(
+        """Table 1 of a plan (shown before its Theorem 2 check and tracking are done); a
+        shot's segment by segment, its points and the optimal speed at each pass under it."""
+        if plan.scenario.is_shot:
+            whole = shot_table1(plan)
+            t1 = whole.select("path", "segment", "bead_time_s", "robot_time_s", "cost")
+            shot = _note(whole.notes[0]) + _pass_speeds(plan)
+        else:
+            t1 = table1(plan).select("path", "bead_time_s", "robot_time_s", "cost")
+            shot = ""
+        self._missing = shot + "".join(
             _note(f"<i>{PATH_STYLES[n].label}</i> not planned: {p.reason}")
             for n, p in plan.paths.items()
             if not p.ok
@@ -209,7 +240,12 @@ class ResultsPanel:
         """The Theorem 2 verdict and Table 2 of a snapshot, and its Figure 3 series (Table 1
         is :meth:`show_plan`'s; the charts are sent by :meth:`refresh_plots`)."""
         plan = snap.plan
-        self.theorem2.content = f"{theorem2_verdict(plan)}  \n{cycloid_fit_text(plan)}"
+        if not plan.scenario.is_shot:
+            self.theorem2.content = f"{theorem2_verdict(plan)}  \n{cycloid_fit_text(plan)}"
+        elif plan.segment_checks:
+            self.theorem2.content = "  \n".join(segment_verdicts(plan))
+        else:
+            self.theorem2.content = "Theorem 2 per segment: no optimal plan to check."
         t2 = table2(snap.track).select(
             "path",
             "controller",
@@ -230,16 +266,23 @@ class ResultsPanel:
             for path, reason in snap.track.skipped.items()
         )
         self.notes.content = self._missing + skipped + _note(f"SMC: sliding mode. {t2.notes[-1]}")
-        self.figure3_base = figure3_data(snap)
 
-    def refresh_plots(self, snap: Snapshot, t_now: float, followed: tuple[str, str]) -> None:
+    def refresh_plots(
+        self, snap: Snapshot, t_now: float, followed: tuple[str, str], segment: int = 0
+    ) -> None:
         """Plot data for the ``followed`` run (path, controller), with the race time (and
-        positions) marked. Sent only when something drawn changes (a paused race sends
-        nothing)."""
-        key = (snap.generation, followed, t_now)
+        positions) marked; a shot's Figures 3 and 4 for its ``segment`` (0-based, clamped).
+        Sent only when something drawn changes (a paused race sends nothing)."""
+        sc = snap.case.scenario
+        segment = min(max(segment, 0), len(sc.points) - 2) if sc.is_shot else 0
+        key = (snap.generation, followed, t_now, segment)
         if key == self._plotted:
             return
         self._plotted = key
+        if self._figure3_for != (snap.generation, segment):
+            self._figure3_for = (snap.generation, segment)
+            self.figure3_base = figure3_data(snap, segment)
+            self._show_figure_notes(snap, segment)
         path, ctrl = followed
         pid, smc = snap.run(path, "pid"), snap.run(path, "smc")
         if pid is not None and smc is not None:
@@ -249,20 +292,40 @@ class ResultsPanel:
             self.error_plot.data = (t, 1e3 * pid.error[::k], 1e3 * smc.error[::k], mark)
             T = (pid if ctrl == "pid" else smc).tensions[::k]
             self.tension_plot.data = (t, *[T[:, i] for i in range(4)], mark)
-        t2 = snap.plan.theorem2
-        f4 = figure4(t2.comparison if t2 is not None else None)
+        f4, t_from = _figure4_of(snap.plan, segment)
+        self.distance_plot.visible = f4.ok  # never another case's distance, nor none drawn
         if f4.ok:
             k = _stride(len(f4.t_s))
             t = f4.t_s[::k]
-            self.distance_plot.data = (t, 1e3 * f4.distance_m[::k], _marker(t, t_now))
+            self.distance_plot.data = (t, 1e3 * f4.distance_m[::k], _marker(t, t_now - t_from))
         base = self.figure3_base
         if base is not None:
             xi, heights, positions = base
             dots = [
-                _dot(xi, float(np.interp(t_now, pt, px)), h)
+                _dot(xi, _at(t_now, pt, px, clamp=not sc.is_shot), h)
                 for (pt, px), h in zip(positions, heights, strict=True)
             ]
             self.figure3.data = (xi, *heights, *dots)
+
+    def _show_figure_notes(self, snap: Snapshot, segment: int) -> None:
+        """The charts' titles and the line under the Plots tab's key: for a shot, which
+        segment Figures 3 and 4 show; for any case, why Figure 4 is hidden."""
+        plan, shot = snap.plan, snap.case.scenario.is_shot
+        where = f", {segment_words(segment)}" if shot else ""
+        self.figure3.title = FIGURE3_TITLE.replace(" (Fig. 3)", f"{where} (Fig. 3)")
+        self.distance_plot.title = FIGURE4_TITLE.replace(" (Fig. 4)", f"{where} (Fig. 4)")
+        f4, _ = _figure4_of(plan, segment)
+        lines = []
+        if shot:
+            lines.append(
+                f"A shot: Figures 3 and 4 show {segment_words(segment)}, the segment arriving "
+                "at the point being edited (Move tab), in the vertical plane through its two "
+                "points."
+            )
+        if not f4.ok:
+            lines.append(f"No Figure 4 here: {f4.reason}.")
+        self.shot_figures.content = "".join(_note(line) for line in lines)
+        self.shot_figures.visible = bool(lines)
 
 
 def _note(html: str) -> str:
@@ -270,13 +333,85 @@ def _note(html: str) -> str:
     return f"<p style='font-size:0.75em;margin:0.25em 0'>{html}</p>"
 
 
-def figure3_data(snap: Snapshot):
+def _pass_speeds(plan: Plan) -> str:
+    """A note: the optimal shot's speed through each pass (none for a shot of stops)."""
+    opt = plan.optimal
+    if not isinstance(opt, ShotPlan):
+        return ""
+    traj = opt.trajectory
+    speeds = [
+        f"{i + 1} at {float(np.linalg.norm(traj.v[np.searchsorted(traj.t, opt.arrivals[i])])):.3g}"
+        " m/s"
+        for i, passes in enumerate(opt.passes)
+        if passes
+    ]
+    return _note(f"the optimal path passes through {', '.join(speeds)}.") if speeds else ""
+
+
+def _figure4_of(plan: Plan, segment: int):
+    """Figure 4's series of a move, or of a shot's ``segment``, and the race time its time
+    axis starts at [s] (the segment's arrival at its first point on the optimal path)."""
+    if not plan.scenario.is_shot:
+        t2 = plan.theorem2
+        return figure4(t2.comparison if t2 is not None else None), 0.0
+    checks, opt = plan.segment_checks, plan.optimal
+    if not checks or not isinstance(opt, ShotPlan):
+        return figure4(None), 0.0
+    check = checks[segment]
+    if check is None:
+        shot = plan.paths["brachistochrone"].shot
+        seg = shot.segments[segment] if shot is not None else None
+        why = seg.reason if seg is not None and seg.reason else "a vertical drop, not a cycloid"
+        f4 = figure4(None)
+        return dataclasses.replace(f4, reason=f"{segment_words(segment)} has none ({why})"), 0.0
+    return figure4(check.comparison), float(opt.arrivals[segment])
+
+
+def _at(t: float, times: FloatArray, along: FloatArray, clamp: bool) -> float:
+    """Where along the chord a path is at race time ``t`` (``clamp``: at its ends before and
+    after it; else NaN there, no dot: a shot's ghost on another segment)."""
+    if not clamp and not times[0] <= t <= times[-1]:
+        return float("nan")
+    return float(np.interp(t, times, along))
+
+
+def _segment_part(traj: Trajectory, arrivals: tuple[float, ...] | None, segment: int):
+    """The samples of a shot's trajectory between its arrivals at points ``segment`` and
+    ``segment + 1`` (their race times kept), or None without arrivals."""
+    if arrivals is None:
+        return None
+    a, b = np.searchsorted(traj.t, [arrivals[segment], arrivals[segment + 1]])
+    keep = slice(int(a), int(b) + 1)
+    return Trajectory(
+        traj.t[keep], traj.p[keep], traj.v[keep], traj.a[keep], traj.tensions[keep], traj.name
+    )
+
+
+def figure3_data(snap: Snapshot, segment: int = 0):
     """The Figure 3 chart's series (built by :func:`samen_viz.figures.figure3`): the common
     grid along the chord, each path's height over it, and each path's (time, position along
     the chord) for the race markers — a path without a trajectory flat and its marker off the
-    chart (a uPlot series cannot be absent)."""
+    chart (a uPlot series cannot be absent). A shot's: of its ``segment``, each path's part
+    between its arrivals at the segment's points, in the vertical plane through them."""
     sc = snap.case.scenario
-    fig = figure3(snap.trajectories, sc.start, sc.goal)
+    trajectories, start, goal = snap.trajectories, sc.start, sc.goal
+    if sc.is_shot:
+        start, goal = sc.points[segment], sc.points[segment + 1]
+        parts = {}
+        for name, path in snap.plan.paths.items():
+            traj = path.trajectory
+            if traj is None:
+                continue
+            arrivals = (
+                path.optimal.arrivals
+                if isinstance(path.optimal, ShotPlan)
+                else path.shot.arrivals
+                if path.shot is not None
+                else None
+            )
+            parts[name] = _segment_part(traj, arrivals, segment)
+        trajectories = parts
+    fig = figure3(trajectories, start, goal)
     grid = fig.on_chord_grid(FIGURE3_POINTS)
     xi, heights, positions = grid.along_m, [], []
     for name in PATH_NAMES:

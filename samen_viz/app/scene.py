@@ -1,8 +1,10 @@
 """The 3-D scene: frame, floor, cables coloured by tension (over the shown run's range), the
-camera, the start and goal
-with one small gizmo, the three paths with their racing ghosts, and the followed run as
-tracked, its error magnified. Everything is added once; updates move handles or replace their
-points. Sizes follow the move: a half-metre move gets centimetre markers."""
+camera, the start and goal — and a shot's inner points, a stop a solid cube, a pass a wire
+sphere, each labelled with its place — with one small gizmo (on the point being edited), the
+three paths with their racing ghosts, and the followed run as tracked, its error magnified.
+Everything is added once (the inner points' markers for the most a shot may have, hidden
+until used); updates move handles or replace their points. Sizes follow the motion: a
+half-metre move gets centimetre markers."""
 
 from __future__ import annotations
 
@@ -14,7 +16,7 @@ from numpy.typing import NDArray
 
 from samen_viz.app.meshes import FRAME_COLOR, camera_glb, frame_mesh
 from samen_viz.app.view import MIN_EXTENT
-from samen_viz.config import RobotParams
+from samen_viz.config import MAX_SHOT_POINTS, RobotParams, Waypoint
 from samen_viz.present import PATH_STYLES, TRACKED_COLOR, TRACKED_DASH
 from samen_viz.present.tension_scale import TensionScale, tension_map, tension_scale
 
@@ -47,6 +49,13 @@ CAMERA_SCALE = 0.12
 """The camera mesh drawn at an eighth of its size (its 24 cm body would hide a half-metre
 move)."""
 
+STOP_RGB = (70, 70, 70)
+"""A shot's stop: a solid dark cube (the camera halts there)."""
+
+PASS_RGB = (0, 158, 115)
+"""A shot's pass: a wire sphere in Okabe–Ito's bluish green (the camera flies through); no
+path's colour."""
+
 TRACKED_RGB = tuple(int(TRACKED_COLOR[i : i + 2], 16) for i in (1, 3, 5))
 """Colour of the tracked path (a neutral grey: apart from the three paths' colours)."""
 
@@ -73,11 +82,15 @@ def gizmo_box(robot: RobotParams) -> tuple[tuple[float, float], ...]:
     return ((lo[0], hi[0]), (lo[1], hi[1]), (robot.floor_z, robot.top_z - 0.005))
 
 
-def marker_scale(start: FloatArray, goal: FloatArray) -> float:
+def marker_scale(start: FloatArray, goal: FloatArray, via: FloatArray | None = None) -> float:
     """How big the markers, ghosts, gizmo and camera are drawn: 1 at the paper's move, in
-    proportion to the move's length, so that they look the same in every move's framed view
-    — a move shorter than the view frames (``view.MIN_EXTENT``) as that long."""
-    length = float(np.linalg.norm(np.subtract(goal, start)))
+    proportion to the move's length (a shot's: the diagonal of its points' box, ``via`` its
+    inner points), so that they look the same in every move's framed view — a move shorter
+    than the view frames (``view.MIN_EXTENT``) as that long."""
+    points = np.vstack([np.reshape(start, (1, 3)), np.reshape(goal, (1, 3))])
+    if via is not None and len(via):
+        points = np.vstack([points, np.reshape(via, (-1, 3))])
+    length = float(np.linalg.norm(np.ptp(points, axis=0)))
     return max(length, MIN_EXTENT) / REFERENCE_MOVE
 
 
@@ -153,6 +166,33 @@ class SceneView:
             name: scene.add_label(f"/markers/{name}_label", name, anchor="center-center")
             for name in self.markers
         }
+        inner = range(MAX_SHOT_POINTS - 2)
+        self.stops = [
+            scene.add_box(f"/shot/stop{j}", color=STOP_RGB, dimensions=(0.006,) * 3, visible=False)
+            for j in inner
+        ]
+        """A shot's inner point j as a stop (a cube), hidden unless it is one."""
+        self.passes = [
+            scene.add_icosphere(
+                f"/shot/pass{j}",
+                radius=0.0045,
+                color=PASS_RGB,
+                subdivisions=1,
+                wireframe=True,
+                visible=False,
+            )
+            for j in inner
+        ]
+        """A shot's inner point j as a pass (a wire sphere), hidden unless it is one."""
+        self.point_labels = [
+            scene.add_label(f"/shot/label{j}", "", anchor="center-center", visible=False)
+            for j in inner
+        ]
+        """Each inner point's label: its place and kind ("2 pass")."""
+        self.via: tuple[Waypoint, ...] = ()
+        """The inner points drawn."""
+        self.point_index: int | None = None
+        """The inner point (index into ``via``) the "point" gizmo drags; None: none."""
         box = gizmo_box(robot)
         self.gizmos = {
             name: scene.add_transform_controls(
@@ -163,8 +203,9 @@ class SceneView:
                 translation_limits=box,
                 visible=name == "goal",
             )
-            for name in ("start", "goal")
+            for name in ("start", "goal", "point")
         }
+        """The gizmos of the start, the goal and the shot's inner point being edited."""
         self.active_gizmo: str | None = "goal"
         for name, gizmo in self.gizmos.items():
             gizmo.on_update(self._gizmo_callback(name, on_marker_moved))
@@ -204,10 +245,19 @@ class SceneView:
         ]
 
     def show_gizmo(self, name: str | None) -> None:
-        """Show the gizmo of one endpoint (``"start"``, ``"goal"``) or none."""
+        """Show the gizmo of one endpoint (``"start"``, ``"goal"``), of the inner point being
+        edited (``"point"``: :meth:`select_point`), or none."""
         self.active_gizmo = name
         for key, gizmo in self.gizmos.items():
             gizmo.visible = key == name
+
+    def select_point(self, index: int | None, move_gizmo: bool = True) -> None:
+        """The "point" gizmo drags inner point ``index`` (into ``via``) from now on, and
+        stands on it (unless ``move_gizmo`` is False: it is being dragged); None: no inner
+        point."""
+        self.point_index = index
+        if index is not None and index < len(self.via) and move_gizmo:
+            self.gizmos["point"].position = tuple(self.via[index].point)
 
     def hide_for_export(self, pixel_scale: float = 1.0) -> Callable[[], None]:
         """Hide what is only for editing (the gizmo) and widen the lines ``pixel_scale`` times
@@ -233,10 +283,10 @@ class SceneView:
 
         return restore
 
-    def size_for(self, start: FloatArray, goal: FloatArray) -> None:
-        """Scale the markers, ghosts, gizmos and camera to the move (:func:`marker_scale`)."""
-        k = marker_scale(start, goal)
-        for handle in (*self.ghosts.values(), *self.markers.values()):
+    def size_for(self, start: FloatArray, goal: FloatArray, via: FloatArray | None = None) -> None:
+        """Scale the markers, ghosts, gizmos and camera to the motion (:func:`marker_scale`)."""
+        k = marker_scale(start, goal, via)
+        for handle in (*self.ghosts.values(), *self.markers.values(), *self.stops, *self.passes):
             handle.scale = k
         for gizmo in self.gizmos.values():
             gizmo.scale = GIZMO_SCALE * k
@@ -251,19 +301,49 @@ class SceneView:
 
         return callback
 
-    def set_endpoints(self, start: FloatArray, goal: FloatArray, move_gizmos: bool = True) -> None:
-        """Put the markers (and, unless a gizmo is being dragged, the gizmos) on the points,
-        each label beyond its point, away from the other one (off the paths)."""
+    def set_endpoints(
+        self,
+        start: FloatArray,
+        goal: FloatArray,
+        move_gizmos: bool = True,
+        via: tuple[Waypoint, ...] = (),
+    ) -> None:
+        """Put the markers (and, unless a gizmo is being dragged, the gizmos) on the points —
+        a shot's inner points ``via`` too, a stop's cube or a pass's sphere with its place —
+        each end's label beyond its point, away from the next one (off the paths)."""
         start, goal = np.asarray(start, float), np.asarray(goal, float)
-        away = goal - start
-        away = away / max(float(np.linalg.norm(away)), 1e-9)
-        gap = 0.025 * marker_scale(start, goal)
-        for name, p, sign in (("start", start, -1.0), ("goal", goal, 1.0)):
+        inner = np.array([w.point for w in via], dtype=float).reshape(-1, 3)
+        points = np.vstack([start, inner, goal])
+        k = marker_scale(start, goal, inner)
+        gap = 0.025 * k
+        for name, p, nxt in (("start", start, points[1]), ("goal", goal, points[-2])):
+            away = p - nxt
+            away = away / max(float(np.linalg.norm(away)), 1e-9)
             self.markers[name].position = tuple(p)
-            self.marker_labels[name].position = tuple(p + sign * gap * away)
+            self.marker_labels[name].position = tuple(p + gap * away)
             if move_gizmos:
                 self.gizmos[name].position = tuple(p)
-        self.size_for(start, goal)
+        self.via = tuple(via)
+        for j, (stop, passing, label) in enumerate(
+            zip(self.stops, self.passes, self.point_labels, strict=True)
+        ):
+            shown = j < len(via)
+            if shown:
+                p = inner[j]
+                marker, other = (passing, stop) if via[j].passes else (stop, passing)
+                marker.position = tuple(p)
+                marker.visible, other.visible = True, False
+                label.text = f"{j + 2} {'pass' if via[j].passes else 'stop'}"
+                label.position = tuple(p + np.array([0.0, 0.0, gap]))
+                label.visible = True
+            elif label.visible or stop.visible or passing.visible:
+                stop.visible = passing.visible = label.visible = False
+        index = self.point_index
+        if index is not None and index >= len(via):
+            self.point_index = index = None
+        if move_gizmos and index is not None:
+            self.gizmos["point"].position = tuple(inner[index])
+        self.size_for(start, goal, inner)
 
     def set_path(self, name: str, points: FloatArray | None) -> None:
         """Draw a path through ``points`` in its dash pattern (CURVE_POINTS − 1 segments,

@@ -183,7 +183,7 @@ class SamenApp:
             ],
         )
         sc = base.scenario
-        self.scene.set_endpoints(sc.start_world, sc.goal_world)
+        self.scene.set_endpoints(sc.start_world, sc.goal_world, via=sc.via)
 
         self.worker: LatestWorker[Case, Snapshot] = LatestWorker(
             lambda case: self.engine.compute(case, self.publisher.plan, self.worker.pending),

@@ -397,7 +397,7 @@ def plan_case(
     case: Case,
     n_grid: int = DEFAULT_GRID,
     optimal: bool = True,
-    planner: OptimalPlanner | None = None,
+    planner: OptimalPlanner | ShotPlanner | None = None,
     warm: bool = False,
     classic: ClassicPlan | None = None,
     theorem2: bool = True,
@@ -410,7 +410,9 @@ def plan_case(
         case: the (validated) case; only its scenario matters here.
         n_grid: intervals of the timing grid of the classic paths.
         optimal: also solve the optimal-control problem (and the Theorem 2 check).
-        planner: the optimal planner to use (default: one cached per robot and node count).
+        planner: the optimal planner to use (default: one cached per robot and node count;
+            for a shot, a :class:`~samen_viz.planning.shot.ShotPlanner` of its number of
+            points, else one cached per robot, number of points and node count).
         warm: let the planner warm-start from its previous answer.
         classic: the classic paths of this start and goal, already timed (they are reused).
         theorem2: also fit the optimal path and compare it with the brachistochrone (the
@@ -442,7 +444,8 @@ def plan_case(
     seeds = {n: p.trajectory for n, p in paths.items() if p.trajectory is not None}
     costs = {n: paths[n].cost for n in seeds}
     if begun is None:
-        planner = planner or get_planner(sc.robot, sc.nodes)
+        if not isinstance(planner, OptimalPlanner):
+            planner = get_planner(sc.robot, sc.nodes)
         begun = planner.begin(sc.start, sc.goal, sc.eps, warm)
     elif not begun.made_for(sc.start, sc.goal, sc.eps):
         raise ValueError("plan_case: the begun plan is not one of this case's start, goal and ε")
