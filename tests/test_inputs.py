@@ -245,6 +245,6 @@ def test_a_shot_list_button_that_cannot_act_says_why_and_changes_nothing() -> No
     pts = [(5.0, 6.0, -0.05 - 0.1 * i) for i in range(MAX_SHOT_POINTS)]
     full = Case(preset().with_points(pts))
     form = Form(FIELDS, full)
-    with pytest.raises(InvalidParameterError, match="at most 20 points .* would have 21"):
+    with pytest.raises(InvalidParameterError, match=r"at most 20 points .* would have 21"):
         form.edit_shot("insert", "goal")
     assert form.case == full

@@ -696,3 +696,65 @@ def test_a_switch_clears_every_refusal(app: SamenApp) -> None:
     assert app.set_case(Case(preset("traverse")))
     _settle(app)
     assert not app.panel.notes["goal"].visible and app.panel.goal.value == "6.0, 7.0, -1.0"
+
+
+def test_a_shot_is_planned_shown_and_exported_whole(app: SamenApp, notes) -> None:
+    """A shot switched to (an uploaded scenario file through three points): Table 1 segment
+    by segment with totals, Theorem 2 per segment, the Shot list and the markers show its
+    points; the scenario download, the Results JSON and the cable CSV are the whole shot's;
+    Reset goes back to the shot, and a Shot list button re-plans it."""
+    import csv
+    import io
+    import json
+
+    from samen_viz.scenario_file import load_case
+
+    sc = preset().with_points([(5, 6, -0.05), (5.1, 5.9, -0.3), (5.2, 5.8, -0.55)], [0, 1, 0])
+    shot = Case(sc)
+    assert app.set_case(shot)
+    _settle(app)
+    snap = app.snapshot
+    assert snap.case == shot and len(snap.plan.optimal.arrivals) == 3
+    table = app.panel.table1.content
+    assert table.count("1 → 2") == 3 and table.count("total") == 3 and "2 → 3" in table
+    assert "Theorem 2, segment 1 → 2" in app.panel.theorem2.content
+    assert "Theorem 2, segment 2 → 3" in app.panel.theorem2.content
+    rows = [r.label for r in app.panel.shot_rows if r.visible]
+    assert rows == [
+        "1 · start · 5, 6, -0.05",
+        "2 · pass · 5.1, 5.9, -0.3",
+        "3 · goal · 5.2, 5.8, -0.55",
+    ]
+    assert app.scene.passes[0].visible and not app.scene.stops[0].visible
+    np.testing.assert_allclose(app.scene.passes[0].position, (5.1, 5.9, -0.3))
+    assert app.panel.distance_plot.visible  # segment 2 → 3 (the goal is edited) has one
+    sent = []
+
+    class Client:
+        def send_file_download(self, name, data, save_immediately=False):
+            sent.append((name, data))
+
+    app.robot_tab.download_scenario(Client())
+    app.exporter.budget = ExportBudget()
+    app.exporter.results(Client())
+    app.exporter.budget = ExportBudget()
+    app.exporter.cables(Client())
+    (toml, scenario), (json_name, results), (csv_name, cables) = sent
+    assert toml.endswith(".toml") and json_name.endswith(".json") and csv_name.endswith(".csv")
+    for name, data in ((toml, scenario), (json_name, results)):
+        assert (app.exports / name).read_bytes() == data
+        assert load_case(app.exports / name) == shot, name
+    assert len(json.loads(results)["plan"]["paths"]["linear"]["segments"]) == 2
+    assert len(json.loads(results)["plan"]["optimal"]["phase_times_s"]) == 2
+    rows = list(csv.DictReader(io.StringIO(cables.decode())))
+    assert len(rows) == len(snap.plan.paths["optimal"].trajectory.t)
+    assert "__VISER_EMBED_DATA__" in app.record_html(fps=10.0)  # one lap of the whole shot
+    app.reset()  # the base is the shot
+    _settle(app)
+    assert app.snapshot.case == shot
+    app.fields.edit("point 2")
+    app.fields.on_shot("toggle", None)
+    _settle(app)
+    assert app.snapshot.case.scenario.passes == (False, False, False)
+    assert app.scene.stops[0].visible and not app.scene.passes[0].visible
+    assert app.errors == []

@@ -139,13 +139,14 @@ class PageDesk:
     # --- synchronous ---------------------------------------------------------------------------
 
     def propose_many(self, values: dict[str, ArrayLike]) -> Case | None:
-        """Start and goal at once (an atlas pick), rounded to 1 mm as a gizmo's are.
+        """Start and goal at once (an atlas pick), rounded to 1 mm as a gizmo's are (and a
+        shot's inner points, ``VIA``, as given).
 
         Raises:
             SamenVizError: why they are refused; no field changes.
         """
         rounded = {
-            name: tuple(float(x) for x in np.round(np.asarray(p, dtype=float), 3))
+            name: p if name == VIA else tuple(float(x) for x in np.round(np.asarray(p), 3))
             for name, p in values.items()
         }
         return self.desk.propose_many(rounded)

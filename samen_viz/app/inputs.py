@@ -499,7 +499,8 @@ class Form:
 
     def propose_many(self, changes: Mapping[str, object]) -> Case | None:
         """Accept several values at once, checked together (an atlas point's start and goal:
-        one of them alone may make no valid case with the other's old value).
+        one of them alone may make no valid case with the other's old value; with
+        :data:`VIA` ``()``, a move whatever the shot was).
 
         Returns:
             The new case, or None when every value is the accepted one already.
@@ -507,7 +508,10 @@ class Form:
         Raises:
             SamenVizError: why it is refused; nothing changes then.
         """
-        checked = {name: self.fields[name].check(v) for name, v in changes.items()}
+        checked = {
+            name: tuple(v) if name == VIA else self.fields[name].check(v)  # type: ignore[call-overload]
+            for name, v in changes.items()
+        }
         with self.lock:
             if all(checked[n] == self._values[n] for n in checked):
                 return None

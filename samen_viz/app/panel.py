@@ -63,6 +63,11 @@ SHOT_BUTTONS = {
 (``inputs.shot_edits``)."""
 
 
+def _count(n: int, word: str) -> str:
+    """``n`` and ``word``, plural for n ≠ 1: "1 pass", "2 passes", "0 stops"."""
+    return f"{n} {word}" if n == 1 else f"{n} {word}{'es' if word.endswith('s') else 's'}"
+
+
 def shot_row(place: int, k: int, point: tuple[float, ...], passes: bool) -> str:
     """A Shot list row's label: "2 · pass · 5.1, 5.9, -0.3" (the start and goal by name)."""
     name = point_name(place, k)
@@ -391,7 +396,7 @@ class Panel:
         self.shot_folder.label = (
             "Shot: a move (add points to go through)"
             if k == 2
-            else f"Shot: {k} points, {k - 2 - stops} passes, {stops} stops"
+            else f"Shot: {k} points, {_count(k - 2 - stops, 'pass')}, {_count(stops, 'stop')}"
         )
 
     def add_point_sliders(self, name: str) -> tuple[viser.GuiSliderHandle, ...]:

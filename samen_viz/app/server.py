@@ -45,7 +45,7 @@ from samen_viz.app.engine import Engine, Snapshot
 from samen_viz.app.export import EXPORTS
 from samen_viz.app.exporter import Exporter
 from samen_viz.app.fields import QUIET_S
-from samen_viz.app.inputs import ROBOT_FIELDS, Form, format_point, ranged_fields
+from samen_viz.app.inputs import ROBOT_FIELDS, VIA, Form, format_point, ranged_fields
 from samen_viz.app.listen import Listening, start_server
 from samen_viz.app.panel import Panel
 from samen_viz.app.probe import Probe
@@ -327,9 +327,10 @@ class SamenApp:
 
     def set_move(self, start: ArrayLike, goal: ArrayLike) -> bool:
         """Plan the move from ``start`` to ``goal`` (both fields at once, rounded to 1 mm as
-        a gizmo's are); False, with a notification, when it is refused."""
+        a gizmo's are; a shot's inner points cleared); False, with a notification, when it
+        is refused."""
         try:
-            self.fields.propose_many({"start": start, "goal": goal})
+            self.fields.propose_many({"start": start, "goal": goal, VIA: ()})
         except SamenVizError as exc:
             self.desk.remember(str(exc))
             self.notify("Cannot plan this", str(exc), color="red")
