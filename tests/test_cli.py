@@ -700,9 +700,13 @@ def test_a_bad_shot_exits_2_naming_the_flag_and_the_point(capsys, argv, message)
     assert code == 2 and message in err and "Traceback" not in err, err
 
 
-def test_a_shots_file_is_planned_and_refused_where_shots_are_not(tmp_path, capsys) -> None:
+def test_a_shots_file_is_planned_and_refused_where_shots_are_not(
+    tmp_path, capsys, monkeypatch
+) -> None:
     """A scenario file with points: `plan` plans it (flags --via replace its inner points),
-    `scenario` writes it back; the commands that plan moves only refuse it, exit 2."""
+    `scenario` writes it back, `serve` serves it (with --stop-at); the commands that plan
+    moves only refuse it, exit 2."""
+    import samen_viz.app as app
     from samen_viz.cli import build_parser, case_from_args
 
     path = _file(tmp_path, "[move]\npoints = [[5, 6, -0.1], [5, 6, -0.5], [5, 5.5, -1]]\n")
@@ -710,6 +714,11 @@ def test_a_shots_file_is_planned_and_refused_where_shots_are_not(tmp_path, capsy
     assert case_from_args(args, shots=True).scenario.points[1] == (5.2, 6.0, -0.4)
     code, out, _ = run(["scenario", "--scenario", path])
     assert code == 0 and "points = [[5.0, 6.0, -0.1], [5.0, 6.0, -0.5]" in out
-    for argv in (["report", "--out", str(tmp_path / "r")], ["bench"], ["serve", "--port", "0"]):
+    served = []
+    monkeypatch.setattr(app, "serve", lambda **kwargs: served.append(kwargs["case"]))
+    code, _, _ = run(["serve", "--port", "0", "--scenario", path, "--stop-at", "5", "6", "-0.3"])
+    assert code == 0 and served[0].scenario.points[1] == (5.0, 6.0, -0.3)
+    assert served[0].scenario.passes == (False, False, False)
+    for argv in (["report", "--out", str(tmp_path / "r")], ["bench"]):
         code, _, err = run([*argv, "--scenario", path])
         assert code == 2 and f"error: {path} is a shot through 3 points; samen-viz " in err

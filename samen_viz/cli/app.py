@@ -17,7 +17,8 @@ def cmd_serve(args: argparse.Namespace) -> int:
     from samen_viz.app import serve
 
     check_number("port", args.port, 0, 65535, integer=True, param="port")
-    case = case_from_args(args)  # the file, the preset and the flags, before viser loads
+    # the file, the preset and the flags (a shot's points too), before viser loads
+    case = case_from_args(args, shots=True)
     atlas = None
     if args.atlas is not None:
         from samen_viz.atlas.store import load_atlas

@@ -128,6 +128,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     serve = sub.add_parser("serve", help="run the app in the browser (viser)")
     add_scenario_flags(serve)
+    add_shot_flags(serve)
     add_track_flags(serve)
     serve.add_argument("--host", default="127.0.0.1", help="interface (default 127.0.0.1)")
     serve.add_argument("--port", type=int, default=8080, help="port (default 8080)")
