@@ -400,3 +400,57 @@ def test_vet_refuses_what_no_point_slider_sends(d, monkeypatch, value) -> None:
     d.settle()
     assert d.submitted == [] and d.panel.sliders[2].value == -0.55
     assert "goal z must be a finite number" in browser.notifications[0].body
+
+
+# --- the Shot list -------------------------------------------------------------------------
+
+
+def test_a_shot_points_gizmo_and_sliders_move_the_point_picked_in_the_list(d) -> None:
+    """"Add the goal as a point", then row 2 picked: the sliders (labelled "point 2"), the
+    "point" gizmo and the row's colour are on it; its gizmo's drop and a slider move re-plan
+    the shot with point 2 moved (the goal kept); the goal picked again takes the gizmo back."""
+    scene = d.page.scene
+    d.desk.on_shot("add", None)
+    d.settle()
+    assert [w.point for w in d.submitted[-1].scenario.via] == [(5.2, 5.8, -0.55)]
+    assert [r.label for r in d.panel.shot_rows if r.visible] == [
+        "1 · start · 5, 6, -0.05",
+        "2 · pass · 5.2, 5.8, -0.55",
+        "3 · goal · 5.4, 5.6, -1.05",
+    ]
+    assert scene.passes[0].visible and scene.point_labels[0].text == "2 pass"
+    d.desk.edit("point 2")
+    d.settle()
+    assert d.desk.editing == "point 2" and scene.active_gizmo == "point"
+    assert d.panel.shot_rows[1].color == "blue" and d.panel.shot_rows[2].color == "gray"
+    assert [h.label for h in d.panel.sliders] == [f"point 2 {a} [m]" for a in "xyz"]
+    np.testing.assert_allclose(scene.gizmos["point"].position, (5.2, 5.8, -0.55))
+    d.desk.on_marker("point", np.array([5.2504, 5.8, -0.55]), True)
+    d.settle()
+    sc = d.submitted[-1].scenario
+    assert sc.via[0].point == (5.25, 5.8, -0.55) and sc.goal == (5.4, 5.6, -1.05)
+    np.testing.assert_allclose(scene.passes[0].position, (5.25, 5.8, -0.55))
+    d.panel.sliders[2].value = -0.6
+    d.settle()
+    assert d.submitted[-1].scenario.via[0].point == (5.25, 5.8, -0.6)
+    assert d.panel.shot_rows[1].label == "2 · pass · 5.25, 5.8, -0.6"
+    d.panel.gizmo.value = "goal"
+    d.settle()
+    assert d.desk.editing == "goal" and scene.gizmos["goal"].visible
+    assert not scene.gizmos["point"].visible
+
+
+def test_the_point_being_edited_goes_when_its_point_does(d) -> None:
+    """Point 2 edited and removed: the goal is edited (the row after it); a Reset to the
+    move leaves no inner point to edit either, and no inner marker drawn."""
+    d.desk.on_shot("add", None)
+    d.desk.edit("point 2")
+    d.desk.on_shot("remove", None)
+    d.settle()
+    assert d.submitted[-1].scenario.via == () and d.desk.editing == "goal"
+    d.desk.on_shot("add", None)
+    d.desk.edit("point 2")
+    d.desk.reset(d.base)
+    d.settle()
+    assert d.desk.editing == "goal" and d.submitted[-1] == d.base
+    assert not any(m.visible for m in (*d.page.scene.stops, *d.page.scene.passes))
