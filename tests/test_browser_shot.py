@@ -53,9 +53,7 @@ def test_a_point_added_in_the_page_makes_table_1_per_segment(browser, app, tmp_p
         row = page.get_by_role("button", name="2 · pass · 5.2, 5.8, -0.55")
         row.wait_for(timeout=60_000)
         page.get_by_role("button", name="3 · goal · 5.4, 5.6, -1.05").wait_for(timeout=30_000)
-        page.wait_for_function(
-            "() => document.body.innerText.includes('2 → 3')", timeout=120_000
-        )
+        page.wait_for_function("() => document.body.innerText.includes('2 → 3')", timeout=120_000)
         assert app.settle(120)
         assert app.snapshot.case.scenario.passes == (False, True, False)
         assert page.evaluate(_SEGMENTS) == ["1 → 2", "2 → 3", "total"] * 3

@@ -406,7 +406,7 @@ def test_vet_refuses_what_no_point_slider_sends(d, monkeypatch, value) -> None:
 
 
 def test_a_shot_points_gizmo_and_sliders_move_the_point_picked_in_the_list(d) -> None:
-    """"Add the goal as a point", then row 2 picked: the sliders (labelled "point 2"), the
+    """The goal added as a point, then row 2 picked: the sliders (labelled "point 2"), the
     "point" gizmo and the row's colour are on it; its gizmo's drop and a slider move re-plan
     the shot with point 2 moved (the goal kept); the goal picked again takes the gizmo back."""
     scene = d.page.scene
