@@ -352,7 +352,7 @@ def test_another_robot_moves_the_sliders_ranges(desk) -> None:
 
 
 def test_a_shot_list_button_plans_the_shot_and_shows_it(desk) -> None:
-    """ "Add the goal as a point": the shot is planned, the list and the markers show its
+    """The goal added as a point ("add"): the shot is planned, the list and the markers show its
     inner point, the goal's field its moved-on goal; the point selected next is the goal."""
     d, _, out = desk
     assert d.edit_shot("add", "goal", client="A") == "goal"
