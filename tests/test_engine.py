@@ -202,3 +202,25 @@ def test_moving_an_inner_point_re_plans_warm_to_a_cold_plans_j() -> None:
     cold = plan_case(moved, theorem2=False)
     assert cold.optimal.start_used != "warm"
     assert snap.plan.optimal.cost == pytest.approx(cold.optimal.cost, rel=1e-6)
+
+
+def test_the_goal_added_as_a_point_starts_from_the_last_plan() -> None:
+    """The Shot list's "add" (the goal made a pass, a new goal beyond): a new number of points
+    has no warm answer, so the shot is first solved from the last plan followed by the
+    straight line to the new goal, and the search ends warm from that answer — at the J a
+    cold plan from the classic paths finds (1e-6)."""
+    from samen_viz.study.plan import forget_warm_starts, plan_case
+
+    engine, case = Engine(), Case()
+    engine.compute(case)
+    shot = case.replace(
+        scenario=case.scenario.with_points(
+            [case.scenario.start, case.scenario.goal, (5.4, 5.6, -1.05)], [False, True, False]
+        )
+    )
+    snap = engine.compute(shot)
+    assert snap.plan.optimal.start_used == "warm"
+    forget_warm_starts()
+    cold = plan_case(shot, theorem2=False)
+    assert cold.optimal.start_used != "warm"
+    assert snap.plan.optimal.cost == pytest.approx(cold.optimal.cost, rel=1e-6)

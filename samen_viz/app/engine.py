@@ -10,7 +10,11 @@ A shot (a case with inner points) is planned by :func:`~samen_viz.study.plan.pla
 with the shot planner of its number of points
 (:func:`~samen_viz.study.plan.get_shot_planner`, warm from its last answer), after its classic
 paths (its seeds); its Theorem 2 stage checks each segment (``Plan.segment_checks``), and its
-optimal phases are not polished (docs/limitations.md).
+optimal phases are not polished (docs/limitations.md). A shot that is the last plan with its
+goal made a point and a new goal beyond (the Shot list's "Add the goal as a point") is
+first solved from that plan followed by the straight line to the new goal — a new number of
+points has no warm answer, and the classic paths are poor starts for many passes — and the
+search then runs warm from that answer, as always never worse than the classic paths.
 
 A change is computed in two stages, so that the page can show the new plan (Table 1, the
 paths) before the slower checks are done: the plan, handed to ``on_plan`` as soon as it is
@@ -36,7 +40,11 @@ from typing import Generic, TypeVar
 
 from samen_viz.app.worker import Superseded
 from samen_viz.config import Scenario
+from samen_viz.errors import SamenVizError
 from samen_viz.planning.optimal import OptimalPlan
+from samen_viz.planning.paths import LinePath
+from samen_viz.planning.retime import retime
+from samen_viz.planning.shot import ShotPlan, ShotSeed, concatenate
 from samen_viz.sim import SimResult
 from samen_viz.study.case import Case
 from samen_viz.study.plan import (
@@ -124,6 +132,8 @@ class Engine:
         self._plans: _Recent[tuple, Plan] = _Recent()
         self._tracks: _Recent[Case, TrackReport] = _Recent()
         self._generation = 0
+        self._last_plan: Plan | None = None
+        """The plan of the last case computed (a shot extending it starts from it)."""
         self._beside = ThreadPoolExecutor(1, thread_name_prefix="samen-classic")
         """Times the classic paths while this thread solves the optimal one warm (IPOPT lets
         the GIL go while it works: the two overlap)."""
@@ -171,6 +181,7 @@ class Engine:
             # the optimal path's own work, without the wait for the classic paths
             timings["optimal"] = 1e3 * (solving + time.perf_counter() - t0)
             self._plans.put(key_plan, plan)
+        self._last_plan = plan
         if on_plan is not None:
             on_plan(case, plan, dict(timings))
         if superseded():
@@ -207,11 +218,39 @@ class Engine:
             self._classic.put(plan_key(sc, classic=True), classic)
         planner = get_shot_planner(sc.robot, len(sc.points), sc.nodes, self.cached_derivatives)
         t0 = time.perf_counter()
+        extended = self._extended_seed(sc)
+        if extended is not None:  # its answer is the planner's warm start below
+            try:
+                planner.plan(sc.points, sc.passes, sc.eps, {"the last plan": extended}, warm=False)
+            except SamenVizError:
+                pass  # the search below starts from the classic paths
         plan = plan_case(
             case, planner=planner, warm=True, classic=classic, theorem2=False, polish=False
         )
         timings["optimal"] = 1e3 * (time.perf_counter() - t0)
         return plan
+
+    def _extended_seed(self, sc: Scenario) -> ShotSeed | None:
+        """The last plan's optimal motion followed by the straight line, timed rest to rest,
+        from its goal to ``sc``'s, when ``sc`` is that plan's points with its goal made an
+        inner point and a new goal beyond (None otherwise, or when that line has no
+        timing)."""
+        last = self._last_plan
+        if last is None or last.optimal is None or last.scenario.robot != sc.robot:
+            return None
+        old = last.scenario
+        if sc.points[:-1] != old.points or sc.passes[:-2] != old.passes[:-1]:
+            return None
+        opt = last.optimal
+        arrivals = opt.arrivals if isinstance(opt, ShotPlan) else (0.0, opt.trajectory.duration)
+        line = retime(sc.robot, LinePath(sc.points[-2], sc.points[-1]), name="optimal")
+        if line.trajectory is None:
+            return None
+        try:
+            joined = concatenate([opt.trajectory, line.trajectory], name="optimal")
+            return ShotSeed(joined.trajectory, (*arrivals, joined.arrivals[-1]))
+        except SamenVizError:
+            return None
 
     @staticmethod
     def _timed_classic(scenario: Scenario) -> tuple[ClassicPlan, float]:
