@@ -2,9 +2,19 @@
 
 No viser here: the engine takes a :class:`~samen_viz.study.case.Case` and returns a frozen
 snapshot, so it is tested like the rest of the core. Caching follows what each input changes:
-the classic paths depend on start and goal only; the optimal plan also on ε (and it re-solves
-warm from the last answer); tracking on everything, and alone when only gains or disturbances
-move.
+the classic paths depend on start and goal (a shot's: on all its points) only; the optimal
+plan also on ε (and it re-solves warm from the last answer); tracking on everything, and
+alone when only gains or disturbances move.
+
+A shot (a case with inner points) is planned by :func:`~samen_viz.study.plan.plan_case`
+with the shot planner of its number of points
+(:func:`~samen_viz.study.plan.get_shot_planner`, warm from its last answer), after its classic
+paths (its seeds); its Theorem 2 stage checks each segment (``Plan.segment_checks``), and its
+optimal phases are not polished (docs/limitations.md). A shot that is the last plan with its
+goal made a point and a new goal beyond (the Shot list's "Add the goal as a point") is
+first solved from that plan followed by the straight line to the new goal — a new number of
+points has no warm answer, and the classic paths are poor starts for many passes — and the
+search then runs warm from that answer, as always never worse than the classic paths.
 
 A change is computed in two stages, so that the page can show the new plan (Table 1, the
 paths) before the slower checks are done: the plan, handed to ``on_plan`` as soon as it is
@@ -30,12 +40,18 @@ from typing import Generic, TypeVar
 
 from samen_viz.app.worker import Superseded
 from samen_viz.config import Scenario
+from samen_viz.errors import SamenVizError
+from samen_viz.planning.optimal import OptimalPlan
+from samen_viz.planning.paths import LinePath
+from samen_viz.planning.retime import retime
+from samen_viz.planning.shot import ShotPlan, ShotSeed, concatenate
 from samen_viz.sim import SimResult
 from samen_viz.study.case import Case
 from samen_viz.study.plan import (
     ClassicPlan,
     Plan,
     get_planner,
+    get_shot_planner,
     plan_case,
     plan_classic,
     plan_key,
@@ -116,6 +132,8 @@ class Engine:
         self._plans: _Recent[tuple, Plan] = _Recent()
         self._tracks: _Recent[Case, TrackReport] = _Recent()
         self._generation = 0
+        self._last_plan: Plan | None = None
+        """The plan of the last case computed (a shot extending it starts from it)."""
         self._beside = ThreadPoolExecutor(1, thread_name_prefix="samen-classic")
         """Times the classic paths while this thread solves the optimal one warm (IPOPT lets
         the GIL go while it works: the two overlap)."""
@@ -143,6 +161,9 @@ class Engine:
         timings: dict[str, float] = {}
         key_classic, key_plan = plan_key(sc, classic=True), plan_key(sc)
         classic, plan = self._classic.get(key_classic), self._plans.get(key_plan)
+        if plan is None and sc.is_shot:
+            plan = self._plan_shot(case, classic, timings)
+            self._plans.put(key_plan, plan)
         if plan is None:
             planner = get_planner(sc.robot, sc.nodes, self.cached_derivatives)
             timing = self._beside.submit(self._timed_classic, sc) if classic is None else None
@@ -160,16 +181,18 @@ class Engine:
             # the optimal path's own work, without the wait for the classic paths
             timings["optimal"] = 1e3 * (solving + time.perf_counter() - t0)
             self._plans.put(key_plan, plan)
+        self._last_plan = plan
         if on_plan is not None:
             on_plan(case, plan, dict(timings))
         if superseded():
             raise Superseded("a newer request is waiting")
-        if plan.optimal is not None and not plan.optimal.polish_tried:
+        opt = plan.optimal
+        if isinstance(opt, OptimalPlan) and not opt.polish_tried:  # (a shot's: not polished)
             t0 = time.perf_counter()
             plan = with_polish(plan)
             timings["polish"] = 1e3 * (time.perf_counter() - t0)
             self._plans.put(key_plan, plan)
-        if plan.theorem2 is None and plan.optimal is not None:
+        if plan.theorem2 is None and not plan.segment_checks and plan.optimal is not None:
             t0 = time.perf_counter()
             plan = with_theorem2(plan)
             timings["theorem2"] = 1e3 * (time.perf_counter() - t0)
@@ -182,6 +205,52 @@ class Engine:
             self._tracks.put(case, track)
         self._generation += 1
         return Snapshot(case, plan, track, timings, self._generation)
+
+    def _plan_shot(
+        self, case: Case, classic: ClassicPlan | None, timings: dict[str, float]
+    ) -> Plan:
+        """A shot's plan: its classic paths (unless kept), then its optimal path by the shot
+        planner of its number of points, warm from that planner's last answer and seeded by
+        them; the stages' wall times go into ``timings``."""
+        sc = case.scenario
+        if classic is None:
+            classic, timings["classic"] = self._timed_classic(sc)
+            self._classic.put(plan_key(sc, classic=True), classic)
+        planner = get_shot_planner(sc.robot, len(sc.points), sc.nodes, self.cached_derivatives)
+        t0 = time.perf_counter()
+        extended = self._extended_seed(sc)
+        if extended is not None:  # its answer is the planner's warm start below
+            try:
+                planner.plan(sc.points, sc.passes, sc.eps, {"the last plan": extended}, warm=False)
+            except SamenVizError:
+                pass  # the search below starts from the classic paths
+        plan = plan_case(
+            case, planner=planner, warm=True, classic=classic, theorem2=False, polish=False
+        )
+        timings["optimal"] = 1e3 * (time.perf_counter() - t0)
+        return plan
+
+    def _extended_seed(self, sc: Scenario) -> ShotSeed | None:
+        """The last plan's optimal motion followed by the straight line, timed rest to rest,
+        from its goal to ``sc``'s, when ``sc`` is that plan's points with its goal made an
+        inner point and a new goal beyond (None otherwise, or when that line has no
+        timing)."""
+        last = self._last_plan
+        if last is None or last.optimal is None or last.scenario.robot != sc.robot:
+            return None
+        old = last.scenario
+        if sc.points[:-1] != old.points or sc.passes[:-2] != old.passes[:-1]:
+            return None
+        opt = last.optimal
+        arrivals = opt.arrivals if isinstance(opt, ShotPlan) else (0.0, opt.trajectory.duration)
+        line = retime(sc.robot, LinePath(sc.points[-2], sc.points[-1]), name="optimal")
+        if line.trajectory is None:
+            return None
+        try:
+            joined = concatenate([opt.trajectory, line.trajectory], name="optimal")
+            return ShotSeed(joined.trajectory, (*arrivals, joined.arrivals[-1]))
+        except SamenVizError:
+            return None
 
     @staticmethod
     def _timed_classic(scenario: Scenario) -> tuple[ClassicPlan, float]:
