@@ -21,6 +21,22 @@ _TABLE_ROWS = (
     ),
     ("its 1 ms motion polished (server)", "polish_ms_median", "polish_ms_p90", "ms", "—"),
     (
+        "five-point shot, spread: warm re-plan",
+        "shot_spread_replan_ms_median",
+        "shot_spread_replan_ms_p90",
+        "ms",
+        "—",
+    ),
+    ("… ÷ a move's warm re-plan, same loop", "shot_spread_ratio", None, "×", "≤ 5 ×"),
+    (
+        "five-point shot, close: warm re-plan",
+        "shot_close_replan_ms_median",
+        "shot_close_replan_ms_p90",
+        "ms",
+        "—",
+    ),
+    ("… ÷ a move's warm re-plan, same loop", "shot_close_ratio", None, "×", "≤ 5 ×"),
+    (
         "six tracking runs at 1 kHz (server)",
         "track_ms_median",
         "track_ms_p90",
@@ -105,6 +121,8 @@ def bench_markdown(result: Figures) -> str:
     def fmt(value: float, unit: str) -> str:
         if unit == "s":
             return f"{value:.2f} s"
+        if unit == "×":
+            return f"{value:.1f} ×"
         return f"{value:.1f} {unit}" if value < 100 else f"{value:.0f} {unit}"
 
     lines = ["| figure | median | p90 | target |", "|---|--:|--:|---|"]
