@@ -110,6 +110,16 @@ class Trajectory:
         s = self.interpolate(times)
         return Trajectory(t=s.t, p=s.p, v=s.v, a=s.a, tensions=s.tensions, name=self.name)
 
+    def between(self, t0: float, t1: float, restart: bool = False) -> Trajectory:
+        """Its samples from t0 to t1, both sample times (a shot's segment between two
+        arrivals); ``restart``: the times from 0."""
+        a, b = np.searchsorted(self.t, [t0, t1])
+        keep = slice(int(a), int(b) + 1)
+        t = self.t[keep] - (self.t[a] if restart else 0.0)
+        return Trajectory(
+            t, self.p[keep], self.v[keep], self.a[keep], self.tensions[keep], self.name
+        )
+
     def resample(self, dt: float = 1e-3) -> Trajectory:
         """The trajectory on a uniform grid of step ``dt`` ending at t_f (see uniform_times)."""
         return self.sample(self.t[0] + uniform_times(self.duration, dt))

@@ -31,12 +31,10 @@ drag — costs a look-up, not a solve.
 from __future__ import annotations
 
 import time
-from collections import OrderedDict
-from collections.abc import Callable, Hashable
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Generic, TypeVar
 
 from samen_viz.app.worker import Superseded
 from samen_viz.config import Scenario
@@ -45,6 +43,7 @@ from samen_viz.planning.optimal import OptimalPlan
 from samen_viz.planning.paths import LinePath
 from samen_viz.planning.retime import retime
 from samen_viz.planning.shot import ShotPlan, ShotSeed, concatenate
+from samen_viz.recent import Recent
 from samen_viz.sim import SimResult
 from samen_viz.study.case import Case
 from samen_viz.study.plan import (
@@ -63,30 +62,6 @@ from samen_viz.trajectory import Trajectory
 
 REMEMBER = 8
 """How many results of each stage (classic paths, plans, tracking) the engine keeps."""
-
-
-K = TypeVar("K", bound=Hashable)
-V = TypeVar("V")
-
-
-class _Recent(Generic[K, V]):
-    """The last few values by key, the least recently used dropped first."""
-
-    def __init__(self, size: int = REMEMBER) -> None:
-        self._items: OrderedDict[K, V] = OrderedDict()
-        self._size = size
-
-    def get(self, key: K) -> V | None:
-        value = self._items.get(key)
-        if value is not None:
-            self._items.move_to_end(key)
-        return value
-
-    def put(self, key: K, value: V) -> None:
-        self._items[key] = value
-        self._items.move_to_end(key)
-        while len(self._items) > self._size:
-            self._items.popitem(last=False)
 
 
 @dataclass(frozen=True)
@@ -128,9 +103,9 @@ class Engine:
         """``cached_derivatives``: the planners use the compiled derivatives the private cache
         has from the start (the served app, which compiles them: :mod:`~samen_viz.app.warmup`)."""
         self.cached_derivatives = cached_derivatives
-        self._classic: _Recent[tuple, ClassicPlan] = _Recent()
-        self._plans: _Recent[tuple, Plan] = _Recent()
-        self._tracks: _Recent[Case, TrackReport] = _Recent()
+        self._classic: Recent[tuple, ClassicPlan] = Recent(REMEMBER)
+        self._plans: Recent[tuple, Plan] = Recent(REMEMBER)
+        self._tracks: Recent[Case, TrackReport] = Recent(REMEMBER)
         self._generation = 0
         self._last_plan: Plan | None = None
         """The plan of the last case computed (a shot extending it starts from it)."""

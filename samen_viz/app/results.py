@@ -338,11 +338,9 @@ def _pass_speeds(plan: Plan) -> str:
     opt = plan.optimal
     if not isinstance(opt, ShotPlan):
         return ""
-    traj = opt.trajectory
     speeds = [
-        f"{i + 1} at {float(np.linalg.norm(traj.v[np.searchsorted(traj.t, opt.arrivals[i])])):.3g}"
-        " m/s"
-        for i, passes in enumerate(opt.passes)
+        f"{i + 1} at {speed:.3g} m/s"
+        for i, (passes, speed) in enumerate(zip(opt.passes, opt.speeds, strict=True))
         if passes
     ]
     return _note(f"the optimal path passes through {', '.join(speeds)}.") if speeds else ""
@@ -380,11 +378,7 @@ def _segment_part(traj: Trajectory, arrivals: tuple[float, ...] | None, segment:
     ``segment + 1`` (their race times kept), or None without arrivals."""
     if arrivals is None:
         return None
-    a, b = np.searchsorted(traj.t, [arrivals[segment], arrivals[segment + 1]])
-    keep = slice(int(a), int(b) + 1)
-    return Trajectory(
-        traj.t[keep], traj.p[keep], traj.v[keep], traj.a[keep], traj.tensions[keep], traj.name
-    )
+    return traj.between(arrivals[segment], arrivals[segment + 1])
 
 
 def figure3_data(snap: Snapshot, segment: int = 0):

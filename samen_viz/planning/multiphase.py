@@ -211,20 +211,9 @@ class MultiPhaseOCP(PointMassOCP):
         if pas[0] or pas[-1]:
             raise InvalidParameterError("a shot stops at its first and last points")
         box_lo, box_hi = np.asarray(box_lo, float), np.asarray(box_hi, float)
-        lbx = np.empty(self.n_w)
-        ubx = np.empty(self.n_w)
-        lbx[self._ix] = np.concatenate([box_lo, np.full(3, -v_max)])
-        ubx[self._ix] = np.concatenate([box_hi, np.full(3, v_max)])
-        lbx[self._iu] = np.asarray(u_lo, float)
-        ubx[self._iu] = np.asarray(u_hi, float)
+        lbx, ubx, hull_lo, hull_hi = self._box_bounds(box_lo, box_hi, v_max, u_lo, u_hi)
         lbx[self._idur], ubx[self._idur] = duration_range
-        dv, dp = HULL_MARGIN * v_max, HULL_MARGIN * float(np.max(box_hi - box_lo))
-        hull_lo = np.tile(
-            np.concatenate([np.full(3, -v_max + dv), box_lo + dp, box_lo + dp]), (self.nodes, 1)
-        )
-        hull_hi = np.tile(
-            np.concatenate([np.full(3, v_max - dv), box_hi - dp, box_hi - dp]), (self.nodes, 1)
-        )
+        dp = HULL_MARGIN * float(np.max(box_hi - box_lo))  # the hull's margin in position
         for j, node in enumerate(self._inode):
             ix = self._ix[node]
             lbx[ix[:3]] = ubx[ix[:3]] = pts[j]
@@ -237,9 +226,7 @@ class MultiPhaseOCP(PointMassOCP):
                 hull_lo[node, 3:6], hull_hi[node, 3:6] = lo, hi
             if j > 0:  # the second inner point of the interval arriving at it
                 hull_lo[node - 1, 6:9], hull_hi[node - 1, 6:9] = lo, hi
-        lbg = np.concatenate([np.zeros(self.n_eq), hull_lo.ravel()])
-        ubg = np.concatenate([np.zeros(self.n_eq), hull_hi.ravel()])
-        return Bounds(lbx, ubx, lbg, ubg)
+        return self._with_hull(lbx, ubx, hull_lo, hull_hi)
 
     def solve(  # type: ignore[override]
         self,

@@ -132,6 +132,18 @@ class OptimalPlan:
     finds no polished motion for, as they are: not tried again)."""
 
 
+def robot_limits(robot: RobotParams) -> dict[str, Any]:
+    """The robot's bounds as the NLP's ``bounds`` takes them: its box [m], v_max [m/s] and
+    the four tensions' range [N]."""
+    return {
+        "box_lo": robot.box_min,
+        "box_hi": robot.box_max,
+        "v_max": robot.v_max,
+        "u_lo": np.full(4, robot.tension_min),
+        "u_hi": np.full(4, robot.tension_max),
+    }
+
+
 def trajectory_cost(traj: Trajectory, eps: float, drum_radius: float) -> float:
     """J of Eq. (2.20) for a trajectory with zero-order-held tensions [s].
 
@@ -335,16 +347,7 @@ class OptimalPlanner(WarmPlanner):
     def bounds(self, start: ArrayLike, goal: ArrayLike) -> Bounds:
         """The NLP's bounds for a start and goal: rest at both, the box, the speed bound and
         the tension bounds, at the nodes and between them."""
-        rb = self.robot
-        return self.ocp.bounds(
-            start,
-            goal,
-            box_lo=rb.box_min,
-            box_hi=rb.box_max,
-            v_max=rb.v_max,
-            u_lo=np.full(4, rb.tension_min),
-            u_hi=np.full(4, rb.tension_max),
-        )
+        return self.ocp.bounds(start, goal, **robot_limits(self.robot))
 
     def guess_from(self, traj: Trajectory) -> OCPGuess:
         """Sample a timed trajectory onto the grid: node states, mean tension per interval."""

@@ -51,6 +51,7 @@ from samen_viz.planning.optimal import (
     OptimalPlanner,
     WarmPlanner,
     nodes_to_trajectory,
+    robot_limits,
     trajectory_cost,
 )
 from samen_viz.planning.transcription import Bounds, OCPSolution
@@ -221,6 +222,12 @@ class ShotPlan:
         """How many points the shot stops at (its ends included)."""
         return sum(not p for p in self.passes)
 
+    @property
+    def speeds(self) -> tuple[float, ...]:
+        """The speed at each point, at its arrival (each a sample) [m/s]: 0 at the stops."""
+        at = np.searchsorted(self.trajectory.t, self.arrivals)
+        return tuple(float(v) for v in np.linalg.norm(self.trajectory.v[at], axis=1))
+
 
 class ShotPlanner(WarmPlanner):
     """The optimal shot's planner for one robot, number of points and grid, built once and
@@ -299,16 +306,7 @@ class ShotPlanner(WarmPlanner):
         them (:meth:`~samen_viz.planning.multiphase.MultiPhaseOCP.bounds`)."""
         if not isinstance(self.ocp, MultiPhaseOCP):
             raise InvalidParameterError("a shot of two points is a move: OptimalPlanner.bounds")
-        rb = self.robot
-        return self.ocp.bounds(
-            points,
-            passes,
-            box_lo=rb.box_min,
-            box_hi=rb.box_max,
-            v_max=rb.v_max,
-            u_lo=np.full(4, rb.tension_min),
-            u_hi=np.full(4, rb.tension_max),
-        )
+        return self.ocp.bounds(points, passes, **robot_limits(self.robot))
 
     def guess_from(self, seed: ShotSeed) -> MultiPhaseGuess:
         """Sample a seed onto the grid, phase by phase (each phase's nodes equally spaced

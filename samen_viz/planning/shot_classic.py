@@ -32,8 +32,6 @@ is one segment and one leg: exactly the move's classic paths, bit for bit.
 from __future__ import annotations
 
 import itertools
-import threading
-from collections import OrderedDict
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -53,6 +51,7 @@ from samen_viz.planning.retime import (
     _in_segment,
     retime,
 )
+from samen_viz.recent import Recent
 from samen_viz.trajectory import Trajectory
 
 FloatArray = NDArray[np.float64]
@@ -365,35 +364,14 @@ def _time_shot(
     )
 
 
-class _RecentLegs:
-    """The last :data:`LEGS_KEPT` legs timed, by what their timing depends on: the robot,
-    the path's kind and its end points (a leg of one segment is that segment's own path;
-    a longer one the straight line between its ends), the grid and the output step. Editing
-    one point of a shot then re-times only the legs it ends or lies in."""
-
-    def __init__(self, size: int) -> None:
-        self._items: OrderedDict[tuple, RetimeResult] = OrderedDict()
-        self._size = size
-        self._lock = threading.Lock()  # the app's worker and the CLI may time from threads
-
-    def get(self, key: tuple) -> RetimeResult | None:
-        with self._lock:
-            value = self._items.get(key)
-            if value is not None:
-                self._items.move_to_end(key)
-            return value
-
-    def put(self, key: tuple, value: RetimeResult) -> None:
-        with self._lock:
-            self._items[key] = value
-            while len(self._items) > self._size:
-                self._items.popitem(last=False)
-
-
 LEGS_KEPT = 64
 """How many timed legs are kept (two paths of a 20-point shot, and some to go back to)."""
 
-_LEGS = _RecentLegs(LEGS_KEPT)
+_LEGS: Recent[tuple, RetimeResult] = Recent(LEGS_KEPT)
+"""The last legs timed, by what their timing depends on: the robot, the path's kind and its
+end points (a leg of one segment is that segment's own path; a longer one the straight line
+between its ends), the grid and the output step. Editing one point of a shot then re-times
+only the legs it ends or lies in."""
 
 
 def _where(j: int, legs: list[ShotLeg], n: int, no_path: bool, missing: str) -> str:

@@ -488,18 +488,37 @@ class PointMassOCP:
         """Rest at start (and goal), the box and |v_i| ≤ v_max at the nodes and between them,
         the control range."""
         box_lo, box_hi = np.asarray(box_lo, float), np.asarray(box_hi, float)
-        lbx = np.empty(self.n_w)
-        ubx = np.empty(self.n_w)
-        lbx[self._ix] = np.concatenate([box_lo, np.full(3, -v_max)])
-        ubx[self._ix] = np.concatenate([box_hi, np.full(3, v_max)])
+        lbx, ubx, hull_lo, hull_hi = self._box_bounds(box_lo, box_hi, v_max, u_lo, u_hi)
         rest_start = np.concatenate([np.asarray(start, float), np.zeros(3)])
         lbx[self._ix[0]] = ubx[self._ix[0]] = rest_start
         lbx[self._ix[-1][:3]] = ubx[self._ix[-1][:3]] = np.asarray(goal, float)
         if not goal_velocity_free:
             lbx[self._ix[-1][3:]] = ubx[self._ix[-1][3:]] = 0.0
+        lbx[self._itf], ubx[self._itf] = t_f_range
+        # the first interval's first inner point is the start (v = 0 there), the last one's
+        # second is the goal: exactly on a face of the box they may be, no margin for them
+        hull_lo[0, 3:6], hull_hi[0, 3:6] = box_lo, box_hi
+        hull_lo[-1, 6:9], hull_hi[-1, 6:9] = box_lo, box_hi
+        return self._with_hull(lbx, ubx, hull_lo, hull_hi)
+
+    def _box_bounds(
+        self,
+        box_lo: FloatArray,
+        box_hi: FloatArray,
+        v_max: float,
+        u_lo: ArrayLike,
+        u_hi: ArrayLike,
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """The bounds every node, control and interval has: the box and |v_i| ≤ v_max at the
+        nodes, the control range, and the interpolant's inner control points kept
+        ``HULL_MARGIN`` inside the box and the speed bound — (lbx, ubx, hull_lo, hull_hi), the
+        hull's one row per interval; the caller fixes the points and the times."""
+        lbx = np.empty(self.n_w)
+        ubx = np.empty(self.n_w)
+        lbx[self._ix] = np.concatenate([box_lo, np.full(3, -v_max)])
+        ubx[self._ix] = np.concatenate([box_hi, np.full(3, v_max)])
         lbx[self._iu] = np.asarray(u_lo, float)
         ubx[self._iu] = np.asarray(u_hi, float)
-        lbx[self._itf], ubx[self._itf] = t_f_range
         dv, dp = HULL_MARGIN * v_max, HULL_MARGIN * float(np.max(box_hi - box_lo))
         hull_lo = np.tile(
             np.concatenate([np.full(3, -v_max + dv), box_lo + dp, box_lo + dp]), (self.nodes, 1)
@@ -507,10 +526,12 @@ class PointMassOCP:
         hull_hi = np.tile(
             np.concatenate([np.full(3, v_max - dv), box_hi - dp, box_hi - dp]), (self.nodes, 1)
         )
-        # the first interval's first inner point is the start (v = 0 there), the last one's
-        # second is the goal: exactly on a face of the box they may be, no margin for them
-        hull_lo[0, 3:6], hull_hi[0, 3:6] = box_lo, box_hi
-        hull_lo[-1, 6:9], hull_hi[-1, 6:9] = box_lo, box_hi
+        return lbx, ubx, hull_lo, hull_hi
+
+    def _with_hull(
+        self, lbx: FloatArray, ubx: FloatArray, hull_lo: FloatArray, hull_hi: FloatArray
+    ) -> Bounds:
+        """The NLP's bounds: the variables', the defects at zero, the hull rows."""
         lbg = np.concatenate([np.zeros(self.n_eq), hull_lo.ravel()])
         ubg = np.concatenate([np.zeros(self.n_eq), hull_hi.ravel()])
         return Bounds(lbx, ubx, lbg, ubg)

@@ -6,8 +6,6 @@ from __future__ import annotations
 
 from typing import Any
 
-import numpy as np
-
 from samen_viz.present.styles import CONTROLLER_LABELS, CONTROLLER_SHORT, PATH_STYLES
 from samen_viz.present.table import Cell, Column, Table, number, word
 from samen_viz.sim.metrics import METRICS
@@ -143,14 +141,11 @@ def _optimal_shot_rows(opt: Any, passes: tuple[bool, ...]) -> list[dict[str, Cel
     """The optimal shot's rows: each phase's time and J_j (no bead), then the whole; a pass's
     note gives the speed the camera goes through it at."""
     label = PATH_STYLES["optimal"].label
-    traj = opt.trajectory
+    speeds = opt.speeds
     rows = []
     for j, (t_j, j_j) in enumerate(zip(opt.phase_times, opt.phase_costs, strict=True)):
         end = j + 2
-        note = ""
-        if passes[j + 1]:
-            k = int(np.searchsorted(traj.t, opt.arrivals[j + 1]))
-            note = f"through {end} at {float(np.linalg.norm(traj.v[k])):.3g} m/s"
+        note = f"through {end} at {speeds[j + 1]:.3g} m/s" if passes[j + 1] else ""
         rows.append(
             {
                 "path": Cell("optimal", label if j == 0 else ""),

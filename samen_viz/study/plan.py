@@ -20,8 +20,6 @@ from dataclasses import dataclass, replace
 from functools import lru_cache
 from typing import Any
 
-import numpy as np
-
 from samen_viz.checks.theorem2 import Theorem2, check_theorem2
 from samen_viz.config import MAX_NODES, PATH_NAMES, RobotParams, Scenario
 from samen_viz.errors import InvalidParameterError
@@ -152,11 +150,9 @@ class PathResult(Outcome):
 def _phases_dict(opt: ShotPlan) -> dict[str, Any]:
     """A shot's optimal path phase by phase: when it reaches each point, its speed there, and
     each phase's time and J_j (``plan --json``)."""
-    idx = np.searchsorted(opt.trajectory.t, opt.arrivals)
-    speeds = np.linalg.norm(opt.trajectory.v[idx], axis=1)
     return {
         "arrivals_s": list(opt.arrivals),
-        "speeds_mps": [float(v) for v in speeds],
+        "speeds_mps": list(opt.speeds),
         "phase_times_s": list(opt.phase_times),
         "phase_costs": list(opt.phase_costs),
     }
@@ -589,23 +585,13 @@ def _segment_checks(plan: Plan) -> tuple[Theorem2 | None, ...]:
     opt = plan.optimal
     assert isinstance(opt, ShotPlan)
     shot = plan.paths["brachistochrone"].shot
-    traj = opt.trajectory
-    idx = np.searchsorted(traj.t, opt.arrivals)
     checks: list[Theorem2 | None] = []
     for j, seg in enumerate(shot.segments if shot is not None else ()):
         cyc = seg.cycloid
         if cyc is None or not cyc.ok or cyc.r is None:  # no cycloid, or a vertical drop
             checks.append(None)
             continue
-        a, b = idx[j], idx[j + 1] + 1
-        part = Trajectory(
-            t=traj.t[a:b] - traj.t[a],
-            p=traj.p[a:b],
-            v=traj.v[a:b],
-            a=traj.a[a:b],
-            tensions=traj.tensions[a:b],
-            name="optimal",
-        )
+        part = opt.trajectory.between(opt.arrivals[j], opt.arrivals[j + 1], restart=True)
         checks.append(check_theorem2(part, cyc, seg.start, seg.goal))
     return tuple(checks)
 
