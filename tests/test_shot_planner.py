@@ -12,10 +12,18 @@ from replay import replay
 from samen_viz.config import preset
 from samen_viz.errors import InvalidParameterError
 from samen_viz.planning import transcription
+from samen_viz.planning.multiphase import MultiPhaseOCP
 from samen_viz.planning.optimal import OptimalPlanner, trajectory_cost
 from samen_viz.planning.paths import LinePath
 from samen_viz.planning.retime import retime
-from samen_viz.planning.shot import ShotPlan, ShotPlanner, ShotSeed, concatenate
+from samen_viz.planning.shot import (
+    MultiPhasePlanner,
+    ShotPlan,
+    ShotPlanner,
+    ShotSeed,
+    concatenate,
+)
+from samen_viz.planning.transcription import PointMassOCP
 from samen_viz.robot import BOUND_TOL, bound_excess
 from samen_viz.trajectory import Trajectory
 
@@ -146,47 +154,122 @@ def test_phase_costs_sum_to_the_shot_s_j(line_plans) -> None:
         assert plan.cost <= plan.nlp_cost + 1e-12
 
 
+def _multiphase(planner: ShotPlanner) -> MultiPhasePlanner:
+    return next(p for p in planner.planners if isinstance(p, MultiPhasePlanner))
+
+
 def test_a_warm_replan_after_a_point_moved_matches_a_cold_solve(monkeypatch) -> None:
-    """An inner point dragged 1 cm at a time: each re-plan is warm (secant-predicted after
-    the first) and lands where a cold solve of the same shot does."""
+    """A stop between a run of passes and a move, dragged 1 cm at a time: both parts re-plan
+    warm (the run's secant-predicted after the first) and land where a cold solve of the
+    same shot does."""
     planner = ShotPlanner(ROBOT, 4, 20)
     points = np.array([(2.0, 2.0, -0.5), (4.0, 5.0, -1.2), (6.0, 8.0, -1.5), (8.0, 10.0, -0.8)])
     passes = [False, True, False, False]
     planner.plan(points, passes, EPS, {"linear": _seed(points)}, warm=False)
+    run = _multiphase(planner)
     secant: list[bool] = []
-    solve = planner.ocp.solve
+    solve = run.ocp.solve
 
     def spy(*args, **kwargs):
         secant.append(kwargs.get("secant") is not None)
         return solve(*args, **kwargs)
 
-    monkeypatch.setattr(planner.ocp, "solve", spy)
+    monkeypatch.setattr(run.ocp, "solve", spy)
     moved = points.copy()
     for _ in range(3):
         moved[2, 0] += 0.01
         seeds = {"linear": _seed(moved)}
         warm = planner.plan(moved, passes, EPS, seeds, warm=True)
-        assert warm.start_used == "warm" and len(warm.attempts) == 1
+        assert warm.start_used == "warm"
+        assert [a.start for a in warm.attempts] == ["points 0–2: warm", "points 2–3: warm"]
     assert secant == [False, True, True]
     planner.forget()
     cold = planner.plan(moved, passes, EPS, seeds, warm=True)
-    assert cold.start_used != "warm"
+    assert "warm" not in {a.start.partition(": ")[2] for a in cold.attempts}
     assert warm.cost == pytest.approx(cold.cost, rel=1e-6)
     np.testing.assert_allclose(warm.phase_times, cold.phase_times, rtol=1e-4)
+
+
+def test_editing_one_point_re_plans_only_its_parts() -> None:
+    """Moving a pass re-plans the part it is in and keeps the other's answer as it was:
+    no attempt for it, the same samples up to the stop between them (whose sample holds the
+    next part's first tension)."""
+    planner = ShotPlanner(ROBOT, 5, 20)
+    points = np.array(
+        [(2.0, 2.0, -0.5), (3.0, 4.0, -1.0), (4.0, 6.0, -1.2), (6.0, 8.0, -1.5), (8.0, 10.0, -0.8)]
+    )
+    passes = [False, True, False, True, False]
+    first = planner.plan(points, passes, EPS, {"linear": _seed(points)}, warm=False)
+    moved = points.copy()
+    moved[3, 1] += 0.05
+    again = planner.plan(moved, passes, EPS, {"linear": _seed(moved)})
+    assert {a.start.partition(":")[0] for a in again.attempts} == {"points 2–4"}
+    kept = slice(0, np.searchsorted(first.trajectory.t, first.arrivals[2]) + 1)
+    for key in ("t", "p", "v", "tensions"):
+        a, b = getattr(again.trajectory, key)[kept], getattr(first.trajectory, key)[kept]
+        assert np.array_equal(a, b) if key != "tensions" else np.array_equal(a[:-1], b[:-1])
+    assert again.phase_times[:2] == first.phase_times[:2]
+    assert again.phase_times[2:] != first.phase_times[2:]
+
+
+def test_the_shot_s_nlp_stopping_everywhere_has_the_moves_optimum() -> None:
+    """The one multi-phase NLP over the whole shot, every point a stop (the planner solves
+    such a shot move by move): solved cold from the straight lines, its J is the moves'
+    summed, and started from the moves' own solutions and multipliers it is at its optimum
+    in a step or two, J unchanged."""
+    whole = MultiPhasePlanner(ROBOT, 3, NODES)
+    stops = [False] * 3
+    joint = whole.plan(SHOT, stops, EPS, {"linear": _seed(SHOT)}, warm=False)
+    move = OptimalPlanner(ROBOT, NODES)
+    moves = [
+        move.plan(a, b, EPS, {"linear": _line(a, b)}, warm=False)
+        for a, b in itertools.pairwise(SHOT)
+    ]
+    assert joint.start_used == "linear"
+    assert joint.cost == pytest.approx(sum(m.cost for m in moves), rel=1e-6)
+    bounds = whole.bounds(SHOT, stops)
+    sol = whole.ocp.solve_from_rest(bounds, EPS, [m.solution for m in moves], stops)
+    assert sol.ok and sol.iterations <= 2
+    assert sol.cost == pytest.approx(sum(m.nlp_cost for m in moves), rel=1e-6)
+    w0, _, _ = whole.ocp.rest_start([m.solution for m in moves], stops)
+    f, g = (np.asarray(x).ravel() for x in whole.ocp._nlp_fn(w0, EPS))
+    assert float(f[0]) == pytest.approx(sum(m.nlp_cost for m in moves), rel=1e-12)
+    assert np.all(g >= bounds.lbg - 1e-9) and np.all(g <= bounds.ubg + 1e-9)
+
+
+def test_a_run_of_passes_starts_from_the_stops_answer() -> None:
+    """Four points down a line, both inner ones passes: the run's solve starts from the
+    answer stopping at both (its moves planned first, their solves listed), converges in
+    few iterations, and beats it by far."""
+    points = np.array([(5.0 + 0.1 * i, 6.0 - 0.1 * i, -0.1 - 0.3 * i) for i in range(4)])
+    planner = ShotPlanner(ROBOT, 4, 20)
+    stop = planner.plan(points, [False] * 4, EPS, {"linear": _seed(points)}, warm=False)
+    fly = planner.plan(points, [False, True, True, False], EPS, {"linear": _seed(points)})
+    assert fly.start_used == "stops" and fly.iterations < 40
+    assert [a.start for a in fly.attempts][-1] == "stops"
+    assert all(a.start.startswith("the stops' move") for a in fly.attempts[:-1])
+    assert fly.cost < 0.8 * stop.cost and fly.time < stop.time
 
 
 def test_no_solve_beats_the_seed_then_the_seed_is_the_plan(monkeypatch) -> None:
     """When every solve fails the plan is the seed itself, its phases where it reaches the
     points."""
+
+    def fail(ocp, *a, **k):
+        return transcription._failed(ocp, "made to fail", 0.0)
+
+    for cls, name in (
+        (PointMassOCP, "solve"),
+        (MultiPhaseOCP, "solve"),
+        (MultiPhaseOCP, "solve_from_rest"),
+    ):
+        monkeypatch.setattr(cls, name, fail)
     planner = ShotPlanner(ROBOT, 3, 10)
-    monkeypatch.setattr(
-        planner.ocp,
-        "solve",
-        lambda *a, **k: transcription._failed(planner.ocp, "made to fail", 0.0),
-    )
     seed = _seed(SHOT)
     plan = planner.plan(SHOT, [False, True, False], EPS, {"linear": seed}, warm=False)
-    assert plan.start_used == "seed:linear" and plan.trajectory is seed.trajectory
+    assert plan.start_used == "seed:linear"
+    for key in ("t", "p", "v", "tensions"):
+        assert np.array_equal(getattr(plan.trajectory, key), getattr(seed.trajectory, key))
     assert plan.arrivals == seed.arrivals
     assert plan.cost == trajectory_cost(seed.trajectory, EPS, ROBOT.drum_radius)
     assert sum(plan.phase_costs) == pytest.approx(plan.cost, rel=1e-12)

@@ -38,11 +38,7 @@ from functools import cached_property
 
 from samen_viz.app.worker import Superseded
 from samen_viz.config import Scenario
-from samen_viz.errors import SamenVizError
 from samen_viz.planning.optimal import OptimalPlan
-from samen_viz.planning.paths import LinePath
-from samen_viz.planning.retime import retime
-from samen_viz.planning.shot import ShotPlan, ShotSeed, concatenate
 from samen_viz.recent import Recent
 from samen_viz.sim import SimResult
 from samen_viz.study.case import Case
@@ -193,39 +189,11 @@ class Engine:
             self._classic.put(plan_key(sc, classic=True), classic)
         planner = get_shot_planner(sc.robot, len(sc.points), sc.nodes, self.cached_derivatives)
         t0 = time.perf_counter()
-        extended = self._extended_seed(sc)
-        if extended is not None:  # its answer is the planner's warm start below
-            try:
-                planner.plan(sc.points, sc.passes, sc.eps, {"the last plan": extended}, warm=False)
-            except SamenVizError:
-                pass  # the search below starts from the classic paths
         plan = plan_case(
             case, planner=planner, warm=True, classic=classic, theorem2=False, polish=False
         )
         timings["optimal"] = 1e3 * (time.perf_counter() - t0)
         return plan
-
-    def _extended_seed(self, sc: Scenario) -> ShotSeed | None:
-        """The last plan's optimal motion followed by the straight line, timed rest to rest,
-        from its goal to ``sc``'s, when ``sc`` is that plan's points with its goal made an
-        inner point and a new goal beyond (None otherwise, or when that line has no
-        timing)."""
-        last = self._last_plan
-        if last is None or last.optimal is None or last.scenario.robot != sc.robot:
-            return None
-        old = last.scenario
-        if sc.points[:-1] != old.points or sc.passes[:-2] != old.passes[:-1]:
-            return None
-        opt = last.optimal
-        arrivals = opt.arrivals if isinstance(opt, ShotPlan) else (0.0, opt.trajectory.duration)
-        line = retime(sc.robot, LinePath(sc.points[-2], sc.points[-1]), name="optimal")
-        if line.trajectory is None:
-            return None
-        try:
-            joined = concatenate([opt.trajectory, line.trajectory], name="optimal")
-            return ShotSeed(joined.trajectory, (*arrivals, joined.arrivals[-1]))
-        except SamenVizError:
-            return None
 
     @staticmethod
     def _timed_classic(scenario: Scenario) -> tuple[ClassicPlan, float]:

@@ -28,7 +28,7 @@ compiled derivatives and their cache are the single move's code.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, fields
 
 import casadi as ca
@@ -37,6 +37,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from samen_viz.errors import InvalidParameterError
 from samen_viz.planning.transcription import (
+    _IPOPT_WARM,
     HULL_MARGIN,
     AccelFn,
     Bounds,
@@ -47,6 +48,13 @@ from samen_viz.planning.transcription import (
 from samen_viz.validate import check_number
 
 FloatArray = NDArray[np.float64]
+
+_IPOPT_REST = {**_IPOPT_WARM, "ipopt.mu_strategy": "adaptive", "ipopt.mu_init": 1e-4}
+"""IPOPT from the stops' answer (:meth:`MultiPhaseOCP.solve_from_rest`): the warm solver's
+options, but the barrier adaptive from 1e-4. That answer is feasible for the passes but not
+near their optimum (the velocity at a pass is 0 there, far from its best): the warm
+solver's monotone barrier from 1e-9 then crawls (132–215 iterations on 4 and 6 points down a
+line), the adaptive one takes 12–14."""
 
 
 @dataclass(frozen=True)
@@ -136,6 +144,9 @@ class MultiPhaseOCP(PointMassOCP):
         self.n_w = self._itf + self.phases
         self._inode = self.nodes_per_phase * np.arange(self.phases + 1)
         """The nodes at the points. Shape (P + 1,)."""
+        self._rest: tuple[ca.Function, ca.Function] | None = None
+        """The solver from the stops' answer, and the warm solver it took its derivatives
+        from (:meth:`_rest_solver`)."""
 
     def _transcribe(
         self,
@@ -228,6 +239,78 @@ class MultiPhaseOCP(PointMassOCP):
                 hull_lo[node - 1, 6:9], hull_hi[node - 1, 6:9] = lo, hi
         return self._with_hull(lbx, ubx, hull_lo, hull_hi)
 
+    def rest_start(
+        self, moves: Sequence[OCPSolution], passes: ArrayLike
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """The primal-dual point of the shot stopping at every point, made of its moves'
+        solutions: phase j is move j's solve (on the same n intervals), its nodes, controls,
+        duration and multipliers; at each shared point the two moves' bound multipliers add,
+        those of the velocity dropped where the shot passes (free there, no bound active).
+
+        Raises:
+            InvalidParameterError: for a number of moves other than P, or a move on
+                another grid.
+        """
+        n, P = self.nodes_per_phase, self.phases
+        stride = 6 + self.n_u
+        if len(moves) != P:
+            raise InvalidParameterError(f"a shot of {P} phases needs {P} moves, got {len(moves)}")
+        w, lam_x, lam_g = np.zeros(self.n_w), np.zeros(self.n_w), np.zeros(self.n_g)
+        n_def = self.n_eq // P  # one phase's defects; then its 9 n hull rows
+        for j, move in enumerate(moves):
+            wm, xm, gm = move.raw
+            if wm.shape != (stride * n + 7,):
+                raise InvalidParameterError(f"move {j} is not on this shot's {n} intervals")
+            block = slice(j * n * stride, (j + 1) * n * stride + 6)  # its nodes, both ends
+            w[block] = wm[: n * stride + 6]
+            lam_x[block] += xm[: n * stride + 6]
+            w[self._idur[j]], lam_x[self._idur[j]] = wm[-1], xm[-1]
+            lam_g[j * n_def : (j + 1) * n_def] = gm[:n_def]
+            lam_g[self.n_eq + j * 9 * n : self.n_eq + (j + 1) * 9 * n] = gm[n_def:]
+        for j in np.flatnonzero(np.asarray(passes, bool)):
+            lam_x[self._ix[self._inode[j]][3:]] = 0.0
+        return w, lam_x, lam_g
+
+    def solve_from_rest(
+        self, bounds: Bounds, eps: float, moves: Sequence[OCPSolution], passes: ArrayLike
+    ) -> MultiPhaseSolution:
+        """Solve from the answer of the same points all stops (:meth:`rest_start`): feasible
+        for any passes, and with the moves' multipliers, the start that makes a shot's solve
+        converge as its moves do (a six-point shot down a line: 14 iterations, where a cold
+        start from its classic paths took 927 and one from this same point with the cold
+        options 73). ``passes`` as the bounds were made with.
+
+        Raises:
+            InvalidParameterError: as :meth:`rest_start`.
+        """
+        w0, lam_x, lam_g = self.rest_start(moves, passes)
+        w0 = np.clip(w0, bounds.lbx, bounds.ubx)
+        solver = self._rest_solver()
+        sol = self._solve_with(solver, bounds, eps, {"x0": w0, "lam_x0": lam_x, "lam_g0": lam_g})
+        return self._with_durations(sol)
+
+    def _rest_solver(self) -> ca.Function:
+        """IPOPT with :data:`_IPOPT_REST` and the warm solver's derivatives (compiled or CSE'd
+        when it has them), built on first use and again when the warm solver is upgraded."""
+        warm = self._warm
+        if self._rest is None or self._rest[0] is not warm:
+            fns = {
+                "jac_g": warm.get_function("nlp_jac_g"),
+                "hess_lag": warm.get_function("nlp_hess_l"),
+                "grad_f": warm.get_function("nlp_grad_f"),
+            }
+            self._rest = (warm, ca.nlpsol("ocp_rest", "ipopt", self._nlp, {**_IPOPT_REST, **fns}))
+        return self._rest[1]
+
+    def _with_durations(self, sol: OCPSolution) -> MultiPhaseSolution:
+        if math.isnan(sol.t_f):  # failed before a point came back
+            durations = np.full(self.phases, np.nan)
+        else:
+            durations = sol.raw[0][self._idur].copy()
+        values = {f.name: getattr(sol, f.name) for f in fields(sol)}
+        values["t_f"] = float(np.sum(durations))
+        return MultiPhaseSolution(**values, durations=durations)
+
     def solve(  # type: ignore[override]
         self,
         bounds: Bounds,
@@ -244,10 +327,4 @@ class MultiPhaseOCP(PointMassOCP):
                 that is not finite and in (0, 2].
         """
         sol = super().solve(bounds, eps, guess, warm, secant)  # type: ignore[arg-type]
-        if math.isnan(sol.t_f):  # failed before a point came back
-            durations = np.full(self.phases, np.nan)
-        else:
-            durations = sol.raw[0][self._idur].copy()
-        values = {f.name: getattr(sol, f.name) for f in fields(sol)}
-        values["t_f"] = float(np.sum(durations))
-        return MultiPhaseSolution(**values, durations=durations)
+        return self._with_durations(sol)

@@ -283,6 +283,15 @@ class OptimalPlanner(WarmPlanner):
         )
         super().__init__()
 
+    @classmethod
+    def sharing(cls, other: OptimalPlanner) -> OptimalPlanner:
+        """A planner of ``other``'s robot and grid on its NLP (no build), with a warm-start
+        memory of its own: the moves of a shot, each remembering its own answer."""
+        planner = cls.__new__(cls)
+        planner.robot, planner.nodes, planner.ocp = other.robot, other.nodes, other.ocp
+        WarmPlanner.__init__(planner)
+        return planner
+
     @property
     def build_ms(self) -> float:
         """Wall time of the NLP build [ms]."""
@@ -510,8 +519,9 @@ class PlanSearch:
                 assert planner._last is not None
                 self.record("warm", planner.ocp.solve(bounds, eps, warm=planner._last))
         candidates, attempts = self.candidates, self.attempts
-        # A warm answer is kept if it beats every seed; otherwise start over from the seeds.
-        if not candidates or candidates[-1][1].cost > best_seed:
+        # An answer so far (warm, or from the stops) is kept if it beats every seed; otherwise
+        # start over from the seeds.
+        if not any(sol.cost <= best_seed for _, sol in candidates):
             for name, seed in seeds.items():
                 guess = planner.guess_from(seed)
                 self.record(name, planner.ocp.solve(bounds, eps, guess=guess))

@@ -26,8 +26,8 @@ would mix two phases' tensions.
 from __future__ import annotations
 
 import itertools
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, replace
 
 import casadi as ca
 import numpy as np
@@ -54,7 +54,9 @@ from samen_viz.planning.optimal import (
     robot_limits,
     trajectory_cost,
 )
+from samen_viz.planning.shot_classic import shot_brachistochrone, shot_linear
 from samen_viz.planning.transcription import Bounds, OCPSolution
+from samen_viz.recent import Recent
 from samen_viz.trajectory import Trajectory
 from samen_viz.validate import check_number
 
@@ -102,6 +104,13 @@ class ShotSeed:
     def indices(self) -> NDArray[np.intp]:
         """The sample at each arrival. Shape (K,)."""
         return np.searchsorted(self.trajectory.t, self.arrivals)
+
+    def part(self, a: int, b: int) -> ShotSeed:
+        """The motion from point ``a`` to point ``b``, its times from 0 (its last sample
+        holds the end point; its J is that of the phases ``a`` to ``b − 1``)."""
+        t0 = self.arrivals[a]
+        tr = self.trajectory.between(t0, self.arrivals[b], restart=True)
+        return ShotSeed(tr, tuple(t - t0 for t in self.arrivals[a : b + 1]))
 
 
 def concatenate(trajectories: Sequence[Trajectory], name: str | None = None) -> ShotSeed:
@@ -229,9 +238,44 @@ class ShotPlan:
         return tuple(float(v) for v in np.linalg.norm(self.trajectory.v[at], axis=1))
 
 
-class ShotPlanner(WarmPlanner):
-    """The optimal shot's planner for one robot, number of points and grid, built once and
-    re-solved (a shot of two points: :class:`OptimalPlanner`'s NLP and search)."""
+MIXED_START = "mixed"
+"""A shot's :attr:`ShotPlan.start_used` when its parts won from different starts (each
+part's attempts name theirs)."""
+
+STOPS_START = "stops"
+"""The name of the start from the answer of the same points all stops (each move planned on
+its own): :meth:`MultiPhasePlanner.plan`."""
+
+WARM_REACH = 1.0
+"""How far [m] each point of a part of a shot may be from those of a planner's last answer
+for :class:`ShotPlanner` to warm-start that part from it (a point dragged or nudged); a part
+farther from every remembered one is solved cold, from its seeds."""
+
+
+class ShotPlanner:
+    """The optimal shot's planner for one robot, number of points and grid.
+
+    **The whole shot's OCP separates at its stops.** At a stop the state is fixed (the point,
+    at rest), so nothing couples the motion before it to the motion after: the least-J shot is
+    the least-J motion of each *part* — the points from one stop to the next, passes between
+    them — one after the other, and its J is theirs summed. The planner solves it that way:
+    a part of two points is a move (:class:`~samen_viz.planning.optimal.OptimalPlanner`, its
+    NLP shared by all the shot's moves), a part with passes is one multi-phase NLP over its
+    points (:class:`MultiPhasePlanner`, one NLP per size, shared). Solving the parts apart is
+    exact, and it is what makes the solve converge: IPOPT on a block-diagonal NLP takes one
+    step length and one barrier for all blocks, and the six-point shot of five moves stopping
+    everywhere took 815 iterations cold from its own optimum, where each move takes 26–30.
+
+    A part with passes starts from the moves of its points (each from rest to rest, as a
+    stop would make it: feasible for the passes too, multipliers and all), by
+    :meth:`~samen_viz.planning.multiphase.MultiPhaseOCP.solve_from_rest`, before its seeds.
+
+    **Memory.** Each part remembers its answer: a part planned before (the same points, stops
+    and ε) is that answer again with no solve, so editing one point re-plans only the parts
+    it belongs to; a part whose points moved a little (:data:`WARM_REACH`) is warm-started from
+    the nearest answer of its size. A shot of two points is a move, planned by
+    :class:`~samen_viz.planning.optimal.OptimalPlanner` bit for bit.
+    """
 
     def __init__(
         self,
@@ -239,34 +283,373 @@ class ShotPlanner(WarmPlanner):
         n_points: int,
         nodes: int = DEFAULT_NODES,
         cached_derivatives: bool = False,
+        like: ShotPlanner | None = None,
+        move: OptimalPlanner | None = None,
     ) -> None:
-        """Build the NLP: K − 1 phases of ``nodes`` intervals each (the build grows with
-        them: a few seconds for 5 points of 60).
+        """Build the move's NLP (the multi-phase NLPs are built when a part with passes
+        first needs one: a few seconds for 5 points of 60), or share ``like``'s.
 
         Args:
             robot: the robot.
             n_points: K, from 2 to 20.
             nodes: intervals per phase (the Scenario's range, 10 to 240).
-            cached_derivatives: load the NLP's compiled Jacobian and Hessian from the private
+            cached_derivatives: load the NLPs' compiled Jacobian and Hessian from the private
                 cache when they are there (:meth:`compile_derivatives` put them there).
+            like: a planner of shots of another number of points, same robot and grid, whose
+                NLPs, parts' planners and remembered parts this one shares (a point added
+                to a shot keeps every part it does not touch).
+            move: a move planner of the same robot and grid whose NLP the moves share (its
+                warm-start memory stays its own); else one is built.
 
         Raises:
-            InvalidParameterError: for n_points or nodes out of range.
+            InvalidParameterError: for n_points or nodes out of range, or a ``like`` of
+                another robot or grid.
         """
         check_number("n_points", n_points, 2, MAX_POINTS, integer=True, param="n_points")
+        param(Scenario, "nodes").check(nodes)
+        self.robot = robot
+        self.n_points = int(n_points)
+        self.nodes = int(nodes)
+        self.cached_derivatives = cached_derivatives
+        if like is not None:
+            if (like.robot, like.nodes, like.cached_derivatives) != (
+                robot,
+                self.nodes,
+                cached_derivatives,
+            ):
+                raise InvalidParameterError(
+                    "a shot planner shares its parts only with one of the same robot, grid "
+                    "and derivatives"
+                )
+            self.move, self._pools, self._parts = like.move, like._pools, like._parts
+            return
+        if move is not None and (move.robot, move.nodes) != (robot, self.nodes):
+            raise InvalidParameterError("a shared move planner must be of the same robot and grid")
+        self.move = (
+            OptimalPlanner(robot, self.nodes, cached_derivatives)
+            if move is None
+            else OptimalPlanner.sharing(move)
+        )
+        """The move's planner: the whole plan for a shot of two points; the first of the
+        moves' planners otherwise (they share its NLP)."""
+        self._pools: dict[int, list[OptimalPlanner | MultiPhasePlanner]] = {2: [self.move]}
+        """The planners of the parts of each size, each with its last answer."""
+        self._parts: Recent[tuple[bytes, bytes, float], ShotPlan] = Recent(4 * MAX_POINTS)
+        """The parts planned lately, by points, stops and ε."""
+
+    @property
+    def planners(self) -> tuple[OptimalPlanner | MultiPhasePlanner, ...]:
+        """The planners of the parts built so far (the move's first)."""
+        return tuple(p for pool in self._pools.values() for p in pool)
+
+    @property
+    def build_ms(self) -> float:
+        """Wall time of the NLP builds so far [ms]."""
+        return sum(p.ocp.build_ms for p in self._shared())
+
+    def _shared(self) -> list[OptimalPlanner | MultiPhasePlanner]:
+        """One planner of each NLP built."""
+        return [pool[0] for pool in self._pools.values() if pool]
+
+    @property
+    def native_derivatives(self) -> bool:
+        """Whether the warm solves of every NLP built so far use compiled derivatives."""
+        return all(p.ocp.native_derivatives for p in self._shared())
+
+    def compile_derivatives(self, flags: tuple[str, ...] = ("-O1",)) -> dict[str, NativeFunction]:
+        """Compile the Jacobian and Hessian of the move's NLP and of the whole shot's
+        multi-phase NLP (all points passes: built now if not yet), and of every other NLP
+        built so far, for the warm solves (see
+        :meth:`~samen_viz.planning.transcription.PointMassOCP.compile_derivatives`).
+
+        Returns:
+            Each function's :class:`~samen_viz.native.NativeFunction`, by ``<K> points:
+            <name>`` (``2 points`` the move's).
+        """
+        if self.n_points > 2:
+            self._pool_planner(self.n_points)
+        built = {}
+        for planner in self._shared():
+            for name, fn in planner.ocp.compile_derivatives(flags).items():
+                built[f"{getattr(planner, 'n_points', 2)} points: {name}"] = fn
+        return built
+
+    def forget(self) -> None:
+        """Drop the warm-start memory and the remembered parts (the next plan solves
+        cold)."""
+        for planner in self.planners:
+            planner.forget()
+        self._parts.clear()
+
+    def plan(
+        self,
+        points: ArrayLike,
+        passes: ArrayLike,
+        eps: float,
+        seeds: Mapping[str, ShotSeed],
+        warm: bool = True,
+        seed_costs: Mapping[str, float] | None = None,
+    ) -> ShotPlan:
+        """The least-J motion through ``points``, stopping where ``passes`` is False: each
+        part between two stops planned on its own (see the class's docstring), from the
+        seeds' motions over it, never worse than the best of them there; the parts joined.
+
+        Args:
+            points: the points [m], in order (validated by the caller: in the workspace,
+                consecutive ones apart). Shape (K, 3).
+            passes: whether the shot passes through each point; the first and last are
+                stops (False). Shape (K,).
+            eps: effort weight ε ≥ 0 [1/(N·m)].
+            seeds: feasible timed shots through the points to start from and to beat (by
+                name), each reaching the points at its arrivals, at rest at the stops.
+            warm: use the remembered parts and warm starts; False solves every part cold.
+            seed_costs: the seeds' J at ``eps`` when the caller has them already (used for a
+                shot of two points; a longer one's parts are costed part by part).
+
+        Raises:
+            InvalidParameterError: for ε < 0 or non-finite, points or passes of the wrong
+                shape, a pass at an end, or a seed that misses a point or a stop.
+            SolverError: when no solve succeeds for a part and there is no seed to fall
+                back on.
+        """
+        param(Scenario, "eps").check(eps)
+        pts, pas = _checked(self.n_points, points, passes, seeds)
+        if self.n_points == 2:
+            move_seeds = {name: s.trajectory for name, s in seeds.items()}
+            plan = self.move.plan(pts[0], pts[1], eps, move_seeds, warm, seed_costs)
+            return _from_move(plan, pts, self.robot.drum_radius)
+        used: set[int] = set()
+        stops = np.flatnonzero(~pas)
+        parts = []
+        for a, b in itertools.pairwise(stops):
+            part_seeds = {name: s.part(a, b) for name, s in seeds.items()}
+            plan = self._plan_part(pts[a : b + 1], pas[a : b + 1], eps, part_seeds, warm, used)
+            parts.append((f"points {a}–{b}: ", plan))
+        return _joined(parts, pts, pas, eps, self.robot.drum_radius)
+
+    def _plan_part(
+        self,
+        points: FloatArray,
+        passes: NDArray[np.bool_],
+        eps: float,
+        seeds: Mapping[str, ShotSeed],
+        warm: bool,
+        used: set[int],
+    ) -> ShotPlan:
+        """One part of a shot (a move, or a run of passes between two stops): remembered,
+        or planned by the nearest of its size's planners (``used``: those that planned a
+        part of this shot already, by id, which are not taken again)."""
+        key = (points.tobytes(), passes.tobytes(), float(eps))
+        kept = self._parts.get(key) if warm else None
+        if kept is not None:
+            return replace(kept, attempts=(), solve_ms=0.0, iterations=0)
+        m = len(points)
+        planner, near = self._nearest(m, points, used)
+        if isinstance(planner, OptimalPlanner):
+            move_seeds = {name: s.trajectory for name, s in seeds.items()}
+            move = planner.plan(points[0], points[1], eps, move_seeds, warm and near)
+            plan = _from_move(move, points, self.robot.drum_radius)
+        else:
+            moves: list[ShotPlan] = []
+            plan = planner.plan(
+                points,
+                passes,
+                eps,
+                seeds,
+                warm and near,
+                rest=lambda: self._moves_of(points, eps, warm, used, moves),
+            )
+            if moves:  # the solves of the stops' answer are this part's too
+                tried = [
+                    replace(a, start=f"the stops' move {j}–{j + 1}: {a.start}")
+                    for j, move in enumerate(moves)
+                    for a in move.attempts
+                ]
+                plan = replace(
+                    plan,
+                    attempts=(*tried, *plan.attempts),
+                    solve_ms=plan.solve_ms + sum(a.solve_ms for a in tried),
+                )
+        self._parts.put(key, plan)
+        return plan
+
+    def _moves_of(
+        self, points: FloatArray, eps: float, warm: bool, used: set[int], plans: list[ShotPlan]
+    ) -> list[OCPSolution] | None:
+        """The solutions of the moves between consecutive ``points`` (each from rest to rest,
+        seeded by its brachistochrone and straight line; their plans appended to ``plans``),
+        or None when one of them has no solution (its seed won)."""
+        out = []
+        for a, b in itertools.pairwise(points):
+            pair = np.array([a, b])
+            seeds = {}
+            for solve in (shot_brachistochrone, shot_linear):
+                path = solve(self.robot, pair, (False, False))
+                if path.ok and path.trajectory is not None:
+                    seeds[path.name] = ShotSeed(path.trajectory, (0.0, path.trajectory.duration))
+            plan = self._plan_part(pair, np.zeros(2, bool), eps, seeds, warm, used)
+            plans.append(plan)
+            if not isinstance(plan.solution, OCPSolution):
+                return None
+            out.append(plan.solution)
+        return out
+
+    def _nearest(
+        self, m: int, points: FloatArray, used: set[int]
+    ) -> tuple[OptimalPlanner | MultiPhasePlanner, bool]:
+        """A planner for a part of ``m`` points, and whether its last answer is near enough
+        to start from (:data:`WARM_REACH`): the nearest one not ``used``, else a new one
+        sharing its size's NLP (built now for the first part of that size with passes)."""
+        pool = self._pools.setdefault(m, [])
+        free = [p for p in pool if id(p) not in used]
+        known = [p for p in free if p._last_data is not None]
+        reach = [float(np.max(np.abs(p._last_data[: 3 * m] - points.ravel()))) for p in known]
+        fresh = [p for p in free if p._last_data is None]
+        if known and min(reach) <= WARM_REACH:
+            planner, near = known[int(np.argmin(reach))], True
+        elif fresh:
+            planner, near = fresh[0], False
+        elif len(pool) < MAX_POINTS:
+            planner, near = self._pool_planner(m, new=True), False
+        else:  # as many as a shot has parts: the nearest, solved cold
+            planner, near = known[int(np.argmin(reach))], False
+        used.add(id(planner))
+        return planner, near
+
+    def _pool_planner(self, m: int, new: bool = False) -> OptimalPlanner | MultiPhasePlanner:
+        """The first planner of parts of ``m`` points (built now if there is none), or with
+        ``new`` one more, sharing its NLP."""
+        pool = self._pools.setdefault(m, [])
+        if pool and not new:
+            return pool[0]
+        if m == 2:
+            planner: OptimalPlanner | MultiPhasePlanner = OptimalPlanner.sharing(self.move)
+        elif pool:
+            first = pool[0]
+            assert isinstance(first, MultiPhasePlanner)
+            planner = MultiPhasePlanner(self.robot, m, self.nodes, ocp=first.ocp)
+        else:
+            planner = MultiPhasePlanner(self.robot, m, self.nodes, self.cached_derivatives)
+        pool.append(planner)
+        return planner
+
+
+def _checked(
+    k: int, points: ArrayLike, passes: ArrayLike, seeds: Mapping[str, ShotSeed]
+) -> tuple[FloatArray, NDArray[np.bool_]]:
+    """The points and passes of a shot of ``k`` points as arrays, checked, with every seed
+    against them."""
+    pts = np.array(points, dtype=float)
+    pas = np.array(passes, dtype=bool)
+    if pts.shape != (k, 3) or not np.all(np.isfinite(pts)):
+        raise InvalidParameterError(
+            f"this planner's shots have {k} points: points must be finite, of shape "
+            f"({k}, 3), got shape {pts.shape}"
+        )
+    if pas.shape != (k,):
+        raise InvalidParameterError(f"passes must have shape ({k},), got {pas.shape}")
+    if pas[0] or pas[-1]:
+        raise InvalidParameterError("a shot stops at its first and last points")
+    for name, seed in seeds.items():
+        if len(seed.arrivals) != k:
+            raise InvalidParameterError(
+                f"seed {name!r} reaches {len(seed.arrivals)} points, the shot has {k}"
+            )
+        at = seed.indices
+        miss = np.linalg.norm(seed.trajectory.p[at] - pts, axis=1)
+        speed = np.linalg.norm(seed.trajectory.v[at], axis=1)
+        bad = (miss > JOIN_TOL) | (~pas & (speed > JOIN_TOL))
+        if np.any(bad):
+            j = int(np.argmax(bad))
+            raise InvalidParameterError(
+                f"seed {name!r} must reach point {j} ({'passing' if pas[j] else 'at rest'}) "
+                f"at its arrival: it is {miss[j]:.3g} m from it at {speed[j]:.3g} m/s"
+            )
+    return pts, pas
+
+
+def _joined(
+    parts: Sequence[tuple[str, ShotPlan]],
+    points: FloatArray,
+    passes: NDArray[np.bool_],
+    eps: float,
+    drum_radius: float,
+) -> ShotPlan:
+    """The shot of its parts' plans one after the other (each from a stop to the next): the
+    motions joined at the stops, the phases', nodes' and attempts' lists end to end (each
+    attempt's start prefixed with its part's ``label``)."""
+    if len(parts) == 1:
+        return replace(parts[0][1], points=points, passes=tuple(bool(b) for b in passes))
+    plans = [plan for _, plan in parts]
+    shot = concatenate([p.trajectory for p in plans], name="optimal")
+    starts = shot.arrivals[:-1]
+    arrivals = [0.0]
+    for t0, plan in zip(starts, plans, strict=True):
+        arrivals += [t0 + a for a in plan.arrivals[1:]]
+    starts_used = {p.start_used for p in plans}
+    statuses = {p.status for p in plans}
+    costs = [p.nlp_cost for p in plans]
+    return ShotPlan(
+        time=shot.trajectory.duration,
+        cost=trajectory_cost(shot.trajectory, eps, drum_radius),
+        eps=eps,
+        start_used=starts_used.pop() if len(starts_used) == 1 else MIXED_START,
+        trajectory=shot.trajectory,
+        points=points,
+        passes=tuple(bool(b) for b in passes),
+        arrivals=tuple(arrivals),
+        phase_times=tuple(t for p in plans for t in p.phase_times),
+        phase_costs=tuple(c for p in plans for c in p.phase_costs),
+        node_t=tuple(t0 + t for t0, p in zip(starts, plans, strict=True) for t in p.node_t),
+        node_p=tuple(x for p in plans for x in p.node_p),
+        node_v=tuple(x for p in plans for x in p.node_v),
+        node_tensions=tuple(x for p in plans for x in p.node_tensions),
+        status=statuses.pop() if len(statuses) == 1 else ", ".join(sorted(statuses)),
+        iterations=sum(p.iterations for p in plans),
+        solve_ms=sum(p.solve_ms for p in plans),
+        attempts=tuple(replace(a, start=label + a.start) for label, p in parts for a in p.attempts),
+        nlp_cost=None if None in costs else float(sum(costs)),  # type: ignore[arg-type]
+    )
+
+
+class MultiPhasePlanner(WarmPlanner):
+    """One multi-phase NLP over a shot of K ≥ 3 points, any of them stops or passes
+    (:class:`~samen_viz.planning.multiphase.MultiPhaseOCP`), re-solved as a move's is, with one
+    more start: the answer of the same points all stops (``rest`` in :meth:`plan`).
+    :class:`ShotPlanner` gives it the runs of passes between two stops."""
+
+    def __init__(
+        self,
+        robot: RobotParams,
+        n_points: int,
+        nodes: int = DEFAULT_NODES,
+        cached_derivatives: bool = False,
+        ocp: MultiPhaseOCP | None = None,
+    ) -> None:
+        """Build the NLP: K − 1 phases of ``nodes`` intervals each (the build grows with
+        them: a few seconds for 5 points of 60), or share ``ocp``, another planner's of the
+        same robot and sizes (each planner keeps its own warm-start memory).
+
+        Raises:
+            InvalidParameterError: for n_points or nodes out of range, or an ``ocp`` of
+                other sizes.
+        """
+        check_number("n_points", n_points, 3, MAX_POINTS, integer=True, param="n_points")
         param(Scenario, "nodes").check(nodes)
         super().__init__()
         self.robot = robot
         self.n_points = int(n_points)
         self.nodes = int(nodes)
-        self.move: OptimalPlanner | None = None
-        """The move's planner, for a shot of two points (None otherwise)."""
         self._points = np.zeros((self.n_points, 3))
         self._passes = np.zeros(self.n_points, bool)
         """The shot being planned (what its plans are made of)."""
-        if self.n_points == 2:
-            self.move = OptimalPlanner(robot, self.nodes, cached_derivatives)
-            self.ocp = self.move.ocp
+        if ocp is not None:
+            if (ocp.phases, ocp.nodes_per_phase) != (self.n_points - 1, self.nodes):
+                raise InvalidParameterError(
+                    f"a shared NLP must have {self.n_points - 1} phases of {self.nodes} "
+                    f"intervals, not {ocp.phases} of {ocp.nodes_per_phase}"
+                )
+            self.ocp: MultiPhaseOCP = ocp
             return
         accel = cables.acceleration_function(robot)
         r_d = robot.drum_radius
@@ -279,33 +662,10 @@ class ShotPlanner(WarmPlanner):
             cached_derivatives=cached_derivatives,
         )
 
-    @property
-    def build_ms(self) -> float:
-        """Wall time of the NLP build [ms]."""
-        return self.ocp.build_ms
-
-    @property
-    def native_derivatives(self) -> bool:
-        """Whether warm solves use the compiled Jacobian and Hessian."""
-        return self.ocp.native_derivatives
-
-    def compile_derivatives(self, flags: tuple[str, ...] = ("-O1",)) -> dict[str, NativeFunction]:
-        """Compile the NLP's Jacobian and Hessian for the warm solves (see
-        :meth:`~samen_viz.planning.transcription.PointMassOCP.compile_derivatives`)."""
-        return self.ocp.compile_derivatives(flags)
-
-    def forget(self) -> None:
-        """Drop the warm-start memory (the next plan solves cold)."""
-        if self.move is not None:
-            self.move.forget()
-        super().forget()
-
     def bounds(self, points: ArrayLike, passes: ArrayLike) -> Bounds:
-        """The NLP's bounds for a shot (three points or more): the points fixed, at rest at
-        the stops; the box, the speed bound and the tension bounds at the nodes and between
-        them (:meth:`~samen_viz.planning.multiphase.MultiPhaseOCP.bounds`)."""
-        if not isinstance(self.ocp, MultiPhaseOCP):
-            raise InvalidParameterError("a shot of two points is a move: OptimalPlanner.bounds")
+        """The NLP's bounds for a shot: the points fixed, at rest at the stops; the box, the
+        speed bound and the tension bounds at the nodes and between them
+        (:meth:`~samen_viz.planning.multiphase.MultiPhaseOCP.bounds`)."""
         return self.ocp.bounds(points, passes, **robot_limits(self.robot))
 
     def guess_from(self, seed: ShotSeed) -> MultiPhaseGuess:
@@ -329,8 +689,13 @@ class ShotPlanner(WarmPlanner):
         seeds: Mapping[str, ShotSeed],
         warm: bool = True,
         seed_costs: Mapping[str, float] | None = None,
+        rest: Callable[[], Sequence[OCPSolution] | None] | None = None,
     ) -> ShotPlan:
-        """The least-J motion through ``points``, stopping where ``passes`` is False.
+        """The least-J motion through ``points``, stopping where ``passes`` is False, by the
+        search of a move (:class:`~samen_viz.planning.optimal.PlanSearch`): warm from the last
+        answer; when that does not beat every seed, from the stops' answer (``rest``, if
+        given, when the shot passes somewhere); when that does not either, cold from each
+        seed; never worse than the best seed.
 
         Args:
             points: the points [m], in order (validated by the caller: in the workspace,
@@ -342,6 +707,9 @@ class ShotPlanner(WarmPlanner):
                 name), each reaching the points at its arrivals, at rest at the stops.
             warm: try a warm start from the previous answer first.
             seed_costs: the seeds' J at ``eps`` when the caller has them already.
+            rest: the solutions of the K − 1 moves between consecutive points, each from
+                rest to rest on this grid, when asked (None when one has none):
+                :meth:`~samen_viz.planning.multiphase.MultiPhaseOCP.solve_from_rest`.
 
         Raises:
             InvalidParameterError: for ε < 0 or non-finite, points or passes of the wrong
@@ -349,48 +717,22 @@ class ShotPlanner(WarmPlanner):
             SolverError: when no solve succeeds and there is no seed to fall back on.
         """
         param(Scenario, "eps").check(eps)
-        pts, pas = self._checked(points, passes, seeds)
-        if self.move is not None:
-            move_seeds = {name: s.trajectory for name, s in seeds.items()}
-            plan = self.move.plan(pts[0], pts[1], eps, move_seeds, warm, seed_costs)
-            return _from_move(plan, pts, self.robot.drum_radius)
+        pts, pas = _checked(self.n_points, points, passes, seeds)
         self._points, self._passes = pts, pas
         data = np.concatenate([pts.ravel(), pas.astype(float), [eps]])
-        search = self._begin_search(self.bounds(pts, pas), eps, data, warm)
+        bounds = self.bounds(pts, pas)
+        search = self._begin_search(bounds, eps, data, warm)
+        if seed_costs is None:
+            seed_costs = {name: self._seed_cost(seed, eps) for name, seed in seeds.items()}
+        best = min(seed_costs.values(), default=np.inf)
+        answered = [c.cost <= best for _, c in search.candidates]
+        if search.secant_answer is not None:
+            answered.append(search.secant_answer.cost <= best)
+        if rest is not None and pas.any() and not any(answered):
+            moves = rest()
+            if moves is not None:
+                search.record(STOPS_START, self.ocp.solve_from_rest(bounds, eps, moves, pas))
         return search.finish(seeds, seed_costs)
-
-    def _checked(
-        self, points: ArrayLike, passes: ArrayLike, seeds: Mapping[str, ShotSeed]
-    ) -> tuple[FloatArray, NDArray[np.bool_]]:
-        """The points and passes as arrays, checked, with every seed against them."""
-        k = self.n_points
-        pts = np.array(points, dtype=float)
-        pas = np.array(passes, dtype=bool)
-        if pts.shape != (k, 3) or not np.all(np.isfinite(pts)):
-            raise InvalidParameterError(
-                f"this planner's shots have {k} points: points must be finite, of shape "
-                f"({k}, 3), got shape {pts.shape}"
-            )
-        if pas.shape != (k,):
-            raise InvalidParameterError(f"passes must have shape ({k},), got {pas.shape}")
-        if pas[0] or pas[-1]:
-            raise InvalidParameterError("a shot stops at its first and last points")
-        for name, seed in seeds.items():
-            if len(seed.arrivals) != k:
-                raise InvalidParameterError(
-                    f"seed {name!r} reaches {len(seed.arrivals)} points, the shot has {k}"
-                )
-            at = seed.indices
-            miss = np.linalg.norm(seed.trajectory.p[at] - pts, axis=1)
-            speed = np.linalg.norm(seed.trajectory.v[at], axis=1)
-            bad = (miss > JOIN_TOL) | (~pas & (speed > JOIN_TOL))
-            if np.any(bad):
-                j = int(np.argmax(bad))
-                raise InvalidParameterError(
-                    f"seed {name!r} must reach point {j} ({'passing' if pas[j] else 'at rest'}) "
-                    f"at its arrival: it is {miss[j]:.3g} m from it at {speed[j]:.3g} m/s"
-                )
-        return pts, pas
 
     def _from_solution(
         self,

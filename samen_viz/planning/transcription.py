@@ -574,6 +574,14 @@ class PointMassOCP:
             args = {"x0": np.clip(self.pack(guess), lbx, ubx)}
         else:
             raise InvalidParameterError("solve needs a guess or a warm start")
+        return self._solve_with(solver, bounds, eps, args)
+
+    def _solve_with(
+        self, solver: ca.Function, bounds: Bounds, eps: float, args: dict[str, FloatArray]
+    ) -> OCPSolution:
+        """One IPOPT run of ``solver`` from ``args`` (``x0``, and the multipliers of a warm
+        start), and its solution."""
+        lbx, ubx = bounds.lbx, bounds.ubx
         lbg, ubg = self._constraint_bounds(bounds)
         t0 = time.perf_counter()
         try:

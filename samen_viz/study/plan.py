@@ -21,7 +21,7 @@ from functools import lru_cache
 from typing import Any
 
 from samen_viz.checks.theorem2 import Theorem2, check_theorem2
-from samen_viz.config import MAX_NODES, PATH_NAMES, RobotParams, Scenario
+from samen_viz.config import MAX_NODES, MAX_SHOT_POINTS, PATH_NAMES, RobotParams, Scenario
 from samen_viz.errors import InvalidParameterError
 from samen_viz.outcome import Code, Outcome
 from samen_viz.planning.brachistochrone import Cycloid, solve_cycloid
@@ -321,9 +321,20 @@ def get_planner(robot: RobotParams, nodes: int, cached_derivatives: bool = False
 def get_shot_planner(
     robot: RobotParams, n_points: int, nodes: int, cached_derivatives: bool = False
 ) -> ShotPlanner:
-    """The multi-phase planner of shots of ``n_points`` points for a robot and grid (``nodes``
-    per phase), built once per process and reused, as :func:`get_planner`."""
-    planner = ShotPlanner(robot, n_points, nodes, cached_derivatives)
+    """The planner of shots of ``n_points`` points for a robot and grid (``nodes`` per
+    phase), built once per process and reused, as :func:`get_planner`; all numbers of points
+    share their NLPs and remembered parts (:class:`~samen_viz.planning.shot.ShotPlanner`'s
+    ``like``), so a point added keeps every part it does not touch."""
+    first = _first_shot_planner(robot, nodes, cached_derivatives)
+    if first.n_points == n_points:
+        return first
+    return ShotPlanner(robot, n_points, nodes, cached_derivatives, like=first)
+
+
+@lru_cache(maxsize=8)
+def _first_shot_planner(robot: RobotParams, nodes: int, cached_derivatives: bool) -> ShotPlanner:
+    move = get_planner(robot, nodes, cached_derivatives)
+    planner = ShotPlanner(robot, MAX_SHOT_POINTS, nodes, cached_derivatives, move=move)
     _PLANNERS.append(planner)
     return planner
 
