@@ -204,12 +204,11 @@ def test_moving_an_inner_point_re_plans_warm_to_a_cold_plans_j() -> None:
     assert snap.plan.optimal.cost == pytest.approx(cold.optimal.cost, rel=1e-6)
 
 
-def test_the_goal_added_as_a_point_starts_from_the_last_plan() -> None:
-    """The Shot list's "add" (the goal made a pass, a new goal beyond): a new number of points
-    has no warm answer, so the shot is first solved from the last plan followed by the
-    straight line to the new goal, and the search ends warm from that answer — at the J a
-    cold plan from the classic paths finds (1e-6)."""
-    from samen_viz.study.plan import forget_warm_starts, plan_case
+def test_the_goal_added_as_a_pass_starts_from_the_stops_answer() -> None:
+    """The Shot list's "add" (the goal made a pass, a new goal beyond): the run of passes
+    starts from its two moves' answers and wins from there, at the J that cold solves from
+    the classic paths alone find (1e-6)."""
+    from samen_viz.planning.shot import MultiPhasePlanner, ShotSeed
 
     engine, case = Engine(), Case()
     engine.compute(case)
@@ -219,8 +218,13 @@ def test_the_goal_added_as_a_point_starts_from_the_last_plan() -> None:
         )
     )
     snap = engine.compute(shot)
-    assert snap.plan.optimal.start_used == "warm"
-    forget_warm_starts()
-    cold = plan_case(shot, theorem2=False)
-    assert cold.optimal.start_used != "warm"
-    assert snap.plan.optimal.cost == pytest.approx(cold.optimal.cost, rel=1e-6)
+    assert snap.plan.optimal.start_used == "stops"
+    sc = shot.scenario
+    seeds = {
+        name: ShotSeed(p.trajectory, p.shot.arrivals)
+        for name, p in snap.plan.paths.items()
+        if name != "optimal" and p.trajectory is not None
+    }
+    alone = MultiPhasePlanner(sc.robot, 3, sc.nodes).plan(sc.points, sc.passes, sc.eps, seeds)
+    assert alone.start_used in seeds
+    assert snap.plan.optimal.cost == pytest.approx(alone.cost, rel=1e-6)

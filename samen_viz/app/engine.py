@@ -8,13 +8,10 @@ alone when only gains or disturbances move.
 
 A shot (a case with inner points) is planned by :func:`~samen_viz.study.plan.plan_case`
 with the shot planner of its number of points
-(:func:`~samen_viz.study.plan.get_shot_planner`, warm from its last answer), after its classic
-paths (its seeds); its Theorem 2 stage checks each segment (``Plan.segment_checks``), and its
-optimal phases are not polished (docs/limitations.md). A shot that is the last plan with its
-goal made a point and a new goal beyond (the Shot list's "Add the goal as a point") is
-first solved from that plan followed by the straight line to the new goal — a new number of
-points has no warm answer, and the classic paths are poor starts for many passes — and the
-search then runs warm from that answer, as always never worse than the classic paths.
+(:func:`~samen_viz.study.plan.get_shot_planner`: its parts between stops each remembered and
+warm-started, whatever the number of points, so an edit re-solves only the parts it touches),
+after its classic paths (its seeds); its Theorem 2 stage checks each segment
+(``Plan.segment_checks``), and its optimal phases are not polished (docs/limitations.md).
 
 A change is computed in two stages, so that the page can show the new plan (Table 1, the
 paths) before the slower checks are done: the plan, handed to ``on_plan`` as soon as it is

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from samen_viz.planning.shot import MIXED_START, STOPS_START
 from samen_viz.present.styles import CONTROLLER_LABELS, CONTROLLER_SHORT, PATH_STYLES
 from samen_viz.present.table import Cell, Column, Table, number, word
 from samen_viz.sim.metrics import METRICS
@@ -16,6 +17,10 @@ def start_words(start_used: str) -> str:
     seeds = {"linear": "the timed straight line", "brachistochrone": "the timed brachistochrone"}
     if start_used == "warm":
         return "started from the previous answer"
+    if start_used == STOPS_START:
+        return "started from the answer that stops at every point"
+    if start_used == MIXED_START:
+        return "started, part by part between the stops, from different answers"
     if start_used.startswith("seed:"):
         name = start_used.removeprefix("seed:")
         return f"no solve beat {seeds.get(name, name)}, which is shown instead"
