@@ -8,7 +8,10 @@ loop so both see the same load:
 - ``spread``: the points far apart, across the frame and back;
 - ``close``: points a few metres apart along a diagonal, the dragged one a stop whose short
   phases run at the speed bound (IPOPT needs several iterations there, as it does for the
-  same short move planned alone).
+  same short move planned alone);
+- ``flying``: the same points, every inner one a pass: one run of four phases, no stop.
+
+Each is planned cold first (its NLPs built then: the build is reported apart).
 
 The target is a shot's warm re-plan within 5 × the move's. The classic paths' re-timing after
 the edit is timed too: only the legs the moved point ends or lies in are timed again
@@ -35,11 +38,15 @@ SHOTS: dict[str, tuple[tuple[tuple[float, float, float], ...], tuple[bool, ...]]
         ((2.0, 2.0, -0.5), (3.5, 4.5, -1.2), (5.0, 6.0, -1.5), (6.5, 8.0, -1.0), (8.0, 10.0, -0.8)),
         (False, True, False, True, False),
     ),
+    "flying": (
+        ((2.0, 2.0, -0.5), (3.5, 4.5, -1.2), (5.0, 6.0, -1.5), (6.5, 8.0, -1.0), (8.0, 10.0, -0.8)),
+        (False, True, True, True, False),
+    ),
 }
 """The shots timed: their points [m] and whether each is a pass."""
 
 DRAGGED = 2
-"""The point moved (0-based: the third, a stop in both shots)."""
+"""The point moved (0-based: the third; a stop but in ``flying``)."""
 
 TARGET_RATIO = 5.0
 """A five-point shot's warm re-plan within this many single moves' (the issue's target)."""
@@ -71,12 +78,13 @@ def _run(o: BenchOptions, progress: Progress) -> Figures:
     out: Figures = {"shot_points": len(next(iter(SHOTS.values()))[0])}
     for name, (points, passes) in SHOTS.items():
         planner = ShotPlanner(robot, len(points), o.nodes)
-        out[f"shot_{name}_build_ms"] = planner.build_ms
-
         pts = np.array(points, dtype=float)
         t0 = time.perf_counter()
         first = planner.plan(pts, passes, sc.eps, seeds(pts, passes), warm=False)
-        out[f"shot_{name}_cold_ms"] = 1e3 * (time.perf_counter() - t0)
+        out[f"shot_{name}_build_ms"] = planner.build_ms  # the move's NLP and the runs'
+        out[f"shot_{name}_cold_ms"] = 1e3 * (time.perf_counter() - t0) - (
+            planner.build_ms - planner.move.ocp.build_ms
+        )
         out[f"shot_{name}_cost"] = first.cost
         progress.advance(f"shot {name}: cold plan")
         shot_ms, move_ms, classic_ms, iters = [], [], [], []
@@ -118,7 +126,7 @@ def _lines(r: dict[str, Any]) -> list[str]:
             f"  {name:<6} classic paths {r[f'shot_{name}_classic_ms_median']:8.1f} ms   "
             "re-timed (the legs the point touches)",
             f"  {name:<6} cold plan     {r[f'shot_{name}_cold_ms']:8.0f} ms   "
-            f"(build {r[f'shot_{name}_build_ms']:.0f} ms)",
+            f"(and the NLPs' build, {r[f'shot_{name}_build_ms']:.0f} ms)",
         ]
     return lines
 

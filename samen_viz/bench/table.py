@@ -37,6 +37,15 @@ _TABLE_ROWS = (
     ),
     ("… ÷ a move's warm re-plan, same loop", "shot_close_ratio", None, "×", "≤ 5 ×"),
     (
+        "five-point shot, flying through all: warm re-plan",
+        "shot_flying_replan_ms_median",
+        "shot_flying_replan_ms_p90",
+        "ms",
+        "—",
+    ),
+    ("… ÷ a move's warm re-plan, same loop", "shot_flying_ratio", None, "×", "≤ 5 ×"),
+    ("five-point shot, flying through all: cold plan", "shot_flying_cold_ms", None, "ms", "—"),
+    (
         "six tracking runs at 1 kHz (server)",
         "track_ms_median",
         "track_ms_p90",

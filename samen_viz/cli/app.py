@@ -33,7 +33,7 @@ def cmd_screenshot(args: argparse.Namespace) -> int:
         check_number(name, getattr(args, name), 64, 4096, "px", integer=True, param=name)
     if not args.out.lower().endswith(".png"):
         raise InvalidParameterError(f"--out must name a .png file, got {args.out!r}")
-    case = case_from_args(args)  # before a browser starts
+    case = case_from_args(args, shots=True)  # before a browser starts
     from samen_viz.app.browser import screenshot
 
     shot = screenshot(Path(args.out), args.width, args.height, case)
