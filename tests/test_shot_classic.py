@@ -263,7 +263,9 @@ def test_editing_one_point_re_times_only_the_legs_it_touches(monkeypatch) -> Non
     assert len(calls) == 2 * 4 - sum(not s.ok for p in first.values() for s in p.segments)
     calls.clear()
     moved = [*pts[:2], (5.21, 5.9, -1.9), *pts[3:]]
-    again = {n: f(ROBOT, moved, stops) for n, f in (("b", shot_brachistochrone), ("l", shot_linear))}
+    again = {
+        n: f(ROBOT, moved, stops) for n, f in (("b", shot_brachistochrone), ("l", shot_linear))
+    }
     timed = 2 * 2 - sum(not again[n].segments[j].ok for n in again for j in (1, 2))
     assert len(calls) == timed
     for n in again:

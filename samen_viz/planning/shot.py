@@ -4,12 +4,15 @@ A shot is K = 2 … 20 points p_0 … p_{K−1}, visited in order. At each inner
 either *stops* (arrives at rest) or *passes* (flies through at whatever velocity is best);
 it always stops at its ends. The planner minimizes the move's J of Eq. (2.20),
 J = t_f + ε² ∫ Σ τ_i² dt, over the whole shot, subject to the dynamics (2.1), the tension,
-speed and box bounds of (2.21), at every point of the motion: one NLP over all phases
-(:class:`~samen_viz.planning.multiphase.MultiPhaseOCP`), searched as a move is
+speed and box bounds of (2.21), at every point of the motion: one OCP over all phases
+(:class:`~samen_viz.planning.multiphase.MultiPhaseOCP`). It separates at the stops, where
+the state is fixed, so :class:`ShotPlanner` solves it part by part — each run of passes
+between two stops one multi-phase NLP (:class:`MultiPhasePlanner`), each part of two points a
+move (:class:`~samen_viz.planning.optimal.OptimalPlanner`) — searched as a move is
 (:class:`~samen_viz.planning.optimal.PlanSearch`: warm from the last answer with the secant
-predictor, cold from each seed, continuation from ε = 0.05 at small ε, never worse than the
-best seed). A shot of two points *is* a move: :class:`ShotPlanner` then plans it with
-:class:`~samen_viz.planning.optimal.OptimalPlanner`, bit for bit.
+predictor; a run of passes then from its moves' answer; cold from each seed, continuation
+from ε = 0.05 at small ε, never worse than the best seed). A shot of two points *is* a move,
+planned by :class:`~samen_viz.planning.optimal.OptimalPlanner` bit for bit.
 
 The exported motion. Each phase is sampled as a move is (:func:`nodes_to_trajectory`: the
 Hermite curve through its nodes on a 1 ms grid *from the phase's own start*, its held

@@ -168,7 +168,7 @@ def _optimal_shot_rows(opt: Any, passes: tuple[bool, ...]) -> list[dict[str, Cel
             "bead_time_s": number(None, 4),
             "robot_time_s": number(opt.time, 4),
             "cost": number(opt.cost, 4),
-            "note": word(f"started from {opt.start_used}"),
+            "note": word(start_words(opt.start_used)),
         }
     )
     return rows

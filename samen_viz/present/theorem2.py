@@ -25,14 +25,15 @@ def segment_verdicts(plan: Any) -> list[str]:
             why = seg.reason if seg.reason else "a vertical drop, not a cycloid"
             out.append(f"Theorem 2, {where}: not checked — no cycloid ({why}).")
         else:
-            out.append(f"Theorem 2, {where}: {_verdict(t2)}.")
+            out.append(f"Theorem 2, {where}: {_verdict(t2, 'distance between its points')}.")
     return out
 
 
-def _verdict(t2: Any) -> str:
-    """Whether one optimal path stays within the tolerance of its brachistochrone, in words."""
+def _verdict(t2: Any, distance: str = "start–goal distance") -> str:
+    """Whether one optimal path stays within the tolerance of its brachistochrone, in words
+    (the tolerance 1 % of ``distance``: the move's, or a shot's segment's)."""
     c = t2.comparison
-    tol = f"tolerance {1e3 * c.tolerance:.1f} mm, 1 % of the start–goal distance"
+    tol = f"tolerance {1e3 * c.tolerance:.1f} mm, 1 % of the {distance}"
     if not c.ok:
         verdict = f"cannot hold — there is no brachistochrone here ({c.reason})"
     elif c.is_brachistochrone:
