@@ -30,8 +30,15 @@ from samen_viz.files import replace_with
 PAGE_SIZE = (1280, 720)
 """The browser window of ``app.png`` (width, height) [px]."""
 
-PICTURES = ("app.png",)
+PICTURES = ("app.png", "shot.png")
 """The pictures the README shows, each made by :func:`make_pictures` under its name."""
+
+PICTURE_SHOT = (
+    ((2.0, 2.0, -0.5), (5.0, 6.0, -1.5), (8.0, 10.0, -0.8), (8.0, 3.0, -1.2), (3.0, 9.0, -2.0)),
+    (False, True, False, True, False),
+)
+"""The shot of ``shot.png`` over the paper preset's frame: its points [m] and passes (the
+bench's ``spread`` shot, :data:`samen_viz.bench.shot.SHOTS`)."""
 
 NO_NOTIFICATIONS = ".mantine-Notifications-root { display: none !important; }"
 """The style that leaves the notifications out of a page screenshot."""
@@ -83,7 +90,7 @@ def page_picture(
     """
     exe = require_chromium()  # both before starting a server for nothing
     sync_api = require_playwright()
-    progress("planning the paper preset")
+    progress("planning the paper preset" if case is None else "planning the case")
     with app_on_its_marks(case, timeout) as (app, _):
         progress(f"opening the page at {size[0]} × {size[1]} in headless Chromium")
         with sync_api.sync_playwright() as pw:
@@ -123,8 +130,13 @@ def make_pictures(
     Raises:
         BrowserError: as :func:`page_picture`.
     """
-    shot = page_picture(Path(folder) / "app.png", timeout=timeout, progress=progress)
-    return [shot.path]
+    from samen_viz.config import preset
+    from samen_viz.study.case import Case
+
+    page = page_picture(Path(folder) / "app.png", timeout=timeout, progress=progress)
+    case = Case(preset("paper").with_points(*PICTURE_SHOT))
+    shot = page_picture(Path(folder) / "shot.png", case, timeout=timeout, progress=progress)
+    return [page.path, shot.path]
 
 
 __all__ = [
