@@ -382,6 +382,15 @@ PRESET_NOTES: dict[str, str] = {
 }
 """What each preset is, in one line (``samen-viz presets``, the docs)."""
 
+PAPER_SHOT: tuple[tuple[tuple[float, float, float], ...], tuple[bool, ...]] = (
+    ((2.0, 2.0, -0.5), (5.0, 6.0, -1.5), (8.0, 10.0, -0.8), (8.0, 3.0, -1.2), (3.0, 9.0, -2.0)),
+    (False, True, False, True, False),
+)
+"""A five-point shot over the paper preset's frame, across it and back, passing the second
+and fourth points and stopping at the third: its points [m] and passes
+(``preset("paper").with_points(*PAPER_SHOT)``). The README's picture of a shot and the
+bench's ``spread`` shot."""
+
 
 def preset(name: str = "paper") -> Scenario:
     """Return the named preset scenario.

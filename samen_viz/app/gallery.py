@@ -33,12 +33,6 @@ PAGE_SIZE = (1280, 720)
 PICTURES = ("app.png", "shot.png")
 """The pictures the README shows, each made by :func:`make_pictures` under its name."""
 
-PICTURE_SHOT = (
-    ((2.0, 2.0, -0.5), (5.0, 6.0, -1.5), (8.0, 10.0, -0.8), (8.0, 3.0, -1.2), (3.0, 9.0, -2.0)),
-    (False, True, False, True, False),
-)
-"""The shot of ``shot.png`` over the paper preset's frame: its points [m] and passes (the
-bench's ``spread`` shot, :data:`samen_viz.bench.shot.SHOTS`)."""
 
 NO_NOTIFICATIONS = ".mantine-Notifications-root { display: none !important; }"
 """The style that leaves the notifications out of a page screenshot."""
@@ -130,11 +124,11 @@ def make_pictures(
     Raises:
         BrowserError: as :func:`page_picture`.
     """
-    from samen_viz.config import preset
+    from samen_viz.config import PAPER_SHOT, preset
     from samen_viz.study.case import Case
 
     page = page_picture(Path(folder) / "app.png", timeout=timeout, progress=progress)
-    case = Case(preset("paper").with_points(*PICTURE_SHOT))
+    case = Case(preset("paper").with_points(*PAPER_SHOT))
     shot = page_picture(Path(folder) / "shot.png", case, timeout=timeout, progress=progress)
     return [page.path, shot.path]
 

@@ -27,13 +27,10 @@ from typing import Any
 import numpy as np
 
 from samen_viz.bench.suite import BenchOptions, Figures, Progress, Suite, spread
-from samen_viz.config import preset
+from samen_viz.config import PAPER_SHOT, preset
 
 SHOTS: dict[str, tuple[tuple[tuple[float, float, float], ...], tuple[bool, ...]]] = {
-    "spread": (
-        ((2.0, 2.0, -0.5), (5.0, 6.0, -1.5), (8.0, 10.0, -0.8), (8.0, 3.0, -1.2), (3.0, 9.0, -2.0)),
-        (False, True, False, True, False),
-    ),
+    "spread": PAPER_SHOT,
     "close": (
         ((2.0, 2.0, -0.5), (3.5, 4.5, -1.2), (5.0, 6.0, -1.5), (6.5, 8.0, -1.0), (8.0, 10.0, -0.8)),
         (False, True, False, True, False),

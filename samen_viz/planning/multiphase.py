@@ -37,6 +37,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from samen_viz.errors import InvalidParameterError
 from samen_viz.planning.transcription import (
+    _DERIVATIVES,
     _IPOPT_WARM,
     HULL_MARGIN,
     AccelFn,
@@ -294,15 +295,12 @@ class MultiPhaseOCP(PointMassOCP):
         when it has them), built on first use and again when the warm solver is upgraded."""
         warm = self._warm
         if self._rest is None or self._rest[0] is not warm:
-            fns = {
-                "jac_g": warm.get_function("nlp_jac_g"),
-                "hess_lag": warm.get_function("nlp_hess_l"),
-                "grad_f": warm.get_function("nlp_grad_f"),
-            }
-            self._rest = (warm, ca.nlpsol("ocp_rest", "ipopt", self._nlp, {**_IPOPT_REST, **fns}))
+            fns = {d: warm.get_function(f"nlp_{d}") for d in _DERIVATIVES}
+            self._rest = (warm, self._warm_solver("ocp_rest", fns, _IPOPT_REST))
         return self._rest[1]
 
     def _with_durations(self, sol: OCPSolution) -> MultiPhaseSolution:
+        """A solve of this NLP with its phases' durations (NaN when it failed early)."""
         if math.isnan(sol.t_f):  # failed before a point came back
             durations = np.full(self.phases, np.nan)
         else:

@@ -20,7 +20,7 @@ The problem is non-convex. The planner therefore
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -31,7 +31,7 @@ from scipy.interpolate import CubicHermiteSpline
 
 from samen_viz import cables
 from samen_viz.config import RobotParams, Scenario
-from samen_viz.errors import SolverError
+from samen_viz.errors import InvalidParameterError, SolverError
 from samen_viz.native import CachedFunction, NativeFunction
 from samen_viz.params import param
 from samen_viz.planning.polish import PolishError, polish
@@ -260,18 +260,33 @@ class OptimalPlanner(WarmPlanner):
     """The paper's optimal-control planner for one robot and grid, built once, re-solved."""
 
     def __init__(
-        self, robot: RobotParams, nodes: int = DEFAULT_NODES, cached_derivatives: bool = False
+        self,
+        robot: RobotParams,
+        nodes: int = DEFAULT_NODES,
+        cached_derivatives: bool = False,
+        ocp: PointMassOCP | None = None,
     ) -> None:
         """Build the NLP (a few hundred ms; less with ``cached_derivatives`` when the private
         cache has them: :class:`~samen_viz.planning.transcription.PointMassOCP`; its CSE'd
-        derivatives are loaded when the cache has them, :meth:`build_cse_derivatives`).
+        derivatives are loaded when the cache has them, :meth:`build_cse_derivatives`), or
+        share ``ocp``, another move planner's of the same robot and grid, with a warm-start
+        memory of its own (the moves of a shot, each remembering its own answer).
 
         Raises:
-            InvalidParameterError: for nodes outside the Scenario's range (10 to 240).
+            InvalidParameterError: for nodes outside the Scenario's range (10 to 240), or an
+                ``ocp`` on another grid.
         """
         param(Scenario, "nodes").check(nodes)
         self.robot = robot
         self.nodes = int(nodes)
+        super().__init__()
+        if ocp is not None:
+            if ocp.nodes != self.nodes:
+                raise InvalidParameterError(
+                    f"a shared NLP must have {self.nodes} intervals, not {ocp.nodes}"
+                )
+            self.ocp = ocp
+            return
         accel = cables.acceleration_function(robot)
         r_d = robot.drum_radius
         self.ocp = PointMassOCP(
@@ -281,16 +296,6 @@ class OptimalPlanner(WarmPlanner):
             effort=lambda u: r_d**2 * ca.sumsqr(u),
             cached_derivatives=cached_derivatives,
         )
-        super().__init__()
-
-    @classmethod
-    def sharing(cls, other: OptimalPlanner) -> OptimalPlanner:
-        """A planner of ``other``'s robot and grid on its NLP (no build), with a warm-start
-        memory of its own: the moves of a shot, each remembering its own answer."""
-        planner = cls.__new__(cls)
-        planner.robot, planner.nodes, planner.ocp = other.robot, other.nodes, other.ocp
-        WarmPlanner.__init__(planner)
-        return planner
 
     @property
     def build_ms(self) -> float:
@@ -493,11 +498,16 @@ class PlanSearch:
             self.candidates.append((start_name, sol))
 
     def finish(
-        self, seeds: Mapping[str, Any], seed_costs: Mapping[str, float] | None = None
+        self,
+        seeds: Mapping[str, Any],
+        seed_costs: Mapping[str, float] | None = None,
+        fallback: Callable[[], tuple[str, OCPSolution] | None] | None = None,
     ) -> Any:
-        """The plan: the warm answer if it beats every seed, else the best of the solves
-        from the seeds (and by continuation from ε = 0.05 at small ε), never one worse than
-        the best seed (then that seed is returned). See :meth:`OptimalPlanner.plan`.
+        """The plan: the warm answer if it beats every seed, else the ``fallback``'s solve
+        (its start's name and solution; a shot's from its stops' answer) if that does, else
+        the best of the solves from the seeds (and by continuation from ε = 0.05 at small
+        ε), never one worse than the best seed (then that seed is returned). See
+        :meth:`OptimalPlanner.plan`.
 
         The seeds and the plan are the planner's: timed trajectories and an
         :class:`OptimalPlan` for a move, :class:`~samen_viz.planning.shot.ShotSeed` and
@@ -519,9 +529,16 @@ class PlanSearch:
                 assert planner._last is not None
                 self.record("warm", planner.ocp.solve(bounds, eps, warm=planner._last))
         candidates, attempts = self.candidates, self.attempts
-        # An answer so far (warm, or from the stops) is kept if it beats every seed; otherwise
-        # start over from the seeds.
-        if not any(sol.cost <= best_seed for _, sol in candidates):
+
+        def beaten() -> bool:  # an answer so far beats every seed
+            return any(sol.cost <= best_seed for _, sol in candidates)
+
+        if fallback is not None and not beaten():
+            tried = fallback()
+            if tried is not None:
+                self.record(*tried)
+        # An answer so far is kept if it beats every seed; otherwise start over from the seeds.
+        if not beaten():
             for name, seed in seeds.items():
                 guess = planner.guess_from(seed)
                 self.record(name, planner.ocp.solve(bounds, eps, guess=guess))

@@ -331,7 +331,7 @@ class ShotPlanner:
         self.move = (
             OptimalPlanner(robot, self.nodes, cached_derivatives)
             if move is None
-            else OptimalPlanner.sharing(move)
+            else OptimalPlanner(robot, self.nodes, ocp=move.ocp)
         )
         """The move's planner: the whole plan for a shot of two points; the first of the
         moves' planners otherwise (they share its NLP)."""
@@ -418,9 +418,7 @@ class ShotPlanner:
         param(Scenario, "eps").check(eps)
         pts, pas = _checked(self.n_points, points, passes, seeds)
         if self.n_points == 2:
-            move_seeds = {name: s.trajectory for name, s in seeds.items()}
-            plan = self.move.plan(pts[0], pts[1], eps, move_seeds, warm, seed_costs)
-            return _from_move(plan, pts, self.robot.drum_radius)
+            return _planned_move(self.move, pts, eps, seeds, warm, seed_costs)
         used: set[int] = set()
         stops = np.flatnonzero(~pas)
         parts = []
@@ -449,9 +447,7 @@ class ShotPlanner:
         m = len(points)
         planner, near = self._nearest(m, points, used)
         if isinstance(planner, OptimalPlanner):
-            move_seeds = {name: s.trajectory for name, s in seeds.items()}
-            move = planner.plan(points[0], points[1], eps, move_seeds, warm and near)
-            plan = _from_move(move, points, self.robot.drum_radius)
+            plan = _planned_move(planner, points, eps, seeds, warm and near)
         else:
             moves: list[ShotPlan] = []
             plan = planner.plan(
@@ -526,7 +522,9 @@ class ShotPlanner:
         if pool and not new:
             return pool[0]
         if m == 2:
-            planner: OptimalPlanner | MultiPhasePlanner = OptimalPlanner.sharing(self.move)
+            planner: OptimalPlanner | MultiPhasePlanner = OptimalPlanner(
+                self.robot, self.nodes, ocp=self.move.ocp
+            )
         elif pool:
             first = pool[0]
             assert isinstance(first, MultiPhasePlanner)
@@ -581,8 +579,8 @@ def _joined(
     """The shot of its parts' plans one after the other (each from a stop to the next): the
     motions joined at the stops, the phases', nodes' and attempts' lists end to end (each
     attempt's start prefixed with its part's ``label``)."""
-    if len(parts) == 1:
-        return replace(parts[0][1], points=points, passes=tuple(bool(b) for b in passes))
+    if len(parts) == 1:  # a shot with no inner stop: its one part, planned for its points
+        return parts[0][1]
     plans = [plan for _, plan in parts]
     shot = concatenate([p.trajectory for p in plans], name="optimal")
     starts = shot.arrivals[:-1]
@@ -725,17 +723,14 @@ class MultiPhasePlanner(WarmPlanner):
         data = np.concatenate([pts.ravel(), pas.astype(float), [eps]])
         bounds = self.bounds(pts, pas)
         search = self._begin_search(bounds, eps, data, warm)
-        if seed_costs is None:
-            seed_costs = {name: self._seed_cost(seed, eps) for name, seed in seeds.items()}
-        best = min(seed_costs.values(), default=np.inf)
-        answered = [c.cost <= best for _, c in search.candidates]
-        if search.secant_answer is not None:
-            answered.append(search.secant_answer.cost <= best)
-        if rest is not None and pas.any() and not any(answered):
-            moves = rest()
-            if moves is not None:
-                search.record(STOPS_START, self.ocp.solve_from_rest(bounds, eps, moves, pas))
-        return search.finish(seeds, seed_costs)
+
+        def from_stops() -> tuple[str, OCPSolution] | None:
+            moves = rest() if rest is not None and pas.any() else None
+            if moves is None:
+                return None
+            return STOPS_START, self.ocp.solve_from_rest(bounds, eps, moves, pas)
+
+        return search.finish(seeds, seed_costs, fallback=from_stops)
 
     def _from_solution(
         self,
@@ -809,6 +804,21 @@ class MultiPhasePlanner(WarmPlanner):
             solve_ms=total_ms,
             attempts=tuple(attempts),
         )
+
+
+def _planned_move(
+    planner: OptimalPlanner,
+    points: FloatArray,
+    eps: float,
+    seeds: Mapping[str, ShotSeed],
+    warm: bool,
+    seed_costs: Mapping[str, float] | None = None,
+) -> ShotPlan:
+    """A shot of two points planned as the move it is, by ``planner``
+    (:meth:`~samen_viz.planning.optimal.OptimalPlanner.plan`, the seeds' motions its seeds)."""
+    move_seeds = {name: s.trajectory for name, s in seeds.items()}
+    plan = planner.plan(points[0], points[1], eps, move_seeds, warm, seed_costs)
+    return _from_move(plan, points, planner.robot.drum_radius)
 
 
 def _from_move(plan: OptimalPlan, points: FloatArray, drum_radius: float) -> ShotPlan:

@@ -44,6 +44,7 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -449,16 +450,21 @@ class PointMassOCP:
             return None
         return CachedFunction(fn, "cache", 1e3 * (time.perf_counter() - t0), True)
 
-    def _warm_solver(self, name: str, derivatives: dict[str, ca.Function]) -> ca.Function:
-        """IPOPT with the warm-start options. It differs from the cold solver only in those:
-        it takes the cold one's derivative functions (building them again would double the
-        build time) but for those given in ``derivatives`` (compiled ones), by name."""
+    def _warm_solver(
+        self,
+        name: str,
+        derivatives: dict[str, ca.Function],
+        options: dict[str, Any] = _IPOPT_WARM,
+    ) -> ca.Function:
+        """IPOPT with the warm-start ``options``. It differs from the cold solver only in
+        those: it takes the cold one's derivative functions (building them again would double
+        the build time) but for those given in ``derivatives`` (compiled ones), by name."""
         fns = {
             d: derivatives[d] if d in derivatives else self._cold.get_function(f"nlp_{d}")
             for d in _DERIVATIVES
         }
         fns["hess_lag"] = fns.pop("hess_l")  # the option's name for nlp_hess_l
-        return ca.nlpsol(name, "ipopt", self._nlp, {**_IPOPT_WARM, **fns})
+        return ca.nlpsol(name, "ipopt", self._nlp, {**options, **fns})
 
     def nlp_function(self, name: str) -> ca.Function:
         """One of the NLP's functions as CasADi builds them for the solver (``nlp_f``,
